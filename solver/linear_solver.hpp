@@ -1,0 +1,88 @@
+#pragma once
+// One interface, several solvers: analyze the element stream (front width, last appearance of each
+// DOF, predicted factor size), factorize the symmetric positive definite matrix it assembles to
+// (LDL^T without pivoting), solve for several right-hand sides in one pass over the factor.
+// Implementations: FrontalSolver (in core or out of core), BandSolver (in-core variable band,
+// skyline), CholmodSolver (SuiteSparse reference).
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "model/conventions.hpp"
+#include "model/parameters.hpp"
+
+namespace dati::solver {
+
+/// One element of a symmetric matrix's element stream: values is size x size, column-major,
+/// symmetric (both triangles filled); dofs[0..size) are global DOF indices. Views are valid only
+/// during the visit call.
+struct StreamElement {
+  int size = 0;
+  const DofIndex* dofs = nullptr;
+  const double* values = nullptr;
+  std::int64_t ordinal = 0;  ///< position in the stream, for messages
+};
+
+/// A symmetric matrix given as a sum of element matrices in a fixed order. The stream can be
+/// replayed (analyze, then factorize) and must give the same elements in the same order each time.
+class MatrixStream {
+ public:
+  virtual ~MatrixStream() = default;
+  virtual DofIndex dof_count() const = 0;
+  virtual void for_each(const std::function<void(const StreamElement&)>& visit) const = 0;
+  /// What a DOF is, for error messages ("rail node 3 deflection", "sleeper 7").
+  virtual std::string describe_dof(DofIndex dof) const { return "DOF " + std::to_string(dof); }
+};
+
+/// Right-hand sides and solutions: n x k, row-major, so that the k values of one DOF are contiguous
+/// and one pass over the factor serves all k columns.
+using RhsMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// Figures a solver reports after analyze / factorize / solve.
+struct SolverStatistics {
+  std::string name;                       ///< "frontal", "band", "cholmod"
+  DofIndex dofs = 0;
+  std::int64_t max_front = 0;             ///< widest front (frontal), max column height (band)
+  std::uint64_t predicted_factor_bytes = 0;  ///< from analyze
+  std::uint64_t factor_bytes = 0;         ///< actually stored
+  std::uint64_t scratch_bytes_written = 0;
+  std::uint64_t scratch_bytes_read = 0;
+  double analyze_seconds = 0.0;
+  double factorize_seconds = 0.0;
+  double solve_seconds = 0.0;             ///< accumulated over all solve() calls
+  std::int64_t solves = 0;                ///< number of solve() calls
+};
+
+/// A non-positive pivot: the matrix is not positive definite, a modelling error.
+class NonPositivePivot : public std::runtime_error {
+ public:
+  NonPositivePivot(DofIndex dof, double pivot, const std::string& what_dof);
+  DofIndex dof() const { return dof_; }
+  double pivot() const { return pivot_; }
+
+ private:
+  DofIndex dof_;
+  double pivot_;
+};
+
+class LinearSolver {
+ public:
+  virtual ~LinearSolver() = default;
+  /// Structure only: may be called once; factorize() calls it if it was not.
+  virtual void analyze(const MatrixStream& matrix) = 0;
+  /// Numerical factorization. Throws NonPositivePivot naming the DOF.
+  virtual void factorize(const MatrixStream& matrix) = 0;
+  /// Overwrites rhs (n x k) with the solution. No allocation after the first call with this k.
+  virtual void solve(Eigen::Ref<RhsMatrix> rhs) = 0;
+  virtual SolverStatistics statistics() const = 0;
+};
+
+/// The factory: solver type, scratch directory and memory budget from [solver].
+std::unique_ptr<LinearSolver> make_linear_solver(const model::SolverParams& params);
+
+}  // namespace dati::solver
