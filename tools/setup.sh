@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# dati's one entry point for a fresh Debian 12 machine (run as root, or with sudo available).
+#
+#   bash tools/setup.sh run    install what is missing, build, run the main job on the embedded default input
+#   bash tools/setup.sh test   install what is missing, build, run the whole test suite (ctest)
+#   bash tools/setup.sh deps   only install the Debian packages
+#   bash tools/setup.sh build  install and build (build/release)
+#
+# Environment: DATI_BUILD_DIR (default build/release), DATI_JOBS (default: number of cores).
+set -euo pipefail
+
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build_dir="${DATI_BUILD_DIR:-$here/build/release}"
+jobs="${DATI_JOBS:-$(nproc)}"
+
+packages=(
+  cmake g++ make pkg-config git
+  libeigen3-dev libboost-program-options-dev libhdf5-dev libsuitesparse-dev liblapack-dev libopenblas-dev
+  nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
+  python3 python3-h5py python3-matplotlib python3-numpy
+)
+
+install_deps() {
+  local missing=()
+  for p in "${packages[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -eq 0 ]; then
+    echo "setup: all Debian packages present"
+    return
+  fi
+  echo "setup: installing ${missing[*]}"
+  local sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+build() {
+  cmake -S "$here" -B "$build_dir" -DCMAKE_BUILD_TYPE=Release -DDATI_WERROR=ON
+  cmake --build "$build_dir" -j "$jobs"
+}
+
+case "${1:-}" in
+  deps) install_deps ;;
+  build) install_deps; build ;;
+  run)
+    install_deps; build
+    cd "$here"
+    "$build_dir/dati" run --output.file=dati.h5 --output.summary=dati-summary.json
+    echo "setup: results in $here/dati.h5 and $here/dati-summary.json"
+    ;;
+  test)
+    install_deps; build
+    OPENBLAS_NUM_THREADS=1 ctest --test-dir "$build_dir" --output-on-failure -j "$jobs"
+    ;;
+  *)
+    sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    exit 2
+    ;;
+esac
