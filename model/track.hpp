@@ -9,9 +9,11 @@
 #include <functional>
 #include <vector>
 
+#include "model/beam_element.hpp"
 #include "model/dof_map.hpp"
 #include "model/element.hpp"
 #include "model/parameters.hpp"
+#include "model/semi_infinite.hpp"
 
 namespace dati::model {
 
@@ -33,7 +35,19 @@ struct RayleighCoefficients {
   double alpha = 0.0;  ///< 1/s
   double beta = 0.0;   ///< s
 };
+/// Both ratios 0 gives alpha = beta = 0 whatever the frequencies. Throws std::invalid_argument
+/// (naming rail.damping_*) for a negative ratio, a non-positive or equal pair of frequencies, or
+/// ratios that would need a negative alpha or beta (negative damping of some modes).
 RayleighCoefficients rayleigh_from_ratios(double zeta1, double f1_hz, double zeta2, double f2_hz);
+
+/// The support element on (w_rail over the sleeper, z_s, z_b): pad spring + dashpot rail -> sleeper,
+/// sleeper mass, ballast spring + dashpot sleeper -> ballast, ballast mass, formation spring +
+/// dashpot ballast -> ground. kind = Support, size = 3. Per rail seat, SI.
+ElementMatrices support_element(const PadParams& pad, const SleeperParams& sleeper, const BallastParams& ballast,
+                                const FormationParams& formation);
+/// The ballast shear link (paper eq. 7) on (z_b,i, z_b,i+1): spring + dashpot between neighbouring
+/// ballast masses. kind = BallastShear, size = 2.
+ElementMatrices ballast_shear_element(const BallastParams& ballast);
 
 class Track {
  public:
@@ -51,11 +65,25 @@ class Track {
   /// foundation modulus k = K_series / spacing, N/m^2, used by the semi-infinite ends.
   double support_series_stiffness() const;
   double foundation_modulus() const { return support_series_stiffness() / spacing_; }
+  /// The rail's section (EI, shear flexibility, mass and rotary inertia per length).
+  const BeamSection& rail_section() const { return rail_; }
+  /// The rail's Rayleigh damping coefficients (paper eq. 2-4).
+  const RayleighCoefficients& rail_damping() const { return rayleigh_; }
+  /// The equivalent continuous beam of the semi-infinite ends: rail EI, foundation_modulus(), and the
+  /// mass per length of rail plus sleepers (m_rail + M_s / spacing), which sets the ends' dashpot.
+  EquivalentBeam end_beam() const;
 
   const std::vector<ElementMatrices>& prototypes() const { return prototypes_; }
   const ElementMatrices& prototype(std::int32_t id) const { return prototypes_[static_cast<std::size_t>(id)]; }
 
-  /// Every element once, in track order (DOFs first appear and last appear in increasing order).
+  /// Every element once, in track order: the left end element (unless ends = free); then for each
+  /// sleeper i: its support element, the ballast shear link (i-1, i) (when the ballast has shear
+  /// stiffness or damping), and, for i < sleepers-1, the rail elements of bay i from left to right;
+  /// last the right end element. First appearances of DOFs are strictly increasing in DOF index; last
+  /// appearances are too, except that a sleeper's z_s (last seen in its support element) precedes the
+  /// w, theta of the rail node above it (last seen in the bay's first rail element) — unavoidable with
+  /// the DofMap's numbering; the front stays 5-6 DOFs wide. The view lives on the stack and is valid
+  /// during the call only; nothing is allocated.
   void for_each_element(const std::function<void(const ElementView&)>& visit) const;
   std::int64_t element_count() const;
 
@@ -63,7 +91,8 @@ class Track {
   RailPoint rail_point(double x) const;
 
   /// Rail-sleeper (pad) force at support i, N, positive when the pad is compressed (rail pushes down):
-  /// K_p (w_rail - z_s) + C_p (w_rail' - z_s'). u, v: global displacement and velocity vectors.
+  /// K_p (w_rail - z_s) + C_p (w_rail' - z_s'). u, v: global displacement and velocity vectors
+  /// (size dofs().size()); v may be null (no dashpot force, e.g. a static state).
   double pad_force(std::int64_t i, const double* u, const double* v) const;
   /// Sleeper-ballast force at support i, N, positive in compression: K_b (z_s - z_b) + C_b (...).
   double ballast_force(std::int64_t i, const double* u, const double* v) const;
@@ -72,6 +101,8 @@ class Track {
   DofMap dofs_;
   double spacing_;
   Config config_;
+  BeamSection rail_;
+  RayleighCoefficients rayleigh_;
   std::vector<ElementMatrices> prototypes_;
   // Prototype ids used by the stream, filled by the constructor.
   std::int32_t rail_prototype_ = -1;

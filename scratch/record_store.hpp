@@ -18,6 +18,7 @@
 // mismatch) throws ScratchError naming the path, the offset and the system's message. The scratch
 // file is removed when the store is destroyed, whether after success, error or interruption.
 
+#include <cerrno>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -41,12 +42,24 @@ class ScratchError : public std::runtime_error {
   int errno_;
 };
 
+/// Test hook: I/O faults injected at given block numbers (-1 = none). Checked once per block moved to or
+/// from the file, never per record; leave at its defaults outside tests. Ignored in memory mode.
+struct FaultInjection {
+  std::int64_t fail_write_at_block = -1;   ///< the pwrite of this block fails with errno_value
+  std::int64_t short_write_at_block = -1;  ///< writes half of this block, then fails with errno_value
+  std::int64_t fail_read_at_block = -1;    ///< the pread of this block fails with errno_value
+  std::int64_t short_read_at_block = -1;   ///< the pread of this block returns half of it, then end of file
+  std::int64_t corrupt_block = -1;         ///< this block reaches the file with one byte flipped
+  int errno_value = EIO;                   ///< errno of the injected failures, e.g. ENOSPC or EFBIG
+};
+
 struct StoreOptions {
-  std::filesystem::path directory;          ///< empty = the system temp directory
+  std::filesystem::path directory;                 ///< empty = the system temp directory
   std::size_t block_bytes = std::size_t{1} << 20;  ///< fixed block size, multiple of 4096
-  std::uint64_t memory_budget = 0;          ///< bytes of block buffers; 0 = keep every block in memory
-  bool allow_tmpfs = false;                 ///< refuse a tmpfs/ramfs directory unless set
-  std::string name = "dati";                ///< prefix of the scratch file name
+  std::uint64_t memory_budget = 0;                 ///< bytes of block buffers; 0 = keep every block in memory
+  bool allow_tmpfs = false;                        ///< refuse a tmpfs/ramfs directory unless set
+  std::string name = "dati";                       ///< prefix of the scratch file name
+  FaultInjection faults;                           ///< test hook only (see FaultInjection)
 };
 
 struct StoreStatistics {
@@ -78,6 +91,8 @@ class RecordStore {
   /// Reserves size bytes for a record filled in place (8-byte aligned); valid until the next append
   /// or reserve. The record exists once reserved.
   std::span<std::byte> reserve(std::size_t size);
+  /// Location of the most recently appended or reserved record (for records made with reserve()).
+  RecordLocation last_location() const;
 
   /// Ends writing: flushes every block. Appending afterwards is a logic error.
   void seal();
@@ -94,19 +109,23 @@ class RecordStore {
    public:
     /// The next record, or an empty span (data() == nullptr) after the last.
     std::span<const std::byte> next();
+
    private:
     friend class RecordStore;
     explicit ForwardCursor(RecordStore* store) : store_(store) {}
     RecordStore* store_;
+    std::uint64_t generation_ = 0;  ///< which read_forward()/read_backward() made this cursor
   };
   /// Reads records in reverse append order.
   class BackwardCursor {
    public:
     std::span<const std::byte> next();
+
    private:
     friend class RecordStore;
     explicit BackwardCursor(RecordStore* store) : store_(store) {}
     RecordStore* store_;
+    std::uint64_t generation_ = 0;  ///< which read_forward()/read_backward() made this cursor
   };
   ForwardCursor read_forward();
   BackwardCursor read_backward();
@@ -120,5 +139,13 @@ class RecordStore {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+/// Unlinks every live scratch file of this process (the process-wide registry of scratch paths, the
+/// one piece of global state in dati: a fixed table of pre-formatted C strings guarded by atomics).
+/// Meant for a SIGINT/SIGTERM handler that then calls _exit(): it only calls unlink(2), takes no lock
+/// and allocates nothing. The stores stay usable in memory, but their files are gone.
+void remove_all_scratch_files() noexcept;
+/// Number of scratch files of this process currently registered (for tests and diagnostics).
+std::size_t live_scratch_file_count() noexcept;
 
 }  // namespace dati::scratch

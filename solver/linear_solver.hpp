@@ -58,16 +58,23 @@ struct SolverStatistics {
   std::int64_t solves = 0;                ///< number of solve() calls
 };
 
-/// A non-positive pivot: the matrix is not positive definite, a modelling error.
+/// A non-positive (or non-finite) pivot: the matrix is not positive definite, a modelling error.
+/// what() reads "non-positive pivot -320000 at DOF 17 (sleeper 4)"; with a stream element (frontal
+/// solver) it adds ", eliminated after stream element 52". what_dof is MatrixStream::describe_dof.
 class NonPositivePivot : public std::runtime_error {
  public:
   NonPositivePivot(DofIndex dof, double pivot, const std::string& what_dof);
+  /// element: ordinal of the stream element after whose assembly the DOF was eliminated.
+  NonPositivePivot(DofIndex dof, double pivot, const std::string& what_dof, std::int64_t element);
   DofIndex dof() const { return dof_; }
   double pivot() const { return pivot_; }
+  /// Stream element ordinal, or -1 when the solver does not eliminate element by element.
+  std::int64_t element() const { return element_; }
 
  private:
   DofIndex dof_;
   double pivot_;
+  std::int64_t element_ = -1;
 };
 
 class LinearSolver {

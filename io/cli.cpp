@@ -1,0 +1,323 @@
+#include "io/cli.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+
+#include <boost/program_options.hpp>
+
+#include "io/config.hpp"
+#include "io/default_input.hpp"
+#include "io/errors.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/result_writer.hpp"
+#include "io/summary.hpp"
+#include "io/version.hpp"
+#include "model/track.hpp"
+#include "scratch/record_store.hpp"
+#include "solver/analysis.hpp"
+#include "solver/linear_solver.hpp"
+
+namespace dati::io {
+namespace {
+
+namespace po = boost::program_options;
+
+constexpr const char* kUsage =
+    "usage: dati run [FILE.ini] [--section.key=value ...] [--print-config] [--quiet]\n"
+    "       dati --help | dati run --help | dati --version | dati --help-markdown\n";
+
+std::string version_text() {
+  return std::string("dati ") + kVersion + " (git " + kGitCommit + ", HDF5 " + h5::library_version() + ")\n";
+}
+
+std::string general_help() {
+  return std::string("dati: dynamic analysis of train-track interaction (vertical, time domain).\n\n") + kUsage +
+         "\nCommands:\n"
+         "  run        run the analysis of FILE.ini, or of the embedded default input (the paper's case:\n"
+         "             ICE2 on UIC60 at 160 km/h, examples/paper-ice2.ini) when FILE is omitted\n"
+         "\nOptions:\n"
+         "  --help           this text; `dati run --help` lists every input key\n"
+         "  --version        dati's version and git commit\n"
+         "  --help-markdown  the input reference as Markdown (docs/input.md)\n"
+         "\nExit status: 0 success, 2 input error, 3 numerical failure, 4 I/O failure, 130 interrupted.\n";
+}
+
+std::string run_help() {
+  return std::string("dati run: run one analysis.\n\n") + kUsage +
+         "\nWithout FILE the embedded default input is used (examples/paper-ice2.ini). Any key can be set on the\n"
+         "command line as --section.key=value; the command line overrides the file.\n"
+         "\nOptions:\n"
+         "  --print-config   print the effective configuration as a loadable INI and exit without running\n"
+         "  --quiet          do not print the maxima table\n"
+         "  --help           this text\n"
+         "\nInput keys (--section.key=default [unit]):\n" +
+         format_keys_help();
+}
+
+/// The arguments of `dati run` after parsing.
+struct RunArguments {
+  std::optional<std::string> input_file;
+  std::vector<Assignment> keys;  ///< from --section.key=value, origin "command line"
+  bool help = false;
+  bool print_config = false;
+  bool quiet = false;
+};
+
+/// The [irregularity.N] sections named on the command line, so Boost knows their keys.
+std::vector<std::string> irregularity_sections_in(const std::vector<std::string>& arguments) {
+  std::vector<std::string> sections;
+  for (const auto& argument : arguments) {
+    if (argument.rfind("--irregularity.", 0) != 0) continue;
+    const std::string name = argument.substr(2, argument.find('=') == std::string::npos ? std::string::npos
+                                                                                        : argument.find('=') - 2);
+    const auto dot = name.rfind('.');
+    const std::string section = name.substr(0, dot);
+    if (dot != std::string::npos && section != "irregularity" &&
+        std::find(sections.begin(), sections.end(), section) == sections.end()) {
+      sections.push_back(section);
+    }
+  }
+  return sections;
+}
+
+RunArguments parse_run_arguments(const std::vector<std::string>& arguments) {
+  po::options_description flags;
+  flags.add_options()("help,h", po::bool_switch(), "")("print-config", po::bool_switch(), "")(
+      "quiet", po::bool_switch(), "")("input-file", po::value<std::vector<std::string>>(), "");
+  po::options_description all;
+  all.add(flags).add(config_options(irregularity_sections_in(arguments)));
+  po::positional_options_description positional;
+  positional.add("input-file", -1);
+
+  po::parsed_options parsed(&all);
+  try {
+    parsed = po::command_line_parser(arguments)
+                 .options(all)
+                 .positional(positional)
+                 .style(po::command_line_style::default_style & ~po::command_line_style::allow_guessing)
+                 .allow_unregistered()
+                 .run();
+  } catch (const po::error& e) {
+    throw ConfigError(std::string("command line: ") + e.what());
+  }
+
+  RunArguments result;
+  for (const auto& option : parsed.options) {
+    const std::string value = option.value.empty() ? "" : option.value.front();
+    if (option.string_key == "input-file") {
+      if (result.input_file) {
+        throw ConfigError("command line: " + value + ": a second input file (the first is " + *result.input_file +
+                          "); expected at most one FILE.ini");
+      }
+      result.input_file = value;
+    } else if (option.string_key == "help") {
+      result.help = true;
+    } else if (option.string_key == "print-config") {
+      result.print_config = true;
+    } else if (option.string_key == "quiet") {
+      result.quiet = true;
+    } else if (option.unregistered && option.string_key.find('.') == std::string::npos) {
+      const std::string shown = option.original_tokens.empty() ? option.string_key : option.original_tokens.front();
+      throw ConfigError("command line: " + shown +
+                        ": unknown option; expected FILE.ini, --print-config, --quiet, --help or --section.key=value");
+    } else {
+      // An input key; unknown ones (unregistered) are refused by build_config with a suggestion.
+      result.keys.push_back({option.string_key, value, "command line"});
+    }
+  }
+  return result;
+}
+
+InputSource read_input(const std::optional<std::string>& path) {
+  if (!path) return {kDefaultInputName, std::string(kDefaultInputText)};
+  std::ifstream in(*path, std::ios::binary);
+  if (!in) throw ConfigError(*path + ": cannot read the input file: " + std::strerror(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return {*path, text.str()};
+}
+
+std::string quoted_command_line(const std::vector<std::string>& arguments) {
+  std::string line = "dati";
+  for (const auto& argument : arguments) {
+    const bool plain = !argument.empty() && argument.find_first_of(" \t\"'\\$") == std::string::npos;
+    line += " " + (plain ? argument : "'" + argument + "'");
+  }
+  return line;
+}
+
+/// The output directory must exist before the run starts (nothing is created otherwise).
+void check_output_directory(const std::string& path, const char* key) {
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  std::error_code error;
+  if (!parent.empty() && !std::filesystem::is_directory(parent, error)) {
+    throw IoError(std::string(key) + " = " + path + ": the directory " + parent.string() + " does not exist");
+  }
+}
+
+/// Passes everything to the HDF5 writer and remembers the layout and the steps, for the report.
+class RecordingSink : public solver::ResultSink {
+ public:
+  explicit RecordingSink(solver::ResultSink& target) : target_(target) {}
+  void begin(const solver::RunLayout& layout) override {
+    layout_ = layout;
+    target_.begin(layout);
+  }
+  void static_field(const solver::TrackField& field) override { target_.static_field(field); }
+  void step(const solver::StepRecord& record) override {
+    target_.step(record);
+    ++steps_;
+  }
+  void envelopes(const solver::Envelopes& envelopes) override { target_.envelopes(envelopes); }
+  void end(const solver::RunSummary& summary) override { target_.end(summary); }
+  const solver::RunLayout& layout() const { return layout_; }
+  std::int64_t steps() const { return steps_; }
+
+ private:
+  solver::ResultSink& target_;
+  solver::RunLayout layout_;
+  std::int64_t steps_ = 0;
+};
+
+int execute_run(const model::Config& config, const InputSource& input, const std::vector<std::string>& arguments,
+                bool quiet, std::ostream& out) {
+  const auto started = std::chrono::steady_clock::now();
+  auto elapsed = [&started] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
+
+  // Everything that can refuse the input happens before the first file is created.
+  std::optional<model::Track> track;
+  std::unique_ptr<solver::LinearSolver> linear_solver;
+  try {
+    track.emplace(config);
+    linear_solver = solver::make_linear_solver(config.solver);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(input.name + ": " + e.what());
+  }
+  check_output_directory(config.output.file, "output.file");
+  if (!config.output.summary.empty()) check_output_directory(config.output.summary, "output.summary");
+
+  ResultProvenance provenance{input.name, input.text, format_config(config), quoted_command_line(arguments)};
+  Hdf5ResultWriter writer(config.output.file, provenance);
+  RecordingSink sink(writer);
+
+  RunReport report;
+  report.input_name = input.name;
+  report.output_file = config.output.file;
+  try {
+    if (config.analysis.type == model::AnalysisType::Static) {
+      report.summary = solver::run_static_analysis(config, *track, *linear_solver, sink);
+    } else {
+      report.summary = solver::run_dynamic_analysis(config, *track, *linear_solver, sink, solver::RunControl{});
+    }
+    writer.close();
+  } catch (const std::exception& e) {
+    writer.fail(e.what());
+    writer.close();
+    if (!config.output.summary.empty()) {
+      report.layout = sink.layout();
+      report.summary.steps = sink.steps();
+      report.summary.solver = linear_solver->statistics();
+      report.status = "failed";
+      report.error = e.what();
+      report.wall_seconds = elapsed();
+      report.peak_rss_bytes = peak_rss_bytes();
+      try {
+        write_summary(config.output.summary, summary_json(config, report));
+      } catch (const std::exception&) {
+        // The original failure is the one to report.
+      }
+    }
+    throw;
+  }
+  report.layout = sink.layout();
+  report.status = status_word(report.summary.status);
+  report.wall_seconds = elapsed();
+  report.peak_rss_bytes = peak_rss_bytes();
+  if (!config.output.summary.empty()) write_summary(config.output.summary, summary_json(config, report));
+  if (!quiet) out << format_maxima_table(report);
+  return report.summary.status == solver::RunStatus::Interrupted ? kExitInterrupted : kExitSuccess;
+}
+
+int run_command(const std::vector<std::string>& arguments, std::ostream& out) {
+  const RunArguments parsed = parse_run_arguments(arguments);
+  if (parsed.help) {
+    out << run_help();
+    return kExitSuccess;
+  }
+  const InputSource input = read_input(parsed.input_file);
+  const model::Config config = parse_config(input, parsed.keys);
+  if (parsed.print_config) {
+    out << format_config(config);
+    return kExitSuccess;
+  }
+  std::vector<std::string> full{"run"};
+  full.insert(full.end(), arguments.begin(), arguments.end());
+  return execute_run(config, input, full, parsed.quiet, out);
+}
+
+}  // namespace
+
+int run_cli(const std::vector<std::string>& arguments, std::ostream& out, std::ostream& err) {
+  if (arguments.empty()) {
+    err << kUsage;
+    return kExitInputError;
+  }
+  const std::string& command = arguments.front();
+  const std::vector<std::string> rest(arguments.begin() + 1, arguments.end());
+  if (command == "--help" || command == "-h" || command == "help") {
+    out << general_help();
+    return kExitSuccess;
+  }
+  if (command == "--version") {
+    out << version_text();
+    return kExitSuccess;
+  }
+  if (command == "--help-markdown") {
+    out << format_keys_markdown();
+    return kExitSuccess;
+  }
+  if (command == "run") return run_command(rest, out);
+  throw ConfigError("command line: " + command + ": unknown command; expected run, --help or --version");
+}
+
+int report_failure(const std::exception_ptr& failure, std::ostream& err) noexcept {
+  auto say = [&err](const std::string& message) {
+    std::string line = message;
+    std::replace(line.begin(), line.end(), '\n', ' ');
+    err << "dati: " << line << '\n';
+  };
+  try {
+    std::rethrow_exception(failure);
+  } catch (const ConfigError& e) {
+    say(e.what());
+    return kExitInputError;
+  } catch (const solver::NumericalFailure& e) {
+    say(std::string("numerical failure: ") + e.what());
+    return kExitNumericalFailure;
+  } catch (const solver::NonPositivePivot& e) {
+    say(std::string("numerical failure: ") + e.what());
+    return kExitNumericalFailure;
+  } catch (const IoError& e) {
+    say(std::string("I/O failure: ") + e.what());
+    return kExitIoFailure;
+  } catch (const scratch::ScratchError& e) {
+    say(std::string("I/O failure: ") + e.what());
+    return kExitIoFailure;
+  } catch (const std::exception& e) {
+    say(std::string("internal error: ") + e.what());
+    return kExitInternalError;
+  } catch (...) {
+    say("internal error: unknown exception");
+    return kExitInternalError;
+  }
+}
+
+}  // namespace dati::io

@@ -1,0 +1,956 @@
+#include "io/config.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <string_view>
+#include <system_error>
+#include <utility>
+
+#include <boost/program_options.hpp>
+
+#include "io/version.hpp"
+#include "model/irregularity.hpp"
+#include "model/train.hpp"
+
+namespace dati::io {
+namespace {
+
+namespace po = boost::program_options;
+using model::Config;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string_view trim(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t\r\n");
+  if (first == std::string_view::npos) return {};
+  const auto last = s.find_last_not_of(" \t\r\n");
+  return s.substr(first, last - first + 1);
+}
+
+// ----------------------------------------------------------------------------------------------
+// Values: how one kind of value is read, checked and written back.
+
+/// Reads a finite double from the whole of `text` (an optional leading '+' is accepted).
+std::optional<double> read_real(std::string_view text) {
+  const bool plus = !text.empty() && text.front() == '+';
+  if (plus) text.remove_prefix(1);
+  if (text.empty() || (plus && text.front() == '-')) return std::nullopt;
+  double value = 0.0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc{} || end != text.data() + text.size() || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+std::optional<std::int64_t> read_integer(std::string_view text) {
+  const bool plus = !text.empty() && text.front() == '+';
+  if (plus) text.remove_prefix(1);
+  if (text.empty() || (plus && text.front() == '-')) return std::nullopt;
+  std::int64_t value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc{} || end != text.data() + text.size()) return std::nullopt;
+  return value;
+}
+
+/// An interval of the reals; infinite ends are open.
+struct Range {
+  double min = -kInf;
+  bool min_closed = false;
+  double max = kInf;
+  bool max_closed = false;
+
+  bool contains(double x) const {
+    const bool above = min_closed ? x >= min : x > min;
+    const bool below = max_closed ? x <= max : x < max;
+    return above && below;
+  }
+  std::string describe() const {
+    const bool has_min = std::isfinite(min);
+    const bool has_max = std::isfinite(max);
+    if (!has_min && !has_max) return "";
+    if (has_min && !has_max) return std::string(min_closed ? ">= " : "> ") + format_real(min);
+    if (!has_min) return std::string(max_closed ? "<= " : "< ") + format_real(max);
+    return std::string("in ") + (min_closed ? "[" : "(") + format_real(min) + ", " + format_real(max) +
+           (max_closed ? "]" : ")");
+  }
+};
+
+constexpr Range kPositive{0.0, false, kInf, false};
+constexpr Range kNonNegative{0.0, true, kInf, false};
+constexpr Range kAnyReal{};
+constexpr Range kRatio{0.0, true, 1.0, false};           // a damping ratio, [0, 1)
+constexpr Range kShearCoefficient{0.0, false, 1.0, true};  // kappa, (0, 1]
+constexpr Range kNewmarkGamma{0.5, true, kInf, false};   // unconditional stability needs gamma >= 1/2
+
+std::string real_words(const Range& range) {
+  const std::string bound = range.describe();
+  return bound.empty() ? "a real number" : "a real number " + bound;
+}
+
+/// How a value of type T is read from and written to text. `parse` returns "" or the reason for
+/// refusing (without the unit, which the key adds).
+template <class T>
+struct Codec {
+  std::string allowed;
+  std::function<std::string(std::string_view, T&)> parse;
+  std::function<std::string(const T&)> print;
+};
+
+Codec<double> real(Range range) {
+  const std::string words = real_words(range);
+  return {words,
+          [range, words](std::string_view text, double& out) -> std::string {
+            const auto value = read_real(text);
+            if (!value) return "not a real number; expected " + words;
+            if (!range.contains(*value)) return "out of range; expected " + words;
+            out = *value;
+            return "";
+          },
+          [](const double& value) { return format_real(value); }};
+}
+
+template <class Int>
+Codec<Int> integer(std::int64_t minimum) {
+  const std::int64_t maximum = std::numeric_limits<Int>::max();
+  const std::string words = "an integer >= " + std::to_string(minimum);
+  return {words,
+          [minimum, maximum, words](std::string_view text, Int& out) -> std::string {
+            const auto value = read_integer(text);
+            if (!value) return "not an integer; expected " + words;
+            if (*value < minimum || *value > maximum) {
+              return "out of range; expected " + words + (*value > maximum ? " and <= " + std::to_string(maximum) : "");
+            }
+            out = static_cast<Int>(*value);
+            return "";
+          },
+          [](const Int& value) { return std::to_string(value); }};
+}
+
+template <class E>
+Codec<E> words(std::vector<std::pair<std::string, E>> table) {
+  std::string allowed;
+  for (const auto& [word, value] : table) allowed += (allowed.empty() ? "" : " | ") + word;
+  return {allowed,
+          [table, allowed](std::string_view text, E& out) -> std::string {
+            for (const auto& [word, value] : table) {
+              if (text == word) {
+                out = value;
+                return "";
+              }
+            }
+            return "unknown word; expected one of " + allowed;
+          },
+          [table](const E& value) -> std::string {
+            for (const auto& [word, candidate] : table) {
+              if (candidate == value) return word;
+            }
+            return "?";
+          }};
+}
+
+/// A string restricted to a list of words (the irregularity types, which model/ owns).
+Codec<std::string> word_string(const std::vector<std::string>& list) {
+  std::string allowed;
+  for (const auto& word : list) allowed += (allowed.empty() ? "" : " | ") + word;
+  return {allowed,
+          [list, allowed](std::string_view text, std::string& out) -> std::string {
+            if (std::find(list.begin(), list.end(), text) == list.end()) {
+              return "unknown word; expected one of " + allowed;
+            }
+            out = std::string(text);
+            return "";
+          },
+          [](const std::string& value) { return value; }};
+}
+
+Codec<std::string> text(bool allow_empty) {
+  const std::string allowed = allow_empty ? "any text (may be empty)" : "any non-empty text";
+  return {allowed,
+          [allow_empty, allowed](std::string_view value, std::string& out) -> std::string {
+            if (!allow_empty && value.empty()) return "empty; expected " + allowed;
+            out = std::string(value);
+            return "";
+          },
+          [](const std::string& value) { return value; }};
+}
+
+Codec<std::vector<double>> real_list(Range range) {
+  const std::string bound = range.describe();
+  const std::string allowed =
+      "a comma-separated list of real numbers" + (bound.empty() ? "" : " " + bound) + " (may be empty)";
+  return {allowed,
+          [range, allowed](std::string_view value, std::vector<double>& out) -> std::string {
+            std::vector<double> list;
+            if (!value.empty()) {
+              std::size_t begin = 0;
+              while (true) {
+                const std::size_t comma = value.find(',', begin);
+                const std::string_view item =
+                    trim(value.substr(begin, comma == std::string_view::npos ? std::string_view::npos : comma - begin));
+                const auto number = read_real(item);
+                const std::string position = "item " + std::to_string(list.size() + 1);
+                if (!number) return position + " '" + std::string(item) + "' is not a real number; expected " + allowed;
+                if (!range.contains(*number)) return position + " is out of range; expected " + allowed;
+                list.push_back(*number);
+                if (comma == std::string_view::npos) break;
+                begin = comma + 1;
+              }
+            }
+            out = std::move(list);
+            return "";
+          },
+          [](const std::vector<double>& list) {
+            std::string joined;
+            for (const double x : list) joined += (joined.empty() ? "" : ", ") + format_real(x);
+            return joined;
+          }};
+}
+
+Codec<std::optional<double>> real_or_auto() {
+  const std::string allowed = "auto | a real number";
+  return {allowed,
+          [allowed](std::string_view text, std::optional<double>& out) -> std::string {
+            if (text == "auto") {
+              out.reset();
+              return "";
+            }
+            const auto value = read_real(text);
+            if (!value) return "not a real number nor auto; expected " + allowed;
+            out = *value;
+            return "";
+          },
+          [](const std::optional<double>& value) { return value ? format_real(*value) : std::string("auto"); }};
+}
+
+/// Bytes: a non-negative integer with an optional K, M or G suffix (powers of 1024).
+Codec<std::uint64_t> bytes() {
+  const std::string allowed = "a non-negative integer with an optional K, M or G suffix (x 1024, 1024^2, 1024^3)";
+  return {allowed,
+          [allowed](std::string_view text, std::uint64_t& out) -> std::string {
+            std::uint64_t multiplier = 1;
+            if (!text.empty()) {
+              switch (text.back()) {
+                case 'K': case 'k': multiplier = std::uint64_t{1} << 10; break;
+                case 'M': case 'm': multiplier = std::uint64_t{1} << 20; break;
+                case 'G': case 'g': multiplier = std::uint64_t{1} << 30; break;
+                default: break;
+              }
+              if (multiplier != 1) text.remove_suffix(1);
+            }
+            std::uint64_t value = 0;
+            if (!text.empty() && text.front() == '+') text.remove_prefix(1);
+            const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+            if (text.empty() || error == std::errc::invalid_argument || end != text.data() + text.size()) {
+              return "not a byte count; expected " + allowed;
+            }
+            if (error == std::errc::result_out_of_range ||
+                value > std::numeric_limits<std::uint64_t>::max() / multiplier) {
+              return "too large; expected " + allowed;
+            }
+            out = value * multiplier;
+            return "";
+          },
+          [](const std::uint64_t& value) {
+            // The largest exact suffix, so that 64M prints as 64M.
+            const char* suffix[] = {"", "K", "M", "G"};
+            std::uint64_t shown = value;
+            int level = 0;
+            while (level < 3 && shown != 0 && shown % 1024 == 0) {
+              shown /= 1024;
+              ++level;
+            }
+            return std::to_string(shown) + suffix[level];
+          }};
+}
+
+// ----------------------------------------------------------------------------------------------
+// Bindings: where a key's value lives in the Config.
+
+template <class T>
+struct Binding {
+  std::function<T&(Config&, std::size_t)> get;
+  std::function<const T&(const Config&, std::size_t)> get_const;
+};
+
+template <class Section, class T>
+Binding<T> field(Section Config::*section, T Section::*member) {
+  return {[section, member](Config& c, std::size_t) -> T& { return (c.*section).*member; },
+          [section, member](const Config& c, std::size_t) -> const T& { return (c.*section).*member; }};
+}
+
+template <class T>
+Binding<T> irregularity_field(T model::IrregularityParams::*member) {
+  return {[member](Config& c, std::size_t i) -> T& { return c.irregularities.at(i).*member; },
+          [member](const Config& c, std::size_t i) -> const T& { return c.irregularities.at(i).*member; }};
+}
+
+template <class T>
+KeySpec key(const char* section, const char* name, const char* unit, Binding<T> binding, Codec<T> codec,
+            const char* help) {
+  KeySpec spec;
+  spec.section = section;
+  spec.key = name;
+  spec.unit = unit;
+  spec.allowed = codec.allowed;
+  spec.help = help;
+  spec.parse = [binding, parse = codec.parse, unit = std::string(unit)](Config& c, std::size_t i,
+                                                                         const std::string& value) {
+    T parsed = binding.get_const(c, i);
+    std::string refusal = parse(value, parsed);
+    if (!refusal.empty()) return unit.empty() ? refusal : refusal + " (" + unit + ")";
+    binding.get(c, i) = std::move(parsed);
+    return std::string();
+  };
+  spec.print = [binding, print = codec.print](const Config& c, std::size_t i) { return print(binding.get_const(c, i)); };
+  return spec;
+}
+
+std::vector<KeySpec> make_schema() {
+  using namespace model;
+  const auto irr = kIrregularitySection;
+  // One line per key. The default of every key is the member initialiser in model/parameters.hpp.
+  return {
+      key("analysis", "type", "", field(&Config::analysis, &AnalysisParams::type),
+          words<AnalysisType>({{"dynamic", AnalysisType::Dynamic}, {"static", AnalysisType::Static}}),
+          "dynamic: the train runs over the track (Newmark); static: its static wheel loads at their start positions"),
+      key("analysis", "start", "", field(&Config::analysis, &AnalysisParams::start),
+          words<StartState>({{"static", StartState::Static}, {"rest", StartState::Rest}}),
+          "dynamic runs: start from static equilibrium under the train's weight, or at rest with the load dropped on"),
+
+      key("track", "sleepers", "", field(&Config::track, &TrackParams::sleepers), integer<std::int64_t>(3),
+          "number of supports (sleepers) in the finite track; sleeper i is at x = i * sleeper_spacing"),
+      key("track", "sleeper_spacing", "m", field(&Config::track, &TrackParams::sleeper_spacing), real(kPositive),
+          "distance between consecutive sleepers"),
+      key("track", "elements_per_bay", "", field(&Config::track, &TrackParams::elements_per_bay), integer<int>(1),
+          "rail beam elements between two supports"),
+      key("track", "ends", "", field(&Config::track, &TrackParams::ends),
+          words<TrackEnds>({{"semi-infinite", TrackEnds::SemiInfinite},
+                            {"clamped", TrackEnds::Clamped},
+                            {"free", TrackEnds::Free}}),
+          "boundary of the rail at both ends: semi-infinite boundary elements, clamped (w = theta = 0) or free"),
+
+      key("rail", "beam", "", field(&Config::rail, &RailParams::beam),
+          words<BeamTheory>({{"timoshenko", BeamTheory::Timoshenko}, {"euler-bernoulli", BeamTheory::EulerBernoulli}}),
+          "rail beam theory: timoshenko (shear deformation + rotary inertia) or euler-bernoulli"),
+      key("rail", "youngs_modulus", "Pa", field(&Config::rail, &RailParams::youngs_modulus), real(kPositive),
+          "Young's modulus E of the rail steel"),
+      key("rail", "shear_modulus", "Pa", field(&Config::rail, &RailParams::shear_modulus), real(kPositive),
+          "shear modulus G of the rail steel"),
+      key("rail", "area", "m^2", field(&Config::rail, &RailParams::area), real(kPositive),
+          "cross-section area A of the rail"),
+      key("rail", "second_moment", "m^4", field(&Config::rail, &RailParams::second_moment), real(kPositive),
+          "second moment of area I of the rail (vertical bending)"),
+      key("rail", "shear_coefficient", "", field(&Config::rail, &RailParams::shear_coefficient),
+          real(kShearCoefficient), "Timoshenko shear coefficient kappa (shear area = kappa A)"),
+      key("rail", "mass_per_length", "kg/m", field(&Config::rail, &RailParams::mass_per_length), real(kPositive),
+          "rail mass per unit length"),
+      key("rail", "damping_ratio_1", "", field(&Config::rail, &RailParams::damping_ratio_1), real(kRatio),
+          "Rayleigh damping of the rail: modal damping ratio at damping_frequency_1 (paper eq. 2-4)"),
+      key("rail", "damping_frequency_1", "Hz", field(&Config::rail, &RailParams::damping_frequency_1),
+          real(kPositive), "frequency of the first Rayleigh damping ratio"),
+      key("rail", "damping_ratio_2", "", field(&Config::rail, &RailParams::damping_ratio_2), real(kRatio),
+          "Rayleigh damping of the rail: modal damping ratio at damping_frequency_2"),
+      key("rail", "damping_frequency_2", "Hz", field(&Config::rail, &RailParams::damping_frequency_2),
+          real(kPositive), "frequency of the second Rayleigh damping ratio (> damping_frequency_1)"),
+
+      key("pad", "stiffness", "N/m", field(&Config::pad, &PadParams::stiffness), real(kPositive),
+          "rail pad stiffness per rail seat"),
+      key("pad", "damping", "N s/m", field(&Config::pad, &PadParams::damping), real(kNonNegative),
+          "rail pad damping per rail seat"),
+
+      key("sleeper", "model", "", field(&Config::sleeper, &SleeperParams::model),
+          words<SleeperModel>({{"rigid", SleeperModel::Rigid}, {"beam", SleeperModel::Beam}}),
+          "rigid: lumped sleeper mass; beam: half sleeper as a Timoshenko beam on a visco-elastic foundation"),
+      key("sleeper", "mass", "kg", field(&Config::sleeper, &SleeperParams::mass), real(kPositive),
+          "sleeper mass per rail seat (half a sleeper)"),
+
+      key("ballast", "mass", "kg", field(&Config::ballast, &BallastParams::mass), real(kPositive),
+          "vibrating ballast mass per rail seat"),
+      key("ballast", "stiffness", "N/m", field(&Config::ballast, &BallastParams::stiffness), real(kPositive),
+          "ballast stiffness, sleeper to ballast mass, per rail seat"),
+      key("ballast", "damping", "N s/m", field(&Config::ballast, &BallastParams::damping), real(kNonNegative),
+          "ballast damping, sleeper to ballast mass, per rail seat"),
+      key("ballast", "shear_stiffness", "N/m", field(&Config::ballast, &BallastParams::shear_stiffness),
+          real(kNonNegative), "shear (interlocking) stiffness between neighbouring ballast masses (paper eq. 7)"),
+      key("ballast", "shear_damping", "N s/m", field(&Config::ballast, &BallastParams::shear_damping),
+          real(kNonNegative), "shear damping between neighbouring ballast masses"),
+
+      key("formation", "stiffness", "N/m", field(&Config::formation, &FormationParams::stiffness), real(kPositive),
+          "formation (subgrade) stiffness, ballast mass to ground, per rail seat"),
+      key("formation", "damping", "N s/m", field(&Config::formation, &FormationParams::damping),
+          real(kNonNegative), "formation damping, ballast mass to ground, per rail seat"),
+
+      key("vehicle", "model", "", field(&Config::vehicle, &VehicleParams::model),
+          words<VehicleModel>({{"half-car", VehicleModel::HalfCar}, {"moving-force", VehicleModel::MovingForce}}),
+          "half-car: 10-DOF vehicles of the paper; moving-force: constant wheel loads (validation)"),
+      key("vehicle", "wheel_loads", "N", field(&Config::vehicle, &VehicleParams::wheel_loads), real_list(kPositive),
+          "moving-force only: the load of each wheel on the single rail"),
+      key("vehicle", "wheel_offsets", "m", field(&Config::vehicle, &VehicleParams::wheel_offsets),
+          real_list(kNonNegative), "moving-force only: distance of each wheel behind the leading wheel, one per load"),
+      key("vehicle", "count", "", field(&Config::vehicle, &VehicleParams::count), integer<int>(1),
+          "number of half-car vehicles in the train"),
+      key("vehicle", "length", "m", field(&Config::vehicle, &VehicleParams::length), real(kPositive),
+          "distance between the centres of consecutive vehicles"),
+      key("vehicle", "carbody_mass", "kg", field(&Config::vehicle, &VehicleParams::carbody_mass), real(kPositive),
+          "carbody mass, whole vehicle"),
+      key("vehicle", "carbody_pitch_inertia", "kg m^2",
+          field(&Config::vehicle, &VehicleParams::carbody_pitch_inertia), real(kPositive),
+          "carbody pitch moment of inertia, whole vehicle"),
+      key("vehicle", "bogie_mass", "kg", field(&Config::vehicle, &VehicleParams::bogie_mass), real(kPositive),
+          "mass of one bogie frame"),
+      key("vehicle", "bogie_pitch_inertia", "kg m^2", field(&Config::vehicle, &VehicleParams::bogie_pitch_inertia),
+          real(kPositive), "pitch moment of inertia of one bogie frame"),
+      key("vehicle", "wheelset_mass", "kg", field(&Config::vehicle, &VehicleParams::wheelset_mass), real(kPositive),
+          "mass of one wheelset (both wheels)"),
+      key("vehicle", "primary_stiffness", "N/m", field(&Config::vehicle, &VehicleParams::primary_stiffness),
+          real(kPositive), "primary suspension stiffness per wheelset (both sides)"),
+      key("vehicle", "primary_damping", "N s/m", field(&Config::vehicle, &VehicleParams::primary_damping),
+          real(kNonNegative), "primary suspension damping per wheelset (both sides)"),
+      key("vehicle", "secondary_stiffness", "N/m", field(&Config::vehicle, &VehicleParams::secondary_stiffness),
+          real(kPositive), "secondary suspension stiffness per bogie (both sides)"),
+      key("vehicle", "secondary_damping", "N s/m", field(&Config::vehicle, &VehicleParams::secondary_damping),
+          real(kNonNegative), "secondary suspension damping per bogie (both sides)"),
+      key("vehicle", "bogie_spacing", "m", field(&Config::vehicle, &VehicleParams::bogie_spacing), real(kPositive),
+          "distance between the two bogie centres of a vehicle"),
+      key("vehicle", "wheelbase", "m", field(&Config::vehicle, &VehicleParams::wheelbase), real(kPositive),
+          "distance between the two axles of a bogie"),
+      key("vehicle", "speed", "m/s", field(&Config::vehicle, &VehicleParams::speed), real(kNonNegative),
+          "train speed, towards +x"),
+      key("vehicle", "start_position", "m", field(&Config::vehicle, &VehicleParams::start_position), real_or_auto(),
+          "x of the leading wheel at t = 0; auto: the last wheel two sleeper spacings into the track"),
+
+      key("contact", "model", "", field(&Config::contact, &ContactParams::model),
+          words<ContactModel>({{"hertz", ContactModel::Hertz}, {"linear", ContactModel::Linear}}),
+          "wheel-rail contact law: hertz f = C_H d^1.5 or linear f = K_H d (both zero when d <= 0)"),
+      key("contact", "hertz_coefficient", "N/m^1.5", field(&Config::contact, &ContactParams::hertz_coefficient),
+          real(kNonNegative), "Hertz coefficient C_H; 0: derived from wheel_radius (Zhai: G = 4.57 R^-0.149 1e-8)"),
+      key("contact", "wheel_radius", "m", field(&Config::contact, &ContactParams::wheel_radius), real(kPositive),
+          "wheel rolling radius"),
+      key("contact", "linear_stiffness", "N/m", field(&Config::contact, &ContactParams::linear_stiffness),
+          real(kPositive), "contact stiffness K_H of the linear contact law"),
+
+      key("time", "step", "s", field(&Config::time, &TimeParams::step), real(kPositive), "time step"),
+      key("time", "duration", "s", field(&Config::time, &TimeParams::duration), real(kNonNegative),
+          "simulated time; 0: until the last wheel is two sleeper spacings past the middle sleeper"),
+      key("time", "newmark_beta", "", field(&Config::time, &TimeParams::newmark_beta), real(kPositive),
+          "Newmark beta; unconditionally stable for beta >= (1/2 + gamma)^2 / 4"),
+      key("time", "newmark_gamma", "", field(&Config::time, &TimeParams::newmark_gamma), real(kNewmarkGamma),
+          "Newmark gamma; 1/2 (with beta = 1/4: average acceleration, no numerical damping)"),
+
+      key("solver", "type", "", field(&Config::solver, &SolverParams::type),
+          words<SolverType>({{"frontal", SolverType::Frontal}, {"band", SolverType::Band}, {"cholmod", SolverType::Cholmod}}),
+          "linear solver: frontal (out-of-core capable), band (in-core variable band) or cholmod (reference)"),
+      key("solver", "scratch_dir", "", field(&Config::solver, &SolverParams::scratch_dir), text(true),
+          "directory of the frontal solver's scratch file; empty: the system temp directory"),
+      key("solver", "memory_budget", "bytes", field(&Config::solver, &SolverParams::memory_budget), bytes(),
+          "bytes of factor buffers the frontal solver may hold; 0: keep the whole factor in memory"),
+      key("solver", "window_tolerance", "", field(&Config::solver, &SolverParams::window_tolerance),
+          real(kNonNegative), "active-window time steps on long tracks; 0: a full solve every step"),
+
+      key("output", "file", "", field(&Config::output, &OutputParams::file), text(false),
+          "HDF5 result file (overwritten)"),
+      key("output", "summary", "", field(&Config::output, &OutputParams::summary), text(true),
+          "JSON summary file written at the end of the run; empty: none"),
+
+      key(irr, "type", "", irregularity_field(&IrregularityParams::type), word_string(irregularity_types()),
+          "shape of the rail irregularity"),
+      key(irr, "start", "m", irregularity_field(&IrregularityParams::start), real(kAnyReal),
+          "x where the irregularity begins"),
+      key(irr, "length", "m", irregularity_field(&IrregularityParams::length), real(kPositive),
+          "length of the irregularity along the track"),
+      key(irr, "depth", "m", irregularity_field(&IrregularityParams::depth), real(kAnyReal),
+          "depth of the irregularity; > 0 lowers the rail surface (a dip)"),
+  };
+}
+
+/// The order of the sections in printed output.
+std::vector<std::string> section_order(const std::vector<KeySpec>& schema) {
+  std::vector<std::string> order;
+  for (const auto& spec : schema) {
+    if (std::find(order.begin(), order.end(), spec.section) == order.end()) order.push_back(spec.section);
+  }
+  return order;
+}
+
+// ----------------------------------------------------------------------------------------------
+// Names: which key a full name is, and a suggestion for a name that is none.
+
+/// "irregularity.12" -> 12; anything else (including irregularity.0, irregularity.x) -> nullopt.
+std::optional<std::int64_t> irregularity_number(std::string_view section) {
+  constexpr std::string_view prefix = "irregularity.";
+  if (section.substr(0, prefix.size()) != prefix) return std::nullopt;
+  const std::string_view digits = section.substr(prefix.size());
+  if (digits.empty() || digits.size() > 9 || digits.front() == '0' ||
+      !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    return std::nullopt;
+  }
+  return read_integer(digits);
+}
+
+struct NameParts {
+  std::string section;  ///< "" for a key outside any section
+  std::string key;
+};
+NameParts split_name(const std::string& name) {
+  const auto dot = name.rfind('.');
+  if (dot == std::string::npos) return {"", name};
+  return {name.substr(0, dot), name.substr(dot + 1)};
+}
+
+/// The schema entry of a full name, or nullptr.
+const KeySpec* find_key(const std::string& name) {
+  const NameParts parts = split_name(name);
+  const bool irregularity = irregularity_number(parts.section).has_value();
+  for (const auto& spec : config_schema()) {
+    if (spec.key != parts.key) continue;
+    if (irregularity ? spec.per_irregularity() : spec.section == parts.section) return &spec;
+  }
+  return nullptr;
+}
+
+/// The printed value of a key of the Config, by full name (for the cross-key messages).
+std::string field_text(const Config& config, const std::string& name) {
+  const KeySpec* spec = find_key(name);
+  return spec ? spec->print(config, 0) : std::string();
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+/// Why `name` is not a key, with a suggestion: "unknown key; did you mean track.sleepers?".
+std::string unknown_key_reason(const std::string& name) {
+  const NameParts parts = split_name(name);
+  const bool irregularity_like = parts.section.rfind("irregularity", 0) == 0;
+  if (irregularity_like && !irregularity_number(parts.section)) {
+    return "unknown section [" + parts.section + "]; irregularity sections are [irregularity.N], N an integer >= 1";
+  }
+  const std::string instance = irregularity_like ? parts.section : "irregularity.1";
+  std::string best;
+  std::size_t best_distance = std::numeric_limits<std::size_t>::max();
+  std::string same_key;  // the same key in another section ("track.mass" -> "sleeper.mass")
+  bool section_known = false;
+  for (const auto& spec : config_schema()) {
+    const std::string candidate = spec.per_irregularity() ? instance + "." + spec.key : spec.name();
+    const std::string candidate_section = spec.per_irregularity() ? instance : spec.section;
+    if (candidate_section == parts.section) section_known = true;
+    const std::size_t distance = edit_distance(name, candidate);
+    if (distance < best_distance) {
+      best_distance = distance;
+      best = candidate;
+    }
+    if (spec.key == parts.key && same_key.empty()) same_key = candidate;
+  }
+  const std::size_t threshold = 2 + name.size() / 8;
+  std::string reason = section_known || parts.section.empty() ? "unknown key" : "unknown section [" + parts.section + "]";
+  if (best_distance <= threshold) return reason + "; did you mean " + best + "?";
+  if (!same_key.empty()) return reason + "; did you mean " + same_key + "?";
+  if (section_known) {
+    std::string keys;
+    for (const auto& spec : config_schema()) {
+      if (spec.section == parts.section || (irregularity_like && spec.per_irregularity())) {
+        keys += (keys.empty() ? "" : ", ") + spec.key;
+      }
+    }
+    return reason + "; [" + parts.section + "] has " + keys;
+  }
+  std::string sections;
+  for (const auto& section : section_order(config_schema())) sections += (sections.empty() ? "" : ", ") + section;
+  return reason + "; the sections are " + sections;
+}
+
+/// Values are shown as written; an empty value as "" so that the message stays readable, and
+/// control characters escaped so that it stays on one line.
+std::string shown(const std::string& value) {
+  if (value.empty()) return "\"\"";
+  std::string out;
+  for (const char c : value) {
+    if (c == '\n') out += "\\n";
+    else if (c == '\r') out += "\\r";
+    else if (c == '\t') out += "\\t";
+    else out += c;
+  }
+  return out;
+}
+
+[[noreturn]] void refuse(const std::string& origin, const std::string& name, const std::string& value,
+                         const std::string& reason) {
+  throw ConfigError(origin + ": " + name + " = " + shown(value) + ": " + reason);
+}
+
+// ----------------------------------------------------------------------------------------------
+// The pre-scan of an INI text: Boost's syntax, with line numbers.
+
+struct ScannedLine {
+  std::string name;
+  std::string value;
+  int line = 0;
+};
+
+std::vector<ScannedLine> scan_ini(const InputSource& source) {
+  std::vector<ScannedLine> lines;
+  std::string prefix;
+  std::istringstream in(source.text);
+  std::string raw;
+  int number = 0;
+  while (std::getline(in, raw)) {
+    ++number;
+    std::string_view line = raw;
+    if (const auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
+    line = trim(line);
+    if (line.empty()) continue;
+    const std::string origin = source.name + ":" + std::to_string(number);
+    if (line.front() == '[' && line.back() == ']') {
+      const std::string section(line.substr(1, line.size() - 2));
+      if (section.empty() || section != trim(section) || section.find_first_of(" \t=") != std::string::npos) {
+        throw ConfigError(origin + ": [" + section + "]: malformed section header; expected [name] without blanks");
+      }
+      prefix = section.back() == '.' ? section : section + ".";
+      continue;
+    }
+    const auto equals = line.find('=');
+    if (equals == std::string_view::npos) {
+      throw ConfigError(origin + ": " + std::string(line) + ": not an INI line; expected 'key = value' or '[section]'");
+    }
+    lines.push_back({prefix + std::string(trim(line.substr(0, equals))), std::string(trim(line.substr(equals + 1))),
+                     number});
+  }
+  return lines;
+}
+
+std::vector<std::string> irregularity_sections_of(const std::vector<std::string>& names) {
+  std::map<std::int64_t, std::string> sections;
+  for (const auto& name : names) {
+    const NameParts parts = split_name(name);
+    if (const auto n = irregularity_number(parts.section)) sections.emplace(*n, parts.section);
+  }
+  std::vector<std::string> ordered;
+  for (const auto& [n, section] : sections) ordered.push_back(section);
+  return ordered;
+}
+
+// ----------------------------------------------------------------------------------------------
+// Cross-key checks.
+
+class Origins {
+ public:
+  Origins(const std::map<std::string, Assignment>& given, std::string input_name)
+      : given_(given), input_name_(std::move(input_name)) {}
+  /// Where a key was set, or the input's name for a default.
+  std::string origin(const std::string& name) const {
+    const auto it = given_.find(name);
+    return it == given_.end() ? input_name_ : it->second.origin;
+  }
+  [[noreturn]] void refuse(const std::string& name, const std::string& value, const std::string& reason) const {
+    io::refuse(origin(name), name, value, reason);
+  }
+
+ private:
+  const std::map<std::string, Assignment>& given_;
+  std::string input_name_;
+};
+
+void check_cross_keys(const Config& c, const Origins& where) {
+  // Newmark: unconditional stability of the average-acceleration family (gamma >= 1/2 is a key rule).
+  const double beta_min = 0.25 * (0.5 + c.time.newmark_gamma) * (0.5 + c.time.newmark_gamma);
+  if (c.time.newmark_beta < beta_min * (1.0 - 1e-12)) {
+    where.refuse("time.newmark_beta", format_real(c.time.newmark_beta),
+                 "expected >= (1/2 + newmark_gamma)^2 / 4 = " + format_real(beta_min) +
+                     " for unconditional stability (time.newmark_gamma = " + format_real(c.time.newmark_gamma) + ")");
+  }
+
+  // Rail Rayleigh damping: two distinct frequencies and non-negative coefficients.
+  const auto& rail = c.rail;
+  if (rail.damping_ratio_1 > 0.0 || rail.damping_ratio_2 > 0.0) {
+    if (!(rail.damping_frequency_2 > rail.damping_frequency_1)) {
+      where.refuse("rail.damping_frequency_2", format_real(rail.damping_frequency_2),
+                   "expected > rail.damping_frequency_1 = " + format_real(rail.damping_frequency_1) + " (Hz)");
+    }
+    const double w1 = rail.damping_frequency_1, w2 = rail.damping_frequency_2;  // the 2 pi cancels in signs
+    if (rail.damping_ratio_2 * w2 < rail.damping_ratio_1 * w1) {
+      where.refuse("rail.damping_ratio_2", format_real(rail.damping_ratio_2),
+                   "gives a negative stiffness-proportional coefficient; expected >= damping_ratio_1 * "
+                   "damping_frequency_1 / damping_frequency_2 = " +
+                       format_real(rail.damping_ratio_1 * w1 / w2));
+    }
+    if (rail.damping_ratio_1 * w2 < rail.damping_ratio_2 * w1) {
+      where.refuse("rail.damping_ratio_2", format_real(rail.damping_ratio_2),
+                   "gives a negative mass-proportional coefficient; expected <= damping_ratio_1 * "
+                   "damping_frequency_2 / damping_frequency_1 = " +
+                       format_real(rail.damping_ratio_1 * w2 / w1));
+    }
+  }
+
+  // The train.
+  const auto& v = c.vehicle;
+  if (v.model == model::VehicleModel::MovingForce) {
+    if (v.wheel_loads.empty()) {
+      where.refuse("vehicle.wheel_loads", "", "empty; vehicle.model = moving-force needs at least one load (N)");
+    }
+    if (v.wheel_offsets.size() != v.wheel_loads.size()) {
+      where.refuse("vehicle.wheel_offsets", field_text(c, "vehicle.wheel_offsets"),
+                   std::to_string(v.wheel_offsets.size()) + " offsets for " + std::to_string(v.wheel_loads.size()) +
+                       " vehicle.wheel_loads; expected one offset (m) per load");
+    }
+  } else {
+    if (!v.wheel_loads.empty()) {
+      where.refuse("vehicle.wheel_loads", field_text(c, "vehicle.wheel_loads"),
+                   "only used with vehicle.model = moving-force; expected empty for half-car");
+    }
+    if (!v.wheel_offsets.empty()) {
+      where.refuse("vehicle.wheel_offsets", field_text(c, "vehicle.wheel_offsets"),
+                   "only used with vehicle.model = moving-force; expected empty for half-car");
+    }
+    if (!(v.wheelbase < v.bogie_spacing)) {
+      where.refuse("vehicle.wheelbase", format_real(v.wheelbase),
+                   "expected < vehicle.bogie_spacing = " + format_real(v.bogie_spacing) + " (m): the bogies overlap");
+    }
+    if (v.count > 1 && !(v.length > v.bogie_spacing + v.wheelbase)) {
+      where.refuse("vehicle.length", format_real(v.length),
+                   "expected > vehicle.bogie_spacing + vehicle.wheelbase = " +
+                       format_real(v.bogie_spacing + v.wheelbase) + " (m): consecutive vehicles overlap");
+    }
+  }
+
+  // Outputs.
+  if (!c.output.summary.empty() && c.output.summary == c.output.file) {
+    where.refuse("output.summary", c.output.summary, "the same path as output.file; expected another file");
+  }
+
+  // Irregularities: model/ checks each section's own values (types it adds later included).
+  for (const auto& section : c.irregularities) {
+    try {
+      (void)model::make_irregularity(section);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(where.origin(section.name + ".type") + ": " + e.what());
+    }
+  }
+
+  // Every wheel stays on the modelled track for the whole run (model/train).
+  try {
+    const auto wheels = model::train_wheels(v);
+    (void)model::train_motion(c, wheels);
+  } catch (const model::TrackTooShort& e) {
+    const bool start_given = v.start_position.has_value();
+    throw ConfigError(where.origin(start_given ? "vehicle.start_position" : "track.sleepers") + ": " + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(where.origin("vehicle.model") + ": " + e.what());
+  }
+}
+
+}  // namespace
+
+std::string format_real(double value) {
+  char buffer[64];
+  const auto [end, error] = std::to_chars(buffer, buffer + sizeof buffer, value);
+  if (error != std::errc{}) return "nan";
+  return std::string(buffer, end);
+}
+
+const std::vector<KeySpec>& config_schema() {
+  static const std::vector<KeySpec> schema = make_schema();
+  return schema;
+}
+
+po::options_description config_options(const std::vector<std::string>& irregularity_sections) {
+  po::options_description options("Input keys (see dati run --help)");
+  for (const auto& spec : config_schema()) {
+    if (spec.per_irregularity()) {
+      for (const auto& section : irregularity_sections) {
+        options.add_options()((section + "." + spec.key).c_str(), po::value<std::string>(), spec.help.c_str());
+      }
+    } else {
+      options.add_options()(spec.name().c_str(), po::value<std::string>(), spec.help.c_str());
+    }
+  }
+  return options;
+}
+
+std::vector<Assignment> read_ini(const InputSource& source) {
+  const std::vector<ScannedLine> lines = scan_ini(source);
+  // Names and duplicates, with line numbers (Boost reports neither).
+  std::map<std::string, int> first_line;
+  std::vector<std::string> names;
+  for (const auto& line : lines) {
+    const std::string origin = source.name + ":" + std::to_string(line.line);
+    if (!find_key(line.name)) refuse(origin, line.name, line.value, unknown_key_reason(line.name));
+    const auto [it, inserted] = first_line.emplace(line.name, line.line);
+    if (!inserted) {
+      refuse(origin, line.name, line.value,
+             "given twice; expected each key once (first at line " + std::to_string(it->second) + ")");
+    }
+    names.push_back(line.name);
+  }
+  // The values, parsed by Boost.Program_options.
+  const po::options_description options = config_options(irregularity_sections_of(names));
+  std::istringstream in(source.text);
+  po::parsed_options parsed(&options);
+  try {
+    parsed = po::parse_config_file(in, options, /*allow_unregistered=*/true);
+  } catch (const po::error& e) {
+    throw ConfigError(source.name + ": " + e.what());
+  }
+  if (parsed.options.size() != lines.size()) {
+    throw ConfigError(source.name + ": read " + std::to_string(parsed.options.size()) + " keys, expected " +
+                      std::to_string(lines.size()) + " (a line the pre-scan and Boost read differently)");
+  }
+  std::vector<Assignment> assignments;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const auto& option = parsed.options[i];
+    const std::string origin = source.name + ":" + std::to_string(lines[i].line);
+    if (option.string_key != lines[i].name || option.value.size() != 1 || option.unregistered) {
+      throw ConfigError(origin + ": " + lines[i].name + ": read differently by Boost.Program_options ('" +
+                        option.string_key + "')");
+    }
+    assignments.push_back({option.string_key, option.value.front(), origin});
+  }
+  return assignments;
+}
+
+Config build_config(const std::vector<Assignment>& file, const std::vector<Assignment>& command_line,
+                    const std::string& input_name) {
+  Config config;
+  // Irregularity sections from both sources, ordered by N.
+  std::vector<std::string> names;
+  for (const auto* list : {&file, &command_line}) {
+    for (const auto& a : *list) names.push_back(a.name);
+  }
+  for (const auto& section : irregularity_sections_of(names)) {
+    model::IrregularityParams params;
+    params.name = section;
+    config.irregularities.push_back(params);
+  }
+  auto irregularity_index = [&config](const std::string& section) {
+    for (std::size_t i = 0; i < config.irregularities.size(); ++i) {
+      if (config.irregularities[i].name == section) return i;
+    }
+    return std::size_t{0};
+  };
+
+  std::map<std::string, Assignment> given;  // the assignment in force for each key
+  for (const auto* list : {&file, &command_line}) {
+    std::map<std::string, std::string> seen;  // duplicates within one source
+    for (const auto& a : *list) {
+      const KeySpec* spec = find_key(a.name);
+      if (!spec) refuse(a.origin, a.name, a.value, unknown_key_reason(a.name));
+      if (const auto [it, inserted] = seen.emplace(a.name, a.origin); !inserted) {
+        refuse(a.origin, a.name, a.value, "given twice; expected each key once (first at " + it->second + ")");
+      }
+      const std::size_t index = spec->per_irregularity() ? irregularity_index(split_name(a.name).section) : 0;
+      if (const std::string reason = spec->parse(config, index, a.value); !reason.empty()) {
+        refuse(a.origin, a.name, a.value, reason);
+      }
+      given[a.name] = a;
+    }
+  }
+  check_cross_keys(config, Origins(given, input_name));
+  return config;
+}
+
+Config parse_config(const InputSource& source, const std::vector<Assignment>& command_line) {
+  return build_config(read_ini(source), command_line, source.name);
+}
+
+std::string format_config(const Config& config) {
+  const auto& schema = config_schema();
+  std::ostringstream out;
+  out << "# dati " << kVersion << ": effective configuration (loadable with dati run FILE)\n";
+  auto write_key = [&out](const KeySpec& spec, const std::string& value) {
+    std::string line = spec.key + " = " + value;
+    std::string comment = spec.unit.empty() ? spec.allowed : spec.unit + ", " + spec.allowed;
+    if (line.size() < 36) line.resize(36, ' ');
+    out << line << "  # " << comment << '\n';
+  };
+  for (const auto& section : section_order(schema)) {
+    if (section == kIrregularitySection) {
+      for (std::size_t i = 0; i < config.irregularities.size(); ++i) {
+        out << "\n[" << config.irregularities[i].name << "]\n";
+        for (const auto& spec : schema) {
+          if (spec.per_irregularity()) write_key(spec, spec.print(config, i));
+        }
+      }
+      continue;
+    }
+    out << "\n[" << section << "]\n";
+    for (const auto& spec : schema) {
+      if (spec.section == section) write_key(spec, spec.print(config, 0));
+    }
+  }
+  return out.str();
+}
+
+std::string format_keys_help() {
+  const auto& schema = config_schema();
+  Config defaults;
+  defaults.irregularities.push_back({});
+  std::ostringstream out;
+  for (const auto& section : section_order(schema)) {
+    out << "\n[" << section << "]"
+        << (section == kIrregularitySection ? "  (any number of sections irregularity.1, irregularity.2, ...; none by default)"
+                                            : "")
+        << '\n';
+    for (const auto& spec : schema) {
+      if (spec.section != section) continue;
+      out << "  --" << spec.name() << "=" << spec.print(defaults, 0);
+      if (!spec.unit.empty()) out << " [" << spec.unit << "]";
+      out << "\n        " << spec.help << ". Allowed: " << spec.allowed << ".\n";
+    }
+  }
+  return out.str();
+}
+
+std::string format_keys_markdown() {
+  const auto& schema = config_schema();
+  Config defaults;
+  defaults.irregularities.push_back({});
+  std::ostringstream out;
+  out << "# Input reference\n\n"
+      << "<!-- Generated by `dati --help-markdown` from the schema in io/config.cpp; "
+         "tests/io_help_test.cpp keeps this file in sync. Do not edit by hand. -->\n\n"
+      << "`dati run [FILE.ini] [--section.key=value ...]` reads one INI file (Boost.Program_options syntax: "
+         "`[section]`, then `key = value`; `#` starts a comment anywhere on a line; values are taken literally, "
+         "without quotes). Every key can also be given on the command line as `--section.key=value`, which "
+         "overrides the file. Without FILE the embedded default input is used (the paper's case, identical to "
+         "`examples/paper-ice2.ini`); a key that the input does not set keeps the default listed here.\n\n"
+      << "All values are SI (m, kg, s, N, Pa); z is positive downward. Track values (pad, sleeper, ballast, "
+         "formation) are per rail seat; vehicle values are for the whole vehicle (the single-rail model "
+         "halves them).\n\n"
+      << "Errors (unknown key, malformed or out-of-range value, inconsistent keys, a train that would leave the "
+         "track) end the run before any output file is created, with exit status 2 and one line on stderr: "
+         "`<file>:<line>: <section.key> = <value>: <what is allowed>` (`command line` for arguments).\n";
+  for (const auto& section : section_order(schema)) {
+    out << "\n## [" << section << "]\n\n";
+    if (section == kIrregularitySection) {
+      out << "Any number of sections `[irregularity.1]`, `[irregularity.2]`, ... (N an integer >= 1); their "
+             "profiles add up. None by default. The defaults below apply to a key a section leaves out.\n\n";
+    }
+    out << "| key | unit | default | allowed | meaning |\n|---|---|---|---|---|\n";
+    for (const auto& spec : schema) {
+      if (spec.section != section) continue;
+      const std::string value = spec.print(defaults, 0);
+      out << "| `" << spec.key << "` | " << (spec.unit.empty() ? "-" : spec.unit) << " | "
+          << (value.empty() ? "(empty)" : "`" + value + "`") << " | " << spec.allowed << " | " << spec.help
+          << " |\n";
+    }
+  }
+  return out.str();
+}
+
+}  // namespace dati::io

@@ -1,0 +1,100 @@
+#pragma once
+// The input vocabulary of dati (shared/INPUT.md) as ONE table, the schema: every key with its
+// section, unit, allowed values and help text, and how it is parsed into and printed from
+// model::Config. The same table drives parsing, validation, --help, --print-config and
+// docs/input.md, so they cannot drift apart.
+//
+// Syntax: Boost.Program_options config files (`[section]`, `key = value`, `#` starts a comment
+// anywhere on a line, values are taken literally: no quotes, no escapes) and `--section.key=value`
+// on the command line, which overrides the file. `[irregularity.N]` sections (N an integer >= 1, any
+// number of them) each become one model::IrregularityParams, ordered by N.
+//
+// Errors: every failure is a ConfigError with a one-line message
+//   <file>:<line>: <section.key> = <value>: <what is allowed>
+// ("command line" instead of <file>:<line> for arguments; "default" for a key nobody set).
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "io/errors.hpp"
+#include "model/parameters.hpp"
+
+namespace boost::program_options {
+class options_description;
+}
+
+namespace dati::io {
+
+/// The text of an INI input and the name used for it in messages.
+struct InputSource {
+  std::string name;  ///< a path, or "embedded:paper-ice2.ini" for the built-in default
+  std::string text;
+};
+
+/// One `section.key = value` as given, and where.
+struct Assignment {
+  std::string name;    ///< full key, e.g. "track.sleepers", "irregularity.2.depth"
+  std::string value;   ///< as written, blanks trimmed
+  std::string origin;  ///< "paper.ini:12" or "command line"
+};
+
+/// The section name standing for every [irregularity.N] in the schema.
+inline constexpr const char* kIrregularitySection = "irregularity.N";
+
+/// One key of the input.
+struct KeySpec {
+  std::string section;  ///< "track", ...; kIrregularitySection for the keys of each [irregularity.N]
+  std::string key;      ///< "sleepers"
+  std::string unit;     ///< SI unit ("m", "N s/m", "bytes"), empty when dimensionless or a word
+  std::string allowed;  ///< the allowed values in words: "an integer >= 3", "timoshenko | euler-bernoulli"
+  std::string help;     ///< one sentence
+  /// Parses `value` into the field (for irregularity keys, of config.irregularities[index]).
+  /// Returns an empty string on success, otherwise why it was refused and what is allowed
+  /// ("not a real number; expected a real number > 0 (m)").
+  std::function<std::string(model::Config&, std::size_t index, const std::string& value)> parse;
+  /// The field's value as it would be written in an INI file (parse(print(x)) == x exactly).
+  std::function<std::string(const model::Config&, std::size_t index)> print;
+
+  bool per_irregularity() const { return section == kIrregularitySection; }
+  std::string name() const { return section + "." + key; }
+};
+
+/// Every key, in the order of shared/INPUT.md (sections analysis ... output, irregularity.N last).
+const std::vector<KeySpec>& config_schema();
+
+/// The Boost option descriptions of every key (values as strings), with the irregularity keys
+/// instantiated for each of `irregularity_sections` ("irregularity.1", ...).
+boost::program_options::options_description config_options(const std::vector<std::string>& irregularity_sections);
+
+/// The assignments of an INI text, in file order, with line numbers, parsed by
+/// Boost.Program_options after a pre-scan (for the line numbers and the checks Boost does not make:
+/// unknown keys and sections with a "did you mean", duplicates, lines that are not INI).
+/// Throws ConfigError.
+std::vector<Assignment> read_ini(const InputSource& source);
+
+/// Defaults (model/parameters.hpp), then the file's assignments, then the command line's (they win);
+/// each value checked against its key's rule, then the cross-key checks (Newmark stability,
+/// moving-force lists, vehicle geometry, Rayleigh damping, the train stays on the track).
+/// `input_name` names the input in messages that concern no single assignment. Throws ConfigError.
+model::Config build_config(const std::vector<Assignment>& file, const std::vector<Assignment>& command_line,
+                           const std::string& input_name);
+
+/// read_ini + build_config.
+model::Config parse_config(const InputSource& source, const std::vector<Assignment>& command_line = {});
+
+/// The configuration as a loadable INI, every key with its value and a `# unit, allowed` comment;
+/// parse_config of the result gives back `config` exactly (doubles in shortest round-trip form).
+std::string format_config(const model::Config& config);
+
+/// Every key with unit, default and allowed values, for --help.
+std::string format_keys_help();
+
+/// The reference of every key as Markdown (docs/input.md is this text).
+std::string format_keys_markdown();
+
+/// A number in the shortest form that reads back to the same double.
+std::string format_real(double value);
+
+}  // namespace dati::io

@@ -1,0 +1,133 @@
+#include "io/summary.hpp"
+
+#include <sys/resource.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+
+#include "io/errors.hpp"
+#include "io/version.hpp"
+#include "model/conventions.hpp"
+
+namespace dati::io {
+namespace {
+
+const char* solver_word(model::SolverType type) {
+  switch (type) {
+    case model::SolverType::Frontal: return "frontal";
+    case model::SolverType::Band: return "band";
+    case model::SolverType::Cholmod: return "cholmod";
+  }
+  return "?";
+}
+
+std::string fixed(double value, int decimals) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*f", decimals, value);
+  return text;
+}
+
+std::string pad_left(const std::string& text, std::size_t width) {
+  return text.size() >= width ? text : std::string(width - text.size(), ' ') + text;
+}
+
+std::string pad_right(const std::string& text, std::size_t width) {
+  return text.size() >= width ? text : text + std::string(width - text.size(), ' ');
+}
+
+}  // namespace
+
+std::uint64_t peak_rss_bytes() {
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) != 0) return 0;
+  return static_cast<std::uint64_t>(usage.ru_maxrss) * 1024u;
+}
+
+nlohmann::json summary_json(const model::Config& config, const RunReport& report) {
+  using nlohmann::json;
+  const auto& s = report.summary;
+  const auto& stats = s.solver;
+  json max = json::object();
+  for (int p = 0; p < solver::kProbeCount; ++p) {
+    max[solver::kProbeNames[p]] = {{"displacement_m", s.maxima.probe[p].displacement},
+                                   {"velocity_m_s", s.maxima.probe[p].velocity},
+                                   {"acceleration_m_s2", s.maxima.probe[p].acceleration}};
+  }
+  max["wheel_rail_force_N"] = {{"max", s.maxima.wheel_rail_force_max}, {"min", s.maxima.wheel_rail_force_min}};
+  max["rail_sleeper_force_N"] = s.maxima.rail_sleeper_force;
+  max["sleeper_ballast_force_N"] = s.maxima.sleeper_ballast_force;
+
+  json summary = {
+      {"status", report.status},
+      {"analysis", config.analysis.type == model::AnalysisType::Static ? "static" : "dynamic"},
+      {"dofs", report.layout.dofs},
+      {"steps", s.steps},
+      {"solver", stats.name.empty() ? solver_word(config.solver.type) : stats.name},
+      {"static_wheel_load_N", report.layout.static_wheel_load},
+      {"max", max},
+      {"run",
+       {{"wall_s", report.wall_seconds},
+        {"analyze_s", stats.analyze_seconds},
+        {"factorize_s", stats.factorize_seconds},
+        {"solve_s", stats.solve_seconds},
+        {"solves", stats.solves},
+        {"peak_rss_bytes", report.peak_rss_bytes},
+        {"predicted_factor_bytes", stats.predicted_factor_bytes},
+        {"factor_bytes", stats.factor_bytes},
+        {"max_front", stats.max_front},
+        {"scratch_bytes_written", stats.scratch_bytes_written},
+        {"scratch_bytes_read", stats.scratch_bytes_read}}},
+      {"vehicle_dofs", report.layout.vehicle_dofs},
+      {"wheels", report.layout.wheels},
+      {"time_step_s", report.layout.time_step},
+      {"input", report.input_name},
+      {"output_file", report.output_file},
+      {"dati_version", kVersion},
+      {"git_commit", kGitCommit},
+  };
+  if (!report.error.empty()) summary["error"] = report.error;
+  return summary;
+}
+
+void write_summary(const std::string& path, const nlohmann::json& summary) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw IoError("cannot create the JSON summary " + path + ": " + std::strerror(errno));
+  out << summary.dump(2) << '\n';
+  out.flush();
+  if (!out) throw IoError("cannot write the JSON summary " + path + ": " + std::strerror(errno));
+}
+
+std::string format_maxima_table(const RunReport& report) {
+  const auto& m = report.summary.maxima;
+  constexpr double kMm = 1e3, kCmPerS = 1e2, kKn = 1e-3;
+  constexpr std::size_t kLabel = 30, kColumn = 17;
+  const char* headers[solver::kProbeCount] = {"Rail (mid-span)", "Rail (support)", "Sleeper", "Ballast"};
+  std::string text = "Maximum responses (" + report.status + ", " +
+                     (report.layout.analysis == model::AnalysisType::Static ? "static" : "dynamic") +
+                     " analysis, " + report.summary.solver.name + " solver, " + std::to_string(report.layout.dofs) +
+                     " DOFs, " + std::to_string(report.summary.steps) + " steps)\n";
+  text += pad_right("", kLabel);
+  for (const char* header : headers) text += pad_left(header, kColumn);
+  text += '\n';
+  auto probe_row = [&](const char* label, auto value_of, double scale, int decimals) {
+    std::string row = pad_right(label, kLabel);
+    for (int p = 0; p < solver::kProbeCount; ++p) row += pad_left(fixed(value_of(m.probe[p]) * scale, decimals), kColumn);
+    text += row + '\n';
+  };
+  probe_row("Displacement (mm)", [](const solver::ProbeValue& v) { return v.displacement; }, kMm, 3);
+  probe_row("Velocity (cm/s)", [](const solver::ProbeValue& v) { return v.velocity; }, kCmPerS, 2);
+  probe_row("Acceleration (g)", [](const solver::ProbeValue& v) { return v.acceleration; }, 1.0 / kGravity, 2);
+  auto force_row = [&](const char* label, double newtons) {
+    text += pad_right(label, kLabel) + pad_left(fixed(newtons * kKn, 2), kColumn) + '\n';
+  };
+  force_row("Wheel-rail force, max (kN)", m.wheel_rail_force_max);
+  force_row("Wheel-rail force, min (kN)", m.wheel_rail_force_min);
+  force_row("Rail-sleeper force (kN)", m.rail_sleeper_force);
+  force_row("Sleeper-ballast force (kN)", m.sleeper_ballast_force);
+  force_row("Static wheel load (kN)", report.layout.static_wheel_load);
+  return text;
+}
+
+}  // namespace dati::io

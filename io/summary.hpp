@@ -1,0 +1,42 @@
+#pragma once
+// The end-of-run report: the JSON summary of shared/INPUT.md ([output] summary) and the maxima
+// table printed to stdout, in the paper's units and laid out like its Table 2.
+
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "model/parameters.hpp"
+#include "solver/results.hpp"
+
+namespace dati::io {
+
+/// What a run produced, as the command line saw it. SI units.
+struct RunReport {
+  solver::RunLayout layout;    ///< as announced by the analysis (default if it failed before begin)
+  solver::RunSummary summary;  ///< as returned by the analysis (partial if it failed)
+  std::string status;          ///< "completed" | "interrupted" | "failed"
+  std::string error;           ///< the failure's message when status is "failed"
+  double wall_seconds = 0.0;   ///< the whole command, input validation to last write
+  std::uint64_t peak_rss_bytes = 0;
+  std::string input_name;
+  std::string output_file;
+};
+
+/// Peak resident set size of this process so far, bytes: getrusage(RUSAGE_SELF).ru_maxrss * 1024
+/// (Linux reports KiB). Page cache is not counted.
+std::uint64_t peak_rss_bytes();
+
+/// The summary: the required keys of shared/INPUT.md (status, analysis, dofs, steps, solver,
+/// static_wheel_load_N, max{...}, run{...}) and a few more (vehicle_dofs, wheels, time_step_s,
+/// input, output_file, dati_version, git_commit, error).
+nlohmann::json summary_json(const model::Config& config, const RunReport& report);
+
+/// Writes the summary, pretty-printed, to `path`. Throws IoError naming the path.
+void write_summary(const std::string& path, const nlohmann::json& summary);
+
+/// The maxima table (mm, cm/s, g, kN), one block of text ending in a newline.
+std::string format_maxima_table(const RunReport& report);
+
+}  // namespace dati::io

@@ -1,0 +1,47 @@
+#include "model/contact.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace dati::model {
+
+double zhai_hertz_coefficient(double wheel_radius, double a, double b) {
+  if (!(wheel_radius > 0.0)) {
+    std::ostringstream message;
+    message << "contact.wheel_radius = " << wheel_radius << ": must be > 0 (m)";
+    throw std::invalid_argument(message.str());
+  }
+  const double g = a * std::pow(wheel_radius, b) * 1e-8;  // m / N^(2/3)
+  return std::pow(g, -1.5);
+}
+
+ContactLaw::ContactLaw(ContactModel model, double coefficient) : model_(model), coefficient_(coefficient) {
+  if (!(coefficient > 0.0) || !std::isfinite(coefficient)) {
+    std::ostringstream message;
+    message << (model == ContactModel::Hertz ? "contact.hertz_coefficient = " : "contact.linear_stiffness = ")
+            << coefficient << ": must be finite and > 0";
+    throw std::invalid_argument(message.str());
+  }
+}
+
+double ContactLaw::compression(double force) const {
+  if (force <= 0.0) return 0.0;
+  return model_ == ContactModel::Hertz ? std::cbrt((force / coefficient_) * (force / coefficient_))
+                                       : force / coefficient_;
+}
+
+ContactLaw make_contact_law(const ContactParams& params) {
+  if (params.model == ContactModel::Linear) return ContactLaw(ContactModel::Linear, params.linear_stiffness);
+  if (params.hertz_coefficient < 0.0) {
+    std::ostringstream message;
+    message << "contact.hertz_coefficient = " << params.hertz_coefficient
+            << ": must be > 0 (N/m^1.5), or 0 to derive it from contact.wheel_radius";
+    throw std::invalid_argument(message.str());
+  }
+  const double c_h =
+      params.hertz_coefficient > 0.0 ? params.hertz_coefficient : zhai_hertz_coefficient(params.wheel_radius);
+  return ContactLaw(ContactModel::Hertz, c_h);
+}
+
+}  // namespace dati::model

@@ -1,0 +1,622 @@
+// The record store: blocks in memory, or in a scratch file behind a small pool of block buffers
+// with write-behind and read-ahead on one background I/O thread. See record_store.hpp for the
+// contract and docs/scratch.md for the design.
+#include "scratch/record_store.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <condition_variable>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <mutex>
+#include <new>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "scratch/block_arena.hpp"
+#include "scratch/block_format.hpp"
+#include "scratch/scratch_file.hpp"
+
+namespace dati::scratch {
+
+using detail::BlockHeader;
+using detail::kBlockHeaderBytes;
+using detail::kRecordHeaderBytes;
+using detail::padded_to_8;
+using detail::RecordHeader;
+
+namespace {
+
+constexpr std::size_t kPageBytes = 4096;
+constexpr std::size_t kLargestBlockBytes = std::size_t{1} << 30;  // offsets inside a block are 32-bit
+
+void validate(const StoreOptions& options) {
+  if (options.block_bytes < kPageBytes || options.block_bytes % kPageBytes != 0 ||
+      options.block_bytes > kLargestBlockBytes) {
+    throw std::invalid_argument("scratch: block_bytes = " + std::to_string(options.block_bytes) +
+                                " must be a multiple of 4096 in [4096, 2^30]");
+  }
+}
+
+enum class Direction { forward, backward, random };
+
+/// State of a file-mode buffer. Ownership: `filling` and `ready`/`empty` buffers belong to the
+/// caller's thread; `writing` and `reading` buffers to the I/O thread until it marks them done.
+enum class BufferState { empty, filling, writing, reading, ready };
+
+struct Buffer {
+  std::byte* bytes;         ///< block_bytes from the arena
+  std::int64_t block = -1;  ///< block held (ready), being moved (writing/reading); -1 = none
+  BufferState state = BufferState::empty;
+  std::uint64_t last_use = 0;  ///< for least-recently-used replacement among evictable buffers
+};
+
+}  // namespace
+
+struct RecordStore::Impl {
+  explicit Impl(const StoreOptions& store_options);
+  ~Impl();
+
+  // --- writing
+  std::byte* place_record(std::size_t size);
+  void start_block();
+  void finish_block();
+  void seal();
+
+  // --- reading
+  const std::byte* acquire(std::uint64_t block, Direction direction);
+  std::span<const std::byte> forward_next();
+  std::span<const std::byte> backward_next();
+  std::span<const std::byte> read_at(RecordLocation location);
+  void require_sealed(const char* operation) const;
+
+  // --- file mode
+  std::size_t claim_buffer(std::unique_lock<std::mutex>& lock, std::int64_t window_low,
+                           std::int64_t window_high, bool wait);
+  std::optional<std::size_t> find_block(std::int64_t block) const;
+  void submit(std::size_t buffer, std::unique_lock<std::mutex>& lock);
+  void run_job(std::byte* data, BufferState operation, std::uint64_t block) const;
+  void write_block(std::byte* data, std::uint64_t block) const;
+  void read_block(std::byte* data, std::uint64_t block) const;
+  void wait_for_writes(std::unique_lock<std::mutex>& lock);
+  void rethrow_failure() const {
+    if (failure) std::rethrow_exception(failure);
+  }
+  void worker_loop();
+
+  const StoreOptions options;
+  const std::size_t block_bytes;
+  const bool memory_mode;
+  const std::size_t buffer_limit;  ///< file mode: most buffers held (budget / block_bytes, at least 1)
+  const bool threaded;             ///< file mode with >= 2 buffers: background I/O thread
+
+  StoreStatistics statistics;          ///< caller's thread: records, blocks, payload bytes
+  std::uint64_t io_bytes_written = 0;  ///< guarded by `mutex` (the I/O thread adds to them)
+  std::uint64_t io_bytes_read = 0;
+  mutable StoreStatistics snapshot;  ///< what statistics() returns
+  bool sealed = false;
+  std::uint64_t blocks = 0;  ///< written blocks plus the open one
+
+  // The open block being filled.
+  std::byte* fill = nullptr;
+  std::size_t fill_buffer = 0;
+  std::uint32_t fill_used = 0;
+  std::uint32_t fill_count = 0;
+  std::uint32_t fill_last = 0;
+  RecordLocation last_location{};
+
+  // Memory for blocks (memory mode) or buffers (file mode, at most buffer_limit of them).
+  detail::BlockArena arena;
+  std::vector<std::byte*> memory_blocks;  ///< memory mode: block i
+
+  // File mode. `buffers` is reserved to buffer_limit at construction, so elements never move while
+  // the I/O thread holds a reference; it grows lazily (fresh pages cost page faults).
+  std::optional<detail::ScratchFile> file;
+  std::vector<Buffer> buffers;
+  std::vector<std::size_t> queue;  ///< ring of buffer indices waiting for the I/O thread
+  std::size_t queue_head = 0;
+  std::size_t queue_size = 0;
+  std::size_t jobs_in_flight = 0;  ///< queued or being performed
+  mutable std::mutex mutex;
+  std::condition_variable work_available;  ///< caller -> I/O thread
+  std::condition_variable job_done;        ///< I/O thread -> caller
+  bool stopping = false;
+  std::exception_ptr failure;  ///< first error; the store stays failed and every call rethrows it
+  std::atomic<bool> failed{false};
+  std::uint64_t use_clock = 0;
+  std::thread worker;
+
+  // Reading: one cursor at a time. `read_epoch` counts acquire() calls; a cursor whose block
+  // pointer predates the latest acquire() (e.g. after a read_at) re-acquires its block.
+  std::uint64_t generation = 0;
+  std::uint64_t read_epoch = 0;
+  struct CursorState {
+    bool started = false;
+    std::uint64_t block = 0;
+    const std::byte* base = nullptr;
+    std::uint64_t epoch = 0;
+    std::uint32_t position = 0;   ///< forward: next RecordHeader; backward: next RecordHeader, 0 = none
+    std::uint32_t remaining = 0;  ///< forward: records left in the block
+  } cursor;
+};
+
+RecordStore::Impl::Impl(const StoreOptions& store_options)
+    : options((validate(store_options), store_options)),
+      block_bytes(store_options.block_bytes),
+      memory_mode(store_options.memory_budget == 0),
+      buffer_limit(memory_mode ? 0
+                               : static_cast<std::size_t>(std::max<std::uint64_t>(
+                                     1, store_options.memory_budget / store_options.block_bytes))),
+      threaded(buffer_limit >= 2),
+      arena(store_options.block_bytes, buffer_limit) {
+  if (memory_mode) return;
+  file.emplace(options.directory, options.name, options.allow_tmpfs, options.faults);
+  buffers.reserve(buffer_limit);
+  queue.assign(buffer_limit, 0);
+  if (threaded) worker = std::thread([this] { worker_loop(); });
+}
+
+RecordStore::Impl::~Impl() {
+  if (worker.joinable()) {
+    {
+      std::lock_guard lock(mutex);
+      stopping = true;
+    }
+    work_available.notify_all();
+    worker.join();
+  }
+  // `file` unlinks the scratch file when the members are destroyed.
+}
+
+// ---------------------------------------------------------------------------------------------
+// Writing
+
+std::byte* RecordStore::Impl::place_record(std::size_t size) {
+  const std::size_t footprint = kRecordHeaderBytes + padded_to_8(size);
+  if (!fill || fill_used + footprint > block_bytes) {
+    if (fill) finish_block();
+    start_block();
+  }
+  const RecordHeader header{static_cast<std::uint32_t>(size), fill_last};
+  std::memcpy(fill + fill_used, &header, sizeof header);
+  fill_last = fill_used;
+  const std::uint32_t payload = fill_used + static_cast<std::uint32_t>(kRecordHeaderBytes);
+  std::memset(fill + payload + size, 0, padded_to_8(size) - size);  // deterministic padding
+  fill_used += static_cast<std::uint32_t>(footprint);
+  ++fill_count;
+  ++statistics.records;
+  statistics.payload_bytes += size;
+  last_location = RecordLocation{blocks - 1, payload};
+  return fill + payload;
+}
+
+void RecordStore::Impl::start_block() {
+  if (memory_mode) {
+    memory_blocks.push_back(arena.allocate());
+    fill = memory_blocks.back();
+  } else {
+    std::unique_lock lock(mutex);
+    fill_buffer = claim_buffer(lock, -1, -1, true);
+    buffers[fill_buffer].state = BufferState::filling;
+    buffers[fill_buffer].block = static_cast<std::int64_t>(blocks);
+    fill = buffers[fill_buffer].bytes;
+  }
+  fill_used = static_cast<std::uint32_t>(kBlockHeaderBytes);
+  fill_count = 0;
+  fill_last = 0;
+  ++blocks;
+  statistics.blocks = blocks;
+}
+
+void RecordStore::Impl::finish_block() {
+  BlockHeader header;
+  header.record_count = fill_count;
+  header.used_bytes = fill_used;
+  header.last_record = fill_last;
+  header.block_index = blocks - 1;
+  detail::store_block_header(fill, header);
+  if (memory_mode) {
+    header.checksum = detail::block_checksum(fill, fill_used);
+    detail::store_block_header(fill, header);
+  } else {
+    std::unique_lock lock(mutex);
+    buffers[fill_buffer].state = BufferState::writing;
+    buffers[fill_buffer].last_use = ++use_clock;  // writes finish in order: the oldest is reused first
+    submit(fill_buffer, lock);                    // the checksum is computed by whoever writes the block
+  }
+  fill = nullptr;
+}
+
+void RecordStore::Impl::seal() {
+  if (sealed) return;
+  if (fill) finish_block();
+  if (!memory_mode) {
+    std::unique_lock lock(mutex);
+    wait_for_writes(lock);
+    rethrow_failure();
+  }
+  sealed = true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// File mode: buffer pool and I/O
+
+std::optional<std::size_t> RecordStore::Impl::find_block(std::int64_t block) const {
+  for (std::size_t i = 0; i < buffers.size(); ++i) {
+    const Buffer& buffer = buffers[i];
+    if (buffer.block == block &&
+        (buffer.state == BufferState::ready || buffer.state == BufferState::reading)) {
+      return i;
+    }
+  }
+  return std::nullopt;
+}
+
+// A buffer that may be overwritten: empty, or a fresh allocation while under the limit, or the
+// least recently used `ready` buffer whose block lies outside [window_low, window_high]. With
+// wait, blocks until one is available (rethrowing a failure of the I/O thread); without, returns
+// buffer_limit when none is.
+std::size_t RecordStore::Impl::claim_buffer(std::unique_lock<std::mutex>& lock, std::int64_t window_low,
+                                            std::int64_t window_high, bool wait) {
+  for (;;) {
+    rethrow_failure();
+    for (std::size_t i = 0; i < buffers.size(); ++i) {
+      if (buffers[i].state == BufferState::empty) return i;
+    }
+    if (buffers.size() < buffer_limit) {
+      buffers.push_back(Buffer{arena.allocate()});
+      return buffers.size() - 1;
+    }
+    std::size_t best = buffer_limit;
+    for (std::size_t i = 0; i < buffers.size(); ++i) {
+      const Buffer& buffer = buffers[i];
+      const bool evictable =
+          buffer.state == BufferState::ready && (buffer.block < window_low || buffer.block > window_high);
+      if (evictable && (best == buffer_limit || buffer.last_use < buffers[best].last_use)) best = i;
+    }
+    if (best != buffer_limit || !wait) return best;
+    job_done.wait(lock);
+  }
+}
+
+// Hands a buffer in state writing/reading to the I/O thread, or performs the job now when there
+// is no thread. Errors are recorded in `failure` and rethrown.
+void RecordStore::Impl::submit(std::size_t index, std::unique_lock<std::mutex>& lock) {
+  Buffer& buffer = buffers[index];
+  if (threaded) {
+    queue[(queue_head + queue_size) % buffer_limit] = index;
+    ++queue_size;
+    ++jobs_in_flight;
+    work_available.notify_one();
+    return;
+  }
+  const BufferState operation = buffer.state;
+  try {
+    run_job(buffer.bytes, operation, static_cast<std::uint64_t>(buffer.block));
+  } catch (...) {
+    buffer.state = BufferState::empty;
+    buffer.block = -1;
+    failure = std::current_exception();
+    failed.store(true, std::memory_order_release);
+    throw;
+  }
+  buffer.state = BufferState::ready;
+  (operation == BufferState::writing ? io_bytes_written : io_bytes_read) += block_bytes;
+  static_cast<void>(lock);
+}
+
+void RecordStore::Impl::run_job(std::byte* data, BufferState operation, std::uint64_t block) const {
+  if (operation == BufferState::writing) {
+    write_block(data, block);
+  } else {
+    read_block(data, block);
+  }
+}
+
+void RecordStore::Impl::write_block(std::byte* data, std::uint64_t block) const {
+  BlockHeader header = detail::load_block_header(data);
+  header.checksum = detail::block_checksum(data, header.used_bytes);
+  detail::store_block_header(data, header);
+  const std::uint64_t offset = block * block_bytes;
+  if (static_cast<std::int64_t>(block) == options.faults.corrupt_block) {
+    // Test hook: the file gets one flipped byte in the middle of the records; the buffer keeps the
+    // good copy.
+    const std::size_t victim = (kBlockHeaderBytes + header.used_bytes) / 2;
+    data[victim] ^= std::byte{0x5a};
+    try {
+      file->write_exactly(data, block_bytes, offset, block);
+    } catch (...) {
+      data[victim] ^= std::byte{0x5a};
+      throw;
+    }
+    data[victim] ^= std::byte{0x5a};
+    return;
+  }
+  file->write_exactly(data, block_bytes, offset, block);
+}
+
+void RecordStore::Impl::read_block(std::byte* data, std::uint64_t block) const {
+  const std::uint64_t offset = block * block_bytes;
+  file->read_exactly(data, block_bytes, offset, block);
+  const BlockHeader header = detail::load_block_header(data);
+  const std::string where = "block " + std::to_string(block) + " at offset " + std::to_string(offset) +
+                            " of " + file->path().string();
+  const bool header_sane = header.magic == detail::kBlockMagic && header.block_index == block &&
+                           header.used_bytes >= kBlockHeaderBytes && header.used_bytes <= block_bytes &&
+                           header.used_bytes % 8 == 0 && header.record_count >= 1 &&
+                           header.last_record >= kBlockHeaderBytes &&
+                           header.last_record + kRecordHeaderBytes <= header.used_bytes;
+  if (!header_sane) {
+    throw ScratchError("scratch: corrupt header in " + where + " (magic " + std::to_string(header.magic) +
+                           ", block index " + std::to_string(header.block_index) + ", used bytes " +
+                           std::to_string(header.used_bytes) + "): " + std::strerror(EIO),
+                       file->path(), offset, EIO);
+  }
+  const std::uint64_t computed = detail::block_checksum(data, header.used_bytes);
+  if (computed != header.checksum) {
+    throw ScratchError("scratch: checksum mismatch in " + where + " (stored " +
+                           std::to_string(header.checksum) + ", computed " + std::to_string(computed) +
+                           "): " + std::strerror(EIO),
+                       file->path(), offset, EIO);
+  }
+}
+
+void RecordStore::Impl::wait_for_writes(std::unique_lock<std::mutex>& lock) {
+  job_done.wait(lock, [&] { return jobs_in_flight == 0; });
+}
+
+void RecordStore::Impl::worker_loop() {
+  std::unique_lock lock(mutex);
+  for (;;) {
+    work_available.wait(lock, [&] { return stopping || queue_size > 0; });
+    if (stopping) return;
+    const std::size_t index = queue[queue_head];
+    queue_head = (queue_head + 1) % buffer_limit;
+    --queue_size;
+    Buffer& buffer = buffers[index];
+    const BufferState operation = buffer.state;
+    const auto block = static_cast<std::uint64_t>(buffer.block);
+    std::byte* const data = buffer.bytes;
+    const bool skip = failure != nullptr;  // after a failure, drain the queue without I/O
+    lock.unlock();
+    std::exception_ptr error;
+    if (!skip) {
+      try {
+        run_job(data, operation, block);
+      } catch (...) {
+        error = std::current_exception();
+      }
+    }
+    lock.lock();
+    if (error && !failure) {
+      failure = error;
+      failed.store(true, std::memory_order_release);
+    }
+    if (error || skip) {
+      buffer.state = BufferState::empty;
+      buffer.block = -1;
+    } else {
+      buffer.state = BufferState::ready;
+      (operation == BufferState::writing ? io_bytes_written : io_bytes_read) += block_bytes;
+    }
+    --jobs_in_flight;
+    job_done.notify_all();
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading
+
+void RecordStore::Impl::require_sealed(const char* operation) const {
+  if (!sealed) throw std::logic_error(std::string("scratch: ") + operation + " before seal()");
+}
+
+// The bytes of `block`, loaded if needed. In file mode the buffer holding it stays untouched until
+// the next acquire(); with a background thread, the blocks that follow in `direction` are
+// requested into the other buffers (read-ahead).
+const std::byte* RecordStore::Impl::acquire(std::uint64_t block, Direction direction) {
+  ++read_epoch;
+  if (memory_mode) return memory_blocks[block];
+  std::unique_lock lock(mutex);
+  rethrow_failure();
+  const auto wanted = static_cast<std::int64_t>(block);
+  const auto last = static_cast<std::int64_t>(blocks) - 1;
+  const auto ahead = static_cast<std::int64_t>(threaded ? buffer_limit - 1 : 0);
+  std::int64_t low = wanted;
+  std::int64_t high = wanted;
+  if (direction == Direction::forward) high = std::min(last, wanted + ahead);
+  if (direction == Direction::backward) low = std::max<std::int64_t>(0, wanted - ahead);
+
+  std::optional<std::size_t> found = find_block(wanted);
+  if (!found) {
+    const std::size_t index = claim_buffer(lock, low, high, true);
+    buffers[index].state = BufferState::reading;
+    buffers[index].block = wanted;
+    submit(index, lock);
+    found = index;
+  }
+  Buffer& current = buffers[*found];
+  current.last_use = ++use_clock;
+  if (threaded) {
+    // Read-ahead, nearest block first; stops when no buffer outside the window is free.
+    for (std::int64_t step = 1; step <= ahead; ++step) {
+      const std::int64_t next = direction == Direction::forward ? wanted + step : wanted - step;
+      if (next < low || next > high) break;
+      if (find_block(next)) continue;
+      const std::size_t index = claim_buffer(lock, low, high, false);
+      if (index == buffer_limit) break;
+      buffers[index].state = BufferState::reading;
+      buffers[index].block = next;
+      buffers[index].last_use = use_clock;
+      submit(index, lock);
+    }
+    job_done.wait(lock, [&] { return failure != nullptr || current.state != BufferState::reading; });
+    rethrow_failure();
+  }
+  return current.bytes;
+}
+
+std::span<const std::byte> RecordStore::Impl::forward_next() {
+  if (failed.load(std::memory_order_acquire)) rethrow_failure();
+  while (cursor.remaining == 0) {
+    const std::uint64_t next = cursor.started ? cursor.block + 1 : 0;
+    if (next >= blocks) return {};
+    cursor.base = acquire(next, Direction::forward);
+    cursor.epoch = read_epoch;
+    cursor.block = next;
+    cursor.started = true;
+    cursor.remaining = detail::load_block_header(cursor.base).record_count;
+    cursor.position = static_cast<std::uint32_t>(kBlockHeaderBytes);
+  }
+  if (cursor.epoch != read_epoch) {
+    cursor.base = acquire(cursor.block, Direction::forward);
+    cursor.epoch = read_epoch;
+  }
+  const RecordHeader header = detail::load_record_header(cursor.base + cursor.position);
+  const std::span<const std::byte> record(cursor.base + cursor.position + kRecordHeaderBytes, header.size);
+  cursor.position += static_cast<std::uint32_t>(kRecordHeaderBytes + padded_to_8(header.size));
+  --cursor.remaining;
+  return record;
+}
+
+std::span<const std::byte> RecordStore::Impl::backward_next() {
+  if (failed.load(std::memory_order_acquire)) rethrow_failure();
+  while (cursor.position == 0) {
+    if (cursor.started && cursor.block == 0) return {};
+    if (blocks == 0) return {};
+    const std::uint64_t next = cursor.started ? cursor.block - 1 : blocks - 1;
+    cursor.base = acquire(next, Direction::backward);
+    cursor.epoch = read_epoch;
+    cursor.block = next;
+    cursor.started = true;
+    cursor.position = detail::load_block_header(cursor.base).last_record;
+  }
+  if (cursor.epoch != read_epoch) {
+    cursor.base = acquire(cursor.block, Direction::backward);
+    cursor.epoch = read_epoch;
+  }
+  const RecordHeader header = detail::load_record_header(cursor.base + cursor.position);
+  const std::span<const std::byte> record(cursor.base + cursor.position + kRecordHeaderBytes, header.size);
+  cursor.position = header.previous;
+  return record;
+}
+
+std::span<const std::byte> RecordStore::Impl::read_at(RecordLocation location) {
+  require_sealed("read_at");
+  if (failed.load(std::memory_order_acquire)) rethrow_failure();
+  const auto describe = [&] {
+    return "scratch: no record at block " + std::to_string(location.block) + ", offset " +
+           std::to_string(location.offset) + " (the store has " + std::to_string(blocks) + " blocks)";
+  };
+  if (location.block >= blocks || location.offset < kBlockHeaderBytes + kRecordHeaderBytes ||
+      location.offset % 8 != 0 || location.offset > block_bytes) {
+    throw std::out_of_range(describe());
+  }
+  const std::byte* base = acquire(location.block, Direction::random);
+  const BlockHeader block_header = detail::load_block_header(base);
+  const RecordHeader header = detail::load_record_header(base + location.offset - kRecordHeaderBytes);
+  if (location.offset > block_header.used_bytes ||
+      std::uint64_t{location.offset} + header.size > block_header.used_bytes) {
+    throw std::out_of_range(describe());
+  }
+  return {base + location.offset, header.size};
+}
+
+// ---------------------------------------------------------------------------------------------
+// RecordStore
+
+RecordStore::RecordStore(const StoreOptions& options) : impl_(std::make_unique<Impl>(options)) {}
+RecordStore::~RecordStore() = default;
+
+std::size_t RecordStore::max_record_bytes() const {
+  return impl_->block_bytes - kBlockHeaderBytes - kRecordHeaderBytes;
+}
+
+RecordLocation RecordStore::append(const void* data, std::size_t size) {
+  const std::span<std::byte> record = reserve(size);
+  if (size > 0) std::memcpy(record.data(), data, size);
+  return impl_->last_location;
+}
+
+std::span<std::byte> RecordStore::reserve(std::size_t size) {
+  Impl& impl = *impl_;
+  if (impl.sealed) throw std::logic_error("scratch: append or reserve after seal()");
+  if (size > max_record_bytes()) {
+    throw std::length_error("scratch: record of " + std::to_string(size) +
+                            " bytes exceeds max_record_bytes() = " + std::to_string(max_record_bytes()) +
+                            " (block_bytes = " + std::to_string(impl.block_bytes) + ")");
+  }
+  if (impl.failed.load(std::memory_order_acquire)) {
+    std::lock_guard lock(impl.mutex);
+    impl.rethrow_failure();
+  }
+  return {impl.place_record(size), size};
+}
+
+RecordLocation RecordStore::last_location() const {
+  return impl_->last_location;
+}
+
+void RecordStore::seal() {
+  impl_->seal();
+}
+bool RecordStore::sealed() const {
+  return impl_->sealed;
+}
+std::uint64_t RecordStore::record_count() const {
+  return impl_->statistics.records;
+}
+std::uint64_t RecordStore::block_count() const {
+  return impl_->blocks;
+}
+
+const StoreStatistics& RecordStore::statistics() const {
+  std::lock_guard lock(impl_->mutex);  // the I/O thread updates the byte counts
+  impl_->snapshot = impl_->statistics;
+  impl_->snapshot.bytes_written = impl_->io_bytes_written;
+  impl_->snapshot.bytes_read = impl_->io_bytes_read;
+  return impl_->snapshot;
+}
+
+const std::filesystem::path& RecordStore::path() const {
+  static const std::filesystem::path no_path;
+  return impl_->file ? impl_->file->path() : no_path;
+}
+
+RecordStore::ForwardCursor RecordStore::read_forward() {
+  impl_->require_sealed("read_forward");
+  impl_->cursor = Impl::CursorState{};
+  ForwardCursor cursor(this);
+  cursor.generation_ = ++impl_->generation;
+  return cursor;
+}
+
+RecordStore::BackwardCursor RecordStore::read_backward() {
+  impl_->require_sealed("read_backward");
+  impl_->cursor = Impl::CursorState{};
+  BackwardCursor cursor(this);
+  cursor.generation_ = ++impl_->generation;
+  return cursor;
+}
+
+std::span<const std::byte> RecordStore::read_at(RecordLocation location) {
+  return impl_->read_at(location);
+}
+
+std::span<const std::byte> RecordStore::ForwardCursor::next() {
+  if (generation_ != store_->impl_->generation) {
+    throw std::logic_error("scratch: forward cursor used after a newer cursor was created");
+  }
+  return store_->impl_->forward_next();
+}
+
+std::span<const std::byte> RecordStore::BackwardCursor::next() {
+  if (generation_ != store_->impl_->generation) {
+    throw std::logic_error("scratch: backward cursor used after a newer cursor was created");
+  }
+  return store_->impl_->backward_next();
+}
+
+}  // namespace dati::scratch

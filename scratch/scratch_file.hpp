@@ -1,0 +1,43 @@
+#pragma once
+// Internal to scratch/: one scratch file, created unique in a directory, registered for removal on
+// interruption, unlinked by the destructor. All I/O is pread/pwrite at explicit offsets, so one
+// file may be used from the caller's thread and the background I/O thread alike (never the same
+// bytes at once: the store hands each buffer to one thread at a time).
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "scratch/record_store.hpp"
+
+namespace dati::scratch::detail {
+
+class ScratchFile {
+ public:
+  /// Creates "<directory>/<name>-XXXXXX" with mkostemp (O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC,
+  /// mode 0600). Throws ScratchError if the directory is missing, not a directory, unwritable, or
+  /// on tmpfs/ramfs while allow_tmpfs is false. An empty directory means the system temp directory.
+  ScratchFile(const std::filesystem::path& directory, const std::string& name, bool allow_tmpfs,
+              const FaultInjection& faults);
+  ~ScratchFile();  ///< closes and unlinks the file; never throws
+  ScratchFile(const ScratchFile&) = delete;
+  ScratchFile& operator=(const ScratchFile&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+
+  /// Writes exactly `bytes` at `offset` (retrying partial writes and EINTR) or throws ScratchError.
+  /// `block` is only used to match the fault-injection hook.
+  void write_exactly(const std::byte* data, std::size_t bytes, std::uint64_t offset,
+                     std::uint64_t block) const;
+  /// Reads exactly `bytes` at `offset` or throws ScratchError (an early end of file is a short read).
+  void read_exactly(std::byte* data, std::size_t bytes, std::uint64_t offset, std::uint64_t block) const;
+
+ private:
+  int descriptor_ = -1;
+  int registry_slot_ = -1;
+  std::filesystem::path path_;
+  FaultInjection faults_;
+};
+
+}  // namespace dati::scratch::detail

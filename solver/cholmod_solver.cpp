@@ -1,0 +1,237 @@
+#include "solver/cholmod_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <cholmod.h>
+
+namespace dati::solver {
+namespace {
+
+using Index = SuiteSparse_long;
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void check_dof(const StreamElement& element, DofIndex dof, DofIndex n) {
+  if (dof < 0 || dof >= n) {
+    throw std::invalid_argument("stream element " + std::to_string(element.ordinal) + " names DOF " +
+                                std::to_string(dof) + ", outside [0, " + std::to_string(n) + ")");
+  }
+}
+
+}  // namespace
+
+/// The cholmod_common and every object made with it. Destruction frees the objects, then finishes
+/// the common.
+struct CholmodSolver::State {
+  cholmod_common common{};
+  cholmod_sparse* matrix = nullptr;  ///< upper triangle, pattern fixed by analyze
+  cholmod_factor* factor = nullptr;
+  cholmod_dense* rhs = nullptr;      ///< n x k, column-major
+  cholmod_dense* solution = nullptr;  ///< cholmod_l_solve2's X, Y, E: reused between calls
+  cholmod_dense* work_y = nullptr;
+  cholmod_dense* work_e = nullptr;
+  bool factorized = false;
+  DofIndex n = 0;
+
+  State() {
+    if (!cholmod_l_start(&common)) throw std::runtime_error("cholmod_l_start failed");
+    common.print = 0;  // CHOLMOD prints nothing; every failure is reported through the status
+  }
+  ~State() {
+    free_dense_buffers();
+    if (factor != nullptr) cholmod_l_free_factor(&factor, &common);
+    if (matrix != nullptr) cholmod_l_free_sparse(&matrix, &common);
+    cholmod_l_finish(&common);
+  }
+  State(const State&) = delete;
+  State& operator=(const State&) = delete;
+
+  void free_dense_buffers() {
+    if (rhs != nullptr) cholmod_l_free_dense(&rhs, &common);
+    if (solution != nullptr) cholmod_l_free_dense(&solution, &common);
+    if (work_y != nullptr) cholmod_l_free_dense(&work_y, &common);
+    if (work_e != nullptr) cholmod_l_free_dense(&work_e, &common);
+  }
+
+  void check_status(const char* call) const {
+    if (common.status < CHOLMOD_OK) {
+      throw std::runtime_error(std::string(call) + " failed with CHOLMOD status " + std::to_string(common.status) +
+                               (common.status == CHOLMOD_OUT_OF_MEMORY ? " (out of memory)" : ""));
+    }
+  }
+};
+
+CholmodSolver::CholmodSolver(CholmodOptions options) : options_(options), state_(std::make_unique<State>()) {
+  cholmod_common& c = state_->common;
+  c.nmethods = 1;
+  c.method[0].ordering = options_.ordering == CholmodOptions::Ordering::Natural ? CHOLMOD_NATURAL : CHOLMOD_AMD;
+  c.postorder = options_.ordering == CholmodOptions::Ordering::Natural ? 0 : 1;  // natural means natural
+  c.supernodal = CHOLMOD_SIMPLICIAL;
+  c.final_ll = 1;  // LL^T: a pivot <= 0 stops the factorization and sets L->minor
+}
+
+CholmodSolver::~CholmodSolver() = default;
+
+void CholmodSolver::analyze(const MatrixStream& stream) {
+  const auto start = std::chrono::steady_clock::now();
+  State& s = *state_;
+  s.factorized = false;
+  s.free_dense_buffers();
+  if (s.factor != nullptr) cholmod_l_free_factor(&s.factor, &s.common);
+  if (s.matrix != nullptr) cholmod_l_free_sparse(&s.matrix, &s.common);
+  const DofIndex n = stream.dof_count();
+  s.n = n;
+
+  // Pattern of the upper triangle: count (with duplicates), fill, then sort and deduplicate each column.
+  std::vector<Index> start_of(static_cast<std::size_t>(n) + 1, 0);
+  stream.for_each([&](const StreamElement& element) {
+    for (int b = 0; b < element.size; ++b) {
+      const DofIndex j = element.dofs[b];
+      check_dof(element, j, n);
+      for (int a = 0; a < element.size; ++a) {
+        if (element.dofs[a] <= j) ++start_of[static_cast<std::size_t>(j) + 1];
+      }
+    }
+  });
+  for (DofIndex j = 0; j < n; ++j) {  // every column holds its diagonal, even a DOF in no element
+    ++start_of[static_cast<std::size_t>(j) + 1];
+  }
+  for (DofIndex j = 0; j < n; ++j) start_of[static_cast<std::size_t>(j) + 1] += start_of[static_cast<std::size_t>(j)];
+  std::vector<Index> rows(static_cast<std::size_t>(start_of.back()));
+  std::vector<Index> fill(start_of.begin(), start_of.end() - 1);
+  for (DofIndex j = 0; j < n; ++j) rows[static_cast<std::size_t>(fill[static_cast<std::size_t>(j)]++)] = j;
+  stream.for_each([&](const StreamElement& element) {
+    for (int b = 0; b < element.size; ++b) {
+      const DofIndex j = element.dofs[b];
+      for (int a = 0; a < element.size; ++a) {
+        if (element.dofs[a] <= j) rows[static_cast<std::size_t>(fill[static_cast<std::size_t>(j)]++)] = element.dofs[a];
+      }
+    }
+  });
+  Index unique = 0;
+  std::vector<Index> column(static_cast<std::size_t>(n) + 1, 0);
+  for (DofIndex j = 0; j < n; ++j) {
+    const auto first = rows.begin() + start_of[static_cast<std::size_t>(j)];
+    const auto last = rows.begin() + start_of[static_cast<std::size_t>(j) + 1];
+    std::sort(first, last);
+    const auto end = std::unique(first, last);
+    for (auto it = first; it != end; ++it) rows[static_cast<std::size_t>(unique++)] = *it;
+    column[static_cast<std::size_t>(j) + 1] = unique;
+  }
+
+  s.matrix = cholmod_l_allocate_sparse(static_cast<std::size_t>(n), static_cast<std::size_t>(n),
+                                       static_cast<std::size_t>(std::max<Index>(unique, 1)), 1, 1, 1, CHOLMOD_REAL,
+                                       &s.common);
+  s.check_status("cholmod_l_allocate_sparse");
+  if (s.matrix == nullptr) throw std::runtime_error("cholmod_l_allocate_sparse returned no matrix");
+  std::copy(column.begin(), column.end(), static_cast<Index*>(s.matrix->p));
+  std::copy(rows.begin(), rows.begin() + unique, static_cast<Index*>(s.matrix->i));
+  std::fill_n(static_cast<double*>(s.matrix->x), std::max<Index>(unique, 1), 0.0);
+
+  s.factor = cholmod_l_analyze(s.matrix, &s.common);
+  s.check_status("cholmod_l_analyze");
+  if (s.factor == nullptr) throw std::runtime_error("cholmod_l_analyze returned no factor");
+
+  statistics_ = SolverStatistics{};
+  statistics_.name = "cholmod";
+  statistics_.dofs = n;
+  const auto* column_count = static_cast<const Index*>(s.factor->ColCount);
+  for (DofIndex j = 0; j < n; ++j) statistics_.max_front = std::max<std::int64_t>(statistics_.max_front, column_count[j]);
+  // L's values and row indices, its column pointers and counts.
+  const auto lnz = static_cast<std::uint64_t>(s.common.lnz);
+  statistics_.predicted_factor_bytes = lnz * (sizeof(double) + sizeof(Index)) + 3 * static_cast<std::uint64_t>(n + 1) * sizeof(Index);
+  statistics_.analyze_seconds = seconds_since(start);
+}
+
+void CholmodSolver::factorize(const MatrixStream& stream) {
+  State& s = *state_;
+  if (s.factor == nullptr || stream.dof_count() != s.n) analyze(stream);
+  s.factorized = false;
+  const auto start = std::chrono::steady_clock::now();
+  const auto* column = static_cast<const Index*>(s.matrix->p);
+  const auto* rows = static_cast<const Index*>(s.matrix->i);
+  auto* values = static_cast<double*>(s.matrix->x);
+  std::fill_n(values, column[s.n], 0.0);
+  const DofIndex n = s.n;
+  stream.for_each([&](const StreamElement& element) {
+    for (int b = 0; b < element.size; ++b) {
+      const DofIndex j = element.dofs[b];
+      if (j < 0 || j >= n) check_dof(element, j, n);
+      const Index* first = rows + column[j];
+      const Index* last = rows + column[j + 1];
+      for (int a = 0; a < element.size; ++a) {
+        const DofIndex i = element.dofs[a];
+        if (i > j) continue;
+        const Index* at = std::lower_bound(first, last, static_cast<Index>(i));
+        if (at == last || *at != i) {
+          throw std::logic_error("CholmodSolver: the stream's structure changed since analyze (element " +
+                                 std::to_string(element.ordinal) + ")");
+        }
+        values[at - rows] += element.values[a + b * element.size];
+      }
+    }
+  });
+
+  cholmod_l_factorize(s.matrix, s.factor, &s.common);
+  if (s.common.status == CHOLMOD_NOT_POSDEF) {
+    const auto minor = static_cast<DofIndex>(s.factor->minor);
+    const auto* perm = static_cast<const Index*>(s.factor->Perm);
+    const DofIndex dof = perm != nullptr ? perm[minor] : minor;
+    // The simplicial LL^T factorization leaves the failing column's pivot d (not its square root)
+    // in the diagonal slot of column `minor`.
+    const auto* lp = static_cast<const Index*>(s.factor->p);
+    const double pivot = static_cast<const double*>(s.factor->x)[lp[minor]];
+    throw NonPositivePivot(dof, pivot, stream.describe_dof(dof));
+  }
+  s.check_status("cholmod_l_factorize");
+  statistics_.factor_bytes = static_cast<std::uint64_t>(s.factor->nzmax) * (sizeof(double) + sizeof(Index)) +
+                             3 * static_cast<std::uint64_t>(n + 1) * sizeof(Index);
+  statistics_.factorize_seconds = seconds_since(start);
+  s.factorized = true;
+}
+
+void CholmodSolver::solve(Eigen::Ref<RhsMatrix> rhs) {
+  State& s = *state_;
+  if (!s.factorized) throw std::logic_error("CholmodSolver::solve called before factorize");
+  if (rhs.rows() != s.n) {
+    throw std::invalid_argument("CholmodSolver::solve: right-hand side has " + std::to_string(rhs.rows()) +
+                                " rows, the matrix " + std::to_string(s.n));
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const Eigen::Index k = rhs.cols();
+  const auto n = static_cast<Eigen::Index>(s.n);
+  if (k > 0 && n > 0) {
+    if (s.rhs == nullptr || static_cast<Eigen::Index>(s.rhs->ncol) != k) {
+      s.free_dense_buffers();
+      s.rhs = cholmod_l_allocate_dense(static_cast<std::size_t>(n), static_cast<std::size_t>(k),
+                                       static_cast<std::size_t>(n), CHOLMOD_REAL, &s.common);
+      s.check_status("cholmod_l_allocate_dense");
+    }
+    auto* b = static_cast<double*>(s.rhs->x);
+    const Eigen::Index stride = rhs.outerStride();
+    const double* source = rhs.data();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      for (Eigen::Index c = 0; c < k; ++c) b[i + c * n] = source[i * stride + c];
+    }
+    if (!cholmod_l_solve2(CHOLMOD_A, s.factor, s.rhs, nullptr, &s.solution, nullptr, &s.work_y, &s.work_e,
+                          &s.common)) {
+      s.check_status("cholmod_l_solve2");
+      throw std::runtime_error("cholmod_l_solve2 failed");
+    }
+    const auto* x = static_cast<const double*>(s.solution->x);
+    double* target = rhs.data();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      for (Eigen::Index c = 0; c < k; ++c) target[i * stride + c] = x[i + c * n];
+    }
+  }
+  statistics_.solve_seconds += seconds_since(start);
+  ++statistics_.solves;
+}
+
+}  // namespace dati::solver

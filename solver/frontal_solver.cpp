@@ -1,0 +1,644 @@
+#include "solver/frontal_solver.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <span>
+#include <stdexcept>
+#include <string>
+
+namespace dati::solver {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+constexpr std::size_t round_up_8(std::size_t bytes) { return (bytes + 7) & ~std::size_t{7}; }
+
+/// Bytes of the header and DOF list of a batch of m pivots with r DOFs remaining.
+constexpr std::size_t batch_index_bytes(std::size_t m, std::size_t r) { return round_up_8(4 * (1 + m + r)); }
+/// Doubles of a batch: per pivot j, 1 inverse pivot + (m + r - 1 - j) L entries.
+constexpr std::size_t batch_value_count(std::size_t m, std::size_t r) { return m * (m + r) - m * (m - 1) / 2; }
+constexpr std::size_t batch_bytes(std::size_t m, std::size_t r) {
+  return batch_index_bytes(m, r) + sizeof(double) * batch_value_count(m, r);
+}
+/// Offset (in doubles) of pivot j's column inside a batch's values, front f = m + r.
+constexpr std::size_t column_offset(std::size_t j, std::size_t f) { return j * f - j * (j - 1) / 2; }
+
+constexpr std::size_t kMaxFront = std::numeric_limits<std::uint16_t>::max();
+
+/// Splits the elimination of m pivots (r DOFs remaining after all of them) into batches that fit a
+/// record of `capacity` bytes: on_batch(first, count, remaining) for consecutive pivot groups.
+template <class OnBatch>
+void plan_batches(std::size_t m, std::size_t r, std::size_t capacity, OnBatch&& on_batch) {
+  std::size_t done = 0;
+  while (done < m) {
+    std::size_t count = m - done;
+    while (count > 1 && batch_bytes(count, m - done - count + r) > capacity) count = (count + 1) / 2;
+    const std::size_t remaining = m - done - count + r;
+    if (batch_bytes(count, remaining) > capacity) {
+      throw std::length_error("FrontalSolver: one pivot with a front of " + std::to_string(1 + remaining) +
+                              " DOFs needs " + std::to_string(batch_bytes(1, remaining)) +
+                              " bytes, more than a record of " + std::to_string(capacity) +
+                              " bytes; raise block_bytes");
+    }
+    on_batch(done, count, remaining);
+    done += count;
+  }
+}
+
+/// DOF -> front slot, open addressing with linear probing (keys -1 = empty), backward-shift
+/// deletion. Sized for the front, so its memory does not grow with the track.
+class FrontIndex {
+ public:
+  void reset(std::size_t expected) {
+    std::size_t capacity = 16;
+    while (capacity < 2 * expected) capacity *= 2;
+    keys_.assign(capacity, -1);
+    slots_.assign(capacity, -1);
+    mask_ = capacity - 1;
+    shift_ = 64 - std::countr_zero(capacity);
+    size_ = 0;
+  }
+  int find(DofIndex dof) const {
+    for (std::size_t i = home(dof);; i = (i + 1) & mask_) {
+      if (keys_[i] == dof) return slots_[i];
+      if (keys_[i] < 0) return -1;
+    }
+  }
+  /// dof must be absent.
+  void insert(DofIndex dof, int slot) {
+    if (2 * (size_ + 1) > keys_.size()) grow();
+    std::size_t i = home(dof);
+    while (keys_[i] >= 0) i = (i + 1) & mask_;
+    keys_[i] = dof;
+    slots_[i] = slot;
+    ++size_;
+  }
+  /// dof must be present.
+  void erase(DofIndex dof) {
+    std::size_t i = home(dof);
+    while (keys_[i] != dof) i = (i + 1) & mask_;
+    // Backward shift: move later entries of the probe run into the hole when their home allows.
+    for (std::size_t j = (i + 1) & mask_;; j = (j + 1) & mask_) {
+      if (keys_[j] < 0) break;
+      const std::size_t h = home(keys_[j]);
+      const bool movable = i <= j ? (h <= i || h > j) : (h <= i && h > j);
+      if (movable) {
+        keys_[i] = keys_[j];
+        slots_[i] = slots_[j];
+        i = j;
+      }
+    }
+    keys_[i] = -1;
+    slots_[i] = -1;
+    --size_;
+  }
+  std::size_t size() const { return size_; }
+
+ private:
+  std::size_t home(DofIndex dof) const {
+    return static_cast<std::size_t>((static_cast<std::uint64_t>(dof) * 0x9E3779B97F4A7C15ull) >> shift_);
+  }
+  void grow() {
+    std::vector<DofIndex> keys;
+    std::vector<int> slots;
+    keys.swap(keys_);
+    slots.swap(slots_);
+    reset(keys.size());  // doubles the capacity
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      if (keys[i] >= 0) insert(keys[i], slots[i]);
+    }
+  }
+  std::vector<DofIndex> keys_;
+  std::vector<int> slots_;
+  std::size_t mask_ = 0;
+  int shift_ = 60;
+  std::size_t size_ = 0;
+};
+
+void validate_element(const StreamElement& element, DofIndex n) {
+  if (element.size < 0) {
+    throw std::invalid_argument("stream element " + std::to_string(element.ordinal) + " has size " +
+                                std::to_string(element.size));
+  }
+  for (int a = 0; a < element.size; ++a) {
+    const DofIndex dof = element.dofs[a];
+    if (dof < 0 || dof >= n) {
+      throw std::invalid_argument("stream element " + std::to_string(element.ordinal) + " names DOF " +
+                                  std::to_string(dof) + ", outside [0, " + std::to_string(n) + ")");
+    }
+    for (int b = 0; b < a; ++b) {
+      if (element.dofs[b] == dof) {
+        throw std::invalid_argument("stream element " + std::to_string(element.ordinal) + " names DOF " +
+                                    std::to_string(dof) + " twice");
+      }
+    }
+  }
+}
+
+std::size_t bit_bytes(int size) { return (static_cast<std::size_t>(size) + 7) / 8; }
+
+/// Accumulates batch sizes into chunks exactly as factorize() fills records.
+struct ChunkPlan {
+  std::size_t capacity = 0;
+  std::size_t used = 0;
+  std::size_t batches_in_chunk = 0;
+  std::uint64_t total_bytes = 0;
+  std::uint64_t chunks = 0;
+  std::uint64_t batches = 0;
+  std::size_t max_batches_per_chunk = 0;
+  void add(std::size_t bytes) {
+    if (used + bytes > capacity) finish();
+    used += bytes;
+    ++batches_in_chunk;
+    ++batches;
+  }
+  void finish() {
+    if (used == 0) return;
+    total_bytes += used;
+    ++chunks;
+    max_batches_per_chunk = std::max(max_batches_per_chunk, batches_in_chunk);
+    used = 0;
+    batches_in_chunk = 0;
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Solve kernels. K > 0: compile-time number of right-hand sides (the loops over them unroll);
+// K == 0: k at run time, y in `work`. b is row-major with row stride `stride`.
+
+template <int K>
+struct Columns {
+  static constexpr Eigen::Index count(Eigen::Index) { return K; }
+};
+template <>
+struct Columns<0> {
+  static Eigen::Index count(Eigen::Index k) { return k; }
+};
+
+struct BatchView {
+  std::size_t m;
+  std::size_t f;  ///< m + r
+  const std::int32_t* dofs;
+  const double* values;
+  const std::byte* end;
+};
+
+inline BatchView read_batch(const std::byte* at) {
+  std::uint16_t counts[2];
+  std::memcpy(counts, at, sizeof counts);
+  BatchView batch;
+  batch.m = counts[0];
+  batch.f = std::size_t{counts[0]} + counts[1];
+  batch.dofs = reinterpret_cast<const std::int32_t*>(at + 4);
+  batch.values = reinterpret_cast<const double*>(at + batch_index_bytes(batch.m, counts[1]));
+  batch.end = reinterpret_cast<const std::byte*>(batch.values + batch_value_count(batch.m, counts[1]));
+  return batch;
+}
+
+template <int K>
+void forward_chunk(std::span<const std::byte> chunk, double* b, Eigen::Index stride, Eigen::Index k,
+                   double* work) {
+  const Eigen::Index columns = Columns<K>::count(k);
+  const std::byte* at = chunk.data();
+  const std::byte* const end = at + chunk.size();
+  double fixed[K > 0 ? K : 1];
+  double* y = K > 0 ? fixed : work;
+  while (at < end) {
+    const BatchView batch = read_batch(at);
+    const double* v = batch.values;
+    for (std::size_t j = 0; j < batch.m; ++j) {
+      const double inverse_pivot = *v++;
+      double* b_j = b + static_cast<Eigen::Index>(batch.dofs[j]) * stride;
+      for (Eigen::Index c = 0; c < columns; ++c) y[c] = b_j[c];
+      for (std::size_t t = j + 1; t < batch.f; ++t) {
+        const double l = *v++;
+        double* b_t = b + static_cast<Eigen::Index>(batch.dofs[t]) * stride;
+        for (Eigen::Index c = 0; c < columns; ++c) b_t[c] -= l * y[c];
+      }
+      for (Eigen::Index c = 0; c < columns; ++c) b_j[c] = y[c] * inverse_pivot;
+    }
+    at = batch.end;
+  }
+}
+
+template <int K>
+void backward_chunk(std::span<const std::byte> chunk, double* b, Eigen::Index stride, Eigen::Index k,
+                    double* work, std::span<std::uint32_t> offsets) {
+  const Eigen::Index columns = Columns<K>::count(k);
+  // Batches are variable-length: find their starts (headers only), then visit them in reverse.
+  std::size_t batches = 0;
+  for (const std::byte* at = chunk.data(); at < chunk.data() + chunk.size(); at = read_batch(at).end) {
+    if (batches == offsets.size()) throw std::logic_error("FrontalSolver: a factor record holds more batches than planned");
+    offsets[batches++] = static_cast<std::uint32_t>(at - chunk.data());
+  }
+  double fixed[K > 0 ? K : 1];
+  double* x = K > 0 ? fixed : work;
+  while (batches > 0) {
+    const BatchView batch = read_batch(chunk.data() + offsets[--batches]);
+    for (std::size_t j = batch.m; j-- > 0;) {
+      const double* l = batch.values + column_offset(j, batch.f) + 1;  // skip the inverse pivot
+      double* b_j = b + static_cast<Eigen::Index>(batch.dofs[j]) * stride;
+      for (Eigen::Index c = 0; c < columns; ++c) x[c] = b_j[c];
+      for (std::size_t t = j + 1; t < batch.f; ++t) {
+        const double l_tj = *l++;
+        const double* b_t = b + static_cast<Eigen::Index>(batch.dofs[t]) * stride;
+        for (Eigen::Index c = 0; c < columns; ++c) x[c] -= l_tj * b_t[c];
+      }
+      for (Eigen::Index c = 0; c < columns; ++c) b_j[c] = x[c];
+    }
+  }
+}
+
+template <int K>
+void solve_passes(scratch::RecordStore& store, double* b, Eigen::Index stride, Eigen::Index k, double* work,
+                  std::span<std::uint32_t> offsets) {
+  {
+    auto cursor = store.read_forward();
+    for (auto chunk = cursor.next(); chunk.data() != nullptr; chunk = cursor.next()) {
+      forward_chunk<K>(chunk, b, stride, k, work);
+    }
+  }
+  auto cursor = store.read_backward();
+  for (auto chunk = cursor.next(); chunk.data() != nullptr; chunk = cursor.next()) {
+    backward_chunk<K>(chunk, b, stride, k, work, offsets);
+  }
+}
+
+}  // namespace
+
+// -----------------------------------------------------------------------------------------------
+// The front: a dense symmetric matrix over `capacity` slots (column-major, both triangles kept equal),
+// the DOF of each slot, the active slots in arrival order, the free slots, DOF -> slot.
+// Invariant: the row and column of every free slot are zero.
+struct FrontalSolver::Front {
+  std::size_t capacity = 0;
+  std::vector<double> matrix;
+  std::vector<DofIndex> dof_of_slot;
+  std::vector<int> active;      ///< active slots, arrival order
+  std::vector<int> free_slots;  ///< stack
+  std::vector<std::uint8_t> is_pivot;
+  std::vector<int> order;       ///< elimination order of a batch: pivots, then remaining slots
+  std::vector<double> pivot_column;  ///< A(order[t], pivot), t > j
+  std::vector<double> multipliers;   ///< L(order[t], pivot)
+  std::vector<int> element_slots;
+  FrontIndex index;
+  // The chunk being filled (8-byte aligned).
+  std::vector<double> chunk;
+  std::size_t chunk_used = 0;  ///< bytes
+
+  void reset(std::size_t front_capacity, std::size_t chunk_capacity) {
+    capacity = front_capacity;
+    matrix.assign(capacity * capacity, 0.0);
+    dof_of_slot.assign(capacity, -1);
+    active.clear();
+    active.reserve(capacity);
+    free_slots.resize(capacity);
+    for (std::size_t s = 0; s < capacity; ++s) free_slots[s] = static_cast<int>(capacity - 1 - s);
+    is_pivot.assign(capacity, 0);
+    order.resize(capacity);
+    pivot_column.resize(capacity);
+    multipliers.resize(capacity);
+    element_slots.reserve(64);
+    index.reset(capacity);
+    chunk.assign(chunk_capacity / sizeof(double) + 1, 0.0);
+    chunk_used = 0;
+  }
+  double& at(int row, int column) {
+    return matrix[static_cast<std::size_t>(row) + static_cast<std::size_t>(column) * capacity];
+  }
+  std::byte* chunk_bytes() { return reinterpret_cast<std::byte*>(chunk.data()); }
+};
+
+FrontalSolver::FrontalSolver(FrontalOptions options) : options_(std::move(options)) {}
+FrontalSolver::~FrontalSolver() = default;
+
+std::filesystem::path FrontalSolver::scratch_path() const {
+  return store_ != nullptr ? store_->path() : std::filesystem::path{};
+}
+
+void FrontalSolver::analyze(const MatrixStream& matrix) {
+  const auto start = std::chrono::steady_clock::now();
+  analyzed_ = false;
+  factorized_ = false;
+  store_.reset();
+  n_ = matrix.dof_count();
+  if (n_ < 0 || n_ > std::numeric_limits<std::int32_t>::max()) {
+    throw std::length_error("FrontalSolver: " + std::to_string(n_) +
+                            " DOFs; the factor records index DOFs with int32 (at most 2^31 - 1)");
+  }
+  {  // The record size: a probe store in memory mode (the layout is the same in both modes).
+    scratch::StoreOptions probe;
+    probe.block_bytes = options_.block_bytes;
+    probe.memory_budget = 0;
+    chunk_capacity_ = scratch::RecordStore(probe).max_record_bytes();
+  }
+
+  // Last appearances, one window of DOFs per pass: last[d - low] = 1 + bit index of DOF d's last
+  // appearance in the element bit array (0 = not seen).
+  const DofIndex window = options_.memory_budget == 0
+                              ? std::max<DofIndex>(n_, 1)
+                              : std::max<DofIndex>(1, static_cast<DofIndex>(options_.analysis_memory_bytes / 8));
+  std::vector<std::uint64_t> last;
+  missing_dof_ = -1;
+  bool first_pass = true;
+  const DofIndex n = n_;
+  for (DofIndex low = 0; first_pass || low < n_; low += window) {
+    const DofIndex high = std::min(n_, low + window);
+    last.assign(static_cast<std::size_t>(high - low), 0);
+    std::uint64_t bit = 0;
+    std::int64_t elements = 0;
+    matrix.for_each([&](const StreamElement& element) {
+      if (first_pass) validate_element(element, n);
+      for (int p = 0; p < element.size; ++p) {
+        const DofIndex dof = element.dofs[p];
+        if (dof >= low && dof < high) last[static_cast<std::size_t>(dof - low)] = bit + static_cast<std::uint64_t>(p) + 1;
+      }
+      bit += 8 * bit_bytes(element.size);
+      ++elements;
+    });
+    if (first_pass) {
+      last_bits_.assign(static_cast<std::size_t>(bit / 8), 0);
+      element_count_ = elements;
+    } else if (elements != element_count_ || bit / 8 != last_bits_.size()) {
+      throw std::logic_error("FrontalSolver: the element stream changed between two passes of analyze");
+    }
+    for (DofIndex dof = low; dof < high; ++dof) {
+      const std::uint64_t code = last[static_cast<std::size_t>(dof - low)];
+      if (code == 0) {
+        if (missing_dof_ < 0) missing_dof_ = dof;
+      } else {
+        last_bits_[static_cast<std::size_t>((code - 1) / 8)] |= static_cast<std::uint8_t>(1u << ((code - 1) % 8));
+      }
+    }
+    first_pass = false;
+  }
+  std::vector<std::uint64_t>().swap(last);
+
+  // Front simulation: width and exact record bytes, packed into chunks as factorize() will.
+  FrontIndex index;
+  index.reset(64);
+  std::size_t front = 0;
+  std::size_t max_front = 0;
+  ChunkPlan plan;
+  plan.capacity = chunk_capacity_;
+  std::size_t bits_at = 0;
+  matrix.for_each([&](const StreamElement& element) {
+    for (int p = 0; p < element.size; ++p) {
+      if (index.find(element.dofs[p]) < 0) {
+        index.insert(element.dofs[p], 0);
+        ++front;
+      }
+    }
+    max_front = std::max(max_front, front);
+    if (max_front > kMaxFront) {
+      throw std::length_error("FrontalSolver: the front reaches " + std::to_string(max_front) +
+                              " DOFs at stream element " + std::to_string(element.ordinal) + ", more than " +
+                              std::to_string(kMaxFront));
+    }
+    std::size_t pivots = 0;
+    for (int p = 0; p < element.size; ++p) {
+      if ((last_bits_[bits_at + static_cast<std::size_t>(p) / 8] >> (p % 8)) & 1u) {
+        index.erase(element.dofs[p]);
+        ++pivots;
+      }
+    }
+    bits_at += bit_bytes(element.size);
+    if (pivots > 0) {
+      plan_batches(pivots, front - pivots, chunk_capacity_,
+                   [&](std::size_t, std::size_t count, std::size_t remaining) { plan.add(batch_bytes(count, remaining)); });
+      front -= pivots;
+    }
+  });
+  plan.finish();
+
+  predicted_chunks_ = plan.chunks;
+  predicted_batches_ = plan.batches;
+  max_batches_per_chunk_ = plan.max_batches_per_chunk;
+  statistics_ = SolverStatistics{};
+  statistics_.name = "frontal";
+  statistics_.dofs = n_;
+  statistics_.max_front = static_cast<std::int64_t>(max_front);
+  statistics_.predicted_factor_bytes = plan.total_bytes;
+  statistics_.analyze_seconds = seconds_since(start);
+  front_ = std::make_unique<Front>();
+  front_->capacity = max_front;
+  batch_offsets_.assign(std::max<std::size_t>(max_batches_per_chunk_, 1), 0);
+  analyzed_ = true;
+}
+
+void FrontalSolver::flush_chunk() {
+  Front& f = *front_;
+  if (f.chunk_used == 0) return;
+  store_->append(f.chunk_bytes(), f.chunk_used);
+  statistics_.factor_bytes += f.chunk_used;
+  f.chunk_used = 0;
+}
+
+void FrontalSolver::eliminate_after_element(const MatrixStream& matrix, const StreamElement& element,
+                                            const std::uint8_t* bits) {
+  Front& f = *front_;
+  const int size = element.size;
+  // Enter the element's new DOFs into free slots.
+  f.element_slots.resize(static_cast<std::size_t>(size));
+  for (int p = 0; p < size; ++p) {
+    const DofIndex dof = element.dofs[p];
+    int slot = f.index.find(dof);
+    if (slot < 0) {
+      if (f.free_slots.empty()) {
+        throw std::logic_error("FrontalSolver: the front outgrew its analysis at stream element " +
+                               std::to_string(element.ordinal) + " (the stream changed since analyze)");
+      }
+      slot = f.free_slots.back();
+      f.free_slots.pop_back();
+      f.index.insert(dof, slot);
+      f.dof_of_slot[static_cast<std::size_t>(slot)] = dof;
+      f.active.push_back(slot);
+    }
+    f.element_slots[static_cast<std::size_t>(p)] = slot;
+  }
+  // Assemble. The entry of the global upper triangle (dofs[a] <= dofs[b]) is read and written to
+  // both triangles of the front, as the band and CHOLMOD solvers read the upper triangle.
+  const double* values = element.values;
+  for (int b = 0; b < size; ++b) {
+    const int slot_b = f.element_slots[static_cast<std::size_t>(b)];
+    f.at(slot_b, slot_b) += values[b + b * size];
+    for (int a = 0; a < b; ++a) {
+      const int slot_a = f.element_slots[static_cast<std::size_t>(a)];
+      const double v = element.dofs[a] <= element.dofs[b] ? values[a + b * size] : values[b + a * size];
+      f.at(slot_a, slot_b) += v;
+      f.at(slot_b, slot_a) += v;
+    }
+  }
+  // The fully summed DOFs, in the element's DOF order.
+  std::size_t m = 0;
+  for (int p = 0; p < size; ++p) {
+    if ((bits[p / 8] >> (p % 8)) & 1u) {
+      const int slot = f.element_slots[static_cast<std::size_t>(p)];
+      f.order[m++] = slot;
+      f.is_pivot[static_cast<std::size_t>(slot)] = 1;
+    }
+  }
+  if (m == 0) return;
+  std::size_t total = m;
+  for (const int slot : f.active) {
+    if (!f.is_pivot[static_cast<std::size_t>(slot)]) f.order[total++] = slot;
+  }
+  const std::size_t r = total - m;
+  const int* order = f.order.data();
+
+  plan_batches(m, r, chunk_capacity_, [&](std::size_t first, std::size_t count, std::size_t remaining) {
+    const std::size_t bytes = batch_bytes(count, remaining);
+    if (f.chunk_used + bytes > chunk_capacity_) flush_chunk();
+    std::byte* out = f.chunk_bytes() + f.chunk_used;
+    const std::uint16_t counts[2] = {static_cast<std::uint16_t>(count), static_cast<std::uint16_t>(remaining)};
+    std::memcpy(out, counts, sizeof counts);
+    auto* dofs = reinterpret_cast<std::int32_t*>(out + 4);
+    for (std::size_t t = first; t < total; ++t) {
+      dofs[t - first] = static_cast<std::int32_t>(f.dof_of_slot[static_cast<std::size_t>(order[t])]);
+    }
+    if ((1 + count + remaining) % 2 != 0) dofs[total - first] = 0;  // padding
+    auto* v = reinterpret_cast<double*>(out + batch_index_bytes(count, remaining));
+    for (std::size_t j = first; j < first + count; ++j) {
+      const int p = order[j];
+      const double pivot = f.at(p, p);
+      if (!(pivot > 0.0) || !std::isfinite(pivot)) {
+        const DofIndex dof = f.dof_of_slot[static_cast<std::size_t>(p)];
+        throw NonPositivePivot(dof, pivot, matrix.describe_dof(dof), element.ordinal);
+      }
+      const double inverse_pivot = 1.0 / pivot;
+      *v++ = inverse_pivot;
+      double* column_p = &f.at(0, p);
+      for (std::size_t t = j + 1; t < total; ++t) {
+        const double w = column_p[order[t]];
+        const double l = w * inverse_pivot;
+        f.pivot_column[t] = w;
+        f.multipliers[t] = l;
+        *v++ = l;
+      }
+      // Schur complement on the later DOFs: A(t, u) -= L(t, p) A(u, p), computed once per pair and
+      // written to both triangles.
+      for (std::size_t u = j + 1; u < total; ++u) {
+        const double w_u = f.pivot_column[u];
+        double* column_u = &f.at(0, order[u]);
+        for (std::size_t t = u; t < total; ++t) {
+          const double updated = column_u[order[t]] - f.multipliers[t] * w_u;
+          column_u[order[t]] = updated;
+          f.at(order[u], order[t]) = updated;
+        }
+      }
+      // Clear the pivot's row and column (the free-slot invariant).
+      for (std::size_t t = j + 1; t < total; ++t) {
+        column_p[order[t]] = 0.0;
+        f.at(p, order[t]) = 0.0;
+      }
+      column_p[p] = 0.0;
+    }
+    f.chunk_used += bytes;
+  });
+
+  // The pivots leave the front; the remaining slots keep their arrival order.
+  for (std::size_t j = 0; j < m; ++j) {
+    const int slot = order[j];
+    f.index.erase(f.dof_of_slot[static_cast<std::size_t>(slot)]);
+    f.dof_of_slot[static_cast<std::size_t>(slot)] = -1;
+    f.is_pivot[static_cast<std::size_t>(slot)] = 0;
+    f.free_slots.push_back(slot);
+  }
+  f.active.assign(order + m, order + total);
+}
+
+void FrontalSolver::factorize(const MatrixStream& matrix) {
+  if (!analyzed_ || matrix.dof_count() != n_) analyze(matrix);
+  factorized_ = false;
+  store_.reset();
+  const auto start = std::chrono::steady_clock::now();
+  statistics_.factor_bytes = 0;
+  statistics_.scratch_bytes_written = 0;
+  statistics_.scratch_bytes_read = 0;
+  if (missing_dof_ >= 0) {
+    throw NonPositivePivot(missing_dof_, 0.0, matrix.describe_dof(missing_dof_) + ", in no stream element");
+  }
+  scratch::StoreOptions store_options;
+  store_options.directory = options_.scratch_dir;
+  store_options.block_bytes = options_.block_bytes;
+  store_options.memory_budget = options_.memory_budget;
+  store_options.allow_tmpfs = options_.allow_tmpfs;
+  store_options.name = "dati-frontal";
+  try {
+    store_ = std::make_unique<scratch::RecordStore>(store_options);
+    if (store_->max_record_bytes() != chunk_capacity_) {
+      throw std::logic_error("FrontalSolver: the record store's record size differs between its modes");
+    }
+    Front& f = *front_;
+    f.reset(f.capacity, chunk_capacity_);
+    std::size_t bits_at = 0;
+    std::int64_t elements = 0;
+    matrix.for_each([&](const StreamElement& element) {
+      if (elements == element_count_ || bits_at + bit_bytes(element.size) > last_bits_.size()) {
+        throw std::logic_error("FrontalSolver: the element stream changed since analyze (element " +
+                               std::to_string(element.ordinal) + ")");
+      }
+      eliminate_after_element(matrix, element, last_bits_.data() + bits_at);
+      bits_at += bit_bytes(element.size);
+      ++elements;
+    });
+    if (elements != element_count_ || !f.active.empty()) {
+      throw std::logic_error("FrontalSolver: the element stream changed since analyze");
+    }
+    flush_chunk();
+    store_->seal();
+  } catch (...) {
+    store_.reset();  // removes the scratch file
+    throw;
+  }
+  statistics_.factorize_seconds = seconds_since(start);
+  statistics_.scratch_bytes_written = store_->statistics().bytes_written;
+  factorized_ = true;
+}
+
+void FrontalSolver::solve(Eigen::Ref<RhsMatrix> rhs) {
+  if (!factorized_) throw std::logic_error("FrontalSolver::solve called before factorize");
+  if (rhs.rows() != n_) {
+    throw std::invalid_argument("FrontalSolver::solve: right-hand side has " + std::to_string(rhs.rows()) +
+                                " rows, the matrix " + std::to_string(n_));
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const Eigen::Index k = rhs.cols();
+  if (k > 0 && n_ > 0) {
+    double* b = rhs.data();
+    const Eigen::Index stride = rhs.outerStride();
+    const std::span<std::uint32_t> offsets(batch_offsets_);
+    switch (k) {
+      case 1: solve_passes<1>(*store_, b, stride, k, nullptr, offsets); break;
+      case 2: solve_passes<2>(*store_, b, stride, k, nullptr, offsets); break;
+      case 3: solve_passes<3>(*store_, b, stride, k, nullptr, offsets); break;
+      case 4: solve_passes<4>(*store_, b, stride, k, nullptr, offsets); break;
+      case 5: solve_passes<5>(*store_, b, stride, k, nullptr, offsets); break;
+      case 6: solve_passes<6>(*store_, b, stride, k, nullptr, offsets); break;
+      case 7: solve_passes<7>(*store_, b, stride, k, nullptr, offsets); break;
+      case 8: solve_passes<8>(*store_, b, stride, k, nullptr, offsets); break;
+      default:
+        if (solve_work_.size() < static_cast<std::size_t>(k)) solve_work_.resize(static_cast<std::size_t>(k));
+        solve_passes<0>(*store_, b, stride, k, solve_work_.data(), offsets);
+    }
+  }
+  statistics_.solve_seconds += seconds_since(start);
+  ++statistics_.solves;
+}
+
+SolverStatistics FrontalSolver::statistics() const {
+  SolverStatistics result = statistics_;
+  if (store_ != nullptr) {
+    result.scratch_bytes_written = store_->statistics().bytes_written;
+    result.scratch_bytes_read = store_->statistics().bytes_read;
+  }
+  return result;
+}
+
+}  // namespace dati::solver

@@ -1,0 +1,104 @@
+#pragma once
+// FrontalSolver: the out-of-core frontal LDL^T solver of the design card.
+//
+// analyze   one pass over the element stream per window of DOFs finds each DOF's last appearance
+//           (kept as one bit per element DOF, ~1 byte per element); one more pass simulates the
+//           front: its maximum width and the exact number of factor bytes.
+// factorize elements are assembled one by one into a small dense front (max_front^2 doubles); after
+//           each element, the DOFs it was the last to touch are fully summed and are eliminated at
+//           once (LDL^T, no pivoting, in the element's DOF order), their pivot data appended to a
+//           scratch::RecordStore; the global matrix never exists.
+// solve     forward pass over the records in order (L y = b, then z = D^-1 y per pivot), backward
+//           pass in reverse (L^T x = z), all k right-hand sides in the same pass.
+//
+// Factor record layout (one store record = one "chunk" of consecutive batches, filling a block):
+//   batch = pivots eliminated together after one element (split only if too big for one record):
+//     uint16 m, uint16 r        m pivots, r DOFs left in the front after them
+//     int32  dof[m + r]         the pivots' DOFs in elimination order, then the remaining DOFs
+//     (int32 padding to 8 bytes)
+//     for j = 0 .. m-1:  double inverse_pivot[j] = 1 / d_j,
+//                        double l[j][t], t = j+1 .. m+r-1: L(dof[t], dof[j])
+//   so a batch holds m(m + r) - m(m - 1)/2 doubles and 4(1 + m + r) bytes (rounded up to 8) of
+//   header and indices; the solve gathers/scatters the right-hand sides once per batch entry.
+//
+// Storage modes: memory_budget == 0 keeps the records in memory; memory_budget > 0 writes them to a
+// scratch file in scratch_dir with at most memory_budget bytes of record buffers. Both modes run the
+// same code on the same record bytes: results are bitwise identical.
+// Memory: in-core, analyze uses 8 bytes per DOF once; out of core it works in windows of
+// analysis_memory_bytes (one extra stream pass per window). Persistent state is the last-appearance
+// bits (~1 byte per element), the front, one chunk buffer, and the store's buffers.
+// Failures: NonPositivePivot names the DOF and the stream element after which it was eliminated;
+// scratch::ScratchError comes from the store unchanged (the scratch file is removed); a stream that
+// changes between analyze and factorize is a std::logic_error.
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "scratch/record_store.hpp"
+#include "solver/linear_solver.hpp"
+
+namespace dati::solver {
+
+struct FrontalOptions {
+  std::filesystem::path scratch_dir;           ///< empty = the system temp directory
+  std::uint64_t memory_budget = 0;             ///< bytes of record buffers; 0 = records in memory
+  std::size_t block_bytes = std::size_t{1} << 20;  ///< store block size (multiple of 4096)
+  bool allow_tmpfs = false;                    ///< passed to the store (refuses tmpfs by default)
+  /// Out of core only: memory for analyze's last-appearance table (8 bytes per DOF of a window).
+  std::uint64_t analysis_memory_bytes = std::uint64_t{16} << 20;
+};
+
+class FrontalSolver : public LinearSolver {
+ public:
+  explicit FrontalSolver(FrontalOptions options = {});
+  ~FrontalSolver() override;
+  FrontalSolver(const FrontalSolver&) = delete;
+  FrontalSolver& operator=(const FrontalSolver&) = delete;
+
+  /// Throws std::invalid_argument for a DOF outside [0, n) or repeated within an element,
+  /// std::length_error for n >= 2^31 or a front wider than 65535.
+  void analyze(const MatrixStream& matrix) override;
+  /// Creates a new record store (the previous factor is dropped), eliminates, seals the store.
+  void factorize(const MatrixStream& matrix) override;
+  /// rhs n x k row-major, overwritten by the solution. No allocation after the first call with k
+  /// (beyond what the store's cursors do).
+  void solve(Eigen::Ref<RhsMatrix> rhs) override;
+  SolverStatistics statistics() const override;
+
+  const FrontalOptions& options() const { return options_; }
+  /// Records (chunks) and batches of the factor, known after analyze.
+  std::uint64_t predicted_chunks() const { return predicted_chunks_; }
+  std::uint64_t predicted_batches() const { return predicted_batches_; }
+  /// The scratch file while a factor is held out of core; empty otherwise.
+  std::filesystem::path scratch_path() const;
+
+ private:
+  void eliminate_after_element(const MatrixStream& matrix, const StreamElement& element, const std::uint8_t* bits);
+  void flush_chunk();
+
+  FrontalOptions options_;
+  DofIndex n_ = 0;
+  bool analyzed_ = false;
+  bool factorized_ = false;
+  DofIndex missing_dof_ = -1;  ///< first DOF in no element (a zero pivot), or -1
+  std::int64_t element_count_ = 0;
+  std::vector<std::uint8_t> last_bits_;  ///< per element, ceil(size/8) bytes: bit p = DOF p's last appearance
+  std::size_t chunk_capacity_ = 0;       ///< bytes of one record
+  std::uint64_t predicted_chunks_ = 0;
+  std::uint64_t predicted_batches_ = 0;
+  std::size_t max_batches_per_chunk_ = 0;
+  SolverStatistics statistics_;
+
+  // Factorization workspace, sized by analyze (max_front = C).
+  struct Front;
+  std::unique_ptr<Front> front_;
+  std::unique_ptr<scratch::RecordStore> store_;
+
+  // Solve workspace.
+  std::vector<std::uint32_t> batch_offsets_;
+  std::vector<double> solve_work_;
+};
+
+}  // namespace dati::solver

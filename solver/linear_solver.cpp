@@ -1,0 +1,46 @@
+#include "solver/linear_solver.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "solver/band_solver.hpp"
+#include "solver/cholmod_solver.hpp"
+#include "solver/frontal_solver.hpp"
+
+namespace dati::solver {
+namespace {
+
+std::string pivot_message(DofIndex dof, double pivot, const std::string& what_dof, std::int64_t element) {
+  char value[32];
+  std::snprintf(value, sizeof value, "%.6g", pivot);
+  std::string message = std::string(std::isfinite(pivot) ? "non-positive" : "non-finite") + " pivot " + value +
+                        " at DOF " + std::to_string(dof);
+  if (!what_dof.empty() && what_dof != "DOF " + std::to_string(dof)) message += " (" + what_dof + ")";
+  if (element >= 0) message += ", eliminated after stream element " + std::to_string(element);
+  return message;
+}
+
+}  // namespace
+
+NonPositivePivot::NonPositivePivot(DofIndex dof, double pivot, const std::string& what_dof)
+    : std::runtime_error(pivot_message(dof, pivot, what_dof, -1)), dof_(dof), pivot_(pivot) {}
+
+NonPositivePivot::NonPositivePivot(DofIndex dof, double pivot, const std::string& what_dof, std::int64_t element)
+    : std::runtime_error(pivot_message(dof, pivot, what_dof, element)), dof_(dof), pivot_(pivot), element_(element) {}
+
+std::unique_ptr<LinearSolver> make_linear_solver(const model::SolverParams& params) {
+  switch (params.type) {
+    case model::SolverType::Band:
+      return std::make_unique<BandSolver>();
+    case model::SolverType::Cholmod:
+      return std::make_unique<CholmodSolver>();
+    case model::SolverType::Frontal:
+      break;
+  }
+  FrontalOptions options;
+  options.scratch_dir = params.scratch_dir;
+  options.memory_budget = params.memory_budget;
+  return std::make_unique<FrontalSolver>(options);
+}
+
+}  // namespace dati::solver

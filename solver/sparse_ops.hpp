@@ -1,0 +1,57 @@
+#pragma once
+// Compact symmetric sparse matrices assembled once from the track's element stream, for the
+// products a time step needs (M and C times the Newmark predictors) without touching the factor.
+//
+// Storage: the upper triangle (diagonal first in each row) in CSR with 32-bit column indices, and
+// `count` matrices interleaved on one shared pattern, so one pass over the indices serves them all:
+// y = sum_m A_m x_m. Everything lives in a few contiguous arrays; products allocate nothing.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "model/conventions.hpp"
+#include "model/track.hpp"
+
+namespace dati::solver {
+
+/// How one matrix is combined from the element matrices: A = k K + c C + m M.
+struct MatrixCoefficients {
+  double stiffness = 0.0;
+  double damping = 0.0;
+  double mass = 0.0;
+};
+
+class SymmetricSparse {
+ public:
+  SymmetricSparse() = default;
+
+  /// Assembles the track's element stream once per requested matrix (e.g. {M, C} = {{0,0,1},
+  /// {0,1,0}}). Entries that are zero in every matrix are dropped. Throws std::length_error when the
+  /// track has more DOFs than 32-bit column indices can address.
+  static SymmetricSparse from_track(const model::Track& track, std::span<const MatrixCoefficients> matrices);
+
+  DofIndex size() const { return n_; }
+  int matrices() const { return count_; }
+  /// Stored upper-triangle entries (diagonal included), per matrix.
+  std::int64_t nonzeros() const { return static_cast<std::int64_t>(columns_.size()); }
+  /// Bytes of the arrays (indices and values), for reports.
+  std::uint64_t bytes() const;
+
+  /// y[i * y_stride] = sum_m (A_m x[m])_i for every row i (overwrites y's strided entries).
+  /// x holds matrices() pointers to vectors of size(); y must not alias any x.
+  void multiply(const double* const* x, double* y, std::size_t y_stride = 1) const;
+  /// x^T A_m x (e.g. twice the strain or kinetic energy).
+  double quadratic_form(int m, const double* x) const;
+  /// Entry (i, j) of matrix m (either triangle; zero outside the pattern). For tests; O(row length).
+  double entry(int m, DofIndex i, DofIndex j) const;
+
+ private:
+  DofIndex n_ = 0;
+  int count_ = 0;
+  std::vector<std::int64_t> row_start_;  ///< size n + 1
+  std::vector<std::int32_t> columns_;    ///< column of each stored entry; the row's diagonal first
+  std::vector<double> values_;           ///< entry e of matrix m at values_[e * count_ + m]
+};
+
+}  // namespace dati::solver

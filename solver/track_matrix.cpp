@@ -1,0 +1,40 @@
+#include "solver/track_matrix.hpp"
+
+namespace dati::solver {
+
+TrackMatrixStream::TrackMatrixStream(const model::Track& track, double stiffness_coef, double damping_coef,
+                                     double mass_coef)
+    : track_(track) {
+  const auto& prototypes = track.prototypes();
+  combined_.resize(prototypes.size());
+  for (std::size_t id = 0; id < prototypes.size(); ++id) {
+    const model::ElementMatrices& element = prototypes[id];
+    const auto entries = static_cast<std::size_t>(element.size) * static_cast<std::size_t>(element.size);
+    auto& out = combined_[id];
+    out.fill(0.0);
+    // Evaluated entry by entry in one fixed order, so a symmetric K, C, M give an exactly symmetric A.
+    for (std::size_t e = 0; e < entries; ++e) {
+      out[e] = stiffness_coef * element.stiffness[e] + damping_coef * element.damping[e] + mass_coef * element.mass[e];
+    }
+  }
+}
+
+DofIndex TrackMatrixStream::dof_count() const { return track_.dofs().size(); }
+
+void TrackMatrixStream::for_each(const std::function<void(const StreamElement&)>& visit) const {
+  std::int64_t ordinal = 0;
+  track_.for_each_element([&](const model::ElementView& view) {
+    StreamElement element;
+    element.size = view.size;
+    element.dofs = view.dofs.data();
+    element.values = combined_[static_cast<std::size_t>(view.prototype)].data();
+    element.ordinal = ordinal++;
+    visit(element);
+  });
+}
+
+std::string TrackMatrixStream::describe_dof(DofIndex dof) const {
+  return track_.dofs().describe(dof, track_.sleeper_spacing());
+}
+
+}  // namespace dati::solver

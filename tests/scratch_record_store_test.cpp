@@ -1,0 +1,318 @@
+// Record store round trips: forward, backward and by location, in memory and file modes, bitwise;
+// block filling rules; budgets of one and many blocks; I/O statistics; scratch file life cycle.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "scratch/record_store.hpp"
+
+namespace dati::scratch {
+namespace {
+
+/// A fresh directory under the system temp directory, removed with its contents at the end.
+class TempDir {
+ public:
+  TempDir() {
+    std::string pattern = (std::filesystem::temp_directory_path() / "dati-scratch-test-XXXXXX").string();
+    std::vector<char> buffer(pattern.begin(), pattern.end());
+    buffer.push_back('\0');
+    if (!::mkdtemp(buffer.data())) throw std::runtime_error("mkdtemp failed for " + pattern);
+    path_ = buffer.data();
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  /// Number of directory entries (scratch files left behind).
+  std::size_t entries() const {
+    std::size_t count = 0;
+    for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(path_)) ++count;
+    return count;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+using Record = std::vector<std::byte>;
+
+/// count records of random sizes in [0, max_bytes] (a few of exactly max_bytes and 0), random bytes.
+inline std::vector<Record> random_records(std::size_t count, std::size_t max_bytes, std::uint64_t seed) {
+  std::mt19937_64 random(seed);
+  std::uniform_int_distribution<std::size_t> size_of(0, max_bytes);
+  std::vector<Record> records(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::size_t size = i % 97 == 5 ? max_bytes : i % 89 == 7 ? 0 : size_of(random);
+    records[i].resize(size);
+    for (std::byte& b : records[i]) b = static_cast<std::byte>(random() & 0xffu);
+  }
+  return records;
+}
+
+inline bool same_bytes(std::span<const std::byte> got, const Record& expected) {
+  return got.size() == expected.size() && std::equal(got.begin(), got.end(), expected.begin());
+}
+
+constexpr std::size_t kBlock = 16384;  // small blocks: many blocks from little data, fast tests
+
+struct Mode {
+  const char* name;
+  std::uint64_t memory_budget;  // 0 = memory mode
+};
+// Memory mode; file mode with one buffer (synchronous), with four buffers (background thread,
+// fewer buffers than blocks), and with more buffers than blocks. A budget below one block still
+// gets one buffer.
+const Mode kModes[] = {{"memory", 0},
+                       {"file_below_one_block", 100},
+                       {"file_one_block", kBlock},
+                       {"file_four_blocks", 4 * kBlock + kBlock / 2},
+                       {"file_many_blocks", 1024 * kBlock}};
+
+class RoundTrip : public ::testing::TestWithParam<Mode> {
+ protected:
+  StoreOptions options() const {
+    StoreOptions o;
+    o.directory = dir.path();
+    o.block_bytes = kBlock;
+    o.memory_budget = GetParam().memory_budget;
+    return o;
+  }
+  bool file_mode() const { return GetParam().memory_budget > 0; }
+  TempDir dir;
+};
+
+std::string mode_name(const ::testing::TestParamInfo<Mode>& mode) {
+  return mode.param.name;
+}
+INSTANTIATE_TEST_SUITE_P(Modes, RoundTrip, ::testing::ValuesIn(kModes), mode_name);
+
+TEST_P(RoundTrip, ForwardBackwardAndByLocationAreBitwiseIdentical) {
+  {
+    RecordStore store(options());
+    const std::vector<Record> records = random_records(2000, store.max_record_bytes(), 42);
+    std::vector<RecordLocation> locations;
+    for (const Record& r : records) locations.push_back(store.append(r.data(), r.size()));
+    store.seal();
+    ASSERT_EQ(store.record_count(), records.size());
+    ASSERT_GT(store.block_count(), 20u);  // enough blocks to cycle every buffer pool several times
+    EXPECT_EQ(file_mode(), !store.path().empty());
+    if (file_mode()) {
+      EXPECT_TRUE(std::filesystem::exists(store.path()));
+      EXPECT_EQ(store.path().parent_path(), dir.path());
+      EXPECT_EQ(store.path().filename().string().rfind("dati-", 0), 0u);
+    }
+
+    for (int pass = 0; pass < 2; ++pass) {  // a store can be read any number of times
+      auto forward = store.read_forward();
+      for (std::size_t i = 0; i < records.size(); ++i) {
+        const auto got = forward.next();
+        ASSERT_NE(got.data(), nullptr) << "record " << i;
+        ASSERT_TRUE(same_bytes(got, records[i])) << "forward record " << i << " pass " << pass;
+        ASSERT_EQ(reinterpret_cast<std::uintptr_t>(got.data()) % 8, 0u)
+            << "record " << i << " not 8-byte aligned";
+      }
+      EXPECT_EQ(forward.next().data(), nullptr);
+      EXPECT_EQ(forward.next().data(), nullptr);  // stays at the end
+
+      auto backward = store.read_backward();
+      for (std::size_t i = records.size(); i-- > 0;) {
+        const auto got = backward.next();
+        ASSERT_NE(got.data(), nullptr) << "record " << i;
+        ASSERT_TRUE(same_bytes(got, records[i])) << "backward record " << i << " pass " << pass;
+      }
+      EXPECT_EQ(backward.next().data(), nullptr);
+      EXPECT_EQ(backward.next().data(), nullptr);
+    }
+
+    std::vector<std::size_t> order(records.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::shuffle(order.begin(), order.end(), std::mt19937_64(7));
+    for (const std::size_t i : order) {
+      ASSERT_TRUE(same_bytes(store.read_at(locations[i]), records[i])) << "read_at record " << i;
+    }
+  }
+  EXPECT_EQ(dir.entries(), 0u) << "the scratch file must be removed by the destructor";
+}
+
+TEST_P(RoundTrip, ReadAtInsideAForwardScanKeepsTheCursorValid) {
+  RecordStore store(options());
+  const std::vector<Record> records = random_records(600, 3000, 3);
+  std::vector<RecordLocation> locations;
+  for (const Record& r : records) locations.push_back(store.append(r.data(), r.size()));
+  store.seal();
+  auto forward = store.read_forward();
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    ASSERT_TRUE(same_bytes(forward.next(), records[i])) << "record " << i;
+    const std::size_t other = (i * 7919) % records.size();  // a block far away, most of the time
+    ASSERT_TRUE(same_bytes(store.read_at(locations[other]), records[other])) << "read_at " << other;
+  }
+  EXPECT_EQ(forward.next().data(), nullptr);
+}
+
+TEST_P(RoundTrip, ReserveFillsRecordsInPlace) {
+  RecordStore store(options());
+  const std::vector<Record> records = random_records(300, 5000, 11);
+  std::vector<RecordLocation> locations;
+  for (const Record& r : records) {
+    const std::span<std::byte> space = store.reserve(r.size());
+    ASSERT_EQ(space.size(), r.size());
+    ASSERT_EQ(reinterpret_cast<std::uintptr_t>(space.data()) % 8, 0u);
+    if (!r.empty()) std::memcpy(space.data(), r.data(), r.size());
+    locations.push_back(store.last_location());
+  }
+  store.seal();
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    ASSERT_TRUE(same_bytes(store.read_at(locations[i]), records[i])) << "record " << i;
+  }
+}
+
+TEST_P(RoundTrip, RecordsExactlyFillingABlockAndTheLargestRecord) {
+  RecordStore store(options());
+  // Block layout: a 32-byte block header, then per record an 8-byte record header and the payload
+  // padded to 8 bytes. Two records of (kBlock - 32) / 2 - 8 bytes fill a block exactly.
+  const std::size_t half = (kBlock - 32) / 2 - 8;
+  ASSERT_EQ(store.max_record_bytes(), kBlock - 32 - 8);
+  std::vector<Record> records;
+  for (int i = 0; i < 6; ++i) records.push_back(Record(half, static_cast<std::byte>(i)));
+  for (int i = 0; i < 3; ++i)
+    records.push_back(Record(store.max_record_bytes(), static_cast<std::byte>(100 + i)));
+  std::vector<RecordLocation> locations;
+  for (const Record& r : records) locations.push_back(store.append(r.data(), r.size()));
+  store.seal();
+  EXPECT_EQ(store.block_count(), 3u + 3u);  // three exactly full pairs, then one largest record per block
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    EXPECT_EQ(locations[i].block, i < 6 ? i / 2 : i - 3) << "record " << i;
+    EXPECT_TRUE(same_bytes(store.read_at(locations[i]), records[i])) << "record " << i;
+  }
+  auto backward = store.read_backward();
+  for (std::size_t i = records.size(); i-- > 0;) EXPECT_TRUE(same_bytes(backward.next(), records[i]));
+}
+
+TEST_P(RoundTrip, StatisticsCountTheBlocksMoved) {
+  RecordStore store(options());
+  const std::vector<Record> records = random_records(1500, 2500, 5);
+  std::uint64_t payload = 0;
+  for (const Record& r : records) {
+    store.append(r.data(), r.size());
+    payload += r.size();
+  }
+  store.seal();
+  const std::uint64_t blocks = store.block_count();
+  StoreStatistics s = store.statistics();
+  EXPECT_EQ(s.records, records.size());
+  EXPECT_EQ(s.blocks, blocks);
+  EXPECT_EQ(s.payload_bytes, payload);
+  if (!file_mode()) {
+    EXPECT_EQ(s.bytes_written, 0u);
+    EXPECT_EQ(s.bytes_read, 0u);
+    return;
+  }
+  // Every block is written once, whole. After seal the buffers hold the last `held` blocks, so a
+  // backward pass reads only the others, and leaves the first `held` blocks for a forward pass.
+  const std::uint64_t buffers = std::max<std::uint64_t>(1, GetParam().memory_budget / kBlock);
+  const std::uint64_t held = std::min(buffers, blocks);
+  EXPECT_EQ(s.bytes_written, blocks * kBlock);
+  EXPECT_EQ(s.bytes_read, 0u);
+  auto backward = store.read_backward();
+  while (backward.next().data()) {
+  }
+  EXPECT_EQ(store.statistics().bytes_read, (blocks - held) * kBlock);
+  auto forward = store.read_forward();
+  while (forward.next().data()) {
+  }
+  EXPECT_EQ(store.statistics().bytes_read, 2 * (blocks - held) * kBlock);
+  EXPECT_EQ(store.statistics().bytes_written, blocks * kBlock);
+}
+
+TEST_P(RoundTrip, EmptyStoreAndEmptyRecords) {
+  {
+    RecordStore store(options());
+    store.seal();
+    EXPECT_EQ(store.block_count(), 0u);
+    EXPECT_EQ(store.read_forward().next().data(), nullptr);
+    EXPECT_EQ(store.read_backward().next().data(), nullptr);
+    EXPECT_EQ(store.statistics().bytes_written, 0u);
+  }
+  RecordStore store(options());
+  const RecordLocation first = store.append(nullptr, 0);
+  store.append("abc", 3);
+  store.append(nullptr, 0);
+  store.seal();
+  auto forward = store.read_forward();
+  const auto empty = forward.next();
+  EXPECT_NE(empty.data(), nullptr);  // an empty record is not the end
+  EXPECT_EQ(empty.size(), 0u);
+  EXPECT_EQ(forward.next().size(), 3u);
+  EXPECT_EQ(forward.next().size(), 0u);
+  EXPECT_EQ(forward.next().data(), nullptr);
+  EXPECT_EQ(store.read_at(first).size(), 0u);
+}
+
+TEST_P(RoundTrip, MisuseIsALogicError) {
+  RecordStore store(options());
+  store.append("x", 1);
+  EXPECT_THROW(store.read_forward(), std::logic_error);
+  EXPECT_THROW(store.read_at(RecordLocation{0, 40}), std::logic_error);
+  Record too_big(store.max_record_bytes() + 1);
+  EXPECT_THROW(store.append(too_big.data(), too_big.size()), std::length_error);
+  store.seal();
+  EXPECT_TRUE(store.sealed());
+  EXPECT_THROW(store.append("y", 1), std::logic_error);
+  EXPECT_THROW(store.read_at(RecordLocation{1, 40}), std::out_of_range);
+  EXPECT_THROW(store.read_at(RecordLocation{0, 44}), std::out_of_range);
+  auto old_cursor = store.read_forward();
+  auto new_cursor = store.read_backward();
+  EXPECT_THROW(old_cursor.next(), std::logic_error);
+  EXPECT_EQ(new_cursor.next().size(), 1u);
+}
+
+TEST(RecordStoreOptions, InvalidBlockSizeNamesTheValue) {
+  StoreOptions options;
+  options.block_bytes = 5000;
+  try {
+    RecordStore store(options);
+    FAIL() << "block_bytes 5000 accepted";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("5000"), std::string::npos) << error.what();
+  }
+}
+
+TEST(RecordStoreFile, HonoursTmpdirAndTheRegistry) {
+  TempDir dir;
+  const char* previous = std::getenv("TMPDIR");
+  const std::string saved = previous ? previous : "";
+  ::setenv("TMPDIR", dir.path().c_str(), 1);
+  {
+    StoreOptions options;  // empty directory: the system temp directory, i.e. $TMPDIR
+    options.memory_budget = 1 << 22;
+    options.name = "honour";
+    const std::size_t live_before = live_scratch_file_count();
+    RecordStore store(options);
+    EXPECT_EQ(store.path().parent_path(), dir.path());
+    EXPECT_EQ(store.path().filename().string().rfind("honour-", 0), 0u);
+    EXPECT_EQ(live_scratch_file_count(), live_before + 1);
+    EXPECT_EQ(dir.entries(), 1u);
+    remove_all_scratch_files();  // what a SIGINT handler does
+    EXPECT_EQ(dir.entries(), 0u);
+  }
+  if (previous) {
+    ::setenv("TMPDIR", saved.c_str(), 1);
+  } else {
+    ::unsetenv("TMPDIR");
+  }
+}
+
+}  // namespace
+}  // namespace dati::scratch
