@@ -192,7 +192,8 @@ int execute_run(const model::Config& config, const InputSource& input, const std
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   };
 
-  // Everything that can refuse the input happens before the first file is created.
+  // Everything that can refuse the input happens before the first file is created (parse_config
+  // has already built a Track once to check it).
   std::optional<model::Track> track;
   std::unique_ptr<solver::LinearSolver> linear_solver;
   try {

@@ -17,6 +17,7 @@
 
 #include "io/version.hpp"
 #include "model/irregularity.hpp"
+#include "model/track.hpp"
 #include "model/train.hpp"
 
 namespace dati::io {
@@ -558,10 +559,12 @@ std::string unknown_key_reason(const std::string& name) {
     }
     if (spec.key == parts.key && same_key.empty()) same_key = candidate;
   }
+  // A one-letter slip first, then the same key in another section, then any close name.
   const std::size_t threshold = 2 + name.size() / 8;
   std::string reason = section_known || parts.section.empty() ? "unknown key" : "unknown section [" + parts.section + "]";
-  if (best_distance <= threshold) return reason + "; did you mean " + best + "?";
+  if (best_distance <= 1) return reason + "; did you mean " + best + "?";
   if (!same_key.empty()) return reason + "; did you mean " + same_key + "?";
+  if (best_distance <= threshold) return reason + "; did you mean " + best + "?";
   if (section_known) {
     std::string keys;
     for (const auto& spec : config_schema()) {
@@ -658,8 +661,17 @@ class Origins {
     const auto it = given_.find(name);
     return it == given_.end() ? input_name_ : it->second.origin;
   }
+  /// The origin of the key a model/ message starts with ("sleeper.model = beam ..."), else of
+  /// `fallback` (the input's name when that is empty or unset).
+  std::string origin_of_message(const std::string& message, const std::string& fallback) const {
+    const std::string name = message.substr(0, message.find(" = "));
+    if (name != message && find_key(name)) return origin(name);
+    return fallback.empty() ? input_name_ : origin(fallback);
+  }
+  /// Refuses a key: its value as written when it was given, else `value` (the default, printed).
   [[noreturn]] void refuse(const std::string& name, const std::string& value, const std::string& reason) const {
-    io::refuse(origin(name), name, value, reason);
+    const auto it = given_.find(name);
+    io::refuse(origin(name), name, it == given_.end() ? value : it->second.value, reason);
   }
 
  private:
@@ -734,22 +746,35 @@ void check_cross_keys(const Config& c, const Origins& where) {
     where.refuse("output.summary", c.output.summary, "the same path as output.file; expected another file");
   }
 
-  // Irregularities: model/ checks each section's own values (types it adds later included).
+  // What model/ checks itself (its messages start with "<section.key> = <value>: "): each
+  // irregularity section (types it adds later included) and the track (e.g. sleeper.model = beam
+  // before the flexible sleeper exists).
   for (const auto& section : c.irregularities) {
     try {
       (void)model::make_irregularity(section);
     } catch (const std::invalid_argument& e) {
-      throw ConfigError(where.origin(section.name + ".type") + ": " + e.what());
+      throw ConfigError(where.origin_of_message(e.what(), section.name + ".type") + ": " + e.what());
     }
+  }
+  try {
+    const model::Track track(c);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(where.origin_of_message(e.what(), "") + ": " + e.what());
   }
 
   // Every wheel stays on the modelled track for the whole run (model/train).
   try {
     const auto wheels = model::train_wheels(v);
+    const double last_offset = wheels.empty() ? 0.0 : wheels.back().offset;
+    if (v.start_position && *v.start_position - last_offset < 0.0) {
+      where.refuse("vehicle.start_position", format_real(*v.start_position),
+                   "puts the last wheel at x = " + format_real(*v.start_position - last_offset) +
+                       " m, behind the track (x >= 0); expected >= " + format_real(last_offset) +
+                       " (the train's length, m) or auto");
+    }
     (void)model::train_motion(c, wheels);
   } catch (const model::TrackTooShort& e) {
-    const bool start_given = v.start_position.has_value();
-    throw ConfigError(where.origin(start_given ? "vehicle.start_position" : "track.sleepers") + ": " + e.what());
+    throw ConfigError(where.origin("track.sleepers") + ": " + e.what());
   } catch (const std::invalid_argument& e) {
     throw ConfigError(where.origin("vehicle.model") + ": " + e.what());
   }

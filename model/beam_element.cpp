@@ -104,8 +104,7 @@ std::array<double, 4> beam_deflection_shape(const BeamSection& section, double l
   const double x3 = x2 * xi;
   return {s * (2.0 * x3 - 3.0 * x2 - phi * xi + 1.0 + phi),
           s * length * (x3 - (2.0 + 0.5 * phi) * x2 + (1.0 + 0.5 * phi) * xi),
-          -s * (2.0 * x3 - 3.0 * x2 - phi * xi),
-          s * length * (x3 - (1.0 - 0.5 * phi) * x2 - 0.5 * phi * xi)};
+          -s * (2.0 * x3 - 3.0 * x2 - phi * xi), s * length * (x3 - (1.0 - 0.5 * phi) * x2 - 0.5 * phi * xi)};
 }
 
 std::array<double, 4> beam_rotation_shape(const BeamSection& section, double length, double xi) {

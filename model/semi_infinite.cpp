@@ -13,8 +13,8 @@ double foundation_wavenumber(const EquivalentBeam& beam) {
 ElementMatrices semi_infinite_end(const EquivalentBeam& beam, EndSide side) {
   if (!(beam.bending_stiffness > 0.0) || !(beam.foundation_modulus > 0.0) || !(beam.mass_per_length >= 0.0)) {
     std::ostringstream message;
-    message << "semi-infinite end: EI = " << beam.bending_stiffness << " N m^2, k = " << beam.foundation_modulus
-            << " N/m^2, m = " << beam.mass_per_length
+    message << "semi-infinite end: EI = " << beam.bending_stiffness
+            << " N m^2, k = " << beam.foundation_modulus << " N/m^2, m = " << beam.mass_per_length
             << " kg/m; needs EI > 0 and k > 0 (every support stiffness > 0) and m >= 0";
     throw std::invalid_argument(message.str());
   }

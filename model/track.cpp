@@ -54,8 +54,10 @@ RayleighCoefficients rayleigh_from_ratios(double zeta1, double f1_hz, double zet
   require_non_negative("rail.damping_ratio_1", zeta1);
   require_non_negative("rail.damping_ratio_2", zeta2);
   if (zeta1 == 0.0 && zeta2 == 0.0) return {};
-  require(f1_hz > 0.0 && std::isfinite(f1_hz), "rail.damping_frequency_1", f1_hz, "must be a finite value > 0 Hz");
-  require(f2_hz > 0.0 && std::isfinite(f2_hz), "rail.damping_frequency_2", f2_hz, "must be a finite value > 0 Hz");
+  require(f1_hz > 0.0 && std::isfinite(f1_hz), "rail.damping_frequency_1", f1_hz,
+          "must be a finite value > 0 Hz");
+  require(f2_hz > 0.0 && std::isfinite(f2_hz), "rail.damping_frequency_2", f2_hz,
+          "must be a finite value > 0 Hz");
   require(f1_hz != f2_hz, "rail.damping_frequency_2", f2_hz,
           "must differ from rail.damping_frequency_1 (two modal ratios need two frequencies)");
   // Paper eq. (4): (1/2) [[1/w1, w1], [1/w2, w2]] (alpha, beta) = (zeta1, zeta2).
@@ -76,8 +78,8 @@ RayleighCoefficients rayleigh_from_ratios(double zeta1, double f1_hz, double zet
   return r;
 }
 
-ElementMatrices support_element(const PadParams& pad, const SleeperParams& sleeper, const BallastParams& ballast,
-                                const FormationParams& formation) {
+ElementMatrices support_element(const PadParams& pad, const SleeperParams& sleeper,
+                                const BallastParams& ballast, const FormationParams& formation) {
   ElementMatrices e;
   e.kind = ElementKind::Support;
   e.size = 3;
@@ -90,7 +92,8 @@ ElementMatrices support_element(const PadParams& pad, const SleeperParams& sleep
     entry(sleeper_dof, ballast_dof) = entry(ballast_dof, sleeper_dof) = -ballast_value;
     entry(ballast_dof, ballast_dof) = ballast_value + formation_value;
   };
-  chain([&](int i, int j) -> double& { return e.K(i, j); }, pad.stiffness, ballast.stiffness, formation.stiffness);
+  chain([&](int i, int j) -> double& { return e.K(i, j); }, pad.stiffness, ballast.stiffness,
+        formation.stiffness);
   chain([&](int i, int j) -> double& { return e.C(i, j); }, pad.damping, ballast.damping, formation.damping);
   e.M(sleeper_dof, sleeper_dof) = sleeper.mass;
   e.M(ballast_dof, ballast_dof) = ballast.mass;
@@ -163,7 +166,8 @@ double Track::support_series_stiffness() const {
 EquivalentBeam Track::end_beam() const {
   // The mass per length that moves with the rail in the waves the end must absorb: the rail and the
   // sleepers, which ride on the ballast spring (docs/model.md, "Semi-infinite ends").
-  return {rail_.bending_stiffness, foundation_modulus(), rail_.mass_per_length + config_.sleeper.mass / spacing_};
+  return {rail_.bending_stiffness, foundation_modulus(),
+          rail_.mass_per_length + config_.sleeper.mass / spacing_};
 }
 
 void Track::for_each_element(const std::function<void(const ElementView&)>& visit) const {

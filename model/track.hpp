@@ -43,8 +43,8 @@ RayleighCoefficients rayleigh_from_ratios(double zeta1, double f1_hz, double zet
 /// The support element on (w_rail over the sleeper, z_s, z_b): pad spring + dashpot rail -> sleeper,
 /// sleeper mass, ballast spring + dashpot sleeper -> ballast, ballast mass, formation spring +
 /// dashpot ballast -> ground. kind = Support, size = 3. Per rail seat, SI.
-ElementMatrices support_element(const PadParams& pad, const SleeperParams& sleeper, const BallastParams& ballast,
-                                const FormationParams& formation);
+ElementMatrices support_element(const PadParams& pad, const SleeperParams& sleeper,
+                                const BallastParams& ballast, const FormationParams& formation);
 /// The ballast shear link (paper eq. 7) on (z_b,i, z_b,i+1): spring + dashpot between neighbouring
 /// ballast masses. kind = BallastShear, size = 2.
 ElementMatrices ballast_shear_element(const BallastParams& ballast);
@@ -74,16 +74,21 @@ class Track {
   EquivalentBeam end_beam() const;
 
   const std::vector<ElementMatrices>& prototypes() const { return prototypes_; }
-  const ElementMatrices& prototype(std::int32_t id) const { return prototypes_[static_cast<std::size_t>(id)]; }
+  const ElementMatrices& prototype(std::int32_t id) const {
+    return prototypes_[static_cast<std::size_t>(id)];
+  }
 
   /// Every element once, in track order: the left end element (unless ends = free); then for each
   /// sleeper i: its support element, the ballast shear link (i-1, i) (when the ballast has shear
   /// stiffness or damping), and, for i < sleepers-1, the rail elements of bay i from left to right;
-  /// last the right end element. First appearances of DOFs are strictly increasing in DOF index; last
-  /// appearances are too, except that a sleeper's z_s (last seen in its support element) precedes the
-  /// w, theta of the rail node above it (last seen in the bay's first rail element) — unavoidable with
-  /// the DofMap's numbering; the front stays 5-6 DOFs wide. The view lives on the stack and is valid
-  /// during the call only; nothing is allocated.
+  /// last the right end element. DOFs make their first appearance in increasing DOF order; their last
+  /// appearances do too, with two exceptions that the DofMap's numbering makes unavoidable: a
+  /// sleeper's z_s (last seen in its support element) closes before the w, theta of the rail node
+  /// above it (last seen in the bay's first rail element), and, with ballast shear, z_b closes in the
+  /// link to the next ballast mass, after the bay's rail nodes (and, with free ends, the end rail
+  /// nodes' rotations, which have no end element). The front (DOFs seen and not yet
+  /// closed) is 4 DOFs wide, 5 with ballast shear, whatever the track length. The view lives on the
+  /// stack and is valid during the call only; nothing is allocated.
   void for_each_element(const std::function<void(const ElementView&)>& visit) const;
   std::int64_t element_count() const;
 
@@ -107,7 +112,7 @@ class Track {
   // Prototype ids used by the stream, filled by the constructor.
   std::int32_t rail_prototype_ = -1;
   std::int32_t support_prototype_ = -1;
-  std::int32_t shear_prototype_ = -1;  ///< -1 when the ballast has no shear coupling
+  std::int32_t shear_prototype_ = -1;                   ///< -1 when the ballast has no shear coupling
   std::array<std::int32_t, 2> end_prototypes_{-1, -1};  ///< -1 for free ends
 };
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
@@ -356,10 +357,12 @@ void RecordStore::Impl::read_block(std::byte* data, std::uint64_t block) const {
   }
   const std::uint64_t computed = detail::block_checksum(data, header.used_bytes);
   if (computed != header.checksum) {
-    throw ScratchError("scratch: checksum mismatch in " + where + " (stored " +
-                           std::to_string(header.checksum) + ", computed " + std::to_string(computed) +
-                           "): " + std::strerror(EIO),
-                       file->path(), offset, EIO);
+    char values[80];
+    std::snprintf(values, sizeof values,
+                  " (stored %016llx, computed %016llx): ", static_cast<unsigned long long>(header.checksum),
+                  static_cast<unsigned long long>(computed));
+    throw ScratchError("scratch: checksum mismatch in " + where + values + std::strerror(EIO), file->path(),
+                       offset, EIO);
   }
 }
 

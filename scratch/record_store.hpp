@@ -17,6 +17,15 @@
 // Errors: every I/O failure (directory missing or unwritable, disk full, short read, checksum
 // mismatch) throws ScratchError naming the path, the offset and the system's message. The scratch
 // file is removed when the store is destroyed, whether after success, error or interruption.
+// An error raised on the background thread is re-thrown on the caller's thread by the next call;
+// a store that has failed stays failed (every later call re-throws the same error). Misuse
+// (appending after seal, reading before it, a record above max_record_bytes, a stale cursor, a
+// location that was never returned) throws std::logic_error, std::length_error or std::out_of_range.
+//
+// Threads: a RecordStore is used from one thread at a time; its I/O thread is internal.
+// Memory: blocks (memory mode) and buffers (file mode) come from huge-page-advised anonymous
+// mappings; the page cache behind the scratch file is the kernel's and is not counted in the budget.
+// See docs/scratch.md for the block layout, the checksum and the error messages.
 
 #include <cerrno>
 #include <cstddef>
@@ -54,12 +63,15 @@ struct FaultInjection {
 };
 
 struct StoreOptions {
-  std::filesystem::path directory;                 ///< empty = the system temp directory
-  std::size_t block_bytes = std::size_t{1} << 20;  ///< fixed block size, multiple of 4096
-  std::uint64_t memory_budget = 0;                 ///< bytes of block buffers; 0 = keep every block in memory
-  bool allow_tmpfs = false;                        ///< refuse a tmpfs/ramfs directory unless set
-  std::string name = "dati";                       ///< prefix of the scratch file name
-  FaultInjection faults;                           ///< test hook only (see FaultInjection)
+  std::filesystem::path directory;  ///< empty = the system temp directory
+  /// Fixed block size: a multiple of 4096 in [4096, 2^30] (else std::invalid_argument).
+  std::size_t block_bytes = std::size_t{1} << 20;
+  /// Bytes of block buffers; 0 = keep every block in memory. File mode holds
+  /// max(1, memory_budget / block_bytes) buffers: a budget below one block still gets one block.
+  std::uint64_t memory_budget = 0;
+  bool allow_tmpfs = false;   ///< refuse a tmpfs/ramfs directory unless set
+  std::string name = "dati";  ///< prefix of the scratch file name
+  FaultInjection faults;      ///< test hook only (see FaultInjection)
 };
 
 struct StoreStatistics {
@@ -70,7 +82,8 @@ struct StoreStatistics {
   std::uint64_t bytes_read = 0;     ///< from the scratch file
 };
 
-/// Where a record lives: block number and byte offset inside the block.
+/// Where a record lives: block number and byte offset of the record's first payload byte inside
+/// the block (a multiple of 8).
 struct RecordLocation {
   std::uint64_t block = 0;
   std::uint32_t offset = 0;

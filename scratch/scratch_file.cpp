@@ -96,8 +96,8 @@ ScratchFile::ScratchFile(const std::filesystem::path& directory, const std::stri
   if (in_memory && !allow_tmpfs) {
     throw ScratchError("scratch: refusing scratch directory " + dir.string() + ": it is on " +
                            (type == static_cast<unsigned long>(TMPFS_MAGIC) ? "tmpfs" : "ramfs") +
-                           ", so a scratch file there is memory, not disk (choose a directory on a disk, "
-                           "or allow tmpfs explicitly)",
+                           ", so a scratch file there is memory, not disk (set [solver] scratch_dir to a "
+                           "directory on a disk, or allow tmpfs explicitly)",
                        dir, 0, 0);
   }
   if (name.empty() || name.find('/') != std::string::npos) {

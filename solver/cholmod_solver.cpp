@@ -73,7 +73,7 @@ CholmodSolver::CholmodSolver(CholmodOptions options) : options_(options), state_
   c.method[0].ordering = options_.ordering == CholmodOptions::Ordering::Natural ? CHOLMOD_NATURAL : CHOLMOD_AMD;
   c.postorder = options_.ordering == CholmodOptions::Ordering::Natural ? 0 : 1;  // natural means natural
   c.supernodal = CHOLMOD_SIMPLICIAL;
-  c.final_ll = 1;  // LL^T: a pivot <= 0 stops the factorization and sets L->minor
+  c.final_ll = 0;  // LDL^T: D is kept, so a bad pivot can be named with its value
 }
 
 CholmodSolver::~CholmodSolver() = default;
@@ -179,17 +179,21 @@ void CholmodSolver::factorize(const MatrixStream& stream) {
   });
 
   cholmod_l_factorize(s.matrix, s.factor, &s.common);
-  if (s.common.status == CHOLMOD_NOT_POSDEF) {
-    const auto minor = static_cast<DofIndex>(s.factor->minor);
-    const auto* perm = static_cast<const Index*>(s.factor->Perm);
-    const DofIndex dof = perm != nullptr ? perm[minor] : minor;
-    // The simplicial LL^T factorization leaves the failing column's pivot d (not its square root)
-    // in the diagonal slot of column `minor`.
-    const auto* lp = static_cast<const Index*>(s.factor->p);
-    const double pivot = static_cast<const double*>(s.factor->x)[lp[minor]];
-    throw NonPositivePivot(dof, pivot, stream.describe_dof(dof));
+  if (s.common.status != CHOLMOD_NOT_POSDEF) s.check_status("cholmod_l_factorize");
+  // Simplicial LDL^T stops only at an exactly zero pivot (L->minor); a negative or non-finite d
+  // does not stop it. The first bad pivot in elimination order is the first column whose D entry
+  // (the first entry of the column) is <= 0 or not finite, or else `minor`.
+  const auto* lp = static_cast<const Index*>(s.factor->p);
+  const auto* lx = static_cast<const double*>(s.factor->x);
+  const auto minor = static_cast<DofIndex>(s.factor->minor);
+  for (DofIndex k = 0; k < n; ++k) {
+    const double pivot = lx[lp[k]];
+    if (k == minor || !(pivot > 0.0) || !std::isfinite(pivot)) {
+      const auto* perm = static_cast<const Index*>(s.factor->Perm);
+      const DofIndex dof = perm != nullptr ? perm[k] : k;
+      throw NonPositivePivot(dof, pivot, stream.describe_dof(dof));
+    }
   }
-  s.check_status("cholmod_l_factorize");
   statistics_.factor_bytes = static_cast<std::uint64_t>(s.factor->nzmax) * (sizeof(double) + sizeof(Index)) +
                              3 * static_cast<std::uint64_t>(n + 1) * sizeof(Index);
   statistics_.factorize_seconds = seconds_since(start);

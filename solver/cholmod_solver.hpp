@@ -4,9 +4,9 @@
 // cholmod_l_analyze / cholmod_l_factorize / cholmod_l_solve2.
 //
 // Ordering: natural by default (CHOLMOD_NATURAL, no postordering) so results are reproducible and a
-// failing column is the DOF itself; AMD on request. The factorization is simplicial LL^T (CHOLMOD's
-// choice for matrices as thin as a track's), which stops at the first column with a non-positive
-// pivot: that becomes NonPositivePivot naming the DOF (through the permutation) and its pivot value.
+// failing column is the DOF itself; AMD on request. The factorization is simplicial LDL^T (CHOLMOD's
+// own choice for matrices as thin as a track's); the first pivot d <= 0 or not finite in elimination
+// order becomes NonPositivePivot naming the DOF (through the permutation) and its value.
 // Every CHOLMOD object is owned by RAII holders and freed with the cholmod_common it was made with.
 // OpenBLAS threads: CHOLMOD's simplicial path calls no BLAS; OPENBLAS_NUM_THREADS does not matter.
 

@@ -1,11 +1,391 @@
-// Placeholder until the dynamics helper replaces this file with the Newmark run.
-#include "solver/analysis.hpp"
+// The dynamic run: the train moving over the track, Newmark in time, the track's effective stiffness
+// factorized once, the wheel-rail contact solved exactly at every step on the contact unknowns.
+// docs/dynamics.md derives the step; solver/dynamic_analysis.hpp states the sink protocol.
+#include "solver/dynamic_analysis.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+#include "model/contact.hpp"
+#include "model/irregularity.hpp"
+#include "model/train.hpp"
+#include "model/vehicle.hpp"
+#include "solver/contact_solver.hpp"
+#include "solver/dynamic_system.hpp"
+#include "solver/newmark.hpp"
 
 namespace dati::solver {
 
-RunSummary run_dynamic_analysis(const model::Config&, const model::Track&, LinearSolver&, ResultSink&,
-                                const RunControl&) {
-  throw std::logic_error("the dynamic analysis is not implemented yet; use --analysis.type=static");
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+/// Accumulates the wall time of one phase into a counter.
+class PhaseTimer {
+ public:
+  PhaseTimer() : last_(Clock::now()) {}
+  void lap(double& counter) {
+    const Clock::time_point now = Clock::now();
+    counter += std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+
+ private:
+  Clock::time_point last_;
+};
+
+/// Max/min over time of every rail node deflection, sleeper and ballast displacement, updated in
+/// place (indices and rows allocated once).
+class EnvelopeTracker {
+ public:
+  explicit EnvelopeTracker(const model::DofMap& dofs) {
+    const std::int64_t nodes = dofs.rail_nodes(), sleepers = dofs.sleepers();
+    for (std::int64_t node = 0; node < nodes; ++node) rail_.push_back(dofs.rail_deflection(node));
+    for (std::int64_t i = 0; i < sleepers; ++i) {
+      sleeper_.push_back(dofs.sleeper(i));
+      ballast_.push_back(dofs.ballast(i));
+    }
+    const double inf = std::numeric_limits<double>::infinity();
+    for (auto* field : {&envelopes_.max, &envelopes_.min}) {
+      const double start = field == &envelopes_.max ? -inf : inf;
+      field->rail.assign(rail_.size(), start);
+      field->sleeper.assign(sleeper_.size(), start);
+      field->ballast.assign(ballast_.size(), start);
+    }
+  }
+  void update(const double* u) {
+    update(rail_, u, envelopes_.max.rail, envelopes_.min.rail);
+    update(sleeper_, u, envelopes_.max.sleeper, envelopes_.min.sleeper);
+    update(ballast_, u, envelopes_.max.ballast, envelopes_.min.ballast);
+  }
+  const Envelopes& envelopes() const { return envelopes_; }
+
+ private:
+  static void update(const std::vector<DofIndex>& dofs, const double* u, std::vector<double>& max,
+                     std::vector<double>& min) {
+    for (std::size_t k = 0; k < dofs.size(); ++k) {
+      const double value = u[dofs[k]];
+      max[k] = std::max(max[k], value);
+      min[k] = std::min(min[k], value);
+    }
+  }
+  std::vector<DofIndex> rail_, sleeper_, ballast_;
+  Envelopes envelopes_;
+};
+
+void update_max(ProbeValue& max, const ProbeValue& value) {
+  max.displacement = std::max(max.displacement, std::abs(value.displacement));
+  max.velocity = std::max(max.velocity, std::abs(value.velocity));
+  max.acceleration = std::max(max.acceleration, std::abs(value.acceleration));
+}
+
+/// A point probe of the track: sum_k weights[k] * state[dofs[k]] for d, v, a.
+struct PointProbe {
+  std::array<DofIndex, 4> dofs{};
+  std::array<double, 4> weights{};
+  int terms = 0;
+  ProbeValue read(std::span<const double> u, std::span<const double> v, std::span<const double> a) const {
+    ProbeValue value;
+    for (int k = 0; k < terms; ++k) {
+      const auto dof = static_cast<std::size_t>(dofs[static_cast<std::size_t>(k)]);
+      const double w = weights[static_cast<std::size_t>(k)];
+      value.displacement += w * u[dof];
+      value.velocity += w * v[dof];
+      value.acceleration += w * a[dof];
+    }
+    return value;
+  }
+};
+
+PointProbe single_dof_probe(DofIndex dof) {
+  PointProbe probe;
+  probe.dofs[0] = dof;
+  probe.weights[0] = 1.0;
+  probe.terms = 1;
+  return probe;
+}
+
+std::string describe_time(std::int64_t step, double time) {
+  std::ostringstream text;
+  text << "step " << step << " (t = " << time << " s)";
+  return text.str();
+}
+
+}  // namespace
+
+RunSummary run_dynamic_analysis(const model::Config& config, const model::Track& track, LinearSolver& solver,
+                                ResultSink& sink, const RunControl& control) {
+  DynamicTimings timings;
+  return run_dynamic_analysis(config, track, solver, sink, control, timings);
+}
+
+RunSummary run_dynamic_analysis(const model::Config& config, const model::Track& track, LinearSolver& solver,
+                                ResultSink& sink, const RunControl& control, DynamicTimings& timings) {
+  const Clock::time_point run_start = Clock::now();
+  timings = DynamicTimings{};
+
+  // ---- Set up: train, motion, contact law, irregularities, integrator.
+  const model::TrainModel train = model::make_train(config.vehicle);
+  const model::TrainMotion motion = model::train_motion(config, train.wheels);
+  const model::ContactLaw law = model::make_contact_law(config.contact);
+  const model::IrregularityProfile profile = model::make_irregularity_profile(config.irregularities);
+  const Newmark newmark(config.time.step, config.time.newmark_beta, config.time.newmark_gamma);
+  const double dt = newmark.time_step();
+  const auto steps = static_cast<std::int64_t>(std::floor(motion.duration / dt + 1e-9));
+  const bool half_car = train.vehicles > 0;
+  const int wheels = static_cast<int>(train.wheels.size());
+  const auto wheel_count = static_cast<std::size_t>(wheels);
+  const model::DofMap& dofs = track.dofs();
+
+  std::vector<double> wheel_x(wheel_count), static_load(wheel_count);
+  const auto place_wheels = [&](double t) {
+    for (std::size_t j = 0; j < wheel_count; ++j) {
+      wheel_x[j] = motion.leading_start - train.wheels[j].offset + motion.speed * t;
+    }
+  };
+  for (std::size_t j = 0; j < wheel_count; ++j) static_load[j] = train.wheels[j].static_load;
+  place_wheels(0.0);
+
+  // ---- Static start: K u0 = sum_j N_j P_j (factorization of K alone).
+  std::vector<double> static_u;
+  if (config.analysis.start == model::StartState::Static) {
+    const Clock::time_point start = Clock::now();
+    static_u = static_track_deflection(track, solver, wheel_x, static_load);
+    timings.factorize_seconds += seconds_since(start);
+  }
+
+  // ---- The two linear halves; the track's effective stiffness is factorized here, once.
+  const Clock::time_point factorize_start = Clock::now();
+  TrackStepper track_stepper(track, solver, newmark, half_car ? wheels : 0);
+  timings.factorize_seconds += seconds_since(factorize_start);
+  VehicleStepper vehicles(train, newmark);
+  ContactSolver contact(law, half_car ? wheels : 0);
+
+  // Contact state: compressions delta (m) and forces f (N, on the rail downward, on the wheel up).
+  std::vector<double> delta(wheel_count, 0.0), force(wheel_count, 0.0);
+  std::vector<double> delta_free(wheel_count, 0.0), compliance(wheel_count * wheel_count, 0.0);
+  std::vector<model::RailPoint> points(wheel_count);
+
+  // ---- Initial state.
+  if (config.analysis.start == model::StartState::Static) {
+    std::copy(static_u.begin(), static_u.end(), track_stepper.displacement().begin());
+    // Zero velocity and zero acceleration: static equilibrium means M a = F - K u = 0.
+    if (half_car) {
+      std::vector<double> wheel_z(wheel_count);
+      for (std::size_t j = 0; j < wheel_count; ++j) {
+        const model::RailPoint p = track.rail_point(wheel_x[j]);
+        double rail = p.interior_compliance * static_load[j];
+        for (std::size_t k = 0; k < 4; ++k) rail += p.weights[k] * static_u[static_cast<std::size_t>(p.dofs[k])];
+        delta[j] = law.compression(static_load[j]);
+        force[j] = static_load[j];
+        wheel_z[j] = rail + profile.elevation(wheel_x[j]) + delta[j];
+      }
+      for (int v = 0; v < train.vehicles; ++v) {
+        std::array<double, 4> z{};
+        for (int axle = 0; axle < 4; ++axle) z[static_cast<std::size_t>(axle)] = wheel_z[static_cast<std::size_t>(4 * v + axle)];
+        const model::HalfCarVector q = model::static_state(train.car, z);
+        std::copy(q.data(), q.data() + model::kHalfCarDofs,
+                  vehicles.displacement().begin() + static_cast<std::ptrdiff_t>(model::kHalfCarDofs * v));
+      }
+    }
+  } else if (half_car) {
+    // Rest: the unstrained car touching the undeformed rail (delta = 0, f = 0), gravity on. The
+    // consistent acceleration is M^-1 (F_gravity - K q - C qv) = g on every translational DOF.
+    for (int v = 0; v < train.vehicles; ++v) {
+      std::array<double, 4> z{};
+      for (int axle = 0; axle < 4; ++axle) {
+        z[static_cast<std::size_t>(axle)] = profile.elevation(wheel_x[static_cast<std::size_t>(4 * v + axle)]);
+      }
+      const model::HalfCarVector q = model::unstrained_state(train.car, z);
+      const model::HalfCarVector a =
+          train.car.mass.diagonal().cwiseInverse().cwiseProduct(train.car.gravity_load - train.car.stiffness * q);
+      const auto offset = static_cast<std::ptrdiff_t>(model::kHalfCarDofs * v);
+      std::copy(q.data(), q.data() + model::kHalfCarDofs, vehicles.displacement().begin() + offset);
+      std::copy(a.data(), a.data() + model::kHalfCarDofs, vehicles.acceleration().begin() + offset);
+    }
+  }
+  if (!half_car) {
+    for (std::size_t j = 0; j < wheel_count; ++j) force[j] = static_load[j];  // moving forces: always on
+  }
+
+  // ---- Layout, probes, envelopes.
+  RunLayout layout;
+  layout.analysis = model::AnalysisType::Dynamic;
+  layout.dofs = dofs.size();
+  for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node) layout.rail_node_x.push_back(track.rail_node_x(node));
+  for (std::int64_t i = 0; i < dofs.sleepers(); ++i) layout.sleeper_x.push_back(track.sleeper_x(i));
+  layout.wheels = wheels;
+  layout.vehicle_dofs = train.dofs();
+  layout.vehicle_dof_names = train.dof_names();
+  layout.probe_sleeper = track.middle_sleeper();
+  layout.probe_midspan_x = track.sleeper_x(layout.probe_sleeper) + 0.5 * track.sleeper_spacing();
+  layout.time_step = dt;
+  layout.steps = steps;
+  double load_sum = 0.0;
+  for (double p : static_load) load_sum += p;
+  layout.static_wheel_load = wheels > 0 ? load_sum / wheels : 0.0;
+
+  PointProbe probes[kProbeCount];
+  {
+    const model::RailPoint mid = track.rail_point(layout.probe_midspan_x);
+    PointProbe& p = probes[static_cast<int>(Probe::RailMidspan)];
+    for (std::size_t k = 0; k < 4; ++k) {
+      if (mid.weights[k] == 0.0) continue;
+      p.dofs[static_cast<std::size_t>(p.terms)] = mid.dofs[k];
+      p.weights[static_cast<std::size_t>(p.terms)] = mid.weights[k];
+      ++p.terms;
+    }
+    probes[static_cast<int>(Probe::RailSupport)] =
+        single_dof_probe(dofs.rail_deflection(dofs.rail_node_of_sleeper(layout.probe_sleeper)));
+    probes[static_cast<int>(Probe::Sleeper)] = single_dof_probe(dofs.sleeper(layout.probe_sleeper));
+    probes[static_cast<int>(Probe::Ballast)] = single_dof_probe(dofs.ballast(layout.probe_sleeper));
+  }
+  EnvelopeTracker envelopes(dofs);
+  RunSummary summary;
+  Maxima& maxima = summary.maxima;
+  maxima.wheel_rail_force_max = -std::numeric_limits<double>::infinity();
+  maxima.wheel_rail_force_min = std::numeric_limits<double>::infinity();
+
+  StepRecord record;
+  record.wheel_position = wheel_x;
+  record.contact_force = force;
+  record.vehicle_displacement = vehicles.displacement();
+  record.vehicle_velocity = vehicles.velocity();
+  record.vehicle_acceleration = vehicles.acceleration();
+  const auto emit = [&](std::int64_t step, double time) {
+    const auto u = track_stepper.displacement(), v = track_stepper.velocity(), a = track_stepper.acceleration();
+    record.step = step;
+    record.time = time;
+    for (int k = 0; k < kProbeCount; ++k) {
+      record.probe[k] = probes[k].read(u, v, a);
+      update_max(maxima.probe[k], record.probe[k]);
+    }
+    record.pad_force = track.pad_force(layout.probe_sleeper, u.data(), v.data());
+    record.ballast_force = track.ballast_force(layout.probe_sleeper, u.data(), v.data());
+    maxima.rail_sleeper_force = std::max(maxima.rail_sleeper_force, std::abs(record.pad_force));
+    maxima.sleeper_ballast_force = std::max(maxima.sleeper_ballast_force, std::abs(record.ballast_force));
+    for (double f : force) {
+      maxima.wheel_rail_force_max = std::max(maxima.wheel_rail_force_max, f);
+      maxima.wheel_rail_force_min = std::min(maxima.wheel_rail_force_min, f);
+    }
+    envelopes.update(u.data());
+    sink.step(record);
+  };
+  const auto finish = [&](RunStatus status, std::int64_t steps_done) {
+    summary.status = status;
+    summary.steps = steps_done;
+    summary.solver = solver.statistics();
+    if (steps_done == 0 && !(maxima.wheel_rail_force_max > -std::numeric_limits<double>::infinity())) {
+      maxima.wheel_rail_force_max = maxima.wheel_rail_force_min = 0.0;
+    }
+    sink.envelopes(envelopes.envelopes());
+    summary.wall_seconds = seconds_since(run_start);
+    sink.end(summary);
+  };
+  const auto fail = [&](std::int64_t step, double time, const std::string& what) {
+    finish(RunStatus::Failed, step - 1);
+    throw NumericalFailure(what, step, time);
+  };
+
+  sink.begin(layout);
+  emit(0, 0.0);
+  timings.setup_seconds = seconds_since(run_start);
+
+  // ---- Time loop.
+  RhsMatrix& rhs = track_stepper.rhs();
+  PhaseTimer timer;
+  std::int64_t step = 0;
+  RunStatus status = RunStatus::Completed;
+  while (step < steps) {
+    ++step;
+    const double time = static_cast<double>(step) * dt;
+    place_wheels(time);
+
+    // Right-hand sides: the track's free response and the unit loads at the contact points.
+    track_stepper.prepare();
+    for (std::size_t j = 0; j < wheel_count; ++j) {
+      points[j] = track.rail_point(wheel_x[j]);
+      const model::RailPoint& p = points[j];
+      const Eigen::Index column = half_car ? static_cast<Eigen::Index>(1 + j) : 0;
+      const double scale = half_car ? 1.0 : static_load[j];
+      for (std::size_t k = 0; k < 4; ++k) rhs(p.dofs[k], column) += p.weights[k] * scale;
+    }
+    timer.lap(timings.rhs_seconds);
+
+    track_stepper.solve();
+    timer.lap(timings.solve_seconds);
+
+    if (half_car) {
+      // Contact: delta = delta_free - A f with A = rail compliance at the contact points (N_i G_j,
+      // plus the loaded element's interior compliance on the diagonal) + wheel compliance.
+      vehicles.prepare();
+      for (std::size_t i = 0; i < wheel_count; ++i) {
+        const model::RailPoint& p = points[i];
+        double rail_free = 0.0;
+        for (std::size_t k = 0; k < 4; ++k) rail_free += p.weights[k] * rhs(p.dofs[k], 0);
+        delta_free[i] = vehicles.free_wheel_displacement(static_cast<int>(i)) - rail_free - profile.elevation(wheel_x[i]);
+        for (std::size_t j = 0; j < wheel_count; ++j) {
+          double a = 0.0;
+          for (std::size_t k = 0; k < 4; ++k) a += p.weights[k] * rhs(p.dofs[k], static_cast<Eigen::Index>(1 + j));
+          if (i == j) a += p.interior_compliance;
+          compliance[i * wheel_count + j] = a + vehicles.wheel_compliance(static_cast<int>(i), static_cast<int>(j));
+        }
+      }
+      // Symmetrize: N_i G_j and N_j G_i agree to round-off of the solve.
+      for (std::size_t i = 0; i < wheel_count; ++i) {
+        for (std::size_t j = 0; j < i; ++j) {
+          const double mean = 0.5 * (compliance[i * wheel_count + j] + compliance[j * wheel_count + i]);
+          compliance[i * wheel_count + j] = compliance[j * wheel_count + i] = mean;
+        }
+      }
+      ContactSolution solution;
+      try {
+        solution = contact.solve(compliance.data(), delta_free.data(), delta.data(), force.data());
+      } catch (const std::runtime_error& e) {
+        fail(step, time, describe_time(step, time) + ": " + e.what());
+      }
+      timings.contact_iterations += solution.iterations;
+      timings.max_contact_iterations = std::max(timings.max_contact_iterations, solution.iterations);
+      timings.max_contact_residual = std::max(timings.max_contact_residual, solution.relative_residual);
+      if (!solution.converged || !std::isfinite(solution.relative_residual)) {
+        std::ostringstream what;
+        what << "contact equations not converged at " << describe_time(step, time) << ": relative residual "
+             << solution.relative_residual << " after " << solution.iterations << " Newton iterations (required "
+             << ContactSolverOptions{}.required_residual << ")";
+        fail(step, time, what.str());
+      }
+      for (double f : force) timings.wheel_steps_without_contact += f == 0.0 ? 1 : 0;
+      timer.lap(timings.contact_seconds);
+      if (!vehicles.advance(force.data())) {
+        const int dof = vehicles.first_non_finite();
+        fail(step, time, "non-finite state at " + describe_time(step, time) + ": " + train.dof_name(dof));
+      }
+    }
+    if (!track_stepper.advance(half_car ? force.data() : nullptr)) {
+      const DofIndex dof = track_stepper.first_non_finite();
+      fail(step, time,
+           "non-finite state at " + describe_time(step, time) + ": " + dofs.describe(dof, track.sleeper_spacing()));
+    }
+    timer.lap(timings.update_seconds);
+
+    emit(step, time);
+    timer.lap(timings.output_seconds);
+    if (control.progress) control.progress(step, steps);
+    if (control.stop_requested != nullptr && control.stop_requested->load()) {
+      status = step < steps ? RunStatus::Interrupted : RunStatus::Completed;
+      break;
+    }
+  }
+  timings.steps = step;
+  finish(status, step);
+  return summary;
 }
 
 }  // namespace dati::solver

@@ -143,6 +143,15 @@ void validate_element(const StreamElement& element, DofIndex n) {
 
 std::size_t bit_bytes(int size) { return (static_cast<std::size_t>(size) + 7) / 8; }
 
+/// Folds an element's structure (size and DOFs) into a fingerprint of the stream's structure.
+std::uint64_t fold_structure(std::uint64_t hash, const StreamElement& element) {
+  constexpr std::uint64_t kPrime = 0x100000001b3ull;
+  hash = (hash ^ static_cast<std::uint64_t>(element.size)) * kPrime;
+  for (int p = 0; p < element.size; ++p) hash = (hash ^ static_cast<std::uint64_t>(element.dofs[p])) * kPrime;
+  return hash;
+}
+constexpr std::uint64_t kFingerprintSeed = 0xcbf29ce484222325ull;
+
 /// Accumulates batch sizes into chunks exactly as factorize() fills records.
 struct ChunkPlan {
   std::size_t capacity = 0;
@@ -353,8 +362,10 @@ void FrontalSolver::analyze(const MatrixStream& matrix) {
     last.assign(static_cast<std::size_t>(high - low), 0);
     std::uint64_t bit = 0;
     std::int64_t elements = 0;
+    std::uint64_t fingerprint = kFingerprintSeed;
     matrix.for_each([&](const StreamElement& element) {
       if (first_pass) validate_element(element, n);
+      fingerprint = fold_structure(fingerprint, element);
       for (int p = 0; p < element.size; ++p) {
         const DofIndex dof = element.dofs[p];
         if (dof >= low && dof < high) last[static_cast<std::size_t>(dof - low)] = bit + static_cast<std::uint64_t>(p) + 1;
@@ -365,7 +376,8 @@ void FrontalSolver::analyze(const MatrixStream& matrix) {
     if (first_pass) {
       last_bits_.assign(static_cast<std::size_t>(bit / 8), 0);
       element_count_ = elements;
-    } else if (elements != element_count_ || bit / 8 != last_bits_.size()) {
+      structure_fingerprint_ = fingerprint;
+    } else if (fingerprint != structure_fingerprint_) {
       throw std::logic_error("FrontalSolver: the element stream changed between two passes of analyze");
     }
     for (DofIndex dof = low; dof < high; ++dof) {
@@ -570,6 +582,7 @@ void FrontalSolver::factorize(const MatrixStream& matrix) {
   store_options.memory_budget = options_.memory_budget;
   store_options.allow_tmpfs = options_.allow_tmpfs;
   store_options.name = "dati-frontal";
+  store_options.faults = options_.faults;
   try {
     store_ = std::make_unique<scratch::RecordStore>(store_options);
     if (store_->max_record_bytes() != chunk_capacity_) {
@@ -579,17 +592,20 @@ void FrontalSolver::factorize(const MatrixStream& matrix) {
     f.reset(f.capacity, chunk_capacity_);
     std::size_t bits_at = 0;
     std::int64_t elements = 0;
+    std::uint64_t fingerprint = kFingerprintSeed;
     matrix.for_each([&](const StreamElement& element) {
       if (elements == element_count_ || bits_at + bit_bytes(element.size) > last_bits_.size()) {
         throw std::logic_error("FrontalSolver: the element stream changed since analyze (element " +
-                               std::to_string(element.ordinal) + ")");
+                               std::to_string(element.ordinal) + "); call analyze() again");
       }
+      fingerprint = fold_structure(fingerprint, element);
       eliminate_after_element(matrix, element, last_bits_.data() + bits_at);
       bits_at += bit_bytes(element.size);
       ++elements;
     });
-    if (elements != element_count_ || !f.active.empty()) {
-      throw std::logic_error("FrontalSolver: the element stream changed since analyze");
+    if (elements != element_count_ || fingerprint != structure_fingerprint_ || !f.active.empty()) {
+      throw std::logic_error("FrontalSolver: the element stream's structure changed since analyze; call "
+                             "analyze() again");
     }
     flush_chunk();
     store_->seal();

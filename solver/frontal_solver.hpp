@@ -28,8 +28,9 @@
 // analysis_memory_bytes (one extra stream pass per window). Persistent state is the last-appearance
 // bits (~1 byte per element), the front, one chunk buffer, and the store's buffers.
 // Failures: NonPositivePivot names the DOF and the stream element after which it was eliminated;
-// scratch::ScratchError comes from the store unchanged (the scratch file is removed); a stream that
-// changes between analyze and factorize is a std::logic_error.
+// scratch::ScratchError comes from the store unchanged (the scratch file is removed); a stream whose
+// structure (element sizes and DOFs, checked by a fingerprint) changes between analyze and factorize
+// is a std::logic_error: call analyze() again for a new structure.
 
 #include <cstdint>
 #include <filesystem>
@@ -48,6 +49,7 @@ struct FrontalOptions {
   bool allow_tmpfs = false;                    ///< passed to the store (refuses tmpfs by default)
   /// Out of core only: memory for analyze's last-appearance table (8 bytes per DOF of a window).
   std::uint64_t analysis_memory_bytes = std::uint64_t{16} << 20;
+  scratch::FaultInjection faults;  ///< test hook, passed to the store; leave at its defaults
 };
 
 class FrontalSolver : public LinearSolver {
@@ -84,6 +86,7 @@ class FrontalSolver : public LinearSolver {
   bool factorized_ = false;
   DofIndex missing_dof_ = -1;  ///< first DOF in no element (a zero pivot), or -1
   std::int64_t element_count_ = 0;
+  std::uint64_t structure_fingerprint_ = 0;  ///< hash of every element's size and DOFs
   std::vector<std::uint8_t> last_bits_;  ///< per element, ceil(size/8) bytes: bit p = DOF p's last appearance
   std::size_t chunk_capacity_ = 0;       ///< bytes of one record
   std::uint64_t predicted_chunks_ = 0;

@@ -4,7 +4,6 @@
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 #include <stdexcept>
 #include <vector>
@@ -49,8 +48,10 @@ struct Case {
   BeamTheory theory;
   double length;
 };
-const Case kCases[] = {{BeamTheory::Timoshenko, 0.1375}, {BeamTheory::Timoshenko, 0.55},
-                       {BeamTheory::Timoshenko, 3.0},    {BeamTheory::EulerBernoulli, 0.1375},
+const Case kCases[] = {{BeamTheory::Timoshenko, 0.1375},
+                       {BeamTheory::Timoshenko, 0.55},
+                       {BeamTheory::Timoshenko, 3.0},
+                       {BeamTheory::EulerBernoulli, 0.1375},
                        {BeamTheory::EulerBernoulli, 3.0}};
 
 TEST(RailElement, MatricesAreExactlySymmetric) {
@@ -112,7 +113,8 @@ TEST(RailElement, ClosedFormMatricesEqualQuadratureOfTheShapeFunctions) {
   // K = int EI psi'^2 + kappa G A (w' - psi)^2 dx, M = int rho A w^2 + rho I psi^2 dx with the
   // interdependent shape functions; 4-point Gauss is exact for these degree-6 integrands, so both
   // agree to round-off (1e-12 of the largest entry).
-  const double gauss_x[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
+  const double gauss_x[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                             0.8611363115940526};
   const double gauss_w[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
   for (const Case& c : kCases) {
     const BeamSection s = rail_section(uic60(c.theory));
@@ -135,7 +137,8 @@ TEST(RailElement, ClosedFormMatricesEqualQuadratureOfTheShapeFunctions) {
       }
       const Eigen::Vector4d shear = dw - np;
       k += weight * s.bending_stiffness * dp * dp.transpose();
-      if (s.shear_flexibility > 0.0) k += weight * (s.bending_stiffness / s.shear_flexibility) * shear * shear.transpose();
+      if (s.shear_flexibility > 0.0)
+        k += weight * (s.bending_stiffness / s.shear_flexibility) * shear * shear.transpose();
       m += weight * (s.mass_per_length * nw * nw.transpose() + s.rotary_inertia * np * np.transpose());
     }
     const ElementMatrices e = beam_element(s, L);
@@ -195,9 +198,9 @@ TEST(RailElement, InteriorComplianceEqualsTheCondensationOfTheSplitElement) {
 double timoshenko_frequency(const RailParams& r, double q) {
   const double rho = r.mass_per_length / r.area;
   const double a4 = rho * rho * r.second_moment / (r.shear_coefficient * r.shear_modulus);
-  const double a2 = rho * r.area +
-                    (rho * r.second_moment + r.youngs_modulus * r.second_moment * rho /
-                                                 (r.shear_coefficient * r.shear_modulus)) * q * q;
+  const double a2 = rho * r.area + (rho * r.second_moment + r.youngs_modulus * r.second_moment * rho /
+                                                                (r.shear_coefficient * r.shear_modulus)) *
+                                       q * q;
   const double a0 = r.youngs_modulus * r.second_moment * q * q * q * q;
   // Lower root of a4 x^2 - a2 x + a0 = 0 in x = w^2, in the cancellation-free form 2 a0 / (a2 + sqrt).
   const double x = 2.0 * a0 / (a2 + std::sqrt(a2 * a2 - 4.0 * a4 * a0));
@@ -210,7 +213,8 @@ double euler_bernoulli_frequency(const RailParams& r, double q) {
 
 /// Lowest natural frequencies (Hz) of a rail over `bays` spans of length a on rigid point supports
 /// (w = 0 at every support, theta free), `per_bay` elements per span, consistent mass.
-std::vector<double> rail_on_rigid_supports(const RailParams& rail, double a, int bays, int per_bay, int modes) {
+std::vector<double> rail_on_rigid_supports(const RailParams& rail, double a, int bays, int per_bay,
+                                           int modes) {
   const BeamSection s = rail_section(rail);
   const int nodes = bays * per_bay + 1;
   const int n = 2 * nodes;
@@ -276,7 +280,9 @@ TEST(RailElement, SimplySupportedFrequenciesConvergeToTheAnalyticValues) {
   // linear and the frequency error falls as h^2 (measured ratio 4.0-4.1 per halving; 0.998 % for the
   // pinned-pinned mode at 4 elements per 0.6 m bay, which is VALIDATION.md's "within 1 %").
   // We require observed orders >= 1.9 (Timoshenko) and >= 3.9 (EB) per halving, once the mesh has
-  // >= 4 elements per half wave of the mode, while the error is above round-off (1e-11).
+  // >= 4 elements per half wave of the mode, while the error is above 1e-7 (the dense generalized
+  // eigensolver's round-off floor grows as h^-4 with the conditioning and reaches ~1e-8 at 64 EB
+  // elements).
   const double span = 1.2;
   for (const BeamTheory theory : {BeamTheory::Timoshenko, BeamTheory::EulerBernoulli}) {
     const RailParams rail = uic60(theory);
@@ -304,11 +310,11 @@ TEST(RailElement, SimplySupportedFrequenciesConvergeToTheAnalyticValues) {
           }
         }
       }
-      for (double e : error) std::printf("%s %d %.3e\n", theory == BeamTheory::Timoshenko ? "T" : "EB", elements, e);
       previous_f = f;
       previous_error = error;
     }
-    // At 64 elements (L = 1.9 cm): measured Timoshenko errors 4e-5, 1.4e-4, 5e-4 for modes 1-3.
+    // At 64 elements (L = 1.9 cm), measured errors of modes 1-3: Timoshenko 1.5e-5, 1.5e-4, 5.2e-4;
+    // EB 8e-9 (round-off floor), 6.5e-8, 3.3e-7. Bounds: 2x the largest.
     for (std::size_t n = 0; n < 3; ++n) {
       EXPECT_LT(previous_error[n], theory == BeamTheory::Timoshenko ? 1e-3 : 1e-6) << "mode " << n + 1;
     }
@@ -316,9 +322,9 @@ TEST(RailElement, SimplySupportedFrequenciesConvergeToTheAnalyticValues) {
 }
 
 TEST(RayleighDamping, ReproducesTheTwoModalRatios) {
-  for (const auto& [z1, f1, z2, f2] : {std::array<double, 4>{0.02, 100.0, 0.05, 2000.0},
-                                       std::array<double, 4>{0.01, 50.0, 0.01, 500.0},
-                                       std::array<double, 4>{0.03, 300.0, 0.02, 900.0}}) {
+  for (const auto& [z1, f1, z2, f2] :
+       {std::array<double, 4>{0.02, 100.0, 0.05, 2000.0}, std::array<double, 4>{0.01, 50.0, 0.01, 500.0},
+        std::array<double, 4>{0.03, 300.0, 0.02, 900.0}}) {
     const RayleighCoefficients r = rayleigh_from_ratios(z1, f1, z2, f2);
     auto ratio = [&](double f) {
       const double w = 2 * kPi * f;
@@ -362,7 +368,8 @@ TEST(RayleighDamping, TheTrackRailElementsCarryAlphaMPlusBetaK) {
       for (int j = 0; j < 4; ++j) {
         // alpha M + beta K evaluated in the same order: equal to the last ulp (1e-15 relative).
         const double expected = r.alpha * e.M(i, j) + r.beta * e.K(i, j);
-        EXPECT_NEAR(e.C(i, j), expected, 1e-15 * (std::abs(r.alpha * e.M(i, j)) + std::abs(r.beta * e.K(i, j))));
+        EXPECT_NEAR(e.C(i, j), expected,
+                    1e-15 * (std::abs(r.alpha * e.M(i, j)) + std::abs(r.beta * e.K(i, j))));
       }
   });
   EXPECT_TRUE(seen);

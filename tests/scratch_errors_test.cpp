@@ -125,16 +125,16 @@ void read_all_backward(RecordStore& store) {
 }
 
 // One synchronous mode (one buffer) and one with the background I/O thread (four buffers).
-class Failures : public ::testing::TestWithParam<std::uint64_t> {
+class ScratchFailures : public ::testing::TestWithParam<std::uint64_t> {
  protected:
   TempDir dir;
 };
 std::string buffers_name(const ::testing::TestParamInfo<std::uint64_t>& buffers) {
   return std::to_string(buffers.param) + "_buffers";
 }
-INSTANTIATE_TEST_SUITE_P(Buffers, Failures, ::testing::Values(1, 4), buffers_name);
+INSTANTIATE_TEST_SUITE_P(Buffers, ScratchFailures, ::testing::Values(1, 4), buffers_name);
 
-TEST(DirectoryErrors, MissingDirectory) {
+TEST(ScratchDirectoryErrors, MissingDirectory) {
   TempDir dir;
   StoreOptions options;
   options.directory = dir.path() / "does-not-exist";
@@ -152,7 +152,7 @@ TEST(DirectoryErrors, MissingDirectory) {
   EXPECT_EQ(dir.entries(), 0u);
 }
 
-TEST(DirectoryErrors, UnwritableDirectoryUnderARegularFile) {
+TEST(ScratchDirectoryErrors, UnwritableDirectoryUnderARegularFile) {
   // Tests run as root, for whom permissions do not stop a write; a "directory" whose parent is a
   // regular file cannot hold a file for anyone.
   TempDir dir;
@@ -181,7 +181,7 @@ TEST(DirectoryErrors, UnwritableDirectoryUnderARegularFile) {
   EXPECT_EQ(dir.entries(), 1u);  // only plain-file
 }
 
-TEST(DirectoryErrors, ReadOnlyFilesystem) {
+TEST(ScratchDirectoryErrors, ReadOnlyFilesystem) {
   // A read-only mount refuses even root; skip when the platform offers none.
   const char* candidates[] = {"/sys/fs/cgroup", "/sys", "/proc/sys"};
   for (const char* candidate : candidates) {
@@ -197,7 +197,7 @@ TEST(DirectoryErrors, ReadOnlyFilesystem) {
   GTEST_SKIP() << "no read-only filesystem mounted here";
 }
 
-TEST(DirectoryErrors, TmpfsIsRefusedUnlessAllowed) {
+TEST(ScratchDirectoryErrors, TmpfsIsRefusedUnlessAllowed) {
   struct statfs info {};
   if (::statfs("/dev/shm", &info) != 0 || static_cast<unsigned long>(info.f_type) != 0x01021994ul) {
     GTEST_SKIP() << "/dev/shm is not tmpfs here";
@@ -233,7 +233,7 @@ TEST(DirectoryErrors, TmpfsIsRefusedUnlessAllowed) {
   EXPECT_EQ(leftovers(), 0u);
 }
 
-TEST_P(Failures, InjectedWriteFailureNamesPathOffsetAndErrno) {
+TEST_P(ScratchFailures, InjectedWriteFailureNamesPathOffsetAndErrno) {
   for (const int error_number : {ENOSPC, EFBIG}) {
     StoreOptions options = file_options(dir, GetParam());
     options.faults.fail_write_at_block = 2;
@@ -252,7 +252,7 @@ TEST_P(Failures, InjectedWriteFailureNamesPathOffsetAndErrno) {
   }
 }
 
-TEST_P(Failures, InjectedShortWrite) {
+TEST_P(ScratchFailures, InjectedShortWrite) {
   StoreOptions options = file_options(dir, GetParam());
   options.faults.short_write_at_block = 1;
   options.faults.errno_value = ENOSPC;
@@ -269,7 +269,7 @@ TEST_P(Failures, InjectedShortWrite) {
   EXPECT_EQ(dir.entries(), 0u);
 }
 
-TEST_P(Failures, RealFileSizeLimitGivesEfbig) {
+TEST_P(ScratchFailures, RealFileSizeLimitGivesEfbig) {
   // RLIMIT_FSIZE makes the kernel refuse writes past the limit with EFBIG (SIGXFSZ ignored).
   struct rlimit saved {};
   ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &saved), 0);
@@ -293,7 +293,7 @@ TEST_P(Failures, RealFileSizeLimitGivesEfbig) {
   EXPECT_EQ(dir.entries(), 0u);
 }
 
-TEST_P(Failures, InjectedReadFailureForwardAndBackward) {
+TEST_P(ScratchFailures, InjectedReadFailureForwardAndBackward) {
   for (const bool forward : {true, false}) {
     StoreOptions options = file_options(dir, GetParam());
     options.faults.fail_read_at_block = 3;
@@ -312,7 +312,7 @@ TEST_P(Failures, InjectedReadFailureForwardAndBackward) {
   }
 }
 
-TEST_P(Failures, InjectedShortRead) {
+TEST_P(ScratchFailures, InjectedShortRead) {
   StoreOptions options = file_options(dir, GetParam());
   options.faults.short_read_at_block = 2;
   std::string path;
@@ -329,7 +329,7 @@ TEST_P(Failures, InjectedShortRead) {
   EXPECT_EQ(dir.entries(), 0u);
 }
 
-TEST_P(Failures, TruncatedFileGivesShortRead) {
+TEST_P(ScratchFailures, TruncatedFileGivesShortRead) {
   std::string path;
   try {
     RecordStore store(file_options(dir, GetParam()));
@@ -346,7 +346,7 @@ TEST_P(Failures, TruncatedFileGivesShortRead) {
   EXPECT_EQ(dir.entries(), 0u);
 }
 
-TEST_P(Failures, FlippedByteInTheFileGivesChecksumMismatch) {
+TEST_P(ScratchFailures, FlippedByteInTheFileGivesChecksumMismatch) {
   for (const bool by_location : {false, true}) {
     std::string path;
     try {
@@ -378,7 +378,7 @@ TEST_P(Failures, FlippedByteInTheFileGivesChecksumMismatch) {
   }
 }
 
-TEST_P(Failures, InjectedCorruptionAndTheStoreStaysFailed) {
+TEST_P(ScratchFailures, InjectedCorruptionAndTheStoreStaysFailed) {
   StoreOptions options = file_options(dir, GetParam());
   options.faults.corrupt_block = 4;
   RecordStore store(options);
@@ -400,7 +400,7 @@ TEST_P(Failures, InjectedCorruptionAndTheStoreStaysFailed) {
   }
 }
 
-TEST_P(Failures, StoreDestroyedDuringAnExceptionLeavesNoFile) {
+TEST_P(ScratchFailures, StoreDestroyedDuringAnExceptionLeavesNoFile) {
   std::string path;
   try {
     RecordStore store(file_options(dir, GetParam()));

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <csignal>
+
 #include <algorithm>
 #include <cstddef>
 #include <cstdlib>
@@ -80,7 +82,7 @@ const Mode kModes[] = {{"memory", 0},
                        {"file_four_blocks", 4 * kBlock + kBlock / 2},
                        {"file_many_blocks", 1024 * kBlock}};
 
-class RoundTrip : public ::testing::TestWithParam<Mode> {
+class ScratchRoundTrip : public ::testing::TestWithParam<Mode> {
  protected:
   StoreOptions options() const {
     StoreOptions o;
@@ -96,9 +98,9 @@ class RoundTrip : public ::testing::TestWithParam<Mode> {
 std::string mode_name(const ::testing::TestParamInfo<Mode>& mode) {
   return mode.param.name;
 }
-INSTANTIATE_TEST_SUITE_P(Modes, RoundTrip, ::testing::ValuesIn(kModes), mode_name);
+INSTANTIATE_TEST_SUITE_P(Modes, ScratchRoundTrip, ::testing::ValuesIn(kModes), mode_name);
 
-TEST_P(RoundTrip, ForwardBackwardAndByLocationAreBitwiseIdentical) {
+TEST_P(ScratchRoundTrip, ForwardBackwardAndByLocationAreBitwiseIdentical) {
   {
     RecordStore store(options());
     const std::vector<Record> records = random_records(2000, store.max_record_bytes(), 42);
@@ -146,7 +148,7 @@ TEST_P(RoundTrip, ForwardBackwardAndByLocationAreBitwiseIdentical) {
   EXPECT_EQ(dir.entries(), 0u) << "the scratch file must be removed by the destructor";
 }
 
-TEST_P(RoundTrip, ReadAtInsideAForwardScanKeepsTheCursorValid) {
+TEST_P(ScratchRoundTrip, ReadAtInsideAForwardScanKeepsTheCursorValid) {
   RecordStore store(options());
   const std::vector<Record> records = random_records(600, 3000, 3);
   std::vector<RecordLocation> locations;
@@ -161,7 +163,7 @@ TEST_P(RoundTrip, ReadAtInsideAForwardScanKeepsTheCursorValid) {
   EXPECT_EQ(forward.next().data(), nullptr);
 }
 
-TEST_P(RoundTrip, ReserveFillsRecordsInPlace) {
+TEST_P(ScratchRoundTrip, ReserveFillsRecordsInPlace) {
   RecordStore store(options());
   const std::vector<Record> records = random_records(300, 5000, 11);
   std::vector<RecordLocation> locations;
@@ -178,7 +180,7 @@ TEST_P(RoundTrip, ReserveFillsRecordsInPlace) {
   }
 }
 
-TEST_P(RoundTrip, RecordsExactlyFillingABlockAndTheLargestRecord) {
+TEST_P(ScratchRoundTrip, RecordsExactlyFillingABlockAndTheLargestRecord) {
   RecordStore store(options());
   // Block layout: a 32-byte block header, then per record an 8-byte record header and the payload
   // padded to 8 bytes. Two records of (kBlock - 32) / 2 - 8 bytes fill a block exactly.
@@ -200,7 +202,7 @@ TEST_P(RoundTrip, RecordsExactlyFillingABlockAndTheLargestRecord) {
   for (std::size_t i = records.size(); i-- > 0;) EXPECT_TRUE(same_bytes(backward.next(), records[i]));
 }
 
-TEST_P(RoundTrip, StatisticsCountTheBlocksMoved) {
+TEST_P(ScratchRoundTrip, StatisticsCountTheBlocksMoved) {
   RecordStore store(options());
   const std::vector<Record> records = random_records(1500, 2500, 5);
   std::uint64_t payload = 0;
@@ -236,7 +238,7 @@ TEST_P(RoundTrip, StatisticsCountTheBlocksMoved) {
   EXPECT_EQ(store.statistics().bytes_written, blocks * kBlock);
 }
 
-TEST_P(RoundTrip, EmptyStoreAndEmptyRecords) {
+TEST_P(ScratchRoundTrip, EmptyStoreAndEmptyRecords) {
   {
     RecordStore store(options());
     store.seal();
@@ -260,7 +262,7 @@ TEST_P(RoundTrip, EmptyStoreAndEmptyRecords) {
   EXPECT_EQ(store.read_at(first).size(), 0u);
 }
 
-TEST_P(RoundTrip, MisuseIsALogicError) {
+TEST_P(ScratchRoundTrip, MisuseIsALogicError) {
   RecordStore store(options());
   store.append("x", 1);
   EXPECT_THROW(store.read_forward(), std::logic_error);
@@ -278,7 +280,7 @@ TEST_P(RoundTrip, MisuseIsALogicError) {
   EXPECT_EQ(new_cursor.next().size(), 1u);
 }
 
-TEST(RecordStoreOptions, InvalidBlockSizeNamesTheValue) {
+TEST(ScratchOptions, InvalidBlockSizeNamesTheValue) {
   StoreOptions options;
   options.block_bytes = 5000;
   try {
@@ -289,7 +291,7 @@ TEST(RecordStoreOptions, InvalidBlockSizeNamesTheValue) {
   }
 }
 
-TEST(RecordStoreFile, HonoursTmpdirAndTheRegistry) {
+TEST(ScratchFileLifeCycle, HonoursTmpdirAndTheRegistry) {
   TempDir dir;
   const char* previous = std::getenv("TMPDIR");
   const std::string saved = previous ? previous : "";
@@ -312,6 +314,38 @@ TEST(RecordStoreFile, HonoursTmpdirAndTheRegistry) {
   } else {
     ::unsetenv("TMPDIR");
   }
+}
+
+TEST(ScratchFileLifeCycle, SigtermHandlerRemovesLiveScratchFiles) {
+  // The child (forked, no exec, so it shares `dir`) holds two live stores, one synchronous and one
+  // with its I/O thread running, and is interrupted; its handler does what io/'s handler does. It
+  // exits with 3 only if both files existed when the signal came.
+  GTEST_FLAG_SET(death_test_style, "fast");
+  TempDir dir;
+  EXPECT_EXIT(
+      {
+        ::signal(SIGTERM, [](int) {
+          remove_all_scratch_files();
+          ::_exit(3);
+        });
+        StoreOptions options;
+        options.directory = dir.path();
+        options.block_bytes = kBlock;
+        options.memory_budget = kBlock;
+        RecordStore synchronous(options);
+        options.memory_budget = 4 * kBlock;
+        RecordStore threaded(options);
+        const std::vector<Record> records = random_records(100, 4000, 1);
+        for (const Record& r : records) {
+          synchronous.append(r.data(), r.size());
+          threaded.append(r.data(), r.size());
+        }
+        if (dir.entries() != 2) ::_exit(4);
+        ::raise(SIGTERM);
+        ::_exit(5);
+      },
+      ::testing::ExitedWithCode(3), "");
+  EXPECT_EQ(dir.entries(), 0u) << "an interrupted run left scratch files behind";
 }
 
 }  // namespace

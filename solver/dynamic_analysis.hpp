@@ -1,0 +1,41 @@
+#pragma once
+// The dynamic run (declared in solver/analysis.hpp) with an optional per-phase timing report, and
+// the run's conventions for whoever records it:
+//  - sink.begin(layout) once; sink.step(record) for the initial state (step 0, t = 0) and after
+//    every time step 1 .. layout.steps; sink.envelopes(...) and sink.end(summary) at the end.
+//  - On a numerical failure (non-finite state, contact equations not converged) the run calls
+//    sink.end with status Failed and the steps done, then throws NumericalFailure (step, time, and
+//    the DOF: "rail node 3 deflection (x = 0.825 m)" or "vehicle 0 wheelset 2").
+//  - On RunControl::stop_requested the current step is finished and recorded, then the run ends with
+//    status Interrupted (envelopes and summary cover the steps done).
+//  - start = static: the solver is factorized twice (K for the static state, then the effective
+//    stiffness); start = rest: once.
+// Algorithm and equations: docs/dynamics.md.
+
+#include <cstdint>
+
+#include "solver/analysis.hpp"
+
+namespace dati::solver {
+
+/// Wall time of each phase of a dynamic run, s, and contact-solve figures.
+struct DynamicTimings {
+  double setup_seconds = 0.0;         ///< train, operators, static start, factorization
+  double factorize_seconds = 0.0;     ///< the effective stiffness (and K for a static start)
+  double rhs_seconds = 0.0;           ///< predictors, M and C products, unit-load columns
+  double solve_seconds = 0.0;         ///< the multi-column track solve
+  double contact_seconds = 0.0;       ///< vehicle free response, compliance matrix, Newton
+  double update_seconds = 0.0;        ///< superposition and Newmark update (track and vehicles)
+  double output_seconds = 0.0;        ///< probes, maxima, envelopes, sink.step
+  std::int64_t steps = 0;
+  std::int64_t contact_iterations = 0;   ///< Newton iterations over the run
+  int max_contact_iterations = 0;        ///< in one step
+  double max_contact_residual = 0.0;     ///< worst relative residual of the contact equations
+  std::int64_t wheel_steps_without_contact = 0;  ///< (wheel, step) pairs with f = 0
+};
+
+/// run_dynamic_analysis, filling `timings`.
+RunSummary run_dynamic_analysis(const model::Config& config, const model::Track& track, LinearSolver& solver,
+                                ResultSink& sink, const RunControl& control, DynamicTimings& timings);
+
+}  // namespace dati::solver

@@ -1,0 +1,145 @@
+#include "solver/dynamic_system.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+
+#include "solver/track_matrix.hpp"
+
+namespace dati::solver {
+
+TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, const Newmark& newmark,
+                           int load_columns)
+    : track_(track),
+      solver_(solver),
+      newmark_(newmark),
+      n_(track.dofs().size()),
+      columns_(load_columns) {
+  if (load_columns < 0) throw std::invalid_argument("TrackStepper: negative load column count");
+  const MatrixCoefficients mass_and_damping[2] = {{0.0, 0.0, 1.0}, {0.0, 1.0, 0.0}};
+  operators_ = SymmetricSparse::from_track(track, mass_and_damping);
+  const TrackMatrixStream effective(track, 1.0, newmark.a1(), newmark.a0());
+  solver_.factorize(effective);
+  const auto n = static_cast<std::size_t>(n_);
+  u_.assign(n, 0.0);
+  v_.assign(n, 0.0);
+  a_.assign(n, 0.0);
+  mass_predictor_.assign(n, 0.0);
+  damping_predictor_.assign(n, 0.0);
+  rhs_ = RhsMatrix::Zero(n_, 1 + columns_);
+}
+
+void TrackStepper::prepare() {
+  const auto n = static_cast<std::size_t>(n_);
+  newmark_.predictors(n, u_.data(), v_.data(), a_.data(), mass_predictor_.data(), damping_predictor_.data());
+  if (columns_ > 0) rhs_.setZero();
+  const double* x[2] = {mass_predictor_.data(), damping_predictor_.data()};
+  operators_.multiply(x, rhs_.data(), static_cast<std::size_t>(1 + columns_));
+}
+
+void TrackStepper::solve() { solver_.solve(rhs_); }
+
+bool TrackStepper::advance(const double* column_loads) {
+  const auto n = static_cast<std::size_t>(n_);
+  const auto stride = static_cast<std::size_t>(1 + columns_);
+  const double a0 = newmark_.a0(), a2 = newmark_.a2(), a3 = newmark_.a3(), a6 = newmark_.a6(),
+               a7 = newmark_.a7();
+  const double* row = rhs_.data();
+  double check = 0.0;  // NaN or inf as soon as any entry is not finite
+  for (std::size_t i = 0; i < n; ++i, row += stride) {
+    double u_new = row[0];
+    for (int j = 0; j < columns_; ++j) u_new += row[1 + j] * column_loads[j];
+    const double a_new = a0 * (u_new - u_[i]) - a2 * v_[i] - a3 * a_[i];
+    v_[i] += a6 * a_[i] + a7 * a_new;
+    a_[i] = a_new;
+    u_[i] = u_new;
+    check += u_new + a_new + v_[i];
+  }
+  return std::isfinite(check);
+}
+
+DofIndex TrackStepper::first_non_finite() const {
+  for (std::size_t i = 0; i < u_.size(); ++i) {
+    if (!std::isfinite(u_[i]) || !std::isfinite(v_[i]) || !std::isfinite(a_[i])) return static_cast<DofIndex>(i);
+  }
+  return -1;
+}
+
+VehicleStepper::VehicleStepper(const model::TrainModel& train, const Newmark& newmark)
+    : train_(train), newmark_(newmark) {
+  const auto n = static_cast<std::size_t>(train.dofs());
+  q_.assign(n, 0.0);
+  qv_.assign(n, 0.0);
+  qa_.assign(n, 0.0);
+  q_free_.assign(n, 0.0);
+  q_new_.assign(n, 0.0);
+  if (train.vehicles == 0) return;
+  const model::HalfCar& car = train.car;
+  const model::HalfCarMatrix effective = car.stiffness + newmark.a0() * car.mass + newmark.a1() * car.damping;
+  const Eigen::LLT<model::HalfCarMatrix> factor(effective);
+  if (factor.info() != Eigen::Success) {
+    throw std::runtime_error("VehicleStepper: the half car's effective stiffness is not positive definite");
+  }
+  effective_inverse_ = factor.solve(model::HalfCarMatrix::Identity());
+  effective_inverse_ = 0.5 * (effective_inverse_ + effective_inverse_.transpose()).eval();
+}
+
+void VehicleStepper::prepare() {
+  using Vector = model::HalfCarVector;
+  const model::HalfCar& car = train_.car;
+  for (int v = 0; v < train_.vehicles; ++v) {
+    const std::size_t first = static_cast<std::size_t>(model::kHalfCarDofs * v);
+    const Eigen::Map<const Vector> q(q_.data() + first), qv(qv_.data() + first), qa(qa_.data() + first);
+    const Vector mass_predictor = newmark_.a0() * q + newmark_.a2() * qv + newmark_.a3() * qa;
+    const Vector damping_predictor = newmark_.a1() * q + newmark_.a4() * qv + newmark_.a5() * qa;
+    const Vector rhs = car.gravity_load + car.mass * mass_predictor + car.damping * damping_predictor;
+    Eigen::Map<Vector>(q_free_.data() + first) = effective_inverse_ * rhs;
+  }
+}
+
+double VehicleStepper::wheel_compliance(int wheel_i, int wheel_j) const {
+  const model::Wheel& wi = train_.wheels[static_cast<std::size_t>(wheel_i)];
+  const model::Wheel& wj = train_.wheels[static_cast<std::size_t>(wheel_j)];
+  if (wi.vehicle != wj.vehicle) return 0.0;
+  return effective_inverse_(model::half_car::wheelset(wi.axle), model::half_car::wheelset(wj.axle));
+}
+
+bool VehicleStepper::advance(const double* contact_forces) {
+  const auto n = q_.size();
+  for (std::size_t i = 0; i < n; ++i) q_new_[i] = q_free_[i];
+  for (std::size_t w = 0; w < train_.wheels.size(); ++w) {
+    const model::Wheel& wheel = train_.wheels[w];
+    const double f = contact_forces[w];
+    if (f == 0.0) continue;
+    const std::size_t first = static_cast<std::size_t>(model::kHalfCarDofs * wheel.vehicle);
+    const int column = model::half_car::wheelset(wheel.axle);
+    for (int k = 0; k < model::kHalfCarDofs; ++k) q_new_[first + static_cast<std::size_t>(k)] -= effective_inverse_(k, column) * f;
+  }
+  newmark_.update(n, q_new_.data(), q_.data(), qv_.data(), qa_.data());
+  double check = 0.0;
+  for (std::size_t i = 0; i < n; ++i) check += q_[i] + qv_[i] + qa_[i];
+  return std::isfinite(check);
+}
+
+int VehicleStepper::first_non_finite() const {
+  for (std::size_t i = 0; i < q_.size(); ++i) {
+    if (!std::isfinite(q_[i]) || !std::isfinite(qv_[i]) || !std::isfinite(qa_[i])) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+std::vector<double> static_track_deflection(const model::Track& track, LinearSolver& solver,
+                                            std::span<const double> x, std::span<const double> loads) {
+  const TrackMatrixStream stiffness(track, 1.0, 0.0, 0.0);
+  solver.factorize(stiffness);
+  RhsMatrix rhs = RhsMatrix::Zero(track.dofs().size(), 1);
+  for (std::size_t j = 0; j < x.size(); ++j) {
+    const model::RailPoint point = track.rail_point(x[j]);
+    for (std::size_t k = 0; k < point.dofs.size(); ++k) rhs(point.dofs[k], 0) += point.weights[k] * loads[j];
+  }
+  solver.solve(rhs);
+  return std::vector<double>(rhs.data(), rhs.data() + rhs.size());
+}
+
+}  // namespace dati::solver

@@ -1,0 +1,120 @@
+#pragma once
+// The two linear halves of a coupled train-track Newmark step, each with a constant effective
+// stiffness factorized once. A step of the coupled system is
+//   1. prepare(): each half's free response right-hand side from the Newmark predictors;
+//   2. the track solves [free | unit load at each contact point] in ONE multi-column solve, the
+//      vehicles apply their precomputed inverse (10 x 10 per car);
+//   3. the contact forces f come from the non-linear contact equations on those responses
+//      (solver/contact_solver.hpp);
+//   4. advance(f): superpose u = u_free + sum_j G_j f_j (track), q = q_free - sum_j H_j f_j
+//      (vehicles: the contact force pushes the wheel up), then the Newmark update of v and a.
+// Since both halves are linear, this equals the fully coupled implicit Newmark step with the exact
+// contact law. State vectors are owned here; nothing is allocated after construction.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "model/track.hpp"
+#include "model/vehicle.hpp"
+#include "solver/linear_solver.hpp"
+#include "solver/newmark.hpp"
+#include "solver/sparse_ops.hpp"
+
+namespace dati::solver {
+
+/// The track: M and C assembled once (SymmetricSparse, matrices 0 = M, 1 = C), K + a0 M + a1 C
+/// factorized once through `solver`. `load_columns` unit-load columns follow the free column 0 in
+/// the right-hand side (n x (1 + load_columns), row-major).
+class TrackStepper {
+ public:
+  /// Factorizes the effective stiffness (solver.factorize, which analyzes on first use). State
+  /// starts at zero.
+  TrackStepper(const model::Track& track, LinearSolver& solver, const Newmark& newmark, int load_columns);
+
+  DofIndex size() const { return n_; }
+  int load_columns() const { return columns_; }
+  const model::Track& track() const { return track_; }
+  const Newmark& newmark() const { return newmark_; }
+  const SymmetricSparse& mass_and_damping() const { return operators_; }
+
+  /// Displacement (m, rad), velocity, acceleration at the current time; writable to set a state.
+  std::span<double> displacement() { return u_; }
+  std::span<double> velocity() { return v_; }
+  std::span<double> acceleration() { return a_; }
+  std::span<const double> displacement() const { return u_; }
+  std::span<const double> velocity() const { return v_; }
+  std::span<const double> acceleration() const { return a_; }
+
+  /// rhs column 0 := M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a); load columns := 0.
+  /// External loads at t_{n+1} are then added by the caller (column 0 for known loads, columns
+  /// 1.. for unit loads).
+  void prepare();
+  RhsMatrix& rhs() { return rhs_; }
+  const RhsMatrix& rhs() const { return rhs_; }
+  /// One solve() for all columns; afterwards column 0 is u_free and column 1 + j is G_j.
+  void solve();
+  /// u_{n+1} = column 0 + sum_j column (1 + j) * column_loads[j] (load_columns values; may be null
+  /// when load_columns = 0), then the Newmark update. Returns false when the new state is not finite
+  /// (the state is then left as computed, for first_non_finite()).
+  bool advance(const double* column_loads);
+  /// The first DOF whose displacement, velocity or acceleration is not finite, or -1.
+  DofIndex first_non_finite() const;
+
+ private:
+  const model::Track& track_;
+  LinearSolver& solver_;
+  Newmark newmark_;
+  DofIndex n_;
+  int columns_;
+  SymmetricSparse operators_;
+  std::vector<double> u_, v_, a_;
+  std::vector<double> mass_predictor_, damping_predictor_;
+  RhsMatrix rhs_;
+};
+
+/// The train's half cars: per car K_v + a0 M_v + a1 C_v (identical cars share one inverse),
+/// gravity on every car. Empty (dofs() = 0) for moving-force trains.
+class VehicleStepper {
+ public:
+  VehicleStepper(const model::TrainModel& train, const Newmark& newmark);
+
+  int dofs() const { return train_.dofs(); }
+  const model::TrainModel& train() const { return train_; }
+  std::span<double> displacement() { return q_; }
+  std::span<double> velocity() { return qv_; }
+  std::span<double> acceleration() { return qa_; }
+  std::span<const double> displacement() const { return q_; }
+  std::span<const double> velocity() const { return qv_; }
+  std::span<const double> acceleration() const { return qa_; }
+
+  /// q_free = (K + a0 M + a1 C)^-1 (F_gravity + M (a0 q + a2 qv + a3 qa) + C (a1 q + a4 qv + a5 qa)).
+  void prepare();
+  /// The free displacement of wheel j's wheelset (m, down) after prepare().
+  double free_wheel_displacement(int wheel) const {
+    return q_free_[static_cast<std::size_t>(train_.wheel_dof(wheel))];
+  }
+  /// Displacement of wheel i's wheelset per unit upward contact force on wheel j (m/N; 0 for wheels
+  /// of different cars). Constant over the run.
+  double wheel_compliance(int wheel_i, int wheel_j) const;
+  /// q_{n+1} = q_free - sum_j H_j f_j (f: N, upward on the wheels), then the Newmark update.
+  /// Returns false when the new state is not finite.
+  bool advance(const double* contact_forces);
+  /// The first vehicle DOF that is not finite, or -1.
+  int first_non_finite() const;
+
+ private:
+  model::TrainModel train_;
+  Newmark newmark_;
+  model::HalfCarMatrix effective_inverse_ = model::HalfCarMatrix::Zero();
+  std::vector<double> q_, qv_, qa_, q_free_, q_new_;
+};
+
+/// The static deflection of the track under point loads P_j (N, down) at x_j: K u = sum_j N_j P_j,
+/// factorizing K through `solver` (the solver is refactorized by whoever uses it next).
+std::vector<double> static_track_deflection(const model::Track& track, LinearSolver& solver,
+                                            std::span<const double> x, std::span<const double> loads);
+
+}  // namespace dati::solver

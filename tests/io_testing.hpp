@@ -1,0 +1,165 @@
+#pragma once
+// Helpers shared by the io_ tests: a temporary directory, running the real `dati` executable
+// (DATI_EXE) and capturing its exit status and output, and a field-by-field Config comparison.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "model/parameters.hpp"
+
+namespace dati::io::testing {
+
+/// A fresh directory under the system temp directory, removed with everything in it at the end.
+class TempDir {
+ public:
+  TempDir() {
+    std::string pattern = (std::filesystem::temp_directory_path() / "dati-io-test-XXXXXX").string();
+    if (!mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
+    path_ = pattern;
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+  /// The names of the entries in the directory, sorted.
+  std::vector<std::string> entries() const {
+    std::vector<std::string> names;
+    for (const auto& entry : std::filesystem::directory_iterator(path_)) names.push_back(entry.path().filename());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+inline std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+inline void write_file(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+}
+
+struct CommandResult {
+  int status = -1;  ///< exit status of dati
+  std::string out;
+  std::string err;
+};
+
+inline std::string shell_quoted(const std::string& argument) {
+  std::string quoted = "'";
+  for (const char c : argument) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
+/// Runs `dati <arguments>` in `directory`, stdout and stderr captured in files there (named
+/// .dati-out / .dati-err, removed afterwards so that the directory shows only what dati created).
+inline CommandResult run_dati(const std::vector<std::string>& arguments, const TempDir& directory) {
+  const std::string out = directory.file(".dati-out");
+  const std::string err = directory.file(".dati-err");
+  std::string command = "cd " + shell_quoted(directory.path().string()) + " && " + shell_quoted(DATI_EXE);
+  for (const auto& argument : arguments) command += " " + shell_quoted(argument);
+  command += " >" + shell_quoted(out) + " 2>" + shell_quoted(err);
+  const int raw = std::system(command.c_str());
+  CommandResult result;
+  result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  result.out = read_file(out);
+  result.err = read_file(err);
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return result;
+}
+
+/// Every field of two configurations, compared exactly (doubles bit for bit via ==).
+inline void expect_same_config(const model::Config& a, const model::Config& b) {
+#define DATI_EXPECT_SAME(field) EXPECT_EQ(a.field, b.field) << #field
+  DATI_EXPECT_SAME(analysis.type);
+  DATI_EXPECT_SAME(analysis.start);
+  DATI_EXPECT_SAME(track.sleepers);
+  DATI_EXPECT_SAME(track.sleeper_spacing);
+  DATI_EXPECT_SAME(track.elements_per_bay);
+  DATI_EXPECT_SAME(track.ends);
+  DATI_EXPECT_SAME(rail.beam);
+  DATI_EXPECT_SAME(rail.youngs_modulus);
+  DATI_EXPECT_SAME(rail.shear_modulus);
+  DATI_EXPECT_SAME(rail.area);
+  DATI_EXPECT_SAME(rail.second_moment);
+  DATI_EXPECT_SAME(rail.shear_coefficient);
+  DATI_EXPECT_SAME(rail.mass_per_length);
+  DATI_EXPECT_SAME(rail.damping_ratio_1);
+  DATI_EXPECT_SAME(rail.damping_frequency_1);
+  DATI_EXPECT_SAME(rail.damping_ratio_2);
+  DATI_EXPECT_SAME(rail.damping_frequency_2);
+  DATI_EXPECT_SAME(pad.stiffness);
+  DATI_EXPECT_SAME(pad.damping);
+  DATI_EXPECT_SAME(sleeper.model);
+  DATI_EXPECT_SAME(sleeper.mass);
+  DATI_EXPECT_SAME(ballast.mass);
+  DATI_EXPECT_SAME(ballast.stiffness);
+  DATI_EXPECT_SAME(ballast.damping);
+  DATI_EXPECT_SAME(ballast.shear_stiffness);
+  DATI_EXPECT_SAME(ballast.shear_damping);
+  DATI_EXPECT_SAME(formation.stiffness);
+  DATI_EXPECT_SAME(formation.damping);
+  DATI_EXPECT_SAME(vehicle.model);
+  DATI_EXPECT_SAME(vehicle.wheel_loads);
+  DATI_EXPECT_SAME(vehicle.wheel_offsets);
+  DATI_EXPECT_SAME(vehicle.count);
+  DATI_EXPECT_SAME(vehicle.length);
+  DATI_EXPECT_SAME(vehicle.carbody_mass);
+  DATI_EXPECT_SAME(vehicle.carbody_pitch_inertia);
+  DATI_EXPECT_SAME(vehicle.bogie_mass);
+  DATI_EXPECT_SAME(vehicle.bogie_pitch_inertia);
+  DATI_EXPECT_SAME(vehicle.wheelset_mass);
+  DATI_EXPECT_SAME(vehicle.primary_stiffness);
+  DATI_EXPECT_SAME(vehicle.primary_damping);
+  DATI_EXPECT_SAME(vehicle.secondary_stiffness);
+  DATI_EXPECT_SAME(vehicle.secondary_damping);
+  DATI_EXPECT_SAME(vehicle.bogie_spacing);
+  DATI_EXPECT_SAME(vehicle.wheelbase);
+  DATI_EXPECT_SAME(vehicle.speed);
+  DATI_EXPECT_SAME(vehicle.start_position);
+  DATI_EXPECT_SAME(contact.model);
+  DATI_EXPECT_SAME(contact.hertz_coefficient);
+  DATI_EXPECT_SAME(contact.wheel_radius);
+  DATI_EXPECT_SAME(contact.linear_stiffness);
+  DATI_EXPECT_SAME(time.step);
+  DATI_EXPECT_SAME(time.duration);
+  DATI_EXPECT_SAME(time.newmark_beta);
+  DATI_EXPECT_SAME(time.newmark_gamma);
+  DATI_EXPECT_SAME(solver.type);
+  DATI_EXPECT_SAME(solver.scratch_dir);
+  DATI_EXPECT_SAME(solver.memory_budget);
+  DATI_EXPECT_SAME(solver.window_tolerance);
+  DATI_EXPECT_SAME(output.file);
+  DATI_EXPECT_SAME(output.summary);
+  ASSERT_EQ(a.irregularities.size(), b.irregularities.size());
+  for (std::size_t i = 0; i < a.irregularities.size(); ++i) {
+    DATI_EXPECT_SAME(irregularities[i].name);
+    DATI_EXPECT_SAME(irregularities[i].type);
+    DATI_EXPECT_SAME(irregularities[i].start);
+    DATI_EXPECT_SAME(irregularities[i].length);
+    DATI_EXPECT_SAME(irregularities[i].depth);
+  }
+#undef DATI_EXPECT_SAME
+}
+
+}  // namespace dati::io::testing

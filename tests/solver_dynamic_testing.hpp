@@ -1,0 +1,110 @@
+#pragma once
+// Helpers shared by the tests/solver_dynamic_*_test.cpp files: a ResultSink that keeps everything in
+// memory, and small track/train configurations that run in a fraction of a second.
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "model/parameters.hpp"
+#include "model/track.hpp"
+#include "solver/analysis.hpp"
+#include "solver/band_solver.hpp"
+#include "solver/dynamic_analysis.hpp"
+#include "solver/results.hpp"
+
+namespace dati::solver::testing {
+
+/// One recorded step, copied out of the StepRecord's spans.
+struct RecordedStep {
+  std::int64_t step = 0;
+  double time = 0.0;
+  std::vector<double> wheel_position, contact_force, vehicle_displacement, vehicle_velocity, vehicle_acceleration;
+  ProbeValue probe[kProbeCount];
+  double pad_force = 0.0, ballast_force = 0.0;
+};
+
+class RecordingSink : public ResultSink {
+ public:
+  void begin(const RunLayout& layout) override {
+    layout_ = layout;
+    ++begins;
+  }
+  void static_field(const TrackField& field) override { static_field_ = field; }
+  void step(const StepRecord& r) override {
+    RecordedStep s;
+    s.step = r.step;
+    s.time = r.time;
+    s.wheel_position.assign(r.wheel_position.begin(), r.wheel_position.end());
+    s.contact_force.assign(r.contact_force.begin(), r.contact_force.end());
+    s.vehicle_displacement.assign(r.vehicle_displacement.begin(), r.vehicle_displacement.end());
+    s.vehicle_velocity.assign(r.vehicle_velocity.begin(), r.vehicle_velocity.end());
+    s.vehicle_acceleration.assign(r.vehicle_acceleration.begin(), r.vehicle_acceleration.end());
+    for (int k = 0; k < kProbeCount; ++k) s.probe[k] = r.probe[k];
+    s.pad_force = r.pad_force;
+    s.ballast_force = r.ballast_force;
+    steps.push_back(std::move(s));
+  }
+  void envelopes(const Envelopes& e) override { envelopes_ = e; }
+  void end(const RunSummary& summary) override {
+    summary_ = summary;
+    ++ends;
+  }
+
+  RunLayout layout_;
+  TrackField static_field_;
+  std::vector<RecordedStep> steps;
+  Envelopes envelopes_;
+  RunSummary summary_;
+  int begins = 0, ends = 0;
+};
+
+/// A sink that only counts (for timing runs).
+class NullSink : public ResultSink {
+ public:
+  void begin(const RunLayout&) override {}
+  void static_field(const TrackField&) override {}
+  void step(const StepRecord&) override { ++count; }
+  void envelopes(const Envelopes&) override {}
+  void end(const RunSummary&) override {}
+  std::int64_t count = 0;
+};
+
+/// A short track and a compact half car (bogie spacing 3 m, wheelbase 1.5 m: 4.5 m over the
+/// axles) so that a whole car passes a 40-sleeper track in a few thousand steps. Everything else
+/// at the INPUT.md defaults.
+inline model::Config compact_config(std::int64_t sleepers = 40) {
+  model::Config config;
+  config.track.sleepers = sleepers;
+  config.vehicle.bogie_spacing = 3.0;
+  config.vehicle.wheelbase = 1.5;
+  config.vehicle.length = 6.0;
+  return config;
+}
+
+/// The track's k K + c C + m M assembled densely from its element stream (reference solutions).
+inline Eigen::MatrixXd dense_track_matrix(const model::Track& track, double k, double c, double m) {
+  const auto n = static_cast<Eigen::Index>(track.dofs().size());
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+  track.for_each_element([&](const model::ElementView& view) {
+    const model::ElementMatrices& e = track.prototype(view.prototype);
+    for (int i = 0; i < view.size; ++i) {
+      for (int j = 0; j < view.size; ++j) {
+        a(view.dofs[static_cast<std::size_t>(i)], view.dofs[static_cast<std::size_t>(j)]) +=
+            k * e.K(i, j) + c * e.C(i, j) + m * e.M(i, j);
+      }
+    }
+  });
+  return a;
+}
+
+/// Largest |a_i - b_i| over two equally long vectors.
+inline double max_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  double d = 0.0;
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) d = std::max(d, std::abs(a[i] - b[i]));
+  return a.size() == b.size() ? d : INFINITY;
+}
+
+}  // namespace dati::solver::testing

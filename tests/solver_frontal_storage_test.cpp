@@ -1,0 +1,259 @@
+// The frontal solver's two storage modes: records in memory, or out of core in a scratch file with a
+// bounded buffer budget. Same arithmetic: bitwise identical results. Scratch files never outlive
+// the solver, whether it succeeds or fails.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "scratch/record_store.hpp"
+#include "solver/dense_reference.hpp"
+#include "solver/frontal_solver.hpp"
+
+namespace dati::solver {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::size_t kBlock = 4096;  // the smallest block: many blocks even for small factors
+
+/// A fresh, empty directory under the system temp directory, removed at the end of the test.
+class ScratchDirectory {
+ public:
+  explicit ScratchDirectory(const std::string& tag) {
+    path_ = fs::temp_directory_path() / ("dati-solver-test-" + tag + "-" + std::to_string(::getpid()));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~ScratchDirectory() {
+    std::error_code ignored;
+    fs::permissions(path_, fs::perms::owner_all, ignored);
+    fs::remove_all(path_, ignored);
+  }
+  const fs::path& path() const { return path_; }
+  std::size_t file_count() const {
+    return static_cast<std::size_t>(std::distance(fs::directory_iterator(path_), fs::directory_iterator{}));
+  }
+
+ private:
+  fs::path path_;
+};
+
+RhsMatrix random_rhs(DofIndex n, Eigen::Index k, unsigned seed) {
+  std::mt19937 random(seed);
+  std::uniform_real_distribution<double> value(-1.0, 1.0);
+  RhsMatrix rhs(n, k);
+  for (Eigen::Index i = 0; i < rhs.size(); ++i) rhs.data()[i] = value(random);
+  return rhs;
+}
+
+bool bitwise_equal(const RhsMatrix& a, const RhsMatrix& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+
+FrontalOptions out_of_core(const fs::path& directory, std::uint64_t budget) {
+  FrontalOptions options;
+  options.scratch_dir = directory;
+  options.block_bytes = kBlock;
+  options.memory_budget = budget;
+  return options;
+}
+
+/// Solves with an in-core and an out-of-core solver and expects bitwise identical solutions.
+void expect_identical(const MatrixStream& stream, const FrontalOptions& options, const std::string& what) {
+  SCOPED_TRACE(what);
+  FrontalOptions in_memory;
+  in_memory.block_bytes = options.block_bytes;
+  FrontalSolver in_core(in_memory);
+  FrontalSolver on_disk(options);
+  in_core.factorize(stream);
+  on_disk.factorize(stream);
+  EXPECT_EQ(in_core.statistics().factor_bytes, on_disk.statistics().factor_bytes);
+  EXPECT_GT(on_disk.statistics().factor_bytes, 4 * kBlock);  // the factor does not fit the buffers
+  EXPECT_GE(on_disk.statistics().scratch_bytes_written, on_disk.statistics().factor_bytes);
+  EXPECT_EQ(in_core.statistics().scratch_bytes_written, 0u);
+  for (const Eigen::Index k : {1, 3, 5, 9}) {
+    const RhsMatrix b = random_rhs(stream.dof_count(), k, static_cast<unsigned>(k));
+    RhsMatrix x_core = b;
+    RhsMatrix x_disk = b;
+    in_core.solve(x_core);
+    on_disk.solve(x_disk);
+    EXPECT_TRUE(bitwise_equal(x_core, x_disk)) << "k = " << k;
+    on_disk.solve(x_disk = b);  // a second pass over the file gives the same bits again
+    EXPECT_TRUE(bitwise_equal(x_core, x_disk)) << "k = " << k << ", second solve";
+  }
+  EXPECT_GT(on_disk.statistics().scratch_bytes_read, 0u);
+}
+
+TEST(FrontalStorage, InCoreAndOutOfCoreAreBitwiseIdentical) {
+  ScratchDirectory directory("identical");
+  const ElementListStream mesh = make_random_mesh_stream(3000, 8, 17);
+  const ElementListStream chain = make_chain_stream(1500, 4, 17);
+  expect_identical(mesh, out_of_core(directory.path(), 4 * kBlock), "random mesh, 4 buffers");
+  expect_identical(chain, out_of_core(directory.path(), 4 * kBlock), "chain, 4 buffers");
+  EXPECT_EQ(directory.file_count(), 0u);
+}
+
+TEST(FrontalStorage, BudgetOfExactlyOneBlockWorks) {
+  ScratchDirectory directory("one-block");
+  const ElementListStream mesh = make_random_mesh_stream(2000, 8, 5);
+  expect_identical(mesh, out_of_core(directory.path(), kBlock), "one block of buffers");
+}
+
+TEST(FrontalStorage, WindowedAnalysisGivesTheSameFactor) {
+  // Out of core, analyze finds last appearances one window of DOFs per stream pass; a window of 100
+  // DOFs (30 passes) must plan exactly the factor of a single pass.
+  ScratchDirectory directory("windows");
+  const ElementListStream mesh = make_random_mesh_stream(3000, 8, 23);
+  FrontalOptions options = out_of_core(directory.path(), 8 * kBlock);
+  options.analysis_memory_bytes = 800;
+  FrontalSolver windowed(options);
+  FrontalSolver single;
+  windowed.factorize(mesh);
+  single.factorize(mesh);
+  EXPECT_EQ(windowed.statistics().predicted_factor_bytes, single.statistics().predicted_factor_bytes);
+  EXPECT_EQ(windowed.statistics().factor_bytes, windowed.statistics().predicted_factor_bytes);
+  const RhsMatrix b = random_rhs(mesh.dof_count(), 2, 3);
+  RhsMatrix x_windowed = b;
+  RhsMatrix x_single = b;
+  windowed.solve(x_windowed);
+  single.solve(x_single);
+  EXPECT_TRUE(bitwise_equal(x_windowed, x_single));
+}
+
+TEST(FrontalStorage, BatchesLargerThanARecordAreSplit) {
+  // One dense element over 120 DOFs: all 120 pivots are fully summed at once, a batch of ~58 KB,
+  // far more than a 4 KiB block: the elimination is split into records, with the same arithmetic in
+  // both modes, and the answer still matches the dense reference.
+  const DofIndex n = 120;
+  std::mt19937 random(3);
+  std::uniform_real_distribution<double> entry(-1.0, 1.0);
+  Eigen::MatrixXd g(n, n);
+  for (Eigen::Index i = 0; i < g.size(); ++i) g.data()[i] = entry(random);
+  Eigen::MatrixXd a = g * g.transpose() + static_cast<double>(n) * Eigen::MatrixXd::Identity(n, n);
+  a = (0.5 * (a + a.transpose())).eval();
+  std::vector<DofIndex> dofs(static_cast<std::size_t>(n));
+  for (DofIndex i = 0; i < n; ++i) dofs[static_cast<std::size_t>(i)] = (i * 37) % n;  // a permutation
+  Eigen::MatrixXd permuted(n, n);
+  for (DofIndex i = 0; i < n; ++i) {
+    for (DofIndex j = 0; j < n; ++j) permuted(i, j) = a(dofs[static_cast<std::size_t>(i)], dofs[static_cast<std::size_t>(j)]);
+  }
+  ElementListStream stream(n);
+  stream.add(dofs, permuted);
+  ScratchDirectory directory("split");
+  FrontalOptions in_memory;
+  in_memory.block_bytes = kBlock;
+  FrontalSolver in_core(in_memory);
+  FrontalSolver on_disk(out_of_core(directory.path(), 2 * kBlock));
+  in_core.factorize(stream);
+  on_disk.factorize(stream);
+  EXPECT_GT(in_core.predicted_chunks(), 10u);
+  EXPECT_EQ(in_core.statistics().max_front, n);
+  const RhsMatrix b = random_rhs(n, 4, 8);
+  RhsMatrix x_core = b;
+  RhsMatrix x_disk = b;
+  in_core.solve(x_core);
+  on_disk.solve(x_disk);
+  EXPECT_TRUE(bitwise_equal(x_core, x_disk));
+  const Eigen::MatrixXd dense = assemble_dense(stream);
+  const Eigen::MatrixXd reference = dense_ldlt_solve(dense, Eigen::MatrixXd(b));
+  // cond(A) <~ (n + |G|^2) / n ~ 5 here: 1e-12 leaves a wide margin over eps-level round-off.
+  EXPECT_LE((Eigen::MatrixXd(x_core) - reference).norm(), 1e-12 * reference.norm());
+}
+
+TEST(FrontalStorage, ScratchFileLivesAsLongAsTheFactor) {
+  ScratchDirectory directory("lifecycle");
+  const ElementListStream chain = make_chain_stream(500, 4, 1);
+  {
+    FrontalSolver solver(out_of_core(directory.path(), 2 * kBlock));
+    solver.factorize(chain);
+    ASSERT_FALSE(solver.scratch_path().empty());
+    EXPECT_TRUE(fs::exists(solver.scratch_path()));
+    EXPECT_EQ(solver.scratch_path().parent_path(), directory.path());
+    EXPECT_EQ(directory.file_count(), 1u);
+    solver.factorize(chain);  // a new factor replaces the old file
+    EXPECT_EQ(directory.file_count(), 1u);
+  }
+  EXPECT_EQ(directory.file_count(), 0u);
+}
+
+TEST(FrontalStorage, UnwritableScratchDirectoryThrowsAndLeavesNoFile) {
+  ScratchDirectory directory("unwritable");
+  const ElementListStream chain = make_chain_stream(200, 4, 1);
+  // A "directory" that is a regular file cannot hold files for anybody, root included.
+  const fs::path not_a_directory = directory.path() / "plain-file";
+  std::ofstream(not_a_directory) << "not a directory\n";
+  std::vector<fs::path> unwritable{not_a_directory, directory.path() / "missing"};
+  // A read-only directory stops everyone but root (who bypasses permissions; then it is skipped).
+  const fs::path read_only = directory.path() / "read-only";
+  fs::create_directory(read_only);
+  fs::permissions(read_only, fs::perms::owner_read | fs::perms::owner_exec);
+  if (::geteuid() != 0) unwritable.push_back(read_only);
+  for (const fs::path& place : unwritable) {
+    SCOPED_TRACE(place.string());
+    FrontalSolver solver(out_of_core(place, 2 * kBlock));
+    EXPECT_THROW(solver.factorize(chain), scratch::ScratchError);
+    EXPECT_TRUE(solver.scratch_path().empty());
+    RhsMatrix x(chain.dof_count(), 1);
+    EXPECT_THROW(solver.solve(x), std::logic_error);  // no factor
+  }
+  // Nothing was created next to the plain file or in the read-only directory.
+  EXPECT_EQ(directory.file_count(), 2u);  // plain-file and read-only themselves
+  EXPECT_EQ(std::distance(fs::directory_iterator(read_only), fs::directory_iterator{}), 0);
+}
+
+TEST(FrontalStorage, WriteFailureDuringFactorizeLeavesNoFile) {
+  ScratchDirectory directory("write-failure");
+  const ElementListStream chain = make_chain_stream(800, 4, 1);
+  FrontalOptions options = out_of_core(directory.path(), 2 * kBlock);
+  options.faults.fail_write_at_block = 3;
+  options.faults.errno_value = ENOSPC;
+  FrontalSolver solver(options);
+  try {
+    solver.factorize(chain);
+    ADD_FAILURE() << "no ScratchError";
+  } catch (const scratch::ScratchError& error) {
+    EXPECT_EQ(error.error_number(), ENOSPC);
+    EXPECT_NE(std::string(error.what()).find(directory.path().string()), std::string::npos) << error.what();
+  }
+  EXPECT_EQ(directory.file_count(), 0u);
+  RhsMatrix x(chain.dof_count(), 1);
+  EXPECT_THROW(solver.solve(x), std::logic_error);
+}
+
+TEST(FrontalStorage, ReadFailureDuringSolveIsReported) {
+  ScratchDirectory directory("read-failure");
+  const ElementListStream chain = make_chain_stream(800, 4, 1);
+  FrontalOptions options = out_of_core(directory.path(), 2 * kBlock);
+  options.faults.fail_read_at_block = 2;
+  {
+    FrontalSolver solver(options);
+    solver.factorize(chain);
+    RhsMatrix x = random_rhs(chain.dof_count(), 1, 1);
+    EXPECT_THROW(solver.solve(x), scratch::ScratchError);
+  }
+  EXPECT_EQ(directory.file_count(), 0u);
+}
+
+TEST(FrontalStorage, NonPositivePivotOutOfCoreLeavesNoFile) {
+  ScratchDirectory directory("pivot");
+  ElementListStream chain = make_chain_stream(800, 4, 1);
+  chain.add({3001}, Eigen::MatrixXd::Constant(1, 1, -1e3));
+  FrontalSolver solver(out_of_core(directory.path(), 2 * kBlock));
+  try {
+    solver.factorize(chain);
+    ADD_FAILURE() << "no NonPositivePivot";
+  } catch (const NonPositivePivot& error) {
+    EXPECT_EQ(error.dof(), 3001);
+  }
+  EXPECT_EQ(directory.file_count(), 0u);
+}
+
+}  // namespace
+}  // namespace dati::solver
