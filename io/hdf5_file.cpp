@@ -1,6 +1,6 @@
 #include "io/hdf5_file.hpp"
 
-#include <H5DSpublic.h>
+#include <hdf5_hl.h>
 
 #include <algorithm>
 #include <array>

@@ -25,17 +25,17 @@ TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, cons
   u_.assign(n, 0.0);
   v_.assign(n, 0.0);
   a_.assign(n, 0.0);
-  mass_predictor_.assign(n, 0.0);
-  damping_predictor_.assign(n, 0.0);
   rhs_ = RhsMatrix::Zero(n_, 1 + columns_);
 }
 
 void TrackStepper::prepare() {
-  const auto n = static_cast<std::size_t>(n_);
-  newmark_.predictors(n, u_.data(), v_.data(), a_.data(), mass_predictor_.data(), damping_predictor_.data());
-  if (columns_ > 0) rhs_.setZero();
-  const double* x[2] = {mass_predictor_.data(), damping_predictor_.data()};
-  operators_.multiply(x, rhs_.data(), static_cast<std::size_t>(1 + columns_));
+  // M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a), predictors formed on the fly, and the whole
+  // right-hand side zeroed in the same pass.
+  const double* state[3] = {u_.data(), v_.data(), a_.data()};
+  const double coefficients[6] = {newmark_.a0(), newmark_.a2(), newmark_.a3(),
+                                  newmark_.a1(), newmark_.a4(), newmark_.a5()};
+  const auto stride = static_cast<std::size_t>(1 + columns_);
+  operators_.multiply_combination(state, 3, coefficients, rhs_.data(), stride, stride);
 }
 
 void TrackStepper::solve() { solver_.solve(rhs_); }

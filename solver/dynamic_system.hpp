@@ -71,7 +71,6 @@ class TrackStepper {
   int columns_;
   SymmetricSparse operators_;
   std::vector<double> u_, v_, a_;
-  std::vector<double> mass_predictor_, damping_predictor_;
   RhsMatrix rhs_;
 };
 

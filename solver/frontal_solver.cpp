@@ -1,7 +1,6 @@
 #include "solver/frontal_solver.hpp"
 
 #include <algorithm>
-#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -52,7 +51,7 @@ void plan_batches(std::size_t m, std::size_t r, std::size_t capacity, OnBatch&& 
 }
 
 /// DOF -> front slot, open addressing with linear probing (keys -1 = empty), backward-shift
-/// deletion. Sized for the front, so its memory does not grow with the track.
+/// deletion. Sized for the front (capacity >= 2 x entries), so its memory does not grow with the track.
 class FrontIndex {
  public:
   void reset(std::size_t expected) {
@@ -61,7 +60,6 @@ class FrontIndex {
     keys_.assign(capacity, -1);
     slots_.assign(capacity, -1);
     mask_ = capacity - 1;
-    shift_ = 64 - std::countr_zero(capacity);
     size_ = 0;
   }
   int find(DofIndex dof) const {
@@ -101,9 +99,9 @@ class FrontIndex {
   std::size_t size() const { return size_; }
 
  private:
-  std::size_t home(DofIndex dof) const {
-    return static_cast<std::size_t>((static_cast<std::uint64_t>(dof) * 0x9E3779B97F4A7C15ull) >> shift_);
-  }
+  // Identity hashing: the DOFs of a front lie in a narrow window of consecutive numbers (track order),
+  // which then never collide; scattered DOFs still work, with longer probe runs.
+  std::size_t home(DofIndex dof) const { return static_cast<std::size_t>(dof) & mask_; }
   void grow() {
     std::vector<DofIndex> keys;
     std::vector<int> slots;
@@ -117,7 +115,6 @@ class FrontIndex {
   std::vector<DofIndex> keys_;
   std::vector<int> slots_;
   std::size_t mask_ = 0;
-  int shift_ = 60;
   std::size_t size_ = 0;
 };
 
@@ -143,12 +140,14 @@ void validate_element(const StreamElement& element, DofIndex n) {
 
 std::size_t bit_bytes(int size) { return (static_cast<std::size_t>(size) + 7) / 8; }
 
-/// Folds an element's structure (size and DOFs) into a fingerprint of the stream's structure.
+/// Folds an element's structure (size and DOFs) into a fingerprint of the stream's structure
+/// (rotate-xor per DOF, one multiply per element: cheap enough for the factorization's hot loop).
 std::uint64_t fold_structure(std::uint64_t hash, const StreamElement& element) {
-  constexpr std::uint64_t kPrime = 0x100000001b3ull;
-  hash = (hash ^ static_cast<std::uint64_t>(element.size)) * kPrime;
-  for (int p = 0; p < element.size; ++p) hash = (hash ^ static_cast<std::uint64_t>(element.dofs[p])) * kPrime;
-  return hash;
+  hash ^= static_cast<std::uint64_t>(element.size);
+  for (int p = 0; p < element.size; ++p) {
+    hash = ((hash << 7) | (hash >> 57)) ^ static_cast<std::uint64_t>(element.dofs[p]);
+  }
+  return hash * 0x100000001b3ull;
 }
 constexpr std::uint64_t kFingerprintSeed = 0xcbf29ce484222325ull;
 
@@ -161,6 +160,7 @@ struct ChunkPlan {
   std::uint64_t chunks = 0;
   std::uint64_t batches = 0;
   std::size_t max_batches_per_chunk = 0;
+  std::vector<std::uint32_t> sizes;  ///< bytes of each chunk
   void add(std::size_t bytes) {
     if (used + bytes > capacity) finish();
     used += bytes;
@@ -170,6 +170,7 @@ struct ChunkPlan {
   void finish() {
     if (used == 0) return;
     total_bytes += used;
+    sizes.push_back(static_cast<std::uint32_t>(used));
     ++chunks;
     max_batches_per_chunk = std::max(max_batches_per_chunk, batches_in_chunk);
     used = 0;
@@ -297,11 +298,13 @@ struct FrontalSolver::Front {
   std::vector<double> multipliers;   ///< L(order[t], pivot)
   std::vector<int> element_slots;
   FrontIndex index;
-  // The chunk being filled (8-byte aligned).
-  std::vector<double> chunk;
+  // The chunk being filled: a record reserved in the store with its planned size, written in place.
+  std::byte* chunk = nullptr;
+  std::size_t chunk_size = 0;
   std::size_t chunk_used = 0;  ///< bytes
+  std::size_t next_chunk = 0;  ///< index into the planned chunk sizes
 
-  void reset(std::size_t front_capacity, std::size_t chunk_capacity) {
+  void reset(std::size_t front_capacity, std::size_t max_element_size, std::size_t chunk_capacity) {
     capacity = front_capacity;
     matrix.assign(capacity * capacity, 0.0);
     dof_of_slot.assign(capacity, -1);
@@ -310,18 +313,19 @@ struct FrontalSolver::Front {
     free_slots.resize(capacity);
     for (std::size_t s = 0; s < capacity; ++s) free_slots[s] = static_cast<int>(capacity - 1 - s);
     is_pivot.assign(capacity, 0);
-    order.resize(capacity);
+    order.resize(capacity + 1);  // +1: the branch-free filter in eliminate_after_element writes one past
     pivot_column.resize(capacity);
     multipliers.resize(capacity);
-    element_slots.reserve(64);
+    element_slots.resize(max_element_size);
     index.reset(capacity);
-    chunk.assign(chunk_capacity / sizeof(double) + 1, 0.0);
+    chunk = nullptr;
+    chunk_size = 0;
     chunk_used = 0;
+    next_chunk = 0;
   }
   double& at(int row, int column) {
     return matrix[static_cast<std::size_t>(row) + static_cast<std::size_t>(column) * capacity];
   }
-  std::byte* chunk_bytes() { return reinterpret_cast<std::byte*>(chunk.data()); }
 };
 
 FrontalSolver::FrontalSolver(FrontalOptions options) : options_(std::move(options)) {}
@@ -357,6 +361,7 @@ void FrontalSolver::analyze(const MatrixStream& matrix) {
   missing_dof_ = -1;
   bool first_pass = true;
   const DofIndex n = n_;
+  std::size_t max_element_size = 0;
   for (DofIndex low = 0; first_pass || low < n_; low += window) {
     const DofIndex high = std::min(n_, low + window);
     last.assign(static_cast<std::size_t>(high - low), 0);
@@ -364,7 +369,10 @@ void FrontalSolver::analyze(const MatrixStream& matrix) {
     std::int64_t elements = 0;
     std::uint64_t fingerprint = kFingerprintSeed;
     matrix.for_each([&](const StreamElement& element) {
-      if (first_pass) validate_element(element, n);
+      if (first_pass) {
+        validate_element(element, n);
+        max_element_size = std::max(max_element_size, static_cast<std::size_t>(element.size));
+      }
       fingerprint = fold_structure(fingerprint, element);
       for (int p = 0; p < element.size; ++p) {
         const DofIndex dof = element.dofs[p];
@@ -432,6 +440,7 @@ void FrontalSolver::analyze(const MatrixStream& matrix) {
   predicted_chunks_ = plan.chunks;
   predicted_batches_ = plan.batches;
   max_batches_per_chunk_ = plan.max_batches_per_chunk;
+  chunk_sizes_ = std::move(plan.sizes);
   statistics_ = SolverStatistics{};
   statistics_.name = "frontal";
   statistics_.dofs = n_;
@@ -440,24 +449,51 @@ void FrontalSolver::analyze(const MatrixStream& matrix) {
   statistics_.analyze_seconds = seconds_since(start);
   front_ = std::make_unique<Front>();
   front_->capacity = max_front;
+  max_element_size_ = max_element_size;
   batch_offsets_.assign(std::max<std::size_t>(max_batches_per_chunk_, 1), 0);
   analyzed_ = true;
 }
 
-void FrontalSolver::flush_chunk() {
+void FrontalSolver::finish_chunk() {
   Front& f = *front_;
-  if (f.chunk_used == 0) return;
-  store_->append(f.chunk_bytes(), f.chunk_used);
+  if (f.chunk == nullptr) return;
+  if (f.chunk_used != f.chunk_size) {
+    throw std::logic_error("FrontalSolver: a factor record came out at " + std::to_string(f.chunk_used) +
+                           " bytes instead of the planned " + std::to_string(f.chunk_size) +
+                           " (the stream changed since analyze)");
+  }
   statistics_.factor_bytes += f.chunk_used;
-  f.chunk_used = 0;
+  f.chunk = nullptr;
+}
+
+std::byte* FrontalSolver::chunk_space(std::size_t bytes) {
+  Front& f = *front_;
+  if (f.chunk == nullptr || f.chunk_used + bytes > chunk_capacity_) {
+    finish_chunk();
+    if (f.next_chunk == chunk_sizes_.size()) {
+      throw std::logic_error("FrontalSolver: more factor records than planned (the stream changed since analyze)");
+    }
+    const std::span<std::byte> record = store_->reserve(chunk_sizes_[f.next_chunk++]);
+    f.chunk = record.data();
+    f.chunk_size = record.size();
+    f.chunk_used = 0;
+  }
+  if (f.chunk_used + bytes > f.chunk_size) {
+    throw std::logic_error("FrontalSolver: a factor record outgrew its planned size (the stream changed since analyze)");
+  }
+  std::byte* out = f.chunk + f.chunk_used;
+  f.chunk_used += bytes;
+  return out;
 }
 
 void FrontalSolver::eliminate_after_element(const MatrixStream& matrix, const StreamElement& element,
                                             const std::uint8_t* bits) {
   Front& f = *front_;
   const int size = element.size;
+  const std::size_t capacity = f.capacity;
+  double* const a = f.matrix.data();  // a[row + column * capacity]
+  int* const slots = f.element_slots.data();
   // Enter the element's new DOFs into free slots.
-  f.element_slots.resize(static_cast<std::size_t>(size));
   for (int p = 0; p < size; ++p) {
     const DofIndex dof = element.dofs[p];
     int slot = f.index.find(dof);
@@ -472,42 +508,43 @@ void FrontalSolver::eliminate_after_element(const MatrixStream& matrix, const St
       f.dof_of_slot[static_cast<std::size_t>(slot)] = dof;
       f.active.push_back(slot);
     }
-    f.element_slots[static_cast<std::size_t>(p)] = slot;
+    slots[p] = slot;
   }
-  // Assemble. The entry of the global upper triangle (dofs[a] <= dofs[b]) is read and written to
-  // both triangles of the front, as the band and CHOLMOD solvers read the upper triangle.
+  // Assemble the element's upper triangle (the matrix is symmetric) into both triangles of the front.
   const double* values = element.values;
-  for (int b = 0; b < size; ++b) {
-    const int slot_b = f.element_slots[static_cast<std::size_t>(b)];
-    f.at(slot_b, slot_b) += values[b + b * size];
-    for (int a = 0; a < b; ++a) {
-      const int slot_a = f.element_slots[static_cast<std::size_t>(a)];
-      const double v = element.dofs[a] <= element.dofs[b] ? values[a + b * size] : values[b + a * size];
-      f.at(slot_a, slot_b) += v;
-      f.at(slot_b, slot_a) += v;
+  for (int q = 0; q < size; ++q) {
+    const double* column = values + static_cast<std::ptrdiff_t>(q) * size;
+    const std::size_t slot_q = static_cast<std::size_t>(slots[q]);
+    double* front_column = a + slot_q * capacity;
+    for (int p = 0; p < q; ++p) {
+      const std::size_t slot_p = static_cast<std::size_t>(slots[p]);
+      front_column[slot_p] += column[p];
+      a[slot_q + slot_p * capacity] += column[p];
     }
+    front_column[slot_q] += column[q];
   }
-  // The fully summed DOFs, in the element's DOF order.
+  // The fully summed DOFs, in the element's DOF order, then the rest of the front.
+  int* const order = f.order.data();
   std::size_t m = 0;
   for (int p = 0; p < size; ++p) {
-    if ((bits[p / 8] >> (p % 8)) & 1u) {
-      const int slot = f.element_slots[static_cast<std::size_t>(p)];
-      f.order[m++] = slot;
-      f.is_pivot[static_cast<std::size_t>(slot)] = 1;
+    if ((bits[p >> 3] >> (p & 7)) & 1u) {
+      order[m++] = slots[p];
+      f.is_pivot[static_cast<std::size_t>(slots[p])] = 1;
     }
   }
   if (m == 0) return;
   std::size_t total = m;
   for (const int slot : f.active) {
-    if (!f.is_pivot[static_cast<std::size_t>(slot)]) f.order[total++] = slot;
+    order[total] = slot;
+    total += f.is_pivot[static_cast<std::size_t>(slot)] ^ 1u;
   }
   const std::size_t r = total - m;
-  const int* order = f.order.data();
+  double* const w = f.pivot_column.data();
+  double* const l = f.multipliers.data();
 
   plan_batches(m, r, chunk_capacity_, [&](std::size_t first, std::size_t count, std::size_t remaining) {
     const std::size_t bytes = batch_bytes(count, remaining);
-    if (f.chunk_used + bytes > chunk_capacity_) flush_chunk();
-    std::byte* out = f.chunk_bytes() + f.chunk_used;
+    std::byte* const out = chunk_space(bytes);
     const std::uint16_t counts[2] = {static_cast<std::uint16_t>(count), static_cast<std::uint16_t>(remaining)};
     std::memcpy(out, counts, sizeof counts);
     auto* dofs = reinterpret_cast<std::int32_t*>(out + 4);
@@ -517,50 +554,51 @@ void FrontalSolver::eliminate_after_element(const MatrixStream& matrix, const St
     if ((1 + count + remaining) % 2 != 0) dofs[total - first] = 0;  // padding
     auto* v = reinterpret_cast<double*>(out + batch_index_bytes(count, remaining));
     for (std::size_t j = first; j < first + count; ++j) {
-      const int p = order[j];
-      const double pivot = f.at(p, p);
+      const std::size_t p = static_cast<std::size_t>(order[j]);
+      double* const column_p = a + p * capacity;
+      const double pivot = column_p[p];
       if (!(pivot > 0.0) || !std::isfinite(pivot)) {
-        const DofIndex dof = f.dof_of_slot[static_cast<std::size_t>(p)];
+        const DofIndex dof = f.dof_of_slot[p];
         throw NonPositivePivot(dof, pivot, matrix.describe_dof(dof), element.ordinal);
       }
       const double inverse_pivot = 1.0 / pivot;
       *v++ = inverse_pivot;
-      double* column_p = &f.at(0, p);
-      for (std::size_t t = j + 1; t < total; ++t) {
-        const double w = column_p[order[t]];
-        const double l = w * inverse_pivot;
-        f.pivot_column[t] = w;
-        f.multipliers[t] = l;
-        *v++ = l;
+      // The pivot's column over the later DOFs (t > j), then its multipliers L(t, p) = A(t, p) / d.
+      const std::size_t later = total - j - 1;
+      const int* const rest = order + j + 1;
+      for (std::size_t t = 0; t < later; ++t) {
+        const double wt = column_p[rest[t]];
+        const double lt = wt * inverse_pivot;
+        w[t] = wt;
+        l[t] = lt;
+        *v++ = lt;
       }
       // Schur complement on the later DOFs: A(t, u) -= L(t, p) A(u, p), computed once per pair and
-      // written to both triangles.
-      for (std::size_t u = j + 1; u < total; ++u) {
-        const double w_u = f.pivot_column[u];
-        double* column_u = &f.at(0, order[u]);
-        for (std::size_t t = u; t < total; ++t) {
-          const double updated = column_u[order[t]] - f.multipliers[t] * w_u;
-          column_u[order[t]] = updated;
-          f.at(order[u], order[t]) = updated;
+      // written to both triangles; then the pivot's row and column are cleared (free-slot invariant).
+      for (std::size_t u = 0; u < later; ++u) {
+        const std::size_t slot_u = static_cast<std::size_t>(rest[u]);
+        const double w_u = w[u];
+        double* const column_u = a + slot_u * capacity;
+        for (std::size_t t = u; t < later; ++t) {
+          const std::size_t slot_t = static_cast<std::size_t>(rest[t]);
+          const double updated = column_u[slot_t] - l[t] * w_u;
+          column_u[slot_t] = updated;
+          a[slot_u + slot_t * capacity] = updated;
         }
-      }
-      // Clear the pivot's row and column (the free-slot invariant).
-      for (std::size_t t = j + 1; t < total; ++t) {
-        column_p[order[t]] = 0.0;
-        f.at(p, order[t]) = 0.0;
+        column_p[slot_u] = 0.0;
+        a[p + slot_u * capacity] = 0.0;
       }
       column_p[p] = 0.0;
     }
-    f.chunk_used += bytes;
   });
 
   // The pivots leave the front; the remaining slots keep their arrival order.
   for (std::size_t j = 0; j < m; ++j) {
-    const int slot = order[j];
-    f.index.erase(f.dof_of_slot[static_cast<std::size_t>(slot)]);
-    f.dof_of_slot[static_cast<std::size_t>(slot)] = -1;
-    f.is_pivot[static_cast<std::size_t>(slot)] = 0;
-    f.free_slots.push_back(slot);
+    const auto slot = static_cast<std::size_t>(order[j]);
+    f.index.erase(f.dof_of_slot[slot]);
+    f.dof_of_slot[slot] = -1;
+    f.is_pivot[slot] = 0;
+    f.free_slots.push_back(order[j]);
   }
   f.active.assign(order + m, order + total);
 }
@@ -589,7 +627,7 @@ void FrontalSolver::factorize(const MatrixStream& matrix) {
       throw std::logic_error("FrontalSolver: the record store's record size differs between its modes");
     }
     Front& f = *front_;
-    f.reset(f.capacity, chunk_capacity_);
+    f.reset(f.capacity, max_element_size_, chunk_capacity_);
     std::size_t bits_at = 0;
     std::int64_t elements = 0;
     std::uint64_t fingerprint = kFingerprintSeed;
@@ -607,7 +645,10 @@ void FrontalSolver::factorize(const MatrixStream& matrix) {
       throw std::logic_error("FrontalSolver: the element stream's structure changed since analyze; call "
                              "analyze() again");
     }
-    flush_chunk();
+    finish_chunk();
+    if (f.next_chunk != chunk_sizes_.size()) {
+      throw std::logic_error("FrontalSolver: fewer factor records than planned (the stream changed since analyze)");
+    }
     store_->seal();
   } catch (...) {
     store_.reset();  // removes the scratch file

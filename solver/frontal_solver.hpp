@@ -78,7 +78,10 @@ class FrontalSolver : public LinearSolver {
 
  private:
   void eliminate_after_element(const MatrixStream& matrix, const StreamElement& element, const std::uint8_t* bits);
-  void flush_chunk();
+  /// Room for `bytes` of the current chunk; starts the next planned chunk (a reserved store record)
+  /// when the batch does not fit the current one.
+  std::byte* chunk_space(std::size_t bytes);
+  void finish_chunk();
 
   FrontalOptions options_;
   DofIndex n_ = 0;
@@ -92,6 +95,8 @@ class FrontalSolver : public LinearSolver {
   std::uint64_t predicted_chunks_ = 0;
   std::uint64_t predicted_batches_ = 0;
   std::size_t max_batches_per_chunk_ = 0;
+  std::size_t max_element_size_ = 0;
+  std::vector<std::uint32_t> chunk_sizes_;  ///< planned bytes of each record, from analyze
   SolverStatistics statistics_;
 
   // Factorization workspace, sized by analyze (max_front = C).

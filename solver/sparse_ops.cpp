@@ -154,6 +154,40 @@ void SymmetricSparse::multiply(const double* const* x, double* y, std::size_t y_
   }
 }
 
+void SymmetricSparse::multiply_combination(const double* const* vector, int vectors, const double* coefficients,
+                                           double* y, std::size_t y_stride, std::size_t zero_width) const {
+  if (count_ != 2 || vectors != 3) {
+    throw std::invalid_argument("SymmetricSparse::multiply_combination: " + std::to_string(count_) + " matrices and " +
+                                std::to_string(vectors) + " vectors; only 2 and 3 are implemented");
+  }
+  const auto n = static_cast<std::size_t>(n_);
+  const double* u = vector[0];
+  const double* v = vector[1];
+  const double* a = vector[2];
+  const double c00 = coefficients[0], c01 = coefficients[1], c02 = coefficients[2];
+  const double c10 = coefficients[3], c11 = coefficients[4], c12 = coefficients[5];
+  const std::int64_t* row_start = row_start_.data();
+  const std::int32_t* columns = columns_.data();
+  const double* values = values_.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    double* row = y + i * y_stride;
+    for (std::size_t k = 0; k < zero_width; ++k) row[k] = 0.0;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto begin = static_cast<std::size_t>(row_start[i]), end = static_cast<std::size_t>(row_start[i + 1]);
+    const double x0i = c00 * u[i] + c01 * v[i] + c02 * a[i];
+    const double x1i = c10 * u[i] + c11 * v[i] + c12 * a[i];
+    double sum = values[2 * begin] * x0i + values[2 * begin + 1] * x1i;  // diagonal first
+    for (std::size_t e = begin + 1; e < end; ++e) {
+      const auto j = static_cast<std::size_t>(columns[e]);
+      const double m = values[2 * e], c = values[2 * e + 1];
+      sum += m * (c00 * u[j] + c01 * v[j] + c02 * a[j]) + c * (c10 * u[j] + c11 * v[j] + c12 * a[j]);
+      y[j * y_stride] += m * x0i + c * x1i;
+    }
+    y[i * y_stride] += sum;
+  }
+}
+
 double SymmetricSparse::quadratic_form(int m, const double* x) const {
   const auto n = static_cast<std::size_t>(n_);
   const auto count = static_cast<std::size_t>(count_);

@@ -41,6 +41,15 @@ class SymmetricSparse {
   /// y[i * y_stride] = sum_m (A_m x[m])_i for every row i (overwrites y's strided entries).
   /// x holds matrices() pointers to vectors of size(); y must not alias any x.
   void multiply(const double* const* x, double* y, std::size_t y_stride = 1) const;
+  /// The same product with each x[m] a combination of the same `vectors` formed on the fly,
+  /// x[m] = sum_k coefficients[m * vectors + k] * vector[k] -- e.g. the Newmark predictors
+  /// a0 u + a2 v + a3 a (for M) and a1 u + a4 v + a5 a (for C) -- so no predictor array is written
+  /// or read. Before accumulating, the first `zero_width` entries of each output row
+  /// y[i * y_stride ...] are set to zero (e.g. a whole row-major right-hand side), so one pass
+  /// over the output serves both. Implemented for matrices() = 2 and vectors = 3 (the time step);
+  /// throws std::invalid_argument otherwise.
+  void multiply_combination(const double* const* vector, int vectors, const double* coefficients, double* y,
+                            std::size_t y_stride, std::size_t zero_width) const;
   /// x^T A_m x (e.g. twice the strain or kinetic energy).
   double quadratic_form(int m, const double* x) const;
   /// Entry (i, j) of matrix m (either triangle; zero outside the pattern). For tests; O(row length).

@@ -75,9 +75,11 @@ inline std::string shell_quoted(const std::string& argument) {
 inline CommandResult run_dati(const std::vector<std::string>& arguments, const TempDir& directory) {
   const std::string out = directory.file(".dati-out");
   const std::string err = directory.file(".dati-err");
-  std::string command = "cd " + shell_quoted(directory.path().string()) + " && " + shell_quoted(DATI_EXE);
-  for (const auto& argument : arguments) command += " " + shell_quoted(argument);
-  command += " >" + shell_quoted(out) + " 2>" + shell_quoted(err);
+  // Built with append: g++ 12 warns (-Wrestrict, a known false positive) on "literal" + string&&.
+  std::string command = "cd ";
+  command.append(shell_quoted(directory.path().string())).append(" && ").append(shell_quoted(DATI_EXE));
+  for (const auto& argument : arguments) command.append(" ").append(shell_quoted(argument));
+  command.append(" >").append(shell_quoted(out)).append(" 2>").append(shell_quoted(err));
   const int raw = std::system(command.c_str());
   CommandResult result;
   result.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;

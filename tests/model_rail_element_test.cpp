@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <stdexcept>
 #include <vector>
@@ -261,6 +262,8 @@ TEST(RailElement, PinnedPinnedFrequencyOfUic60) {
     const double analytic = timoshenko_frequency(timoshenko, kPi / a) / (2 * kPi);
     for (const int per_bay : {4, 8, 16}) {
       const double fe = rail_on_rigid_supports(timoshenko, a, 8, per_bay, 1)[0];
+      std::printf("pinned-pinned a = %.2f m, %d elements per bay: %.2f Hz, analytic %.2f Hz, %+.3f %%\n", a,
+                  per_bay, fe, analytic, 100.0 * (fe / analytic - 1.0));
       const double bound = 0.01 * (per_bay == 4 ? 1.0 : 16.0 / (per_bay * per_bay) * 1.1);
       EXPECT_NEAR(fe, analytic, bound * analytic) << "a = " << a << ", " << per_bay << " elements per bay";
     }

@@ -322,6 +322,28 @@ TEST(Supports, BallastShearLinksNeighboursOnlyWhenGiven) {
   EXPECT_EQ(system.C.coeff(b, b), 180e3 + 62.3e3 + 2 * 80e3);
 }
 
+TEST(Supports, AssembledTrackMatricesArePositiveDefinite) {
+  // The supports hold every DOF, so K is positive definite with any ends; M is positive definite
+  // (rail elements' consistent mass, sleeper and ballast masses); C is positive semi-definite.
+  // Eigenvalue bounds relative to the largest eigenvalue: 1e-14 of round-off below zero for C.
+  for (const TrackEnds ends : {TrackEnds::SemiInfinite, TrackEnds::Clamped, TrackEnds::Free}) {
+    Config config;
+    config.track.sleepers = 20;
+    config.track.ends = ends;
+    config.ballast.shear_stiffness = 78.4e6;
+    config.rail.damping_ratio_1 = 0.02;
+    config.rail.damping_ratio_2 = 0.05;
+    const Track track(config);
+    const auto system = testing::assemble(track);
+    for (const auto* matrix : {&system.K, &system.M}) {
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen{Eigen::MatrixXd(*matrix)};
+      EXPECT_GT(eigen.eigenvalues().minCoeff(), 0.0) << "ends " << static_cast<int>(ends);
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> c{Eigen::MatrixXd(system.C)};
+    EXPECT_GT(c.eigenvalues().minCoeff(), -1e-14 * c.eigenvalues().maxCoeff());
+  }
+}
+
 TEST(TrackInput, RejectsWhatTheModelCannotBuild) {
   Config beam;
   beam.sleeper.model = SleeperModel::Beam;

@@ -1,0 +1,7 @@
+# bench/: the linear-solver benchmark of issue 3 (configure with -DDATI_BUILD_BENCH=ON, or the
+# `bench` preset). One executable, solver_bench: run without --child it is the driver that starts one
+# child process (itself, exec'ed with --child ...) per (n, solver, right-hand sides) configuration,
+# reads each child's figures from a pipe and its peak RSS from wait4(), and prints a markdown table.
+# bench/run_solver_bench.sh builds it with the preset and runs the whole table.
+add_executable(solver_bench solver_bench.cpp bench_child.cpp lapack_band.cpp process.cpp)
+target_link_libraries(solver_bench PRIVATE dati_solver dati_model LAPACK::LAPACK dati_warnings)

@@ -1,0 +1,293 @@
+// The HDF5 result file (io/result_writer.hpp, layout in docs/results-format.md), written from a
+// synthetic run and read back with the HDF5 C API (and the thin wrapper of io/hdf5_file.hpp).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <hdf5_hl.h>
+
+#include <string>
+#include <vector>
+
+#include "io/errors.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/result_writer.hpp"
+#include "io_testing.hpp"
+
+namespace dati::io {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::TempDir;
+
+constexpr int kWheels = 4;
+constexpr int kVehicleDofs = 10;
+
+solver::RunLayout dynamic_layout(std::int64_t steps) {
+  solver::RunLayout layout;
+  layout.analysis = model::AnalysisType::Dynamic;
+  layout.dofs = 50;
+  for (int i = 0; i < 9; ++i) layout.rail_node_x.push_back(0.275 * i);
+  for (int i = 0; i < 5; ++i) layout.sleeper_x.push_back(0.55 * i);
+  layout.wheels = kWheels;
+  layout.vehicle_dofs = kVehicleDofs;
+  for (int k = 0; k < kVehicleDofs; ++k) layout.vehicle_dof_names.push_back("dof " + std::to_string(k));
+  layout.probe_sleeper = 2;
+  layout.probe_midspan_x = 1.375;
+  layout.time_step = 1e-4;
+  layout.steps = steps;
+  layout.static_wheel_load = 97854.75;
+  return layout;
+}
+
+/// A synthetic step whose every value is a known function of (step, index).
+struct SyntheticStep {
+  std::vector<double> position, force, displacement, velocity, acceleration;
+  solver::StepRecord record;
+  explicit SyntheticStep(std::int64_t step)
+      : position(kWheels), force(kWheels), displacement(kVehicleDofs), velocity(kVehicleDofs), acceleration(kVehicleDofs) {
+    const double s = static_cast<double>(step);
+    for (int w = 0; w < kWheels; ++w) {
+      position[w] = 20.0 + 0.0044 * s - 2.5 * w;
+      force[w] = 1e5 + s + w;
+    }
+    for (int k = 0; k < kVehicleDofs; ++k) {
+      displacement[k] = 1e-6 * s + k;
+      velocity[k] = 2e-6 * s + k;
+      acceleration[k] = 3e-6 * s + k;
+    }
+    record.step = step;
+    record.time = 1e-4 * s;
+    record.wheel_position = position;
+    record.contact_force = force;
+    record.vehicle_displacement = displacement;
+    record.vehicle_velocity = velocity;
+    record.vehicle_acceleration = acceleration;
+    for (int p = 0; p < solver::kProbeCount; ++p) record.probe[p] = {1e-3 * p + 1e-7 * s, 0.1 * p + s, 10.0 * p - s};
+    record.pad_force = 5e4 + s;
+    record.ballast_force = 4e4 - s;
+  }
+};
+
+ResultProvenance provenance() { return {"test.ini", "[track]\nsleepers = 5\n", "# effective\n", "dati run test.ini"}; }
+
+std::int64_t steps_written_on_disk(const std::string& path) {
+  h5::Handle file = h5::open_file(path);
+  h5::Handle run = h5::open_group(file.get(), "/run");
+  return h5::int_attribute(run.get(), "steps_written");
+}
+
+haddr_t address_of(hid_t file, const std::string& path) {
+  H5O_info_t info{};
+  H5Oget_info_by_name2(file, path.c_str(), &info, H5O_INFO_BASIC, H5P_DEFAULT);
+  return info.addr;
+}
+
+TEST(IoHdf5, DynamicRunLayoutValuesAndStatus) {
+  TempDir dir;
+  const std::string path = dir.file("run.h5");
+  constexpr std::int64_t kSteps = 2500;  // two whole chunks of 1024 steps and a partial one
+  {
+    Hdf5ResultWriter writer(path, provenance());
+    EXPECT_EQ(h5::string_attribute(h5::open_group(h5::open_file(path).get(), "/run").get(), "status"), "running");
+    writer.begin(dynamic_layout(kSteps));
+    for (std::int64_t step = 0; step < kSteps; ++step) {
+      writer.step(SyntheticStep(step).record);
+      if (step == 1023) {
+        // Whole chunks are written and flushed as the run goes; steps_written follows each flush.
+        EXPECT_EQ(writer.steps_written(), 1024);
+        EXPECT_EQ(steps_written_on_disk(path), 1024);
+      }
+    }
+    EXPECT_EQ(writer.steps_written(), 2048);  // the last 452 steps wait in the buffer until end()
+    solver::Envelopes envelopes;
+    envelopes.max = {std::vector<double>(9, 2e-3), std::vector<double>(5, 1e-3), std::vector<double>(5, 5e-4)};
+    envelopes.min = {std::vector<double>(9, -1e-4), std::vector<double>(5, 0.0), std::vector<double>(5, 0.0)};
+    writer.envelopes(envelopes);
+    solver::RunSummary summary;
+    summary.steps = kSteps;
+    summary.solver.name = "band";
+    summary.solver.max_front = 7;
+    summary.maxima.probe[0].acceleration = 80.0;
+    summary.maxima.wheel_rail_force_max = 1.1e5;
+    writer.end(summary);
+    writer.close();
+  }
+
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t run = H5Gopen2(file, "/run", H5P_DEFAULT);
+  EXPECT_EQ(h5::string_attribute(run, "status"), "completed");
+  EXPECT_EQ(h5::int_attribute(run, "steps_written"), kSteps);
+  EXPECT_EQ(h5::int_attribute(run, "steps"), kSteps);
+  EXPECT_EQ(h5::string_attribute(run, "solver"), "band");
+  EXPECT_EQ(h5::int_attribute(run, "max_front"), 7);
+  EXPECT_EQ(h5::string_attribute(run, "analysis"), "dynamic");
+  H5Gclose(run);
+
+  // H5MD metadata.
+  const hid_t h5md = H5Gopen2(file, "/h5md", H5P_DEFAULT);
+  std::int64_t version[2] = {0, 0};
+  const hid_t version_attribute = H5Aopen(h5md, "version", H5P_DEFAULT);
+  H5Aread(version_attribute, H5T_NATIVE_INT64, version);
+  H5Aclose(version_attribute);
+  EXPECT_EQ(version[0], 1);
+  EXPECT_EQ(version[1], 1);
+  H5Gclose(h5md);
+  EXPECT_EQ(h5::string_attribute(h5::open_group(file, "/h5md/creator").get(), "name"), "dati");
+
+  // Every observable: step, time, value with the steps as rows, and a unit.
+  struct Expected {
+    const char* name;
+    hsize_t width;
+    const char* unit;
+  };
+  const std::vector<Expected> observables = {
+      {"wheel_position", kWheels, "m"},          {"contact_force", kWheels, "N"},
+      {"vehicle_displacement", kVehicleDofs, "m | rad"}, {"vehicle_velocity", kVehicleDofs, "m/s | rad/s"},
+      {"vehicle_acceleration", kVehicleDofs, "m/s^2 | rad/s^2"},
+      {"rail_midspan_displacement", 1, "m"},     {"rail_midspan_velocity", 1, "m/s"},
+      {"rail_midspan_acceleration", 1, "m/s^2"}, {"rail_support_displacement", 1, "m"},
+      {"sleeper_velocity", 1, "m/s"},            {"ballast_acceleration", 1, "m/s^2"},
+      {"pad_force", 1, "N"},                     {"ballast_force", 1, "N"}};
+  const haddr_t time_address = address_of(file, "/observables/wheel_position/time");
+  for (const auto& expected : observables) {
+    const std::string group = std::string("/observables/") + expected.name;
+    std::vector<hsize_t> shape;
+    const std::vector<double> values = h5::read_doubles(file, group + "/value", &shape);
+    ASSERT_EQ(shape.front(), static_cast<hsize_t>(kSteps)) << group;
+    EXPECT_EQ(shape.size(), expected.width == 1 ? 1u : 2u) << group;
+    if (expected.width > 1) {
+      EXPECT_EQ(shape[1], expected.width) << group;
+    }
+    EXPECT_EQ(h5::string_attribute(h5::open_dataset(file, group + "/value").get(), "unit"), expected.unit) << group;
+    // step and time are one shared dataset (hard links), and time is the dimension scale.
+    EXPECT_EQ(address_of(file, group + "/time"), time_address) << group;
+    EXPECT_EQ(address_of(file, group + "/step"), address_of(file, "/observables/wheel_position/step")) << group;
+    h5::Handle value = h5::open_dataset(file, group + "/value");
+    h5::Handle time = h5::open_dataset(file, group + "/time");
+    EXPECT_GT(H5DSis_attached(value.get(), time.get(), 0), 0) << group;
+  }
+  // Values are what was written, row by row (exact: stored as doubles, no lossy filter).
+  std::vector<hsize_t> shape;
+  const std::vector<double> positions = h5::read_doubles(file, "/observables/wheel_position/value", &shape);
+  const std::vector<double> forces = h5::read_doubles(file, "/observables/contact_force/value");
+  const std::vector<double> sleeper_velocity = h5::read_doubles(file, "/observables/sleeper_velocity/value");
+  const std::vector<double> pad = h5::read_doubles(file, "/observables/pad_force/value");
+  const std::vector<double> time = h5::read_doubles(file, "/observables/pad_force/time");
+  const std::vector<std::int64_t> steps = h5::read_int64s(file, "/observables/pad_force/step");
+  for (std::int64_t step : {std::int64_t{0}, std::int64_t{1023}, std::int64_t{1024}, std::int64_t{2047},
+                            std::int64_t{2048}, kSteps - 1}) {
+    const SyntheticStep expected(step);
+    const auto row = static_cast<std::size_t>(step);
+    for (int w = 0; w < kWheels; ++w) {
+      EXPECT_EQ(positions[row * kWheels + w], expected.position[w]) << step;
+      EXPECT_EQ(forces[row * kWheels + w], expected.force[w]) << step;
+    }
+    EXPECT_EQ(sleeper_velocity[row], expected.record.probe[2].velocity) << step;
+    EXPECT_EQ(pad[row], expected.record.pad_force) << step;
+    EXPECT_EQ(time[row], expected.record.time) << step;
+    EXPECT_EQ(steps[row], step);
+  }
+  EXPECT_TRUE(h5::has_attribute(h5::open_group(file, "/observables/vehicle_velocity").get(), "dof_names"));
+
+  // Track coordinates, envelopes, maxima, input and provenance.
+  EXPECT_EQ(h5::read_doubles(file, "/track/x_rail").size(), 9u);
+  EXPECT_EQ(h5::read_doubles(file, "/track/x_sleeper").size(), 5u);
+  EXPECT_EQ(h5::read_doubles(file, "/envelopes/max/rail"), std::vector<double>(9, 2e-3));
+  EXPECT_EQ(h5::read_doubles(file, "/envelopes/min/rail"), std::vector<double>(9, -1e-4));
+  EXPECT_EQ(h5::read_doubles(file, "/envelopes/max/ballast"), std::vector<double>(5, 5e-4));
+  h5::Handle maxima = h5::open_group(file, "/maxima");
+  EXPECT_EQ(h5::double_attribute(maxima.get(), "rail_midspan_acceleration_m_s2"), 80.0);
+  EXPECT_EQ(h5::double_attribute(maxima.get(), "wheel_rail_force_max_N"), 1.1e5);
+  EXPECT_EQ(h5::double_attribute(maxima.get(), "static_wheel_load_N"), 97854.75);
+  EXPECT_EQ(h5::read_text(file, "/input/text"), provenance().input_text);
+  EXPECT_EQ(h5::read_text(file, "/input/effective_config"), provenance().effective_config);
+  EXPECT_EQ(h5::read_text(file, "/provenance/command_line"), provenance().command_line);
+  h5::Handle origin = h5::open_group(file, "/provenance");
+  EXPECT_EQ(h5::string_attribute(origin.get(), "hdf5_version"), h5::library_version());
+  EXPECT_FALSE(h5::string_attribute(origin.get(), "git_commit").empty());
+  EXPECT_FALSE(h5::string_attribute(origin.get(), "end_time").empty());
+  maxima = {};
+  origin = {};
+  H5Fclose(file);
+}
+
+TEST(IoHdf5, AnUnfinishedRunIsMarkedFailedWithWhatItHad) {
+  TempDir dir;
+  const std::string path = dir.file("broken.h5");
+  {
+    Hdf5ResultWriter writer(path, provenance(), 16);
+    writer.begin(dynamic_layout(1000));
+    for (std::int64_t step = 0; step < 40; ++step) writer.step(SyntheticStep(step).record);
+    writer.fail("numerical failure: step 40");
+  }
+  h5::Handle file = h5::open_file(path);
+  h5::Handle run = h5::open_group(file.get(), "/run");
+  EXPECT_EQ(h5::string_attribute(run.get(), "status"), "failed");
+  EXPECT_EQ(h5::string_attribute(run.get(), "failure"), "numerical failure: step 40");
+  EXPECT_EQ(h5::int_attribute(run.get(), "steps_written"), 40);  // the buffered steps were flushed
+  EXPECT_EQ(h5::read_doubles(file.get(), "/observables/pad_force/value").size(), 40u);
+
+  // Destroyed without end() (an exception unwinding the caller): also "failed".
+  const std::string path2 = dir.file("unwound.h5");
+  {
+    Hdf5ResultWriter writer(path2, provenance());
+    writer.begin(dynamic_layout(10));
+    writer.step(SyntheticStep(0).record);
+  }
+  h5::Handle file2 = h5::open_file(path2);
+  EXPECT_EQ(h5::string_attribute(h5::open_group(file2.get(), "/run").get(), "status"), "failed");
+}
+
+TEST(IoHdf5, InterruptedStatus) {
+  TempDir dir;
+  const std::string path = dir.file("stopped.h5");
+  {
+    Hdf5ResultWriter writer(path, provenance());
+    writer.begin(dynamic_layout(10));
+    writer.step(SyntheticStep(0).record);
+    solver::RunSummary summary;
+    summary.status = solver::RunStatus::Interrupted;
+    summary.steps = 1;
+    writer.end(summary);
+  }
+  h5::Handle file = h5::open_file(path);
+  EXPECT_EQ(h5::string_attribute(h5::open_group(file.get(), "/run").get(), "status"), "interrupted");
+}
+
+TEST(IoHdf5, StepWidthsMustMatchTheLayout) {
+  TempDir dir;
+  Hdf5ResultWriter writer(dir.file("w.h5"), provenance());
+  solver::RunLayout layout = dynamic_layout(10);
+  layout.wheels = 3;  // the synthetic step has 4
+  writer.begin(layout);
+  EXPECT_THROW(writer.step(SyntheticStep(0).record), std::logic_error);
+}
+
+TEST(IoHdf5, UnwritableFileIsAnIoErrorNamingThePath) {
+  TempDir dir;
+  const std::string path = dir.file("no/such/dir/r.h5");
+  try {
+    Hdf5ResultWriter writer(path, provenance());
+    FAIL() << "created " << path;
+  } catch (const IoError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("cannot create file " + path));
+    EXPECT_THAT(std::string(e.what()), HasSubstr("No such file or directory"));
+  }
+}
+
+TEST(IoHdf5, AttributesAreOverwrittenInPlace) {
+  TempDir dir;
+  h5::Handle file = h5::create_file(dir.file("a.h5"));
+  h5::set_attribute(file.get(), "status", "running");
+  h5::set_attribute(file.get(), "status", "a much longer status word");
+  EXPECT_EQ(h5::string_attribute(file.get(), "status"), "a much longer status word");
+  h5::set_attribute(file.get(), "count", std::int64_t{1});
+  h5::set_attribute(file.get(), "count", std::int64_t{2});
+  EXPECT_EQ(h5::int_attribute(file.get(), "count"), 2);
+  h5::set_attribute(file.get(), "count", 2.5);  // another type replaces the attribute
+  EXPECT_EQ(h5::double_attribute(file.get(), "count"), 2.5);
+}
+
+}  // namespace
+}  // namespace dati::io

@@ -1,0 +1,247 @@
+// The track half of the dynamic step: the compact M and C operators, exact energy conservation of the
+// undamped track in free vibration, a moving constant load against the Winkler beam's steady state,
+// and the absence of the element-passing artefact.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <numbers>
+#include <random>
+
+#include "model/train.hpp"
+#include "solver/band_solver.hpp"
+#include "solver/dynamic_analysis.hpp"
+#include "solver/dynamic_system.hpp"
+#include "solver/newmark.hpp"
+#include "solver/sparse_ops.hpp"
+#include "solver_dynamic_testing.hpp"
+
+namespace dati::solver {
+namespace {
+
+using testing::RecordingSink;
+
+// The compact operators hold exactly the dense assembly (same sums in a different order: round-off
+// of a few additions, relative 1e-15), and their products match dense ones to 1e-14 relative.
+TEST(SymmetricSparse, MatchesTheDenseAssembly) {
+  model::Config config = testing::compact_config(12);
+  config.track.elements_per_bay = 3;
+  config.ballast.shear_stiffness = 3e7;
+  config.ballast.shear_damping = 1e4;
+  config.rail.damping_ratio_1 = 0.02;
+  config.rail.damping_ratio_2 = 0.05;
+  const model::Track track(config);
+  const MatrixCoefficients coefficients[3] = {{0, 0, 1}, {0, 1, 0}, {1, 0, 0}};
+  const SymmetricSparse sparse = SymmetricSparse::from_track(track, coefficients);
+  const Eigen::MatrixXd dense[3] = {testing::dense_track_matrix(track, 0, 0, 1), testing::dense_track_matrix(track, 0, 1, 0),
+                                    testing::dense_track_matrix(track, 1, 0, 0)};
+  const auto n = static_cast<Eigen::Index>(track.dofs().size());
+  for (int m = 0; m < 3; ++m) {
+    const double scale = dense[m].cwiseAbs().maxCoeff();
+    for (Eigen::Index i = 0; i < n; ++i) {
+      for (Eigen::Index j = 0; j < n; ++j) EXPECT_NEAR(sparse.entry(m, i, j), dense[m](i, j), 1e-15 * scale);
+    }
+  }
+  std::mt19937 random(3);
+  std::uniform_real_distribution<double> uniform(-1, 1);
+  Eigen::VectorXd x[3];
+  for (auto& v : x) v = Eigen::VectorXd::NullaryExpr(n, [&] { return uniform(random); });
+  const double* pointers[3] = {x[0].data(), x[1].data(), x[2].data()};
+  // Strided output into a row-major matrix column, as the time step does.
+  RhsMatrix out = RhsMatrix::Constant(n, 3, 7.0);
+  sparse.multiply(pointers, out.data() + 1, 3);
+  const Eigen::VectorXd expected = dense[0] * x[0] + dense[1] * x[1] + dense[2] * x[2];
+  EXPECT_LE((out.col(1) - expected).norm(), 1e-14 * (dense[2].norm() * x[2].norm()));
+  EXPECT_EQ(out.col(0).cwiseEqual(7.0).count(), n);  // the other columns untouched
+  EXPECT_NEAR(sparse.quadratic_form(2, x[2].data()), x[2].dot(dense[2] * x[2]), 1e-13 * dense[2].norm() * x[2].squaredNorm());
+  EXPECT_GT(sparse.bytes(), 0u);
+}
+
+// Newmark's average acceleration conserves 1/2 v^T M v + 1/2 u^T K u exactly for an undamped linear
+// system in free vibration. The undamped track (no pad, ballast, formation or rail damping, free
+// ends) is set moving with a smooth initial velocity (u0 = 0, a0 = 0: consistent since C = 0 and
+// K u0 = 0); over 2000 steps the energy may only drift by the round-off of the solves: relative
+// 1e-11 (2000 steps x ~1e-14 per step, with margin).
+TEST(TrackStepper, UndampedTrackConservesEnergyExactly) {
+  model::Config config = testing::compact_config(30);
+  config.pad.damping = 0.0;
+  config.ballast.damping = 0.0;
+  config.formation.damping = 0.0;
+  config.track.ends = model::TrackEnds::Free;
+  const model::Track track(config);
+  const Newmark newmark = Newmark::average_acceleration(1e-4);
+  BandSolver band;
+  TrackStepper stepper(track, band, newmark, 0);
+  const model::DofMap& dofs = track.dofs();
+  for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node) {
+    const double x = track.rail_node_x(node) / track.length();
+    stepper.velocity()[static_cast<std::size_t>(dofs.rail_deflection(node))] = 0.05 * std::sin(std::numbers::pi * x) +
+                                                                                0.02 * std::sin(7 * std::numbers::pi * x);
+  }
+  for (std::int64_t i = 0; i < dofs.sleepers(); ++i) stepper.velocity()[static_cast<std::size_t>(dofs.ballast(i))] = 0.01;
+  const MatrixCoefficients k_only[1] = {{1, 0, 0}};
+  const SymmetricSparse k = SymmetricSparse::from_track(track, k_only);
+  const auto energy = [&] {
+    return 0.5 * stepper.mass_and_damping().quadratic_form(0, stepper.velocity().data()) +
+           0.5 * k.quadratic_form(0, stepper.displacement().data());
+  };
+  const double e0 = energy();
+  double max_strain = 0.0, max_drift = 0.0;
+  for (int s = 0; s < 2000; ++s) {
+    stepper.prepare();
+    stepper.solve();
+    ASSERT_TRUE(stepper.advance(nullptr));
+    max_strain = std::max(max_strain, 0.5 * k.quadratic_form(0, stepper.displacement().data()));
+    max_drift = std::max(max_drift, std::abs(energy() - e0));
+  }
+  EXPECT_GT(max_strain, 0.3 * e0);  // energy really moves between kinetic and strain
+  EXPECT_LE(max_drift, 1e-11 * e0);
+  std::cout << "energy drift over 2000 steps: " << max_drift / e0 << " relative\n";
+}
+
+// A constant load moving on an undamped Euler-Bernoulli beam on a Winkler foundation (VALIDATION §4):
+// below the critical speed v_cr = (4 k EI / m^2)^(1/4) the deflection under the load is the static
+// one times 1/sqrt(1 - alpha^2), alpha = v / v_cr. The beam: the default rail's EI on 600 supports
+// 0.2 m apart (beta a = 0.16: a near-continuous foundation; the static deflection equals Hetenyi's
+// P beta / 2k to 1e-5), pads and ballast 1e11 N/m (rigid), formation 2e6 N/m per support
+// (k = 1e7 N/m^2), 1 kg sleeper and ballast masses added to the rail's 60 kg/m (m = 70 kg/m), all
+// damping zero; semi-infinite ends. The load starts at a quarter of the track from a static start;
+// the sudden start leaves an undamped transient that rides with the load and makes each node's
+// maximum oscillate by some +-5 % about the steady value, decaying slowly. The measure is therefore
+// the mean over the rail nodes between 50 % and 75 % of the track of the envelope maximum, over the
+// static deflection under a load on a support. Measured: -0.15 % (alpha 0.5) and +0.7 % (alpha 0.7)
+// from theory (a 1000-support track gives +0.01 % at alpha 0.5: what is left is that transient).
+// Tolerances 1 % and 1.5 % of the amplification: 6x and 2x the measured errors, far below the
+// 15 % and 40 % effects tested.
+TEST(MovingLoad, WinklerSteadyStateAmplification) {
+  for (const double alpha : {0.5, 0.7}) {
+    model::Config config;
+    config.rail.beam = model::BeamTheory::EulerBernoulli;
+    config.track.sleepers = 600;
+    config.track.sleeper_spacing = 0.2;
+    config.track.elements_per_bay = 1;
+    config.pad.stiffness = 1e11;
+    config.pad.damping = 0.0;
+    config.sleeper.mass = 1.0;
+    config.ballast.mass = 1.0;
+    config.ballast.stiffness = 1e11;
+    config.ballast.damping = 0.0;
+    config.formation.stiffness = 1e7 * 0.2;
+    config.formation.damping = 0.0;
+    config.vehicle.model = model::VehicleModel::MovingForce;
+    config.vehicle.wheel_loads = {1e5};
+    config.vehicle.wheel_offsets = {0.0};
+    const model::Track track(config);
+    const double ei = config.rail.youngs_modulus * config.rail.second_moment;
+    const double k = track.foundation_modulus();
+    const double m = config.rail.mass_per_length + (config.sleeper.mass + config.ballast.mass) / 0.2;
+    const double v_cr = std::pow(4.0 * k * ei / (m * m), 0.25);
+    config.vehicle.speed = alpha * v_cr;
+    config.vehicle.start_position = 0.25 * track.length();
+    config.time.duration = 0.5 * track.length() / config.vehicle.speed;
+    config.time.step = 1e-4;
+
+    BandSolver band;
+    RecordingSink sink;
+    run_dynamic_analysis(config, track, band, sink);
+
+    const double x_mid = track.sleeper_x(track.middle_sleeper());
+    const double x[1] = {x_mid}, load[1] = {1e5};
+    BandSolver static_band;
+    const std::vector<double> u = static_track_deflection(track, static_band, x, load);
+    const double w_static = u[static_cast<std::size_t>(track.dofs().rail_deflection(track.dofs().rail_node_of_sleeper(track.middle_sleeper())))];
+    const double beta = std::pow(k / (4.0 * ei), 0.25);
+    EXPECT_NEAR(w_static, 1e5 * beta / (2.0 * k), 1e-5 * w_static);  // dense supports: Hetenyi
+
+    const std::vector<double>& envelope = sink.envelopes_.max.rail;
+    double sum = 0.0;
+    int count = 0;
+    for (std::size_t node = envelope.size() / 2; node < 3 * envelope.size() / 4; ++node, ++count) sum += envelope[node];
+    const double amplification = sum / count / w_static;
+    const double theory = 1.0 / std::sqrt(1.0 - alpha * alpha);
+    EXPECT_NEAR(amplification, theory, (alpha < 0.6 ? 0.01 : 0.015) * theory) << "alpha " << alpha;
+    std::cout << "alpha " << alpha << ": amplification " << amplification << ", theory " << theory << " ("
+              << 100.0 * (amplification / theory - 1.0) << " %)\n";
+  }
+}
+
+/// Peak-to-peak (N), the frequency of the spectrum's peak (Hz, 1 Hz grid, Hann window) and the
+/// amplitude at a given frequency relative to the peak, of one wheel's force over steps [first, end).
+struct ForceSignal {
+  double peak_to_peak = 0.0, peak_frequency = 0.0, peak_amplitude = 0.0;
+  double amplitude(double frequency) const { return amplitude_at(frequency) / peak_amplitude; }
+  std::vector<double> samples;
+  double dt = 0.0, mean = 0.0;
+  double amplitude_at(double frequency) const {
+    std::complex<double> sum = 0.0;
+    const auto n = samples.size();
+    for (std::size_t s = 0; s < n; ++s) {
+      const double hann = 0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * static_cast<double>(s) / static_cast<double>(n - 1));
+      sum += hann * (samples[s] - mean) *
+             std::exp(std::complex<double>(0.0, -2.0 * std::numbers::pi * frequency * static_cast<double>(s) * dt));
+    }
+    return std::abs(sum);
+  }
+};
+
+ForceSignal wheel_force_signal(const RecordingSink& sink, std::size_t first, double dt) {
+  ForceSignal signal;
+  signal.dt = dt;
+  double max = -INFINITY, min = INFINITY;
+  for (std::size_t s = first; s < sink.steps.size(); ++s) {
+    const double f = sink.steps[s].contact_force[0];
+    signal.samples.push_back(f);
+    max = std::max(max, f);
+    min = std::min(min, f);
+    signal.mean += f;
+  }
+  signal.mean /= static_cast<double>(signal.samples.size());
+  signal.peak_to_peak = max - min;
+  for (double f = 5.0; f <= 1000.0; f += 1.0) {
+    const double a = signal.amplitude_at(f);
+    if (a > signal.peak_amplitude) {
+      signal.peak_amplitude = a;
+      signal.peak_frequency = f;
+    }
+  }
+  return signal;
+}
+
+// No element-passing artefact (issue 4 item 4): on a smooth rail at 160 km/h the leading wheel's
+// force over the steady window (50 to 200 ms) must not depend on the rail mesh. Without the loaded
+// element's interior compliance in the contact, this model swings 11.8 kN peak to peak with 2
+// elements per bay and peaks at v/dx = 162 Hz (measured, docs/dynamics.md); with it: 7.08 kN at 2,
+// 7.07 kN at 6 elements per bay (0.2 %), both peaking at the sleeper-passing frequency v/a = 80.8 Hz.
+// Bounds: peak-to-peak within 5 % (the brief's); the peak within one frequency bin (1/T = 6.7 Hz)
+// of v/a; the second harmonic 2 v/a (= v/dx for 2 elements per bay, where the artefact would sit)
+// within 5 % of the same relative amplitude for both meshes (measured 0.437 vs 0.434).
+TEST(MovingLoad, NoElementPassingArtefact) {
+  ForceSignal signals[2];
+  const int meshes[2] = {2, 6};
+  model::Config config = testing::compact_config(60);
+  config.time.duration = 0.2;
+  for (int k = 0; k < 2; ++k) {
+    config.track.elements_per_bay = meshes[k];
+    const model::Track track(config);
+    BandSolver band;
+    RecordingSink sink;
+    run_dynamic_analysis(config, track, band, sink);
+    signals[k] = wheel_force_signal(sink, 500, config.time.step);
+  }
+  const double sleeper_passing = config.vehicle.speed / config.track.sleeper_spacing;
+  const double bin = 1.0 / (0.15);
+  EXPECT_NEAR(signals[1].peak_to_peak, signals[0].peak_to_peak, 0.05 * signals[0].peak_to_peak);
+  for (const ForceSignal& s : signals) {
+    EXPECT_NEAR(s.peak_frequency, sleeper_passing, bin);
+    EXPECT_GT(s.peak_to_peak, 0.0);
+  }
+  const double harmonic[2] = {signals[0].amplitude(2 * sleeper_passing), signals[1].amplitude(2 * sleeper_passing)};
+  EXPECT_NEAR(harmonic[1], harmonic[0], 0.05 * harmonic[0]);
+  std::cout << "peak to peak: " << signals[0].peak_to_peak << " N (2 per bay), " << signals[1].peak_to_peak
+            << " N (6 per bay); spectrum peaks " << signals[0].peak_frequency << ", " << signals[1].peak_frequency
+            << " Hz (v/a = " << sleeper_passing << " Hz); 2 v/a relative amplitude " << harmonic[0] << ", "
+            << harmonic[1] << "\n";
+}
+
+}  // namespace
+}  // namespace dati::solver
