@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -34,6 +36,36 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+/// CPU time of the whole process (all threads, user + system), s: next to a wall time it shows
+/// whether the process was waiting (disk, or other processes on the 2 shared cores).
+double process_cpu_seconds() {
+  timespec time{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &time);
+  return static_cast<double>(time.tv_sec) + 1e-9 * static_cast<double>(time.tv_nsec);
+}
+
+/// The best (smallest wall time) of repeated measurements, with the CPU time of that run.
+struct Best {
+  double wall = std::numeric_limits<double>::infinity();
+  double cpu = 0.0;
+  Clock::time_point wall_start;
+  double cpu_start = 0.0;
+  void start() {
+    cpu_start = process_cpu_seconds();
+    wall_start = Clock::now();
+  }
+  /// Ends a measurement; returns its wall time.
+  double stop() {
+    const double elapsed = seconds_since(wall_start);
+    const double cpu_elapsed = process_cpu_seconds() - cpu_start;
+    if (elapsed < wall) {
+      wall = elapsed;
+      cpu = cpu_elapsed;
+    }
+    return elapsed;
+  }
+};
+
 /// Columns of the reference file: the largest right-hand-side count of the benchmark.
 constexpr int kReferenceColumns = 5;
 /// Rows per read of the reference file: 32768 x 5 doubles = 1.25 MiB of buffer.
@@ -46,7 +78,8 @@ constexpr std::int64_t kChunkRows = 32768;
 /// A file descriptor closed on scope exit.
 class FileDescriptor {
  public:
-  FileDescriptor(const std::string& path, int flags, mode_t mode = 0) : fd_(::open(path.c_str(), flags, mode)) {
+  FileDescriptor(const std::string& path, int flags, mode_t mode = 0)
+      : fd_(::open(path.c_str(), flags, mode)) {
     if (fd_ < 0) throw_errno("open", path);
   }
   ~FileDescriptor() { ::close(fd_); }
@@ -58,12 +91,18 @@ class FileDescriptor {
   int fd_;
 };
 
-void put(const char* key, double value) { std::printf("%s %.9g\n", key, value); }
-void put(const char* key, std::int64_t value) { std::printf("%s %lld\n", key, static_cast<long long>(value)); }
+void put(const char* key, double value) {
+  std::printf("%s %.9g\n", key, value);
+}
+void put(const char* key, std::int64_t value) {
+  std::printf("%s %lld\n", key, static_cast<long long>(value));
+}
 void put(const char* key, std::uint64_t value) {
   std::printf("%s %llu\n", key, static_cast<unsigned long long>(value));
 }
-void put(const char* key, const std::string& value) { std::printf("%s %s\n", key, value.c_str()); }
+void put(const char* key, const std::string& value) {
+  std::printf("%s %s\n", key, value.c_str());
+}
 
 /// Writes the LAPACK solution (n x 5, column-major, leading dimension n) as n x 5 row-major doubles.
 void write_reference(const std::string& path, std::int64_t n, const double* solution) {
@@ -110,7 +149,8 @@ double compare_with_reference(const std::string& path, std::int64_t n, int k, At
   }
   double worst = 0.0;
   for (int c = 0; c < k; ++c) {
-    const double relative = std::sqrt(difference[static_cast<std::size_t>(c)] / norm[static_cast<std::size_t>(c)]);
+    const double relative =
+        std::sqrt(difference[static_cast<std::size_t>(c)] / norm[static_cast<std::size_t>(c)]);
     worst = std::isnan(relative) ? relative : std::max(worst, relative);
   }
   return worst;
@@ -172,32 +212,29 @@ int lapack_configuration(const ChildOptions& options, const solver::TrackMatrixS
   fill();
   put("rhs_bytes", static_cast<std::uint64_t>(b.size() * sizeof(double)));
 
-  double assemble_best = std::numeric_limits<double>::infinity();
-  double factorize_best = assemble_best;
+  Best assemble;
+  Best factorize;
   for (int r = 0; r < options.repeats; ++r) {
-    start = Clock::now();
+    assemble.start();
     lapack.assemble(stream);
-    const double assemble = seconds_since(start);
-    start = Clock::now();
+    assemble.stop();
+    factorize.start();
     lapack.factorize();
-    const double factorize = seconds_since(start);
-    std::printf("factorize_run %.9g\n", factorize);
-    assemble_best = std::min(assemble_best, assemble);
-    factorize_best = std::min(factorize_best, factorize);
+    std::printf("factorize_run %.9g\n", factorize.stop());
   }
-  put("assemble_s", assemble_best);
-  put("factorize_s", factorize_best);
+  put("assemble_s", assemble.wall);
+  put("factorize_s", factorize.wall);
+  put("factorize_cpu_s", factorize.cpu);
 
-  double solve_best = std::numeric_limits<double>::infinity();
+  Best solve;
   for (int r = 0; r < options.repeats; ++r) {
     fill();
-    start = Clock::now();
+    solve.start();
     lapack.solve(b.data(), k);
-    const double solve = seconds_since(start);
-    std::printf("solve_run %.9g\n", solve);
-    solve_best = std::min(solve_best, solve);
+    std::printf("solve_run %.9g\n", solve.stop());
   }
-  put("solve_s", solve_best);
+  put("solve_s", solve.wall);
+  put("solve_cpu_s", solve.cpu);
 
   // The reference must itself be right: its residual against the assembled band, per column
   // |A x - b| / |b|, computed without extra n-sized storage.
@@ -268,15 +305,14 @@ int solver_configuration(const ChildOptions& options, const solver::TrackMatrixS
   fill();
   put("rhs_bytes", static_cast<std::uint64_t>(x.size()) * sizeof(double));
 
-  double factorize_best = std::numeric_limits<double>::infinity();
+  Best factorize;
   for (int r = 0; r < options.repeats; ++r) {
-    start = Clock::now();
+    factorize.start();
     linear_solver->factorize(stream);
-    const double factorize = seconds_since(start);
-    std::printf("factorize_run %.9g\n", factorize);
-    factorize_best = std::min(factorize_best, factorize);
+    std::printf("factorize_run %.9g\n", factorize.stop());
   }
-  put("factorize_s", factorize_best);
+  put("factorize_s", factorize.wall);
+  put("factorize_cpu_s", factorize.cpu);
 
   std::string scratch_path;
   if (const auto* frontal = dynamic_cast<const solver::FrontalSolver*>(linear_solver.get())) {
@@ -284,7 +320,7 @@ int solver_configuration(const ChildOptions& options, const solver::TrackMatrixS
   }
   if (!scratch_path.empty()) put("cached_after_factorize", page_cache_fraction(scratch_path));
 
-  double solve_best = std::numeric_limits<double>::infinity();
+  Best solve;
   std::uint64_t read_per_solve = 0;
   for (int r = 0; r < options.repeats; ++r) {
     fill();
@@ -293,14 +329,14 @@ int solver_configuration(const ChildOptions& options, const solver::TrackMatrixS
       std::printf("cached_before_solve %.4f\n", page_cache_fraction(scratch_path));
     }
     const std::uint64_t read_before = linear_solver->statistics().scratch_bytes_read;
-    start = Clock::now();
+    solve.start();
     linear_solver->solve(x);
-    const double solve = seconds_since(start);
+    const double elapsed = solve.stop();
     read_per_solve = linear_solver->statistics().scratch_bytes_read - read_before;
-    std::printf("solve_run %.9g\n", solve);
-    solve_best = std::min(solve_best, solve);
+    std::printf("solve_run %.9g\n", elapsed);
   }
-  put("solve_s", solve_best);
+  put("solve_s", solve.wall);
+  put("solve_cpu_s", solve.cpu);
   put("scratch_read_per_solve_bytes", read_per_solve);
 
   const solver::SolverStatistics statistics = linear_solver->statistics();
@@ -319,7 +355,8 @@ int solver_configuration(const ChildOptions& options, const solver::TrackMatrixS
 }  // namespace
 
 double bench_load(std::int64_t dof, int column) {
-  const std::uint64_t bits = splitmix64(static_cast<std::uint64_t>(dof) * 8u + static_cast<std::uint64_t>(column));
+  const std::uint64_t bits =
+      splitmix64(static_cast<std::uint64_t>(dof) * 8u + static_cast<std::uint64_t>(column));
   const double unit = static_cast<double>(bits >> 11) * 0x1.0p-53;  // [0, 1)
   return (2.0 * unit - 1.0) * 1e5;
 }
@@ -328,7 +365,8 @@ int run_configuration(const ChildOptions& options) {
   if (options.rhs < 1 || options.rhs > kReferenceColumns) {
     throw std::invalid_argument("--rhs=" + std::to_string(options.rhs) + ": expected 1 .. 5");
   }
-  if (options.repeats < 1) throw std::invalid_argument("--repeats=" + std::to_string(options.repeats) + ": expected >= 1");
+  if (options.repeats < 1)
+    throw std::invalid_argument("--repeats=" + std::to_string(options.repeats) + ": expected >= 1");
   model::Config config;  // shared/INPUT.md defaults
   config.track.sleepers = options.sleepers;
   const model::Track track(config);
@@ -339,10 +377,16 @@ int run_configuration(const ChildOptions& options) {
   put("sleepers", options.sleepers);
   put("rhs", static_cast<std::int64_t>(options.rhs));
   put("repeats", static_cast<std::int64_t>(options.repeats));
+  {
+    std::ifstream load("/proc/loadavg");
+    std::string one_minute;
+    load >> one_minute;
+    put("load_at_start", one_minute);
+  }
   put("rss_before_solver_kib", static_cast<std::int64_t>(proc_status_kib("VmRSS")));
 
-  const int status =
-      options.solver == "lapack" ? lapack_configuration(options, stream) : solver_configuration(options, stream);
+  const int status = options.solver == "lapack" ? lapack_configuration(options, stream)
+                                                : solver_configuration(options, stream);
   put("vm_hwm_kib", static_cast<std::int64_t>(proc_status_kib("VmHWM")));
   std::fflush(stdout);
   return status;

@@ -34,7 +34,7 @@ struct ChildOptions {
   int repeats = 3;            ///< factorize and solve repetitions; the best time is reported
   std::string scratch_dir;    ///< for frontal-ooc*; empty = system temp dir
   std::uint64_t budget_bytes = std::uint64_t{32} << 20;
-  std::string reference;      ///< reference solution file (written by lapack with rhs = 5)
+  std::string reference;  ///< reference solution file (written by lapack with rhs = 5)
 };
 
 /// Right-hand side entry of DOF `dof`, column `column`: a pseudo-random load in [-1e5, 1e5) N (N m

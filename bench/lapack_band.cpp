@@ -11,8 +11,8 @@
 extern "C" {
 void dpbtrf_(const char* uplo, const int* n, const int* kd, double* ab, const int* ldab, int* info,
              std::size_t uplo_length);
-void dpbtrs_(const char* uplo, const int* n, const int* kd, const int* nrhs, const double* ab, const int* ldab,
-             double* b, const int* ldb, int* info, std::size_t uplo_length);
+void dpbtrs_(const char* uplo, const int* n, const int* kd, const int* nrhs, const double* ab,
+             const int* ldab, double* b, const int* ldb, int* info, std::size_t uplo_length);
 }
 
 namespace dati::bench {
@@ -81,9 +81,11 @@ void LapackBandCholesky::factorize() {
   if (info > 0) {
     // dpbtrf: the leading minor of order info is not positive definite.
     const DofIndex dof = info - 1;
-    throw solver::NonPositivePivot(dof, band_[static_cast<std::size_t>(dof * ldab)], matrix_.describe_dof(dof));
+    throw solver::NonPositivePivot(dof, band_[static_cast<std::size_t>(dof * ldab)],
+                                   matrix_.describe_dof(dof));
   }
-  if (info < 0) throw std::runtime_error("dpbtrf: argument " + std::to_string(-info) + " had an illegal value");
+  if (info < 0)
+    throw std::runtime_error("dpbtrf: argument " + std::to_string(-info) + " had an illegal value");
 }
 
 void LapackBandCholesky::solve(double* b, int nrhs) const {
@@ -93,7 +95,8 @@ void LapackBandCholesky::solve(double* b, int nrhs) const {
   const int ldab = kd + 1;
   int info = 0;
   dpbtrs_("L", &n, &kd, &nrhs, band_.data(), &ldab, b, &n, &info, 1);
-  if (info != 0) throw std::runtime_error("dpbtrs: argument " + std::to_string(-info) + " had an illegal value");
+  if (info != 0)
+    throw std::runtime_error("dpbtrs: argument " + std::to_string(-info) + " had an illegal value");
 }
 
 double LapackBandCholesky::row_product(std::int64_t row, const double* x) const {
@@ -101,7 +104,8 @@ double LapackBandCholesky::row_product(std::int64_t row, const double* x) const 
   const double* const ab = band_.data();
   double sum = 0.0;
   // Row `row` left of the diagonal: A(row, j) = ab[(row - j) + j ldab], j = row - kd .. row.
-  for (std::int64_t j = std::max<std::int64_t>(0, row - kd_); j <= row; ++j) sum += ab[(row - j) + j * ldab] * x[j];
+  for (std::int64_t j = std::max<std::int64_t>(0, row - kd_); j <= row; ++j)
+    sum += ab[(row - j) + j * ldab] * x[j];
   // Right of the diagonal by symmetry: A(row, i) = A(i, row) = ab[(i - row) + row ldab].
   const std::int64_t last = std::min<std::int64_t>(n_ - 1, row + kd_);
   for (std::int64_t i = row + 1; i <= last; ++i) sum += ab[(i - row) + row * ldab] * x[i];

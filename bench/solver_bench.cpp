@@ -1,6 +1,7 @@
 // solver_bench: the linear-solver benchmark of issue 3 (see docs/performance.md).
 //
-//   solver_bench [--sizes=1e4,1e5,1e6,1e7] [--solvers=lapack,frontal,frontal-ooc,frontal-ooc-cold,band,cholmod]
+//   solver_bench [--sizes=1e4,1e5,1e6,1e7]
+//   [--solvers=lapack,frontal,frontal-ooc,frontal-ooc-cold,band,cholmod]
 //                [--repeats=3] [--scratch-dir=/tmp] [--budget=32M]
 //
 // The driver runs every (n, solver, right-hand sides) configuration in its own child process (this
@@ -89,13 +90,26 @@ std::uint64_t parse_bytes(const std::string& key, const std::string& text) {
   std::uint64_t scale = 1;
   std::string digits = text;
   switch (text.back()) {
-    case 'K': scale = std::uint64_t{1} << 10; break;
-    case 'M': scale = std::uint64_t{1} << 20; break;
-    case 'G': scale = std::uint64_t{1} << 30; break;
-    default: break;
+    case 'K':
+      scale = std::uint64_t{1} << 10;
+      break;
+    case 'M':
+      scale = std::uint64_t{1} << 20;
+      break;
+    case 'G':
+      scale = std::uint64_t{1} << 30;
+      break;
+    default:
+      break;
   }
   if (scale != 1) digits.pop_back();
   return static_cast<std::uint64_t>(parse_count(key, digits)) * scale;
+}
+
+/// Repetitions for a size: `repeats`, but at least 10 for n <= 1e5, where one call takes
+/// milliseconds and the machine's noise (2 shared cores) would otherwise dominate the best time.
+int repeats_for(std::int64_t dofs, int repeats) {
+  return dofs <= 100'000 ? std::max(repeats, 10) : repeats;
 }
 
 /// track.sleepers giving the DOF count closest to `dofs` with the default element layout.
@@ -104,7 +118,8 @@ std::int64_t sleepers_for(std::int64_t dofs) {
   const model::DofMap two(2, track.elements_per_bay);
   const model::DofMap three(3, track.elements_per_bay);
   const std::int64_t stride = three.size() - two.size();
-  return std::max<std::int64_t>(3, 2 + std::llround(static_cast<double>(dofs - two.size()) / static_cast<double>(stride)));
+  return std::max<std::int64_t>(
+      3, 2 + std::llround(static_cast<double>(dofs - two.size()) / static_cast<double>(stride)));
 }
 
 std::string format(const char* pattern, double value) {
@@ -122,11 +137,13 @@ std::string seconds_text(double value) {
 }
 
 std::string dofs_text(std::int64_t n) {
-  std::string digits = std::to_string(n);
-  for (int position = static_cast<int>(digits.size()) - 3; position > 0; position -= 3) {
-    digits.insert(static_cast<std::size_t>(position), ",");
+  const std::string digits = std::to_string(n);
+  std::string grouped;
+  for (std::size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0 && digits[i - 1] != '-') grouped.push_back(',');
+    grouped.push_back(digits[i]);
   }
-  return digits;
+  return grouped;
 }
 
 std::string display_name(const std::string& solver) {
@@ -157,7 +174,9 @@ struct ChildRecord {
     for (auto it = first; it != last; ++it) list.push_back(it->second);
     return list;
   }
-  double peak_rss_bytes() const { return ok() ? 1024.0 * static_cast<double>(process.max_rss_kib) : std::nan(""); }
+  double peak_rss_bytes() const {
+    return ok() ? 1024.0 * static_cast<double>(process.max_rss_kib) : std::nan("");
+  }
 };
 
 ChildRecord parse(const ChildResult& result) {
@@ -200,9 +219,10 @@ class Driver {
 
  private:
   void run_size(std::int64_t n) {
-    const std::string reference =
-        options_.scratch_dir + "/dati-bench-reference-" + std::to_string(::getpid()) + "-" + std::to_string(n) + ".bin";
-    const bool has_lapack = std::find(options_.solvers.begin(), options_.solvers.end(), "lapack") != options_.solvers.end();
+    const std::string reference = options_.scratch_dir + "/dati-bench-reference-" +
+                                  std::to_string(::getpid()) + "-" + std::to_string(n) + ".bin";
+    const bool has_lapack =
+        std::find(options_.solvers.begin(), options_.solvers.end(), "lapack") != options_.solvers.end();
     // The LAPACK 5-RHS child first: it writes the reference the others are checked against.
     std::vector<std::pair<std::string, int>> order;
     if (has_lapack) order.emplace_back("lapack", 5);
@@ -218,15 +238,17 @@ class Driver {
                                     "--solver=" + solver,
                                     "--sleepers=" + std::to_string(sleepers_for(n)),
                                     "--rhs=" + std::to_string(rhs),
-                                    "--repeats=" + std::to_string(options_.repeats),
+                                    "--repeats=" + std::to_string(repeats_for(n, options_.repeats)),
                                     "--scratch-dir=" + options_.scratch_dir,
                                     "--budget=" + std::to_string(options_.budget_bytes)};
       if (has_lapack) argv.push_back("--reference=" + reference);
-      std::fprintf(stderr, "solver_bench: n ~ %s, %s, %d RHS ... ", dofs_text(n).c_str(), solver.c_str(), rhs);
+      std::fprintf(stderr, "solver_bench: n ~ %s, %s, %d RHS ... ", dofs_text(n).c_str(), solver.c_str(),
+                   rhs);
       const ChildRecord record = parse(run_child(argv));
-      std::fprintf(stderr, "%s, %.1f s, peak RSS %.0f MiB\n",
-                   record.ok() ? "ok" : ("FAILED (exit " + std::to_string(record.process.exit_code) + ")").c_str(),
-                   record.process.wall_seconds, static_cast<double>(record.process.max_rss_kib) / 1024.0);
+      std::fprintf(
+          stderr, "%s, %.1f s, peak RSS %.0f MiB\n",
+          record.ok() ? "ok" : ("FAILED (exit " + std::to_string(record.process.exit_code) + ")").c_str(),
+          record.process.wall_seconds, static_cast<double>(record.process.max_rss_kib) / 1024.0);
       if (!record.ok()) failed_ = true;
       const double check = record.number("check");
       if (record.ok() && has_lapack && !(check <= kAgreement)) check_failed_ = true;
@@ -270,7 +292,8 @@ class Driver {
       constexpr long kExt4Magic = 0xEF53;
       char type[32];
       std::snprintf(type, sizeof type, "0x%lx", static_cast<long>(info.f_type));
-      filesystem = static_cast<long>(info.f_type) == kTmpfsMagic  ? std::string("tmpfs (") + type + ", memory!)"
+      filesystem = static_cast<long>(info.f_type) == kTmpfsMagic
+                       ? std::string("tmpfs (") + type + ", memory!)"
                    : static_cast<long>(info.f_type) == kExt4Magic ? std::string("ext2/3/4 (") + type + ")"
                                                                   : std::string(type);
       free_gib = static_cast<double>(info.f_bavail) * static_cast<double>(info.f_bsize) / (kMiB * 1024.0);
@@ -280,15 +303,18 @@ class Driver {
     std::getline(load, load_average);
     std::printf("Run of `solver_bench`: sizes");
     for (const std::int64_t n : options_.sizes) std::printf(" %s", dofs_text(n).c_str());
-    std::printf("; best of %d; out-of-core budget %.0f MiB; scratch dir `%s` on %s, %.0f GiB free; "
-                "OPENBLAS_NUM_THREADS=1; load average at start: %s.\n\n",
-                options_.repeats, static_cast<double>(options_.budget_bytes) / kMiB, options_.scratch_dir.c_str(),
-                filesystem.c_str(), free_gib, load_average.c_str());
+    std::printf(
+        "; best of %d repetitions (at least 10 for n <= 100,000); out-of-core budget %.0f MiB; scratch dir "
+        "`%s` on %s, %.0f GiB free; "
+        "OPENBLAS_NUM_THREADS=1; load average at start: %s.\n\n",
+        options_.repeats, static_cast<double>(options_.budget_bytes) / kMiB, options_.scratch_dir.c_str(),
+        filesystem.c_str(), free_gib, load_average.c_str());
   }
 
   void print_table() const {
-    std::printf("| n | solver | front / kd | analyze s | factorize s | solve-1 s | solve-5 s | peak RSS 1-RHS MiB | "
-                "peak RSS 5-RHS MiB | factor MiB | scratch read MiB per solve | check vs LAPACK |\n");
+    std::printf(
+        "| n | solver | front / kd | analyze s | factorize s | solve-1 s | solve-5 s | peak RSS 1-RHS MiB | "
+        "peak RSS 5-RHS MiB | factor MiB | scratch read MiB per solve | check vs LAPACK |\n");
     std::printf("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n");
     for (const std::int64_t target : options_.sizes) {
       for (const std::string& solver : options_.solvers) {
@@ -296,43 +322,51 @@ class Driver {
         const ChildRecord* five = find(target, solver, 5);
         const ChildRecord* any = one && one->ok() ? one : five;
         if (any == nullptr) continue;
-        std::string n_text = any->ok() ? dofs_text(static_cast<std::int64_t>(any->number("n"))) : dofs_text(target);
-        double check = std::fmax(one ? one->number("check") : std::nan(""), five ? five->number("check") : std::nan(""));
+        std::string n_text =
+            any->ok() ? dofs_text(static_cast<std::int64_t>(any->number("n"))) : dofs_text(target);
+        double check =
+            std::fmax(one ? one->number("check") : std::nan(""), five ? five->number("check") : std::nan(""));
         std::string check_text;
         if (solver == "lapack") {
-          check_text = "reference; residual " + format("%.1e", std::fmax(one ? one->number("residual") : std::nan(""),
-                                                                         five ? five->number("residual") : std::nan("")));
+          check_text = "reference; residual " +
+                       format("%.1e", std::fmax(one ? one->number("residual") : std::nan(""),
+                                                five ? five->number("residual") : std::nan("")));
         } else if (!has("lapack")) {
           check_text = "no reference";
         } else {
           check_text = format("%.1e", check) + (check <= kAgreement ? " ok" : " FAIL");
         }
         if ((one && !one->ok()) || (five && !five->ok())) check_text += " (a child failed)";
-        std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", n_text.c_str(),
-                    display_name(solver).c_str(), format("%.0f", any->number("front")).c_str(),
-                    seconds_text(any->number("analyze_s")).c_str(), seconds_text(factorize(target, solver)).c_str(),
-                    seconds_text(number(target, solver, 1, "solve_s")).c_str(),
-                    seconds_text(number(target, solver, 5, "solve_s")).c_str(),
-                    format("%.0f", peak_rss(target, solver, 1) / kMiB).c_str(),
-                    format("%.0f", peak_rss(target, solver, 5) / kMiB).c_str(),
-                    format("%.1f", any->number("factor_bytes") / kMiB).c_str(),
-                    solver == "lapack"
-                        ? "–"
-                        : format("%.1f", number(target, solver, 1, "scratch_read_per_solve_bytes") / kMiB).c_str(),
-                    check_text.c_str());
+        std::printf(
+            "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", n_text.c_str(),
+            display_name(solver).c_str(), format("%.0f", any->number("front")).c_str(),
+            seconds_text(any->number("analyze_s")).c_str(), seconds_text(factorize(target, solver)).c_str(),
+            seconds_text(number(target, solver, 1, "solve_s")).c_str(),
+            seconds_text(number(target, solver, 5, "solve_s")).c_str(),
+            format("%.0f", peak_rss(target, solver, 1) / kMiB).c_str(),
+            format("%.0f", peak_rss(target, solver, 5) / kMiB).c_str(),
+            format("%.1f", any->number("factor_bytes") / kMiB).c_str(),
+            solver == "lapack"
+                ? "–"
+                : format("%.1f", number(target, solver, 1, "scratch_read_per_solve_bytes") / kMiB).c_str(),
+            check_text.c_str());
       }
     }
-    std::printf("\nfactorize s: best of the 1-RHS and 5-RHS children, each the best of %d; for LAPACK dpbtrf only "
-                "(assembling the band from the stream is reported below). solve-k s: one solve call with k "
-                "right-hand sides. peak RSS: wait4() ru_maxrss of the child, which holds the solver, the track "
-                "model and 8 n k bytes of right-hand sides. scratch read: bytes read from the scratch file "
-                "during one 1-RHS solve.\n\n",
-                options_.repeats);
+    std::printf(
+        "\nfactorize s: best of the 1-RHS and 5-RHS children, each the best of %d (at least 10 for n <= "
+        "100,000); for LAPACK dpbtrf only "
+        "(assembling the band from the stream is reported below). solve-k s: one solve call with k "
+        "right-hand sides. peak RSS: wait4() ru_maxrss of the child, which holds the solver, the track "
+        "model and 8 n k bytes of right-hand sides. scratch read: bytes read from the scratch file "
+        "during one 1-RHS solve.\n\n",
+        options_.repeats);
   }
 
-  void ratio_row(const std::string& what, std::int64_t n, double measured, const std::string& target, bool met) const {
-    std::printf("| %s | %s | %s | %s | %s |\n", what.c_str(), dofs_text(n).c_str(), format("%.3g", measured).c_str(),
-                target.c_str(), std::isfinite(measured) ? (met ? "yes" : "**no**") : "–");
+  void ratio_row(const std::string& what, std::int64_t n, double measured, const std::string& target,
+                 bool met) const {
+    std::printf("| %s | %s | %s | %s | %s |\n", what.c_str(), dofs_text(n).c_str(),
+                format("%.3g", measured).c_str(), target.c_str(),
+                std::isfinite(measured) ? (met ? "yes" : "**no**") : "–");
   }
 
   void print_ratios() const {
@@ -345,14 +379,22 @@ class Driver {
         ratio_row("frontal in-core solve-1 / dpbtrs (nrhs 1)", n, one, "≤ 1.2", one <= 1.2);
         const double factor = factorize(n, "frontal") / factorize(n, "lapack");
         ratio_row("frontal in-core factorize / dpbtrf", n, factor, "≤ 1.5", factor <= 1.5);
+        // Context, no target: the frontal factorize assembles from the stream as it goes; LAPACK's
+        // band has to be assembled before dpbtrf.
+        const double assemble =
+            std::fmin(number(n, "lapack", 1, "assemble_s"), number(n, "lapack", 5, "assemble_s"));
+        const double with_assembly = factorize(n, "frontal") / (factorize(n, "lapack") + assemble);
+        ratio_row("frontal in-core factorize / (band assembly + dpbtrf)", n, with_assembly, "(no target)",
+                  true);
       }
       if (has("frontal") && has("cholmod")) {
         const double factor = factorize(n, "frontal") / factorize(n, "cholmod");
         ratio_row("frontal in-core factorize / CHOLMOD factorize", n, factor, "< 1", factor < 1.0);
         for (const int rhs : {1, 5}) {
           const double solve = number(n, "frontal", rhs, "solve_s") / number(n, "cholmod", rhs, "solve_s");
-          ratio_row("frontal in-core solve-" + std::to_string(rhs) + " / CHOLMOD solve-" + std::to_string(rhs), n,
-                    solve, "< 1", solve < 1.0);
+          ratio_row(
+              "frontal in-core solve-" + std::to_string(rhs) + " / CHOLMOD solve-" + std::to_string(rhs), n,
+              solve, "< 1", solve < 1.0);
         }
       }
     }
@@ -361,8 +403,9 @@ class Driver {
         if (!has(ooc)) continue;
         for (const int rhs : {1, 5}) {
           const double ratio = number(*n, ooc, rhs, "solve_s") / number(*n, "frontal", rhs, "solve_s");
-          ratio_row(display_name(ooc) + " solve-" + std::to_string(rhs) + " / in-core solve-" + std::to_string(rhs),
-                    *n, ratio, "≤ 1.5", ratio <= 1.5);
+          ratio_row(
+              display_name(ooc) + " solve-" + std::to_string(rhs) + " / in-core solve-" + std::to_string(rhs),
+              *n, ratio, "≤ 1.5", ratio <= 1.5);
         }
       }
     }
@@ -371,24 +414,26 @@ class Driver {
         if (!has(ooc)) continue;
         for (const int rhs : {1, 5}) {
           const double rss = peak_rss(*n, ooc, rhs);
-          const double allowed = static_cast<double>(options_.budget_bytes) + number(*n, ooc, rhs, "rhs_bytes") + 32.0 * kMiB;
+          const double allowed =
+              static_cast<double>(options_.budget_bytes) + number(*n, ooc, rhs, "rhs_bytes") + 32.0 * kMiB;
           ratio_row(display_name(ooc) + " peak RSS (" + std::to_string(rhs) + " RHS) / (budget + RHS " +
                         format("%.0f", number(*n, ooc, rhs, "rhs_bytes") / kMiB) + " MiB + 32 MiB)",
                     *n, rss / allowed, "≤ 1", rss <= allowed);
           if (has("frontal")) {
             const double ratio = rss / peak_rss(*n, "frontal", rhs);
-            ratio_row(display_name(ooc) + " peak RSS / in-core peak RSS (" + std::to_string(rhs) + " RHS)", *n, ratio,
-                      "< 0.25", ratio < 0.25);
+            ratio_row(display_name(ooc) + " peak RSS / in-core peak RSS (" + std::to_string(rhs) + " RHS)",
+                      *n, ratio, "< 0.25", ratio < 0.25);
           }
         }
         const double solve_gain = kMumpsOocSolveSeconds / number(*n, ooc, 1, "solve_s");
-        ratio_row("MUMPS OOC solve 19.4 s / " + display_name(ooc) + " solve-1", *n, solve_gain, "≥ 10", solve_gain >= 10.0);
+        ratio_row("MUMPS OOC solve 19.4 s / " + display_name(ooc) + " solve-1", *n, solve_gain, "≥ 10",
+                  solve_gain >= 10.0);
         const double rss_gain = kMumpsOocPeakRssBytes / peak_rss(*n, ooc, 1);
-        ratio_row("MUMPS OOC peak RSS 3.6 GB / " + display_name(ooc) + " peak RSS (1 RHS)", *n, rss_gain, "≥ 10",
-                  rss_gain >= 10.0);
+        ratio_row("MUMPS OOC peak RSS 3.6 GB / " + display_name(ooc) + " peak RSS (1 RHS)", *n, rss_gain,
+                  "≥ 10", rss_gain >= 10.0);
         const double factor_gain = kMumpsOocFactorizeSeconds / factorize(*n, ooc);
-        ratio_row("MUMPS OOC factorize 25 s / " + display_name(ooc) + " factorize", *n, factor_gain, "(no target)",
-                  true);
+        ratio_row("MUMPS OOC factorize 25 s / " + display_name(ooc) + " factorize", *n, factor_gain,
+                  "(no target)", true);
       }
     }
     std::printf("\n");
@@ -396,20 +441,24 @@ class Driver {
 
   void print_details() const {
     std::printf("<details><summary>Every child process</summary>\n\n");
-    std::printf("| n | solver | RHS | exit | wall s | user s | sys s | ru_maxrss MiB | VmHWM MiB | RSS before solver MiB "
-                "| factorize runs s | solve runs s | other |\n");
+    std::printf(
+        "| n | solver | RHS | exit | wall s | user s | sys s | ru_maxrss MiB | VmHWM MiB | RSS before solver "
+        "MiB "
+        "| factorize runs s | solve runs s | other |\n");
     std::printf("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---|\n");
     for (const auto& [key, record] : records_) {
       auto join = [&](const std::string& name) {
         std::string text;
-        for (const std::string& value : record.all(name)) text += (text.empty() ? "" : ", ") + seconds_text(std::stod(value));
+        for (const std::string& value : record.all(name))
+          text += (text.empty() ? "" : ", ") + seconds_text(std::stod(value));
         return text;
       };
       std::string other;
-      for (const char* name : {"assemble_s", "residual", "cached_after_factorize", "predicted_factor_bytes",
-                               "scratch_written_bytes"}) {
+      for (const char* name : {"load_at_start", "factorize_cpu_s", "solve_cpu_s", "assemble_s", "residual",
+                               "cached_after_factorize", "predicted_factor_bytes", "scratch_written_bytes"}) {
         const auto found = record.values.find(name);
-        if (found != record.values.end()) other += std::string(other.empty() ? "" : "; ") + name + " " + found->second;
+        if (found != record.values.end())
+          other += std::string(other.empty() ? "" : "; ") + name + " " + found->second;
       }
       const auto cached = record.all("cached_before_solve");
       if (!cached.empty()) {
@@ -421,8 +470,8 @@ class Driver {
                   record.process.wall_seconds, record.process.user_seconds, record.process.system_seconds,
                   static_cast<double>(record.process.max_rss_kib) / 1024.0,
                   format("%.0f", record.number("vm_hwm_kib") / 1024.0).c_str(),
-                  format("%.0f", record.number("rss_before_solver_kib") / 1024.0).c_str(), join("factorize_run").c_str(),
-                  join("solve_run").c_str(), other.c_str());
+                  format("%.0f", record.number("rss_before_solver_kib") / 1024.0).c_str(),
+                  join("factorize_run").c_str(), join("solve_run").c_str(), other.c_str());
     }
     std::ifstream load("/proc/loadavg");
     std::string load_average;
@@ -469,8 +518,9 @@ int main_with_exceptions(int argc, char** argv) {
     }
   };
   if (take("help")) {
-    std::printf("usage: solver_bench [--sizes=1e4,1e5,1e6,1e7] [--solvers=lapack,frontal,frontal-ooc,"
-                "frontal-ooc-cold,band,cholmod] [--repeats=3] [--scratch-dir=/tmp] [--budget=32M]\n");
+    std::printf(
+        "usage: solver_bench [--sizes=1e4,1e5,1e6,1e7] [--solvers=lapack,frontal,frontal-ooc,"
+        "frontal-ooc-cold,band,cholmod] [--repeats=3] [--scratch-dir=/tmp] [--budget=32M]\n");
     return 0;
   }
   if (take("child")) {

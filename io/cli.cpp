@@ -37,7 +37,8 @@ std::string version_text() {
 }
 
 std::string general_help() {
-  return std::string("dati: dynamic analysis of train-track interaction (vertical, time domain).\n\n") + kUsage +
+  return std::string("dati: dynamic analysis of train-track interaction (vertical, time domain).\n\n") +
+         kUsage +
          "\nCommands:\n"
          "  run        run the analysis of FILE.ini, or of the embedded default input (the paper's case:\n"
          "             ICE2 on UIC60 at 160 km/h, examples/paper-ice2.ini) when FILE is omitted\n"
@@ -50,7 +51,8 @@ std::string general_help() {
 
 std::string run_help() {
   return std::string("dati run: run one analysis.\n\n") + kUsage +
-         "\nWithout FILE the embedded default input is used (examples/paper-ice2.ini). Any key can be set on the\n"
+         "\nWithout FILE the embedded default input is used (examples/paper-ice2.ini). Any key can be set on "
+         "the\n"
          "command line as --section.key=value; the command line overrides the file.\n"
          "\nOptions:\n"
          "  --print-config   print the effective configuration as a loadable INI and exit without running\n"
@@ -74,8 +76,8 @@ std::vector<std::string> irregularity_sections_in(const std::vector<std::string>
   std::vector<std::string> sections;
   for (const auto& argument : arguments) {
     if (argument.rfind("--irregularity.", 0) != 0) continue;
-    const std::string name = argument.substr(2, argument.find('=') == std::string::npos ? std::string::npos
-                                                                                        : argument.find('=') - 2);
+    const std::string name = argument.substr(
+        2, argument.find('=') == std::string::npos ? std::string::npos : argument.find('=') - 2);
     const auto dot = name.rfind('.');
     const std::string section = name.substr(0, dot);
     if (dot != std::string::npos && section != "irregularity" &&
@@ -112,8 +114,8 @@ RunArguments parse_run_arguments(const std::vector<std::string>& arguments) {
     const std::string value = option.value.empty() ? "" : option.value.front();
     if (option.string_key == "input-file") {
       if (result.input_file) {
-        throw ConfigError("command line: " + value + ": a second input file (the first is " + *result.input_file +
-                          "); expected at most one FILE.ini");
+        throw ConfigError("command line: " + value + ": a second input file (the first is " +
+                          *result.input_file + "); expected at most one FILE.ini");
       }
       result.input_file = value;
     } else if (option.string_key == "help") {
@@ -123,9 +125,11 @@ RunArguments parse_run_arguments(const std::vector<std::string>& arguments) {
     } else if (option.string_key == "quiet") {
       result.quiet = true;
     } else if (option.unregistered && option.string_key.find('.') == std::string::npos) {
-      const std::string shown = option.original_tokens.empty() ? option.string_key : option.original_tokens.front();
-      throw ConfigError("command line: " + shown +
-                        ": unknown option; expected FILE.ini, --print-config, --quiet, --help or --section.key=value");
+      const std::string shown =
+          option.original_tokens.empty() ? option.string_key : option.original_tokens.front();
+      throw ConfigError(
+          "command line: " + shown +
+          ": unknown option; expected FILE.ini, --print-config, --quiet, --help or --section.key=value");
     } else {
       // An input key; unknown ones (unregistered) are refused by build_config with a suggestion.
       result.keys.push_back({option.string_key, value, "command line"});
@@ -169,7 +173,10 @@ class RecordingSink : public solver::ResultSink {
     layout_ = layout;
     target_.begin(layout);
   }
-  void static_field(const solver::TrackField& field) override { target_.static_field(field); }
+  void static_field(const solver::TrackField& field) override {
+    static_peaks_ = io::static_peaks(field, layout_);
+    target_.static_field(field);
+  }
   void step(const solver::StepRecord& record) override {
     target_.step(record);
     ++steps_;
@@ -178,15 +185,17 @@ class RecordingSink : public solver::ResultSink {
   void end(const solver::RunSummary& summary) override { target_.end(summary); }
   const solver::RunLayout& layout() const { return layout_; }
   std::int64_t steps() const { return steps_; }
+  const std::optional<StaticPeaks>& static_peaks() const { return static_peaks_; }
 
  private:
   solver::ResultSink& target_;
   solver::RunLayout layout_;
   std::int64_t steps_ = 0;
+  std::optional<StaticPeaks> static_peaks_;
 };
 
-int execute_run(const model::Config& config, const InputSource& input, const std::vector<std::string>& arguments,
-                bool quiet, std::ostream& out) {
+int execute_run(const model::Config& config, const InputSource& input,
+                const std::vector<std::string>& arguments, bool quiet, std::ostream& out) {
   const auto started = std::chrono::steady_clock::now();
   auto elapsed = [&started] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -216,7 +225,8 @@ int execute_run(const model::Config& config, const InputSource& input, const std
     if (config.analysis.type == model::AnalysisType::Static) {
       report.summary = solver::run_static_analysis(config, *track, *linear_solver, sink);
     } else {
-      report.summary = solver::run_dynamic_analysis(config, *track, *linear_solver, sink, solver::RunControl{});
+      report.summary =
+          solver::run_dynamic_analysis(config, *track, *linear_solver, sink, solver::RunControl{});
     }
     writer.close();
   } catch (const std::exception& e) {
@@ -239,6 +249,7 @@ int execute_run(const model::Config& config, const InputSource& input, const std
     throw;
   }
   report.layout = sink.layout();
+  report.static_peaks = sink.static_peaks();
   report.status = status_word(report.summary.status);
   report.wall_seconds = elapsed();
   report.peak_rss_bytes = peak_rss_bytes();

@@ -85,9 +85,9 @@ struct Range {
 constexpr Range kPositive{0.0, false, kInf, false};
 constexpr Range kNonNegative{0.0, true, kInf, false};
 constexpr Range kAnyReal{};
-constexpr Range kRatio{0.0, true, 1.0, false};           // a damping ratio, [0, 1)
+constexpr Range kRatio{0.0, true, 1.0, false};             // a damping ratio, [0, 1)
 constexpr Range kShearCoefficient{0.0, false, 1.0, true};  // kappa, (0, 1]
-constexpr Range kNewmarkGamma{0.5, true, kInf, false};   // unconditional stability needs gamma >= 1/2
+constexpr Range kNewmarkGamma{0.5, true, kInf, false};     // unconditional stability needs gamma >= 1/2
 
 std::string real_words(const Range& range) {
   const std::string bound = range.describe();
@@ -125,7 +125,8 @@ Codec<Int> integer(std::int64_t minimum) {
             const auto value = read_integer(text);
             if (!value) return "not an integer; expected " + words;
             if (*value < minimum || *value > maximum) {
-              return "out of range; expected " + words + (*value > maximum ? " and <= " + std::to_string(maximum) : "");
+              return "out of range; expected " + words +
+                     (*value > maximum ? " and <= " + std::to_string(maximum) : "");
             }
             out = static_cast<Int>(*value);
             return "";
@@ -192,11 +193,12 @@ Codec<std::vector<double>> real_list(Range range) {
               std::size_t begin = 0;
               while (true) {
                 const std::size_t comma = value.find(',', begin);
-                const std::string_view item =
-                    trim(value.substr(begin, comma == std::string_view::npos ? std::string_view::npos : comma - begin));
+                const std::string_view item = trim(value.substr(
+                    begin, comma == std::string_view::npos ? std::string_view::npos : comma - begin));
                 const auto number = read_real(item);
                 const std::string position = "item " + std::to_string(list.size() + 1);
-                if (!number) return position + " '" + std::string(item) + "' is not a real number; expected " + allowed;
+                if (!number)
+                  return position + " '" + std::string(item) + "' is not a real number; expected " + allowed;
                 if (!range.contains(*number)) return position + " is out of range; expected " + allowed;
                 list.push_back(*number);
                 if (comma == std::string_view::npos) break;
@@ -215,32 +217,44 @@ Codec<std::vector<double>> real_list(Range range) {
 
 Codec<std::optional<double>> real_or_auto() {
   const std::string allowed = "auto | a real number";
-  return {allowed,
-          [allowed](std::string_view text, std::optional<double>& out) -> std::string {
-            if (text == "auto") {
-              out.reset();
-              return "";
-            }
-            const auto value = read_real(text);
-            if (!value) return "not a real number nor auto; expected " + allowed;
-            out = *value;
-            return "";
-          },
-          [](const std::optional<double>& value) { return value ? format_real(*value) : std::string("auto"); }};
+  return {
+      allowed,
+      [allowed](std::string_view text, std::optional<double>& out) -> std::string {
+        if (text == "auto") {
+          out.reset();
+          return "";
+        }
+        const auto value = read_real(text);
+        if (!value) return "not a real number nor auto; expected " + allowed;
+        out = *value;
+        return "";
+      },
+      [](const std::optional<double>& value) { return value ? format_real(*value) : std::string("auto"); }};
 }
 
 /// Bytes: a non-negative integer with an optional K, M or G suffix (powers of 1024).
 Codec<std::uint64_t> bytes() {
-  const std::string allowed = "a non-negative integer with an optional K, M or G suffix (x 1024, 1024^2, 1024^3)";
+  const std::string allowed =
+      "a non-negative integer with an optional K, M or G suffix (x 1024, 1024^2, 1024^3)";
   return {allowed,
           [allowed](std::string_view text, std::uint64_t& out) -> std::string {
             std::uint64_t multiplier = 1;
             if (!text.empty()) {
               switch (text.back()) {
-                case 'K': case 'k': multiplier = std::uint64_t{1} << 10; break;
-                case 'M': case 'm': multiplier = std::uint64_t{1} << 20; break;
-                case 'G': case 'g': multiplier = std::uint64_t{1} << 30; break;
-                default: break;
+                case 'K':
+                case 'k':
+                  multiplier = std::uint64_t{1} << 10;
+                  break;
+                case 'M':
+                case 'm':
+                  multiplier = std::uint64_t{1} << 20;
+                  break;
+                case 'G':
+                case 'g':
+                  multiplier = std::uint64_t{1} << 30;
+                  break;
+                default:
+                  break;
               }
               if (multiplier != 1) text.remove_suffix(1);
             }
@@ -301,14 +315,16 @@ KeySpec key(const char* section, const char* name, const char* unit, Binding<T> 
   spec.allowed = codec.allowed;
   spec.help = help;
   spec.parse = [binding, parse = codec.parse, unit = std::string(unit)](Config& c, std::size_t i,
-                                                                         const std::string& value) {
+                                                                        const std::string& value) {
     T parsed = binding.get_const(c, i);
     std::string refusal = parse(value, parsed);
     if (!refusal.empty()) return unit.empty() ? refusal : refusal + " (" + unit + ")";
     binding.get(c, i) = std::move(parsed);
     return std::string();
   };
-  spec.print = [binding, print = codec.print](const Config& c, std::size_t i) { return print(binding.get_const(c, i)); };
+  spec.print = [binding, print = codec.print](const Config& c, std::size_t i) {
+    return print(binding.get_const(c, i));
+  };
   return spec;
 }
 
@@ -319,25 +335,29 @@ std::vector<KeySpec> make_schema() {
   return {
       key("analysis", "type", "", field(&Config::analysis, &AnalysisParams::type),
           words<AnalysisType>({{"dynamic", AnalysisType::Dynamic}, {"static", AnalysisType::Static}}),
-          "dynamic: the train runs over the track (Newmark); static: its static wheel loads at their start positions"),
+          "dynamic: the train runs over the track (Newmark); static: its static wheel loads at their start "
+          "positions"),
       key("analysis", "start", "", field(&Config::analysis, &AnalysisParams::start),
           words<StartState>({{"static", StartState::Static}, {"rest", StartState::Rest}}),
-          "dynamic runs: start from static equilibrium under the train's weight, or at rest with the load dropped on"),
+          "dynamic runs: start from static equilibrium under the train's weight, or at rest with the load "
+          "dropped on"),
 
       key("track", "sleepers", "", field(&Config::track, &TrackParams::sleepers), integer<std::int64_t>(3),
           "number of supports (sleepers) in the finite track; sleeper i is at x = i * sleeper_spacing"),
-      key("track", "sleeper_spacing", "m", field(&Config::track, &TrackParams::sleeper_spacing), real(kPositive),
-          "distance between consecutive sleepers"),
-      key("track", "elements_per_bay", "", field(&Config::track, &TrackParams::elements_per_bay), integer<int>(1),
-          "rail beam elements between two supports"),
+      key("track", "sleeper_spacing", "m", field(&Config::track, &TrackParams::sleeper_spacing),
+          real(kPositive), "distance between consecutive sleepers"),
+      key("track", "elements_per_bay", "", field(&Config::track, &TrackParams::elements_per_bay),
+          integer<int>(1), "rail beam elements between two supports"),
       key("track", "ends", "", field(&Config::track, &TrackParams::ends),
           words<TrackEnds>({{"semi-infinite", TrackEnds::SemiInfinite},
                             {"clamped", TrackEnds::Clamped},
                             {"free", TrackEnds::Free}}),
-          "boundary of the rail at both ends: semi-infinite boundary elements, clamped (w = theta = 0) or free"),
+          "boundary of the rail at both ends: semi-infinite boundary elements, clamped (w = theta = 0) or "
+          "free"),
 
       key("rail", "beam", "", field(&Config::rail, &RailParams::beam),
-          words<BeamTheory>({{"timoshenko", BeamTheory::Timoshenko}, {"euler-bernoulli", BeamTheory::EulerBernoulli}}),
+          words<BeamTheory>(
+              {{"timoshenko", BeamTheory::Timoshenko}, {"euler-bernoulli", BeamTheory::EulerBernoulli}}),
           "rail beam theory: timoshenko (shear deformation + rotary inertia) or euler-bernoulli"),
       key("rail", "youngs_modulus", "Pa", field(&Config::rail, &RailParams::youngs_modulus), real(kPositive),
           "Young's modulus E of the rail steel"),
@@ -349,8 +369,8 @@ std::vector<KeySpec> make_schema() {
           "second moment of area I of the rail (vertical bending)"),
       key("rail", "shear_coefficient", "", field(&Config::rail, &RailParams::shear_coefficient),
           real(kShearCoefficient), "Timoshenko shear coefficient kappa (shear area = kappa A)"),
-      key("rail", "mass_per_length", "kg/m", field(&Config::rail, &RailParams::mass_per_length), real(kPositive),
-          "rail mass per unit length"),
+      key("rail", "mass_per_length", "kg/m", field(&Config::rail, &RailParams::mass_per_length),
+          real(kPositive), "rail mass per unit length"),
       key("rail", "damping_ratio_1", "", field(&Config::rail, &RailParams::damping_ratio_1), real(kRatio),
           "Rayleigh damping of the rail: modal damping ratio at damping_frequency_1 (paper eq. 2-4)"),
       key("rail", "damping_frequency_1", "Hz", field(&Config::rail, &RailParams::damping_frequency_1),
@@ -367,7 +387,8 @@ std::vector<KeySpec> make_schema() {
 
       key("sleeper", "model", "", field(&Config::sleeper, &SleeperParams::model),
           words<SleeperModel>({{"rigid", SleeperModel::Rigid}, {"beam", SleeperModel::Beam}}),
-          "rigid: lumped sleeper mass; beam: half sleeper as a Timoshenko beam on a visco-elastic foundation"),
+          "rigid: lumped sleeper mass; beam: half sleeper as a Timoshenko beam on a visco-elastic "
+          "foundation"),
       key("sleeper", "mass", "kg", field(&Config::sleeper, &SleeperParams::mass), real(kPositive),
           "sleeper mass per rail seat (half a sleeper)"),
 
@@ -378,61 +399,68 @@ std::vector<KeySpec> make_schema() {
       key("ballast", "damping", "N s/m", field(&Config::ballast, &BallastParams::damping), real(kNonNegative),
           "ballast damping, sleeper to ballast mass, per rail seat"),
       key("ballast", "shear_stiffness", "N/m", field(&Config::ballast, &BallastParams::shear_stiffness),
-          real(kNonNegative), "shear (interlocking) stiffness between neighbouring ballast masses (paper eq. 7)"),
+          real(kNonNegative),
+          "shear (interlocking) stiffness between neighbouring ballast masses (paper eq. 7)"),
       key("ballast", "shear_damping", "N s/m", field(&Config::ballast, &BallastParams::shear_damping),
           real(kNonNegative), "shear damping between neighbouring ballast masses"),
 
-      key("formation", "stiffness", "N/m", field(&Config::formation, &FormationParams::stiffness), real(kPositive),
-          "formation (subgrade) stiffness, ballast mass to ground, per rail seat"),
+      key("formation", "stiffness", "N/m", field(&Config::formation, &FormationParams::stiffness),
+          real(kPositive), "formation (subgrade) stiffness, ballast mass to ground, per rail seat"),
       key("formation", "damping", "N s/m", field(&Config::formation, &FormationParams::damping),
           real(kNonNegative), "formation damping, ballast mass to ground, per rail seat"),
 
       key("vehicle", "model", "", field(&Config::vehicle, &VehicleParams::model),
-          words<VehicleModel>({{"half-car", VehicleModel::HalfCar}, {"moving-force", VehicleModel::MovingForce}}),
+          words<VehicleModel>(
+              {{"half-car", VehicleModel::HalfCar}, {"moving-force", VehicleModel::MovingForce}}),
           "half-car: 10-DOF vehicles of the paper; moving-force: constant wheel loads (validation)"),
-      key("vehicle", "wheel_loads", "N", field(&Config::vehicle, &VehicleParams::wheel_loads), real_list(kPositive),
-          "moving-force only: the load of each wheel on the single rail"),
+      key("vehicle", "wheel_loads", "N", field(&Config::vehicle, &VehicleParams::wheel_loads),
+          real_list(kPositive), "moving-force only: the load of each wheel on the single rail"),
       key("vehicle", "wheel_offsets", "m", field(&Config::vehicle, &VehicleParams::wheel_offsets),
-          real_list(kNonNegative), "moving-force only: distance of each wheel behind the leading wheel, one per load"),
+          real_list(kNonNegative),
+          "moving-force only: distance of each wheel behind the leading wheel, one per load"),
       key("vehicle", "count", "", field(&Config::vehicle, &VehicleParams::count), integer<int>(1),
           "number of half-car vehicles in the train"),
       key("vehicle", "length", "m", field(&Config::vehicle, &VehicleParams::length), real(kPositive),
           "distance between the centres of consecutive vehicles"),
-      key("vehicle", "carbody_mass", "kg", field(&Config::vehicle, &VehicleParams::carbody_mass), real(kPositive),
-          "carbody mass, whole vehicle"),
+      key("vehicle", "carbody_mass", "kg", field(&Config::vehicle, &VehicleParams::carbody_mass),
+          real(kPositive), "carbody mass, whole vehicle"),
       key("vehicle", "carbody_pitch_inertia", "kg m^2",
           field(&Config::vehicle, &VehicleParams::carbody_pitch_inertia), real(kPositive),
           "carbody pitch moment of inertia, whole vehicle"),
       key("vehicle", "bogie_mass", "kg", field(&Config::vehicle, &VehicleParams::bogie_mass), real(kPositive),
           "mass of one bogie frame"),
-      key("vehicle", "bogie_pitch_inertia", "kg m^2", field(&Config::vehicle, &VehicleParams::bogie_pitch_inertia),
-          real(kPositive), "pitch moment of inertia of one bogie frame"),
-      key("vehicle", "wheelset_mass", "kg", field(&Config::vehicle, &VehicleParams::wheelset_mass), real(kPositive),
-          "mass of one wheelset (both wheels)"),
+      key("vehicle", "bogie_pitch_inertia", "kg m^2",
+          field(&Config::vehicle, &VehicleParams::bogie_pitch_inertia), real(kPositive),
+          "pitch moment of inertia of one bogie frame"),
+      key("vehicle", "wheelset_mass", "kg", field(&Config::vehicle, &VehicleParams::wheelset_mass),
+          real(kPositive), "mass of one wheelset (both wheels)"),
       key("vehicle", "primary_stiffness", "N/m", field(&Config::vehicle, &VehicleParams::primary_stiffness),
           real(kPositive), "primary suspension stiffness per wheelset (both sides)"),
       key("vehicle", "primary_damping", "N s/m", field(&Config::vehicle, &VehicleParams::primary_damping),
           real(kNonNegative), "primary suspension damping per wheelset (both sides)"),
-      key("vehicle", "secondary_stiffness", "N/m", field(&Config::vehicle, &VehicleParams::secondary_stiffness),
-          real(kPositive), "secondary suspension stiffness per bogie (both sides)"),
+      key("vehicle", "secondary_stiffness", "N/m",
+          field(&Config::vehicle, &VehicleParams::secondary_stiffness), real(kPositive),
+          "secondary suspension stiffness per bogie (both sides)"),
       key("vehicle", "secondary_damping", "N s/m", field(&Config::vehicle, &VehicleParams::secondary_damping),
           real(kNonNegative), "secondary suspension damping per bogie (both sides)"),
-      key("vehicle", "bogie_spacing", "m", field(&Config::vehicle, &VehicleParams::bogie_spacing), real(kPositive),
-          "distance between the two bogie centres of a vehicle"),
+      key("vehicle", "bogie_spacing", "m", field(&Config::vehicle, &VehicleParams::bogie_spacing),
+          real(kPositive), "distance between the two bogie centres of a vehicle"),
       key("vehicle", "wheelbase", "m", field(&Config::vehicle, &VehicleParams::wheelbase), real(kPositive),
           "distance between the two axles of a bogie"),
       key("vehicle", "speed", "m/s", field(&Config::vehicle, &VehicleParams::speed), real(kNonNegative),
           "train speed, towards +x"),
-      key("vehicle", "start_position", "m", field(&Config::vehicle, &VehicleParams::start_position), real_or_auto(),
+      key("vehicle", "start_position", "m", field(&Config::vehicle, &VehicleParams::start_position),
+          real_or_auto(),
           "x of the leading wheel at t = 0; auto: the last wheel two sleeper spacings into the track"),
 
       key("contact", "model", "", field(&Config::contact, &ContactParams::model),
           words<ContactModel>({{"hertz", ContactModel::Hertz}, {"linear", ContactModel::Linear}}),
           "wheel-rail contact law: hertz f = C_H d^1.5 or linear f = K_H d (both zero when d <= 0)"),
-      key("contact", "hertz_coefficient", "N/m^1.5", field(&Config::contact, &ContactParams::hertz_coefficient),
-          real(kNonNegative), "Hertz coefficient C_H; 0: derived from wheel_radius (Zhai: G = 4.57 R^-0.149 1e-8)"),
-      key("contact", "wheel_radius", "m", field(&Config::contact, &ContactParams::wheel_radius), real(kPositive),
-          "wheel rolling radius"),
+      key("contact", "hertz_coefficient", "N/m^1.5",
+          field(&Config::contact, &ContactParams::hertz_coefficient), real(kNonNegative),
+          "Hertz coefficient C_H; 0: derived from wheel_radius (Zhai: G = 4.57 R^-0.149 1e-8)"),
+      key("contact", "wheel_radius", "m", field(&Config::contact, &ContactParams::wheel_radius),
+          real(kPositive), "wheel rolling radius"),
       key("contact", "linear_stiffness", "N/m", field(&Config::contact, &ContactParams::linear_stiffness),
           real(kPositive), "contact stiffness K_H of the linear contact law"),
 
@@ -445,8 +473,11 @@ std::vector<KeySpec> make_schema() {
           "Newmark gamma; 1/2 (with beta = 1/4: average acceleration, no numerical damping)"),
 
       key("solver", "type", "", field(&Config::solver, &SolverParams::type),
-          words<SolverType>({{"frontal", SolverType::Frontal}, {"band", SolverType::Band}, {"cholmod", SolverType::Cholmod}}),
-          "linear solver: frontal (out-of-core capable), band (in-core variable band) or cholmod (reference)"),
+          words<SolverType>({{"frontal", SolverType::Frontal},
+                             {"band", SolverType::Band},
+                             {"cholmod", SolverType::Cholmod}}),
+          "linear solver: frontal (out-of-core capable), band (in-core variable band) or cholmod "
+          "(reference)"),
       key("solver", "scratch_dir", "", field(&Config::solver, &SolverParams::scratch_dir), text(true),
           "directory of the frontal solver's scratch file; empty: the system temp directory"),
       key("solver", "memory_budget", "bytes", field(&Config::solver, &SolverParams::memory_budget), bytes(),
@@ -541,7 +572,8 @@ std::string unknown_key_reason(const std::string& name) {
   const NameParts parts = split_name(name);
   const bool irregularity_like = parts.section.rfind("irregularity", 0) == 0;
   if (irregularity_like && !irregularity_number(parts.section)) {
-    return "unknown section [" + parts.section + "]; irregularity sections are [irregularity.N], N an integer >= 1";
+    return "unknown section [" + parts.section +
+           "]; irregularity sections are [irregularity.N], N an integer >= 1";
   }
   const std::string instance = irregularity_like ? parts.section : "irregularity.1";
   std::string best;
@@ -561,7 +593,8 @@ std::string unknown_key_reason(const std::string& name) {
   }
   // A one-letter slip first, then the same key in another section, then any close name.
   const std::size_t threshold = 2 + name.size() / 8;
-  std::string reason = section_known || parts.section.empty() ? "unknown key" : "unknown section [" + parts.section + "]";
+  std::string reason =
+      section_known || parts.section.empty() ? "unknown key" : "unknown section [" + parts.section + "]";
   if (best_distance <= 1) return reason + "; did you mean " + best + "?";
   if (!same_key.empty()) return reason + "; did you mean " + same_key + "?";
   if (best_distance <= threshold) return reason + "; did you mean " + best + "?";
@@ -575,7 +608,8 @@ std::string unknown_key_reason(const std::string& name) {
     return reason + "; [" + parts.section + "] has " + keys;
   }
   std::string sections;
-  for (const auto& section : section_order(config_schema())) sections += (sections.empty() ? "" : ", ") + section;
+  for (const auto& section : section_order(config_schema()))
+    sections += (sections.empty() ? "" : ", ") + section;
   return reason + "; the sections are " + sections;
 }
 
@@ -585,10 +619,14 @@ std::string shown(const std::string& value) {
   if (value.empty()) return "\"\"";
   std::string out;
   for (const char c : value) {
-    if (c == '\n') out += "\\n";
-    else if (c == '\r') out += "\\r";
-    else if (c == '\t') out += "\\t";
-    else out += c;
+    if (c == '\n')
+      out += "\\n";
+    else if (c == '\r')
+      out += "\\r";
+    else if (c == '\t')
+      out += "\\t";
+    else
+      out += c;
   }
   return out;
 }
@@ -623,17 +661,19 @@ std::vector<ScannedLine> scan_ini(const InputSource& source) {
     if (line.front() == '[' && line.back() == ']') {
       const std::string section(line.substr(1, line.size() - 2));
       if (section.empty() || section != trim(section) || section.find_first_of(" \t=") != std::string::npos) {
-        throw ConfigError(origin + ": [" + section + "]: malformed section header; expected [name] without blanks");
+        throw ConfigError(origin + ": [" + section +
+                          "]: malformed section header; expected [name] without blanks");
       }
       prefix = section.back() == '.' ? section : section + ".";
       continue;
     }
     const auto equals = line.find('=');
     if (equals == std::string_view::npos) {
-      throw ConfigError(origin + ": " + std::string(line) + ": not an INI line; expected 'key = value' or '[section]'");
+      throw ConfigError(origin + ": " + std::string(line) +
+                        ": not an INI line; expected 'key = value' or '[section]'");
     }
-    lines.push_back({prefix + std::string(trim(line.substr(0, equals))), std::string(trim(line.substr(equals + 1))),
-                     number});
+    lines.push_back({prefix + std::string(trim(line.substr(0, equals))),
+                     std::string(trim(line.substr(equals + 1))), number});
   }
   return lines;
 }
@@ -669,7 +709,8 @@ class Origins {
     return fallback.empty() ? input_name_ : origin(fallback);
   }
   /// Refuses a key: its value as written when it was given, else `value` (the default, printed).
-  [[noreturn]] void refuse(const std::string& name, const std::string& value, const std::string& reason) const {
+  [[noreturn]] void refuse(const std::string& name, const std::string& value,
+                           const std::string& reason) const {
     const auto it = given_.find(name);
     io::refuse(origin(name), name, it == given_.end() ? value : it->second.value, reason);
   }
@@ -683,17 +724,19 @@ void check_cross_keys(const Config& c, const Origins& where) {
   // Newmark: unconditional stability of the average-acceleration family (gamma >= 1/2 is a key rule).
   const double beta_min = 0.25 * (0.5 + c.time.newmark_gamma) * (0.5 + c.time.newmark_gamma);
   if (c.time.newmark_beta < beta_min * (1.0 - 1e-12)) {
-    where.refuse("time.newmark_beta", format_real(c.time.newmark_beta),
-                 "expected >= (1/2 + newmark_gamma)^2 / 4 = " + format_real(beta_min) +
-                     " for unconditional stability (time.newmark_gamma = " + format_real(c.time.newmark_gamma) + ")");
+    where.refuse(
+        "time.newmark_beta", format_real(c.time.newmark_beta),
+        "expected >= (1/2 + newmark_gamma)^2 / 4 = " + format_real(beta_min) +
+            " for unconditional stability (time.newmark_gamma = " + format_real(c.time.newmark_gamma) + ")");
   }
 
   // Rail Rayleigh damping: two distinct frequencies and non-negative coefficients.
   const auto& rail = c.rail;
   if (rail.damping_ratio_1 > 0.0 || rail.damping_ratio_2 > 0.0) {
     if (!(rail.damping_frequency_2 > rail.damping_frequency_1)) {
-      where.refuse("rail.damping_frequency_2", format_real(rail.damping_frequency_2),
-                   "expected > rail.damping_frequency_1 = " + format_real(rail.damping_frequency_1) + " (Hz)");
+      where.refuse(
+          "rail.damping_frequency_2", format_real(rail.damping_frequency_2),
+          "expected > rail.damping_frequency_1 = " + format_real(rail.damping_frequency_1) + " (Hz)");
     }
     const double w1 = rail.damping_frequency_1, w2 = rail.damping_frequency_2;  // the 2 pi cancels in signs
     if (rail.damping_ratio_2 * w2 < rail.damping_ratio_1 * w1) {
@@ -714,11 +757,13 @@ void check_cross_keys(const Config& c, const Origins& where) {
   const auto& v = c.vehicle;
   if (v.model == model::VehicleModel::MovingForce) {
     if (v.wheel_loads.empty()) {
-      where.refuse("vehicle.wheel_loads", "", "empty; vehicle.model = moving-force needs at least one load (N)");
+      where.refuse("vehicle.wheel_loads", "",
+                   "empty; vehicle.model = moving-force needs at least one load (N)");
     }
     if (v.wheel_offsets.size() != v.wheel_loads.size()) {
       where.refuse("vehicle.wheel_offsets", field_text(c, "vehicle.wheel_offsets"),
-                   std::to_string(v.wheel_offsets.size()) + " offsets for " + std::to_string(v.wheel_loads.size()) +
+                   std::to_string(v.wheel_offsets.size()) + " offsets for " +
+                       std::to_string(v.wheel_loads.size()) +
                        " vehicle.wheel_loads; expected one offset (m) per load");
     }
   } else {
@@ -731,8 +776,9 @@ void check_cross_keys(const Config& c, const Origins& where) {
                    "only used with vehicle.model = moving-force; expected empty for half-car");
     }
     if (!(v.wheelbase < v.bogie_spacing)) {
-      where.refuse("vehicle.wheelbase", format_real(v.wheelbase),
-                   "expected < vehicle.bogie_spacing = " + format_real(v.bogie_spacing) + " (m): the bogies overlap");
+      where.refuse(
+          "vehicle.wheelbase", format_real(v.wheelbase),
+          "expected < vehicle.bogie_spacing = " + format_real(v.bogie_spacing) + " (m): the bogies overlap");
     }
     if (v.count > 1 && !(v.length > v.bogie_spacing + v.wheelbase)) {
       where.refuse("vehicle.length", format_real(v.length),
@@ -799,7 +845,8 @@ po::options_description config_options(const std::vector<std::string>& irregular
   for (const auto& spec : config_schema()) {
     if (spec.per_irregularity()) {
       for (const auto& section : irregularity_sections) {
-        options.add_options()((section + "." + spec.key).c_str(), po::value<std::string>(), spec.help.c_str());
+        options.add_options()((section + "." + spec.key).c_str(), po::value<std::string>(),
+                              spec.help.c_str());
       }
     } else {
       options.add_options()(spec.name().c_str(), po::value<std::string>(), spec.help.c_str());
@@ -876,7 +923,8 @@ Config build_config(const std::vector<Assignment>& file, const std::vector<Assig
       const KeySpec* spec = find_key(a.name);
       if (!spec) refuse(a.origin, a.name, a.value, unknown_key_reason(a.name));
       if (const auto [it, inserted] = seen.emplace(a.name, a.origin); !inserted) {
-        refuse(a.origin, a.name, a.value, "given twice; expected each key once (first at " + it->second + ")");
+        refuse(a.origin, a.name, a.value,
+               "given twice; expected each key once (first at " + it->second + ")");
       }
       const std::size_t index = spec->per_irregularity() ? irregularity_index(split_name(a.name).section) : 0;
       if (const std::string reason = spec->parse(config, index, a.value); !reason.empty()) {
@@ -928,8 +976,9 @@ std::string format_keys_help() {
   std::ostringstream out;
   for (const auto& section : section_order(schema)) {
     out << "\n[" << section << "]"
-        << (section == kIrregularitySection ? "  (any number of sections irregularity.1, irregularity.2, ...; none by default)"
-                                            : "")
+        << (section == kIrregularitySection
+                ? "  (any number of sections irregularity.1, irregularity.2, ...; none by default)"
+                : "")
         << '\n';
     for (const auto& spec : schema) {
       if (spec.section != section) continue;
@@ -950,14 +999,17 @@ std::string format_keys_markdown() {
       << "<!-- Generated by `dati --help-markdown` from the schema in io/config.cpp; "
          "tests/io_help_test.cpp keeps this file in sync. Do not edit by hand. -->\n\n"
       << "`dati run [FILE.ini] [--section.key=value ...]` reads one INI file (Boost.Program_options syntax: "
-         "`[section]`, then `key = value`; `#` starts a comment anywhere on a line; values are taken literally, "
+         "`[section]`, then `key = value`; `#` starts a comment anywhere on a line; values are taken "
+         "literally, "
          "without quotes). Every key can also be given on the command line as `--section.key=value`, which "
-         "overrides the file. Without FILE the embedded default input is used (the paper's case, identical to "
+         "overrides the file. Without FILE the embedded default input is used (the paper's case, identical "
+         "to "
          "`examples/paper-ice2.ini`); a key that the input does not set keeps the default listed here.\n\n"
       << "All values are SI (m, kg, s, N, Pa); z is positive downward. Track values (pad, sleeper, ballast, "
          "formation) are per rail seat; vehicle values are for the whole vehicle (the single-rail model "
          "halves them).\n\n"
-      << "Errors (unknown key, malformed or out-of-range value, inconsistent keys, a train that would leave the "
+      << "Errors (unknown key, malformed or out-of-range value, inconsistent keys, a train that would leave "
+         "the "
          "track) end the run before any output file is created, with exit status 2 and one line on stderr: "
          "`<file>:<line>: <section.key> = <value>: <what is allowed>` (`command line` for arguments).\n";
   for (const auto& section : section_order(schema)) {

@@ -66,7 +66,8 @@ const std::vector<KeySpec>& config_schema();
 
 /// The Boost option descriptions of every key (values as strings), with the irregularity keys
 /// instantiated for each of `irregularity_sections` ("irregularity.1", ...).
-boost::program_options::options_description config_options(const std::vector<std::string>& irregularity_sections);
+boost::program_options::options_description config_options(
+    const std::vector<std::string>& irregularity_sections);
 
 /// The assignments of an INI text, in file order, with line numbers, parsed by
 /// Boost.Program_options after a pre-scan (for the line numbers and the checks Boost does not make:

@@ -46,7 +46,8 @@ Handle writable_attribute(hid_t object, const std::string& name, hid_t type, hid
     const bool same_class = H5Tget_class(old_type.get()) == H5Tget_class(type);
     const bool same_size = H5Tis_variable_str(old_type.get()) == H5Tis_variable_str(type) &&
                            (H5Tis_variable_str(type) > 0 || H5Tget_size(old_type.get()) == H5Tget_size(type));
-    const bool same_shape = H5Sget_simple_extent_npoints(old_space.get()) == H5Sget_simple_extent_npoints(space);
+    const bool same_shape =
+        H5Sget_simple_extent_npoints(old_space.get()) == H5Sget_simple_extent_npoints(space);
     if (same_class && same_size && same_shape) return attribute;
     attribute.close();
     check(H5Adelete(object, name.c_str()), "replace attribute " + where(object, name));
@@ -83,14 +84,29 @@ Handle::~Handle() {
   if (id_ >= 0) {
     // Destruction must not throw; a failure to close a file is reported by an explicit close().
     switch (H5Iget_type(id_)) {
-      case H5I_FILE: H5Fclose(id_); break;
-      case H5I_GROUP: H5Gclose(id_); break;
-      case H5I_DATASET: H5Dclose(id_); break;
-      case H5I_DATASPACE: H5Sclose(id_); break;
-      case H5I_DATATYPE: H5Tclose(id_); break;
-      case H5I_ATTR: H5Aclose(id_); break;
-      case H5I_GENPROP_LST: H5Pclose(id_); break;
-      default: break;
+      case H5I_FILE:
+        H5Fclose(id_);
+        break;
+      case H5I_GROUP:
+        H5Gclose(id_);
+        break;
+      case H5I_DATASET:
+        H5Dclose(id_);
+        break;
+      case H5I_DATASPACE:
+        H5Sclose(id_);
+        break;
+      case H5I_DATATYPE:
+        H5Tclose(id_);
+        break;
+      case H5I_ATTR:
+        H5Aclose(id_);
+        break;
+      case H5I_GENPROP_LST:
+        H5Pclose(id_);
+        break;
+      default:
+        break;
     }
   }
 }
@@ -110,14 +126,30 @@ void Handle::close() {
   const hid_t id = std::exchange(id_, H5I_INVALID_HID);
   herr_t status = 0;
   switch (H5Iget_type(id)) {
-    case H5I_FILE: status = H5Fclose(id); break;
-    case H5I_GROUP: status = H5Gclose(id); break;
-    case H5I_DATASET: status = H5Dclose(id); break;
-    case H5I_DATASPACE: status = H5Sclose(id); break;
-    case H5I_DATATYPE: status = H5Tclose(id); break;
-    case H5I_ATTR: status = H5Aclose(id); break;
-    case H5I_GENPROP_LST: status = H5Pclose(id); break;
-    default: status = -1; break;
+    case H5I_FILE:
+      status = H5Fclose(id);
+      break;
+    case H5I_GROUP:
+      status = H5Gclose(id);
+      break;
+    case H5I_DATASET:
+      status = H5Dclose(id);
+      break;
+    case H5I_DATASPACE:
+      status = H5Sclose(id);
+      break;
+    case H5I_DATATYPE:
+      status = H5Tclose(id);
+      break;
+    case H5I_ATTR:
+      status = H5Aclose(id);
+      break;
+    case H5I_GENPROP_LST:
+      status = H5Pclose(id);
+      break;
+    default:
+      status = -1;
+      break;
   }
   check(status, "close an HDF5 object");
 }
@@ -145,10 +177,13 @@ Handle create_file(const std::string& path) {
 
 Handle open_file(const std::string& path, bool writable) {
   silence_library();
-  return Handle(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, H5P_DEFAULT), "open file " + path);
+  return Handle(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, H5P_DEFAULT),
+                "open file " + path);
 }
 
-void flush(hid_t object) { check(H5Fflush(object, H5F_SCOPE_GLOBAL), "flush " + file_name(object)); }
+void flush(hid_t object) {
+  check(H5Fflush(object, H5F_SCOPE_GLOBAL), "flush " + file_name(object));
+}
 
 std::string file_name(hid_t object) {
   const ssize_t size = H5Fget_name(object, nullptr, 0);
@@ -178,7 +213,8 @@ bool exists(hid_t parent, const std::string& path) {
   std::string prefix = path.front() == '/' ? "/" : "";
   while (begin <= path.size()) {
     const std::size_t slash = path.find('/', begin);
-    const std::string component = path.substr(begin, slash == std::string::npos ? std::string::npos : slash - begin);
+    const std::string component =
+        path.substr(begin, slash == std::string::npos ? std::string::npos : slash - begin);
     if (component.empty()) break;
     prefix += component;
     const htri_t found = H5Lexists(parent, prefix.c_str(), H5P_DEFAULT);
@@ -211,8 +247,8 @@ void set_attribute(hid_t object, const std::string& name, double value) {
 }
 
 void set_attribute(hid_t object, const std::string& name, std::int64_t value) {
-  set_numeric_attribute<std::int64_t>(object, name, H5T_NATIVE_INT64, std::span<const std::int64_t>(&value, 1),
-                                      true);
+  set_numeric_attribute<std::int64_t>(object, name, H5T_NATIVE_INT64,
+                                      std::span<const std::int64_t>(&value, 1), true);
 }
 
 void set_attribute(hid_t object, const std::string& name, std::span<const std::int64_t> values) {
@@ -239,7 +275,8 @@ bool has_attribute(hid_t object, const std::string& name) {
 std::string string_attribute(hid_t object, const std::string& name) {
   Handle attribute(H5Aopen(object, name.c_str(), H5P_DEFAULT), "open attribute " + where(object, name));
   Handle stored(H5Aget_type(attribute.get()), "read the type of attribute " + name);
-  if (H5Tget_class(stored.get()) != H5T_STRING) throw IoError("HDF5: attribute " + where(object, name) + " is not a string");
+  if (H5Tget_class(stored.get()) != H5T_STRING)
+    throw IoError("HDF5: attribute " + where(object, name) + " is not a string");
   if (H5Tis_variable_str(stored.get()) > 0) {
     Handle type = string_type();
     char* value = nullptr;
@@ -272,8 +309,9 @@ std::int64_t int_attribute(hid_t object, const std::string& name) {
 void write_text(hid_t parent, const std::string& name, const std::string& text) {
   Handle type = string_type();
   Handle space(H5Screate(H5S_SCALAR), "create a dataspace");
-  Handle dataset(H5Dcreate2(parent, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                 "create dataset " + where(parent, name));
+  Handle dataset(
+      H5Dcreate2(parent, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      "create dataset " + where(parent, name));
   const char* value = text.c_str();
   check(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &value),
         "write dataset " + where(parent, name));
@@ -283,13 +321,15 @@ std::string read_text(hid_t parent, const std::string& name) {
   Handle dataset = open_dataset(parent, name);
   Handle type = string_type();
   char* value = nullptr;
-  check(H5Dread(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &value), "read dataset " + where(parent, name));
+  check(H5Dread(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &value),
+        "read dataset " + where(parent, name));
   std::string text = value ? value : "";
   H5free_memory(value);
   return text;
 }
 
-Handle write_vector(hid_t parent, const std::string& name, std::span<const double> values, const std::string& unit) {
+Handle write_vector(hid_t parent, const std::string& name, std::span<const double> values,
+                    const std::string& unit) {
   const hsize_t count = values.size();
   Handle space(H5Screate_simple(1, &count, nullptr), "create a dataspace");
   Handle plist;
@@ -321,7 +361,8 @@ std::vector<T> read_all(hid_t parent, const std::string& name, hid_t type, std::
   for (const hsize_t d : dims) count *= d;
   std::vector<T> values(count);
   if (count > 0) {
-    check(H5Dread(dataset.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), "read dataset " + where(parent, name));
+    check(H5Dread(dataset.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+          "read dataset " + where(parent, name));
   }
   if (shape) *shape = dims;
   return values;
@@ -338,7 +379,8 @@ std::vector<std::int64_t> read_int64s(hid_t parent, const std::string& name) {
 
 void attach_scale(hid_t scale, const std::string& name, std::span<const hid_t> datasets, unsigned dim) {
   check(H5DSset_scale(scale, name.c_str()), "make " + name + " a dimension scale");
-  for (const hid_t dataset : datasets) check(H5DSattach_scale(dataset, scale, dim), "attach dimension scale " + name);
+  for (const hid_t dataset : datasets)
+    check(H5DSattach_scale(dataset, scale, dim), "attach dimension scale " + name);
 }
 
 AppendableDataset::AppendableDataset(hid_t parent, const std::string& name, Type type, std::size_t width,
@@ -351,8 +393,9 @@ AppendableDataset::AppendableDataset(hid_t parent, const std::string& name, Type
   Handle space(H5Screate_simple(rank, initial.data(), maximum.data()), "create a dataspace for " + name);
   Handle plist = create_filtered_plist(rank, chunk.data());
   const hid_t file_type = type == Type::Double ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT64;
-  dataset_ = Handle(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
-                    "create dataset " + where(parent, name));
+  dataset_ =
+      Handle(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+             "create dataset " + where(parent, name));
 }
 
 void AppendableDataset::append(const void* data, std::size_t rows) {

@@ -81,9 +81,11 @@ std::string read_text(hid_t parent, const std::string& name);
 
 /// A 1-D double dataset written at once (chunked, shuffle + deflate + fletcher32 when not empty),
 /// with a `unit` attribute when unit is not empty. Returns the open dataset.
-Handle write_vector(hid_t parent, const std::string& name, std::span<const double> values, const std::string& unit);
+Handle write_vector(hid_t parent, const std::string& name, std::span<const double> values,
+                    const std::string& unit);
 /// The whole of a 1-D or 2-D double dataset, row-major; `shape` receives its dimensions.
-std::vector<double> read_doubles(hid_t parent, const std::string& name, std::vector<hsize_t>* shape = nullptr);
+std::vector<double> read_doubles(hid_t parent, const std::string& name,
+                                 std::vector<hsize_t>* shape = nullptr);
 std::vector<std::int64_t> read_int64s(hid_t parent, const std::string& name);
 
 /// Makes `scale` a dimension scale named `name` and attaches it to dimension `dim` of each dataset.
@@ -95,7 +97,8 @@ class AppendableDataset {
  public:
   enum class Type { Double, Int64 };
   AppendableDataset() = default;
-  AppendableDataset(hid_t parent, const std::string& name, Type type, std::size_t width, std::size_t chunk_rows);
+  AppendableDataset(hid_t parent, const std::string& name, Type type, std::size_t width,
+                    std::size_t chunk_rows);
 
   /// Appends `rows` rows from `data` (rows * width values, row-major, of the dataset's type).
   void append(const void* data, std::size_t rows);

@@ -49,9 +49,12 @@ struct Observable {
 
 const char* status_word(solver::RunStatus status) {
   switch (status) {
-    case solver::RunStatus::Completed: return "completed";
-    case solver::RunStatus::Interrupted: return "interrupted";
-    case solver::RunStatus::Failed: return "failed";
+    case solver::RunStatus::Completed:
+      return "completed";
+    case solver::RunStatus::Interrupted:
+      return "interrupted";
+    case solver::RunStatus::Failed:
+      return "failed";
   }
   return "failed";
 }
@@ -89,15 +92,17 @@ struct Hdf5ResultWriter::Impl {
     if (observables.empty()) {
       // The first observable owns step and time; the others link to them (H5MD allows shared
       // step/time datasets as hard links).
-      steps = h5::AppendableDataset(observable.group.get(), "step", h5::AppendableDataset::Type::Int64, 1, chunk_steps);
-      times = h5::AppendableDataset(observable.group.get(), "time", h5::AppendableDataset::Type::Double, 1, chunk_steps);
+      steps = h5::AppendableDataset(observable.group.get(), "step", h5::AppendableDataset::Type::Int64, 1,
+                                    chunk_steps);
+      times = h5::AppendableDataset(observable.group.get(), "time", h5::AppendableDataset::Type::Double, 1,
+                                    chunk_steps);
       h5::set_attribute(times.id(), "unit", "s");
     } else {
       h5::hard_link(steps.id(), observable.group.get(), "step");
       h5::hard_link(times.id(), observable.group.get(), "time");
     }
-    observable.value = h5::AppendableDataset(observable.group.get(), "value", h5::AppendableDataset::Type::Double,
-                                             width, chunk_steps);
+    observable.value = h5::AppendableDataset(observable.group.get(), "value",
+                                             h5::AppendableDataset::Type::Double, width, chunk_steps);
     h5::set_attribute(observable.value.id(), "unit", unit);
     observable.buffer.assign(chunk_steps * width, 0.0);
     observables.push_back(std::move(observable));
@@ -144,10 +149,12 @@ struct Hdf5ResultWriter::Impl {
     if (index == kNone) return;
     Observable& observable = observables[index];
     if (values.size() != observable.width) {
-      throw std::logic_error("Hdf5ResultWriter: " + observable.name + " has " + std::to_string(values.size()) +
-                             " values in a step, the layout announced " + std::to_string(observable.width));
+      throw std::logic_error("Hdf5ResultWriter: " + observable.name + " has " +
+                             std::to_string(values.size()) + " values in a step, the layout announced " +
+                             std::to_string(observable.width));
     }
-    std::copy(values.begin(), values.end(), observable.buffer.begin() + static_cast<std::ptrdiff_t>(buffered * observable.width));
+    std::copy(values.begin(), values.end(),
+              observable.buffer.begin() + static_cast<std::ptrdiff_t>(buffered * observable.width));
   }
 
   void copy_value(std::size_t index, double value) { observables[index].buffer[buffered] = value; }
@@ -210,7 +217,8 @@ struct Hdf5ResultWriter::Impl {
   }
 
   h5::Handle exists_or_create(const std::string& name) {
-    return h5::exists(file.get(), name) ? h5::open_group(file.get(), name) : h5::create_group(file.get(), name);
+    return h5::exists(file.get(), name) ? h5::open_group(file.get(), name)
+                                        : h5::create_group(file.get(), name);
   }
 };
 
@@ -361,8 +369,12 @@ void Hdf5ResultWriter::close() {
   m.file.close();
 }
 
-const std::string& Hdf5ResultWriter::path() const { return impl_->path; }
+const std::string& Hdf5ResultWriter::path() const {
+  return impl_->path;
+}
 
-std::int64_t Hdf5ResultWriter::steps_written() const { return impl_->written; }
+std::int64_t Hdf5ResultWriter::steps_written() const {
+  return impl_->written;
+}
 
 }  // namespace dati::io

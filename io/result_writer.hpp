@@ -40,7 +40,8 @@ class Hdf5ResultWriter : public solver::ResultSink {
  public:
   /// Creates (truncates) the file and writes /h5md, /provenance, /input and /run (status
   /// "running"). Throws IoError.
-  Hdf5ResultWriter(const std::string& path, const ResultProvenance& provenance, std::int64_t chunk_steps = 1024);
+  Hdf5ResultWriter(const std::string& path, const ResultProvenance& provenance,
+                   std::int64_t chunk_steps = 1024);
   ~Hdf5ResultWriter() override;
   Hdf5ResultWriter(const Hdf5ResultWriter&) = delete;
   Hdf5ResultWriter& operator=(const Hdf5ResultWriter&) = delete;

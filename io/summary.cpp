@@ -2,6 +2,7 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -16,9 +17,12 @@ namespace {
 
 const char* solver_word(model::SolverType type) {
   switch (type) {
-    case model::SolverType::Frontal: return "frontal";
-    case model::SolverType::Band: return "band";
-    case model::SolverType::Cholmod: return "cholmod";
+    case model::SolverType::Frontal:
+      return "frontal";
+    case model::SolverType::Band:
+      return "band";
+    case model::SolverType::Cholmod:
+      return "cholmod";
   }
   return "?";
 }
@@ -39,6 +43,19 @@ std::string pad_right(const std::string& text, std::size_t width) {
 
 }  // namespace
 
+StaticPeaks static_peaks(const solver::TrackField& field, const solver::RunLayout& layout) {
+  auto peak = [](const std::vector<double>& values, const std::vector<double>& x) {
+    FieldPeak result;
+    if (values.empty() || values.size() != x.size()) return result;
+    const auto largest = std::max_element(values.begin(), values.end());
+    result.value = *largest;
+    result.x = x[static_cast<std::size_t>(largest - values.begin())];
+    return result;
+  };
+  return {peak(field.rail, layout.rail_node_x), peak(field.sleeper, layout.sleeper_x),
+          peak(field.ballast, layout.sleeper_x)};
+}
+
 std::uint64_t peak_rss_bytes() {
   rusage usage{};
   if (getrusage(RUSAGE_SELF, &usage) != 0) return 0;
@@ -55,7 +72,8 @@ nlohmann::json summary_json(const model::Config& config, const RunReport& report
                                    {"velocity_m_s", s.maxima.probe[p].velocity},
                                    {"acceleration_m_s2", s.maxima.probe[p].acceleration}};
   }
-  max["wheel_rail_force_N"] = {{"max", s.maxima.wheel_rail_force_max}, {"min", s.maxima.wheel_rail_force_min}};
+  max["wheel_rail_force_N"] = {{"max", s.maxima.wheel_rail_force_max},
+                               {"min", s.maxima.wheel_rail_force_min}};
   max["rail_sleeper_force_N"] = s.maxima.rail_sleeper_force;
   max["sleeper_ballast_force_N"] = s.maxima.sleeper_ballast_force;
 
@@ -87,6 +105,12 @@ nlohmann::json summary_json(const model::Config& config, const RunReport& report
       {"dati_version", kVersion},
       {"git_commit", kGitCommit},
   };
+  if (report.static_peaks) {
+    const StaticPeaks& p = *report.static_peaks;
+    summary["static_field"] = {{"rail_max_m", p.rail.value},       {"rail_max_x_m", p.rail.x},
+                               {"sleeper_max_m", p.sleeper.value}, {"sleeper_max_x_m", p.sleeper.x},
+                               {"ballast_max_m", p.ballast.value}, {"ballast_max_x_m", p.ballast.x}};
+  }
   if (!report.error.empty()) summary["error"] = report.error;
   return summary;
 }
@@ -102,23 +126,28 @@ void write_summary(const std::string& path, const nlohmann::json& summary) {
 std::string format_maxima_table(const RunReport& report) {
   const auto& m = report.summary.maxima;
   constexpr double kMm = 1e3, kCmPerS = 1e2, kKn = 1e-3;
-  constexpr std::size_t kLabel = 30, kColumn = 17;
+  constexpr std::size_t kLabel = 32, kColumn = 16;
   const char* headers[solver::kProbeCount] = {"Rail (mid-span)", "Rail (support)", "Sleeper", "Ballast"};
   std::string text = "Maximum responses (" + report.status + ", " +
                      (report.layout.analysis == model::AnalysisType::Static ? "static" : "dynamic") +
-                     " analysis, " + report.summary.solver.name + " solver, " + std::to_string(report.layout.dofs) +
-                     " DOFs, " + std::to_string(report.summary.steps) + " steps)\n";
+                     " analysis, " + report.summary.solver.name + " solver, " +
+                     std::to_string(report.layout.dofs) + " DOFs, " + std::to_string(report.summary.steps) +
+                     " steps)\n";
   text += pad_right("", kLabel);
   for (const char* header : headers) text += pad_left(header, kColumn);
   text += '\n';
   auto probe_row = [&](const char* label, auto value_of, double scale, int decimals) {
     std::string row = pad_right(label, kLabel);
-    for (int p = 0; p < solver::kProbeCount; ++p) row += pad_left(fixed(value_of(m.probe[p]) * scale, decimals), kColumn);
+    for (int p = 0; p < solver::kProbeCount; ++p)
+      row += pad_left(fixed(value_of(m.probe[p]) * scale, decimals), kColumn);
     text += row + '\n';
   };
-  probe_row("Displacement (mm)", [](const solver::ProbeValue& v) { return v.displacement; }, kMm, 3);
-  probe_row("Velocity (cm/s)", [](const solver::ProbeValue& v) { return v.velocity; }, kCmPerS, 2);
-  probe_row("Acceleration (g)", [](const solver::ProbeValue& v) { return v.acceleration; }, 1.0 / kGravity, 2);
+  probe_row(
+      "Displacement (mm)", [](const solver::ProbeValue& v) { return v.displacement; }, kMm, 3);
+  probe_row(
+      "Velocity (cm/s)", [](const solver::ProbeValue& v) { return v.velocity; }, kCmPerS, 2);
+  probe_row(
+      "Acceleration (g)", [](const solver::ProbeValue& v) { return v.acceleration; }, 1.0 / kGravity, 2);
   auto force_row = [&](const char* label, double newtons) {
     text += pad_right(label, kLabel) + pad_left(fixed(newtons * kKn, 2), kColumn) + '\n';
   };
@@ -127,6 +156,16 @@ std::string format_maxima_table(const RunReport& report) {
   force_row("Rail-sleeper force (kN)", m.rail_sleeper_force);
   force_row("Sleeper-ballast force (kN)", m.sleeper_ballast_force);
   force_row("Static wheel load (kN)", report.layout.static_wheel_load);
+  if (report.static_peaks) {
+    // The probes sit in the middle of the track, the train at its start position: the peaks of the
+    // deflected track show the deflection under the wheels.
+    const StaticPeaks& p = *report.static_peaks;
+    auto at = [](const FieldPeak& peak) {
+      return fixed(peak.value * kMm, 3) + " at x = " + fixed(peak.x, 3) + " m";
+    };
+    text += pad_right("Largest static deflection (mm)", kLabel) + "rail " + at(p.rail) + ", sleeper " +
+            at(p.sleeper) + ", ballast " + at(p.ballast) + '\n';
+  }
   return text;
 }
 

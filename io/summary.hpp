@@ -3,6 +3,7 @@
 // table printed to stdout, in the paper's units and laid out like its Table 2.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -11,6 +12,18 @@
 #include "solver/results.hpp"
 
 namespace dati::io {
+
+/// The largest (most downward, z > 0) value of a deflection field and where it is.
+struct FieldPeak {
+  double value = 0.0;  ///< m
+  double x = 0.0;      ///< m
+};
+/// The peaks of a static run's deflected track.
+struct StaticPeaks {
+  FieldPeak rail, sleeper, ballast;
+};
+/// Peaks of `field` at the coordinates of `layout` (rail nodes, sleepers).
+StaticPeaks static_peaks(const solver::TrackField& field, const solver::RunLayout& layout);
 
 /// What a run produced, as the command line saw it. SI units.
 struct RunReport {
@@ -22,6 +35,7 @@ struct RunReport {
   std::uint64_t peak_rss_bytes = 0;
   std::string input_name;
   std::string output_file;
+  std::optional<StaticPeaks> static_peaks;  ///< static runs: the deflected track's peaks
 };
 
 /// Peak resident set size of this process so far, bytes: getrusage(RUSAGE_SELF).ru_maxrss * 1024
@@ -30,7 +44,7 @@ std::uint64_t peak_rss_bytes();
 
 /// The summary: the required keys of shared/INPUT.md (status, analysis, dofs, steps, solver,
 /// static_wheel_load_N, max{...}, run{...}) and a few more (vehicle_dofs, wheels, time_step_s,
-/// input, output_file, dati_version, git_commit, error).
+/// input, output_file, dati_version, git_commit, error; static_field{...} for static runs).
 nlohmann::json summary_json(const model::Config& config, const RunReport& report);
 
 /// Writes the summary, pretty-printed, to `path`. Throws IoError naming the path.

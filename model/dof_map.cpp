@@ -3,6 +3,7 @@
 #include <cassert>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace dati::model {
 
@@ -24,6 +25,16 @@ DofMap::DofMap(std::int64_t sleepers, int elements_per_bay, int sleeper_dofs)
   const DofIndex support_dofs = 2 + sleeper_dofs + 1;
   stride_ = support_dofs + 2 * static_cast<DofIndex>(elements_per_bay - 1);
   size_ = (sleepers - 1) * stride_ + support_dofs;
+}
+
+DofMap::DofMap(std::int64_t sleepers, int elements_per_bay, int sleeper_dofs,
+               std::vector<std::string> sleeper_dof_names)
+    : DofMap(sleepers, elements_per_bay, sleeper_dofs) {
+  if (static_cast<int>(sleeper_dof_names.size()) != sleeper_dofs) {
+    throw std::invalid_argument("DofMap: " + std::to_string(sleeper_dof_names.size()) +
+                                " sleeper DOF names for " + std::to_string(sleeper_dofs) + " sleeper DOFs");
+  }
+  sleeper_dof_names_ = std::move(sleeper_dof_names);
 }
 
 DofIndex DofMap::rail_deflection(std::int64_t node) const {
@@ -51,7 +62,11 @@ std::string DofMap::describe(DofIndex dof, double sleeper_spacing) const {
     rail(rail_node_of_sleeper(support), offset == 1);
   } else if (offset < 2 + sleeper_dofs_) {
     text << "sleeper " << support;
-    if (sleeper_dofs_ > 1) text << " DOF " << (offset - 2);
+    if (!sleeper_dof_names_.empty()) {
+      text << ' ' << sleeper_dof_names_[static_cast<std::size_t>(offset - 2)];
+    } else if (sleeper_dofs_ > 1) {
+      text << " DOF " << (offset - 2);
+    }
   } else if (offset == 2 + sleeper_dofs_) {
     text << "ballast " << support;
   } else {

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "model/conventions.hpp"
 
@@ -21,6 +22,11 @@ class DofMap {
  public:
   /// sleepers >= 2, elements_per_bay >= 1, sleeper_dofs >= 1 (1 for a rigid sleeper).
   DofMap(std::int64_t sleepers, int elements_per_bay, int sleeper_dofs = 1);
+  /// The same with a name for each of the sleeper's DOFs (size sleeper_dofs), which describe()
+  /// appends to "sleeper i " (e.g. "sleeper 7 rail seat deflection (y = 0.5 m)"); throws
+  /// std::invalid_argument when the sizes differ.
+  DofMap(std::int64_t sleepers, int elements_per_bay, int sleeper_dofs,
+         std::vector<std::string> sleeper_dof_names);
 
   DofIndex size() const { return size_; }
   std::int64_t sleepers() const { return sleepers_; }
@@ -31,9 +37,11 @@ class DofMap {
 
   DofIndex rail_deflection(std::int64_t node) const;
   DofIndex rail_rotation(std::int64_t node) const { return rail_deflection(node) + 1; }
-  /// The sleeper DOF under the rail seat of sleeper i (rigid sleeper: its only DOF).
+  /// The sleeper DOF under the rail seat of sleeper i (rigid sleeper: its only DOF; flexible
+  /// sleeper: the rail seat's deflection, where the pad connects, which is sleeper_dof(i, 0)).
   DofIndex sleeper(std::int64_t i) const { return support_first(i) + 2; }
-  /// k-th DOF of sleeper i (0 <= k < sleeper_dofs), for the flexible sleeper.
+  /// k-th DOF of sleeper i (0 <= k < sleeper_dofs), for the flexible sleeper (model/sleeper_beam.hpp
+  /// gives the layout: k = 0 the rail seat, then node by node from the sleeper end).
   DofIndex sleeper_dof(std::int64_t i, int k) const { return support_first(i) + 2 + k; }
   DofIndex ballast(std::int64_t i) const { return support_first(i) + 2 + sleeper_dofs_; }
 
@@ -48,6 +56,7 @@ class DofMap {
   int sleeper_dofs_;
   DofIndex stride_;  ///< DOFs per support plus its bay
   DofIndex size_;
+  std::vector<std::string> sleeper_dof_names_;  ///< empty: "sleeper i" / "sleeper i DOF k"
 };
 
 }  // namespace dati::model

@@ -71,7 +71,8 @@ void check_compact_shape(const IrregularityParams& params) {
     throw std::invalid_argument(message.str());
   };
   if (!std::isfinite(params.start)) fail("start", params.start, "must be finite (m)");
-  if (!(params.length > 0.0) || !std::isfinite(params.length)) fail("length", params.length, "must be > 0 (m)");
+  if (!(params.length > 0.0) || !std::isfinite(params.length))
+    fail("length", params.length, "must be > 0 (m)");
   if (!std::isfinite(params.depth)) fail("depth", params.depth, "must be finite (m; > 0 is a dip)");
 }
 

@@ -47,9 +47,39 @@ struct PadParams {
 };
 
 enum class SleeperModel { Rigid, Beam };
+/// [sleeper]. model = rigid: one lumped mass under the rail seat (`mass`); the fields below are not
+/// read. model = beam: the half sleeper (sleeper end at y = 0 to the track centre at y = length) as
+/// Timoshenko beam elements on a visco-elastic (Winkler) foundation that connects it to the ballast
+/// mass (model/sleeper_beam.hpp, docs/model.md "Flexible sleeper"); `mass` is not read. Defaults: a
+/// B70-like prestressed concrete monoblock sleeper (2.6 m long, 214 mm high under the rail seat,
+/// 175 mm at the centre; docs/model.md gives the sources and the reasoning for every number).
 struct SleeperParams {
   SleeperModel model = SleeperModel::Rigid;
   double mass = 320.0;  ///< kg per rail seat (half sleeper)
+
+  // model = beam only. Lengths in m along the sleeper from its end.
+  double length = 1.3;                   ///< m, half sleeper (end to centre), > 0
+  double rail_seat = 0.5;                ///< m from the sleeper end, in [0, length - centre_length]
+  int elements = 3;                      ///< beam elements, >= the mesh's segments (2 or 3), <= 200
+  double youngs_modulus = 38e9;          ///< Pa, > 0
+  double shear_modulus = 15.8e9;         ///< Pa, > 0 (E / 2(1 + nu), nu = 0.2)
+  double shear_coefficient = 5.0 / 6.0;  ///< kappa of the (rectangular) section, > 0
+  double density = 2500.0;               ///< kg/m^3, >= 0
+  double height = 0.214;                 ///< m, section height outside the centre part, > 0
+  double width = 0.23;                   ///< m, mean section width outside the centre part, > 0
+  double centre_length = 0.35;           ///< m, centre part (from the centre), in [0, length - rail_seat]
+  double centre_height = 0.175;          ///< m, section height in the centre part, > 0
+  double centre_width = 0.20;            ///< m, mean section width in the centre part, > 0
+  /// Per-element section heights and widths (m, > 0), end to centre, each list empty or of size
+  /// `elements`; a non-empty list replaces height / centre_height (width / centre_width).
+  std::vector<double> heights, widths;
+  /// Foundation modulus under the sleeper outside the centre part, N/m^2 (>= 0); empty = the
+  /// value that makes the whole foundation equal ballast.stiffness:
+  /// ballast.stiffness / (length - centre_length + centre_factor * centre_length).
+  std::optional<double> foundation_stiffness;
+  /// Foundation damping per length, N s/m^2 (>= 0); empty = from ballast.damping likewise.
+  std::optional<double> foundation_damping;
+  double centre_factor = 1.0;  ///< foundation stiffness and damping factor under the centre part, >= 0
 };
 
 struct BallastParams {
@@ -106,6 +136,24 @@ struct IrregularityParams {
   double depth = 2e-3;        ///< m
 };
 
+/// One [defect.N] section: a track defect at one sleeper (`sleeper`) or at every sleeper with
+/// start <= x_i <= end (m), or, for a rail joint, at the rail node nearest `x` (or over `sleeper`).
+/// Each type reads its own values; the others keep their (neutral) defaults. Several defects on one
+/// support multiply their factors (model/track_defects.hpp, docs/model.md "Track defects").
+enum class TrackDefectType { HangingSleeper, Fastening, Ballast, Formation, RailJoint };
+struct TrackDefectParams {
+  std::string name;  ///< the section name, e.g. "defect.1", for error messages
+  TrackDefectType type = TrackDefectType::Fastening;
+  std::optional<std::int64_t> sleeper;  ///< sleeper index, 0 <= sleeper < track.sleepers
+  std::optional<double> start;          ///< m, with `end`: every sleeper with start <= x_i <= end
+  std::optional<double> end;            ///< m, >= start; the range must contain a sleeper
+  std::optional<double> x;              ///< m, rail-joint: the rail node nearest x, in [0, track length]
+  double stiffness_factor = 1.0;        ///< fastening (pad), ballast, formation: stiffness factor, >= 0
+  double damping_factor = 1.0;          ///< fastening (pad), ballast, formation: damping factor, >= 0
+  double bending_factor = 1.0;  ///< rail-joint: EI factor of the two rail elements at the node, (0, 1]
+  double gap = 0.0;             ///< hanging-sleeper: m, >= 0; the ballast link acts once z_s - z_b >= gap
+};
+
 struct TimeParams {
   double step = 1e-4;      ///< s
   double duration = 0.0;   ///< s; 0 = until the last wheel is two spacings past the middle sleeper
@@ -138,6 +186,7 @@ struct Config {
   VehicleParams vehicle;
   ContactParams contact;
   std::vector<IrregularityParams> irregularities;
+  std::vector<TrackDefectParams> defects;  ///< [defect.N] sections; none by default
   TimeParams time;
   SolverParams solver;
   OutputParams output;

@@ -39,8 +39,8 @@ RampShape parse_ramp_shape(const std::string& word, const std::string& name);
 /// Requires finite start, length > 0, 0 < total_angle < pi (a dip: r >= 0 everywhere).
 class DippedJointIrregularity final : public Irregularity {
  public:
-  DippedJointIrregularity(double start, double length, double total_angle, RampShape shape = RampShape::Linear,
-                          const std::string& name = "dipped-joint");
+  DippedJointIrregularity(double start, double length, double total_angle,
+                          RampShape shape = RampShape::Linear, const std::string& name = "dipped-joint");
   double elevation(double x) const override;
   std::optional<double> slope(double x) const override;
   double support_begin() const override { return start_; }
@@ -98,7 +98,8 @@ class RailJointStepIrregularity final : public Irregularity {
 class CorrugationIrregularity final : public Irregularity {
  public:
   CorrugationIrregularity(double start, std::optional<double> end, double wavelength, double amplitude,
-                          std::optional<double> taper = std::nullopt, const std::string& name = "corrugation");
+                          std::optional<double> taper = std::nullopt,
+                          const std::string& name = "corrugation");
   double elevation(double x) const override;
   std::optional<double> slope(double x) const override;
   double support_begin() const override { return start_; }
@@ -137,7 +138,8 @@ class TabulatedIrregularity final : public Irregularity {
 namespace detail {
 /// Shared by the irregularity and wheel-defect constructors: throws std::invalid_argument
 /// "<name>.<key> = <value>: <allowed>" with the value in shortest round-trip form.
-[[noreturn]] void throw_bad_value(const std::string& name, const char* key, double value, const std::string& allowed);
+[[noreturn]] void throw_bad_value(const std::string& name, const char* key, double value,
+                                  const std::string& allowed);
 [[noreturn]] void throw_bad_word(const std::string& name, const char* key, const std::string& value,
                                  const std::vector<std::string>& allowed);
 /// The value as the shortest text that reads back to the same double ("0.6", "1e-05", "inf").

@@ -26,9 +26,6 @@ void require_non_negative(const char* key, double value) {
 /// against a Config built in code). Returns its argument so that it can run before the members'
 /// initialisation.
 const Config& validated(const Config& config) {
-  if (config.sleeper.model == SleeperModel::Beam) {
-    throw std::invalid_argument("sleeper.model = beam is not implemented yet");
-  }
   require(config.track.sleepers >= 2, "track.sleepers", static_cast<double>(config.track.sleepers),
           "must be at least 2");
   require(config.track.elements_per_bay >= 1, "track.elements_per_bay", config.track.elements_per_bay,
@@ -111,22 +108,68 @@ ElementMatrices ballast_shear_element(const BallastParams& ballast) {
   return e;
 }
 
+namespace {
+
+std::optional<SleeperBeamMesh> sleeper_mesh_of(const Config& config) {
+  if (config.sleeper.model != SleeperModel::Beam) return std::nullopt;
+  for (std::size_t index = 0; index < config.defects.size(); ++index) {
+    const TrackDefectParams& d = config.defects[index];
+    if (d.type == TrackDefectType::HangingSleeper) {
+      const std::string section = d.name.empty() ? "defect." + std::to_string(index + 1) : d.name;
+      throw std::invalid_argument(section +
+                                  ".type = hanging-sleeper: not available with sleeper.model = beam (the "
+                                  "beam's foundation is distributed; use sleeper.model = rigid)");
+    }
+  }
+  return sleeper_beam_mesh(config.sleeper, config.ballast);
+}
+
+DofMap dof_map_of(const Config& config, const std::optional<SleeperBeamMesh>& mesh,
+                  const SleeperBeamLayout& layout) {
+  if (!mesh) return DofMap(config.track.sleepers, config.track.elements_per_bay, 1);
+  return DofMap(config.track.sleepers, config.track.elements_per_bay, layout.dofs,
+                sleeper_dof_names(*mesh, layout));
+}
+
+bool same_matrices(const ElementMatrices& a, const ElementMatrices& b) {
+  return a.kind == b.kind && a.size == b.size && a.stiffness == b.stiffness && a.damping == b.damping &&
+         a.mass == b.mass;
+}
+
+bool same_modification(const SupportModification& a, const SupportModification& b) {
+  return a.pad_stiffness_factor == b.pad_stiffness_factor && a.pad_damping_factor == b.pad_damping_factor &&
+         a.ballast_stiffness_factor == b.ballast_stiffness_factor &&
+         a.ballast_damping_factor == b.ballast_damping_factor &&
+         a.formation_stiffness_factor == b.formation_stiffness_factor &&
+         a.formation_damping_factor == b.formation_damping_factor && a.gap == b.gap;
+}
+
+}  // namespace
+
 Track::Track(const Config& config)
-    : dofs_(validated(config).track.sleepers, config.track.elements_per_bay, 1),
+    : config_(validated(config)),
+      sleeper_mesh_(sleeper_mesh_of(config)),
+      sleeper_layout_(sleeper_mesh_ ? sleeper_beam_layout(*sleeper_mesh_) : SleeperBeamLayout{}),
+      dofs_(dof_map_of(config, sleeper_mesh_, sleeper_layout_)),
       spacing_(config.track.sleeper_spacing),
-      config_(config),
       rail_(model::rail_section(config.rail)),
       rayleigh_(rayleigh_from_ratios(config.rail.damping_ratio_1, config.rail.damping_frequency_1,
-                                     config.rail.damping_ratio_2, config.rail.damping_frequency_2)) {
-  auto add = [this](const ElementMatrices& e) {
-    prototypes_.push_back(e);
-    return static_cast<std::int32_t>(prototypes_.size() - 1);
-  };
+                                     config.rail.damping_ratio_2, config.rail.damping_frequency_2)),
+      defects_(resolve_track_defects(config.defects, config.track.sleepers, config.track.sleeper_spacing,
+                                     config.track.elements_per_bay)) {
   const ElementMatrices rail = beam_element(rail_, element_length(), rayleigh_.alpha, rayleigh_.beta);
-  rail_prototype_ = add(rail);
-  support_prototype_ = add(support_element(config.pad, config.sleeper, config.ballast, config.formation));
+  rail_prototype_ = add_prototype(rail);
+  if (sleeper_mesh_) {
+    for (int e = 0; e < sleeper_mesh_->elements(); ++e) {
+      const auto node = static_cast<std::size_t>(e);
+      sleeper_element_dofs_.push_back({sleeper_layout_.deflection[node], sleeper_layout_.rotation[node],
+                                       sleeper_layout_.deflection[node + 1],
+                                       sleeper_layout_.rotation[node + 1]});
+    }
+  }
+  variants_.push_back(make_variant(SupportModification{}));
   if (config.ballast.shear_stiffness > 0.0 || config.ballast.shear_damping > 0.0) {
-    shear_prototype_ = add(ballast_shear_element(config.ballast));
+    shear_prototype_ = add_prototype(ballast_shear_element(config.ballast));
   }
   switch (config.track.ends) {
     case TrackEnds::SemiInfinite: {
@@ -138,8 +181,8 @@ Track::Track(const Config& config)
                 << ", formation.stiffness = " << config.formation.stiffness << " N/m give none";
         throw std::invalid_argument(message.str());
       }
-      end_prototypes_[0] = add(semi_infinite_end(beam, EndSide::Left));
-      end_prototypes_[1] = add(semi_infinite_end(beam, EndSide::Right));
+      end_prototypes_[0] = add_prototype(semi_infinite_end(beam, EndSide::Left));
+      end_prototypes_[1] = add_prototype(semi_infinite_end(beam, EndSide::Right));
       break;
     }
     case TrackEnds::Clamped: {
@@ -147,17 +190,158 @@ Track::Track(const Config& config)
       // each DOF type (12 EI / (L^3 (1+Phi)) for w, (4+Phi) EI / (L (1+Phi)) for theta).
       const double w_penalty = kClampPenaltyFactor * std::max(rail.K(0, 0), rail.K(2, 2));
       const double theta_penalty = kClampPenaltyFactor * std::max(rail.K(1, 1), rail.K(3, 3));
-      end_prototypes_[0] = end_prototypes_[1] = add(clamped_end(w_penalty, theta_penalty));
+      end_prototypes_[0] = end_prototypes_[1] = add_prototype(clamped_end(w_penalty, theta_penalty));
       break;
     }
     case TrackEnds::Free:
       break;
   }
+
+  // Defects: one variant per distinct modification, one prototype per distinct element.
+  for (const auto& [sleeper, modification] : defects_.supports) {
+    std::int32_t id = -1;
+    for (std::size_t v = 0; v < variants_.size(); ++v) {
+      if (same_modification(variants_[v].modification, modification)) id = static_cast<std::int32_t>(v);
+    }
+    if (id < 0) {
+      SupportVariant variant = make_variant(modification);
+      // What the modified support must still hold (the intact one is the user's configuration): the
+      // sleeper needs its pad or its ballast link, the ballast mass its link, formation or shear.
+      const double link = variant.gap ? 0.0 : variant.ballast_stiffness;
+      const double formation = config.formation.stiffness * modification.formation_stiffness_factor;
+      if (!(variant.pad_stiffness > 0.0 || link > 0.0) ||
+          !(link > 0.0 || formation > 0.0 || config.ballast.shear_stiffness > 0.0)) {
+        std::ostringstream message;
+        message << "track defects at sleeper " << sleeper << " leave "
+                << (variant.pad_stiffness > 0.0 || link > 0.0 ? "its ballast mass" : "its sleeper")
+                << " without stiffness (pad " << variant.pad_stiffness << " N/m, sleeper-ballast "
+                << (variant.gap ? "link open (hanging sleeper)" : std::to_string(link) + " N/m")
+                << ", formation " << formation << " N/m): the static track would be singular";
+        throw std::invalid_argument(message.str());
+      }
+      variants_.push_back(std::move(variant));
+      id = static_cast<std::int32_t>(variants_.size() - 1);
+    }
+    if (id != 0) support_variants_.emplace_back(sleeper, id);
+  }
+  // Rail joints: the elements on both sides of each joint node.
+  std::vector<std::pair<std::int64_t, double>> element_factors;
+  const std::int64_t rail_elements = dofs_.rail_nodes() - 1;
+  for (const auto& [node, factor] : defects_.joints) {
+    for (const std::int64_t element : {node - 1, node}) {
+      if (element < 0 || element >= rail_elements) continue;
+      if (!element_factors.empty() && element_factors.back().first == element) {
+        element_factors.back().second *= factor;
+      } else {
+        element_factors.emplace_back(element, factor);
+      }
+    }
+  }
+  for (const auto& [element, factor] : element_factors) {
+    RailOverride override_;
+    override_.element = element;
+    override_.section = rail_;
+    override_.section.bending_stiffness *= factor;  // kappa G A unchanged: g = EI / kappa G A scales too
+    override_.section.shear_flexibility *= factor;
+    override_.prototype = add_unique_prototype(
+        beam_element(override_.section, element_length(), rayleigh_.alpha, rayleigh_.beta));
+    rail_overrides_.push_back(override_);
+  }
+}
+
+std::int32_t Track::add_prototype(const ElementMatrices& e) {
+  prototypes_.push_back(e);
+  return static_cast<std::int32_t>(prototypes_.size() - 1);
+}
+
+std::int32_t Track::add_unique_prototype(const ElementMatrices& e) {
+  for (std::size_t id = 0; id < prototypes_.size(); ++id) {
+    if (same_matrices(prototypes_[id], e)) return static_cast<std::int32_t>(id);
+  }
+  return add_prototype(e);
+}
+
+Track::SupportVariant Track::make_variant(const SupportModification& m) {
+  SupportVariant variant;
+  variant.modification = m;
+  PadParams pad = config_.pad;
+  pad.stiffness *= m.pad_stiffness_factor;
+  pad.damping *= m.pad_damping_factor;
+  BallastParams ballast = config_.ballast;
+  ballast.stiffness *= m.ballast_stiffness_factor;
+  ballast.damping *= m.ballast_damping_factor;
+  FormationParams formation = config_.formation;
+  formation.stiffness *= m.formation_stiffness_factor;
+  formation.damping *= m.formation_damping_factor;
+  variant.pad_stiffness = pad.stiffness;
+  variant.pad_damping = pad.damping;
+  variant.gap = m.gap;
+  // The intact support's prototype is always new (the stream's first support prototype, as before
+  // defects existed); the defects' are shared with any equal one.
+  const bool intact = variants_.empty();
+  auto add = [&](const ElementMatrices& e) { return intact ? add_prototype(e) : add_unique_prototype(e); };
+
+  if (!sleeper_mesh_) {
+    variant.ballast_stiffness = ballast.stiffness;
+    variant.ballast_damping = ballast.damping;
+    if (m.gap) {  // the unilateral link is not in the elements
+      ballast.stiffness = 0.0;
+      ballast.damping = 0.0;
+    }
+    variant.support_prototype = add(support_element(pad, config_.sleeper, ballast, formation));
+    return variant;
+  }
+
+  // Beam sleeper: the support element holds the pad, the ballast mass and the formation; the
+  // sleeper's mass and its link to the ballast are the sleeper beam elements'.
+  SleeperParams no_mass = config_.sleeper;
+  no_mass.mass = 0.0;
+  BallastParams no_link = ballast;
+  no_link.stiffness = 0.0;
+  no_link.damping = 0.0;
+  variant.support_prototype = add(support_element(pad, no_mass, no_link, formation));
+  const SleeperBeamMesh& mesh = *sleeper_mesh_;
+  const auto dofs = static_cast<std::size_t>(sleeper_layout_.dofs);
+  variant.ballast_stiffness_weights.assign(dofs, 0.0);
+  variant.ballast_damping_weights.assign(dofs, 0.0);
+  for (int e = 0; e < mesh.elements(); ++e) {
+    const auto ue = static_cast<std::size_t>(e);
+    const bool centre = e + 1 == mesh.elements();
+    const ElementMatrices element = sleeper_beam_element(
+        mesh.sections[ue], mesh.element_length(e), mesh.foundation_stiffness[ue] * m.ballast_stiffness_factor,
+        mesh.foundation_damping[ue] * m.ballast_damping_factor, centre);
+    variant.sleeper_prototypes.push_back(add(element));
+    // The ballast force (compression) is minus the z_b row's coupling to the sleeper DOFs applied to
+    // them, minus the z_b diagonal times z_b: sum_k W_k u_k - K_bb u_b.
+    const int ballast_local = element.size - 1;
+    const std::array<int, 4>& local = sleeper_element_dofs_[ue];
+    for (int a = 0, slot = 0; a < 4; ++a) {
+      if (local[static_cast<std::size_t>(a)] < 0) continue;
+      const auto k = static_cast<std::size_t>(local[static_cast<std::size_t>(a)]);
+      variant.ballast_stiffness_weights[k] -= element.K(ballast_local, slot);
+      variant.ballast_damping_weights[k] -= element.C(ballast_local, slot);
+      ++slot;
+    }
+    variant.ballast_stiffness += element.K(ballast_local, ballast_local);
+    variant.ballast_damping += element.C(ballast_local, ballast_local);
+  }
+  return variant;
+}
+
+const Track::SupportVariant& Track::variant_of(std::int64_t i) const {
+  if (support_variants_.empty()) return variants_[0];
+  const auto it = std::lower_bound(support_variants_.begin(), support_variants_.end(), i,
+                                   [](const std::pair<std::int64_t, std::int32_t>& entry,
+                                      std::int64_t sleeper) { return entry.first < sleeper; });
+  if (it == support_variants_.end() || it->first != i) return variants_[0];
+  return variants_[static_cast<std::size_t>(it->second)];
 }
 
 double Track::support_series_stiffness() const {
   const double pad = config_.pad.stiffness;
-  const double ballast = config_.ballast.stiffness;
+  // The sleeper -> ballast stiffness: the rigid sleeper's ballast spring, or the beam's whole
+  // foundation (its own flexibility neglected).
+  const double ballast = sleeper_mesh_ ? variants_[0].ballast_stiffness : config_.ballast.stiffness;
   const double formation = config_.formation.stiffness;
   if (!(pad > 0.0) || !(ballast > 0.0) || !(formation > 0.0)) return 0.0;
   return 1.0 / (1.0 / pad + 1.0 / ballast + 1.0 / formation);
@@ -166,13 +350,14 @@ double Track::support_series_stiffness() const {
 EquivalentBeam Track::end_beam() const {
   // The mass per length that moves with the rail in the waves the end must absorb: the rail and the
   // sleepers, which ride on the ballast spring (docs/model.md, "Semi-infinite ends").
-  return {rail_.bending_stiffness, foundation_modulus(),
-          rail_.mass_per_length + config_.sleeper.mass / spacing_};
+  const double sleeper_mass = sleeper_mesh_ ? sleeper_mesh_->mass() : config_.sleeper.mass;
+  return {rail_.bending_stiffness, foundation_modulus(), rail_.mass_per_length + sleeper_mass / spacing_};
 }
 
 void Track::for_each_element(const std::function<void(const ElementView&)>& visit) const {
   const std::int64_t sleepers = dofs_.sleepers();
   const int per_bay = dofs_.elements_per_bay();
+  const int sleeper_elements = this->sleeper_elements();
   ElementView view;
   auto end_element = [&](int side, std::int64_t node) {
     if (end_prototypes_[static_cast<std::size_t>(side)] < 0) return;
@@ -185,16 +370,38 @@ void Track::for_each_element(const std::function<void(const ElementView&)>& visi
     visit(view);
   };
 
+  auto next_variant = support_variants_.begin();
+  auto next_rail = rail_overrides_.begin();
   end_element(0, 0);
   for (std::int64_t i = 0; i < sleepers; ++i) {
+    const SupportVariant* variant = &variants_[0];
+    if (next_variant != support_variants_.end() && next_variant->first == i) {
+      variant = &variants_[static_cast<std::size_t>(next_variant->second)];
+      ++next_variant;
+    }
     view.kind = ElementKind::Support;
     view.index = i;
     view.size = 3;
-    view.prototype = support_prototype_;
+    view.prototype = variant->support_prototype;
     view.dofs[0] = dofs_.rail_deflection(dofs_.rail_node_of_sleeper(i));
     view.dofs[1] = dofs_.sleeper(i);
     view.dofs[2] = dofs_.ballast(i);
     visit(view);
+    for (int e = 0; e < sleeper_elements; ++e) {
+      const ElementMatrices& element =
+          prototypes_[static_cast<std::size_t>(variant->sleeper_prototypes[static_cast<std::size_t>(e)])];
+      const std::array<int, 4>& local = sleeper_element_dofs_[static_cast<std::size_t>(e)];
+      view.kind = ElementKind::SleeperBeam;
+      view.index = i;
+      view.size = element.size;
+      view.prototype = variant->sleeper_prototypes[static_cast<std::size_t>(e)];
+      int slot = 0;
+      for (const int k : local) {
+        if (k >= 0) view.dofs[static_cast<std::size_t>(slot++)] = dofs_.sleeper_dof(i, k);
+      }
+      view.dofs[static_cast<std::size_t>(slot)] = dofs_.ballast(i);
+      visit(view);
+    }
     if (shear_prototype_ >= 0 && i > 0) {
       view.kind = ElementKind::BallastShear;
       view.index = i - 1;
@@ -207,9 +414,13 @@ void Track::for_each_element(const std::function<void(const ElementView&)>& visi
     if (i + 1 < sleepers) {
       view.kind = ElementKind::RailBeam;
       view.size = 4;
-      view.prototype = rail_prototype_;
       for (int k = 0; k < per_bay; ++k) {
         const std::int64_t node = dofs_.rail_node_of_sleeper(i) + k;
+        view.prototype = rail_prototype_;
+        if (next_rail != rail_overrides_.end() && next_rail->element == node) {
+          view.prototype = next_rail->prototype;
+          ++next_rail;
+        }
         view.index = node;
         view.dofs[0] = dofs_.rail_deflection(node);
         view.dofs[1] = view.dofs[0] + 1;
@@ -224,10 +435,18 @@ void Track::for_each_element(const std::function<void(const ElementView&)>& visi
 
 std::int64_t Track::element_count() const {
   const std::int64_t sleepers = dofs_.sleepers();
-  std::int64_t count = sleepers + (sleepers - 1) * dofs_.elements_per_bay();
+  std::int64_t count = sleepers * (1 + sleeper_elements()) + (sleepers - 1) * dofs_.elements_per_bay();
   if (shear_prototype_ >= 0) count += sleepers - 1;
   for (const std::int32_t end : end_prototypes_) count += end >= 0 ? 1 : 0;
   return count;
+}
+
+const BeamSection& Track::rail_element_section(std::int64_t element) const {
+  if (rail_overrides_.empty()) return rail_;
+  const auto it = std::lower_bound(rail_overrides_.begin(), rail_overrides_.end(), element,
+                                   [](const RailOverride& o, std::int64_t e) { return o.element < e; });
+  if (it == rail_overrides_.end() || it->element != element) return rail_;
+  return it->section;
 }
 
 RailPoint Track::rail_point(double x) const {
@@ -247,25 +466,64 @@ RailPoint Track::rail_point(double x) const {
   point.dofs[1] = point.dofs[0] + 1;
   point.dofs[2] = dofs_.rail_deflection(element + 1);
   point.dofs[3] = point.dofs[2] + 1;
-  point.weights = beam_deflection_shape(rail_, le, xi);
-  point.interior_compliance = beam_interior_compliance(rail_, le, xi);
+  const BeamSection& section = rail_element_section(element);
+  point.weights = beam_deflection_shape(section, le, xi);
+  point.interior_compliance = beam_interior_compliance(section, le, xi);
   return point;
 }
 
+double Track::pad_stiffness(std::int64_t i) const {
+  return variant_of(i).pad_stiffness;
+}
+double Track::pad_damping(std::int64_t i) const {
+  return variant_of(i).pad_damping;
+}
+
 double Track::pad_force(std::int64_t i, const double* u, const double* v) const {
+  const SupportVariant& support = variant_of(i);
   const DofIndex rail = dofs_.rail_deflection(dofs_.rail_node_of_sleeper(i));
   const DofIndex sleeper = dofs_.sleeper(i);
-  double force = config_.pad.stiffness * (u[rail] - u[sleeper]);
-  if (v != nullptr) force += config_.pad.damping * (v[rail] - v[sleeper]);
+  double force = support.pad_stiffness * (u[rail] - u[sleeper]);
+  if (v != nullptr) force += support.pad_damping * (v[rail] - v[sleeper]);
   return force;
 }
 
 double Track::ballast_force(std::int64_t i, const double* u, const double* v) const {
-  const DofIndex sleeper = dofs_.sleeper(i);
+  const SupportVariant& support = variant_of(i);
   const DofIndex ballast = dofs_.ballast(i);
-  double force = config_.ballast.stiffness * (u[sleeper] - u[ballast]);
-  if (v != nullptr) force += config_.ballast.damping * (v[sleeper] - v[ballast]);
+  if (sleeper_mesh_) {
+    double force = -support.ballast_stiffness * u[ballast];
+    for (std::size_t k = 0; k < support.ballast_stiffness_weights.size(); ++k) {
+      force += support.ballast_stiffness_weights[k] * u[dofs_.sleeper_dof(i, static_cast<int>(k))];
+    }
+    if (v != nullptr) {
+      force -= support.ballast_damping * v[ballast];
+      for (std::size_t k = 0; k < support.ballast_damping_weights.size(); ++k) {
+        force += support.ballast_damping_weights[k] * v[dofs_.sleeper_dof(i, static_cast<int>(k))];
+      }
+    }
+    return force;
+  }
+  const DofIndex sleeper = dofs_.sleeper(i);
+  if (support.gap) {
+    const UnilateralSupport link{
+        i, sleeper, ballast, *support.gap, support.ballast_stiffness, support.ballast_damping};
+    return link.force(u, v);
+  }
+  double force = support.ballast_stiffness * (u[sleeper] - u[ballast]);
+  if (v != nullptr) force += support.ballast_damping * (v[sleeper] - v[ballast]);
   return force;
+}
+
+std::vector<UnilateralSupport> Track::unilateral_supports() const {
+  std::vector<UnilateralSupport> links;
+  for (const auto& [sleeper, id] : support_variants_) {
+    const SupportVariant& support = variants_[static_cast<std::size_t>(id)];
+    if (!support.gap) continue;
+    links.push_back({sleeper, dofs_.sleeper(sleeper), dofs_.ballast(sleeper), *support.gap,
+                     support.ballast_stiffness, support.ballast_damping});
+  }
+  return links;
 }
 
 }  // namespace dati::model

@@ -3,10 +3,20 @@
 // sleeper, ballast mass with shear interlocking, formation), with two semi-infinite boundary
 // elements. Built from the parameter structs; offers the DOF map, the element prototypes and the
 // element stream in track order, and the interpolation of the rail at any x.
+//
+// The sleeper is a rigid mass (sleeper.model = rigid, one DOF) or a half-sleeper beam on a
+// visco-elastic foundation (sleeper.model = beam, model/sleeper_beam.hpp: 2n + 1 DOFs, DofMap
+// sleeper(i) = the rail seat's deflection). Track defects ([defect.N], model/track_defects.hpp)
+// change single supports or the rail's bending stiffness at a node; each distinct changed support
+// or rail element is one more prototype (a uniform track has one support prototype), and the
+// element stream keeps its order. A hanging sleeper's ballast link is not in the elements:
+// unilateral_supports() names it for the integrator.
 
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include "model/beam_element.hpp"
@@ -14,6 +24,8 @@
 #include "model/element.hpp"
 #include "model/parameters.hpp"
 #include "model/semi_infinite.hpp"
+#include "model/sleeper_beam.hpp"
+#include "model/track_defects.hpp"
 
 namespace dati::model {
 
@@ -79,7 +91,8 @@ class Track {
   }
 
   /// Every element once, in track order: the left end element (unless ends = free); then for each
-  /// sleeper i: its support element, the ballast shear link (i-1, i) (when the ballast has shear
+  /// sleeper i: its support element, (beam sleeper: its sleeper beam elements, end to centre, with
+  /// index = i), the ballast shear link (i-1, i) (when the ballast has shear
   /// stiffness or damping), and, for i < sleepers-1, the rail elements of bay i from left to right;
   /// last the right end element. DOFs make their first appearance in increasing DOF order; their last
   /// appearances do too, with two exceptions that the DofMap's numbering makes unavoidable: a
@@ -100,20 +113,76 @@ class Track {
   /// (size dofs().size()); v may be null (no dashpot force, e.g. a static state).
   double pad_force(std::int64_t i, const double* u, const double* v) const;
   /// Sleeper-ballast force at support i, N, positive in compression: K_b (z_s - z_b) + C_b (...).
+  /// Beam sleeper: the whole foundation's force, int k (w_s - z_b) dy + int c (w_s' - z_b') dy.
+  /// Hanging sleeper: the unilateral link's force (UnilateralSupport::force), 0 while the gap is open.
+  /// Pad and ballast values are the support's own (after its defects).
   double ballast_force(std::int64_t i, const double* u, const double* v) const;
 
+  // --- Track defects and the flexible sleeper (additions) ---
+
+  /// The links left out of the elements, one per hanging sleeper, in sleeper order; empty without
+  /// hanging-sleeper defects. The integrator adds each link's force (UnilateralSupport::force) as a
+  /// pair load: -f on sleeper_dof, +f on ballast_dof.
+  std::vector<UnilateralSupport> unilateral_supports() const;
+  /// The defects as resolved onto this track (sorted by sleeper / rail node).
+  const ResolvedTrackDefects& defects() const { return defects_; }
+  /// The section of rail element `element` (rail_section() except next to a rail joint).
+  const BeamSection& rail_element_section(std::int64_t element) const;
+  /// Pad stiffness and damping of support i (N/m, N s/m), after its defects.
+  double pad_stiffness(std::int64_t i) const;
+  double pad_damping(std::int64_t i) const;
+
+  /// True for sleeper.model = beam.
+  bool flexible_sleepers() const { return sleeper_mesh_.has_value(); }
+  /// The half-sleeper mesh and DOF layout (sleeper.model = beam only; precondition flexible_sleepers()).
+  const SleeperBeamMesh& sleeper_mesh() const { return *sleeper_mesh_; }
+  const SleeperBeamLayout& sleeper_layout() const { return sleeper_layout_; }
+  /// Sleeper beam elements per support (0 for a rigid sleeper).
+  int sleeper_elements() const { return flexible_sleepers() ? sleeper_mesh_->elements() : 0; }
+
  private:
+  /// One distinct support: its prototypes and the values its forces need.
+  struct SupportVariant {
+    SupportModification modification;  ///< what made it (neutral for the intact support)
+    std::int32_t support_prototype =
+        -1;  ///< pad + (rigid: sleeper mass, ballast link) + ballast mass + formation
+    std::vector<std::int32_t> sleeper_prototypes;   ///< beam sleeper: one per element, end to centre
+    double pad_stiffness = 0.0, pad_damping = 0.0;  ///< N/m, N s/m
+    double ballast_stiffness = 0.0,
+           ballast_damping = 0.0;  ///< rigid: the sleeper -> ballast link (hanging: the omitted one)
+    std::optional<double> gap;     ///< hanging sleeper, m
+    /// Beam sleeper: ballast force = sum_k weight[k] u[sleeper_dof(i, k)] - total u[z_b] (+ damping).
+    std::vector<double> ballast_stiffness_weights, ballast_damping_weights;
+  };
+  struct RailOverride {
+    std::int64_t element = 0;
+    std::int32_t prototype = -1;
+    BeamSection section;
+  };
+  std::int32_t add_prototype(const ElementMatrices& e);
+  std::int32_t add_unique_prototype(const ElementMatrices& e);
+  SupportVariant make_variant(const SupportModification& m);
+  const SupportVariant& variant_of(std::int64_t i) const;
+
+  Config config_;
+  std::optional<SleeperBeamMesh> sleeper_mesh_;  ///< sleeper.model = beam only
+  SleeperBeamLayout sleeper_layout_;             ///< empty for a rigid sleeper
   DofMap dofs_;
   double spacing_;
-  Config config_;
   BeamSection rail_;
   RayleighCoefficients rayleigh_;
   std::vector<ElementMatrices> prototypes_;
   // Prototype ids used by the stream, filled by the constructor.
   std::int32_t rail_prototype_ = -1;
-  std::int32_t support_prototype_ = -1;
   std::int32_t shear_prototype_ = -1;                   ///< -1 when the ballast has no shear coupling
   std::array<std::int32_t, 2> end_prototypes_{-1, -1};  ///< -1 for free ends
+  ResolvedTrackDefects defects_;
+  std::vector<SupportVariant> variants_;  ///< [0] the intact support
+  /// (sleeper, index into variants_) for every support that is not variants_[0], sorted by sleeper.
+  std::vector<std::pair<std::int64_t, std::int32_t>> support_variants_;
+  std::vector<RailOverride> rail_overrides_;  ///< rail elements next to a joint, sorted by element
+  /// Beam sleeper: per sleeper element, the local sleeper DOF k of (w1, theta1, w2, theta2); -1 = held.
+  std::vector<std::array<int, 4>> sleeper_element_dofs_;
 };
 
 }  // namespace dati::model

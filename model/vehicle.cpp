@@ -37,7 +37,9 @@ void require_non_negative(const char* key, double value) {
 }
 
 /// Adds the matrix of one spring (or dashpot) of constant k whose compression is e = a . q.
-void add_spring(HalfCarMatrix& matrix, double k, const HalfCarVector& a) { matrix += k * a * a.transpose(); }
+void add_spring(HalfCarMatrix& matrix, double k, const HalfCarVector& a) {
+  matrix += k * a * a.transpose();
+}
 
 /// The compression vectors of the six suspension elements: the secondary spring of each bogie, then
 /// the primary spring of each wheelset. Compression = upper body point minus lower body point (z down).
@@ -72,12 +74,14 @@ Eigen::Matrix<double, 6, 1> body_rhs_from_wheels(const HalfCar& car, const std::
   return rhs;
 }
 
-HalfCarVector solve_bodies(const HalfCar& car, const std::array<double, 4>& wheel_z, const HalfCarVector& load) {
+HalfCarVector solve_bodies(const HalfCar& car, const std::array<double, 4>& wheel_z,
+                           const HalfCarVector& load) {
   const Eigen::Matrix<double, 6, 6> k_ff = car.stiffness.topLeftCorner<6, 6>();
   const Eigen::LLT<Eigen::Matrix<double, 6, 6>> factor(k_ff);
   HalfCarVector state;
   state.head<6>() = factor.solve(body_rhs_from_wheels(car, wheel_z, load));
-  for (int axle = 0; axle < 4; ++axle) state[half_car::wheelset(axle)] = wheel_z[static_cast<std::size_t>(axle)];
+  for (int axle = 0; axle < 4; ++axle)
+    state[half_car::wheelset(axle)] = wheel_z[static_cast<std::size_t>(axle)];
   return state;
 }
 
@@ -145,7 +149,8 @@ HalfCarVector unstrained_state(const HalfCar& car, const std::array<double, 4>& 
 std::array<double, 4> static_wheel_loads(const HalfCar& car, const HalfCarVector& state) {
   const HalfCarVector residual = car.gravity_load - car.stiffness * state;
   std::array<double, 4> loads{};
-  for (int axle = 0; axle < 4; ++axle) loads[static_cast<std::size_t>(axle)] = residual[half_car::wheelset(axle)];
+  for (int axle = 0; axle < 4; ++axle)
+    loads[static_cast<std::size_t>(axle)] = residual[half_car::wheelset(axle)];
   return loads;
 }
 
@@ -196,12 +201,19 @@ Eigen::MatrixXd block_diagonal(const TrainModel& train, const HalfCarMatrix& blo
 }
 }  // namespace
 
-Eigen::MatrixXd train_mass(const TrainModel& train) { return block_diagonal(train, train.car.mass); }
-Eigen::MatrixXd train_stiffness(const TrainModel& train) { return block_diagonal(train, train.car.stiffness); }
-Eigen::MatrixXd train_damping(const TrainModel& train) { return block_diagonal(train, train.car.damping); }
+Eigen::MatrixXd train_mass(const TrainModel& train) {
+  return block_diagonal(train, train.car.mass);
+}
+Eigen::MatrixXd train_stiffness(const TrainModel& train) {
+  return block_diagonal(train, train.car.stiffness);
+}
+Eigen::MatrixXd train_damping(const TrainModel& train) {
+  return block_diagonal(train, train.car.damping);
+}
 Eigen::VectorXd train_gravity_load(const TrainModel& train) {
   Eigen::VectorXd load(train.dofs());
-  for (int v = 0; v < train.vehicles; ++v) load.segment<kHalfCarDofs>(kHalfCarDofs * v) = train.car.gravity_load;
+  for (int v = 0; v < train.vehicles; ++v)
+    load.segment<kHalfCarDofs>(kHalfCarDofs * v) = train.car.gravity_load;
   return load;
 }
 

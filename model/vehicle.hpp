@@ -30,12 +30,14 @@ namespace dati::model {
 /// DOFs of one half car, in the paper's order.
 inline constexpr int kHalfCarDofs = 10;
 namespace half_car {
-inline constexpr int kCarbodyBounce = 0;  ///< z_c, m
-inline constexpr int kCarbodyPitch = 1;   ///< psi_c, rad
+inline constexpr int kCarbodyBounce = 0;        ///< z_c, m
+inline constexpr int kCarbodyPitch = 1;         ///< psi_c, rad
 inline constexpr int kBogieBounce[2] = {2, 4};  ///< z_t1, z_t2, m
 inline constexpr int kBogiePitch[2] = {3, 5};   ///< psi_t1, psi_t2, rad
 inline constexpr int kFirstWheelset = 6;        ///< z_w1 .. z_w4 at 6..9, m
-inline constexpr int wheelset(int axle) { return kFirstWheelset + axle; }  ///< axle 0..3, front to back
+inline constexpr int wheelset(int axle) {
+  return kFirstWheelset + axle;
+}  ///< axle 0..3, front to back
 /// "carbody bounce", "bogie 2 pitch", "wheelset 3", ...
 const char* dof_name(int dof);
 }  // namespace half_car

@@ -103,7 +103,8 @@ void BandSolver::factorize(const MatrixStream& matrix) {
       const DofIndex first_i = first[i];
       const std::int64_t base_i = column[i] - first_i;
       double sum = 0.0;
-      for (DofIndex r = std::max(first_i, first_j); r < i; ++r) sum += values[base_i + r] * values[base_j + r];
+      for (DofIndex r = std::max(first_i, first_j); r < i; ++r)
+        sum += values[base_i + r] * values[base_j + r];
       values[base_j + i] -= sum;
     }
     double pivot = values[base_j + j];

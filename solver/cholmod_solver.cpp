@@ -32,7 +32,7 @@ struct CholmodSolver::State {
   cholmod_common common{};
   cholmod_sparse* matrix = nullptr;  ///< upper triangle, pattern fixed by analyze
   cholmod_factor* factor = nullptr;
-  cholmod_dense* rhs = nullptr;      ///< n x k, column-major
+  cholmod_dense* rhs = nullptr;       ///< n x k, column-major
   cholmod_dense* solution = nullptr;  ///< cholmod_l_solve2's X, Y, E: reused between calls
   cholmod_dense* work_y = nullptr;
   cholmod_dense* work_e = nullptr;
@@ -61,7 +61,8 @@ struct CholmodSolver::State {
 
   void check_status(const char* call) const {
     if (common.status < CHOLMOD_OK) {
-      throw std::runtime_error(std::string(call) + " failed with CHOLMOD status " + std::to_string(common.status) +
+      throw std::runtime_error(std::string(call) + " failed with CHOLMOD status " +
+                               std::to_string(common.status) +
                                (common.status == CHOLMOD_OUT_OF_MEMORY ? " (out of memory)" : ""));
     }
   }
@@ -70,7 +71,8 @@ struct CholmodSolver::State {
 CholmodSolver::CholmodSolver(CholmodOptions options) : options_(options), state_(std::make_unique<State>()) {
   cholmod_common& c = state_->common;
   c.nmethods = 1;
-  c.method[0].ordering = options_.ordering == CholmodOptions::Ordering::Natural ? CHOLMOD_NATURAL : CHOLMOD_AMD;
+  c.method[0].ordering =
+      options_.ordering == CholmodOptions::Ordering::Natural ? CHOLMOD_NATURAL : CHOLMOD_AMD;
   c.postorder = options_.ordering == CholmodOptions::Ordering::Natural ? 0 : 1;  // natural means natural
   c.supernodal = CHOLMOD_SIMPLICIAL;
   c.final_ll = 0;  // LDL^T: D is kept, so a bad pivot can be named with its value
@@ -102,7 +104,8 @@ void CholmodSolver::analyze(const MatrixStream& stream) {
   for (DofIndex j = 0; j < n; ++j) {  // every column holds its diagonal, even a DOF in no element
     ++start_of[static_cast<std::size_t>(j) + 1];
   }
-  for (DofIndex j = 0; j < n; ++j) start_of[static_cast<std::size_t>(j) + 1] += start_of[static_cast<std::size_t>(j)];
+  for (DofIndex j = 0; j < n; ++j)
+    start_of[static_cast<std::size_t>(j) + 1] += start_of[static_cast<std::size_t>(j)];
   std::vector<Index> rows(static_cast<std::size_t>(start_of.back()));
   std::vector<Index> fill(start_of.begin(), start_of.end() - 1);
   for (DofIndex j = 0; j < n; ++j) rows[static_cast<std::size_t>(fill[static_cast<std::size_t>(j)]++)] = j;
@@ -110,7 +113,8 @@ void CholmodSolver::analyze(const MatrixStream& stream) {
     for (int b = 0; b < element.size; ++b) {
       const DofIndex j = element.dofs[b];
       for (int a = 0; a < element.size; ++a) {
-        if (element.dofs[a] <= j) rows[static_cast<std::size_t>(fill[static_cast<std::size_t>(j)]++)] = element.dofs[a];
+        if (element.dofs[a] <= j)
+          rows[static_cast<std::size_t>(fill[static_cast<std::size_t>(j)]++)] = element.dofs[a];
       }
     }
   });
@@ -126,8 +130,8 @@ void CholmodSolver::analyze(const MatrixStream& stream) {
   }
 
   s.matrix = cholmod_l_allocate_sparse(static_cast<std::size_t>(n), static_cast<std::size_t>(n),
-                                       static_cast<std::size_t>(std::max<Index>(unique, 1)), 1, 1, 1, CHOLMOD_REAL,
-                                       &s.common);
+                                       static_cast<std::size_t>(std::max<Index>(unique, 1)), 1, 1, 1,
+                                       CHOLMOD_REAL, &s.common);
   s.check_status("cholmod_l_allocate_sparse");
   if (s.matrix == nullptr) throw std::runtime_error("cholmod_l_allocate_sparse returned no matrix");
   std::copy(column.begin(), column.end(), static_cast<Index*>(s.matrix->p));
@@ -142,10 +146,12 @@ void CholmodSolver::analyze(const MatrixStream& stream) {
   statistics_.name = "cholmod";
   statistics_.dofs = n;
   const auto* column_count = static_cast<const Index*>(s.factor->ColCount);
-  for (DofIndex j = 0; j < n; ++j) statistics_.max_front = std::max<std::int64_t>(statistics_.max_front, column_count[j]);
+  for (DofIndex j = 0; j < n; ++j)
+    statistics_.max_front = std::max<std::int64_t>(statistics_.max_front, column_count[j]);
   // L's values and row indices, its column pointers and counts.
   const auto lnz = static_cast<std::uint64_t>(s.common.lnz);
-  statistics_.predicted_factor_bytes = lnz * (sizeof(double) + sizeof(Index)) + 3 * static_cast<std::uint64_t>(n + 1) * sizeof(Index);
+  statistics_.predicted_factor_bytes =
+      lnz * (sizeof(double) + sizeof(Index)) + 3 * static_cast<std::uint64_t>(n + 1) * sizeof(Index);
   statistics_.analyze_seconds = seconds_since(start);
 }
 

@@ -70,7 +70,9 @@ double ContactSolver::merit(const double* delta_free, const double* delta) {
 ContactSolution ContactSolver::solve(const double* compliance, const double* delta_free, double* delta,
                                      double* force) {
   const int n = n_;
-  const auto at = [n](int i, int j) { return static_cast<std::size_t>(i) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j); };
+  const auto at = [n](int i, int j) {
+    return static_cast<std::size_t>(i) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j);
+  };
   ContactSolution solution;
   if (n == 0) {
     solution.converged = true;
@@ -108,7 +110,8 @@ ContactSolution ContactSolver::solve(const double* compliance, const double* del
   for (; iteration < options_.max_iterations && rel > options_.target_residual; ++iteration) {
     // Newton step: (I + A D) p = -r, D = diag(phi'(delta)). Gaussian elimination, partial pivoting.
     for (int i = 0; i < n; ++i) {
-      for (int j = 0; j < n; ++j) jacobian_[at(i, j)] = compliance[at(i, j)] * law_.stiffness(delta[j]) + (i == j ? 1.0 : 0.0);
+      for (int j = 0; j < n; ++j)
+        jacobian_[at(i, j)] = compliance[at(i, j)] * law_.stiffness(delta[j]) + (i == j ? 1.0 : 0.0);
       p[i] = -r[i];
     }
     for (int k = 0; k < n; ++k) {

@@ -45,7 +45,8 @@ class ContactSolver {
   ContactSolution solve(const double* compliance, const double* delta_free, double* delta, double* force);
 
   /// F(delta) of the header comment for given delta, into residual (n). For tests.
-  void residual(const double* compliance, const double* delta_free, const double* delta, double* residual) const;
+  void residual(const double* compliance, const double* delta_free, const double* delta,
+                double* residual) const;
 
  private:
   double merit(const double* delta_free, const double* delta);  ///< E(delta), needs the Cholesky factor

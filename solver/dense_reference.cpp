@@ -12,7 +12,8 @@ void ElementListStream::add(const std::vector<DofIndex>& dofs, const std::vector
   const auto size = dofs.size();
   if (values.size() != size * size) {
     throw std::invalid_argument("ElementListStream::add: " + std::to_string(size) + " DOFs need " +
-                                std::to_string(size * size) + " values, got " + std::to_string(values.size()));
+                                std::to_string(size * size) + " values, got " +
+                                std::to_string(values.size()));
   }
   sizes_.push_back(static_cast<int>(size));
   dofs_.insert(dofs_.end(), dofs.begin(), dofs.end());
@@ -67,9 +68,9 @@ namespace {
 Eigen::MatrixXd beam_element(double ei, double l, double mass) {
   Eigen::MatrixXd k(4, 4);
   const double c = ei / (l * l * l);
-  k << 12, 6 * l, -12, 6 * l,  //
+  k << 12, 6 * l, -12, 6 * l,               //
       6 * l, 4 * l * l, -6 * l, 2 * l * l,  //
-      -12, -6 * l, 12, -6 * l,  //
+      -12, -6 * l, 12, -6 * l,              //
       6 * l, 2 * l * l, -6 * l, 4 * l * l;
   k *= c;
   k(0, 0) += mass;
@@ -98,7 +99,8 @@ ElementListStream make_chain_stream(std::int64_t cells, int section_dofs, unsign
   ElementListStream stream(cells * section_dofs);
   std::vector<std::string> names;
   for (std::int64_t c = 0; c < cells; ++c) {
-    for (int d = 0; d < section_dofs; ++d) names.push_back("cell " + std::to_string(c) + " dof " + std::to_string(d));
+    for (int d = 0; d < section_dofs; ++d)
+      names.push_back("cell " + std::to_string(c) + " dof " + std::to_string(d));
   }
   stream.set_dof_names(std::move(names));
   const auto dof = [&](std::int64_t cell, int k) { return cell * section_dofs + k; };
@@ -149,7 +151,8 @@ ElementListStream make_random_mesh_stream(DofIndex n, int max_size, unsigned see
                                    static_cast<int>(window.size()));
     std::vector<DofIndex> dofs;
     for (int k = 0; k < size; ++k) {  // partial Fisher-Yates: distinct DOFs in random order
-      const auto pick = std::uniform_int_distribution<std::size_t>(static_cast<std::size_t>(k), window.size() - 1)(random);
+      const auto pick =
+          std::uniform_int_distribution<std::size_t>(static_cast<std::size_t>(k), window.size() - 1)(random);
       std::swap(window[static_cast<std::size_t>(k)], window[pick]);
       dofs.push_back(window[static_cast<std::size_t>(k)]);
       covered[static_cast<std::size_t>(window[static_cast<std::size_t>(k)])] = true;

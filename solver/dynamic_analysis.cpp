@@ -182,14 +182,16 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
       for (std::size_t j = 0; j < wheel_count; ++j) {
         const model::RailPoint p = track.rail_point(wheel_x[j]);
         double rail = p.interior_compliance * static_load[j];
-        for (std::size_t k = 0; k < 4; ++k) rail += p.weights[k] * static_u[static_cast<std::size_t>(p.dofs[k])];
+        for (std::size_t k = 0; k < 4; ++k)
+          rail += p.weights[k] * static_u[static_cast<std::size_t>(p.dofs[k])];
         delta[j] = law.compression(static_load[j]);
         force[j] = static_load[j];
         wheel_z[j] = rail + profile.elevation(wheel_x[j]) + delta[j];
       }
       for (int v = 0; v < train.vehicles; ++v) {
         std::array<double, 4> z{};
-        for (int axle = 0; axle < 4; ++axle) z[static_cast<std::size_t>(axle)] = wheel_z[static_cast<std::size_t>(4 * v + axle)];
+        for (int axle = 0; axle < 4; ++axle)
+          z[static_cast<std::size_t>(axle)] = wheel_z[static_cast<std::size_t>(4 * v + axle)];
         const model::HalfCarVector q = model::static_state(train.car, z);
         std::copy(q.data(), q.data() + model::kHalfCarDofs,
                   vehicles.displacement().begin() + static_cast<std::ptrdiff_t>(model::kHalfCarDofs * v));
@@ -201,11 +203,12 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
     for (int v = 0; v < train.vehicles; ++v) {
       std::array<double, 4> z{};
       for (int axle = 0; axle < 4; ++axle) {
-        z[static_cast<std::size_t>(axle)] = profile.elevation(wheel_x[static_cast<std::size_t>(4 * v + axle)]);
+        z[static_cast<std::size_t>(axle)] =
+            profile.elevation(wheel_x[static_cast<std::size_t>(4 * v + axle)]);
       }
       const model::HalfCarVector q = model::unstrained_state(train.car, z);
-      const model::HalfCarVector a =
-          train.car.mass.diagonal().cwiseInverse().cwiseProduct(train.car.gravity_load - train.car.stiffness * q);
+      const model::HalfCarVector a = train.car.mass.diagonal().cwiseInverse().cwiseProduct(
+          train.car.gravity_load - train.car.stiffness * q);
       const auto offset = static_cast<std::ptrdiff_t>(model::kHalfCarDofs * v);
       std::copy(q.data(), q.data() + model::kHalfCarDofs, vehicles.displacement().begin() + offset);
       std::copy(a.data(), a.data() + model::kHalfCarDofs, vehicles.acceleration().begin() + offset);
@@ -219,7 +222,8 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   RunLayout layout;
   layout.analysis = model::AnalysisType::Dynamic;
   layout.dofs = dofs.size();
-  for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node) layout.rail_node_x.push_back(track.rail_node_x(node));
+  for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node)
+    layout.rail_node_x.push_back(track.rail_node_x(node));
   for (std::int64_t i = 0; i < dofs.sleepers(); ++i) layout.sleeper_x.push_back(track.sleeper_x(i));
   layout.wheels = wheels;
   layout.vehicle_dofs = train.dofs();
@@ -260,7 +264,8 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   record.vehicle_velocity = vehicles.velocity();
   record.vehicle_acceleration = vehicles.acceleration();
   const auto emit = [&](std::int64_t step, double time) {
-    const auto u = track_stepper.displacement(), v = track_stepper.velocity(), a = track_stepper.acceleration();
+    const auto u = track_stepper.displacement(), v = track_stepper.velocity(),
+               a = track_stepper.acceleration();
     record.step = step;
     record.time = time;
     for (int k = 0; k < kProbeCount; ++k) {
@@ -299,7 +304,7 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   timings.setup_seconds = seconds_since(run_start);
 
   // ---- Time loop.
-  RhsMatrix& rhs = track_stepper.rhs();
+  track_stepper.prepare();
   PhaseTimer timer;
   std::int64_t step = 0;
   RunStatus status = RunStatus::Completed;
@@ -308,13 +313,14 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
     const double time = static_cast<double>(step) * dt;
     place_wheels(time);
 
-    // Right-hand sides: the track's free response and the unit loads at the contact points.
-    track_stepper.prepare();
+    // Right-hand sides: the track's free response (built by the previous advance, or by prepare()
+    // before the first step) and the unit loads at the contact points.
     for (std::size_t j = 0; j < wheel_count; ++j) {
       points[j] = track.rail_point(wheel_x[j]);
       const model::RailPoint& p = points[j];
       const Eigen::Index column = half_car ? static_cast<Eigen::Index>(1 + j) : 0;
       const double scale = half_car ? 1.0 : static_load[j];
+      RhsMatrix& rhs = track_stepper.rhs();
       for (std::size_t k = 0; k < 4; ++k) rhs(p.dofs[k], column) += p.weights[k] * scale;
     }
     timer.lap(timings.rhs_seconds);
@@ -326,16 +332,20 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
       // Contact: delta = delta_free - A f with A = rail compliance at the contact points (N_i G_j,
       // plus the loaded element's interior compliance on the diagonal) + wheel compliance.
       vehicles.prepare();
+      const RhsMatrix& rhs = track_stepper.rhs();
       for (std::size_t i = 0; i < wheel_count; ++i) {
         const model::RailPoint& p = points[i];
         double rail_free = 0.0;
         for (std::size_t k = 0; k < 4; ++k) rail_free += p.weights[k] * rhs(p.dofs[k], 0);
-        delta_free[i] = vehicles.free_wheel_displacement(static_cast<int>(i)) - rail_free - profile.elevation(wheel_x[i]);
+        delta_free[i] =
+            vehicles.free_wheel_displacement(static_cast<int>(i)) - rail_free - profile.elevation(wheel_x[i]);
         for (std::size_t j = 0; j < wheel_count; ++j) {
           double a = 0.0;
-          for (std::size_t k = 0; k < 4; ++k) a += p.weights[k] * rhs(p.dofs[k], static_cast<Eigen::Index>(1 + j));
+          for (std::size_t k = 0; k < 4; ++k)
+            a += p.weights[k] * rhs(p.dofs[k], static_cast<Eigen::Index>(1 + j));
           if (i == j) a += p.interior_compliance;
-          compliance[i * wheel_count + j] = a + vehicles.wheel_compliance(static_cast<int>(i), static_cast<int>(j));
+          compliance[i * wheel_count + j] =
+              a + vehicles.wheel_compliance(static_cast<int>(i), static_cast<int>(j));
         }
       }
       // Symmetrize: N_i G_j and N_j G_i agree to round-off of the solve.
@@ -357,8 +367,8 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
       if (!solution.converged || !std::isfinite(solution.relative_residual)) {
         std::ostringstream what;
         what << "contact equations not converged at " << describe_time(step, time) << ": relative residual "
-             << solution.relative_residual << " after " << solution.iterations << " Newton iterations (required "
-             << ContactSolverOptions{}.required_residual << ")";
+             << solution.relative_residual << " after " << solution.iterations
+             << " Newton iterations (required " << ContactSolverOptions{}.required_residual << ")";
         fail(step, time, what.str());
       }
       for (double f : force) timings.wheel_steps_without_contact += f == 0.0 ? 1 : 0;
@@ -371,7 +381,8 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
     if (!track_stepper.advance(half_car ? force.data() : nullptr)) {
       const DofIndex dof = track_stepper.first_non_finite();
       fail(step, time,
-           "non-finite state at " + describe_time(step, time) + ": " + dofs.describe(dof, track.sleeper_spacing()));
+           "non-finite state at " + describe_time(step, time) + ": " +
+               dofs.describe(dof, track.sleeper_spacing()));
     }
     timer.lap(timings.update_seconds);
 

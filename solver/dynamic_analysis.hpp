@@ -20,17 +20,17 @@ namespace dati::solver {
 
 /// Wall time of each phase of a dynamic run, s, and contact-solve figures.
 struct DynamicTimings {
-  double setup_seconds = 0.0;         ///< train, operators, static start, factorization
-  double factorize_seconds = 0.0;     ///< the effective stiffness (and K for a static start)
-  double rhs_seconds = 0.0;           ///< predictors, M and C products, unit-load columns
-  double solve_seconds = 0.0;         ///< the multi-column track solve
-  double contact_seconds = 0.0;       ///< vehicle free response, compliance matrix, Newton
-  double update_seconds = 0.0;        ///< superposition and Newmark update (track and vehicles)
-  double output_seconds = 0.0;        ///< probes, maxima, envelopes, sink.step
+  double setup_seconds = 0.0;      ///< train, operators, static start, factorization
+  double factorize_seconds = 0.0;  ///< the effective stiffness (and K for a static start)
+  double rhs_seconds = 0.0;        ///< predictors, M and C products, unit-load columns
+  double solve_seconds = 0.0;      ///< the multi-column track solve
+  double contact_seconds = 0.0;    ///< vehicle free response, compliance matrix, Newton
+  double update_seconds = 0.0;     ///< superposition and Newmark update (track and vehicles)
+  double output_seconds = 0.0;     ///< probes, maxima, envelopes, sink.step
   std::int64_t steps = 0;
-  std::int64_t contact_iterations = 0;   ///< Newton iterations over the run
-  int max_contact_iterations = 0;        ///< in one step
-  double max_contact_residual = 0.0;     ///< worst relative residual of the contact equations
+  std::int64_t contact_iterations = 0;           ///< Newton iterations over the run
+  int max_contact_iterations = 0;                ///< in one step
+  double max_contact_residual = 0.0;             ///< worst relative residual of the contact equations
   std::int64_t wheel_steps_without_contact = 0;  ///< (wheel, step) pairs with f = 0
 };
 

@@ -11,11 +11,7 @@ namespace dati::solver {
 
 TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, const Newmark& newmark,
                            int load_columns)
-    : track_(track),
-      solver_(solver),
-      newmark_(newmark),
-      n_(track.dofs().size()),
-      columns_(load_columns) {
+    : track_(track), solver_(solver), newmark_(newmark), n_(track.dofs().size()), columns_(load_columns) {
   if (load_columns < 0) throw std::invalid_argument("TrackStepper: negative load column count");
   const MatrixCoefficients mass_and_damping[2] = {{0.0, 0.0, 1.0}, {0.0, 1.0, 0.0}};
   operators_ = SymmetricSparse::from_track(track, mass_and_damping);
@@ -25,7 +21,8 @@ TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, cons
   u_.assign(n, 0.0);
   v_.assign(n, 0.0);
   a_.assign(n, 0.0);
-  rhs_ = RhsMatrix::Zero(n_, 1 + columns_);
+  rhs_[0] = RhsMatrix::Zero(n_, 1 + columns_);
+  rhs_[1] = RhsMatrix::Zero(n_, 1 + columns_);
 }
 
 void TrackStepper::prepare() {
@@ -35,33 +32,75 @@ void TrackStepper::prepare() {
   const double coefficients[6] = {newmark_.a0(), newmark_.a2(), newmark_.a3(),
                                   newmark_.a1(), newmark_.a4(), newmark_.a5()};
   const auto stride = static_cast<std::size_t>(1 + columns_);
-  operators_.multiply_combination(state, 3, coefficients, rhs_.data(), stride, stride);
+  operators_.multiply_combination(state, 3, coefficients, rhs_[current_].data(), stride, stride);
 }
 
-void TrackStepper::solve() { solver_.solve(rhs_); }
+void TrackStepper::solve() {
+  solver_.solve(rhs_[current_]);
+}
 
 bool TrackStepper::advance(const double* column_loads) {
   const auto n = static_cast<std::size_t>(n_);
   const auto stride = static_cast<std::size_t>(1 + columns_);
-  const double a0 = newmark_.a0(), a2 = newmark_.a2(), a3 = newmark_.a3(), a6 = newmark_.a6(),
-               a7 = newmark_.a7();
-  const double* row = rhs_.data();
-  double check = 0.0;  // NaN or inf as soon as any entry is not finite
-  for (std::size_t i = 0; i < n; ++i, row += stride) {
+  const auto columns = static_cast<std::size_t>(columns_);
+  const auto bandwidth = static_cast<std::size_t>(operators_.bandwidth());
+  const double a0 = newmark_.a0(), a1 = newmark_.a1(), a2 = newmark_.a2(), a3 = newmark_.a3(),
+               a4 = newmark_.a4(), a5 = newmark_.a5(), a6 = newmark_.a6(), a7 = newmark_.a7();
+  const double* solved = rhs_[current_].data();
+  double* next = rhs_[1 - current_].data();
+  double* u = u_.data();
+  double* v = v_.data();
+  double* a = a_.data();
+  const std::int64_t* row_start = operators_.row_start();
+  const std::int32_t* column_of = operators_.columns();
+  const double* values = operators_.values();  // (M, C) pairs
+  double check = 0.0;                          // NaN or inf as soon as any entry is not finite
+
+  // Row r of the state: superposition and Newmark update; the next right-hand side's row r zeroed.
+  const auto update = [&](std::size_t r) {
+    const double* row = solved + r * stride;
     double u_new = row[0];
-    for (int j = 0; j < columns_; ++j) u_new += row[1 + j] * column_loads[j];
-    const double a_new = a0 * (u_new - u_[i]) - a2 * v_[i] - a3 * a_[i];
-    v_[i] += a6 * a_[i] + a7 * a_new;
-    a_[i] = a_new;
-    u_[i] = u_new;
-    check += u_new + a_new + v_[i];
+    for (std::size_t j = 0; j < columns; ++j) u_new += row[1 + j] * column_loads[j];
+    const double a_new = a0 * (u_new - u[r]) - a2 * v[r] - a3 * a[r];
+    v[r] += a6 * a[r] + a7 * a_new;
+    a[r] = a_new;
+    u[r] = u_new;
+    check += u_new + a_new + v[r];
+    double* out = next + r * stride;
+    for (std::size_t k = 0; k < stride; ++k) out[k] = 0.0;
+  };
+  // Row i of M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a) into the next right-hand side; needs
+  // the state up to row i + bandwidth and touches output rows up to i + bandwidth.
+  const auto product = [&](std::size_t i) {
+    const auto begin = static_cast<std::size_t>(row_start[i]),
+               end = static_cast<std::size_t>(row_start[i + 1]);
+    const double mass_i = a0 * u[i] + a2 * v[i] + a3 * a[i];
+    const double damping_i = a1 * u[i] + a4 * v[i] + a5 * a[i];
+    double sum = values[2 * begin] * mass_i + values[2 * begin + 1] * damping_i;
+    for (std::size_t e = begin + 1; e < end; ++e) {
+      const auto j = static_cast<std::size_t>(column_of[e]);
+      const double m = values[2 * e], c = values[2 * e + 1];
+      sum += m * (a0 * u[j] + a2 * v[j] + a3 * a[j]) + c * (a1 * u[j] + a4 * v[j] + a5 * a[j]);
+      next[j * stride] += m * mass_i + c * damping_i;
+    }
+    next[i * stride] += sum;
+  };
+  // One pass: the product lags the update by the bandwidth.
+  const std::size_t lead = std::min(bandwidth, n);
+  for (std::size_t r = 0; r < lead; ++r) update(r);
+  for (std::size_t r = lead; r < n; ++r) {
+    update(r);
+    product(r - bandwidth);
   }
+  for (std::size_t i = n - lead; i < n; ++i) product(i);
+  current_ = 1 - current_;
   return std::isfinite(check);
 }
 
 DofIndex TrackStepper::first_non_finite() const {
   for (std::size_t i = 0; i < u_.size(); ++i) {
-    if (!std::isfinite(u_[i]) || !std::isfinite(v_[i]) || !std::isfinite(a_[i])) return static_cast<DofIndex>(i);
+    if (!std::isfinite(u_[i]) || !std::isfinite(v_[i]) || !std::isfinite(a_[i]))
+      return static_cast<DofIndex>(i);
   }
   return -1;
 }
@@ -114,7 +153,8 @@ bool VehicleStepper::advance(const double* contact_forces) {
     if (f == 0.0) continue;
     const std::size_t first = static_cast<std::size_t>(model::kHalfCarDofs * wheel.vehicle);
     const int column = model::half_car::wheelset(wheel.axle);
-    for (int k = 0; k < model::kHalfCarDofs; ++k) q_new_[first + static_cast<std::size_t>(k)] -= effective_inverse_(k, column) * f;
+    for (int k = 0; k < model::kHalfCarDofs; ++k)
+      q_new_[first + static_cast<std::size_t>(k)] -= effective_inverse_(k, column) * f;
   }
   newmark_.update(n, q_new_.data(), q_.data(), qv_.data(), qa_.data());
   double check = 0.0;

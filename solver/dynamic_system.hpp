@@ -28,6 +28,12 @@ namespace dati::solver {
 /// The track: M and C assembled once (SymmetricSparse, matrices 0 = M, 1 = C), K + a0 M + a1 C
 /// factorized once through `solver`. `load_columns` unit-load columns follow the free column 0 in
 /// the right-hand side (n x (1 + load_columns), row-major).
+///
+/// Use: set the state (zero by default), prepare(); then per step: add the step's loads to rhs(),
+/// solve(), advance(loads). advance() makes ONE pass over the DOFs that both updates the state and
+/// builds the next step's right-hand side (a second, alternating buffer), so a step touches the
+/// state and the right-hand side once outside the solve. After changing the state through the
+/// writable spans, call prepare() again.
 class TrackStepper {
  public:
   /// Factorizes the effective stiffness (solver.factorize, which analyzes on first use). State
@@ -48,17 +54,18 @@ class TrackStepper {
   std::span<const double> velocity() const { return v_; }
   std::span<const double> acceleration() const { return a_; }
 
-  /// rhs column 0 := M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a); load columns := 0.
-  /// External loads at t_{n+1} are then added by the caller (column 0 for known loads, columns
-  /// 1.. for unit loads).
+  /// rhs column 0 := M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a); load columns := 0. External
+  /// loads at t_{n+1} are then added by the caller (column 0 for known loads, columns 1.. for unit
+  /// loads).
   void prepare();
-  RhsMatrix& rhs() { return rhs_; }
-  const RhsMatrix& rhs() const { return rhs_; }
+  RhsMatrix& rhs() { return rhs_[current_]; }
+  const RhsMatrix& rhs() const { return rhs_[current_]; }
   /// One solve() for all columns; afterwards column 0 is u_free and column 1 + j is G_j.
   void solve();
   /// u_{n+1} = column 0 + sum_j column (1 + j) * column_loads[j] (load_columns values; may be null
-  /// when load_columns = 0), then the Newmark update. Returns false when the new state is not finite
-  /// (the state is then left as computed, for first_non_finite()).
+  /// when load_columns = 0), the Newmark update, and the next step's rhs() as prepare() would make
+  /// it. Returns false when the new state is not finite (the state is then left as computed, for
+  /// first_non_finite()).
   bool advance(const double* column_loads);
   /// The first DOF whose displacement, velocity or acceleration is not finite, or -1.
   DofIndex first_non_finite() const;
@@ -71,7 +78,8 @@ class TrackStepper {
   int columns_;
   SymmetricSparse operators_;
   std::vector<double> u_, v_, a_;
-  RhsMatrix rhs_;
+  RhsMatrix rhs_[2];  ///< this step's right-hand side / solution, and the next step's
+  int current_ = 0;
 };
 
 /// The train's half cars: per car K_v + a0 M_v + a1 C_v (identical cars share one inverse),

@@ -16,17 +16,25 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-constexpr std::size_t round_up_8(std::size_t bytes) { return (bytes + 7) & ~std::size_t{7}; }
+constexpr std::size_t round_up_8(std::size_t bytes) {
+  return (bytes + 7) & ~std::size_t{7};
+}
 
 /// Bytes of the header and DOF list of a batch of m pivots with r DOFs remaining.
-constexpr std::size_t batch_index_bytes(std::size_t m, std::size_t r) { return round_up_8(4 * (1 + m + r)); }
+constexpr std::size_t batch_index_bytes(std::size_t m, std::size_t r) {
+  return round_up_8(4 * (1 + m + r));
+}
 /// Doubles of a batch: per pivot j, 1 inverse pivot + (m + r - 1 - j) L entries.
-constexpr std::size_t batch_value_count(std::size_t m, std::size_t r) { return m * (m + r) - m * (m - 1) / 2; }
+constexpr std::size_t batch_value_count(std::size_t m, std::size_t r) {
+  return m * (m + r) - m * (m - 1) / 2;
+}
 constexpr std::size_t batch_bytes(std::size_t m, std::size_t r) {
   return batch_index_bytes(m, r) + sizeof(double) * batch_value_count(m, r);
 }
 /// Offset (in doubles) of pivot j's column inside a batch's values, front f = m + r.
-constexpr std::size_t column_offset(std::size_t j, std::size_t f) { return j * f - j * (j - 1) / 2; }
+constexpr std::size_t column_offset(std::size_t j, std::size_t f) {
+  return j * f - j * (j - 1) / 2;
+}
 
 constexpr std::size_t kMaxFront = std::numeric_limits<std::uint16_t>::max();
 
@@ -138,7 +146,9 @@ void validate_element(const StreamElement& element, DofIndex n) {
   }
 }
 
-std::size_t bit_bytes(int size) { return (static_cast<std::size_t>(size) + 7) / 8; }
+std::size_t bit_bytes(int size) {
+  return (static_cast<std::size_t>(size) + 7) / 8;
+}
 
 /// Folds an element's structure (size and DOFs) into a fingerprint of the stream's structure
 /// (rotate-xor per DOF, one multiply per element: cheap enough for the factorization's hot loop).
@@ -244,7 +254,8 @@ void backward_chunk(std::span<const std::byte> chunk, double* b, Eigen::Index st
   // Batches are variable-length: find their starts (headers only), then visit them in reverse.
   std::size_t batches = 0;
   for (const std::byte* at = chunk.data(); at < chunk.data() + chunk.size(); at = read_batch(at).end) {
-    if (batches == offsets.size()) throw std::logic_error("FrontalSolver: a factor record holds more batches than planned");
+    if (batches == offsets.size())
+      throw std::logic_error("FrontalSolver: a factor record holds more batches than planned");
     offsets[batches++] = static_cast<std::uint32_t>(at - chunk.data());
   }
   double fixed[K > 0 ? K : 1];
@@ -293,9 +304,9 @@ struct FrontalSolver::Front {
   std::vector<int> active;      ///< active slots, arrival order
   std::vector<int> free_slots;  ///< stack
   std::vector<std::uint8_t> is_pivot;
-  std::vector<int> order;       ///< elimination order of a batch: pivots, then remaining slots
-  std::vector<double> pivot_column;  ///< A(order[t], pivot), t > j
-  std::vector<double> multipliers;   ///< L(order[t], pivot)
+  std::vector<int> order;            ///< elimination order of a batch: pivots, then remaining slots
+  std::vector<double> pivot_column;  ///< A(order[j + 1 + t], pivot) while eliminating pivot j
+  std::vector<double> multipliers;   ///< L(order[j + 1 + t], pivot)
   std::vector<int> element_slots;
   FrontIndex index;
   // The chunk being filled: a record reserved in the store with its planned size, written in place.
@@ -304,7 +315,7 @@ struct FrontalSolver::Front {
   std::size_t chunk_used = 0;  ///< bytes
   std::size_t next_chunk = 0;  ///< index into the planned chunk sizes
 
-  void reset(std::size_t front_capacity, std::size_t max_element_size, std::size_t chunk_capacity) {
+  void reset(std::size_t front_capacity, std::size_t max_element_size) {
     capacity = front_capacity;
     matrix.assign(capacity * capacity, 0.0);
     dof_of_slot.assign(capacity, -1);
@@ -322,9 +333,6 @@ struct FrontalSolver::Front {
     chunk_size = 0;
     chunk_used = 0;
     next_chunk = 0;
-  }
-  double& at(int row, int column) {
-    return matrix[static_cast<std::size_t>(row) + static_cast<std::size_t>(column) * capacity];
   }
 };
 
@@ -354,9 +362,10 @@ void FrontalSolver::analyze(const MatrixStream& matrix) {
 
   // Last appearances, one window of DOFs per pass: last[d - low] = 1 + bit index of DOF d's last
   // appearance in the element bit array (0 = not seen).
-  const DofIndex window = options_.memory_budget == 0
-                              ? std::max<DofIndex>(n_, 1)
-                              : std::max<DofIndex>(1, static_cast<DofIndex>(options_.analysis_memory_bytes / 8));
+  const DofIndex window =
+      options_.memory_budget == 0
+          ? std::max<DofIndex>(n_, 1)
+          : std::max<DofIndex>(1, static_cast<DofIndex>(options_.analysis_memory_bytes / 8));
   std::vector<std::uint64_t> last;
   missing_dof_ = -1;
   bool first_pass = true;
@@ -376,7 +385,8 @@ void FrontalSolver::analyze(const MatrixStream& matrix) {
       fingerprint = fold_structure(fingerprint, element);
       for (int p = 0; p < element.size; ++p) {
         const DofIndex dof = element.dofs[p];
-        if (dof >= low && dof < high) last[static_cast<std::size_t>(dof - low)] = bit + static_cast<std::uint64_t>(p) + 1;
+        if (dof >= low && dof < high)
+          last[static_cast<std::size_t>(dof - low)] = bit + static_cast<std::uint64_t>(p) + 1;
       }
       bit += 8 * bit_bytes(element.size);
       ++elements;
@@ -393,7 +403,8 @@ void FrontalSolver::analyze(const MatrixStream& matrix) {
       if (code == 0) {
         if (missing_dof_ < 0) missing_dof_ = dof;
       } else {
-        last_bits_[static_cast<std::size_t>((code - 1) / 8)] |= static_cast<std::uint8_t>(1u << ((code - 1) % 8));
+        last_bits_[static_cast<std::size_t>((code - 1) / 8)] |=
+            static_cast<std::uint8_t>(1u << ((code - 1) % 8));
       }
     }
     first_pass = false;
@@ -431,7 +442,9 @@ void FrontalSolver::analyze(const MatrixStream& matrix) {
     bits_at += bit_bytes(element.size);
     if (pivots > 0) {
       plan_batches(pivots, front - pivots, chunk_capacity_,
-                   [&](std::size_t, std::size_t count, std::size_t remaining) { plan.add(batch_bytes(count, remaining)); });
+                   [&](std::size_t, std::size_t count, std::size_t remaining) {
+                     plan.add(batch_bytes(count, remaining));
+                   });
       front -= pivots;
     }
   });
@@ -471,7 +484,8 @@ std::byte* FrontalSolver::chunk_space(std::size_t bytes) {
   if (f.chunk == nullptr || f.chunk_used + bytes > chunk_capacity_) {
     finish_chunk();
     if (f.next_chunk == chunk_sizes_.size()) {
-      throw std::logic_error("FrontalSolver: more factor records than planned (the stream changed since analyze)");
+      throw std::logic_error(
+          "FrontalSolver: more factor records than planned (the stream changed since analyze)");
     }
     const std::span<std::byte> record = store_->reserve(chunk_sizes_[f.next_chunk++]);
     f.chunk = record.data();
@@ -479,7 +493,8 @@ std::byte* FrontalSolver::chunk_space(std::size_t bytes) {
     f.chunk_used = 0;
   }
   if (f.chunk_used + bytes > f.chunk_size) {
-    throw std::logic_error("FrontalSolver: a factor record outgrew its planned size (the stream changed since analyze)");
+    throw std::logic_error(
+        "FrontalSolver: a factor record outgrew its planned size (the stream changed since analyze)");
   }
   std::byte* out = f.chunk + f.chunk_used;
   f.chunk_used += bytes;
@@ -545,7 +560,8 @@ void FrontalSolver::eliminate_after_element(const MatrixStream& matrix, const St
   plan_batches(m, r, chunk_capacity_, [&](std::size_t first, std::size_t count, std::size_t remaining) {
     const std::size_t bytes = batch_bytes(count, remaining);
     std::byte* const out = chunk_space(bytes);
-    const std::uint16_t counts[2] = {static_cast<std::uint16_t>(count), static_cast<std::uint16_t>(remaining)};
+    const std::uint16_t counts[2] = {static_cast<std::uint16_t>(count),
+                                     static_cast<std::uint16_t>(remaining)};
     std::memcpy(out, counts, sizeof counts);
     auto* dofs = reinterpret_cast<std::int32_t*>(out + 4);
     for (std::size_t t = first; t < total; ++t) {
@@ -627,7 +643,7 @@ void FrontalSolver::factorize(const MatrixStream& matrix) {
       throw std::logic_error("FrontalSolver: the record store's record size differs between its modes");
     }
     Front& f = *front_;
-    f.reset(f.capacity, max_element_size_, chunk_capacity_);
+    f.reset(f.capacity, max_element_size_);
     std::size_t bits_at = 0;
     std::int64_t elements = 0;
     std::uint64_t fingerprint = kFingerprintSeed;
@@ -642,12 +658,14 @@ void FrontalSolver::factorize(const MatrixStream& matrix) {
       ++elements;
     });
     if (elements != element_count_ || fingerprint != structure_fingerprint_ || !f.active.empty()) {
-      throw std::logic_error("FrontalSolver: the element stream's structure changed since analyze; call "
-                             "analyze() again");
+      throw std::logic_error(
+          "FrontalSolver: the element stream's structure changed since analyze; call "
+          "analyze() again");
     }
     finish_chunk();
     if (f.next_chunk != chunk_sizes_.size()) {
-      throw std::logic_error("FrontalSolver: fewer factor records than planned (the stream changed since analyze)");
+      throw std::logic_error(
+          "FrontalSolver: fewer factor records than planned (the stream changed since analyze)");
     }
     store_->seal();
   } catch (...) {
@@ -672,14 +690,30 @@ void FrontalSolver::solve(Eigen::Ref<RhsMatrix> rhs) {
     const Eigen::Index stride = rhs.outerStride();
     const std::span<std::uint32_t> offsets(batch_offsets_);
     switch (k) {
-      case 1: solve_passes<1>(*store_, b, stride, k, nullptr, offsets); break;
-      case 2: solve_passes<2>(*store_, b, stride, k, nullptr, offsets); break;
-      case 3: solve_passes<3>(*store_, b, stride, k, nullptr, offsets); break;
-      case 4: solve_passes<4>(*store_, b, stride, k, nullptr, offsets); break;
-      case 5: solve_passes<5>(*store_, b, stride, k, nullptr, offsets); break;
-      case 6: solve_passes<6>(*store_, b, stride, k, nullptr, offsets); break;
-      case 7: solve_passes<7>(*store_, b, stride, k, nullptr, offsets); break;
-      case 8: solve_passes<8>(*store_, b, stride, k, nullptr, offsets); break;
+      case 1:
+        solve_passes<1>(*store_, b, stride, k, nullptr, offsets);
+        break;
+      case 2:
+        solve_passes<2>(*store_, b, stride, k, nullptr, offsets);
+        break;
+      case 3:
+        solve_passes<3>(*store_, b, stride, k, nullptr, offsets);
+        break;
+      case 4:
+        solve_passes<4>(*store_, b, stride, k, nullptr, offsets);
+        break;
+      case 5:
+        solve_passes<5>(*store_, b, stride, k, nullptr, offsets);
+        break;
+      case 6:
+        solve_passes<6>(*store_, b, stride, k, nullptr, offsets);
+        break;
+      case 7:
+        solve_passes<7>(*store_, b, stride, k, nullptr, offsets);
+        break;
+      case 8:
+        solve_passes<8>(*store_, b, stride, k, nullptr, offsets);
+        break;
       default:
         if (solve_work_.size() < static_cast<std::size_t>(k)) solve_work_.resize(static_cast<std::size_t>(k));
         solve_passes<0>(*store_, b, stride, k, solve_work_.data(), offsets);

@@ -43,10 +43,10 @@
 namespace dati::solver {
 
 struct FrontalOptions {
-  std::filesystem::path scratch_dir;           ///< empty = the system temp directory
-  std::uint64_t memory_budget = 0;             ///< bytes of record buffers; 0 = records in memory
+  std::filesystem::path scratch_dir;               ///< empty = the system temp directory
+  std::uint64_t memory_budget = 0;                 ///< bytes of record buffers; 0 = records in memory
   std::size_t block_bytes = std::size_t{1} << 20;  ///< store block size (multiple of 4096)
-  bool allow_tmpfs = false;                    ///< passed to the store (refuses tmpfs by default)
+  bool allow_tmpfs = false;                        ///< passed to the store (refuses tmpfs by default)
   /// Out of core only: memory for analyze's last-appearance table (8 bytes per DOF of a window).
   std::uint64_t analysis_memory_bytes = std::uint64_t{16} << 20;
   scratch::FaultInjection faults;  ///< test hook, passed to the store; leave at its defaults
@@ -77,7 +77,8 @@ class FrontalSolver : public LinearSolver {
   std::filesystem::path scratch_path() const;
 
  private:
-  void eliminate_after_element(const MatrixStream& matrix, const StreamElement& element, const std::uint8_t* bits);
+  void eliminate_after_element(const MatrixStream& matrix, const StreamElement& element,
+                               const std::uint8_t* bits);
   /// Room for `bytes` of the current chunk; starts the next planned chunk (a reserved store record)
   /// when the batch does not fit the current one.
   std::byte* chunk_space(std::size_t bytes);

@@ -13,8 +13,8 @@ namespace {
 std::string pivot_message(DofIndex dof, double pivot, const std::string& what_dof, std::int64_t element) {
   char value[32];
   std::snprintf(value, sizeof value, "%.6g", pivot);
-  std::string message = std::string(std::isfinite(pivot) ? "non-positive" : "non-finite") + " pivot " + value +
-                        " at DOF " + std::to_string(dof);
+  std::string message = std::string(std::isfinite(pivot) ? "non-positive" : "non-finite") + " pivot " +
+                        value + " at DOF " + std::to_string(dof);
   if (!what_dof.empty() && what_dof != "DOF " + std::to_string(dof)) message += " (" + what_dof + ")";
   if (element >= 0) message += ", eliminated after stream element " + std::to_string(element);
   return message;
@@ -25,8 +25,12 @@ std::string pivot_message(DofIndex dof, double pivot, const std::string& what_do
 NonPositivePivot::NonPositivePivot(DofIndex dof, double pivot, const std::string& what_dof)
     : std::runtime_error(pivot_message(dof, pivot, what_dof, -1)), dof_(dof), pivot_(pivot) {}
 
-NonPositivePivot::NonPositivePivot(DofIndex dof, double pivot, const std::string& what_dof, std::int64_t element)
-    : std::runtime_error(pivot_message(dof, pivot, what_dof, element)), dof_(dof), pivot_(pivot), element_(element) {}
+NonPositivePivot::NonPositivePivot(DofIndex dof, double pivot, const std::string& what_dof,
+                                   std::int64_t element)
+    : std::runtime_error(pivot_message(dof, pivot, what_dof, element)),
+      dof_(dof),
+      pivot_(pivot),
+      element_(element) {}
 
 std::unique_ptr<LinearSolver> make_linear_solver(const model::SolverParams& params) {
   switch (params.type) {

@@ -45,17 +45,17 @@ using RhsMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::R
 
 /// Figures a solver reports after analyze / factorize / solve.
 struct SolverStatistics {
-  std::string name;                       ///< "frontal", "band", "cholmod"
+  std::string name;  ///< "frontal", "band", "cholmod"
   DofIndex dofs = 0;
-  std::int64_t max_front = 0;             ///< widest front (frontal), max column height (band)
+  std::int64_t max_front = 0;                ///< widest front (frontal), max column height (band)
   std::uint64_t predicted_factor_bytes = 0;  ///< from analyze
-  std::uint64_t factor_bytes = 0;         ///< actually stored
+  std::uint64_t factor_bytes = 0;            ///< actually stored
   std::uint64_t scratch_bytes_written = 0;
   std::uint64_t scratch_bytes_read = 0;
   double analyze_seconds = 0.0;
   double factorize_seconds = 0.0;
-  double solve_seconds = 0.0;             ///< accumulated over all solve() calls
-  std::int64_t solves = 0;                ///< number of solve() calls
+  double solve_seconds = 0.0;  ///< accumulated over all solve() calls
+  std::int64_t solves = 0;     ///< number of solve() calls
 };
 
 /// A non-positive (or non-finite) pivot: the matrix is not positive definite, a modelling error.

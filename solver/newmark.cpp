@@ -28,8 +28,8 @@ Newmark::Newmark(double time_step, double beta, double gamma) : dt_(time_step), 
   a7_ = gamma * dt_;
 }
 
-void Newmark::predictors(std::size_t n, const double* u, const double* v, const double* a, double* mass_predictor,
-                         double* damping_predictor) const {
+void Newmark::predictors(std::size_t n, const double* u, const double* v, const double* a,
+                         double* mass_predictor, double* damping_predictor) const {
   for (std::size_t i = 0; i < n; ++i) {
     mass_predictor[i] = a0_ * u[i] + a2_ * v[i] + a3_ * a[i];
     damping_predictor[i] = a1_ * u[i] + a4_ * v[i] + a5_ * a[i];

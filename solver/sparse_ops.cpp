@@ -17,12 +17,14 @@ double combined(const model::ElementMatrices& element, const MatrixCoefficients&
 
 }  // namespace
 
-SymmetricSparse SymmetricSparse::from_track(const model::Track& track, std::span<const MatrixCoefficients> matrices) {
+SymmetricSparse SymmetricSparse::from_track(const model::Track& track,
+                                            std::span<const MatrixCoefficients> matrices) {
   SymmetricSparse s;
   s.n_ = track.dofs().size();
   s.count_ = static_cast<int>(matrices.size());
   if (s.n_ > std::numeric_limits<std::int32_t>::max()) {
-    throw std::length_error("SymmetricSparse: " + std::to_string(s.n_) + " DOFs exceed 32-bit column indices");
+    throw std::length_error("SymmetricSparse: " + std::to_string(s.n_) +
+                            " DOFs exceed 32-bit column indices");
   }
   const auto n = static_cast<std::size_t>(s.n_);
   const auto count = static_cast<std::size_t>(s.count_);
@@ -47,7 +49,8 @@ SymmetricSparse SymmetricSparse::from_track(const model::Track& track, std::span
   std::vector<double> raw_values(raw_entries * count, 0.0);
   std::vector<std::int64_t> fill(raw_start.begin(), raw_start.end() - 1);
   // The diagonal slot of each row comes first, accumulated in place.
-  for (std::size_t i = 0; i < n; ++i) raw_columns[static_cast<std::size_t>(fill[i]++)] = static_cast<std::int32_t>(i);
+  for (std::size_t i = 0; i < n; ++i)
+    raw_columns[static_cast<std::size_t>(fill[i]++)] = static_cast<std::int32_t>(i);
 
   // Pass 2: values.
   track.for_each_element([&](const model::ElementView& view) {
@@ -64,7 +67,8 @@ SymmetricSparse SymmetricSparse::from_track(const model::Track& track, std::span
           slot = static_cast<std::size_t>(fill[i]++);
           raw_columns[slot] = static_cast<std::int32_t>(j);
         }
-        for (std::size_t m = 0; m < count; ++m) raw_values[slot * count + m] += combined(element, matrices[m], a, b);
+        for (std::size_t m = 0; m < count; ++m)
+          raw_values[slot * count + m] += combined(element, matrices[m], a, b);
       }
     }
   });
@@ -75,7 +79,8 @@ SymmetricSparse SymmetricSparse::from_track(const model::Track& track, std::span
   s.values_.reserve((raw_entries / 2 + n) * count);
   std::vector<std::size_t> order;
   for (std::size_t i = 0; i < n; ++i) {
-    const auto begin = static_cast<std::size_t>(raw_start[i]), end = static_cast<std::size_t>(raw_start[i + 1]);
+    const auto begin = static_cast<std::size_t>(raw_start[i]),
+               end = static_cast<std::size_t>(raw_start[i + 1]);
     order.resize(end - begin);
     std::iota(order.begin(), order.end(), begin);
     std::stable_sort(order.begin(), order.end(),
@@ -85,15 +90,17 @@ SymmetricSparse SymmetricSparse::from_track(const model::Track& track, std::span
       const std::size_t first_value = s.values_.size();
       s.values_.resize(first_value + count, 0.0);
       for (; k < order.size() && raw_columns[order[k]] == column; ++k) {
-        for (std::size_t m = 0; m < count; ++m) s.values_[first_value + m] += raw_values[order[k] * count + m];
+        for (std::size_t m = 0; m < count; ++m)
+          s.values_[first_value + m] += raw_values[order[k] * count + m];
       }
-      const bool all_zero = std::all_of(s.values_.begin() + static_cast<std::ptrdiff_t>(first_value), s.values_.end(),
-                                        [](double v) { return v == 0.0; });
+      const bool all_zero = std::all_of(s.values_.begin() + static_cast<std::ptrdiff_t>(first_value),
+                                        s.values_.end(), [](double v) { return v == 0.0; });
       if (all_zero && static_cast<std::size_t>(column) != i) {
         s.values_.resize(first_value);
         continue;
       }
       s.columns_.push_back(column);
+      s.bandwidth_ = std::max<DofIndex>(s.bandwidth_, column - static_cast<DofIndex>(i));
     }
     s.row_start_[i + 1] = static_cast<std::int64_t>(s.columns_.size());
   }
@@ -110,11 +117,12 @@ std::uint64_t SymmetricSparse::bytes() const {
 namespace {
 
 template <int kCount>
-void multiply_fixed(std::size_t n, const std::int64_t* row_start, const std::int32_t* columns, const double* values,
-                    const double* const* x, double* y, std::size_t stride) {
+void multiply_fixed(std::size_t n, const std::int64_t* row_start, const std::int32_t* columns,
+                    const double* values, const double* const* x, double* y, std::size_t stride) {
   for (std::size_t i = 0; i < n; ++i) y[i * stride] = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const auto begin = static_cast<std::size_t>(row_start[i]), end = static_cast<std::size_t>(row_start[i + 1]);
+    const auto begin = static_cast<std::size_t>(row_start[i]),
+               end = static_cast<std::size_t>(row_start[i + 1]);
     double xi[kCount];
     for (int m = 0; m < kCount; ++m) xi[m] = x[m][i];
     // Diagonal first.
@@ -154,11 +162,13 @@ void SymmetricSparse::multiply(const double* const* x, double* y, std::size_t y_
   }
 }
 
-void SymmetricSparse::multiply_combination(const double* const* vector, int vectors, const double* coefficients,
-                                           double* y, std::size_t y_stride, std::size_t zero_width) const {
+void SymmetricSparse::multiply_combination(const double* const* vector, int vectors,
+                                           const double* coefficients, double* y, std::size_t y_stride,
+                                           std::size_t zero_width) const {
   if (count_ != 2 || vectors != 3) {
-    throw std::invalid_argument("SymmetricSparse::multiply_combination: " + std::to_string(count_) + " matrices and " +
-                                std::to_string(vectors) + " vectors; only 2 and 3 are implemented");
+    throw std::invalid_argument("SymmetricSparse::multiply_combination: " + std::to_string(count_) +
+                                " matrices and " + std::to_string(vectors) +
+                                " vectors; only 2 and 3 are implemented");
   }
   const auto n = static_cast<std::size_t>(n_);
   const double* u = vector[0];
@@ -174,7 +184,8 @@ void SymmetricSparse::multiply_combination(const double* const* vector, int vect
     for (std::size_t k = 0; k < zero_width; ++k) row[k] = 0.0;
   }
   for (std::size_t i = 0; i < n; ++i) {
-    const auto begin = static_cast<std::size_t>(row_start[i]), end = static_cast<std::size_t>(row_start[i + 1]);
+    const auto begin = static_cast<std::size_t>(row_start[i]),
+               end = static_cast<std::size_t>(row_start[i + 1]);
     const double x0i = c00 * u[i] + c01 * v[i] + c02 * a[i];
     const double x1i = c10 * u[i] + c11 * v[i] + c12 * a[i];
     double sum = values[2 * begin] * x0i + values[2 * begin + 1] * x1i;  // diagonal first
@@ -193,10 +204,12 @@ double SymmetricSparse::quadratic_form(int m, const double* x) const {
   const auto count = static_cast<std::size_t>(count_);
   double sum = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const auto begin = static_cast<std::size_t>(row_start_[i]), end = static_cast<std::size_t>(row_start_[i + 1]);
+    const auto begin = static_cast<std::size_t>(row_start_[i]),
+               end = static_cast<std::size_t>(row_start_[i + 1]);
     sum += values_[begin * count + static_cast<std::size_t>(m)] * x[i] * x[i];
     for (std::size_t e = begin + 1; e < end; ++e) {
-      sum += 2.0 * values_[e * count + static_cast<std::size_t>(m)] * x[i] * x[static_cast<std::size_t>(columns_[e])];
+      sum += 2.0 * values_[e * count + static_cast<std::size_t>(m)] * x[i] *
+             x[static_cast<std::size_t>(columns_[e])];
     }
   }
   return sum;
@@ -205,7 +218,8 @@ double SymmetricSparse::quadratic_form(int m, const double* x) const {
 double SymmetricSparse::entry(int m, DofIndex i, DofIndex j) const {
   if (j < i) std::swap(i, j);
   const auto row = static_cast<std::size_t>(i);
-  for (auto e = static_cast<std::size_t>(row_start_[row]); e < static_cast<std::size_t>(row_start_[row + 1]); ++e) {
+  for (auto e = static_cast<std::size_t>(row_start_[row]); e < static_cast<std::size_t>(row_start_[row + 1]);
+       ++e) {
     if (columns_[e] == j) return values_[e * static_cast<std::size_t>(count_) + static_cast<std::size_t>(m)];
   }
   return 0.0;

@@ -35,6 +35,14 @@ class SymmetricSparse {
   int matrices() const { return count_; }
   /// Stored upper-triangle entries (diagonal included), per matrix.
   std::int64_t nonzeros() const { return static_cast<std::int64_t>(columns_.size()); }
+  /// Largest column - row offset of a stored entry (the half bandwidth of the pattern).
+  DofIndex bandwidth() const { return bandwidth_; }
+  /// The raw CSR arrays, for fused kernels: row i's entries are row_start()[i] ..
+  /// row_start()[i + 1] - 1, the diagonal first; entry e's column is columns()[e] and matrix m's
+  /// value values()[e * matrices() + m].
+  const std::int64_t* row_start() const { return row_start_.data(); }
+  const std::int32_t* columns() const { return columns_.data(); }
+  const double* values() const { return values_.data(); }
   /// Bytes of the arrays (indices and values), for reports.
   std::uint64_t bytes() const;
 
@@ -58,6 +66,7 @@ class SymmetricSparse {
  private:
   DofIndex n_ = 0;
   int count_ = 0;
+  DofIndex bandwidth_ = 0;
   std::vector<std::int64_t> row_start_;  ///< size n + 1
   std::vector<std::int32_t> columns_;    ///< column of each stored entry; the row's diagonal first
   std::vector<double> values_;           ///< entry e of matrix m at values_[e * count_ + m]

@@ -21,7 +21,8 @@ struct StandingLoad {
 /// added for a load standing exactly at x (its exact deflection under its own load); a load
 /// elsewhere inside the same element also bends its interior, a term this interpolation does not
 /// carry (the probes are nodes for even elements_per_bay, where it vanishes).
-double rail_deflection_at(const model::Track& track, const double* u, double x, const std::vector<StandingLoad>& loads) {
+double rail_deflection_at(const model::Track& track, const double* u, double x,
+                          const std::vector<StandingLoad>& loads) {
   const model::RailPoint point = track.rail_point(x);
   double w = 0.0;
   for (std::size_t k = 0; k < point.dofs.size(); ++k) w += point.weights[k] * u[point.dofs[k]];
@@ -55,7 +56,8 @@ RunSummary run_static_analysis(const model::Config& config, const model::Track& 
     layout.rail_node_x[static_cast<std::size_t>(node)] = track.rail_node_x(node);
   }
   layout.sleeper_x.resize(static_cast<std::size_t>(dofs.sleepers()));
-  for (std::int64_t i = 0; i < dofs.sleepers(); ++i) layout.sleeper_x[static_cast<std::size_t>(i)] = track.sleeper_x(i);
+  for (std::int64_t i = 0; i < dofs.sleepers(); ++i)
+    layout.sleeper_x[static_cast<std::size_t>(i)] = track.sleeper_x(i);
   layout.wheels = static_cast<int>(wheels.size());
   layout.vehicle_dofs = 0;  // a static run records no vehicle states
   layout.probe_sleeper = track.middle_sleeper();
@@ -69,7 +71,8 @@ RunSummary run_static_analysis(const model::Config& config, const model::Track& 
   RhsMatrix displacement = RhsMatrix::Zero(n, 1);
   for (const auto& load : loads) {
     const model::RailPoint point = track.rail_point(load.x);
-    for (std::size_t k = 0; k < point.dofs.size(); ++k) displacement(point.dofs[k], 0) += point.weights[k] * load.load;
+    for (std::size_t k = 0; k < point.dofs.size(); ++k)
+      displacement(point.dofs[k], 0) += point.weights[k] * load.load;
   }
 
   const TrackMatrixStream stiffness(track, 1.0, 0.0, 0.0);
@@ -113,8 +116,9 @@ RunSummary run_static_analysis(const model::Config& config, const model::Track& 
   maxima.probe[static_cast<int>(Probe::Ballast)].displacement = std::abs(u[dofs.ballast(probe)]);
   maxima.rail_sleeper_force = std::abs(track.pad_force(probe, u, velocity.data()));
   maxima.sleeper_ballast_force = std::abs(track.ballast_force(probe, u, velocity.data()));
-  const auto [lightest, heaviest] = std::minmax_element(
-      loads.begin(), loads.end(), [](const StandingLoad& a, const StandingLoad& b) { return a.load < b.load; });
+  const auto [lightest, heaviest] =
+      std::minmax_element(loads.begin(), loads.end(),
+                          [](const StandingLoad& a, const StandingLoad& b) { return a.load < b.load; });
   maxima.wheel_rail_force_max = loads.empty() ? 0.0 : heaviest->load;
   maxima.wheel_rail_force_min = loads.empty() ? 0.0 : lightest->load;
   summary.solver = solver.statistics();

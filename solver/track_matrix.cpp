@@ -14,12 +14,15 @@ TrackMatrixStream::TrackMatrixStream(const model::Track& track, double stiffness
     out.fill(0.0);
     // Evaluated entry by entry in one fixed order, so a symmetric K, C, M give an exactly symmetric A.
     for (std::size_t e = 0; e < entries; ++e) {
-      out[e] = stiffness_coef * element.stiffness[e] + damping_coef * element.damping[e] + mass_coef * element.mass[e];
+      out[e] = stiffness_coef * element.stiffness[e] + damping_coef * element.damping[e] +
+               mass_coef * element.mass[e];
     }
   }
 }
 
-DofIndex TrackMatrixStream::dof_count() const { return track_.dofs().size(); }
+DofIndex TrackMatrixStream::dof_count() const {
+  return track_.dofs().size();
+}
 
 void TrackMatrixStream::for_each(const std::function<void(const StreamElement&)>& visit) const {
   std::int64_t ordinal = 0;

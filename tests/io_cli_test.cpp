@@ -21,11 +21,11 @@
 namespace dati::io {
 namespace {
 
+using testing::CommandResult;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
-using ::testing::StartsWith;
-using testing::CommandResult;
 using testing::run_dati;
+using ::testing::StartsWith;
 using testing::TempDir;
 
 TEST(IoCli, UsageVersionAndUnknownCommand) {
@@ -74,7 +74,8 @@ TEST(IoCli, HelpMarkdownIsDocsInputMd) {
 
 TEST(IoCli, PrintConfigIsLoadableAndRunsNothing) {
   TempDir dir;
-  const CommandResult printed = run_dati({"run", "--print-config", "--track.sleepers=120", "--rail.beam=euler-bernoulli"}, dir);
+  const CommandResult printed =
+      run_dati({"run", "--print-config", "--track.sleepers=120", "--rail.beam=euler-bernoulli"}, dir);
   ASSERT_EQ(printed.status, 0) << printed.err;
   EXPECT_EQ(dir.entries(), std::vector<std::string>{});  // no result file
   testing::write_file(dir.file("printed.ini"), printed.out);
@@ -82,9 +83,9 @@ TEST(IoCli, PrintConfigIsLoadableAndRunsNothing) {
   ASSERT_EQ(again.status, 0) << again.err;
   EXPECT_EQ(again.out, printed.out);  // printing is a fixed point
   const model::Config reparsed = parse_config({"printed.ini", printed.out});
-  const model::Config expected = parse_config({kDefaultInputName, std::string(kDefaultInputText)},
-                                              {{"track.sleepers", "120", "command line"},
-                                               {"rail.beam", "euler-bernoulli", "command line"}});
+  const model::Config expected = parse_config(
+      {kDefaultInputName, std::string(kDefaultInputText)},
+      {{"track.sleepers", "120", "command line"}, {"rail.beam", "euler-bernoulli", "command line"}});
   testing::expect_same_config(reparsed, expected);
 }
 
@@ -108,18 +109,30 @@ void expect_input_error(const std::vector<std::string>& arguments, const std::st
 }
 
 TEST(IoCli, InputErrorsExitTwoAndCreateNoFile) {
-  expect_input_error({}, "[track]\nsleeprs = 100\n", {"bad.ini:2: track.sleeprs = 100: unknown key; did you mean track.sleepers?"});
-  expect_input_error({}, "[track]\nsleeper_spacing = 0.55m\n", {"bad.ini:2: track.sleeper_spacing = 0.55m: not a real number"});
-  expect_input_error({}, "[ballast]\nmass = -1400\n", {"bad.ini:2: ballast.mass = -1400: out of range; expected a real number > 0 (kg)"});
-  expect_input_error({}, "[track]\nsleepers = 2\n", {"bad.ini:2: track.sleepers = 2: out of range; expected an integer >= 3"});
-  expect_input_error({}, "[contact]\nmodel = herz\n", {"bad.ini:2: contact.model = herz: unknown word; expected one of hertz | linear"});
-  expect_input_error({}, "[solver]\nmemory_budget = 1T\n", {"bad.ini:2: solver.memory_budget = 1T: not a byte count"});
-  expect_input_error({}, "[time]\nstep = 1e-4\nstep = 2e-4\n", {"bad.ini:3: time.step = 2e-4: given twice", "line 2"});
-  expect_input_error({}, "[track]\nsleepers = 30\n", {"bad.ini:2: track.sleepers = 30: the train leaves the modelled track", "use track.sleepers >= "});
-  expect_input_error({}, "[sleeper]\nmodel = beam\n", {"bad.ini:2: sleeper.model = beam is not implemented yet"});
+  expect_input_error({}, "[track]\nsleeprs = 100\n",
+                     {"bad.ini:2: track.sleeprs = 100: unknown key; did you mean track.sleepers?"});
+  expect_input_error({}, "[track]\nsleeper_spacing = 0.55m\n",
+                     {"bad.ini:2: track.sleeper_spacing = 0.55m: not a real number"});
+  expect_input_error({}, "[ballast]\nmass = -1400\n",
+                     {"bad.ini:2: ballast.mass = -1400: out of range; expected a real number > 0 (kg)"});
+  expect_input_error({}, "[track]\nsleepers = 2\n",
+                     {"bad.ini:2: track.sleepers = 2: out of range; expected an integer >= 3"});
+  expect_input_error({}, "[contact]\nmodel = herz\n",
+                     {"bad.ini:2: contact.model = herz: unknown word; expected one of hertz | linear"});
+  expect_input_error({}, "[solver]\nmemory_budget = 1T\n",
+                     {"bad.ini:2: solver.memory_budget = 1T: not a byte count"});
+  expect_input_error({}, "[time]\nstep = 1e-4\nstep = 2e-4\n",
+                     {"bad.ini:3: time.step = 2e-4: given twice", "line 2"});
+  expect_input_error(
+      {}, "[track]\nsleepers = 30\n",
+      {"bad.ini:2: track.sleepers = 30: the train leaves the modelled track", "use track.sleepers >= "});
+  expect_input_error({}, "[sleeper]\nmodel = beam\n",
+                     {"bad.ini:2: sleeper.model = beam is not implemented yet"});
   // From the command line (on the embedded default).
-  expect_input_error({"--track.sleeprs=5"}, "", {"command line: track.sleeprs = 5: unknown key; did you mean track.sleepers?"});
-  expect_input_error({"--time.step=0"}, "", {"command line: time.step = 0: out of range; expected a real number > 0 (s)"});
+  expect_input_error({"--track.sleeprs=5"}, "",
+                     {"command line: track.sleeprs = 5: unknown key; did you mean track.sleepers?"});
+  expect_input_error({"--time.step=0"}, "",
+                     {"command line: time.step = 0: out of range; expected a real number > 0 (s)"});
   expect_input_error({"--quite"}, "", {"command line: --quite: unknown option"});
   expect_input_error({"--track.sleepers"}, "", {"command line: ", "track.sleepers"});
   expect_input_error({"missing.ini"}, "", {"missing.ini: cannot read the input file"});
@@ -130,8 +143,8 @@ TEST(IoCli, CommandLineOverridesTheFileInARealRun) {
   TempDir dir;
   testing::write_file(dir.file("in.ini"), "[analysis]\ntype = static\n[track]\nsleepers = 20\n");
   // 20 sleepers cannot hold the coach; the command line's 120 wins over the file's 20.
-  const CommandResult result =
-      run_dati({"run", "in.ini", "--track.sleepers=120", "--solver.type=band", "--quiet", "--output.file=r.h5"}, dir);
+  const CommandResult result = run_dati(
+      {"run", "in.ini", "--track.sleepers=120", "--solver.type=band", "--quiet", "--output.file=r.h5"}, dir);
   EXPECT_EQ(result.status, 0) << result.err;
   EXPECT_EQ(result.out, "");  // --quiet
   EXPECT_THAT(dir.entries(), ElementsAre("in.ini", "r.h5"));
@@ -142,7 +155,8 @@ TEST(IoCli, OutputFailuresExitFour) {
   const CommandResult missing_dir =
       run_dati({"run", "--analysis.type=static", "--output.file=no/such/dir/r.h5"}, dir);
   EXPECT_EQ(missing_dir.status, kExitIoFailure);
-  EXPECT_THAT(missing_dir.err, HasSubstr("output.file = no/such/dir/r.h5: the directory no/such/dir does not exist"));
+  EXPECT_THAT(missing_dir.err,
+              HasSubstr("output.file = no/such/dir/r.h5: the directory no/such/dir does not exist"));
   EXPECT_EQ(std::count(missing_dir.err.begin(), missing_dir.err.end(), '\n'), 1);
   // An output path that is a directory: HDF5 cannot create it.
   std::filesystem::create_directory(dir.file("taken"));
@@ -155,13 +169,15 @@ TEST(IoCli, OutputFailuresExitFour) {
 TEST(IoCli, FailuresMapToTheirExitStatus) {
   std::ostringstream err;
   EXPECT_EQ(report_failure(std::make_exception_ptr(ConfigError("a.ini:1: x = y: z")), err), kExitInputError);
-  EXPECT_EQ(report_failure(std::make_exception_ptr(solver::NumericalFailure("not finite at step 3", 3, 3e-4)), err),
-            kExitNumericalFailure);
+  EXPECT_EQ(
+      report_failure(std::make_exception_ptr(solver::NumericalFailure("not finite at step 3", 3, 3e-4)), err),
+      kExitNumericalFailure);
   EXPECT_EQ(report_failure(std::make_exception_ptr(solver::NonPositivePivot(7, -1.0, "sleeper 2")), err),
             kExitNumericalFailure);
   EXPECT_EQ(report_failure(std::make_exception_ptr(IoError("disk full")), err), kExitIoFailure);
-  EXPECT_EQ(report_failure(std::make_exception_ptr(scratch::ScratchError("short write", "/tmp/x", 4096, 28)), err),
-            kExitIoFailure);
+  EXPECT_EQ(
+      report_failure(std::make_exception_ptr(scratch::ScratchError("short write", "/tmp/x", 4096, 28)), err),
+      kExitIoFailure);
   EXPECT_EQ(report_failure(std::make_exception_ptr(std::runtime_error("surprise")), err), kExitInternalError);
   // Each report is one line, even for a message with a newline in it.
   std::ostringstream one;
@@ -223,8 +239,9 @@ std::string text_dataset(hid_t file, const std::string& path) {
 
 TEST(IoCli, StaticRunWritesSummaryTableAndHdf5) {
   TempDir dir;
-  const CommandResult result = run_dati(
-      {"run", "--analysis.type=static", "--solver.type=band", "--output.file=r.h5", "--output.summary=s.json"}, dir);
+  const CommandResult result = run_dati({"run", "--analysis.type=static", "--solver.type=band",
+                                         "--output.file=r.h5", "--output.summary=s.json"},
+                                        dir);
   ASSERT_EQ(result.status, 0) << result.err;
   EXPECT_THAT(dir.entries(), ElementsAre("r.h5", "s.json"));
 
@@ -267,9 +284,10 @@ TEST(IoCli, StaticRunWritesSummaryTableAndHdf5) {
   // The HDF5 file has the documented datasets (docs/results-format.md), read with the C API.
   const hid_t file = H5Fopen(dir.file("r.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(file, 0);
-  for (const char* path : {"/h5md", "/h5md/creator", "/h5md/author", "/run", "/provenance", "/provenance/command_line",
-                           "/input/text", "/input/effective_config", "/track/x_rail", "/track/x_sleeper",
-                           "/static/rail", "/static/sleeper", "/static/ballast", "/maxima"}) {
+  for (const char* path :
+       {"/h5md", "/h5md/creator", "/h5md/author", "/run", "/provenance", "/provenance/command_line",
+        "/input/text", "/input/effective_config", "/track/x_rail", "/track/x_sleeper", "/static/rail",
+        "/static/sleeper", "/static/ballast", "/maxima"}) {
     EXPECT_TRUE(has_object(file, path)) << path;
   }
   EXPECT_FALSE(has_object(file, "/observables"));  // static runs have no time series

@@ -13,15 +13,17 @@
 namespace dati::io {
 namespace {
 
+using testing::expect_same_config;
 using ::testing::HasSubstr;
 using ::testing::Not;
-using testing::expect_same_config;
 
 model::Config parse(const std::string& ini, const std::vector<Assignment>& command_line = {}) {
   return parse_config({"case.ini", ini}, command_line);
 }
 
-Assignment argument(const std::string& name, const std::string& value) { return {name, value, "command line"}; }
+Assignment argument(const std::string& name, const std::string& value) {
+  return {name, value, "command line"};
+}
 
 /// The ConfigError message of an input that must be refused.
 std::string error_of(const std::string& ini, const std::vector<Assignment>& command_line = {}) {
@@ -56,7 +58,8 @@ TEST(IoConfig, ValuesOfEveryKind) {
       "[analysis]\ntype = static\nstart = rest\n"
       "[track]\nsleepers = 120\nsleeper_spacing = 0.6\nelements_per_bay = 4\nends = clamped\n"
       "[rail]\nbeam = euler-bernoulli\nyoungs_modulus = +2.1e11\n"
-      "[vehicle]\nmodel = moving-force\nwheel_loads = 1e5, 2.5e4\nwheel_offsets = 0,2.5\nstart_position = 30\n"
+      "[vehicle]\nmodel = moving-force\nwheel_loads = 1e5, 2.5e4\nwheel_offsets = 0,2.5\nstart_position = "
+      "30\n"
       "[solver]\ntype = band\nmemory_budget = 64M\nscratch_dir = /var/tmp/dati scratch\n"
       "[output]\nfile = out.h5\nsummary = s.json\n");
   EXPECT_EQ(c.analysis.type, model::AnalysisType::Static);
@@ -88,14 +91,16 @@ TEST(IoConfig, MemoryBudgetSuffixesArePowersOf1024) {
 }
 
 TEST(IoConfig, InlineCommentsBlanksAndCrlfLineEnds) {
-  const model::Config c = parse("[track]\r\n  sleepers=120   # a comment\r\n# sleepers = 7\r\nends = free#no blank\r\n");
+  const model::Config c =
+      parse("[track]\r\n  sleepers=120   # a comment\r\n# sleepers = 7\r\nends = free#no blank\r\n");
   EXPECT_EQ(c.track.sleepers, 120);
   EXPECT_EQ(c.track.ends, model::TrackEnds::Free);
 }
 
 TEST(IoConfig, CommandLineOverridesTheFile) {
   const std::string ini = "[track]\nsleepers = 120\nsleeper_spacing = 0.6\n";
-  const model::Config c = parse(ini, {argument("track.sleepers", "150"), argument("analysis.type", "static")});
+  const model::Config c =
+      parse(ini, {argument("track.sleepers", "150"), argument("analysis.type", "static")});
   EXPECT_EQ(c.track.sleepers, 150);         // the command line wins
   EXPECT_EQ(c.track.sleeper_spacing, 0.6);  // the file's other keys stay
   EXPECT_EQ(c.analysis.type, model::AnalysisType::Static);
@@ -130,7 +135,8 @@ TEST(IoConfig, PrintedConfigurationReadsBackExactly) {
       "damping_frequency_1 = 50\ndamping_ratio_2 = 0.02\ndamping_frequency_2 = 1000\n"
       "[pad]\nstiffness = 1.1e8\ndamping = 1e4\n"
       "[sleeper]\nmass = 150.5\n"
-      "[ballast]\nmass = 683\nstiffness = 1.2e8\ndamping = 5.88e4\nshear_stiffness = 7.84e7\nshear_damping = 8e4\n"
+      "[ballast]\nmass = 683\nstiffness = 1.2e8\ndamping = 5.88e4\nshear_stiffness = 7.84e7\nshear_damping = "
+      "8e4\n"
       "[formation]\nstiffness = 6.5e7\ndamping = 3.1e4\n"
       "[vehicle]\nmodel = moving-force\nwheel_loads = 97854.75, 1e5\nwheel_offsets = 0, 0.1\ncount = 3\n"
       "length = 27\ncarbody_mass = 40000\ncarbody_pitch_inertia = 2e6\nbogie_mass = 3000\n"
@@ -175,20 +181,23 @@ TEST(IoConfigErrors, UnknownKeyWithSuggestion) {
   EXPECT_EQ(error_of("[track]\nsleepers = 100\nsleeprs = 100\n"),
             "case.ini:3: track.sleeprs = 100: unknown key; did you mean track.sleepers?");
   // The same key in another section.
-  EXPECT_EQ(error_of("[track]\nmass = 320\n"), "case.ini:2: track.mass = 320: unknown key; did you mean sleeper.mass?");
+  EXPECT_EQ(error_of("[track]\nmass = 320\n"),
+            "case.ini:2: track.mass = 320: unknown key; did you mean sleeper.mass?");
   // Nothing close: the section's keys are listed.
   EXPECT_THAT(error_of("[pad]\nzzzzzzzzzzzzzzzz = 1\n"),
               HasSubstr("pad.zzzzzzzzzzzzzzzz = 1: unknown key; [pad] has stiffness, damping"));
   // A key before any section.
-  EXPECT_EQ(error_of("sleepers = 100\n"), "case.ini:1: sleepers = 100: unknown key; did you mean track.sleepers?");
+  EXPECT_EQ(error_of("sleepers = 100\n"),
+            "case.ini:1: sleepers = 100: unknown key; did you mean track.sleepers?");
 }
 
 TEST(IoConfigErrors, UnknownSection) {
   EXPECT_EQ(error_of("\n[trak]\nsleepers = 100\n"),
             "case.ini:3: trak.sleepers = 100: unknown section [trak]; did you mean track.sleepers?");
-  EXPECT_THAT(error_of("[irregularity.0]\ntype = v-shape\n"),
-              HasSubstr("case.ini:2: irregularity.0.type = v-shape: unknown section [irregularity.0]; irregularity "
-                        "sections are [irregularity.N], N an integer >= 1"));
+  EXPECT_THAT(
+      error_of("[irregularity.0]\ntype = v-shape\n"),
+      HasSubstr("case.ini:2: irregularity.0.type = v-shape: unknown section [irregularity.0]; irregularity "
+                "sections are [irregularity.N], N an integer >= 1"));
   EXPECT_THAT(error_of("[irregularity.a]\ntype = v-shape\n"), HasSubstr("unknown section [irregularity.a]"));
 }
 
@@ -202,16 +211,23 @@ TEST(IoConfigErrors, MalformedNumbers) {
             "case.ini:2: track.sleeper_spacing = 0.55m: not a real number; expected a real number > 0 (m)");
   EXPECT_EQ(error_of("[track]\nsleepers = 1e2\n"),
             "case.ini:2: track.sleepers = 1e2: not an integer; expected an integer >= 3");
-  EXPECT_THAT(error_of("[rail]\nyoungs_modulus = inf\n"), HasSubstr("rail.youngs_modulus = inf: not a real number"));
-  EXPECT_THAT(error_of("[rail]\nyoungs_modulus = nan\n"), HasSubstr("rail.youngs_modulus = nan: not a real number"));
+  EXPECT_THAT(error_of("[rail]\nyoungs_modulus = inf\n"),
+              HasSubstr("rail.youngs_modulus = inf: not a real number"));
+  EXPECT_THAT(error_of("[rail]\nyoungs_modulus = nan\n"),
+              HasSubstr("rail.youngs_modulus = nan: not a real number"));
   EXPECT_THAT(error_of("[rail]\nyoungs_modulus = 1e999\n"), HasSubstr("not a real number"));
-  EXPECT_THAT(error_of("[rail]\nyoungs_modulus =\n"),
-              HasSubstr("case.ini:2: rail.youngs_modulus = \"\": not a real number; expected a real number > 0 (Pa)"));
-  EXPECT_THAT(error_of("[vehicle]\nmodel = moving-force\nwheel_loads = 1e5, x\nwheel_offsets = 0, 1\n"),
-              HasSubstr("case.ini:3: vehicle.wheel_loads = 1e5, x: item 2 'x' is not a real number; expected a "
-                        "comma-separated list of real numbers > 0 (may be empty) (N)"));
-  EXPECT_THAT(error_of("[vehicle]\nstart_position = far\n"),
-              HasSubstr("vehicle.start_position = far: not a real number nor auto; expected auto | a real number (m)"));
+  EXPECT_THAT(
+      error_of("[rail]\nyoungs_modulus =\n"),
+      HasSubstr(
+          "case.ini:2: rail.youngs_modulus = \"\": not a real number; expected a real number > 0 (Pa)"));
+  EXPECT_THAT(
+      error_of("[vehicle]\nmodel = moving-force\nwheel_loads = 1e5, x\nwheel_offsets = 0, 1\n"),
+      HasSubstr("case.ini:3: vehicle.wheel_loads = 1e5, x: item 2 'x' is not a real number; expected a "
+                "comma-separated list of real numbers > 0 (may be empty) (N)"));
+  EXPECT_THAT(
+      error_of("[vehicle]\nstart_position = far\n"),
+      HasSubstr(
+          "vehicle.start_position = far: not a real number nor auto; expected auto | a real number (m)"));
 }
 
 TEST(IoConfigErrors, OutOfRangeValues) {
@@ -219,45 +235,58 @@ TEST(IoConfigErrors, OutOfRangeValues) {
             "case.ini:2: sleeper.mass = -320: out of range; expected a real number > 0 (kg)");
   EXPECT_EQ(error_of("[track]\nsleeper_spacing = 0\n"),
             "case.ini:2: track.sleeper_spacing = 0: out of range; expected a real number > 0 (m)");
-  EXPECT_EQ(error_of("[track]\nsleepers = 2\n"), "case.ini:2: track.sleepers = 2: out of range; expected an integer >= 3");
+  EXPECT_EQ(error_of("[track]\nsleepers = 2\n"),
+            "case.ini:2: track.sleepers = 2: out of range; expected an integer >= 3");
   EXPECT_EQ(error_of("[track]\nelements_per_bay = 0\n"),
             "case.ini:2: track.elements_per_bay = 0: out of range; expected an integer >= 1");
-  EXPECT_EQ(error_of("[time]\nstep = -1e-4\n"), "case.ini:2: time.step = -1e-4: out of range; expected a real number > 0 (s)");
-  EXPECT_EQ(error_of("[time]\nstep = 0\n"), "case.ini:2: time.step = 0: out of range; expected a real number > 0 (s)");
+  EXPECT_EQ(error_of("[time]\nstep = -1e-4\n"),
+            "case.ini:2: time.step = -1e-4: out of range; expected a real number > 0 (s)");
+  EXPECT_EQ(error_of("[time]\nstep = 0\n"),
+            "case.ini:2: time.step = 0: out of range; expected a real number > 0 (s)");
   EXPECT_EQ(error_of("[pad]\ndamping = -1\n"),
             "case.ini:2: pad.damping = -1: out of range; expected a real number >= 0 (N s/m)");
   EXPECT_EQ(error_of("[rail]\ndamping_ratio_1 = 1\n"),
             "case.ini:2: rail.damping_ratio_1 = 1: out of range; expected a real number in [0, 1)");
-  EXPECT_EQ(error_of("[vehicle]\ncount = 0\n"), "case.ini:2: vehicle.count = 0: out of range; expected an integer >= 1");
-  EXPECT_THAT(error_of("[vehicle]\ncount = 99999999999\n"), HasSubstr("vehicle.count = 99999999999: out of range"));
+  EXPECT_EQ(error_of("[vehicle]\ncount = 0\n"),
+            "case.ini:2: vehicle.count = 0: out of range; expected an integer >= 1");
+  EXPECT_THAT(error_of("[vehicle]\ncount = 99999999999\n"),
+              HasSubstr("vehicle.count = 99999999999: out of range"));
   EXPECT_EQ(error_of("[time]\nnewmark_gamma = 0.4\n"),
             "case.ini:2: time.newmark_gamma = 0.4: out of range; expected a real number >= 0.5");
 }
 
 TEST(IoConfigErrors, NewmarkStabilityNamesBothParameters) {
   const std::string message = error_of("[time]\nnewmark_gamma = 0.6\nnewmark_beta = 0.25\n");
-  EXPECT_THAT(message, HasSubstr("case.ini:3: time.newmark_beta = 0.25: expected >= (1/2 + newmark_gamma)^2 / 4 = 0.302"));
+  EXPECT_THAT(
+      message,
+      HasSubstr("case.ini:3: time.newmark_beta = 0.25: expected >= (1/2 + newmark_gamma)^2 / 4 = 0.302"));
   EXPECT_THAT(message, HasSubstr("(time.newmark_gamma = 0.6)"));
   // From the command line, the message says so.
-  EXPECT_THAT(error_of("", {argument("time.newmark_beta", "0.2")}), HasSubstr("command line: time.newmark_beta = 0.2:"));
+  EXPECT_THAT(error_of("", {argument("time.newmark_beta", "0.2")}),
+              HasSubstr("command line: time.newmark_beta = 0.2:"));
   // At the bound exactly it is accepted (0.3025 is not exactly representable: tolerance 1e-12).
   EXPECT_EQ(parse("[time]\nnewmark_gamma = 0.6\nnewmark_beta = 0.3025\n").time.newmark_beta, 0.3025);
 }
 
 TEST(IoConfigErrors, UnknownEnumWord) {
-  EXPECT_EQ(error_of("[rail]\nbeam = timoschenko\n"),
-            "case.ini:2: rail.beam = timoschenko: unknown word; expected one of timoshenko | euler-bernoulli");
+  EXPECT_EQ(
+      error_of("[rail]\nbeam = timoschenko\n"),
+      "case.ini:2: rail.beam = timoschenko: unknown word; expected one of timoshenko | euler-bernoulli");
   EXPECT_EQ(error_of("[solver]\ntype = lu\n"),
             "case.ini:2: solver.type = lu: unknown word; expected one of frontal | band | cholmod");
-  EXPECT_THAT(error_of("[irregularity.1]\ntype = bump\n"),
-              HasSubstr("case.ini:2: irregularity.1.type = bump: unknown word; expected one of v-shape | cosine-dip"));
+  EXPECT_THAT(
+      error_of("[irregularity.1]\ntype = bump\n"),
+      HasSubstr(
+          "case.ini:2: irregularity.1.type = bump: unknown word; expected one of v-shape | cosine-dip"));
 }
 
 TEST(IoConfigErrors, BadByteSuffix) {
-  EXPECT_EQ(error_of("[solver]\nmemory_budget = 64X\n"),
-            "case.ini:2: solver.memory_budget = 64X: not a byte count; expected a non-negative integer with an "
-            "optional K, M or G suffix (x 1024, 1024^2, 1024^3) (bytes)");
-  EXPECT_THAT(error_of("[solver]\nmemory_budget = -1M\n"), HasSubstr("solver.memory_budget = -1M: not a byte count"));
+  EXPECT_EQ(
+      error_of("[solver]\nmemory_budget = 64X\n"),
+      "case.ini:2: solver.memory_budget = 64X: not a byte count; expected a non-negative integer with an "
+      "optional K, M or G suffix (x 1024, 1024^2, 1024^3) (bytes)");
+  EXPECT_THAT(error_of("[solver]\nmemory_budget = -1M\n"),
+              HasSubstr("solver.memory_budget = -1M: not a byte count"));
   EXPECT_THAT(error_of("[solver]\nmemory_budget = 99999999999999G\n"), HasSubstr("too large"));
 }
 
@@ -271,7 +300,8 @@ TEST(IoConfigErrors, DuplicateKeyNamesBothLines) {
 TEST(IoConfigErrors, LinesThatAreNotIni) {
   EXPECT_EQ(error_of("[track]\nsleepers\n"),
             "case.ini:2: sleepers: not an INI line; expected 'key = value' or '[section]'");
-  EXPECT_THAT(error_of("[ track ]\nsleepers = 100\n"), HasSubstr("case.ini:1: [ track ]: malformed section header"));
+  EXPECT_THAT(error_of("[ track ]\nsleepers = 100\n"),
+              HasSubstr("case.ini:1: [ track ]: malformed section header"));
 }
 
 TEST(IoConfigErrors, CommandLineErrorsSayCommandLine) {
@@ -282,27 +312,34 @@ TEST(IoConfigErrors, CommandLineErrorsSayCommandLine) {
 }
 
 TEST(IoConfigErrors, MovingForceListsMustMatch) {
-  EXPECT_EQ(error_of("[vehicle]\nmodel = moving-force\nwheel_loads = 1e5, 1e5\nwheel_offsets = 0\n"),
-            "case.ini:4: vehicle.wheel_offsets = 0: 1 offsets for 2 vehicle.wheel_loads; expected one offset (m) "
-            "per load");
-  EXPECT_THAT(error_of("[vehicle]\nmodel = moving-force\n"),
-              HasSubstr("case.ini: vehicle.wheel_loads = \"\": empty; vehicle.model = moving-force needs at least one "
-                        "load (N)"));
-  EXPECT_THAT(error_of("[vehicle]\nwheel_loads = 1e5\n"),
-              HasSubstr("case.ini:2: vehicle.wheel_loads = 1e5: only used with vehicle.model = moving-force"));
+  EXPECT_EQ(
+      error_of("[vehicle]\nmodel = moving-force\nwheel_loads = 1e5, 1e5\nwheel_offsets = 0\n"),
+      "case.ini:4: vehicle.wheel_offsets = 0: 1 offsets for 2 vehicle.wheel_loads; expected one offset (m) "
+      "per load");
+  EXPECT_THAT(
+      error_of("[vehicle]\nmodel = moving-force\n"),
+      HasSubstr(
+          "case.ini: vehicle.wheel_loads = \"\": empty; vehicle.model = moving-force needs at least one "
+          "load (N)"));
+  EXPECT_THAT(
+      error_of("[vehicle]\nwheel_loads = 1e5\n"),
+      HasSubstr("case.ini:2: vehicle.wheel_loads = 1e5: only used with vehicle.model = moving-force"));
 }
 
 TEST(IoConfigErrors, VehicleGeometry) {
-  EXPECT_THAT(error_of("[vehicle]\ncount = 2\nlength = 20\n"),
-              HasSubstr("case.ini:3: vehicle.length = 20: expected > vehicle.bogie_spacing + vehicle.wheelbase = "
-                        "21.5 (m): consecutive vehicles overlap"));
+  EXPECT_THAT(
+      error_of("[vehicle]\ncount = 2\nlength = 20\n"),
+      HasSubstr("case.ini:3: vehicle.length = 20: expected > vehicle.bogie_spacing + vehicle.wheelbase = "
+                "21.5 (m): consecutive vehicles overlap"));
   EXPECT_THAT(error_of("[vehicle]\nwheelbase = 20\n"),
               HasSubstr("case.ini:2: vehicle.wheelbase = 20: expected < vehicle.bogie_spacing = 19 (m)"));
 }
 
 TEST(IoConfigErrors, RayleighDampingNeedsTwoFrequenciesInOrder) {
-  EXPECT_THAT(error_of("[rail]\ndamping_ratio_1 = 0.02\ndamping_frequency_1 = 2000\ndamping_frequency_2 = 100\n"),
-              HasSubstr("case.ini:4: rail.damping_frequency_2 = 100: expected > rail.damping_frequency_1 = 2000 (Hz)"));
+  EXPECT_THAT(
+      error_of("[rail]\ndamping_ratio_1 = 0.02\ndamping_frequency_1 = 2000\ndamping_frequency_2 = 100\n"),
+      HasSubstr(
+          "case.ini:4: rail.damping_frequency_2 = 100: expected > rail.damping_frequency_1 = 2000 (Hz)"));
   // A second ratio so small that beta < 0 (C would not be positive semi-definite).
   EXPECT_THAT(error_of("[rail]\ndamping_ratio_1 = 0.05\ndamping_ratio_2 = 0.001\n"),
               HasSubstr("rail.damping_ratio_2 = 0.001: gives a negative stiffness-proportional coefficient"));
@@ -316,14 +353,16 @@ TEST(IoConfigErrors, TrainMustStayOnTheTrack) {
   EXPECT_THAT(message, HasSubstr("use track.sleepers >= "));
   // A start position that puts the last wheel behind x = 0 is reported at that key.
   EXPECT_EQ(error_of("[vehicle]\nstart_position = 1.0\n"),
-            "case.ini:2: vehicle.start_position = 1.0: puts the last wheel at x = -20.5 m, behind the track (x >= 0); "
+            "case.ini:2: vehicle.start_position = 1.0: puts the last wheel at x = -20.5 m, behind the track "
+            "(x >= 0); "
             "expected >= 21.5 (the train's length, m) or auto");
   // A start position too far ahead: the leading wheel runs off the end.
   EXPECT_THAT(error_of("[vehicle]\nstart_position = 60\n"), HasSubstr("use track.sleepers >= "));
 }
 
 TEST(IoConfigErrors, OutputFileMustBeNamed) {
-  EXPECT_EQ(error_of("[output]\nfile =\n"), "case.ini:2: output.file = \"\": empty; expected any non-empty text");
+  EXPECT_EQ(error_of("[output]\nfile =\n"),
+            "case.ini:2: output.file = \"\": empty; expected any non-empty text");
   EXPECT_THAT(error_of("[output]\nfile = a.h5\nsummary = a.h5\n"),
               HasSubstr("case.ini:3: output.summary = a.h5: the same path as output.file"));
 }
@@ -332,7 +371,8 @@ TEST(IoConfigErrors, EveryMessageIsOneLineWithKeyAndValue) {
   // A sweep: one bad value per numeric key; each message names the key and the value.
   for (const auto& spec : config_schema()) {
     const std::string section = spec.per_irregularity() ? "irregularity.1" : spec.section;
-    if (spec.allowed.find("real number") == std::string::npos && spec.allowed.find("integer") == std::string::npos) {
+    if (spec.allowed.find("real number") == std::string::npos &&
+        spec.allowed.find("integer") == std::string::npos) {
       continue;
     }
     const std::string name = section + "." + spec.key;

@@ -44,7 +44,11 @@ struct SyntheticStep {
   std::vector<double> position, force, displacement, velocity, acceleration;
   solver::StepRecord record;
   explicit SyntheticStep(std::int64_t step)
-      : position(kWheels), force(kWheels), displacement(kVehicleDofs), velocity(kVehicleDofs), acceleration(kVehicleDofs) {
+      : position(kWheels),
+        force(kWheels),
+        displacement(kVehicleDofs),
+        velocity(kVehicleDofs),
+        acceleration(kVehicleDofs) {
     const double s = static_cast<double>(step);
     for (int w = 0; w < kWheels; ++w) {
       position[w] = 20.0 + 0.0044 * s - 2.5 * w;
@@ -62,13 +66,16 @@ struct SyntheticStep {
     record.vehicle_displacement = displacement;
     record.vehicle_velocity = velocity;
     record.vehicle_acceleration = acceleration;
-    for (int p = 0; p < solver::kProbeCount; ++p) record.probe[p] = {1e-3 * p + 1e-7 * s, 0.1 * p + s, 10.0 * p - s};
+    for (int p = 0; p < solver::kProbeCount; ++p)
+      record.probe[p] = {1e-3 * p + 1e-7 * s, 0.1 * p + s, 10.0 * p - s};
     record.pad_force = 5e4 + s;
     record.ballast_force = 4e4 - s;
   }
 };
 
-ResultProvenance provenance() { return {"test.ini", "[track]\nsleepers = 5\n", "# effective\n", "dati run test.ini"}; }
+ResultProvenance provenance() {
+  return {"test.ini", "[track]\nsleepers = 5\n", "# effective\n", "dati run test.ini"};
+}
 
 std::int64_t steps_written_on_disk(const std::string& path) {
   h5::Handle file = h5::open_file(path);
@@ -88,7 +95,8 @@ TEST(IoHdf5, DynamicRunLayoutValuesAndStatus) {
   constexpr std::int64_t kSteps = 2500;  // two whole chunks of 1024 steps and a partial one
   {
     Hdf5ResultWriter writer(path, provenance());
-    EXPECT_EQ(h5::string_attribute(h5::open_group(h5::open_file(path).get(), "/run").get(), "status"), "running");
+    EXPECT_EQ(h5::string_attribute(h5::open_group(h5::open_file(path).get(), "/run").get(), "status"),
+              "running");
     writer.begin(dynamic_layout(kSteps));
     for (std::int64_t step = 0; step < kSteps; ++step) {
       writer.step(SyntheticStep(step).record);
@@ -100,7 +108,8 @@ TEST(IoHdf5, DynamicRunLayoutValuesAndStatus) {
     }
     EXPECT_EQ(writer.steps_written(), 2048);  // the last 452 steps wait in the buffer until end()
     solver::Envelopes envelopes;
-    envelopes.max = {std::vector<double>(9, 2e-3), std::vector<double>(5, 1e-3), std::vector<double>(5, 5e-4)};
+    envelopes.max = {std::vector<double>(9, 2e-3), std::vector<double>(5, 1e-3),
+                     std::vector<double>(5, 5e-4)};
     envelopes.min = {std::vector<double>(9, -1e-4), std::vector<double>(5, 0.0), std::vector<double>(5, 0.0)};
     writer.envelopes(envelopes);
     solver::RunSummary summary;
@@ -141,14 +150,19 @@ TEST(IoHdf5, DynamicRunLayoutValuesAndStatus) {
     hsize_t width;
     const char* unit;
   };
-  const std::vector<Expected> observables = {
-      {"wheel_position", kWheels, "m"},          {"contact_force", kWheels, "N"},
-      {"vehicle_displacement", kVehicleDofs, "m | rad"}, {"vehicle_velocity", kVehicleDofs, "m/s | rad/s"},
-      {"vehicle_acceleration", kVehicleDofs, "m/s^2 | rad/s^2"},
-      {"rail_midspan_displacement", 1, "m"},     {"rail_midspan_velocity", 1, "m/s"},
-      {"rail_midspan_acceleration", 1, "m/s^2"}, {"rail_support_displacement", 1, "m"},
-      {"sleeper_velocity", 1, "m/s"},            {"ballast_acceleration", 1, "m/s^2"},
-      {"pad_force", 1, "N"},                     {"ballast_force", 1, "N"}};
+  const std::vector<Expected> observables = {{"wheel_position", kWheels, "m"},
+                                             {"contact_force", kWheels, "N"},
+                                             {"vehicle_displacement", kVehicleDofs, "m | rad"},
+                                             {"vehicle_velocity", kVehicleDofs, "m/s | rad/s"},
+                                             {"vehicle_acceleration", kVehicleDofs, "m/s^2 | rad/s^2"},
+                                             {"rail_midspan_displacement", 1, "m"},
+                                             {"rail_midspan_velocity", 1, "m/s"},
+                                             {"rail_midspan_acceleration", 1, "m/s^2"},
+                                             {"rail_support_displacement", 1, "m"},
+                                             {"sleeper_velocity", 1, "m/s"},
+                                             {"ballast_acceleration", 1, "m/s^2"},
+                                             {"pad_force", 1, "N"},
+                                             {"ballast_force", 1, "N"}};
   const haddr_t time_address = address_of(file, "/observables/wheel_position/time");
   for (const auto& expected : observables) {
     const std::string group = std::string("/observables/") + expected.name;
@@ -159,10 +173,12 @@ TEST(IoHdf5, DynamicRunLayoutValuesAndStatus) {
     if (expected.width > 1) {
       EXPECT_EQ(shape[1], expected.width) << group;
     }
-    EXPECT_EQ(h5::string_attribute(h5::open_dataset(file, group + "/value").get(), "unit"), expected.unit) << group;
+    EXPECT_EQ(h5::string_attribute(h5::open_dataset(file, group + "/value").get(), "unit"), expected.unit)
+        << group;
     // step and time are one shared dataset (hard links), and time is the dimension scale.
     EXPECT_EQ(address_of(file, group + "/time"), time_address) << group;
-    EXPECT_EQ(address_of(file, group + "/step"), address_of(file, "/observables/wheel_position/step")) << group;
+    EXPECT_EQ(address_of(file, group + "/step"), address_of(file, "/observables/wheel_position/step"))
+        << group;
     h5::Handle value = h5::open_dataset(file, group + "/value");
     h5::Handle time = h5::open_dataset(file, group + "/time");
     EXPECT_GT(H5DSis_attached(value.get(), time.get(), 0), 0) << group;

@@ -49,7 +49,8 @@ TEST(HertzLaw, ForceLossOfContactAndDerivative) {
   const double h = 1e-8;
   EXPECT_NEAR(law.stiffness(delta), (law.force(delta + h) - law.force(delta - h)) / (2 * h),
               1e-7 * law.stiffness(delta));
-  EXPECT_NEAR(law.force(delta), (law.energy(delta + h) - law.energy(delta - h)) / (2 * h), 1e-7 * law.force(delta));
+  EXPECT_NEAR(law.force(delta), (law.energy(delta + h) - law.energy(delta - h)) / (2 * h),
+              1e-7 * law.force(delta));
   // Inverse: compression(force(delta)) = delta (cube roots: round-off only).
   EXPECT_NEAR(law.compression(law.force(delta)), delta, 1e-14);
   EXPECT_EQ(law.compression(0.0), 0.0);

@@ -56,14 +56,15 @@ TEST(CosineDip, HalfDepthTimesOneMinusCosine) {
 }
 
 TEST(Profile, SectionsAddUp) {
-  const IrregularityProfile profile = make_irregularity_profile(
-      {section("irregularity.1", "v-shape", 2.0, 1.0, 1e-3), section("irregularity.2", "cosine-dip", 2.25, 0.5, 2e-3)});
+  const IrregularityProfile profile =
+      make_irregularity_profile({section("irregularity.1", "v-shape", 2.0, 1.0, 1e-3),
+                                 section("irregularity.2", "cosine-dip", 2.25, 0.5, 2e-3)});
   ASSERT_EQ(profile.size(), 2u);
   // At x = 2.5 both peak: 1 mm + 2 mm.
   EXPECT_NEAR(profile.elevation(2.5), 3e-3, kTol);
   EXPECT_NEAR(profile.elevation(2.25), 0.5e-3, kTol);
-  EXPECT_NEAR(*profile.slope(2.4), 2e-3 + 2e-3 * std::numbers::pi / 0.5 * std::sin(2 * std::numbers::pi * 0.3),
-              1e-12);
+  EXPECT_NEAR(*profile.slope(2.4),
+              2e-3 + 2e-3 * std::numbers::pi / 0.5 * std::sin(2 * std::numbers::pi * 0.3), 1e-12);
   EXPECT_EQ(profile.elevation(5.0), 0.0);
   EXPECT_TRUE(IrregularityProfile{}.empty());
   EXPECT_EQ(IrregularityProfile{}.elevation(1.0), 0.0);
@@ -76,7 +77,8 @@ TEST(Factory, UnknownTypeNamesSectionValueAndAllowedWords) {
   } catch (const std::invalid_argument& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("irregularity.3.type = sine-wave"), std::string::npos) << what;
-    for (const std::string& word : irregularity_types()) EXPECT_NE(what.find(word), std::string::npos) << what;
+    for (const std::string& word : irregularity_types())
+      EXPECT_NE(what.find(word), std::string::npos) << what;
   }
   EXPECT_EQ(irregularity_types(), (std::vector<std::string>{"v-shape", "cosine-dip"}));
 }
@@ -88,7 +90,8 @@ TEST(Factory, NonPositiveLengthNamesTheKey) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("irregularity.7.length = 0"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(make_irregularity(section("irregularity.8", "v-shape", NAN, 1.0, 1e-3)), std::invalid_argument);
+  EXPECT_THROW(make_irregularity(section("irregularity.8", "v-shape", NAN, 1.0, 1e-3)),
+               std::invalid_argument);
 }
 
 }  // namespace

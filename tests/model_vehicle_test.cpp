@@ -23,12 +23,14 @@ TEST(HalfCar, MatricesAreSymmetricAndMassIsDiagonalHalved) {
   EXPECT_LE((car.stiffness - car.stiffness.transpose()).norm(), kRoundOff * car.stiffness.norm());
   EXPECT_LE((car.damping - car.damping.transpose()).norm(), kRoundOff * car.damping.norm());
   // Mass: exactly the halved whole-vehicle values on the diagonal, nothing else.
-  const double expected[kHalfCarDofs] = {
-      params.carbody_mass / 2, params.carbody_pitch_inertia / 2, params.bogie_mass / 2,
-      params.bogie_pitch_inertia / 2, params.bogie_mass / 2, params.bogie_pitch_inertia / 2,
-      params.wheelset_mass / 2, params.wheelset_mass / 2, params.wheelset_mass / 2, params.wheelset_mass / 2};
+  const double expected[kHalfCarDofs] = {params.carbody_mass / 2,  params.carbody_pitch_inertia / 2,
+                                         params.bogie_mass / 2,    params.bogie_pitch_inertia / 2,
+                                         params.bogie_mass / 2,    params.bogie_pitch_inertia / 2,
+                                         params.wheelset_mass / 2, params.wheelset_mass / 2,
+                                         params.wheelset_mass / 2, params.wheelset_mass / 2};
   for (int i = 0; i < kHalfCarDofs; ++i) {
-    for (int j = 0; j < kHalfCarDofs; ++j) EXPECT_EQ(car.mass(i, j), i == j ? expected[i] : 0.0) << i << "," << j;
+    for (int j = 0; j < kHalfCarDofs; ++j)
+      EXPECT_EQ(car.mass(i, j), i == j ? expected[i] : 0.0) << i << "," << j;
   }
   EXPECT_DOUBLE_EQ(car.half_bogie_spacing, params.bogie_spacing / 2);
   EXPECT_DOUBLE_EQ(car.half_wheelbase, params.wheelbase / 2);
@@ -182,7 +184,8 @@ TEST(Train, BlockDiagonalVehiclesAndWheelDofs) {
                                  params.bogie_spacing + params.wheelbase};
   for (int w = 0; w < 12; ++w) {
     EXPECT_EQ(train.wheel_dof(w), 10 * (w / 4) + 6 + w % 4);
-    EXPECT_DOUBLE_EQ(train.wheels[static_cast<std::size_t>(w)].offset, (w / 4) * params.length + axle_offset[w % 4]);
+    EXPECT_DOUBLE_EQ(train.wheels[static_cast<std::size_t>(w)].offset,
+                     (w / 4) * params.length + axle_offset[w % 4]);
   }
   const Eigen::MatrixXd k = train_stiffness(train);
   EXPECT_EQ(k.block(10, 20, 10, 10).norm(), 0.0);

@@ -129,10 +129,13 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
   const model::ContactLaw law = model::make_contact_law(config.contact);
   const model::IrregularityProfile profile = model::make_irregularity_profile(config.irregularities);
   const double beta = config.time.newmark_beta, gamma = config.time.newmark_gamma, dt = config.time.step;
-  const double a0 = 1 / (beta * dt * dt), a1 = gamma / (beta * dt), a2 = 1 / (beta * dt), a3 = 1 / (2 * beta) - 1,
-               a4 = gamma / beta - 1, a5 = dt / 2 * (gamma / beta - 2), a6 = dt * (1 - gamma), a7 = gamma * dt;
-  const int n = static_cast<int>(track.dofs().size()), nv = train.dofs(), nw = static_cast<int>(train.wheels.size());
-  const Eigen::MatrixXd kv = model::train_stiffness(train), cv = model::train_damping(train), mv = model::train_mass(train);
+  const double a0 = 1 / (beta * dt * dt), a1 = gamma / (beta * dt), a2 = 1 / (beta * dt),
+               a3 = 1 / (2 * beta) - 1, a4 = gamma / beta - 1, a5 = dt / 2 * (gamma / beta - 2),
+               a6 = dt * (1 - gamma), a7 = gamma * dt;
+  const int n = static_cast<int>(track.dofs().size()), nv = train.dofs(),
+            nw = static_cast<int>(train.wheels.size());
+  const Eigen::MatrixXd kv = model::train_stiffness(train), cv = model::train_damping(train),
+                        mv = model::train_mass(train);
   const Eigen::VectorXd gravity = model::train_gravity_load(train);
   const Eigen::MatrixXd k_eff = k + a0 * m + a1 * c, kv_eff = kv + a0 * mv + a1 * cv;
   const auto wheel_x = [&](int j, double t) {
@@ -146,7 +149,8 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
 
   // Static start: K u = sum N_j P_j; wheels at rail + r + (P/C_H)^(2/3); car bodies in equilibrium.
   Eigen::VectorXd load = Eigen::VectorXd::Zero(n);
-  for (int j = 0; j < nw; ++j) load += n_vector(track.rail_point(wheel_x(j, 0))) * train.wheels[static_cast<std::size_t>(j)].static_load;
+  for (int j = 0; j < nw; ++j)
+    load += n_vector(track.rail_point(wheel_x(j, 0))) * train.wheels[static_cast<std::size_t>(j)].static_load;
   Eigen::VectorXd u = k.ldlt().solve(load), v = Eigen::VectorXd::Zero(n), a = Eigen::VectorXd::Zero(n);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(nv), qv = q, qa = q, f(nw);
   std::vector<int> body, wheel_dofs;
@@ -156,7 +160,8 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
   for (int j = 0; j < nw; ++j) {
     const double p = train.wheels[static_cast<std::size_t>(j)].static_load;
     const model::RailPoint rp = track.rail_point(wheel_x(j, 0));
-    q[train.wheel_dof(j)] = n_vector(rp).dot(u) + rp.interior_compliance * p + profile.elevation(wheel_x(j, 0)) +
+    q[train.wheel_dof(j)] = n_vector(rp).dot(u) + rp.interior_compliance * p +
+                            profile.elevation(wheel_x(j, 0)) +
                             std::cbrt(p * p / (law.coefficient() * law.coefficient()));
     f[j] = p;
     wheel_dofs.push_back(train.wheel_dof(j));
@@ -168,7 +173,8 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
     for (int i = 0; i < nb; ++i) {
       rhs[i] = gravity[body[static_cast<std::size_t>(i)]];
       for (int w : wheel_dofs) rhs[i] -= kv(body[static_cast<std::size_t>(i)], w) * q[w];
-      for (int jj = 0; jj < nb; ++jj) kff(i, jj) = kv(body[static_cast<std::size_t>(i)], body[static_cast<std::size_t>(jj)]);
+      for (int jj = 0; jj < nb; ++jj)
+        kff(i, jj) = kv(body[static_cast<std::size_t>(i)], body[static_cast<std::size_t>(jj)]);
     }
     const Eigen::VectorXd qb = kff.ldlt().solve(rhs);
     for (int i = 0; i < nb; ++i) q[body[static_cast<std::size_t>(i)]] = qb[i];
@@ -178,7 +184,8 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
   const auto record = [&]() {
     history.force.emplace_back(f.data(), f.data() + nw);
     history.vehicle.emplace_back(q.data(), q.data() + nv);
-    history.rail_support.push_back(u[track.dofs().rail_deflection(track.dofs().rail_node_of_sleeper(track.middle_sleeper()))]);
+    history.rail_support.push_back(
+        u[track.dofs().rail_deflection(track.dofs().rail_node_of_sleeper(track.middle_sleeper()))]);
   };
   record();
   const int size = n + nv + nw;
@@ -191,7 +198,8 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
       nj.push_back(n_vector(points.back()));
     }
     const Eigen::VectorXd r_u = m * (a0 * u + a2 * v + a3 * a) + c * (a1 * u + a4 * v + a5 * a);
-    const Eigen::VectorXd r_q = gravity + mv * (a0 * q + a2 * qv + a3 * qa) + cv * (a1 * q + a4 * qv + a5 * qa);
+    const Eigen::VectorXd r_q =
+        gravity + mv * (a0 * q + a2 * qv + a3 * qa) + cv * (a1 * q + a4 * qv + a5 * qa);
     Eigen::VectorXd y(size);
     y << u, q, f;
     for (int iteration = 0; iteration < 50; ++iteration) {
@@ -209,7 +217,8 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
         jacobian.block(0, n + nv + j, n, 1) = -nj[static_cast<std::size_t>(j)];
         jacobian(n + wd, n + nv + j) = 1.0;
         const double c_j = points[static_cast<std::size_t>(j)].interior_compliance;
-        const double delta = qn[wd] - nj[static_cast<std::size_t>(j)].dot(un) - c_j * fn[j] - profile.elevation(wheel_x(j, t));
+        const double delta =
+            qn[wd] - nj[static_cast<std::size_t>(j)].dot(un) - c_j * fn[j] - profile.elevation(wheel_x(j, t));
         const double kh = law.stiffness(delta);
         residual[n + nv + j] = fn[j] - law.force(delta);
         jacobian.block(n + nv + j, 0, 1, n) = kh * nj[static_cast<std::size_t>(j)].transpose();
@@ -218,7 +227,8 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
       }
       const Eigen::VectorXd step = jacobian.partialPivLu().solve(-residual);
       y += step;
-      if (step.tail(nw).lpNorm<Eigen::Infinity>() <= 1e-13 * 1e5 && step.head(n + nv).lpNorm<Eigen::Infinity>() <= 1e-18) {
+      if (step.tail(nw).lpNorm<Eigen::Infinity>() <= 1e-13 * 1e5 &&
+          step.head(n + nv).lpNorm<Eigen::Infinity>() <= 1e-18) {
         break;
       }
     }
@@ -279,14 +289,17 @@ TEST(DynamicContact, PerStepSolveEqualsMonolithicNewton) {
   double force_error = 0.0, vehicle_error = 0.0, rail_error = 0.0;
   bool lost_contact = false;
   for (std::size_t s = 0; s < sink.steps.size(); ++s) {
-    force_error = std::max(force_error, testing::max_difference(sink.steps[s].contact_force, reference.force[s]));
-    vehicle_error =
-        std::max(vehicle_error, testing::max_difference(sink.steps[s].vehicle_displacement, reference.vehicle[s]));
-    rail_error = std::max(rail_error, std::abs(sink.steps[s].probe[static_cast<int>(Probe::RailSupport)].displacement -
-                                               reference.rail_support[s]));
+    force_error =
+        std::max(force_error, testing::max_difference(sink.steps[s].contact_force, reference.force[s]));
+    vehicle_error = std::max(
+        vehicle_error, testing::max_difference(sink.steps[s].vehicle_displacement, reference.vehicle[s]));
+    rail_error =
+        std::max(rail_error, std::abs(sink.steps[s].probe[static_cast<int>(Probe::RailSupport)].displacement -
+                                      reference.rail_support[s]));
     lost_contact = lost_contact || sink.steps[s].contact_force[0] == 0.0;
   }
-  EXPECT_TRUE(lost_contact) << "the dip should lift the leading wheel, so that loss of contact is compared too";
+  EXPECT_TRUE(lost_contact)
+      << "the dip should lift the leading wheel, so that loss of contact is compared too";
   EXPECT_LE(force_error, 1e-9 * p);
   EXPECT_LE(vehicle_error, 1e-9 * max_q);
   EXPECT_LE(rail_error, 1e-9 * max_u);
@@ -349,8 +362,8 @@ TEST(DynamicContact, LossAndRecoveryOverADeepDip) {
     for (double f : s.contact_force) pairs_without_contact += s.step > 0 && f == 0.0 ? 1 : 0;
   }
   EXPECT_EQ(timings.wheel_steps_without_contact, pairs_without_contact);
-  std::cout << "leading wheel off the rail for " << zero_steps << " steps (" << zero_steps * config.time.step * 1e3
-            << " ms), peak force " << max_force / p << " x static\n";
+  std::cout << "leading wheel off the rail for " << zero_steps << " steps ("
+            << zero_steps * config.time.step * 1e3 << " ms), peak force " << max_force / p << " x static\n";
 }
 
 }  // namespace

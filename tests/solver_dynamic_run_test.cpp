@@ -53,7 +53,8 @@ TEST(DynamicRun, SinkProtocolLayoutAndMaxima) {
     ASSERT_EQ(sink.steps[s].vehicle_displacement.size(), 10u);
   }
   // Wheels advance at the train speed.
-  EXPECT_NEAR(sink.steps[100].wheel_position[0] - sink.steps[0].wheel_position[0], 0.01 * config.vehicle.speed, 1e-12);
+  EXPECT_NEAR(sink.steps[100].wheel_position[0] - sink.steps[0].wheel_position[0],
+              0.01 * config.vehicle.speed, 1e-12);
   // Maxima are exactly the maxima of the recorded values.
   double support = 0.0, force_max = 0.0, force_min = INFINITY, pad = 0.0;
   for (const auto& s : sink.steps) {
@@ -118,7 +119,8 @@ TEST(DynamicRun, StaticStartStandingStillHasNoTransient) {
     EXPECT_EQ(first.probe[k].velocity, 0.0);
   }
   for (double a : first.vehicle_acceleration) EXPECT_EQ(a, 0.0);
-  std::cout << "standing still: max |a| " << max_acceleration << " m/s^2, max |f - P| " << max_force_change << " N\n";
+  std::cout << "standing still: max |a| " << max_acceleration << " m/s^2, max |f - P| " << max_force_change
+            << " N\n";
 }
 
 // At 160 km/h the static start is not the moving steady state (the rail bowl does not yet travel
@@ -171,8 +173,8 @@ TEST(DynamicRun, StaticStartVersusRestStart) {
   for (double f : from_rest.steps[0].contact_force) EXPECT_EQ(f, 0.0);
   std::cout << "early/steady force swing: static start " << force_swing(from_static, 0, 100) / steady_swing
             << ", rest start " << force_swing(from_rest, 0, 100) / steady_swing
-            << "; first-step/steady vehicle |a|: static start " << acceleration(from_static, 1, 1) / steady_acceleration
-            << "\n";
+            << "; first-step/steady vehicle |a|: static start "
+            << acceleration(from_static, 1, 1) / steady_acceleration << "\n";
 }
 
 TEST(DynamicRun, InterruptFinishesTheStepAndReportsInterrupted) {
@@ -244,7 +246,8 @@ TEST(DynamicRun, NonFiniteStateNamesTheDof) {
   } catch (const NumericalFailure& e) {
     const std::string what = e.what();
     EXPECT_NE(what.find("non-finite state at step " + std::to_string(e.step())), std::string::npos) << what;
-    const bool names_dof = what.find("rail node") != std::string::npos || what.find("sleeper") != std::string::npos ||
+    const bool names_dof = what.find("rail node") != std::string::npos ||
+                           what.find("sleeper") != std::string::npos ||
                            what.find("ballast") != std::string::npos;
     EXPECT_TRUE(names_dof) << what;
     EXPECT_EQ(sink.summary_.status, RunStatus::Failed);
@@ -269,7 +272,8 @@ TEST(DynamicRun, BandCholmodAndFrontalGiveTheSameHistories) {
   const model::Track track(config);
 
   std::vector<RecordingSink> sinks(3);
-  const model::SolverType types[3] = {model::SolverType::Band, model::SolverType::Cholmod, model::SolverType::Frontal};
+  const model::SolverType types[3] = {model::SolverType::Band, model::SolverType::Cholmod,
+                                      model::SolverType::Frontal};
   for (int k = 0; k < 3; ++k) {
     model::SolverParams params;
     params.type = types[k];
@@ -289,11 +293,13 @@ TEST(DynamicRun, BandCholmodAndFrontalGiveTheSameHistories) {
     ASSERT_EQ(other.steps.size(), sinks[0].steps.size());
     double force = 0.0, vehicle = 0.0, rail = 0.0;
     for (std::size_t s = 0; s < other.steps.size(); ++s) {
-      force = std::max(force, testing::max_difference(other.steps[s].contact_force, sinks[0].steps[s].contact_force));
+      force = std::max(
+          force, testing::max_difference(other.steps[s].contact_force, sinks[0].steps[s].contact_force));
       vehicle = std::max(vehicle, testing::max_difference(other.steps[s].vehicle_displacement,
                                                           sinks[0].steps[s].vehicle_displacement));
       for (int probe = 0; probe < kProbeCount; ++probe) {
-        rail = std::max(rail, std::abs(other.steps[s].probe[probe].displacement - sinks[0].steps[s].probe[probe].displacement));
+        rail = std::max(rail, std::abs(other.steps[s].probe[probe].displacement -
+                                       sinks[0].steps[s].probe[probe].displacement));
       }
     }
     EXPECT_LE(force, 1e-9 * p) << other.summary_.solver.name;

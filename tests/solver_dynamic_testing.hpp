@@ -21,7 +21,8 @@ namespace dati::solver::testing {
 struct RecordedStep {
   std::int64_t step = 0;
   double time = 0.0;
-  std::vector<double> wheel_position, contact_force, vehicle_displacement, vehicle_velocity, vehicle_acceleration;
+  std::vector<double> wheel_position, contact_force, vehicle_displacement, vehicle_velocity,
+      vehicle_acceleration;
   ProbeValue probe[kProbeCount];
   double pad_force = 0.0, ballast_force = 0.0;
 };

@@ -33,7 +33,8 @@ TEST(SymmetricSparse, MatchesTheDenseAssembly) {
   const model::Track track(config);
   const MatrixCoefficients coefficients[3] = {{0, 0, 1}, {0, 1, 0}, {1, 0, 0}};
   const SymmetricSparse sparse = SymmetricSparse::from_track(track, coefficients);
-  const Eigen::MatrixXd dense[3] = {testing::dense_track_matrix(track, 0, 0, 1), testing::dense_track_matrix(track, 0, 1, 0),
+  const Eigen::MatrixXd dense[3] = {testing::dense_track_matrix(track, 0, 0, 1),
+                                    testing::dense_track_matrix(track, 0, 1, 0),
                                     testing::dense_track_matrix(track, 1, 0, 0)};
   const auto n = static_cast<Eigen::Index>(track.dofs().size());
   for (int m = 0; m < 3; ++m) {
@@ -53,7 +54,8 @@ TEST(SymmetricSparse, MatchesTheDenseAssembly) {
   const Eigen::VectorXd expected = dense[0] * x[0] + dense[1] * x[1] + dense[2] * x[2];
   EXPECT_LE((out.col(1) - expected).norm(), 1e-14 * (dense[2].norm() * x[2].norm()));
   EXPECT_EQ(out.col(0).cwiseEqual(7.0).count(), n);  // the other columns untouched
-  EXPECT_NEAR(sparse.quadratic_form(2, x[2].data()), x[2].dot(dense[2] * x[2]), 1e-13 * dense[2].norm() * x[2].squaredNorm());
+  EXPECT_NEAR(sparse.quadratic_form(2, x[2].data()), x[2].dot(dense[2] * x[2]),
+              1e-13 * dense[2].norm() * x[2].squaredNorm());
   EXPECT_GT(sparse.bytes(), 0u);
 }
 
@@ -75,10 +77,11 @@ TEST(TrackStepper, UndampedTrackConservesEnergyExactly) {
   const model::DofMap& dofs = track.dofs();
   for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node) {
     const double x = track.rail_node_x(node) / track.length();
-    stepper.velocity()[static_cast<std::size_t>(dofs.rail_deflection(node))] = 0.05 * std::sin(std::numbers::pi * x) +
-                                                                                0.02 * std::sin(7 * std::numbers::pi * x);
+    stepper.velocity()[static_cast<std::size_t>(dofs.rail_deflection(node))] =
+        0.05 * std::sin(std::numbers::pi * x) + 0.02 * std::sin(7 * std::numbers::pi * x);
   }
-  for (std::int64_t i = 0; i < dofs.sleepers(); ++i) stepper.velocity()[static_cast<std::size_t>(dofs.ballast(i))] = 0.01;
+  for (std::int64_t i = 0; i < dofs.sleepers(); ++i)
+    stepper.velocity()[static_cast<std::size_t>(dofs.ballast(i))] = 0.01;
   const MatrixCoefficients k_only[1] = {{1, 0, 0}};
   const SymmetricSparse k = SymmetricSparse::from_track(track, k_only);
   const auto energy = [&] {
@@ -87,8 +90,8 @@ TEST(TrackStepper, UndampedTrackConservesEnergyExactly) {
   };
   const double e0 = energy();
   double max_strain = 0.0, max_drift = 0.0;
+  stepper.prepare();
   for (int s = 0; s < 2000; ++s) {
-    stepper.prepare();
     stepper.solve();
     ASSERT_TRUE(stepper.advance(nullptr));
     max_strain = std::max(max_strain, 0.5 * k.quadratic_form(0, stepper.displacement().data()));
@@ -149,14 +152,16 @@ TEST(MovingLoad, WinklerSteadyStateAmplification) {
     const double x[1] = {x_mid}, load[1] = {1e5};
     BandSolver static_band;
     const std::vector<double> u = static_track_deflection(track, static_band, x, load);
-    const double w_static = u[static_cast<std::size_t>(track.dofs().rail_deflection(track.dofs().rail_node_of_sleeper(track.middle_sleeper())))];
+    const double w_static = u[static_cast<std::size_t>(
+        track.dofs().rail_deflection(track.dofs().rail_node_of_sleeper(track.middle_sleeper())))];
     const double beta = std::pow(k / (4.0 * ei), 0.25);
     EXPECT_NEAR(w_static, 1e5 * beta / (2.0 * k), 1e-5 * w_static);  // dense supports: Hetenyi
 
     const std::vector<double>& envelope = sink.envelopes_.max.rail;
     double sum = 0.0;
     int count = 0;
-    for (std::size_t node = envelope.size() / 2; node < 3 * envelope.size() / 4; ++node, ++count) sum += envelope[node];
+    for (std::size_t node = envelope.size() / 2; node < 3 * envelope.size() / 4; ++node, ++count)
+      sum += envelope[node];
     const double amplification = sum / count / w_static;
     const double theory = 1.0 / std::sqrt(1.0 - alpha * alpha);
     EXPECT_NEAR(amplification, theory, (alpha < 0.6 ? 0.01 : 0.015) * theory) << "alpha " << alpha;
@@ -176,9 +181,11 @@ struct ForceSignal {
     std::complex<double> sum = 0.0;
     const auto n = samples.size();
     for (std::size_t s = 0; s < n; ++s) {
-      const double hann = 0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * static_cast<double>(s) / static_cast<double>(n - 1));
+      const double hann =
+          0.5 - 0.5 * std::cos(2.0 * std::numbers::pi * static_cast<double>(s) / static_cast<double>(n - 1));
       sum += hann * (samples[s] - mean) *
-             std::exp(std::complex<double>(0.0, -2.0 * std::numbers::pi * frequency * static_cast<double>(s) * dt));
+             std::exp(std::complex<double>(
+                 0.0, -2.0 * std::numbers::pi * frequency * static_cast<double>(s) * dt));
     }
     return std::abs(sum);
   }
@@ -235,12 +242,13 @@ TEST(MovingLoad, NoElementPassingArtefact) {
     EXPECT_NEAR(s.peak_frequency, sleeper_passing, bin);
     EXPECT_GT(s.peak_to_peak, 0.0);
   }
-  const double harmonic[2] = {signals[0].amplitude(2 * sleeper_passing), signals[1].amplitude(2 * sleeper_passing)};
+  const double harmonic[2] = {signals[0].amplitude(2 * sleeper_passing),
+                              signals[1].amplitude(2 * sleeper_passing)};
   EXPECT_NEAR(harmonic[1], harmonic[0], 0.05 * harmonic[0]);
   std::cout << "peak to peak: " << signals[0].peak_to_peak << " N (2 per bay), " << signals[1].peak_to_peak
-            << " N (6 per bay); spectrum peaks " << signals[0].peak_frequency << ", " << signals[1].peak_frequency
-            << " Hz (v/a = " << sleeper_passing << " Hz); 2 v/a relative amplitude " << harmonic[0] << ", "
-            << harmonic[1] << "\n";
+            << " N (6 per bay); spectrum peaks " << signals[0].peak_frequency << ", "
+            << signals[1].peak_frequency << " Hz (v/a = " << sleeper_passing
+            << " Hz); 2 v/a relative amplitude " << harmonic[0] << ", " << harmonic[1] << "\n";
 }
 
 }  // namespace

@@ -142,7 +142,8 @@ TEST(FrontalStorage, BatchesLargerThanARecordAreSplit) {
   for (DofIndex i = 0; i < n; ++i) dofs[static_cast<std::size_t>(i)] = (i * 37) % n;  // a permutation
   Eigen::MatrixXd permuted(n, n);
   for (DofIndex i = 0; i < n; ++i) {
-    for (DofIndex j = 0; j < n; ++j) permuted(i, j) = a(dofs[static_cast<std::size_t>(i)], dofs[static_cast<std::size_t>(j)]);
+    for (DofIndex j = 0; j < n; ++j)
+      permuted(i, j) = a(dofs[static_cast<std::size_t>(i)], dofs[static_cast<std::size_t>(j)]);
   }
   ElementListStream stream(n);
   stream.add(dofs, permuted);

@@ -31,7 +31,8 @@ std::vector<NamedSolver> all_solvers() {
   std::vector<NamedSolver> solvers;
   solvers.push_back({"band", std::make_unique<BandSolver>()});
   solvers.push_back({"cholmod natural", std::make_unique<CholmodSolver>()});
-  solvers.push_back({"cholmod amd", std::make_unique<CholmodSolver>(CholmodOptions{CholmodOptions::Ordering::Amd})});
+  solvers.push_back(
+      {"cholmod amd", std::make_unique<CholmodSolver>(CholmodOptions{CholmodOptions::Ordering::Amd})});
   solvers.push_back({"frontal", std::make_unique<FrontalSolver>()});
   return solvers;
 }
@@ -52,7 +53,9 @@ double condition_number(const Eigen::MatrixXd& a) {
 // Forward error of an LDL^T solve: |dx|/|x| <~ c n eps cond(A). For the matrices below the
 // condition number is computed, and the tolerance is 1e-12 unless 100 eps cond(A) is larger
 // (then the tolerance follows the condition number, and the test says so in its output).
-double forward_tolerance(double condition) { return std::max(1e-12, 100.0 * kEpsilon * condition); }
+double forward_tolerance(double condition) {
+  return std::max(1e-12, 100.0 * kEpsilon * condition);
+}
 
 // Backward error (residual) of Cholesky without pivoting on an SPD matrix of front/bandwidth w:
 // |A x - b| <= ~ (w + 1) eps |A| |x| (no growth for SPD). w <= 40 here; 1e-13 is ~20x that bound,
@@ -73,7 +76,8 @@ void expect_solves_like_dense(const ElementListStream& stream, const std::string
     solver->solve(x);
     const double forward = (Eigen::MatrixXd(x) - reference).norm() / reference.norm();
     EXPECT_LE(forward, tolerance);
-    const double residual = (a * Eigen::MatrixXd(x) - Eigen::MatrixXd(b)).norm() / (a.norm() * Eigen::MatrixXd(x).norm());
+    const double residual =
+        (a * Eigen::MatrixXd(x) - Eigen::MatrixXd(b)).norm() / (a.norm() * Eigen::MatrixXd(x).norm());
     EXPECT_LE(residual, kResidualTolerance);
   }
 }
@@ -153,7 +157,7 @@ TEST(LinearSolvers, RefactorizeAndReanalyze) {
   // factorize again with new values (same structure) replaces the factor; a new structure needs a
   // new analyze.
   const ElementListStream mesh = make_random_mesh_stream(200, 5, 9);
-  const ElementListStream chain = make_chain_stream(50, 4, 9);  // also 200 DOFs
+  const ElementListStream chain = make_chain_stream(50, 4, 9);          // also 200 DOFs
   const ElementListStream chain_values = make_chain_stream(50, 4, 10);  // same structure, new values
   for (auto& [name, solver] : all_solvers()) {
     SCOPED_TRACE(name);
@@ -165,7 +169,8 @@ TEST(LinearSolvers, RefactorizeAndReanalyze) {
     const Eigen::MatrixXd b = x;
     solver->solve(x);
     const Eigen::MatrixXd a = assemble_dense(chain_values);
-    EXPECT_LE((a * Eigen::MatrixXd(x) - b).norm() / (a.norm() * Eigen::MatrixXd(x).norm()), kResidualTolerance);
+    EXPECT_LE((a * Eigen::MatrixXd(x) - b).norm() / (a.norm() * Eigen::MatrixXd(x).norm()),
+              kResidualTolerance);
   }
 }
 
@@ -285,6 +290,17 @@ TEST(LinearSolvers, OneDof) {
   }
 }
 
+TEST(LinearSolvers, NoDofs) {
+  const ElementListStream empty(0);
+  for (auto& [name, solver] : all_solvers()) {
+    SCOPED_TRACE(name);
+    solver->factorize(empty);
+    RhsMatrix x(0, 2);
+    EXPECT_NO_THROW(solver->solve(x));
+    EXPECT_EQ(solver->statistics().dofs, 0);
+  }
+}
+
 TEST(LinearSolvers, ZeroRightHandSides) {
   const ElementListStream chain = make_chain_stream(5, 3, 1);
   for (auto& [name, solver] : all_solvers()) {
@@ -308,9 +324,9 @@ TEST(LinearSolvers, SolveBeforeFactorizeIsALogicError) {
 
 TEST(LinearSolvers, FactoryMakesTheRequestedSolver) {
   const ElementListStream chain = make_chain_stream(5, 3, 1);
-  for (const auto& [type, name] : {std::pair{model::SolverType::Frontal, "frontal"},
-                                   std::pair{model::SolverType::Band, "band"},
-                                   std::pair{model::SolverType::Cholmod, "cholmod"}}) {
+  for (const auto& [type, name] :
+       {std::pair{model::SolverType::Frontal, "frontal"}, std::pair{model::SolverType::Band, "band"},
+        std::pair{model::SolverType::Cholmod, "cholmod"}}) {
     model::SolverParams params;
     params.type = type;
     const auto solver = make_linear_solver(params);
@@ -333,7 +349,7 @@ TEST(LinearSolvers, StatisticsDescribeTheFactor) {
   const SolverStatistics stats = frontal.statistics();
   EXPECT_EQ(stats.factor_bytes, stats.predicted_factor_bytes);
   EXPECT_GT(stats.max_front, 0);
-  EXPECT_LE(stats.max_front, 8);  // a cross-section wide, however long the chain
+  EXPECT_LE(stats.max_front, 8);               // a cross-section wide, however long the chain
   EXPECT_EQ(stats.scratch_bytes_written, 0u);  // in memory
   // The dense front stores fewer values than the band's profile for this stream order.
   EXPECT_LT(stats.factor_bytes, band.statistics().factor_bytes);

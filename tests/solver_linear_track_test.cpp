@@ -73,7 +73,8 @@ void expect_all_agree(const TrackMatrixStream& stream) {
     solutions.emplace_back(x);
   }
   for (std::size_t s = 1; s < solutions.size(); ++s) {
-    EXPECT_LE((solutions[s] - solutions[0]).norm(), 1e-10 * solutions[0].norm()) << "solver " << s << " vs band";
+    EXPECT_LE((solutions[s] - solutions[0]).norm(), 1e-10 * solutions[0].norm())
+        << "solver " << s << " vs band";
   }
 }
 
@@ -100,7 +101,8 @@ TEST(LinearSolversOnTrack, StreamCombinesPrototypesOnce) {
     for (int j = 0; j < element.size; ++j) {
       for (int i = 0; i < element.size; ++i) {
         // The same expression; 4 ulp (EXPECT_DOUBLE_EQ) allows a compiler contracting it to FMAs.
-        EXPECT_DOUBLE_EQ(combined[i + j * element.size], k * element.K(i, j) + c * element.C(i, j) + m * element.M(i, j));
+        EXPECT_DOUBLE_EQ(combined[i + j * element.size],
+                         k * element.K(i, j) + c * element.C(i, j) + m * element.M(i, j));
       }
     }
   }

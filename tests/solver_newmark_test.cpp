@@ -84,7 +84,8 @@ TEST(Newmark, SecondOrderConvergence) {
   const double m = 2.0, c = 0.8, k = 50.0, f0 = 3.0, w = 3.0;
   // Exact solution from rest: u = Re(h e^{iwt}) + e^{-zeta wn t} (A cos wd t + B sin wd t), with A, B
   // cancelling the particular part's initial displacement and velocity.
-  const double wn = std::sqrt(k / m), zeta = c / (2.0 * std::sqrt(k * m)), wd = wn * std::sqrt(1 - zeta * zeta);
+  const double wn = std::sqrt(k / m), zeta = c / (2.0 * std::sqrt(k * m)),
+               wd = wn * std::sqrt(1 - zeta * zeta);
   const std::complex<double> h = f0 / std::complex<double>(k - m * w * w, c * w);
   const double particular_u0 = h.real(), particular_v0 = -w * h.imag();
   const double A = -particular_u0, B = (-particular_v0 + zeta * wn * A) / wd;

@@ -112,7 +112,8 @@ TEST(SolverStatic, TheFormationCarriesTheWholeLoad) {
   EXPECT_NEAR(r.summary.maxima.rail_sleeper_force, r.summary.maxima.sleeper_ballast_force,
               1e-9 * r.summary.maxima.rail_sleeper_force);
   const double z_b = r.sink.field.ballast[50];
-  EXPECT_NEAR(r.summary.maxima.sleeper_ballast_force, c.formation.stiffness * z_b, 1e-9 * c.formation.stiffness * z_b);
+  EXPECT_NEAR(r.summary.maxima.sleeper_ballast_force, c.formation.stiffness * z_b,
+              1e-9 * c.formation.stiffness * z_b);
 }
 
 TEST(SolverStatic, InteriorComplianceGivesTheDeflectionUnderALoadInsideAnElement) {
@@ -166,7 +167,8 @@ TEST(SolverStatic, ThePapersCoachStandsOnItsStaticWheelLoads) {
   const double x_peak = r.sink.layout.rail_node_x[static_cast<std::size_t>(peak - r.sink.field.rail.begin())];
   const double leading = 2.0 * c.track.sleeper_spacing + c.vehicle.bogie_spacing + c.vehicle.wheelbase;
   double nearest = 1e9;
-  for (const double offset : {0.0, c.vehicle.wheelbase, c.vehicle.bogie_spacing, c.vehicle.bogie_spacing + c.vehicle.wheelbase}) {
+  for (const double offset :
+       {0.0, c.vehicle.wheelbase, c.vehicle.bogie_spacing, c.vehicle.bogie_spacing + c.vehicle.wheelbase}) {
     nearest = std::min(nearest, std::abs(leading - offset - x_peak));
   }
   EXPECT_LE(nearest, c.track.sleeper_spacing);
@@ -187,11 +189,14 @@ TEST(SolverStatic, BandCholmodAndFrontalGiveTheSameField) {
   ASSERT_GT(scale, 0.0);
   for (std::size_t s = 1; s < fields.size(); ++s) {
     for (std::size_t i = 0; i < fields[0].rail.size(); ++i) {
-      EXPECT_NEAR(fields[s].rail[i], fields[0].rail[i], 1e-10 * scale) << "solver " << s << " rail node " << i;
+      EXPECT_NEAR(fields[s].rail[i], fields[0].rail[i], 1e-10 * scale)
+          << "solver " << s << " rail node " << i;
     }
     for (std::size_t i = 0; i < fields[0].sleeper.size(); ++i) {
-      EXPECT_NEAR(fields[s].sleeper[i], fields[0].sleeper[i], 1e-10 * scale) << "solver " << s << " sleeper " << i;
-      EXPECT_NEAR(fields[s].ballast[i], fields[0].ballast[i], 1e-10 * scale) << "solver " << s << " ballast " << i;
+      EXPECT_NEAR(fields[s].sleeper[i], fields[0].sleeper[i], 1e-10 * scale)
+          << "solver " << s << " sleeper " << i;
+      EXPECT_NEAR(fields[s].ballast[i], fields[0].ballast[i], 1e-10 * scale)
+          << "solver " << s << " ballast " << i;
     }
   }
 }
