@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -44,13 +45,24 @@ double process_cpu_seconds() {
   return static_cast<double>(time.tv_sec) + 1e-9 * static_cast<double>(time.tv_nsec);
 }
 
-/// The best (smallest wall time) of repeated measurements, with the CPU time of that run.
+/// System (kernel) CPU time of the process, s (getrusage, microsecond resolution): page faults on
+/// fresh memory and I/O system calls land here.
+double process_system_seconds() {
+  rusage usage{};
+  ::getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_stime.tv_sec) + 1e-6 * static_cast<double>(usage.ru_stime.tv_usec);
+}
+
+/// The best (smallest wall time) of repeated measurements, with the CPU and system times of that run.
 struct Best {
   double wall = std::numeric_limits<double>::infinity();
   double cpu = 0.0;
+  double system = 0.0;
   Clock::time_point wall_start;
   double cpu_start = 0.0;
+  double system_start = 0.0;
   void start() {
+    system_start = process_system_seconds();
     cpu_start = process_cpu_seconds();
     wall_start = Clock::now();
   }
@@ -58,9 +70,11 @@ struct Best {
   double stop() {
     const double elapsed = seconds_since(wall_start);
     const double cpu_elapsed = process_cpu_seconds() - cpu_start;
+    const double system_elapsed = process_system_seconds() - system_start;
     if (elapsed < wall) {
       wall = elapsed;
       cpu = cpu_elapsed;
+      system = system_elapsed;
     }
     return elapsed;
   }
@@ -225,6 +239,7 @@ int lapack_configuration(const ChildOptions& options, const solver::TrackMatrixS
   put("assemble_s", assemble.wall);
   put("factorize_s", factorize.wall);
   put("factorize_cpu_s", factorize.cpu);
+  put("factorize_sys_s", factorize.system);
 
   Best solve;
   for (int r = 0; r < options.repeats; ++r) {
@@ -235,6 +250,7 @@ int lapack_configuration(const ChildOptions& options, const solver::TrackMatrixS
   }
   put("solve_s", solve.wall);
   put("solve_cpu_s", solve.cpu);
+  put("solve_sys_s", solve.system);
 
   // The reference must itself be right: its residual against the assembled band, per column
   // |A x - b| / |b|, computed without extra n-sized storage.
@@ -313,6 +329,7 @@ int solver_configuration(const ChildOptions& options, const solver::TrackMatrixS
   }
   put("factorize_s", factorize.wall);
   put("factorize_cpu_s", factorize.cpu);
+  put("factorize_sys_s", factorize.system);
 
   std::string scratch_path;
   if (const auto* frontal = dynamic_cast<const solver::FrontalSolver*>(linear_solver.get())) {
@@ -337,6 +354,7 @@ int solver_configuration(const ChildOptions& options, const solver::TrackMatrixS
   }
   put("solve_s", solve.wall);
   put("solve_cpu_s", solve.cpu);
+  put("solve_sys_s", solve.system);
   put("scratch_read_per_solve_bytes", read_per_solve);
 
   const solver::SolverStatistics statistics = linear_solver->statistics();

@@ -4,12 +4,17 @@
 # (progress on stderr). docs/performance.md was made with it.
 #
 # usage: bench/run_solver_bench.sh [--quick] [--build-dir=DIR] [--scratch-dir=DIR] [--repeats=N]
-#                                  [--no-disk-test] [-- more solver_bench options]
+#                                  [--no-disk-test] [--priority=N] [-- more solver_bench options]
 #   --quick          skip n = 1e7 (which needs ~4 GiB for CHOLMOD and a few minutes)
 #   --build-dir      default: the preset's binaryDir (build/bench)
 #   --scratch-dir    where the out-of-core factor and the reference solution go (default /tmp;
 #                    must be a real disk, not tmpfs: the scratch store refuses tmpfs)
 #   --no-disk-test   skip the 256 MiB O_DIRECT dd throughput test of the scratch disk
+#   --priority=N     run solver_bench in a new session whose scheduler autogroup has nice N (e.g.
+#                    -10; negative needs root/CAP_SYS_NICE). On a machine shared with other work,
+#                    the kernel's autogroups share the CPU per session whatever a process's own nice
+#                    value is; this gives the benchmark its own, weightier group so that its wall
+#                    times approach its CPU times. Only the benchmark's processes are affected.
 # Exit status: that of solver_bench (0 all ran and agree with LAPACK, 2 a check failed, 1 error).
 set -euo pipefail
 
@@ -19,6 +24,7 @@ scratch_dir=/tmp
 sizes=1e4,1e5,1e6,1e7
 repeats=3
 disk_test=1
+priority=""
 extra=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -27,6 +33,7 @@ while [[ $# -gt 0 ]]; do
     --scratch-dir=*) scratch_dir=${1#*=} ;;
     --repeats=*) repeats=${1#*=} ;;
     --no-disk-test) disk_test=0 ;;
+    --priority=*) priority=${1#*=} ;;
     --) shift; extra=("$@"); break ;;
     *) echo "run_solver_bench.sh: unknown argument '$1' (see the header of this script)" >&2; exit 1 ;;
   esac
@@ -62,12 +69,18 @@ if [[ $disk_test == 1 ]]; then
 fi
 echo "- Source: commit $commit, $changed uncommitted paths; compiler $(c++ --version | head -1)"
 echo "- LAPACK: $(readlink -f /usr/lib/x86_64-linux-gnu/liblapack.so.3)"
-echo "- Command: \`bench/run_solver_bench.sh $([[ $sizes == 1e4,1e5,1e6 ]] && echo '--quick ')--scratch-dir=$scratch_dir --repeats=$repeats\` on $(date -u '+%Y-%m-%d %H:%M UTC'), i.e."
-echo "  \`solver_bench --sizes=$sizes --repeats=$repeats --scratch-dir=$scratch_dir ${extra[*]:-}\`"
+echo "- Command: \`bench/run_solver_bench.sh $([[ $sizes == 1e4,1e5,1e6 ]] && echo '--quick ')--scratch-dir=$scratch_dir --repeats=$repeats${priority:+ --priority=$priority}\` on $(date -u '+%Y-%m-%d %H:%M UTC'), i.e."
+echo "  \`solver_bench --sizes=$sizes --repeats=$repeats --scratch-dir=$scratch_dir ${extra[*]:-}\`${priority:+, in its own scheduler autogroup at nice $priority}"
+echo "- Load average before the run: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo
 
+run=("$build_dir/bench/solver_bench" --sizes="$sizes" --repeats="$repeats" --scratch-dir="$scratch_dir" "${extra[@]}")
 set +e
-"$build_dir/bench/solver_bench" --sizes="$sizes" --repeats="$repeats" --scratch-dir="$scratch_dir" "${extra[@]}"
+if [[ -n "$priority" ]]; then
+  setsid --wait bash -c 'echo "$0" > /proc/self/autogroup && exec "$@"' "$priority" "${run[@]}"
+else
+  "${run[@]}"
+fi
 status=$?
 set -e
 exit $status

@@ -269,10 +269,6 @@ class Driver {
     const ChildRecord* record = find(n, solver, rhs);
     return record ? record->peak_rss_bytes() : std::nan("");
   }
-  /// Best factorize time of the configuration's two children (each the best of `repeats`).
-  double factorize(std::int64_t n, const std::string& solver) const {
-    return std::fmin(number(n, solver, 1, "factorize_s"), number(n, solver, 5, "factorize_s"));
-  }
   bool has(const std::string& solver) const {
     return std::find(options_.solvers.begin(), options_.solvers.end(), solver) != options_.solvers.end();
   }
@@ -340,7 +336,8 @@ class Driver {
         std::printf(
             "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", n_text.c_str(),
             display_name(solver).c_str(), format("%.0f", any->number("front")).c_str(),
-            seconds_text(any->number("analyze_s")).c_str(), seconds_text(factorize(target, solver)).c_str(),
+            seconds_text(any->number("analyze_s")).c_str(),
+            seconds_text(factorize_time(target, solver).wall).c_str(),
             seconds_text(number(target, solver, 1, "solve_s")).c_str(),
             seconds_text(number(target, solver, 5, "solve_s")).c_str(),
             format("%.0f", peak_rss(target, solver, 1) / kMiB).c_str(),
@@ -362,39 +359,74 @@ class Driver {
         options_.repeats);
   }
 
-  void ratio_row(const std::string& what, std::int64_t n, double measured, const std::string& target,
-                 bool met) const {
-    std::printf("| %s | %s | %s | %s | %s |\n", what.c_str(), dofs_text(n).c_str(),
+  /// A time of one configuration: the best wall time and the CPU time (all threads) of that run.
+  struct Timing {
+    double wall = std::nan("");
+    double cpu = std::nan("");
+  };
+  Timing solve_time(std::int64_t n, const std::string& solver, int rhs) const {
+    return {number(n, solver, rhs, "solve_s"), number(n, solver, rhs, "solve_cpu_s")};
+  }
+  /// The factorize time of whichever of the two children had the best wall time.
+  Timing factorize_time(std::int64_t n, const std::string& solver) const {
+    const double one = number(n, solver, 1, "factorize_s");
+    const double five = number(n, solver, 5, "factorize_s");
+    const int rhs = std::isnan(five) || one <= five ? 1 : 5;
+    return {number(n, solver, rhs, "factorize_s"), number(n, solver, rhs, "factorize_cpu_s")};
+  }
+  static Timing ratio(const Timing& a, const Timing& b) { return {a.wall / b.wall, a.cpu / b.cpu}; }
+
+  /// A ratio target: met is judged on the wall-time ratio; the CPU-time ratio is shown next to it.
+  void time_row(const std::string& what, std::int64_t n, const Timing& measured, const std::string& target,
+                bool (*met)(double)) const {
+    std::printf("| %s | %s | %s | %s | %s | %s |\n", what.c_str(), dofs_text(n).c_str(),
+                format("%.3g", measured.wall).c_str(), format("%.3g", measured.cpu).c_str(), target.c_str(),
+                !std::isfinite(measured.wall) ? "–"
+                : met == nullptr              ? ""
+                : met(measured.wall)          ? "yes"
+                                              : "**no**");
+  }
+  void plain_row(const std::string& what, std::int64_t n, double measured, const std::string& target,
+                 bool (*met)(double)) const {
+    std::printf("| %s | %s | %s | – | %s | %s |\n", what.c_str(), dofs_text(n).c_str(),
                 format("%.3g", measured).c_str(), target.c_str(),
-                std::isfinite(measured) ? (met ? "yes" : "**no**") : "–");
+                !std::isfinite(measured) ? "–"
+                : met == nullptr         ? ""
+                : met(measured)          ? "yes"
+                                         : "**no**");
   }
 
   void print_ratios() const {
-    std::printf("| target (issue 3) | n | measured | required | met |\n|---|---:|---:|---|---|\n");
+    std::printf(
+        "| target (issue 3) | n | measured (wall) | same with CPU times | required | met |\n"
+        "|---|---:|---:|---:|---|---|\n");
     for (const std::int64_t n : options_.sizes) {
       if (has("frontal") && has("lapack")) {
-        const double five = number(n, "frontal", 5, "solve_s") / number(n, "lapack", 5, "solve_s");
-        ratio_row("frontal in-core solve-5 / dpbtrs (nrhs 5)", n, five, "≤ 0.5", five <= 0.5);
-        const double one = number(n, "frontal", 1, "solve_s") / number(n, "lapack", 1, "solve_s");
-        ratio_row("frontal in-core solve-1 / dpbtrs (nrhs 1)", n, one, "≤ 1.2", one <= 1.2);
-        const double factor = factorize(n, "frontal") / factorize(n, "lapack");
-        ratio_row("frontal in-core factorize / dpbtrf", n, factor, "≤ 1.5", factor <= 1.5);
+        time_row("frontal in-core solve-5 / dpbtrs (nrhs 5)", n,
+                 ratio(solve_time(n, "frontal", 5), solve_time(n, "lapack", 5)), "≤ 0.5",
+                 [](double r) { return r <= 0.5; });
+        time_row("frontal in-core solve-1 / dpbtrs (nrhs 1)", n,
+                 ratio(solve_time(n, "frontal", 1), solve_time(n, "lapack", 1)), "≤ 1.2",
+                 [](double r) { return r <= 1.2; });
+        time_row("frontal in-core factorize / dpbtrf", n,
+                 ratio(factorize_time(n, "frontal"), factorize_time(n, "lapack")), "≤ 1.5",
+                 [](double r) { return r <= 1.5; });
         // Context, no target: the frontal factorize assembles from the stream as it goes; LAPACK's
         // band has to be assembled before dpbtrf.
         const double assemble =
             std::fmin(number(n, "lapack", 1, "assemble_s"), number(n, "lapack", 5, "assemble_s"));
-        const double with_assembly = factorize(n, "frontal") / (factorize(n, "lapack") + assemble);
-        ratio_row("frontal in-core factorize / (band assembly + dpbtrf)", n, with_assembly, "(no target)",
-                  true);
+        plain_row("frontal in-core factorize / (band assembly + dpbtrf), context", n,
+                  factorize_time(n, "frontal").wall / (factorize_time(n, "lapack").wall + assemble), "–",
+                  nullptr);
       }
       if (has("frontal") && has("cholmod")) {
-        const double factor = factorize(n, "frontal") / factorize(n, "cholmod");
-        ratio_row("frontal in-core factorize / CHOLMOD factorize", n, factor, "< 1", factor < 1.0);
+        time_row("frontal in-core factorize / CHOLMOD factorize", n,
+                 ratio(factorize_time(n, "frontal"), factorize_time(n, "cholmod")), "< 1",
+                 [](double r) { return r < 1.0; });
         for (const int rhs : {1, 5}) {
-          const double solve = number(n, "frontal", rhs, "solve_s") / number(n, "cholmod", rhs, "solve_s");
-          ratio_row(
-              "frontal in-core solve-" + std::to_string(rhs) + " / CHOLMOD solve-" + std::to_string(rhs), n,
-              solve, "< 1", solve < 1.0);
+          time_row("frontal in-core solve-" + std::to_string(rhs) + " / CHOLMOD solve-" + std::to_string(rhs),
+                   n, ratio(solve_time(n, "frontal", rhs), solve_time(n, "cholmod", rhs)), "< 1",
+                   [](double r) { return r < 1.0; });
         }
       }
     }
@@ -402,10 +434,10 @@ class Driver {
       for (const std::string ooc : {"frontal-ooc", "frontal-ooc-cold"}) {
         if (!has(ooc)) continue;
         for (const int rhs : {1, 5}) {
-          const double ratio = number(*n, ooc, rhs, "solve_s") / number(*n, "frontal", rhs, "solve_s");
-          ratio_row(
+          time_row(
               display_name(ooc) + " solve-" + std::to_string(rhs) + " / in-core solve-" + std::to_string(rhs),
-              *n, ratio, "≤ 1.5", ratio <= 1.5);
+              *n, ratio(solve_time(*n, ooc, rhs), solve_time(*n, "frontal", rhs)), "≤ 1.5",
+              [](double r) { return r <= 1.5; });
         }
       }
     }
@@ -414,29 +446,32 @@ class Driver {
         if (!has(ooc)) continue;
         for (const int rhs : {1, 5}) {
           const double rss = peak_rss(*n, ooc, rhs);
-          const double allowed =
-              static_cast<double>(options_.budget_bytes) + number(*n, ooc, rhs, "rhs_bytes") + 32.0 * kMiB;
-          ratio_row(display_name(ooc) + " peak RSS (" + std::to_string(rhs) + " RHS) / (budget + RHS " +
-                        format("%.0f", number(*n, ooc, rhs, "rhs_bytes") / kMiB) + " MiB + 32 MiB)",
-                    *n, rss / allowed, "≤ 1", rss <= allowed);
+          const double rhs_bytes = number(*n, ooc, rhs, "rhs_bytes");
+          const double allowed = static_cast<double>(options_.budget_bytes) + rhs_bytes + 32.0 * kMiB;
+          plain_row(display_name(ooc) + " peak RSS (" + std::to_string(rhs) + " RHS) / (budget + RHS " +
+                        format("%.0f", rhs_bytes / kMiB) + " MiB + 32 MiB)",
+                    *n, rss / allowed, "≤ 1", [](double r) { return r <= 1.0; });
           if (has("frontal")) {
-            const double ratio = rss / peak_rss(*n, "frontal", rhs);
-            ratio_row(display_name(ooc) + " peak RSS / in-core peak RSS (" + std::to_string(rhs) + " RHS)",
-                      *n, ratio, "< 0.25", ratio < 0.25);
+            const double in_core = peak_rss(*n, "frontal", rhs);
+            plain_row(display_name(ooc) + " peak RSS / in-core peak RSS (" + std::to_string(rhs) + " RHS)",
+                      *n, rss / in_core, "< 0.25", [](double r) { return r < 0.25; });
+            plain_row("same, the " + format("%.0f", rhs_bytes / kMiB) + " MiB of RHS taken off both, context",
+                      *n, (rss - rhs_bytes) / (in_core - rhs_bytes), "–", nullptr);
           }
         }
-        const double solve_gain = kMumpsOocSolveSeconds / number(*n, ooc, 1, "solve_s");
-        ratio_row("MUMPS OOC solve 19.4 s / " + display_name(ooc) + " solve-1", *n, solve_gain, "≥ 10",
-                  solve_gain >= 10.0);
-        const double rss_gain = kMumpsOocPeakRssBytes / peak_rss(*n, ooc, 1);
-        ratio_row("MUMPS OOC peak RSS 3.6 GB / " + display_name(ooc) + " peak RSS (1 RHS)", *n, rss_gain,
-                  "≥ 10", rss_gain >= 10.0);
-        const double factor_gain = kMumpsOocFactorizeSeconds / factorize(*n, ooc);
-        ratio_row("MUMPS OOC factorize 25 s / " + display_name(ooc) + " factorize", *n, factor_gain,
-                  "(no target)", true);
+        time_row("MUMPS OOC solve 19.4 s / " + display_name(ooc) + " solve-1", *n,
+                 {kMumpsOocSolveSeconds / number(*n, ooc, 1, "solve_s"), std::nan("")}, "≥ 10",
+                 [](double r) { return r >= 10.0; });
+        plain_row("MUMPS OOC peak RSS 3.6 GB / " + display_name(ooc) + " peak RSS (1 RHS)", *n,
+                  kMumpsOocPeakRssBytes / peak_rss(*n, ooc, 1), "≥ 10", [](double r) { return r >= 10.0; });
+        time_row("MUMPS OOC factorize 25 s / " + display_name(ooc) + " factorize, context", *n,
+                 {kMumpsOocFactorizeSeconds / factorize_time(*n, ooc).wall, std::nan("")}, "–", nullptr);
       }
     }
-    std::printf("\n");
+    std::printf(
+        "\nmet is judged on wall times (best of the repetitions). The CPU-time ratio (all threads, user + "
+        "system, of the same runs) is shown because the machine is shared: a wall time above the CPU "
+        "time means the process waited, for the disk or for a core.\n\n");
   }
 
   void print_details() const {
@@ -454,8 +489,9 @@ class Driver {
         return text;
       };
       std::string other;
-      for (const char* name : {"load_at_start", "factorize_cpu_s", "solve_cpu_s", "assemble_s", "residual",
-                               "cached_after_factorize", "predicted_factor_bytes", "scratch_written_bytes"}) {
+      for (const char* name :
+           {"load_at_start", "factorize_cpu_s", "factorize_sys_s", "solve_cpu_s", "solve_sys_s", "assemble_s",
+            "residual", "cached_after_factorize", "predicted_factor_bytes", "scratch_written_bytes"}) {
         const auto found = record.values.find(name);
         if (found != record.values.end())
           other += std::string(other.empty() ? "" : "; ") + name + " " + found->second;

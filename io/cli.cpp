@@ -71,21 +71,14 @@ struct RunArguments {
   bool quiet = false;
 };
 
-/// The [irregularity.N] sections named on the command line, so Boost knows their keys.
-std::vector<std::string> irregularity_sections_in(const std::vector<std::string>& arguments) {
-  std::vector<std::string> sections;
+/// The numbered sections ([irregularity.N], [defect.N]) named on the command line, so that Boost
+/// knows their keys.
+std::vector<std::string> numbered_sections_in(const std::vector<std::string>& arguments) {
+  std::vector<std::string> names;
   for (const auto& argument : arguments) {
-    if (argument.rfind("--irregularity.", 0) != 0) continue;
-    const std::string name = argument.substr(
-        2, argument.find('=') == std::string::npos ? std::string::npos : argument.find('=') - 2);
-    const auto dot = name.rfind('.');
-    const std::string section = name.substr(0, dot);
-    if (dot != std::string::npos && section != "irregularity" &&
-        std::find(sections.begin(), sections.end(), section) == sections.end()) {
-      sections.push_back(section);
-    }
+    if (argument.rfind("--", 0) == 0) names.push_back(argument.substr(2, argument.find('=') - 2));
   }
-  return sections;
+  return numbered_sections_of(names);
 }
 
 RunArguments parse_run_arguments(const std::vector<std::string>& arguments) {
@@ -93,7 +86,7 @@ RunArguments parse_run_arguments(const std::vector<std::string>& arguments) {
   flags.add_options()("help,h", po::bool_switch(), "")("print-config", po::bool_switch(), "")(
       "quiet", po::bool_switch(), "")("input-file", po::value<std::vector<std::string>>(), "");
   po::options_description all;
-  all.add(flags).add(config_options(irregularity_sections_in(arguments)));
+  all.add(flags).add(config_options(numbered_sections_in(arguments)));
   po::positional_options_description positional;
   positional.add("input-file", -1);
 

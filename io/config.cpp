@@ -18,6 +18,7 @@
 #include "io/version.hpp"
 #include "model/irregularity.hpp"
 #include "model/track.hpp"
+#include "model/track_defects.hpp"
 #include "model/train.hpp"
 
 namespace dati::io {
@@ -87,6 +88,7 @@ constexpr Range kNonNegative{0.0, true, kInf, false};
 constexpr Range kAnyReal{};
 constexpr Range kRatio{0.0, true, 1.0, false};             // a damping ratio, [0, 1)
 constexpr Range kShearCoefficient{0.0, false, 1.0, true};  // kappa, (0, 1]
+constexpr Range kUnitInterval{0.0, false, 1.0, true};      // a reducing factor, (0, 1]
 constexpr Range kNewmarkGamma{0.5, true, kInf, false};     // unconditional stability needs gamma >= 1/2
 
 std::string real_words(const Range& range) {
@@ -117,16 +119,20 @@ Codec<double> real(Range range) {
 }
 
 template <class Int>
-Codec<Int> integer(std::int64_t minimum) {
-  const std::int64_t maximum = std::numeric_limits<Int>::max();
-  const std::string words = "an integer >= " + std::to_string(minimum);
+Codec<Int> integer(std::int64_t minimum, std::int64_t maximum = std::numeric_limits<Int>::max()) {
+  const bool bounded = maximum < std::numeric_limits<Int>::max();
+  const std::string words =
+      bounded ? "an integer in [" + std::to_string(minimum) + ", " + std::to_string(maximum) + "]"
+              : "an integer >= " + std::to_string(minimum);
   return {words,
           [minimum, maximum, words](std::string_view text, Int& out) -> std::string {
             const auto value = read_integer(text);
             if (!value) return "not an integer; expected " + words;
             if (*value < minimum || *value > maximum) {
               return "out of range; expected " + words +
-                     (*value > maximum ? " and <= " + std::to_string(maximum) : "");
+                     (*value > maximum && !std::is_same_v<Int, std::int64_t>
+                          ? " (and <= " + std::to_string(maximum) + ")"
+                          : "");
             }
             out = static_cast<Int>(*value);
             return "";
@@ -215,21 +221,61 @@ Codec<std::vector<double>> real_list(Range range) {
           }};
 }
 
-Codec<std::optional<double>> real_or_auto() {
-  const std::string allowed = "auto | a real number";
+/// "auto" (an empty optional: the value is derived) or a real number in `range`.
+Codec<std::optional<double>> real_or_auto(Range range = kAnyReal) {
+  const std::string allowed = "auto | " + real_words(range);
   return {
       allowed,
-      [allowed](std::string_view text, std::optional<double>& out) -> std::string {
+      [range, allowed](std::string_view text, std::optional<double>& out) -> std::string {
         if (text == "auto") {
           out.reset();
           return "";
         }
         const auto value = read_real(text);
         if (!value) return "not a real number nor auto; expected " + allowed;
+        if (!range.contains(*value)) return "out of range; expected " + allowed;
         out = *value;
         return "";
       },
       [](const std::optional<double>& value) { return value ? format_real(*value) : std::string("auto"); }};
+}
+
+/// An optional real: empty = not set.
+Codec<std::optional<double>> optional_real(Range range) {
+  const std::string allowed = "empty (not set) | " + real_words(range);
+  return {allowed,
+          [range, allowed](std::string_view text, std::optional<double>& out) -> std::string {
+            if (text.empty()) {
+              out.reset();
+              return "";
+            }
+            const auto value = read_real(text);
+            if (!value) return "not a real number; expected " + allowed;
+            if (!range.contains(*value)) return "out of range; expected " + allowed;
+            out = *value;
+            return "";
+          },
+          [](const std::optional<double>& value) { return value ? format_real(*value) : std::string(); }};
+}
+
+/// An optional integer >= minimum: empty = not set.
+Codec<std::optional<std::int64_t>> optional_integer(std::int64_t minimum) {
+  const std::string allowed = "empty (not set) | an integer >= " + std::to_string(minimum);
+  return {allowed,
+          [minimum, allowed](std::string_view text, std::optional<std::int64_t>& out) -> std::string {
+            if (text.empty()) {
+              out.reset();
+              return "";
+            }
+            const auto value = read_integer(text);
+            if (!value) return "not an integer; expected " + allowed;
+            if (*value < minimum) return "out of range; expected " + allowed;
+            out = *value;
+            return "";
+          },
+          [](const std::optional<std::int64_t>& value) {
+            return value ? std::to_string(*value) : std::string();
+          }};
 }
 
 /// Bytes: a non-negative integer with an optional K, M or G suffix (powers of 1024).
@@ -299,10 +345,48 @@ Binding<T> field(Section Config::*section, T Section::*member) {
           [section, member](const Config& c, std::size_t) -> const T& { return (c.*section).*member; }};
 }
 
-template <class T>
-Binding<T> irregularity_field(T model::IrregularityParams::*member) {
-  return {[member](Config& c, std::size_t i) -> T& { return c.irregularities.at(i).*member; },
-          [member](const Config& c, std::size_t i) -> const T& { return c.irregularities.at(i).*member; }};
+/// A field of the i-th section of a numbered family ([irregularity.N], [defect.N]).
+template <class Section, class T>
+Binding<T> numbered_field(std::vector<Section> Config::*list, T Section::*member) {
+  return {[list, member](Config& c, std::size_t i) -> T& { return (c.*list).at(i).*member; },
+          [list, member](const Config& c, std::size_t i) -> const T& { return (c.*list).at(i).*member; }};
+}
+
+// ----------------------------------------------------------------------------------------------
+// Numbered section families: [irregularity.N], [defect.N], ... Each section is one element of a
+// vector of Config, named "<family>.<N>" (N an integer >= 1); elements are ordered by N.
+
+struct Family {
+  std::string name;                                              ///< "irregularity"
+  std::function<void(Config&, const std::string& section)> add;  ///< appends a default element
+  std::function<std::size_t(const Config&)> size;
+  std::function<std::string(const Config&, std::size_t)> section;  ///< the element's section name
+};
+
+template <class Section>
+Family family(const char* name, std::vector<Section> Config::*list) {
+  return {name,
+          [list](Config& c, const std::string& section) {
+            Section element;
+            element.name = section;
+            (c.*list).push_back(element);
+          },
+          [list](const Config& c) { return (c.*list).size(); },
+          [list](const Config& c, std::size_t i) { return (c.*list)[i].name; }};
+}
+
+/// Adding a family: one line here, and its keys in make_schema with section "<family>.N".
+const std::vector<Family>& families() {
+  static const std::vector<Family> all = {family("irregularity", &Config::irregularities),
+                                          family("defect", &Config::defects)};
+  return all;
+}
+
+const Family* family_named(std::string_view name) {
+  for (const auto& f : families()) {
+    if (f.name == name) return &f;
+  }
+  return nullptr;
 }
 
 template <class T>
@@ -330,7 +414,8 @@ KeySpec key(const char* section, const char* name, const char* unit, Binding<T> 
 
 std::vector<KeySpec> make_schema() {
   using namespace model;
-  const auto irr = kIrregularitySection;
+  const char* irr = "irregularity.N";
+  const char* defect = "defect.N";
   // One line per key. The default of every key is the member initialiser in model/parameters.hpp.
   return {
       key("analysis", "type", "", field(&Config::analysis, &AnalysisParams::type),
@@ -390,7 +475,48 @@ std::vector<KeySpec> make_schema() {
           "rigid: lumped sleeper mass; beam: half sleeper as a Timoshenko beam on a visco-elastic "
           "foundation"),
       key("sleeper", "mass", "kg", field(&Config::sleeper, &SleeperParams::mass), real(kPositive),
-          "sleeper mass per rail seat (half a sleeper)"),
+          "model = rigid: sleeper mass per rail seat (half a sleeper)"),
+      // model = beam: the half sleeper, y from its end (0) to the track centre (length).
+      key("sleeper", "length", "m", field(&Config::sleeper, &SleeperParams::length), real(kPositive),
+          "model = beam: half sleeper length, end to track centre"),
+      key("sleeper", "rail_seat", "m", field(&Config::sleeper, &SleeperParams::rail_seat), real(kNonNegative),
+          "model = beam: y of the rail seat from the sleeper end (<= length - centre_length)"),
+      key("sleeper", "elements", "", field(&Config::sleeper, &SleeperParams::elements), integer<int>(1, 200),
+          "model = beam: beam elements of the half sleeper (at least the mesh's 2 or 3 segments)"),
+      key("sleeper", "youngs_modulus", "Pa", field(&Config::sleeper, &SleeperParams::youngs_modulus),
+          real(kPositive), "model = beam: Young's modulus of the sleeper concrete"),
+      key("sleeper", "shear_modulus", "Pa", field(&Config::sleeper, &SleeperParams::shear_modulus),
+          real(kPositive), "model = beam: shear modulus of the sleeper concrete"),
+      key("sleeper", "shear_coefficient", "", field(&Config::sleeper, &SleeperParams::shear_coefficient),
+          real(kShearCoefficient), "model = beam: Timoshenko shear coefficient of the sleeper section"),
+      key("sleeper", "density", "kg/m^3", field(&Config::sleeper, &SleeperParams::density),
+          real(kNonNegative), "model = beam: density of the sleeper"),
+      key("sleeper", "height", "m", field(&Config::sleeper, &SleeperParams::height), real(kPositive),
+          "model = beam: section height outside the centre part"),
+      key("sleeper", "width", "m", field(&Config::sleeper, &SleeperParams::width), real(kPositive),
+          "model = beam: mean section width outside the centre part"),
+      key("sleeper", "centre_length", "m", field(&Config::sleeper, &SleeperParams::centre_length),
+          real(kNonNegative), "model = beam: length of the centre part, from the track centre"),
+      key("sleeper", "centre_height", "m", field(&Config::sleeper, &SleeperParams::centre_height),
+          real(kPositive), "model = beam: section height in the centre part"),
+      key("sleeper", "centre_width", "m", field(&Config::sleeper, &SleeperParams::centre_width),
+          real(kPositive), "model = beam: mean section width in the centre part"),
+      key("sleeper", "heights", "m", field(&Config::sleeper, &SleeperParams::heights), real_list(kPositive),
+          "model = beam: per-element section heights, end to centre (empty or one per element; replaces "
+          "height and centre_height)"),
+      key("sleeper", "widths", "m", field(&Config::sleeper, &SleeperParams::widths), real_list(kPositive),
+          "model = beam: per-element section widths, end to centre (empty or one per element; replaces width "
+          "and centre_width)"),
+      key("sleeper", "foundation_stiffness", "N/m^2",
+          field(&Config::sleeper, &SleeperParams::foundation_stiffness), real_or_auto(kNonNegative),
+          "model = beam: foundation modulus under the sleeper outside the centre part; auto: the value that "
+          "makes the whole foundation equal ballast.stiffness"),
+      key("sleeper", "foundation_damping", "N s/m^2",
+          field(&Config::sleeper, &SleeperParams::foundation_damping), real_or_auto(kNonNegative),
+          "model = beam: foundation damping per length; auto: from ballast.damping likewise"),
+      key("sleeper", "centre_factor", "", field(&Config::sleeper, &SleeperParams::centre_factor),
+          real(kNonNegative),
+          "model = beam: factor of the foundation stiffness and damping under the centre part"),
 
       key("ballast", "mass", "kg", field(&Config::ballast, &BallastParams::mass), real(kPositive),
           "vibrating ballast mass per rail seat"),
@@ -490,14 +616,42 @@ std::vector<KeySpec> make_schema() {
       key("output", "summary", "", field(&Config::output, &OutputParams::summary), text(true),
           "JSON summary file written at the end of the run; empty: none"),
 
-      key(irr, "type", "", irregularity_field(&IrregularityParams::type), word_string(irregularity_types()),
-          "shape of the rail irregularity"),
-      key(irr, "start", "m", irregularity_field(&IrregularityParams::start), real(kAnyReal),
-          "x where the irregularity begins"),
-      key(irr, "length", "m", irregularity_field(&IrregularityParams::length), real(kPositive),
-          "length of the irregularity along the track"),
-      key(irr, "depth", "m", irregularity_field(&IrregularityParams::depth), real(kAnyReal),
-          "depth of the irregularity; > 0 lowers the rail surface (a dip)"),
+      key(irr, "type", "", numbered_field(&Config::irregularities, &IrregularityParams::type),
+          word_string(irregularity_types()), "shape of the rail irregularity"),
+      key(irr, "start", "m", numbered_field(&Config::irregularities, &IrregularityParams::start),
+          real(kAnyReal), "x where the irregularity begins"),
+      key(irr, "length", "m", numbered_field(&Config::irregularities, &IrregularityParams::length),
+          real(kPositive), "length of the irregularity along the track"),
+      key(irr, "depth", "m", numbered_field(&Config::irregularities, &IrregularityParams::depth),
+          real(kAnyReal), "depth of the irregularity; > 0 lowers the rail surface (a dip)"),
+
+      key(defect, "type", "", numbered_field(&Config::defects, &TrackDefectParams::type),
+          words<TrackDefectType>(
+              {{track_defect_type_name(TrackDefectType::HangingSleeper), TrackDefectType::HangingSleeper},
+               {track_defect_type_name(TrackDefectType::Fastening), TrackDefectType::Fastening},
+               {track_defect_type_name(TrackDefectType::Ballast), TrackDefectType::Ballast},
+               {track_defect_type_name(TrackDefectType::Formation), TrackDefectType::Formation},
+               {track_defect_type_name(TrackDefectType::RailJoint), TrackDefectType::RailJoint}}),
+          "the track defect: hanging-sleeper (gap under it), fastening (pad factors), ballast, formation "
+          "(support factors) or rail-joint (rail bending stiffness factor)"),
+      key(defect, "sleeper", "", numbered_field(&Config::defects, &TrackDefectParams::sleeper),
+          optional_integer(0),
+          "the sleeper it is at (index from 0); or give start and end, or for a rail joint x"),
+      key(defect, "start", "m", numbered_field(&Config::defects, &TrackDefectParams::start),
+          optional_real(kAnyReal), "with end: the defect is at every sleeper with start <= x <= end"),
+      key(defect, "end", "m", numbered_field(&Config::defects, &TrackDefectParams::end),
+          optional_real(kAnyReal), "with start: the end of the range of sleepers (>= start)"),
+      key(defect, "x", "m", numbered_field(&Config::defects, &TrackDefectParams::x), optional_real(kAnyReal),
+          "rail-joint: at the rail node nearest x"),
+      key(defect, "stiffness_factor", "",
+          numbered_field(&Config::defects, &TrackDefectParams::stiffness_factor), real(kNonNegative),
+          "fastening, ballast, formation: factor on the stiffness there"),
+      key(defect, "damping_factor", "", numbered_field(&Config::defects, &TrackDefectParams::damping_factor),
+          real(kNonNegative), "fastening, ballast, formation: factor on the damping there"),
+      key(defect, "bending_factor", "", numbered_field(&Config::defects, &TrackDefectParams::bending_factor),
+          real(kUnitInterval), "rail-joint: factor on EI of the two rail elements at the joint node"),
+      key(defect, "gap", "m", numbered_field(&Config::defects, &TrackDefectParams::gap), real(kNonNegative),
+          "hanging-sleeper: the gap between sleeper and ballast; the ballast acts once z_s - z_b >= gap"),
   };
 }
 
@@ -513,16 +667,27 @@ std::vector<std::string> section_order(const std::vector<KeySpec>& schema) {
 // ----------------------------------------------------------------------------------------------
 // Names: which key a full name is, and a suggestion for a name that is none.
 
-/// "irregularity.12" -> 12; anything else (including irregularity.0, irregularity.x) -> nullopt.
-std::optional<std::int64_t> irregularity_number(std::string_view section) {
-  constexpr std::string_view prefix = "irregularity.";
-  if (section.substr(0, prefix.size()) != prefix) return std::nullopt;
-  const std::string_view digits = section.substr(prefix.size());
-  if (digits.empty() || digits.size() > 9 || digits.front() == '0' ||
+/// A numbered section: "irregularity.12" -> (irregularity family, 12). Anything else, including
+/// irregularity.0 and irregularity.x, -> no family.
+struct Numbered {
+  const Family* family = nullptr;
+  std::int64_t number = 0;
+};
+Numbered numbered_section(std::string_view section) {
+  const auto dot = section.find('.');
+  if (dot == std::string_view::npos) return {};
+  const Family* f = family_named(section.substr(0, dot));
+  const std::string_view digits = section.substr(dot + 1);
+  if (!f || digits.empty() || digits.size() > 9 || digits.front() == '0' ||
       !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; })) {
-    return std::nullopt;
+    return {};
   }
-  return read_integer(digits);
+  return {f, *read_integer(digits)};
+}
+
+/// The family a section name looks like it belongs to ("defect", "defect.x", "defect.1"), or null.
+const Family* family_like(std::string_view section) {
+  return family_named(section.substr(0, section.find('.')));
 }
 
 struct NameParts {
@@ -538,10 +703,10 @@ NameParts split_name(const std::string& name) {
 /// The schema entry of a full name, or nullptr.
 const KeySpec* find_key(const std::string& name) {
   const NameParts parts = split_name(name);
-  const bool irregularity = irregularity_number(parts.section).has_value();
+  const Numbered numbered = numbered_section(parts.section);
+  const std::string section = numbered.family ? numbered.family->name + ".N" : parts.section;
   for (const auto& spec : config_schema()) {
-    if (spec.key != parts.key) continue;
-    if (irregularity ? spec.per_irregularity() : spec.section == parts.section) return &spec;
+    if (spec.key == parts.key && spec.section == section) return &spec;
   }
   return nullptr;
 }
@@ -570,19 +735,22 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
 /// Why `name` is not a key, with a suggestion: "unknown key; did you mean track.sleepers?".
 std::string unknown_key_reason(const std::string& name) {
   const NameParts parts = split_name(name);
-  const bool irregularity_like = parts.section.rfind("irregularity", 0) == 0;
-  if (irregularity_like && !irregularity_number(parts.section)) {
-    return "unknown section [" + parts.section +
-           "]; irregularity sections are [irregularity.N], N an integer >= 1";
+  const Family* like = family_like(parts.section);
+  if (like && !numbered_section(parts.section).family) {
+    return "unknown section [" + parts.section + "]; " + like->name + " sections are [" + like->name +
+           ".N], N an integer >= 1";
   }
-  const std::string instance = irregularity_like ? parts.section : "irregularity.1";
+  // Numbered keys are compared in this section if it is one of them, else in "<family>.1".
+  auto instance = [&parts, like](const KeySpec& spec) {
+    return like && spec.section == like->name + ".N" ? parts.section : spec.family() + ".1";
+  };
   std::string best;
   std::size_t best_distance = std::numeric_limits<std::size_t>::max();
   std::string same_key;  // the same key in another section ("track.mass" -> "sleeper.mass")
   bool section_known = false;
   for (const auto& spec : config_schema()) {
-    const std::string candidate = spec.per_irregularity() ? instance + "." + spec.key : spec.name();
-    const std::string candidate_section = spec.per_irregularity() ? instance : spec.section;
+    const std::string candidate_section = spec.numbered() ? instance(spec) : spec.section;
+    const std::string candidate = candidate_section + "." + spec.key;
     if (candidate_section == parts.section) section_known = true;
     const std::size_t distance = edit_distance(name, candidate);
     if (distance < best_distance) {
@@ -601,15 +769,16 @@ std::string unknown_key_reason(const std::string& name) {
   if (section_known) {
     std::string keys;
     for (const auto& spec : config_schema()) {
-      if (spec.section == parts.section || (irregularity_like && spec.per_irregularity())) {
+      if ((spec.numbered() ? instance(spec) : spec.section) == parts.section) {
         keys += (keys.empty() ? "" : ", ") + spec.key;
       }
     }
     return reason + "; [" + parts.section + "] has " + keys;
   }
   std::string sections;
-  for (const auto& section : section_order(config_schema()))
+  for (const auto& section : section_order(config_schema())) {
     sections += (sections.empty() ? "" : ", ") + section;
+  }
   return reason + "; the sections are " + sections;
 }
 
@@ -678,15 +847,12 @@ std::vector<ScannedLine> scan_ini(const InputSource& source) {
   return lines;
 }
 
-std::vector<std::string> irregularity_sections_of(const std::vector<std::string>& names) {
-  std::map<std::int64_t, std::string> sections;
-  for (const auto& name : names) {
-    const NameParts parts = split_name(name);
-    if (const auto n = irregularity_number(parts.section)) sections.emplace(*n, parts.section);
+/// The element index of a numbered section in its family's vector.
+std::size_t numbered_index(const Config& config, const Family& f, const std::string& section) {
+  for (std::size_t i = 0; i < f.size(config); ++i) {
+    if (f.section(config, i) == section) return i;
   }
-  std::vector<std::string> ordered;
-  for (const auto& [n, section] : sections) ordered.push_back(section);
-  return ordered;
+  throw std::logic_error("numbered section " + section + " was not created");
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -840,11 +1006,27 @@ const std::vector<KeySpec>& config_schema() {
   return schema;
 }
 
-po::options_description config_options(const std::vector<std::string>& irregularity_sections) {
+std::vector<std::string> numbered_sections_of(const std::vector<std::string>& names) {
+  // Ordered by family (schema order), then by N.
+  std::map<std::pair<std::size_t, std::int64_t>, std::string> sections;
+  for (const auto& name : names) {
+    const std::string section = split_name(name).section;
+    const Numbered numbered = numbered_section(section);
+    if (!numbered.family) continue;
+    const auto family_index = static_cast<std::size_t>(numbered.family - families().data());
+    sections.emplace(std::make_pair(family_index, numbered.number), section);
+  }
+  std::vector<std::string> ordered;
+  for (const auto& [key, section] : sections) ordered.push_back(section);
+  return ordered;
+}
+
+po::options_description config_options(const std::vector<std::string>& numbered_sections) {
   po::options_description options("Input keys (see dati run --help)");
   for (const auto& spec : config_schema()) {
-    if (spec.per_irregularity()) {
-      for (const auto& section : irregularity_sections) {
+    if (spec.numbered()) {
+      for (const auto& section : numbered_sections) {
+        if (family_like(section)->name != spec.family()) continue;
         options.add_options()((section + "." + spec.key).c_str(), po::value<std::string>(),
                               spec.help.c_str());
       }
@@ -871,7 +1053,7 @@ std::vector<Assignment> read_ini(const InputSource& source) {
     names.push_back(line.name);
   }
   // The values, parsed by Boost.Program_options.
-  const po::options_description options = config_options(irregularity_sections_of(names));
+  const po::options_description options = config_options(numbered_sections_of(names));
   std::istringstream in(source.text);
   po::parsed_options parsed(&options);
   try {
@@ -899,22 +1081,12 @@ std::vector<Assignment> read_ini(const InputSource& source) {
 Config build_config(const std::vector<Assignment>& file, const std::vector<Assignment>& command_line,
                     const std::string& input_name) {
   Config config;
-  // Irregularity sections from both sources, ordered by N.
+  // The numbered sections of both sources, each family ordered by N.
   std::vector<std::string> names;
   for (const auto* list : {&file, &command_line}) {
     for (const auto& a : *list) names.push_back(a.name);
   }
-  for (const auto& section : irregularity_sections_of(names)) {
-    model::IrregularityParams params;
-    params.name = section;
-    config.irregularities.push_back(params);
-  }
-  auto irregularity_index = [&config](const std::string& section) {
-    for (std::size_t i = 0; i < config.irregularities.size(); ++i) {
-      if (config.irregularities[i].name == section) return i;
-    }
-    return std::size_t{0};
-  };
+  for (const auto& section : numbered_sections_of(names)) family_like(section)->add(config, section);
 
   std::map<std::string, Assignment> given;  // the assignment in force for each key
   for (const auto* list : {&file, &command_line}) {
@@ -926,7 +1098,8 @@ Config build_config(const std::vector<Assignment>& file, const std::vector<Assig
         refuse(a.origin, a.name, a.value,
                "given twice; expected each key once (first at " + it->second + ")");
       }
-      const std::size_t index = spec->per_irregularity() ? irregularity_index(split_name(a.name).section) : 0;
+      const std::string section = split_name(a.name).section;
+      const std::size_t index = spec->numbered() ? numbered_index(config, *family_like(section), section) : 0;
       if (const std::string reason = spec->parse(config, index, a.value); !reason.empty()) {
         refuse(a.origin, a.name, a.value, reason);
       }
@@ -952,11 +1125,11 @@ std::string format_config(const Config& config) {
     out << line << "  # " << comment << '\n';
   };
   for (const auto& section : section_order(schema)) {
-    if (section == kIrregularitySection) {
-      for (std::size_t i = 0; i < config.irregularities.size(); ++i) {
-        out << "\n[" << config.irregularities[i].name << "]\n";
+    if (const Family* f = family_like(section); f && section == f->name + ".N") {
+      for (std::size_t i = 0; i < f->size(config); ++i) {
+        out << "\n[" << f->section(config, i) << "]\n";
         for (const auto& spec : schema) {
-          if (spec.per_irregularity()) write_key(spec, spec.print(config, i));
+          if (spec.section == section) write_key(spec, spec.print(config, i));
         }
       }
       continue;
@@ -969,17 +1142,22 @@ std::string format_config(const Config& config) {
   return out.str();
 }
 
+/// A Config of defaults with one default element in each numbered family, for printing defaults.
+Config defaults_with_one_of_each() {
+  Config defaults;
+  for (const auto& f : families()) f.add(defaults, f.name + ".N");
+  return defaults;
+}
+
 std::string format_keys_help() {
   const auto& schema = config_schema();
-  Config defaults;
-  defaults.irregularities.push_back({});
+  const Config defaults = defaults_with_one_of_each();
   std::ostringstream out;
   for (const auto& section : section_order(schema)) {
-    out << "\n[" << section << "]"
-        << (section == kIrregularitySection
-                ? "  (any number of sections irregularity.1, irregularity.2, ...; none by default)"
-                : "")
-        << '\n';
+    const Family* f = family_like(section);
+    out << "\n[" << section << "]";
+    if (f) out << "  (any number of sections " << f->name << ".1, " << f->name << ".2, ...; none by default)";
+    out << '\n';
     for (const auto& spec : schema) {
       if (spec.section != section) continue;
       out << "  --" << spec.name() << "=" << spec.print(defaults, 0);
@@ -992,12 +1170,11 @@ std::string format_keys_help() {
 
 std::string format_keys_markdown() {
   const auto& schema = config_schema();
-  Config defaults;
-  defaults.irregularities.push_back({});
+  const Config defaults = defaults_with_one_of_each();
   std::ostringstream out;
   out << "# Input reference\n\n"
       << "<!-- Generated by `dati --help-markdown` from the schema in io/config.cpp; "
-         "tests/io_help_test.cpp keeps this file in sync. Do not edit by hand. -->\n\n"
+         "tests/io_cli_test.cpp keeps this file in sync. Do not edit by hand. -->\n\n"
       << "`dati run [FILE.ini] [--section.key=value ...]` reads one INI file (Boost.Program_options syntax: "
          "`[section]`, then `key = value`; `#` starts a comment anywhere on a line; values are taken "
          "literally, "
@@ -1014,9 +1191,10 @@ std::string format_keys_markdown() {
          "`<file>:<line>: <section.key> = <value>: <what is allowed>` (`command line` for arguments).\n";
   for (const auto& section : section_order(schema)) {
     out << "\n## [" << section << "]\n\n";
-    if (section == kIrregularitySection) {
-      out << "Any number of sections `[irregularity.1]`, `[irregularity.2]`, ... (N an integer >= 1); their "
-             "profiles add up. None by default. The defaults below apply to a key a section leaves out.\n\n";
+    if (const Family* f = family_like(section)) {
+      out << "Any number of sections `[" << f->name << ".1]`, `[" << f->name
+          << ".2]`, ... (N an integer >= 1)" << (f->name == "irregularity" ? "; their profiles add up" : "")
+          << ". None by default. The defaults below apply to a key a section leaves out.\n\n";
     }
     out << "| key | unit | default | allowed | meaning |\n|---|---|---|---|---|\n";
     for (const auto& spec : schema) {

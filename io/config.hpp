@@ -6,12 +6,14 @@
 //
 // Syntax: Boost.Program_options config files (`[section]`, `key = value`, `#` starts a comment
 // anywhere on a line, values are taken literally: no quotes, no escapes) and `--section.key=value`
-// on the command line, which overrides the file. `[irregularity.N]` sections (N an integer >= 1, any
-// number of them) each become one model::IrregularityParams, ordered by N.
+// on the command line, which overrides the file. Numbered sections `[irregularity.N]` and
+// `[defect.N]` (N an integer >= 1, any number of them) each become one element of
+// Config::irregularities / Config::defects, ordered by N, named "irregularity.N" / "defect.N".
 //
 // Errors: every failure is a ConfigError with a one-line message
 //   <file>:<line>: <section.key> = <value>: <what is allowed>
-// ("command line" instead of <file>:<line> for arguments; "default" for a key nobody set).
+// ("command line" instead of <file>:<line> for arguments; the input's name alone for a check that
+// concerns a key nobody set).
 
 #include <cstddef>
 #include <functional>
@@ -40,34 +42,38 @@ struct Assignment {
   std::string origin;  ///< "paper.ini:12" or "command line"
 };
 
-/// The section name standing for every [irregularity.N] in the schema.
-inline constexpr const char* kIrregularitySection = "irregularity.N";
-
 /// One key of the input.
 struct KeySpec {
-  std::string section;  ///< "track", ...; kIrregularitySection for the keys of each [irregularity.N]
+  std::string section;  ///< "track", ...; "irregularity.N" for the keys of every [irregularity.N] (a
+                        ///< numbered family: irregularity.N, defect.N)
   std::string key;      ///< "sleepers"
   std::string unit;     ///< SI unit ("m", "N s/m", "bytes"), empty when dimensionless or a word
   std::string allowed;  ///< the allowed values in words: "an integer >= 3", "timoshenko | euler-bernoulli"
   std::string help;     ///< one sentence
-  /// Parses `value` into the field (for irregularity keys, of config.irregularities[index]).
+  /// Parses `value` into the field (for numbered keys: of element `index` of the family's vector).
   /// Returns an empty string on success, otherwise why it was refused and what is allowed
   /// ("not a real number; expected a real number > 0 (m)").
   std::function<std::string(model::Config&, std::size_t index, const std::string& value)> parse;
   /// The field's value as it would be written in an INI file (parse(print(x)) == x exactly).
   std::function<std::string(const model::Config&, std::size_t index)> print;
 
-  bool per_irregularity() const { return section == kIrregularitySection; }
+  /// A key of a numbered family of sections ([irregularity.N], [defect.N]).
+  bool numbered() const { return section.size() > 2 && section.compare(section.size() - 2, 2, ".N") == 0; }
+  /// The family of a numbered key ("irregularity"); the section itself otherwise.
+  std::string family() const { return numbered() ? section.substr(0, section.size() - 2) : section; }
   std::string name() const { return section + "." + key; }
 };
 
-/// Every key, in the order of shared/INPUT.md (sections analysis ... output, irregularity.N last).
+/// Every key, in the order of shared/INPUT.md (sections analysis ... output, then the numbered ones).
 const std::vector<KeySpec>& config_schema();
 
-/// The Boost option descriptions of every key (values as strings), with the irregularity keys
-/// instantiated for each of `irregularity_sections` ("irregularity.1", ...).
-boost::program_options::options_description config_options(
-    const std::vector<std::string>& irregularity_sections);
+/// The numbered sections ("irregularity.2", "defect.1") that the full key names `names` use, each
+/// once, by family then N. Other names are ignored.
+std::vector<std::string> numbered_sections_of(const std::vector<std::string>& names);
+
+/// The Boost option descriptions of every key (values as strings), with the numbered keys
+/// instantiated for each of `numbered_sections` ("irregularity.1", "defect.3", ...).
+boost::program_options::options_description config_options(const std::vector<std::string>& numbered_sections);
 
 /// The assignments of an INI text, in file order, with line numbers, parsed by
 /// Boost.Program_options after a pre-scan (for the line numbers and the checks Boost does not make:

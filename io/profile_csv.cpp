@@ -111,6 +111,7 @@ ProfileTable parse_profile_csv(std::istream& in, std::string source_name) {
     previous_line = line_number;
   }
   if (in.bad()) throw ConfigError(source_name + ": read error after line " + std::to_string(line_number));
+  if (line_number == 0) throw ConfigError(source_name + ": empty; expected at least 2 rows x,r (m)");
   if (table.x.size() < 2) {
     throw ConfigError(source_name + ":" + std::to_string(line_number) + ": end of file after " +
                       std::to_string(table.x.size()) + (table.x.size() == 1 ? " data row" : " data rows") +

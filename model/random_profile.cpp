@@ -204,26 +204,40 @@ RandomProfileIrregularity::RandomProfileIrregularity(const RandomProfileSpec& sp
   nodes_.assign(2 * points, 0.0);
 
   // r_j = sum_k a_k cos(theta_kj), (dr/dx)_j = -sum_k a_k Omega_k sin(theta_kj), theta_kj = Omega_k j dx +
-  // phi_k. The phasor (cos, sin) is rotated by Omega_k dx from one point to the next and restarted
-  // from portable_sincos every kBlock points, so that rounding drift stays ~kBlock ulps. Each r_j is
-  // summed over k in increasing order.
+  // phi_k, by blocks of kBlock grid points: with the block's first point b, theta = theta_kb + Omega_k m dx
+  // (m = j - b), so cos and sin follow from the angle-addition formulas with the phasor of theta_kb
+  // (portable_sincos, once per block and harmonic) and a table of cos, sin(Omega_k m dx) per harmonic
+  // (portable_sincos, once). No recurrence: no drift, and the loop over m has no dependency chain.
+  // Each r_j is summed over k in increasing order.
   constexpr std::size_t kBlock = 64;
+  std::vector<double> offset_cos(n * kBlock), offset_sin(n * kBlock);
   for (std::size_t k = 0; k < n; ++k) {
-    const double omega = wavenumbers_[k];
-    const double a = amplitudes_[k];
-    const double a_omega = a * omega;
-    const SinCos step = portable_sincos(omega * dx_);
-    for (std::size_t block = 0; block < points; block += kBlock) {
-      SinCos p = portable_sincos(omega * (static_cast<double>(block) * dx_) + phases_[k]);
-      const std::size_t last = std::min(points, block + kBlock);
-      for (std::size_t j = block; j < last; ++j) {
-        nodes_[2 * j] += a * p.cos;
-        nodes_[2 * j + 1] -= a_omega * p.sin;
-        const double c = p.cos * step.cos - p.sin * step.sin;
-        const double s = p.sin * step.cos + p.cos * step.sin;
-        p.cos = c;
-        p.sin = s;
+    for (std::size_t m = 0; m < kBlock; ++m) {
+      const SinCos e = portable_sincos(wavenumbers_[k] * (static_cast<double>(m) * dx_));
+      offset_cos[k * kBlock + m] = e.cos;
+      offset_sin[k * kBlock + m] = e.sin;
+    }
+  }
+  std::vector<double> r(kBlock), dr(kBlock);
+  for (std::size_t block = 0; block < points; block += kBlock) {
+    const std::size_t count = std::min(kBlock, points - block);
+    std::fill(r.begin(), r.end(), 0.0);
+    std::fill(dr.begin(), dr.end(), 0.0);
+    const double block_x = static_cast<double>(block) * dx_;
+    for (std::size_t k = 0; k < n; ++k) {
+      const SinCos p = portable_sincos(wavenumbers_[k] * block_x + phases_[k]);
+      const double a = amplitudes_[k];
+      const double a_omega = a * wavenumbers_[k];
+      const double* ec = &offset_cos[k * kBlock];
+      const double* es = &offset_sin[k * kBlock];
+      for (std::size_t m = 0; m < count; ++m) {
+        r[m] += a * (p.cos * ec[m] - p.sin * es[m]);
+        dr[m] -= a_omega * (p.sin * ec[m] + p.cos * es[m]);
       }
+    }
+    for (std::size_t m = 0; m < count; ++m) {
+      nodes_[2 * (block + m)] = r[m];
+      nodes_[2 * (block + m) + 1] = dr[m];
     }
   }
 

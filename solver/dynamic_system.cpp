@@ -1,6 +1,9 @@
 #include "solver/dynamic_system.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
@@ -23,6 +26,11 @@ TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, cons
   a_.assign(n, 0.0);
   rhs_[0] = RhsMatrix::Zero(n_, 1 + columns_);
   rhs_[1] = RhsMatrix::Zero(n_, 1 + columns_);
+  std::size_t ring = 1;
+  while (ring < static_cast<std::size_t>(operators_.bandwidth()) + 1) ring *= 2;
+  ring_mask_ = ring - 1;
+  mass_ring_.assign(ring, 0.0);
+  damping_ring_.assign(ring, 0.0);
 }
 
 void TrackStepper::prepare() {
@@ -39,53 +47,81 @@ void TrackStepper::solve() {
   solver_.solve(rhs_[current_]);
 }
 
-bool TrackStepper::advance(const double* column_loads) {
-  const auto n = static_cast<std::size_t>(n_);
-  const auto stride = static_cast<std::size_t>(1 + columns_);
-  const auto columns = static_cast<std::size_t>(columns_);
-  const auto bandwidth = static_cast<std::size_t>(operators_.bandwidth());
-  const double a0 = newmark_.a0(), a1 = newmark_.a1(), a2 = newmark_.a2(), a3 = newmark_.a3(),
-               a4 = newmark_.a4(), a5 = newmark_.a5(), a6 = newmark_.a6(), a7 = newmark_.a7();
-  const double* solved = rhs_[current_].data();
-  double* next = rhs_[1 - current_].data();
-  double* u = u_.data();
-  double* v = v_.data();
-  double* a = a_.data();
-  const std::int64_t* row_start = operators_.row_start();
-  const std::int32_t* column_of = operators_.columns();
-  const double* values = operators_.values();  // (M, C) pairs
-  double check = 0.0;                          // NaN or inf as soon as any entry is not finite
+namespace {
 
-  // Row r of the state: superposition and Newmark update; the next right-hand side's row r zeroed.
+/// Everything the fused advance pass reads and writes.
+struct AdvanceArguments {
+  std::size_t n, columns, bandwidth, ring_mask;
+  double a0, a1, a2, a3, a4, a5, a6, a7;
+  const double* solved;  ///< n x (1 + columns), row-major: u_free | G_1 .. G_columns
+  double* next;          ///< the next right-hand side, same shape
+  const double* column_loads;
+  double *u, *v, *a;
+  const std::int64_t* row_start;
+  const std::int32_t* column_of;
+  const double* values;  ///< (M, C) pairs
+  double *mass_ring, *damping_ring;
+};
+
+/// The fused pass, compiled for a fixed number of load columns (kColumns >= 0) so that the
+/// superposition and the zeroing of the next right-hand side unroll, or for any (kColumns = -1).
+/// Returns true when every new acceleration is finite.
+template <int kColumns>
+bool advance_kernel(const AdvanceArguments& p) {
+  const std::size_t columns = kColumns >= 0 ? static_cast<std::size_t>(kColumns) : p.columns;
+  const std::size_t stride = 1 + columns;
+  const double a0 = p.a0, a1 = p.a1, a2 = p.a2, a3 = p.a3, a4 = p.a4, a5 = p.a5, a6 = p.a6, a7 = p.a7;
+  const double* solved = p.solved;
+  double* next = p.next;
+  double* u = p.u;
+  double* v = p.v;
+  double* a = p.a;
+  double* mass_ring = p.mass_ring;
+  double* damping_ring = p.damping_ring;
+  const std::size_t ring_mask = p.ring_mask;
+  std::uint64_t bad = 0;  // non-zero once an a_new has the all-ones exponent of inf and NaN
+  constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
+
+  // Row r of the state: superposition and Newmark update; its next predictors into the ring; the
+  // next right-hand side's row r zeroed.
   const auto update = [&](std::size_t r) {
     const double* row = solved + r * stride;
     double u_new = row[0];
-    for (std::size_t j = 0; j < columns; ++j) u_new += row[1 + j] * column_loads[j];
+    for (std::size_t j = 0; j < columns; ++j) u_new += row[1 + j] * p.column_loads[j];
     const double a_new = a0 * (u_new - u[r]) - a2 * v[r] - a3 * a[r];
-    v[r] += a6 * a[r] + a7 * a_new;
-    a[r] = a_new;
+    const double v_new = v[r] + a6 * a[r] + a7 * a_new;
     u[r] = u_new;
-    check += u_new + a_new + v[r];
+    v[r] = v_new;
+    a[r] = a_new;
+    std::uint64_t bits;
+    std::memcpy(&bits, &a_new, sizeof bits);
+    bad |= (bits & kExponent) == kExponent ? 1u : 0u;
+    mass_ring[r & ring_mask] = a0 * u_new + a2 * v_new + a3 * a_new;
+    damping_ring[r & ring_mask] = a1 * u_new + a4 * v_new + a5 * a_new;
     double* out = next + r * stride;
-    for (std::size_t k = 0; k < stride; ++k) out[k] = 0.0;
+    if constexpr (kColumns >= 0) {
+      for (int k = 0; k <= kColumns; ++k) out[k] = 0.0;
+    } else {
+      std::fill(out, out + stride, 0.0);
+    }
   };
-  // Row i of M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a) into the next right-hand side; needs
-  // the state up to row i + bandwidth and touches output rows up to i + bandwidth.
+  // Row i of M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a) into the next right-hand side; reads
+  // the predictors of rows i .. i + bandwidth from the ring.
   const auto product = [&](std::size_t i) {
-    const auto begin = static_cast<std::size_t>(row_start[i]),
-               end = static_cast<std::size_t>(row_start[i + 1]);
-    const double mass_i = a0 * u[i] + a2 * v[i] + a3 * a[i];
-    const double damping_i = a1 * u[i] + a4 * v[i] + a5 * a[i];
-    double sum = values[2 * begin] * mass_i + values[2 * begin + 1] * damping_i;
+    const auto begin = static_cast<std::size_t>(p.row_start[i]), end = static_cast<std::size_t>(p.row_start[i + 1]);
+    const double mass_i = mass_ring[i & ring_mask];
+    const double damping_i = damping_ring[i & ring_mask];
+    double sum = p.values[2 * begin] * mass_i + p.values[2 * begin + 1] * damping_i;
     for (std::size_t e = begin + 1; e < end; ++e) {
-      const auto j = static_cast<std::size_t>(column_of[e]);
-      const double m = values[2 * e], c = values[2 * e + 1];
-      sum += m * (a0 * u[j] + a2 * v[j] + a3 * a[j]) + c * (a1 * u[j] + a4 * v[j] + a5 * a[j]);
+      const auto j = static_cast<std::size_t>(p.column_of[e]);
+      const double m = p.values[2 * e], c = p.values[2 * e + 1];
+      sum += m * mass_ring[j & ring_mask] + c * damping_ring[j & ring_mask];
       next[j * stride] += m * mass_i + c * damping_i;
     }
     next[i * stride] += sum;
   };
   // One pass: the product lags the update by the bandwidth.
+  const std::size_t n = p.n, bandwidth = p.bandwidth;
   const std::size_t lead = std::min(bandwidth, n);
   for (std::size_t r = 0; r < lead; ++r) update(r);
   for (std::size_t r = lead; r < n; ++r) {
@@ -93,8 +129,46 @@ bool TrackStepper::advance(const double* column_loads) {
     product(r - bandwidth);
   }
   for (std::size_t i = n - lead; i < n; ++i) product(i);
+  return bad == 0;
+}
+
+}  // namespace
+
+bool TrackStepper::advance(const double* column_loads) {
+  AdvanceArguments p{};
+  p.n = static_cast<std::size_t>(n_);
+  p.columns = static_cast<std::size_t>(columns_);
+  p.bandwidth = static_cast<std::size_t>(operators_.bandwidth());
+  p.ring_mask = ring_mask_;
+  p.a0 = newmark_.a0();
+  p.a1 = newmark_.a1();
+  p.a2 = newmark_.a2();
+  p.a3 = newmark_.a3();
+  p.a4 = newmark_.a4();
+  p.a5 = newmark_.a5();
+  p.a6 = newmark_.a6();
+  p.a7 = newmark_.a7();
+  p.solved = rhs_[current_].data();
+  p.next = rhs_[1 - current_].data();
+  p.column_loads = column_loads;
+  p.u = u_.data();
+  p.v = v_.data();
+  p.a = a_.data();
+  p.row_start = operators_.row_start();
+  p.column_of = operators_.columns();
+  p.values = operators_.values();
+  p.mass_ring = mass_ring_.data();
+  p.damping_ring = damping_ring_.data();
+  bool finite = false;
+  switch (columns_) {  // a train of up to two half cars, or moving forces, unrolled
+    case 0: finite = advance_kernel<0>(p); break;
+    case 4: finite = advance_kernel<4>(p); break;
+    case 8: finite = advance_kernel<8>(p); break;
+    default: finite = advance_kernel<-1>(p); break;
+  }
   current_ = 1 - current_;
-  return std::isfinite(check);
+  // An overflow of v alone (finite a, infinite v) is not flagged here but shows in the next step's a.
+  return finite;
 }
 
 DofIndex TrackStepper::first_non_finite() const {

@@ -80,6 +80,8 @@ class TrackStepper {
   std::vector<double> u_, v_, a_;
   RhsMatrix rhs_[2];  ///< this step's right-hand side / solution, and the next step's
   int current_ = 0;
+  std::vector<double> mass_ring_, damping_ring_;  ///< predictors of the last rows advanced
+  std::size_t ring_mask_ = 0;
 };
 
 /// The train's half cars: per car K_v + a0 M_v + a1 C_v (identical cars share one inverse),

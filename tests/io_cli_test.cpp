@@ -54,6 +54,7 @@ TEST(IoCli, RunHelpListsEveryKeyWithUnitAndDefault) {
   ASSERT_EQ(help.status, 0);
   model::Config defaults;
   defaults.irregularities.push_back({});
+  defaults.defects.push_back({});
   for (const auto& spec : config_schema()) {
     const std::string shown = "--" + spec.name() + "=" + spec.print(defaults, 0) +
                               (spec.unit.empty() ? "" : " [" + spec.unit + "]");
@@ -126,8 +127,8 @@ TEST(IoCli, InputErrorsExitTwoAndCreateNoFile) {
   expect_input_error(
       {}, "[track]\nsleepers = 30\n",
       {"bad.ini:2: track.sleepers = 30: the train leaves the modelled track", "use track.sleepers >= "});
-  expect_input_error({}, "[sleeper]\nmodel = beam\n",
-                     {"bad.ini:2: sleeper.model = beam is not implemented yet"});
+  expect_input_error({}, "[defect.1]\ntype = fastening\nsleeper = 500\n",
+                     {"bad.ini:3: defect.1.sleeper = 500"});
   // From the command line (on the embedded default).
   expect_input_error({"--track.sleeprs=5"}, "",
                      {"command line: track.sleeprs = 5: unknown key; did you mean track.sleepers?"});

@@ -125,6 +125,33 @@ TEST(IoConfig, IrregularitySectionsInOrderOfTheirNumber) {
   EXPECT_TRUE(parse("").irregularities.empty());
 }
 
+TEST(IoConfig, DefectSectionsAndTheFlexibleSleeper) {
+  const model::Config c = parse(
+      "[sleeper]\nmodel = beam\nelements = 6\nheights = 0.2, 0.21, 0.214, 0.2, 0.18, 0.175\n"
+      "foundation_stiffness = 8e7\n"
+      "[defect.2]\ntype = rail-joint\nx = 10\nbending_factor = 0.5\n"
+      "[defect.1]\ntype = fastening\nsleeper = 40\nstiffness_factor = 0\ndamping_factor = 0\n");
+  EXPECT_EQ(c.sleeper.model, model::SleeperModel::Beam);
+  EXPECT_EQ(c.sleeper.elements, 6);
+  EXPECT_EQ(c.sleeper.heights.size(), 6u);
+  ASSERT_TRUE(c.sleeper.foundation_stiffness.has_value());
+  EXPECT_EQ(*c.sleeper.foundation_stiffness, 8e7);
+  EXPECT_FALSE(c.sleeper.foundation_damping.has_value());  // auto
+  ASSERT_EQ(c.defects.size(), 2u);
+  EXPECT_EQ(c.defects[0].name, "defect.1");
+  EXPECT_EQ(c.defects[0].type, model::TrackDefectType::Fastening);
+  ASSERT_TRUE(c.defects[0].sleeper.has_value());
+  EXPECT_EQ(*c.defects[0].sleeper, 40);
+  EXPECT_EQ(c.defects[0].stiffness_factor, 0.0);
+  EXPECT_FALSE(c.defects[0].x.has_value());
+  EXPECT_EQ(c.defects[1].name, "defect.2");
+  EXPECT_EQ(c.defects[1].type, model::TrackDefectType::RailJoint);
+  ASSERT_TRUE(c.defects[1].x.has_value());
+  EXPECT_EQ(*c.defects[1].x, 10.0);
+  EXPECT_EQ(c.defects[1].bending_factor, 0.5);
+  EXPECT_TRUE(parse("").defects.empty());
+}
+
 TEST(IoConfig, PrintedConfigurationReadsBackExactly) {
   // Non-default values in every section, awkward doubles included (shortest round-trip printing).
   const std::string ini =
@@ -134,7 +161,10 @@ TEST(IoConfig, PrintedConfigurationReadsBackExactly) {
       "second_moment = 3.055e-5\nshear_coefficient = 0.34\nmass_per_length = 60.21\ndamping_ratio_1 = 0.01\n"
       "damping_frequency_1 = 50\ndamping_ratio_2 = 0.02\ndamping_frequency_2 = 1000\n"
       "[pad]\nstiffness = 1.1e8\ndamping = 1e4\n"
-      "[sleeper]\nmass = 150.5\n"
+      "[sleeper]\nmass = 150.5\nlength = 1.25\nrail_seat = 0.45\nelements = 5\nyoungs_modulus = 4e10\n"
+      "shear_modulus = 1.6e10\nshear_coefficient = 0.8\ndensity = 2400\nheight = 0.22\nwidth = 0.25\n"
+      "centre_length = 0.3\ncentre_height = 0.18\ncentre_width = 0.21\nheights = 0.2, 0.2, 0.2, 0.18, 0.18\n"
+      "widths =\nfoundation_stiffness = 9.5e7\nfoundation_damping = auto\ncentre_factor = 0.5\n"
       "[ballast]\nmass = 683\nstiffness = 1.2e8\ndamping = 5.88e4\nshear_stiffness = 7.84e7\nshear_damping = "
       "8e4\n"
       "[formation]\nstiffness = 6.5e7\ndamping = 3.1e4\n"
@@ -146,6 +176,8 @@ TEST(IoConfig, PrintedConfigurationReadsBackExactly) {
       "[contact]\nmodel = linear\nhertz_coefficient = 8.7e10\nwheel_radius = 0.43\nlinear_stiffness = 1.5e9\n"
       "[irregularity.3]\ntype = cosine-dip\nstart = -1\nlength = 0.3\ndepth = -1e-4\n"
       "[irregularity.1]\nstart = 30\n"
+      "[defect.4]\ntype = hanging-sleeper\nsleeper = 12\ngap = 1e-3\n"
+      "[defect.1]\ntype = ballast\nstart = 5\nend = 7.5\nstiffness_factor = 0.25\ndamping_factor = 0.5\n"
       "[time]\nstep = 2.5e-5\nduration = 0.125\nnewmark_beta = 0.3025\nnewmark_gamma = 0.6\n"
       "[solver]\ntype = cholmod\nscratch_dir = /tmp/x\nmemory_budget = 1536K\nwindow_tolerance = 0\n"
       "[output]\nfile = a b.h5\nsummary = s.json\n";
@@ -154,12 +186,14 @@ TEST(IoConfig, PrintedConfigurationReadsBackExactly) {
   expect_same_config(parse_config({"printed.ini", printed}), original);
   // Every key of the schema is printed, with its unit comment.
   for (const auto& spec : config_schema()) {
-    if (!spec.per_irregularity()) {
+    if (!spec.numbered()) {
       EXPECT_THAT(printed, HasSubstr("\n" + spec.key + " = ")) << spec.name();
     }
   }
   EXPECT_THAT(printed, HasSubstr("[irregularity.1]"));
   EXPECT_THAT(printed, HasSubstr("[irregularity.3]"));
+  EXPECT_THAT(printed, HasSubstr("[defect.1]"));
+  EXPECT_THAT(printed, HasSubstr("[defect.4]"));
   EXPECT_THAT(printed, HasSubstr("sleeper_spacing = 0.6000000000000001"));
   EXPECT_THAT(printed, HasSubstr("memory_budget = 1536K"));
   EXPECT_THAT(printed, HasSubstr("# m, a real number > 0"));
@@ -204,6 +238,24 @@ TEST(IoConfigErrors, UnknownSection) {
 TEST(IoConfigErrors, UnknownKeyInAnIrregularitySection) {
   EXPECT_EQ(error_of("[irregularity.3]\ntype = v-shape\ndeph = 1e-3\n"),
             "case.ini:3: irregularity.3.deph = 1e-3: unknown key; did you mean irregularity.3.depth?");
+}
+
+TEST(IoConfigErrors, DefectKeysAndModelChecks) {
+  EXPECT_EQ(
+      error_of("[defect.1]\ntype = fastening\nstifness_factor = 0.5\n"),
+      "case.ini:3: defect.1.stifness_factor = 0.5: unknown key; did you mean defect.1.stiffness_factor?");
+  EXPECT_THAT(error_of("[defect]\ntype = fastening\n"),
+              HasSubstr("unknown section [defect]; defect sections are [defect.N], N an integer >= 1"));
+  EXPECT_THAT(
+      error_of("[defect.1]\ntype = loose\n"),
+      HasSubstr(
+          "case.ini:2: defect.1.type = loose: unknown word; expected one of hanging-sleeper | fastening"));
+  EXPECT_THAT(
+      error_of("[defect.1]\ntype = rail-joint\nx = 3\nbending_factor = 0\n"),
+      HasSubstr("case.ini:4: defect.1.bending_factor = 0: out of range; expected a real number in (0, 1]"));
+  // What model/ checks (a sleeper outside the track) is reported at the key model/ names.
+  const std::string outside = error_of("[defect.1]\ntype = fastening\nsleeper = 500\n");
+  EXPECT_THAT(outside, HasSubstr("case.ini:3: defect.1.sleeper = 500"));
 }
 
 TEST(IoConfigErrors, MalformedNumbers) {
@@ -370,7 +422,7 @@ TEST(IoConfigErrors, OutputFileMustBeNamed) {
 TEST(IoConfigErrors, EveryMessageIsOneLineWithKeyAndValue) {
   // A sweep: one bad value per numeric key; each message names the key and the value.
   for (const auto& spec : config_schema()) {
-    const std::string section = spec.per_irregularity() ? "irregularity.1" : spec.section;
+    const std::string section = spec.numbered() ? spec.family() + ".1" : spec.section;
     if (spec.allowed.find("real number") == std::string::npos &&
         spec.allowed.find("integer") == std::string::npos) {
       continue;

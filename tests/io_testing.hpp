@@ -115,6 +115,23 @@ inline void expect_same_config(const model::Config& a, const model::Config& b) {
   DATI_EXPECT_SAME(pad.damping);
   DATI_EXPECT_SAME(sleeper.model);
   DATI_EXPECT_SAME(sleeper.mass);
+  DATI_EXPECT_SAME(sleeper.length);
+  DATI_EXPECT_SAME(sleeper.rail_seat);
+  DATI_EXPECT_SAME(sleeper.elements);
+  DATI_EXPECT_SAME(sleeper.youngs_modulus);
+  DATI_EXPECT_SAME(sleeper.shear_modulus);
+  DATI_EXPECT_SAME(sleeper.shear_coefficient);
+  DATI_EXPECT_SAME(sleeper.density);
+  DATI_EXPECT_SAME(sleeper.height);
+  DATI_EXPECT_SAME(sleeper.width);
+  DATI_EXPECT_SAME(sleeper.centre_length);
+  DATI_EXPECT_SAME(sleeper.centre_height);
+  DATI_EXPECT_SAME(sleeper.centre_width);
+  DATI_EXPECT_SAME(sleeper.heights);
+  DATI_EXPECT_SAME(sleeper.widths);
+  DATI_EXPECT_SAME(sleeper.foundation_stiffness);
+  DATI_EXPECT_SAME(sleeper.foundation_damping);
+  DATI_EXPECT_SAME(sleeper.centre_factor);
   DATI_EXPECT_SAME(ballast.mass);
   DATI_EXPECT_SAME(ballast.stiffness);
   DATI_EXPECT_SAME(ballast.damping);
@@ -161,6 +178,19 @@ inline void expect_same_config(const model::Config& a, const model::Config& b) {
     DATI_EXPECT_SAME(irregularities[i].start);
     DATI_EXPECT_SAME(irregularities[i].length);
     DATI_EXPECT_SAME(irregularities[i].depth);
+  }
+  ASSERT_EQ(a.defects.size(), b.defects.size());
+  for (std::size_t i = 0; i < a.defects.size(); ++i) {
+    DATI_EXPECT_SAME(defects[i].name);
+    DATI_EXPECT_SAME(defects[i].type);
+    DATI_EXPECT_SAME(defects[i].sleeper);
+    DATI_EXPECT_SAME(defects[i].start);
+    DATI_EXPECT_SAME(defects[i].end);
+    DATI_EXPECT_SAME(defects[i].x);
+    DATI_EXPECT_SAME(defects[i].stiffness_factor);
+    DATI_EXPECT_SAME(defects[i].damping_factor);
+    DATI_EXPECT_SAME(defects[i].bending_factor);
+    DATI_EXPECT_SAME(defects[i].gap);
   }
 #undef DATI_EXPECT_SAME
 }

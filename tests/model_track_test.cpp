@@ -345,14 +345,10 @@ TEST(Supports, AssembledTrackMatricesArePositiveDefinite) {
 }
 
 TEST(TrackInput, RejectsWhatTheModelCannotBuild) {
+  // sleeper.model = beam builds (its own checks: tests/model_sleeper_beam_test.cpp).
   Config beam;
   beam.sleeper.model = SleeperModel::Beam;
-  try {
-    Track track(beam);
-    FAIL() << "sleeper.model = beam must throw";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "sleeper.model = beam is not implemented yet");
-  }
+  EXPECT_NO_THROW(Track{beam});
   auto message_of = [](const Config& config) -> std::string {
     try {
       Track track(config);

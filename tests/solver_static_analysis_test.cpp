@@ -18,19 +18,19 @@ namespace {
 /// Records what the analysis hands over, and in which order.
 class CollectingSink : public ResultSink {
  public:
-  void begin(const RunLayout& layout) override {
+  void begin(const RunLayout& run_layout) override {
     calls += "begin ";
-    this->layout = layout;
+    layout = run_layout;
   }
-  void static_field(const TrackField& field) override {
+  void static_field(const TrackField& deflected) override {
     calls += "static_field ";
-    this->field = field;
+    field = deflected;
   }
   void step(const StepRecord&) override { calls += "step "; }
   void envelopes(const Envelopes&) override { calls += "envelopes "; }
-  void end(const RunSummary& summary) override {
+  void end(const RunSummary& run_summary) override {
     calls += "end";
-    this->summary = summary;
+    summary = run_summary;
   }
   std::string calls;
   RunLayout layout;

@@ -1,0 +1,216 @@
+// Wheel defects (model/wheel_defects.hpp): the new flat's depth and chord geometry, the rounded
+// (haversine) flat, out-of-roundness, periodicity over a revolution, slopes, the per-wheel profile of a
+// train, and every error naming key and value.
+#include "model/wheel_defects.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <numbers>
+#include <string>
+
+namespace dati::model {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kRadius = 0.46;  // m, the paper's ICE2 wheel
+
+void expect_error(const std::function<void()>& make, const std::vector<std::string>& pieces) {
+  try {
+    make();
+    ADD_FAILURE() << "expected std::invalid_argument containing '" << pieces.front() << "'";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    for (const std::string& piece : pieces) EXPECT_NE(what.find(piece), std::string::npos) << what;
+  }
+}
+
+// d = R - sqrt(R^2 - L^2/4) for a 50 mm flat on R = 0.46 m: 0.6795 mm (~ L^2/8R = 0.6793 mm).
+// The plain formula loses digits to cancellation (R / d ~ 700 times eps: relative 1.5e-13); 1e-12
+// relative covers it, the class's rationalised form being the more accurate one.
+TEST(WheelFlat, NewFlatDepthFromTheChordFormula) {
+  for (double length : {0.01, 0.05, 0.1, 0.3}) {
+    const double plain = kRadius - std::sqrt(kRadius * kRadius - length * length / 4);
+    EXPECT_NEAR(wheel_flat_depth(kRadius, length), plain, 1e-12 * plain) << length;
+    const WheelDefect flat = WheelDefect::flat(WheelFlatShape::New, kRadius, length);
+    EXPECT_NEAR(flat.depth(), plain, 1e-12 * plain);
+    // The deepest point is the chord's middle, half the flat's arc after its leading edge.
+    EXPECT_NEAR(flat.elevation(0.5 * flat.extent()), plain, 1e-12 * plain) << length;
+  }
+  // The series d = L^2/8R + L^4/128R^3 + L^6/1024R^5 + ...: the first two terms leave the third.
+  const double l = 0.05;
+  EXPECT_NEAR(wheel_flat_depth(kRadius, l),
+              l * l / (8 * kRadius) + std::pow(l, 4) / (128 * std::pow(kRadius, 3)),
+              2 * std::pow(l, 6) / (1024 * std::pow(kRadius, 5)));
+}
+
+// The new flat's profile is the chord: the running surface point at angle theta (from the flat's
+// middle) sits at radius R - r_w(theta), and its distance from the centre measured perpendicular to
+// the chord, (R - r_w) cos(theta), must be the chord's distance R cos(theta0) everywhere on the flat.
+// 1e-15 m: a few roundings of ~0.46 m.
+TEST(WheelFlat, NewFlatProfileIsTheChord) {
+  const double length = 0.08;
+  const WheelDefect flat = WheelDefect::flat(WheelFlatShape::New, kRadius, length);
+  const double theta0 = std::asin(0.5 * length / kRadius);
+  EXPECT_NEAR(flat.extent(), 2 * kRadius * theta0, 1e-16);
+  for (int i = 0; i <= 20; ++i) {
+    const double s = flat.extent() * i / 20.0;
+    const double theta = s / kRadius - theta0;
+    EXPECT_NEAR((kRadius - flat.elevation(s)) * std::cos(theta), kRadius * std::cos(theta0), 1e-15) << s;
+  }
+  // Zero off the flat, corners at its edges with the chord's slopes +-tan(theta0).
+  EXPECT_EQ(flat.elevation(-0.01), 0.0);
+  EXPECT_EQ(flat.elevation(flat.extent() + 0.01), 0.0);
+  EXPECT_NEAR(flat.slope(1e-12), std::tan(theta0), 1e-10);
+  EXPECT_NEAR(flat.slope(flat.extent() - 1e-12), -std::tan(theta0), 1e-10);
+  // slope() against a central difference inside the flat (h = 1e-7: truncation h^2/6 |r'''| with
+  // r''' ~ 3 theta0 / R^2 ~ 1e-1: 2e-16; round-off eps d / h ~ 2e-12).
+  for (double s = 0.003; s < flat.extent() - 0.003; s += 0.0071) {
+    EXPECT_NEAR(flat.slope(s), (flat.elevation(s + 1e-7) - flat.elevation(s - 1e-7)) / 2e-7, 1e-9) << s;
+  }
+}
+
+TEST(WheelFlat, RepeatsEveryRevolution) {
+  const WheelDefect flat = WheelDefect::flat(WheelFlatShape::New, kRadius, 0.06);
+  const double c = 2 * kPi * kRadius;
+  EXPECT_NEAR(flat.circumference(), c, 1e-15);
+  for (double s : {0.0, 0.01, 0.03, 0.05, 0.5, 2.0}) {
+    // s + n c rounds to a neighbouring double (ulp of 30 m is 4e-15 m); the profile's slope is < 0.07,
+    // so the elevation may move by 0.07 * 4e-15 = 3e-16 m: 1e-15 bounds it.
+    for (int n : {-3, -1, 1, 2, 10})
+      EXPECT_NEAR(flat.elevation(s + n * c), flat.elevation(s), 1e-15) << s << " " << n;
+  }
+}
+
+// Rounded flat: r_w = (d/2)(1 - cos(2 pi s / L)) over [0, L], d from the chord formula unless given.
+TEST(WheelFlat, RoundedFlatIsAHaversineOverItsLength) {
+  const double length = 0.1;
+  const WheelDefect flat = WheelDefect::flat(WheelFlatShape::Rounded, kRadius, length);
+  const double d = wheel_flat_depth(kRadius, length);
+  EXPECT_EQ(flat.kind(), WheelDefect::Kind::RoundedFlat);
+  EXPECT_EQ(flat.depth(), d);
+  EXPECT_EQ(flat.extent(), length);
+  // 1e-18 m: a few roundings of ~2.7e-3 m (ulp 4e-19).
+  EXPECT_NEAR(flat.elevation(0.05), d, 1e-18);
+  EXPECT_NEAR(flat.elevation(0.025), d / 2, 1e-18);
+  EXPECT_NEAR(flat.elevation(0.075), d / 2, 1e-18);
+  EXPECT_GT(flat.elevation(0.01), 0.0);  // r_w > 0: lowers the running surface (less compression)
+  EXPECT_EQ(flat.elevation(0.1), 0.0);
+  EXPECT_EQ(flat.elevation(0.2), 0.0);
+  // Slope continuous: zero at both ends of the flat; at e = 1e-9 m inside, |r_w'| = pi d / L sin(2 pi e / L)
+  // ~ 2 pi^2 d e / L^2 = 5.4e-9.
+  EXPECT_NEAR(flat.slope(1e-9), 0.0, 6e-9);
+  EXPECT_NEAR(flat.slope(length - 1e-9), 0.0, 6e-9);
+  EXPECT_EQ(flat.slope(0.0), 0.0);
+  EXPECT_NEAR(flat.slope(0.025), d * kPi / length, 1e-16);
+  // Periodic, shape repeated exactly one circumference later (1e-15 as above).
+  for (double s = 0.0; s < 0.1; s += 0.013)
+    EXPECT_NEAR(flat.elevation(s + flat.circumference()), flat.elevation(s), 1e-15);
+  // An explicit depth replaces the chord depth.
+  EXPECT_EQ(WheelDefect::flat(WheelFlatShape::Rounded, kRadius, length, 1.5e-3).depth(), 1.5e-3);
+}
+
+TEST(OutOfRound, HarmonicOfOrderN) {
+  const WheelDefect oor = WheelDefect::out_of_round(kRadius, 3, 0.1e-3, 0.4, "wheel_defect.2");
+  const double c = 2 * kPi * kRadius;
+  for (double s : {0.0, 0.2, 1.0, 2.5}) {
+    EXPECT_NEAR(oor.elevation(s), 0.1e-3 * std::cos(3 * s / kRadius + 0.4), 1e-19);
+    // Period c / 3: three waves per revolution (1e-17: the phase 3 s / R ~ 20 rad rounds at 4e-15 rad).
+    EXPECT_NEAR(oor.elevation(s + c / 3), oor.elevation(s), 1e-17);
+    EXPECT_NEAR(oor.slope(s), -0.1e-3 * 3 / kRadius * std::sin(3 * s / kRadius + 0.4), 1e-19);
+  }
+  EXPECT_EQ(oor.extent(), oor.circumference());
+}
+
+TEST(WheelDefectFactory, FromParameters) {
+  WheelDefectParams params;
+  params.name = "wheel_defect.1";
+  params.length = 0.05;
+  WheelDefect flat = make_wheel_defect(params, kRadius);
+  EXPECT_EQ(flat.kind(), WheelDefect::Kind::NewFlat);
+  EXPECT_EQ(flat.wheel_radius(), kRadius);  // [contact] wheel_radius by default
+  params.wheel_radius = 0.43;
+  params.shape = "rounded";
+  flat = make_wheel_defect(params, kRadius);
+  EXPECT_EQ(flat.kind(), WheelDefect::Kind::RoundedFlat);
+  EXPECT_EQ(flat.wheel_radius(), 0.43);
+  params.type = "out-of-round";
+  params.order = 2;
+  EXPECT_EQ(make_wheel_defect(params, kRadius).kind(), WheelDefect::Kind::OutOfRound);
+}
+
+TEST(WheelDefectFactory, ErrorsNameKeyAndValue) {
+  WheelDefectParams p;
+  p.name = "wheel_defect.3";
+  const auto with = [&](const std::function<void(WheelDefectParams&)>& change) {
+    WheelDefectParams q = p;
+    change(q);
+    return [q] { make_wheel_defect(q, kRadius); };
+  };
+  expect_error(with([](auto& q) { q.type = "crack"; }),
+               {"wheel_defect.3.type = crack", "flat | out-of-round"});
+  expect_error(with([](auto& q) { q.shape = "square"; }), {"wheel_defect.3.shape = square", "new | rounded"});
+  expect_error(with([](auto& q) { q.length = 0.0; }), {"wheel_defect.3.length = 0", "2 R = 0.92"});
+  expect_error(with([](auto& q) { q.length = 1.0; }), {"wheel_defect.3.length = 1"});
+  expect_error(with([](auto& q) { q.wheel_radius = -0.46; }), {"wheel_defect.3.wheel_radius = -0.46"});
+  expect_error(with([](auto& q) { q.depth = 1e-3; }), {"wheel_defect.3.depth = 0.001", "shape = rounded"});
+  expect_error(with([](auto& q) {
+                 q.shape = "rounded";
+                 q.depth = -1e-3;
+               }),
+               {"wheel_defect.3.depth = -0.001", "> 0"});
+  expect_error(with([](auto& q) {
+                 q.type = "out-of-round";
+                 q.order = 0;
+               }),
+               {"wheel_defect.3.order = 0", ">= 1"});
+  expect_error(with([](auto& q) {
+                 q.type = "out-of-round";
+                 q.amplitude = -1e-4;
+               }),
+               {"wheel_defect.3.amplitude = -1e-04", ">= 0"});
+}
+
+// A train of 8 wheels; a flat on wheels 1 and 6 (numbers from 1) with its leading edge under the wheel
+// at x = 10 m, and out-of-roundness on every wheel.
+TEST(WheelDefectProfile, DefectsOnChosenWheelsAtTheirPositions) {
+  WheelDefectParams flat;
+  flat.name = "wheel_defect.1";
+  flat.shape = "rounded";
+  flat.length = 0.1;
+  flat.position = 10.0;
+  flat.wheels = {1, 6};
+  WheelDefectParams oor;
+  oor.name = "wheel_defect.2";
+  oor.type = "out-of-round";
+  oor.amplitude = 0.02e-3;
+  const WheelDefectProfile profile = make_wheel_defect_profile({flat, oor}, 8, kRadius);
+  EXPECT_FALSE(profile.empty());
+  EXPECT_EQ(profile.defect_count(0), 2u);
+  EXPECT_EQ(profile.defect_count(1), 1u);
+  EXPECT_EQ(profile.defect_count(5), 2u);
+  const WheelDefect haversine = WheelDefect::flat(WheelFlatShape::Rounded, kRadius, 0.1);
+  const WheelDefect harmonic = WheelDefect::out_of_round(kRadius, 1, 0.02e-3, 0.0);
+  for (double x : {9.0, 10.0, 10.05, 10.07, 10.0 + haversine.circumference() + 0.05}) {
+    // rolled distance s = x - position; 1e-17 m covers the roundings of s at x ~ 13 m.
+    EXPECT_NEAR(profile.elevation(0, x), haversine.elevation(x - 10.0) + harmonic.elevation(x), 1e-17) << x;
+    EXPECT_NEAR(profile.elevation(1, x), harmonic.elevation(x), 1e-19) << x;
+    EXPECT_NEAR(profile.slope(5, x), haversine.slope(x - 10.0) + harmonic.slope(x), 1e-15) << x;
+  }
+  EXPECT_NEAR(profile.elevation(0, 10.05) - harmonic.elevation(10.05), haversine.depth(), 1e-17);
+  EXPECT_TRUE(WheelDefectProfile(4).empty());
+
+  flat.wheels = {9};
+  expect_error([&] { make_wheel_defect_profile({flat}, 8, kRadius); },
+               {"wheel_defect.1.wheels", "wheel 9", "1 .. 8"});
+  flat.wheels = {2, 2};
+  expect_error([&] { make_wheel_defect_profile({flat}, 8, kRadius); },
+               {"wheel_defect.1.wheels", "wheel 2", "twice"});
+  flat.wheels = {};
+  flat.position = std::nan("");
+  expect_error([&] { make_wheel_defect_profile({flat}, 8, kRadius); }, {"wheel_defect.1.position = nan"});
+}
+
+}  // namespace
+}  // namespace dati::model
