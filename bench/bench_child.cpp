@@ -13,7 +13,6 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
-#include <iostream>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -58,6 +57,7 @@ struct Best {
   double wall = std::numeric_limits<double>::infinity();
   double cpu = 0.0;
   double system = 0.0;
+  double first = std::nan("");  ///< wall time of the first measurement (fresh memory, cold caches)
   Clock::time_point wall_start;
   double cpu_start = 0.0;
   double system_start = 0.0;
@@ -71,6 +71,7 @@ struct Best {
     const double elapsed = seconds_since(wall_start);
     const double cpu_elapsed = process_cpu_seconds() - cpu_start;
     const double system_elapsed = process_system_seconds() - system_start;
+    if (std::isnan(first)) first = elapsed;
     if (elapsed < wall) {
       wall = elapsed;
       cpu = cpu_elapsed;
@@ -237,7 +238,9 @@ int lapack_configuration(const ChildOptions& options, const solver::TrackMatrixS
     std::printf("factorize_run %.9g\n", factorize.stop());
   }
   put("assemble_s", assemble.wall);
+  put("assemble_first_s", assemble.first);
   put("factorize_s", factorize.wall);
+  put("factorize_first_s", factorize.first);
   put("factorize_cpu_s", factorize.cpu);
   put("factorize_sys_s", factorize.system);
 
@@ -328,6 +331,7 @@ int solver_configuration(const ChildOptions& options, const solver::TrackMatrixS
     std::printf("factorize_run %.9g\n", factorize.stop());
   }
   put("factorize_s", factorize.wall);
+  put("factorize_first_s", factorize.first);
   put("factorize_cpu_s", factorize.cpu);
   put("factorize_sys_s", factorize.system);
 

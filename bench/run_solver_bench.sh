@@ -41,7 +41,12 @@ while [[ $# -gt 0 ]]; do
 done
 
 configure=(cmake --preset bench)
-if [[ -n "$build_dir" ]]; then configure+=(-B "$build_dir"); else build_dir=$source_dir/build/bench; fi
+if [[ -n "$build_dir" ]]; then
+  build_dir=$(realpath -m "$build_dir")  # the preset is configured from the source directory
+  configure+=(-B "$build_dir")
+else
+  build_dir=$source_dir/build/bench
+fi
 (cd "$source_dir" && "${configure[@]}" >&2)
 cmake --build "$build_dir" --target solver_bench -j2 >&2
 

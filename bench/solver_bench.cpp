@@ -1,8 +1,7 @@
 // solver_bench: the linear-solver benchmark of issue 3 (see docs/performance.md).
 //
-//   solver_bench [--sizes=1e4,1e5,1e6,1e7]
-//   [--solvers=lapack,frontal,frontal-ooc,frontal-ooc-cold,band,cholmod]
-//                [--repeats=3] [--scratch-dir=/tmp] [--budget=32M]
+//   solver_bench [--sizes=1e4,1e5,1e6,1e7] [--repeats=3] [--scratch-dir=/tmp] [--budget=32M]
+//                [--solvers=lapack,frontal,frontal-ooc,frontal-ooc-cold,band,cholmod]
 //
 // The driver runs every (n, solver, right-hand sides) configuration in its own child process (this
 // executable, exec'ed with --child ...), one after the other, and prints to stdout a markdown report:
@@ -21,11 +20,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <exception>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -44,7 +41,7 @@ namespace {
 
 /// Every solver must agree with LAPACK's solution to this relative 2-norm per column
 /// (shared/DESIGN.md: solvers agree to round-off, 1e-10 or better; these matrices are well
-/// conditioned, the a0 M term dominates K, so round-off differences are ~1e-15).
+/// conditioned, the a0 M term dominates K, so round-off differences are ~1e-16).
 constexpr double kAgreement = 1e-10;
 constexpr double kMiB = 1024.0 * 1024.0;
 
@@ -418,6 +415,13 @@ class Driver {
         plain_row("frontal in-core factorize / (band assembly + dpbtrf), context", n,
                   factorize_time(n, "frontal").wall / (factorize_time(n, "lapack").wall + assemble), "–",
                   nullptr);
+        // Context: a dati run factorizes once, on fresh memory; this is the first of the repetitions
+        // (1-RHS children), LAPACK's including its first band assembly (which first touches the band).
+        plain_row(
+            "first factorize: frontal in-core / (first band assembly + first dpbtrf), context", n,
+            number(n, "frontal", 1, "factorize_first_s") /
+                (number(n, "lapack", 1, "assemble_first_s") + number(n, "lapack", 1, "factorize_first_s")),
+            "–", nullptr);
       }
       if (has("frontal") && has("cholmod")) {
         time_row("frontal in-core factorize / CHOLMOD factorize", n,
@@ -489,9 +493,9 @@ class Driver {
         return text;
       };
       std::string other;
-      for (const char* name :
-           {"load_at_start", "factorize_cpu_s", "factorize_sys_s", "solve_cpu_s", "solve_sys_s", "assemble_s",
-            "residual", "cached_after_factorize", "predicted_factor_bytes", "scratch_written_bytes"}) {
+      for (const char* name : {"load_at_start", "factorize_first_s", "assemble_first_s", "factorize_cpu_s",
+                               "factorize_sys_s", "solve_cpu_s", "solve_sys_s", "assemble_s", "residual",
+                               "cached_after_factorize", "predicted_factor_bytes", "scratch_written_bytes"}) {
         const auto found = record.values.find(name);
         if (found != record.values.end())
           other += std::string(other.empty() ? "" : "; ") + name + " " + found->second;
@@ -576,7 +580,15 @@ int main_with_exceptions(int argc, char** argv) {
     options.sizes.clear();
     for (const std::string& size : split(*sizes, ',')) options.sizes.push_back(parse_count("--sizes", size));
   }
-  if (auto solvers = take("solvers")) options.solvers = split(*solvers, ',');
+  if (auto solvers = take("solvers")) {
+    options.solvers = split(*solvers, ',');
+    for (const std::string& solver : options.solvers) {
+      if (display_name(solver) == solver) {
+        throw std::invalid_argument("--solvers: unknown solver '" + solver +
+                                    "' (lapack, frontal, frontal-ooc, frontal-ooc-cold, band, cholmod)");
+      }
+    }
+  }
   if (auto repeats = take("repeats")) options.repeats = static_cast<int>(parse_count("--repeats", *repeats));
   if (auto scratch = take("scratch-dir")) options.scratch_dir = *scratch;
   if (auto budget = take("budget")) options.budget_bytes = parse_bytes("--budget", *budget);

@@ -1200,9 +1200,18 @@ std::string format_keys_markdown() {
     for (const auto& spec : schema) {
       if (spec.section != section) continue;
       const std::string value = spec.print(defaults, 0);
+      // A '|' inside a cell must be escaped to stay in its column.
+      auto cell = [](const std::string& text) {
+        std::string escaped;
+        for (const char c : text) {
+          if (c == '|') escaped.push_back('\\');
+          escaped.push_back(c);
+        }
+        return escaped;
+      };
       out << "| `" << spec.key << "` | " << (spec.unit.empty() ? "-" : spec.unit) << " | "
-          << (value.empty() ? "(empty)" : "`" + value + "`") << " | " << spec.allowed << " | " << spec.help
-          << " |\n";
+          << (value.empty() ? "(empty)" : "`" + value + "`") << " | " << cell(spec.allowed) << " | "
+          << cell(spec.help) << " |\n";
     }
   }
   return out.str();

@@ -69,7 +69,7 @@ Handle create_filtered_plist(int rank, const hsize_t* chunk) {
   Handle plist(H5Pcreate(H5P_DATASET_CREATE), "create a dataset property list");
   check(H5Pset_chunk(plist.get(), rank, chunk), "set the chunk size");
   check(H5Pset_shuffle(plist.get()), "set the shuffle filter");
-  check(H5Pset_deflate(plist.get(), 4), "set the deflate filter");
+  check(H5Pset_deflate(plist.get(), 0), "set the deflate filter");
   check(H5Pset_fletcher32(plist.get()), "set the fletcher32 checksum");
   return plist;
 }

@@ -80,6 +80,8 @@ struct Hdf5ResultWriter::Impl {
   std::int64_t written = 0;  ///< rows in the file
   // Where each StepRecord field goes (kNone when not recorded).
   std::size_t wheel_position = kNone, contact_force = kNone;
+  std::size_t rail_deflection_at_wheel = kNone;  ///< created at the first step, if the analysis gives it
+  bool first_step = true;
   std::size_t vehicle_displacement = kNone, vehicle_velocity = kNone, vehicle_acceleration = kNone;
   std::array<std::array<std::size_t, 3>, solver::kProbeCount> probe{};
   std::size_t pad_force = kNone, ballast_force = kNone;
@@ -300,8 +302,23 @@ void Hdf5ResultWriter::static_field(const solver::TrackField& field) {
 void Hdf5ResultWriter::step(const solver::StepRecord& record) {
   Impl& m = *impl_;
   if (m.observables.empty()) throw std::logic_error("Hdf5ResultWriter::step before begin of a dynamic run");
+  if (m.first_step) {
+    // An optional series: recorded when the analysis gives it (known from the first step, before
+    // anything is written).
+    m.first_step = false;
+    if (!record.rail_deflection_at_wheel.empty()) {
+      m.rail_deflection_at_wheel =
+          m.add_observable("rail_deflection_at_wheel", m.observables[m.wheel_position].width, "m");
+      const hid_t value[] = {m.observables[m.rail_deflection_at_wheel].value.id()};
+      h5::attach_scale(m.times.id(), "time", value, 0);
+      h5::set_attribute(
+          m.observables[m.rail_deflection_at_wheel].group.get(), "description",
+          "rail deflection at each wheel's contact point, with the loaded element's interior compliance");
+    }
+  }
   m.copy_row(m.wheel_position, record.wheel_position);
   m.copy_row(m.contact_force, record.contact_force);
+  m.copy_row(m.rail_deflection_at_wheel, record.rail_deflection_at_wheel);
   m.copy_row(m.vehicle_displacement, record.vehicle_displacement);
   m.copy_row(m.vehicle_velocity, record.vehicle_velocity);
   m.copy_row(m.vehicle_acceleration, record.vehicle_acceleration);

@@ -43,7 +43,7 @@ struct ElementMatrices {
 /// One element of the stream: which prototype, on which global DOFs (dofs[0..size)).
 struct ElementView {
   ElementKind kind = ElementKind::Other;
-  std::int64_t index = 0;   ///< rail element number, support (sleeper) number, or end (0 left, 1 right)
+  std::int64_t index = 0;  ///< rail element number, support (sleeper) number, or end (0 left, 1 right)
   int size = 0;
   std::int32_t prototype = 0;  ///< index into Track::prototype()
   std::array<DofIndex, kMaxElementDofs> dofs{};

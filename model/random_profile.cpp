@@ -209,36 +209,42 @@ RandomProfileIrregularity::RandomProfileIrregularity(const RandomProfileSpec& sp
   // (portable_sincos, once per block and harmonic) and a table of cos, sin(Omega_k m dx) per harmonic
   // (portable_sincos, once). No recurrence: no drift, and the loop over m has no dependency chain.
   // Each r_j is summed over k in increasing order.
+  // Harmonics go in groups of kGroup so that the offset tables stay small (256 KB) whatever N; within
+  // and across groups every r_j still receives its harmonics in increasing k.
   constexpr std::size_t kBlock = 64;
-  std::vector<double> offset_cos(n * kBlock), offset_sin(n * kBlock);
-  for (std::size_t k = 0; k < n; ++k) {
-    for (std::size_t m = 0; m < kBlock; ++m) {
-      const SinCos e = portable_sincos(wavenumbers_[k] * (static_cast<double>(m) * dx_));
-      offset_cos[k * kBlock + m] = e.cos;
-      offset_sin[k * kBlock + m] = e.sin;
-    }
-  }
-  std::vector<double> r(kBlock), dr(kBlock);
-  for (std::size_t block = 0; block < points; block += kBlock) {
-    const std::size_t count = std::min(kBlock, points - block);
-    std::fill(r.begin(), r.end(), 0.0);
-    std::fill(dr.begin(), dr.end(), 0.0);
-    const double block_x = static_cast<double>(block) * dx_;
-    for (std::size_t k = 0; k < n; ++k) {
-      const SinCos p = portable_sincos(wavenumbers_[k] * block_x + phases_[k]);
-      const double a = amplitudes_[k];
-      const double a_omega = a * wavenumbers_[k];
-      const double* ec = &offset_cos[k * kBlock];
-      const double* es = &offset_sin[k * kBlock];
-      for (std::size_t m = 0; m < count; ++m) {
-        r[m] += a * (p.cos * ec[m] - p.sin * es[m]);
-        dr[m] -= a_omega * (p.sin * ec[m] + p.cos * es[m]);
+  constexpr std::size_t kGroup = 256;
+  std::vector<double> offset_cos(kGroup * kBlock), offset_sin(kGroup * kBlock);
+  std::vector<double> r(points, 0.0), dr(points, 0.0);
+  for (std::size_t first = 0; first < n; first += kGroup) {
+    const std::size_t last = std::min(n, first + kGroup);
+    for (std::size_t k = first; k < last; ++k) {
+      for (std::size_t m = 0; m < kBlock; ++m) {
+        const SinCos e = portable_sincos(wavenumbers_[k] * (static_cast<double>(m) * dx_));
+        offset_cos[(k - first) * kBlock + m] = e.cos;
+        offset_sin[(k - first) * kBlock + m] = e.sin;
       }
     }
-    for (std::size_t m = 0; m < count; ++m) {
-      nodes_[2 * (block + m)] = r[m];
-      nodes_[2 * (block + m) + 1] = dr[m];
+    for (std::size_t block = 0; block < points; block += kBlock) {
+      const std::size_t count = std::min(kBlock, points - block);
+      const double block_x = static_cast<double>(block) * dx_;
+      double* rb = &r[block];
+      double* drb = &dr[block];
+      for (std::size_t k = first; k < last; ++k) {
+        const SinCos p = portable_sincos(wavenumbers_[k] * block_x + phases_[k]);
+        const double a = amplitudes_[k];
+        const double a_omega = a * wavenumbers_[k];
+        const double* ec = &offset_cos[(k - first) * kBlock];
+        const double* es = &offset_sin[(k - first) * kBlock];
+        for (std::size_t m = 0; m < count; ++m) {
+          rb[m] += a * (p.cos * ec[m] - p.sin * es[m]);
+          drb[m] -= a_omega * (p.sin * ec[m] + p.cos * es[m]);
+        }
+      }
     }
+  }
+  for (std::size_t j = 0; j < points; ++j) {
+    nodes_[2 * j] = r[j];
+    nodes_[2 * j + 1] = dr[j];
   }
 
   // Cosine taper w(d) = (1 - cos(pi d / taper)) / 2 at distance d from the nearer end.

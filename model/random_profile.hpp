@@ -30,7 +30,7 @@
 //
 // Reproducibility: the same spec and seed give the same profile BIT FOR BIT on every platform with
 // IEEE-754 binary64 arithmetic, whatever the C++ library: the generator is integer arithmetic, and
-// the sampling uses only +, -, *, /, sqrt and floor (correctly rounded or exact by IEEE-754) and
+// the sampling uses only +, -, *, /, sqrt, floor and ceil (correctly rounded or exact by IEEE-754) and
 // portable_sincos below, never std::sin/cos/atan (whose last bits differ between libm versions) nor
 // std::uniform_real_distribution (whose algorithm is unspecified). The one condition: the compiler
 // must not contract a*b+c into fused multiply-adds (the default on x86-64 without -mfma / -march;
@@ -111,11 +111,11 @@ struct RandomProfileSpec {
   int samples_per_wavelength = 16;  ///< grid points per shortest wavelength, 8 .. 1024
 };
 
-/// random: the profile above. Construction samples it (cost N x grid points, e.g. 1000 x 600 for a
-/// 55 m FRA track; memory 16 bytes per grid point). Throws std::invalid_argument naming
-/// <name>.<key> and the value for every value out of range (keys start, end, wavelength_min,
-/// wavelength_max, harmonics, taper; samples_per_wavelength is not an INI key), and when
-/// 2 pi / shortest * (end - start) exceeds kPortableSinCosLimit (a track of ~160 km at 1 m).
+/// random: the profile above. Construction samples it (cost N x grid points, e.g. 1000 x 573 for a
+/// 55 m FRA track: 1.6 ms; memory 16 bytes per grid point, 32 during construction). Throws
+/// std::invalid_argument naming <name>.<key> and the value for every value out of range (keys start, end,
+/// wavelength_min, wavelength_max, harmonics, taper; samples_per_wavelength is not an INI key), and when 2 pi
+/// / shortest * (end - start) exceeds kPortableSinCosLimit (a track of ~160 km at 1 m).
 class RandomProfileIrregularity final : public Irregularity {
  public:
   explicit RandomProfileIrregularity(const RandomProfileSpec& spec, const std::string& name = "random");

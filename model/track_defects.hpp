@@ -13,7 +13,8 @@
 //                   `sleeper`) get EI x bending_factor (kappa G A, mass and rotary inertia unchanged, so
 //                   the shear flexibility EI / kappa G A scales too). The softened length is two
 //                   elements, 2 spacing / elements_per_bay: pick elements_per_bay so that it matches the
-//                   joint (docs/model.md, "Rail joint").
+//                   joint bars (docs/model.md, "Rail joint"). As the factor goes to 0 the soft elements
+//                   carry neither moment nor shear: the rail is cut there (not a hinge).
 //   hanging-sleeper a gap (m) between the sleeper and the ballast: the ballast spring and dashpot act
 //                   only while z_s - z_b >= gap (unilateral). The Track's elements EXCLUDE that link
 //                   (the factor is built without it); Track::unilateral_supports() names it, and the

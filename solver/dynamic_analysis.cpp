@@ -4,6 +4,7 @@
 #include "solver/dynamic_analysis.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -112,6 +113,92 @@ PointProbe single_dof_probe(DofIndex dof) {
   return probe;
 }
 
+/// start = static, half cars: each wheel on the statically deflected rail (u0, with the loaded
+/// element's interior compliance) plus r(x) plus the static compression (P/C_H)^(2/3); the car bodies
+/// in static equilibrium on those wheel heights; contact state delta0, P. Velocities and
+/// accelerations stay zero (static equilibrium: M a = F - K u = 0).
+void set_static_start(const model::Track& track, const model::TrainModel& train, const model::ContactLaw& law,
+                      const model::IrregularityProfile& profile, std::span<const double> wheel_x,
+                      std::span<const double> static_u, VehicleStepper& vehicles, std::span<double> delta,
+                      std::span<double> force) {
+  std::vector<double> wheel_z(train.wheels.size());
+  for (std::size_t j = 0; j < train.wheels.size(); ++j) {
+    const double load = train.wheels[j].static_load;
+    const model::RailPoint p = track.rail_point(wheel_x[j]);
+    double rail = p.interior_compliance * load;
+    for (std::size_t k = 0; k < 4; ++k) rail += p.weights[k] * static_u[static_cast<std::size_t>(p.dofs[k])];
+    delta[j] = law.compression(load);
+    force[j] = load;
+    wheel_z[j] = rail + profile.elevation(wheel_x[j]) + delta[j];
+  }
+  for (int v = 0; v < train.vehicles; ++v) {
+    std::array<double, 4> z{};
+    for (std::size_t axle = 0; axle < 4; ++axle) z[axle] = wheel_z[static_cast<std::size_t>(4 * v) + axle];
+    const model::HalfCarVector q = model::static_state(train.car, z);
+    std::copy(q.data(), q.data() + model::kHalfCarDofs,
+              vehicles.displacement().begin() + static_cast<std::ptrdiff_t>(model::kHalfCarDofs * v));
+  }
+}
+
+/// start = rest, half cars: the unstrained car touching the undeformed rail (delta = 0, f = 0),
+/// gravity on; the consistent acceleration M^-1 (F_gravity - K q) is g on every translational DOF.
+void set_rest_start(const model::TrainModel& train, const model::IrregularityProfile& profile,
+                    std::span<const double> wheel_x, VehicleStepper& vehicles) {
+  for (int v = 0; v < train.vehicles; ++v) {
+    std::array<double, 4> z{};
+    for (std::size_t axle = 0; axle < 4; ++axle)
+      z[axle] = profile.elevation(wheel_x[static_cast<std::size_t>(4 * v) + axle]);
+    const model::HalfCarVector q = model::unstrained_state(train.car, z);
+    const model::HalfCarVector a = train.car.mass.diagonal().cwiseInverse().cwiseProduct(
+        train.car.gravity_load - train.car.stiffness * q);
+    const auto offset = static_cast<std::ptrdiff_t>(model::kHalfCarDofs * v);
+    std::copy(q.data(), q.data() + model::kHalfCarDofs, vehicles.displacement().begin() + offset);
+    std::copy(a.data(), a.data() + model::kHalfCarDofs, vehicles.acceleration().begin() + offset);
+  }
+}
+
+RunLayout make_layout(const model::Track& track, const model::TrainModel& train, double dt,
+                      std::int64_t steps) {
+  const model::DofMap& dofs = track.dofs();
+  RunLayout layout;
+  layout.analysis = model::AnalysisType::Dynamic;
+  layout.dofs = dofs.size();
+  for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node)
+    layout.rail_node_x.push_back(track.rail_node_x(node));
+  for (std::int64_t i = 0; i < dofs.sleepers(); ++i) layout.sleeper_x.push_back(track.sleeper_x(i));
+  layout.wheels = static_cast<int>(train.wheels.size());
+  layout.vehicle_dofs = train.dofs();
+  layout.vehicle_dof_names = train.dof_names();
+  layout.probe_sleeper = track.middle_sleeper();
+  layout.probe_midspan_x = track.sleeper_x(layout.probe_sleeper) + 0.5 * track.sleeper_spacing();
+  layout.time_step = dt;
+  layout.steps = steps;
+  double load_sum = 0.0;
+  for (const model::Wheel& wheel : train.wheels) load_sum += wheel.static_load;
+  layout.static_wheel_load = train.wheels.empty() ? 0.0 : load_sum / static_cast<double>(train.wheels.size());
+  return layout;
+}
+
+/// The paper's four probes (results.hpp order): rail at mid-bay after the middle sleeper
+/// (interpolated), rail over it, the sleeper, its ballast.
+std::array<PointProbe, kProbeCount> make_probes(const model::Track& track, const RunLayout& layout) {
+  const model::DofMap& dofs = track.dofs();
+  std::array<PointProbe, kProbeCount> probes;
+  const model::RailPoint mid = track.rail_point(layout.probe_midspan_x);
+  PointProbe& midspan = probes[static_cast<std::size_t>(Probe::RailMidspan)];
+  for (std::size_t k = 0; k < 4; ++k) {
+    if (mid.weights[k] == 0.0) continue;
+    midspan.dofs[static_cast<std::size_t>(midspan.terms)] = mid.dofs[k];
+    midspan.weights[static_cast<std::size_t>(midspan.terms)] = mid.weights[k];
+    ++midspan.terms;
+  }
+  probes[static_cast<std::size_t>(Probe::RailSupport)] =
+      single_dof_probe(dofs.rail_deflection(dofs.rail_node_of_sleeper(layout.probe_sleeper)));
+  probes[static_cast<std::size_t>(Probe::Sleeper)] = single_dof_probe(dofs.sleeper(layout.probe_sleeper));
+  probes[static_cast<std::size_t>(Probe::Ballast)] = single_dof_probe(dofs.ballast(layout.probe_sleeper));
+  return probes;
+}
+
 std::string describe_time(std::int64_t step, double time) {
   std::ostringstream text;
   text << "step " << step << " (t = " << time << " s)";
@@ -172,85 +259,34 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   std::vector<double> delta(wheel_count, 0.0), force(wheel_count, 0.0);
   std::vector<double> delta_free(wheel_count, 0.0), compliance(wheel_count * wheel_count, 0.0);
   std::vector<model::RailPoint> points(wheel_count);
+  for (std::size_t j = 0; j < wheel_count; ++j) points[j] = track.rail_point(wheel_x[j]);
+  // Rail deflection at each contact point: N_j u + c_j f_j (interior compliance of the loaded element).
+  std::vector<double> rail_at_wheel(wheel_count, 0.0);
+  const auto update_rail_at_wheels = [&]() {
+    const auto u = track_stepper.displacement();
+    for (std::size_t j = 0; j < wheel_count; ++j) {
+      const model::RailPoint& p = points[j];
+      double rail = p.interior_compliance * force[j];
+      for (std::size_t k = 0; k < 4; ++k) rail += p.weights[k] * u[static_cast<std::size_t>(p.dofs[k])];
+      rail_at_wheel[j] = rail;
+    }
+  };
 
   // ---- Initial state.
   if (config.analysis.start == model::StartState::Static) {
     std::copy(static_u.begin(), static_u.end(), track_stepper.displacement().begin());
-    // Zero velocity and zero acceleration: static equilibrium means M a = F - K u = 0.
-    if (half_car) {
-      std::vector<double> wheel_z(wheel_count);
-      for (std::size_t j = 0; j < wheel_count; ++j) {
-        const model::RailPoint p = track.rail_point(wheel_x[j]);
-        double rail = p.interior_compliance * static_load[j];
-        for (std::size_t k = 0; k < 4; ++k)
-          rail += p.weights[k] * static_u[static_cast<std::size_t>(p.dofs[k])];
-        delta[j] = law.compression(static_load[j]);
-        force[j] = static_load[j];
-        wheel_z[j] = rail + profile.elevation(wheel_x[j]) + delta[j];
-      }
-      for (int v = 0; v < train.vehicles; ++v) {
-        std::array<double, 4> z{};
-        for (int axle = 0; axle < 4; ++axle)
-          z[static_cast<std::size_t>(axle)] = wheel_z[static_cast<std::size_t>(4 * v + axle)];
-        const model::HalfCarVector q = model::static_state(train.car, z);
-        std::copy(q.data(), q.data() + model::kHalfCarDofs,
-                  vehicles.displacement().begin() + static_cast<std::ptrdiff_t>(model::kHalfCarDofs * v));
-      }
-    }
+    if (half_car) set_static_start(track, train, law, profile, wheel_x, static_u, vehicles, delta, force);
   } else if (half_car) {
-    // Rest: the unstrained car touching the undeformed rail (delta = 0, f = 0), gravity on. The
-    // consistent acceleration is M^-1 (F_gravity - K q - C qv) = g on every translational DOF.
-    for (int v = 0; v < train.vehicles; ++v) {
-      std::array<double, 4> z{};
-      for (int axle = 0; axle < 4; ++axle) {
-        z[static_cast<std::size_t>(axle)] =
-            profile.elevation(wheel_x[static_cast<std::size_t>(4 * v + axle)]);
-      }
-      const model::HalfCarVector q = model::unstrained_state(train.car, z);
-      const model::HalfCarVector a = train.car.mass.diagonal().cwiseInverse().cwiseProduct(
-          train.car.gravity_load - train.car.stiffness * q);
-      const auto offset = static_cast<std::ptrdiff_t>(model::kHalfCarDofs * v);
-      std::copy(q.data(), q.data() + model::kHalfCarDofs, vehicles.displacement().begin() + offset);
-      std::copy(a.data(), a.data() + model::kHalfCarDofs, vehicles.acceleration().begin() + offset);
-    }
+    set_rest_start(train, profile, wheel_x, vehicles);
   }
   if (!half_car) {
     for (std::size_t j = 0; j < wheel_count; ++j) force[j] = static_load[j];  // moving forces: always on
   }
+  update_rail_at_wheels();
 
   // ---- Layout, probes, envelopes.
-  RunLayout layout;
-  layout.analysis = model::AnalysisType::Dynamic;
-  layout.dofs = dofs.size();
-  for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node)
-    layout.rail_node_x.push_back(track.rail_node_x(node));
-  for (std::int64_t i = 0; i < dofs.sleepers(); ++i) layout.sleeper_x.push_back(track.sleeper_x(i));
-  layout.wheels = wheels;
-  layout.vehicle_dofs = train.dofs();
-  layout.vehicle_dof_names = train.dof_names();
-  layout.probe_sleeper = track.middle_sleeper();
-  layout.probe_midspan_x = track.sleeper_x(layout.probe_sleeper) + 0.5 * track.sleeper_spacing();
-  layout.time_step = dt;
-  layout.steps = steps;
-  double load_sum = 0.0;
-  for (double p : static_load) load_sum += p;
-  layout.static_wheel_load = wheels > 0 ? load_sum / wheels : 0.0;
-
-  PointProbe probes[kProbeCount];
-  {
-    const model::RailPoint mid = track.rail_point(layout.probe_midspan_x);
-    PointProbe& p = probes[static_cast<int>(Probe::RailMidspan)];
-    for (std::size_t k = 0; k < 4; ++k) {
-      if (mid.weights[k] == 0.0) continue;
-      p.dofs[static_cast<std::size_t>(p.terms)] = mid.dofs[k];
-      p.weights[static_cast<std::size_t>(p.terms)] = mid.weights[k];
-      ++p.terms;
-    }
-    probes[static_cast<int>(Probe::RailSupport)] =
-        single_dof_probe(dofs.rail_deflection(dofs.rail_node_of_sleeper(layout.probe_sleeper)));
-    probes[static_cast<int>(Probe::Sleeper)] = single_dof_probe(dofs.sleeper(layout.probe_sleeper));
-    probes[static_cast<int>(Probe::Ballast)] = single_dof_probe(dofs.ballast(layout.probe_sleeper));
-  }
+  const RunLayout layout = make_layout(track, train, dt, steps);
+  const std::array<PointProbe, kProbeCount> probes = make_probes(track, layout);
   EnvelopeTracker envelopes(dofs);
   RunSummary summary;
   Maxima& maxima = summary.maxima;
@@ -260,6 +296,7 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   StepRecord record;
   record.wheel_position = wheel_x;
   record.contact_force = force;
+  record.rail_deflection_at_wheel = rail_at_wheel;
   record.vehicle_displacement = vehicles.displacement();
   record.vehicle_velocity = vehicles.velocity();
   record.vehicle_acceleration = vehicles.acceleration();
@@ -269,7 +306,7 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
     record.step = step;
     record.time = time;
     for (int k = 0; k < kProbeCount; ++k) {
-      record.probe[k] = probes[k].read(u, v, a);
+      record.probe[k] = probes[static_cast<std::size_t>(k)].read(u, v, a);
       update_max(maxima.probe[k], record.probe[k]);
     }
     record.pad_force = track.pad_force(layout.probe_sleeper, u.data(), v.data());
@@ -365,10 +402,20 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
       timings.max_contact_iterations = std::max(timings.max_contact_iterations, solution.iterations);
       timings.max_contact_residual = std::max(timings.max_contact_residual, solution.relative_residual);
       if (!solution.converged || !std::isfinite(solution.relative_residual)) {
+        // Name the wheel with the largest residual (allocating is fine on this way out).
+        std::vector<double> residual(wheel_count);
+        contact.residual(compliance.data(), delta_free.data(), delta.data(), residual.data());
+        std::size_t worst = 0;
+        for (std::size_t j = 1; j < wheel_count; ++j) {
+          if (!(std::abs(residual[j]) <= std::abs(residual[worst]))) worst = j;
+        }
+        const model::Wheel& wheel = train.wheels[worst];
         std::ostringstream what;
         what << "contact equations not converged at " << describe_time(step, time) << ": relative residual "
              << solution.relative_residual << " after " << solution.iterations
-             << " Newton iterations (required " << ContactSolverOptions{}.required_residual << ")";
+             << " Newton iterations (required " << ContactSolverOptions{}.required_residual
+             << "); worst at wheel " << worst << " (vehicle " << wheel.vehicle << " wheelset "
+             << wheel.axle + 1 << ", x = " << wheel_x[worst] << " m, compression " << delta[worst] << " m)";
         fail(step, time, what.str());
       }
       for (double f : force) timings.wheel_steps_without_contact += f == 0.0 ? 1 : 0;
@@ -384,6 +431,7 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
            "non-finite state at " + describe_time(step, time) + ": " +
                dofs.describe(dof, track.sleeper_spacing()));
     }
+    update_rail_at_wheels();
     timer.lap(timings.update_seconds);
 
     emit(step, time);

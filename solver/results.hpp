@@ -45,6 +45,9 @@ struct StepRecord {
   double time = 0.0;                        ///< s
   std::span<const double> wheel_position;   ///< m, x of each wheel
   std::span<const double> contact_force;    ///< N, each wheel, >= 0 (0 = loss of contact)
+  /// m, rail deflection at each wheel's contact point, including the loaded element's interior
+  /// compliance times the contact force (dynamic runs; empty where an analysis does not give it).
+  std::span<const double> rail_deflection_at_wheel;
   std::span<const double> vehicle_displacement;  ///< vehicle DOFs (m, rad)
   std::span<const double> vehicle_velocity;
   std::span<const double> vehicle_acceleration;

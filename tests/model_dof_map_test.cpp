@@ -168,6 +168,94 @@ TEST(ElementStream, CoversEveryDofInTrackOrderWithANarrowFront) {
   }
 }
 
+// The flexible sleeper (sleeper.model = beam, n elements per half sleeper: 2n + 1 sleeper DOFs):
+// the stream still covers every DOF in track order, and the front grows with the sleeper, but not
+// with n: the sleeper's elements come end to centre after the support element, so a sleeper node's
+// DOFs close as soon as the next element has passed. The front holds the rail node (w, theta), the
+// rail seat's w (open from the support element to the last sleeper element at the seat), z_b (open
+// to the last sleeper element, or to the shear link) and the element being assembled: 2 + 1 + 1 + 4
+// = 8 at the first sleeper element when the rail seat is not one of its nodes, 7 when it is (n = 3:
+// the rail seat is node 1). Measured max front for n = 3 / 6 / 12 and 1, 2, 4 rail elements per bay:
+// 7 / 8 / 8 (8 / 9 / 9 with ballast shear); the rigid sleeper's is 4 (5).
+TEST(ElementStream, FlexibleSleeperCoversEveryDofAndTheFrontGrowsByThreeOrFour) {
+  for (const int sleeper_elements : {3, 6, 12}) {
+    for (const double shear : {0.0, 78.4e6}) {
+      for (const int per_bay : {1, 2, 4}) {
+        Config config;
+        config.track.sleepers = 30;
+        config.track.elements_per_bay = per_bay;
+        config.ballast.shear_stiffness = shear;
+        config.sleeper.model = SleeperModel::Beam;
+        config.sleeper.elements = sleeper_elements;
+        const Track track(config);
+        const int sleeper_dofs = 2 * sleeper_elements + 1;
+        ASSERT_EQ(track.dofs().sleeper_dofs(), sleeper_dofs);
+        const DofIndex support = 2 + sleeper_dofs + 1;
+        EXPECT_EQ(track.dofs().size(), 29 * (support + 2 * (per_bay - 1)) + support);
+        const StreamScan s = scan(track);
+        EXPECT_EQ(s.elements, track.element_count());
+        EXPECT_EQ(s.kinds.at(ElementKind::SleeperBeam), 30 * sleeper_elements);
+        for (std::size_t d = 0; d < s.first.size(); ++d) {
+          ASSERT_GE(s.first[d], 0) << track.dofs().describe(static_cast<DofIndex>(d),
+                                                            track.sleeper_spacing());
+        }
+        const std::int64_t expected = (sleeper_elements == 3 ? 7 : 8) + (shear > 0.0 ? 1 : 0);
+        EXPECT_EQ(s.max_front, expected)
+            << "n = " << sleeper_elements << ", shear " << shear << ", " << per_bay << " per bay";
+      }
+    }
+  }
+  Config config;
+  config.sleeper.model = SleeperModel::Beam;
+  const Track track(config);
+  EXPECT_EQ(track.dofs().describe(track.dofs().sleeper(4), 0.55),
+            "sleeper 4 rail seat deflection (y = 0.5 m)");
+  EXPECT_EQ(track.dofs().describe(track.dofs().sleeper_dof(4, 1), 0.55),
+            "sleeper 4 node 0 deflection (y = 0 m)");
+  EXPECT_EQ(track.dofs().describe(track.dofs().sleeper_dof(4, 2), 0.55),
+            "sleeper 4 node 0 rotation (y = 0 m)");
+  EXPECT_EQ(track.dofs().describe(track.dofs().ballast(4), 0.55), "ballast 4");
+  for (DofIndex d = 0; d < track.dofs().size(); ++d) {
+    EXPECT_EQ(track.dofs().describe(d, 0.55).find("DOF"), std::string::npos) << d;
+  }
+  EXPECT_THROW(DofMap(5, 1, 3, {"a", "b"}), std::invalid_argument);
+}
+
+TEST(ElementStream, DefectsKeepTheStreamOrderAndTheFront) {
+  Config config;
+  config.track.sleepers = 30;
+  TrackDefectParams fastening;
+  fastening.type = TrackDefectType::Fastening;
+  fastening.sleeper = 10;
+  fastening.stiffness_factor = 0.0;
+  TrackDefectParams ballast;
+  ballast.type = TrackDefectType::Ballast;
+  ballast.start = 5.0;
+  ballast.end = 8.0;
+  ballast.stiffness_factor = 0.5;
+  TrackDefectParams hanging;
+  hanging.type = TrackDefectType::HangingSleeper;
+  hanging.sleeper = 20;
+  hanging.gap = 1e-3;
+  TrackDefectParams joint;
+  joint.type = TrackDefectType::RailJoint;
+  joint.x = 12.1;
+  joint.bending_factor = 0.3;
+  config.defects = {fastening, ballast, hanging, joint};
+  Config intact_config = config;
+  intact_config.defects.clear();
+  const Track intact(intact_config);
+  const Track track(config);
+  std::vector<ElementKind> kinds_intact, kinds;
+  intact.for_each_element([&](const ElementView& v) { kinds_intact.push_back(v.kind); });
+  track.for_each_element([&](const ElementView& v) { kinds.push_back(v.kind); });
+  EXPECT_EQ(kinds, kinds_intact);
+  const StreamScan s = scan(track);
+  EXPECT_EQ(s.max_front, 4);
+  // Three new support variants (fastening, ballast stretch, hanging) and one joint rail prototype.
+  EXPECT_EQ(track.prototypes().size(), intact.prototypes().size() + 4);
+}
+
 TEST(ElementStream, ViewsNameTheRightDofs) {
   Config config;
   config.track.sleepers = 4;

@@ -4,9 +4,13 @@
 // the shape promises it), the support interval, and every constructor error naming key and value.
 #include "model/rail_irregularities.hpp"
 
+#include "model/contact.hpp"
+
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <numbers>
@@ -288,6 +292,110 @@ TEST(Tabulated, ErrorsNameThePointAndTheValues) {
         TabulatedIrregularity({1.0, 2.0}, {0.0, std::numeric_limits<double>::infinity()});
       },
       {"point 1", "r = inf"});
+}
+
+// --------------------------------------------------------------------------------------------------
+// The dipped joint in Jenkins' own P2 model (Jenkins et al. 1974, shared/VALIDATION.md §7): an
+// unsprung mass m_u carrying the static load P0, on a Hertz contact, on a track mass m_t with spring
+// k_t and damper C_t to ground, running at v over the V of angle 2 alpha. Jenkins' closed form for the
+// low-frequency force peak after the joint is
+//   P2 - P0 = 2 alpha v sqrt(m_u/(m_u+m_t)) [1 - C_t pi / (4 sqrt(k_t (m_u+m_t)))] sqrt(k_t m_u).
+// The full-track version of this comparison belongs with the dynamic run; this one checks the joint's
+// angle-to-geometry relation through the dynamics it is meant to excite.
+namespace jenkins {
+
+struct Result {
+  double p2;  ///< peak contact force after the joint, averaged over one Hertz period (the P1 ripple), N
+  double p1;  ///< raw peak, N
+};
+
+// Network Rail's P2 constants per wheel (113A rail, concrete sleepers) and the ICE2 wheel of the paper.
+constexpr double kUnsprung = 1100.0, kTrackMass = 245.0, kTrackStiffness = 150e6, kTrackDamping = 55.4e3;
+constexpr double kLoad = 97.85e3;
+
+double closed_form(double total_angle, double speed) {
+  const double m = kUnsprung + kTrackMass;
+  return total_angle * speed * std::sqrt(kUnsprung / m) *
+         (1 - kTrackDamping * kPi / (4 * std::sqrt(kTrackStiffness * m))) *
+         std::sqrt(kTrackStiffness * kUnsprung);
+}
+
+/// RK4 with dt = 1e-6 s (omega dt = 2.6e-3 for the 420 Hz Hertz mode: per-step error ~ (omega dt)^5/120,
+/// negligible), starting 0.1 m before the joint in the steady state of the down arm (the wheel descends
+/// at v tan(alpha), forces static), so that the joint's slope change is the only excitation.
+Result run(double total_angle, double speed) {
+  const double length = 2.0, start = 0.0, joint = 1.0;
+  const DippedJointIrregularity dip(start, length, total_angle, RampShape::Linear);
+  const ContactLaw law(ContactModel::Hertz, zhai_hertz_coefficient(0.46));
+  using State = std::array<double, 4>;  // z_u, v_u, z_t, v_t (down positive)
+  const double x0 = joint - 0.1;
+  State y{kLoad / kTrackStiffness + law.compression(kLoad) + dip.elevation(x0),
+          speed * std::tan(0.5 * total_angle), kLoad / kTrackStiffness, 0.0};
+  const auto force = [&](double t, const State& s) {
+    return law.force(s[0] - s[2] - dip.elevation(x0 + speed * t));
+  };
+  const auto rate = [&](double t, const State& s) {
+    const double f = force(t, s);
+    return State{s[1], (kLoad - f) / kUnsprung, s[3],
+                 (f - kTrackStiffness * s[2] - kTrackDamping * s[3]) / kTrackMass};
+  };
+  const double dt = 1e-6;
+  const double hertz_period =
+      2 * kPi / std::sqrt(law.stiffness(law.compression(kLoad)) * (1 / kUnsprung + 1 / kTrackMass));
+  const auto window = static_cast<std::size_t>(hertz_period / dt);
+  const auto steps = static_cast<std::size_t>((0.1 / speed + 0.03) / dt);
+  std::vector<double> history(steps);
+  double t = 0.0;
+  for (std::size_t i = 0; i < steps; ++i) {
+    history[i] = force(t, y);
+    const State k1 = rate(t, y);
+    State a;
+    for (int j = 0; j < 4; ++j) a[j] = y[j] + 0.5 * dt * k1[j];
+    const State k2 = rate(t + 0.5 * dt, a);
+    for (int j = 0; j < 4; ++j) a[j] = y[j] + 0.5 * dt * k2[j];
+    const State k3 = rate(t + 0.5 * dt, a);
+    for (int j = 0; j < 4; ++j) a[j] = y[j] + dt * k3[j];
+    const State k4 = rate(t + dt, a);
+    for (int j = 0; j < 4; ++j) y[j] += dt / 6 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
+    t += dt;
+  }
+  Result result{0.0, 0.0};
+  double sum = 0.0;
+  for (std::size_t i = 0; i < steps; ++i) {
+    result.p1 = std::max(result.p1, history[i]);
+    sum += history[i];
+    if (i >= window) sum -= history[i - window];
+    if (i + 1 >= window) result.p2 = std::max(result.p2, sum / static_cast<double>(window));
+  }
+  return result;
+}
+
+}  // namespace jenkins
+
+// Before the joint the force is static; the joint's slope change 2 alpha at speed v gives a vertical
+// velocity step 2 alpha v. The simulated P2 - P0 against Jenkins: his form takes the contact as rigid
+// and the damping to first order, and the one-Hertz-period average that removes the P1 ripple also
+// lowers the 53 Hz P2 wave by 2.7 % (sinc); measured ratios 0.87-0.91 (rising with 2 alpha v as the
+// Hertz contact stiffens), so [0.8, 1.05] is the bound. The force depends on 2 alpha v only (the same
+// product, different angle and speed: the same response to 1e-4), and grows with it near-linearly.
+TEST(DippedJoint, JenkinsP2TrendInTheLumpedModel) {
+  double previous_ratio = 0.0;
+  for (const double speed : {10.0, 20.0, 40.0}) {
+    const double angle = 0.005;
+    const jenkins::Result r = jenkins::run(angle, speed);
+    const double ratio = (r.p2 - jenkins::kLoad) / jenkins::closed_form(angle, speed);
+    std::printf(
+        "[ info ] 2 alpha = %.3f rad, v = %.0f m/s: P2 - P0 = %.1f kN, Jenkins %.1f kN, ratio %.3f (P1 - P0 "
+        "%.1f kN)\n",
+        angle, speed, (r.p2 - jenkins::kLoad) / 1e3, jenkins::closed_form(angle, speed) / 1e3, ratio,
+        (r.p1 - jenkins::kLoad) / 1e3);
+    EXPECT_GT(ratio, 0.8);
+    EXPECT_LT(ratio, 1.05);
+    EXPECT_GT(ratio, previous_ratio);  // near-linear, slightly stiffening
+    previous_ratio = ratio;
+  }
+  const jenkins::Result a = jenkins::run(0.005, 20.0), b = jenkins::run(0.01, 10.0);
+  EXPECT_NEAR(a.p2 / b.p2, 1.0, 1e-4);
 }
 
 }  // namespace

@@ -6,7 +6,6 @@
 
 #include <Eigen/Dense>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -38,7 +37,8 @@ struct DenseBeam {
   Eigen::MatrixXd K, M;
   int dofs = 0;
 };
-DenseBeam dense_beam(const BeamSection& section, double length, int elements, double k, bool hold_last_rotation) {
+DenseBeam dense_beam(const BeamSection& section, double length, int elements, double k,
+                     bool hold_last_rotation) {
   DenseBeam beam;
   const int nodes = elements + 1;
   beam.dofs = 2 * nodes - (hold_last_rotation ? 1 : 0);
@@ -94,7 +94,8 @@ TEST(SleeperBeamElement, TimoshenkoFoundationMatrixIsTheIntegralOfTheElementsSha
   const BeamSection section = sleeper_section(sleeper, 0.214, 0.23);
   const double l = 0.2, k = 53.8e6;
   ASSERT_GT(shear_parameter(section, l), 2.0);
-  const double gauss_x[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563, 0.8611363115940526};
+  const double gauss_x[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                             0.8611363115940526};
   const double gauss_w[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461, 0.3478548451374538};
   double integral[4][4] = {}, coupling[4] = {};
   for (int q = 0; q < 4; ++q) {
@@ -103,7 +104,8 @@ TEST(SleeperBeamElement, TimoshenkoFoundationMatrixIsTheIntegralOfTheElementsSha
     for (int i = 0; i < 4; ++i) {
       coupling[i] += 0.5 * gauss_w[q] * l * k * n[static_cast<std::size_t>(i)];
       for (int j = 0; j < 4; ++j) {
-        integral[i][j] += 0.5 * gauss_w[q] * l * k * n[static_cast<std::size_t>(i)] * n[static_cast<std::size_t>(j)];
+        integral[i][j] +=
+            0.5 * gauss_w[q] * l * k * n[static_cast<std::size_t>(i)] * n[static_cast<std::size_t>(j)];
       }
     }
   }
@@ -173,7 +175,8 @@ TEST(SleeperBeamElement, FreeFreeFirstBendingFrequencyMatchesTheAnalyticBeam) {
   const double EI = 7.14e6, rho_a = 123.0, half = 1.3;
   const BeamSection section = eb_section(EI, rho_a);
   const double L = 2.0 * half;
-  const double analytic = 4.730041 * 4.730041 * std::sqrt(EI / (rho_a * std::pow(L, 4))) / (2.0 * std::numbers::pi);
+  const double analytic =
+      4.730041 * 4.730041 * std::sqrt(EI / (rho_a * std::pow(L, 4))) / (2.0 * std::numbers::pi);
   double error[2] = {};
   double f_first = 0.0;
   for (int refine = 0; refine < 2; ++refine) {
@@ -183,8 +186,6 @@ TEST(SleeperBeamElement, FreeFreeFirstBendingFrequencyMatchesTheAnalyticBeam) {
     error[refine] = f_half[1] / analytic - 1.0;
     f_first = f_half[1];
   }
-  std::printf("free-free: analytic %.6f Hz, errors %.3e (4 per half), %.3e (8), ratio %.2f\n", analytic, error[0],
-              error[1], error[0] / error[1]);
   EXPECT_LT(std::abs(error[1]), 1e-5);
   EXPECT_GT(error[0] / error[1], 12.0);
   const DenseBeam whole = dense_beam(section, L, 16, 0.0, false);
@@ -207,7 +208,6 @@ TEST(SleeperBeamElement, EndLoadOnALongBeamMatchesHetenyisSemiInfiniteBeam) {
   const Eigen::VectorXd u = beam.K.ldlt().solve(f);
   const double w0 = 2.0 * kLoad * beta / k;
   const double theta0 = -2.0 * kLoad * beta * beta / k;
-  std::printf("Hetenyi end load: w %.3e, theta %.3e relative\n", u(0) / w0 - 1.0, u(1) / theta0 - 1.0);
   EXPECT_NEAR(u(0), w0, 1e-6 * w0);
   EXPECT_NEAR(u(1), theta0, 1e-6 * std::abs(theta0));
 }
@@ -237,7 +237,8 @@ TEST(SleeperBeamMesh, NodesAtTheRailSeatAndTheCentrePartAndTheFoundationOfTheRig
   EXPECT_NEAR(soft.total_foundation_stiffness(), ballast.stiffness, 1e-12 * ballast.stiffness);
   int centre_elements = 0;
   for (int e = 0; e < soft.elements(); ++e) {
-    const double middle = 0.5 * (soft.nodes[static_cast<std::size_t>(e)] + soft.nodes[static_cast<std::size_t>(e) + 1]);
+    const double middle =
+        0.5 * (soft.nodes[static_cast<std::size_t>(e)] + soft.nodes[static_cast<std::size_t>(e) + 1]);
     const bool centre = middle > 0.95;
     centre_elements += centre;
     EXPECT_EQ(soft.foundation_stiffness[static_cast<std::size_t>(e)],
@@ -276,7 +277,8 @@ TEST(SleeperBeamMesh, HalfSleeperWithTheCentreRotationHeldEqualsTheWholeSleeperU
     const bool centre = e + 1 == n;
     const ElementMatrices m = sleeper_beam_element(mesh.sections[ue], mesh.element_length(e),
                                                    mesh.foundation_stiffness[ue], 0.0, centre);
-    const int local[4] = {layout.deflection[ue], layout.rotation[ue], layout.deflection[ue + 1], layout.rotation[ue + 1]};
+    const int local[4] = {layout.deflection[ue], layout.rotation[ue], layout.deflection[ue + 1],
+                          layout.rotation[ue + 1]};
     std::vector<int> map;
     for (const int k : local) {
       if (k >= 0) map.push_back(k);
@@ -348,16 +350,14 @@ TEST(TrackWithBeamSleepers, AVeryStiffSleeperBeamReproducesTheRigidSleeper) {
   const DofIndex rail_rigid = rigid.dofs().rail_deflection(rigid.dofs().rail_node_of_sleeper(middle));
   const DofIndex rail_stiff = stiff.dofs().rail_deflection(stiff.dofs().rail_node_of_sleeper(middle));
   const double w = u_rigid(rail_rigid);
-  std::printf("stiff beam vs rigid: rail %.3e, sleeper %.3e\n", u_stiff(rail_stiff) / w - 1.0,
-              u_stiff(stiff.dofs().sleeper(middle)) / u_rigid(rigid.dofs().sleeper(middle)) - 1.0);
   EXPECT_NEAR(u_stiff(rail_stiff), w, 1e-6 * w);
   for (std::int64_t i = middle - 3; i <= middle + 3; ++i) {
     EXPECT_NEAR(u_stiff(stiff.dofs().sleeper(i)), u_rigid(rigid.dofs().sleeper(i)), 1e-6 * w);
     EXPECT_NEAR(u_stiff(stiff.dofs().ballast(i)), u_rigid(rigid.dofs().ballast(i)), 1e-6 * w);
     EXPECT_NEAR(stiff.pad_force(i, u_stiff.data(), nullptr), rigid.pad_force(i, u_rigid.data(), nullptr),
                 1e-6 * kLoad);
-    EXPECT_NEAR(stiff.ballast_force(i, u_stiff.data(), nullptr), rigid.ballast_force(i, u_rigid.data(), nullptr),
-                1e-6 * kLoad);
+    EXPECT_NEAR(stiff.ballast_force(i, u_stiff.data(), nullptr),
+                rigid.ballast_force(i, u_rigid.data(), nullptr), 1e-6 * kLoad);
   }
 
   // The B70-like sleeper bends: the rail seat goes down further than the rigid sleeper.
@@ -366,7 +366,6 @@ TEST(TrackWithBeamSleepers, AVeryStiffSleeperBeamReproducesTheRigidSleeper) {
   const double seat_ratio = u_b70(b70.dofs().sleeper(middle)) / u_rigid(rigid.dofs().sleeper(middle));
   const double rail_ratio =
       u_b70(b70.dofs().rail_deflection(b70.dofs().rail_node_of_sleeper(middle))) / u_rigid(rail_rigid);
-  std::printf("B70 vs rigid: rail seat x %.4f, rail x %.4f\n", seat_ratio, rail_ratio);
   EXPECT_GT(seat_ratio, 1.0);
   EXPECT_GT(rail_ratio, 1.0);
 }
@@ -393,8 +392,10 @@ TEST(TrackWithBeamSleepers, LoadGoesThroughPadsAndFoundationsAndTheMatricesAreDe
   // whole foundation's damping, ballast.damping.
   Eigen::VectorXd zero = Eigen::VectorXd::Zero(u.size()), v = zero;
   const SleeperBeamLayout& layout = free_track.sleeper_layout();
-  for (std::size_t j = 0; j < layout.deflection.size(); ++j) v(free_track.dofs().sleeper_dof(3, layout.deflection[j])) = 1.0;
-  EXPECT_NEAR(free_track.ballast_force(3, zero.data(), v.data()), free.ballast.damping, 1e-9 * free.ballast.damping);
+  for (std::size_t j = 0; j < layout.deflection.size(); ++j)
+    v(free_track.dofs().sleeper_dof(3, layout.deflection[j])) = 1.0;
+  EXPECT_NEAR(free_track.ballast_force(3, zero.data(), v.data()), free.ballast.damping,
+              1e-9 * free.ballast.damping);
 
   // K, M positive definite, C semi-definite, all symmetric (20 sleepers, the three kinds of ends).
   for (const TrackEnds ends : {TrackEnds::SemiInfinite, TrackEnds::Clamped, TrackEnds::Free}) {
@@ -426,7 +427,8 @@ TEST(SleeperBeamInput, EveryValueOutOfRangeNamesItsKeyAndValue) {
   };
   auto expect = [&](const SleeperParams& sleeper, const std::string& text) {
     const std::string message = message_of(sleeper);
-    EXPECT_NE(message.find(text), std::string::npos) << "expected \"" << text << "\" in \"" << message << "\"";
+    EXPECT_NE(message.find(text), std::string::npos)
+        << "expected \"" << text << "\" in \"" << message << "\"";
   };
   EXPECT_EQ(message_of(SleeperParams{}), "");
   SleeperParams s;

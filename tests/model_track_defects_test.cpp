@@ -6,7 +6,6 @@
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -52,7 +51,9 @@ DofIndex rail_over(const Track& track, std::int64_t sleeper) {
   return track.dofs().rail_deflection(track.dofs().rail_node_of_sleeper(sleeper));
 }
 
-double series(double a, double b, double c) { return 1.0 / (1.0 / a + 1.0 / b + 1.0 / c); }
+double series(double a, double b, double c) {
+  return 1.0 / (1.0 / a + 1.0 / b + 1.0 / c);
+}
 
 // A missing fastening (pad spring and dashpot removed) at the loaded sleeper. Exact reference: the
 // defect removes the support chain's series stiffness K_s from the rail node above it (the sleeper
@@ -83,8 +84,6 @@ TEST(Fastening, MissingFasteningRaisesTheRailDeflectionAndLoadsTheNeighbours) {
     const double w = u(rail_over(track, middle));
     const double lost = series(kp, kb, kf) - (factor > 0.0 ? series(factor * kp, kb, kf) : 0.0);
     const double expected = kLoad * alpha / (1.0 - lost * alpha);
-    std::printf("fastening x %.1f: w %.4f mm (intact %.4f mm), Sherman-Morrison %.2e\n", factor, 1e3 * w,
-                1e3 * w_intact, w / expected - 1.0);
     EXPECT_NEAR(w, expected, 1e-9 * expected) << "factor " << factor;
     EXPECT_GT(w, w_intact) << "factor " << factor;
     EXPECT_EQ(track.pad_stiffness(middle), factor * kp);
@@ -116,7 +115,8 @@ TEST(Fastening, NeighbourLoadRedistributionTrend) {
   const Config base = paper_track();
   const Track intact(base);
   const std::int64_t middle = intact.middle_sleeper();
-  double previous_w = solve_static(intact, rail_load(intact, intact.sleeper_x(middle)))(rail_over(intact, middle));
+  double previous_w =
+      solve_static(intact, rail_load(intact, intact.sleeper_x(middle)))(rail_over(intact, middle));
   double previous_neighbour = 0.0;
   for (int missing = 1; missing <= 3; ++missing) {
     Config config = base;
@@ -165,7 +165,8 @@ TEST(BallastAndFormation, FactorOneIsBitwiseTheIntactTrack) {
   const Config base = paper_track();
   const Track intact(base);
   const Eigen::VectorXd u_intact = solve_static(intact, rail_load(intact, 11.3));
-  for (const TrackDefectType type : {TrackDefectType::Ballast, TrackDefectType::Formation, TrackDefectType::Fastening}) {
+  for (const TrackDefectType type :
+       {TrackDefectType::Ballast, TrackDefectType::Formation, TrackDefectType::Fastening}) {
     Config config = base;
     TrackDefectParams d;
     d.type = type;
@@ -177,20 +178,24 @@ TEST(BallastAndFormation, FactorOneIsBitwiseTheIntactTrack) {
     const Eigen::VectorXd u = solve_static(track, rail_load(track, 11.3));
     EXPECT_EQ(u, u_intact);
     for (std::int64_t i = 14; i <= 26; ++i) {
-      EXPECT_EQ(track.pad_force(i, u.data(), u.data()), intact.pad_force(i, u_intact.data(), u_intact.data()));
-      EXPECT_EQ(track.ballast_force(i, u.data(), u.data()), intact.ballast_force(i, u_intact.data(), u_intact.data()));
+      EXPECT_EQ(track.pad_force(i, u.data(), u.data()),
+                intact.pad_force(i, u_intact.data(), u_intact.data()));
+      EXPECT_EQ(track.ballast_force(i, u.data(), u.data()),
+                intact.ballast_force(i, u_intact.data(), u_intact.data()));
     }
   }
 }
 
 // A softer ballast (formation) over a stretch long against 1 / beta (here +-5 m = +-6.4 / beta around
-// the load) gives nearly the deflection of a track softened everywhere: the part of the track that
-// is not softened changes w(0) by about e^(-beta 5 m) = 2e-3 of it. Bound 5e-3 relative.
+// the load, beta = 1.27 1/m) gives nearly the deflection of a track softened everywhere: a support
+// change at distance x changes w(0) in proportion to the product of the two influence lines there,
+// ~e^(-2 beta x) = 3e-6 at 5 m. Measured -1.1e-6 (ballast), -4.9e-7 (formation). Bound 3e-5.
 TEST(BallastAndFormation, ASofterStretchActsLikeASofterTrackUnderTheLoad) {
   const Config base = paper_track();
   const Track intact(base);
   const double x = intact.sleeper_x(intact.middle_sleeper());
-  const double w_intact = solve_static(intact, rail_load(intact, x))(rail_over(intact, intact.middle_sleeper()));
+  const double w_intact =
+      solve_static(intact, rail_load(intact, x))(rail_over(intact, intact.middle_sleeper()));
   for (const TrackDefectType type : {TrackDefectType::Ballast, TrackDefectType::Formation}) {
     Config config = base;
     TrackDefectParams d;
@@ -204,12 +209,12 @@ TEST(BallastAndFormation, ASofterStretchActsLikeASofterTrackUnderTheLoad) {
     Config uniform = base;
     (type == TrackDefectType::Ballast ? uniform.ballast.stiffness : uniform.formation.stiffness) *= 0.5;
     const Track softer(uniform);
-    const double w = solve_static(stretch, rail_load(stretch, x))(rail_over(stretch, stretch.middle_sleeper()));
-    const double w_softer = solve_static(softer, rail_load(softer, x))(rail_over(softer, softer.middle_sleeper()));
-    std::printf("%s x 0.5 over 10 m: w %.4f mm, whole track softened %.4f mm (%.2e), intact %.4f mm\n",
-                track_defect_type_name(type), 1e3 * w, 1e3 * w_softer, w / w_softer - 1.0, 1e3 * w_intact);
+    const double w =
+        solve_static(stretch, rail_load(stretch, x))(rail_over(stretch, stretch.middle_sleeper()));
+    const double w_softer =
+        solve_static(softer, rail_load(softer, x))(rail_over(softer, softer.middle_sleeper()));
     EXPECT_GT(w, w_intact);
-    EXPECT_NEAR(w, w_softer, 5e-3 * w_softer);
+    EXPECT_NEAR(w, w_softer, 3e-5 * w_softer);
     EXPECT_EQ(stretch.prototypes().size(), intact.prototypes().size() + 1) << "one variant for the stretch";
     // The stream keeps its order and the stretch's supports use the new prototype.
     std::int64_t changed = 0;
@@ -226,9 +231,10 @@ TEST(BallastAndFormation, ASofterStretchActsLikeASofterTrackUnderTheLoad) {
 // The limit factor -> 0 is NOT a hinge: the two soft elements carry neither moment nor (by bending)
 // shear, so the rail is cut there and the joint node rests on its own support alone: over a sleeper,
 // w -> P / K_s with K_s the series stiffness of the support chain (docs/model.md, "Rail joint").
-// Measured at factor 1e-6: -1.6e-5 relative (the soft elements' residual stiffness, ~1e-6 x 12 EI /
-// L^3 (1 + Phi) against K_s, plus the rail's tiny share); bound 1e-4.
-TEST(RailJoint, FactorOneIsIntactAndASofterJointDeflectsMoreUpToAHinge) {
+// Measured at factor 1e-6: w / (P / K_s) - 1 = -2.000e-4 against the estimate -2.001e-4 from the
+// soft elements' residual shear stiffness (below); bound 5 % of the estimate (the rest of the rail,
+// taken as rigid in the estimate, gives a little).
+TEST(RailJoint, FactorOneIsIntactAndASofterJointDeflectsMoreUpToACutRail) {
   const Config base = paper_track();
   const Track intact(base);
   const std::int64_t middle = intact.middle_sleeper();
@@ -258,16 +264,18 @@ TEST(RailJoint, FactorOneIsIntactAndASofterJointDeflectsMoreUpToAHinge) {
     const Track track(config);
     ASSERT_EQ(track.defects().joints.size(), 1u);
     EXPECT_EQ(track.defects().joints[0].first, node);
-    EXPECT_EQ(track.rail_element_section(node - 1).bending_stiffness, factor * intact.rail_section().bending_stiffness);
-    EXPECT_EQ(track.rail_element_section(node).bending_stiffness, factor * intact.rail_section().bending_stiffness);
-    EXPECT_EQ(track.rail_element_section(node + 1).bending_stiffness, intact.rail_section().bending_stiffness);
+    EXPECT_EQ(track.rail_element_section(node - 1).bending_stiffness,
+              factor * intact.rail_section().bending_stiffness);
+    EXPECT_EQ(track.rail_element_section(node).bending_stiffness,
+              factor * intact.rail_section().bending_stiffness);
+    EXPECT_EQ(track.rail_element_section(node + 1).bending_stiffness,
+              intact.rail_section().bending_stiffness);
     const Eigen::VectorXd u = solve_static(track, rail_load(track, track.rail_node_x(node)));
     const double w = u(track.dofs().rail_deflection(node));
-    std::printf("rail joint EI x %.2f: w %.4f mm (intact %.4f mm)\n", factor, 1e3 * w,
-                1e3 * u_intact(intact.dofs().rail_deflection(node)));
     EXPECT_GT(w, previous) << factor;
     previous = w;
-    EXPECT_EQ(track.prototypes().size(), intact.prototypes().size() + 1) << "both joint elements share one prototype";
+    EXPECT_EQ(track.prototypes().size(), intact.prototypes().size() + 1)
+        << "both joint elements share one prototype";
     // rail_point inside a joint element uses the joint's section.
     const RailPoint p = track.rail_point(track.rail_node_x(node) - 0.1);
     EXPECT_EQ(p.weights,
@@ -282,8 +290,10 @@ TEST(RailJoint, FactorOneIsIntactAndASofterJointDeflectsMoreUpToAHinge) {
   joint.bending_factor = 1e-6;
   cut.defects = {joint};
   const Track cut_track(cut);
-  const double w_cut = solve_static(cut_track, rail_load(cut_track, cut_track.sleeper_x(middle)))(rail_over(cut_track, middle));
-  const double w_support = kLoad / series(base.pad.stiffness, base.ballast.stiffness, base.formation.stiffness);
+  const double w_cut = solve_static(
+      cut_track, rail_load(cut_track, cut_track.sleeper_x(middle)))(rail_over(cut_track, middle));
+  const double w_support =
+      kLoad / series(base.pad.stiffness, base.ballast.stiffness, base.formation.stiffness);
   // The soft elements' residual shear stiffness 12 f EI / (L^3 (1 + f Phi)) on each side, in
   // parallel with K_s (the rest of the rail is far stiffer): w / w_support - 1 = -2 (12 f EI / L^3) / K_s.
   const BeamSection& soft = cut_track.rail_element_section(cut_track.dofs().rail_node_of_sleeper(middle));
@@ -291,8 +301,6 @@ TEST(RailJoint, FactorOneIsIntactAndASofterJointDeflectsMoreUpToAHinge) {
   const double residual = 2.0 * 12.0 * soft.bending_stiffness /
                           (L * L * L * (1.0 + shear_parameter(soft, L))) /
                           series(base.pad.stiffness, base.ballast.stiffness, base.formation.stiffness);
-  std::printf("rail joint EI x 1e-6 over a sleeper: w %.5f mm, P / K_s %.5f mm (%.3e, estimate %.3e)\n", 1e3 * w_cut,
-              1e3 * w_support, w_cut / w_support - 1.0, -residual);
   EXPECT_NEAR(w_cut / w_support - 1.0, -residual, 0.05 * residual);
 }
 
@@ -408,7 +416,6 @@ TEST(HangingSleeper, CarriesNoForceUntilTheGapClosesAndTheNeighboursCarryMore) {
   const double per_newton = u_unit(link.sleeper_dof) - u_unit(link.ballast_dof);
   ASSERT_GT(per_newton, 0.0);
   const double closing_load = hang.gap / per_newton;
-  std::printf("hanging sleeper, gap 0.5 mm: closes at P = %.1f kN\n", 1e-3 * closing_load);
 
   const UnilateralSolution below = solve_with_unilateral(track, rail_load(track, x, 0.9 * closing_load));
   EXPECT_EQ(below.statics.forces(0), 0.0);
@@ -416,19 +423,23 @@ TEST(HangingSleeper, CarriesNoForceUntilTheGapClosesAndTheNeighboursCarryMore) {
   EXPECT_LT(link.opening(below.u.data()), 0.0);
   const Eigen::VectorXd u_intact_below = solve_static(intact, rail_load(intact, x, 0.9 * closing_load));
   for (const std::int64_t i : {middle - 1, middle + 1}) {
-    EXPECT_GT(track.ballast_force(i, below.u.data(), nullptr), intact.ballast_force(i, u_intact_below.data(), nullptr));
-    EXPECT_GT(track.pad_force(i, below.u.data(), nullptr), intact.pad_force(i, u_intact_below.data(), nullptr));
+    EXPECT_GT(track.ballast_force(i, below.u.data(), nullptr),
+              intact.ballast_force(i, u_intact_below.data(), nullptr));
+    EXPECT_GT(track.pad_force(i, below.u.data(), nullptr),
+              intact.pad_force(i, u_intact_below.data(), nullptr));
   }
   EXPECT_GT(below.u(rail_over(track, middle)), u_intact_below(rail_over(intact, middle)));
 
   const UnilateralSolution above = solve_with_unilateral(track, rail_load(track, x, 1.1 * closing_load));
   EXPECT_GT(above.statics.forces(0), 0.0);
   // Consistency of the closed link: f = K (z_s - z_b - gap), to round-off (1e-9 of the force).
-  EXPECT_NEAR(above.statics.forces(0), link.stiffness * link.opening(above.u.data()), 1e-9 * above.statics.forces(0));
+  EXPECT_NEAR(above.statics.forces(0), link.stiffness * link.opening(above.u.data()),
+              1e-9 * above.statics.forces(0));
   EXPECT_EQ(track.ballast_force(middle, above.u.data(), nullptr), link.force(above.u.data(), nullptr));
   // Equilibrium: the ballast forces (the hanging one's through its link) carry the load (1e-9).
   double ballast = 0.0;
-  for (std::int64_t i = 0; i < config.track.sleepers; ++i) ballast += track.ballast_force(i, above.u.data(), nullptr);
+  for (std::int64_t i = 0; i < config.track.sleepers; ++i)
+    ballast += track.ballast_force(i, above.u.data(), nullptr);
   EXPECT_NEAR(ballast, 1.1 * closing_load, 1e-9 * closing_load);
 }
 
@@ -454,8 +465,6 @@ TEST(HangingSleeper, TwoSupportsActiveSetAgainstTheEquivalentLinearTrack) {
   const UnilateralSolution s = solve_with_unilateral(track, rail_load(track, x));
   const std::vector<UnilateralSupport> links = track.unilateral_supports();
   ASSERT_EQ(links.size(), 3u);
-  std::printf("two hanging sleepers: forces %.1f, %.1f, %.1f kN in %d iterations\n", 1e-3 * s.statics.forces(0),
-              1e-3 * s.statics.forces(1), 1e-3 * s.statics.forces(2), s.statics.iterations);
   EXPECT_GT(s.statics.forces(0), 0.0);
   EXPECT_GT(s.statics.forces(1), 0.0);
   EXPECT_EQ(s.statics.forces(2), 0.0);
@@ -488,7 +497,8 @@ TEST(TrackDefectInput, EveryValueOutOfRangeNamesItsKeyAndValue) {
   };
   auto expect = [&](const std::vector<TrackDefectParams>& defects, const std::string& text) {
     const std::string message = message_of(defects);
-    EXPECT_NE(message.find(text), std::string::npos) << "expected \"" << text << "\" in \"" << message << "\"";
+    EXPECT_NE(message.find(text), std::string::npos)
+        << "expected \"" << text << "\" in \"" << message << "\"";
   };
   TrackDefectParams d = defect(TrackDefectType::Fastening, 5);
   EXPECT_EQ(message_of({d}), "");
@@ -562,7 +572,8 @@ TEST(TrackDefectInput, EveryValueOutOfRangeNamesItsKeyAndValue) {
     Track track(beam);
     ADD_FAILURE() << "a hanging beam sleeper must throw";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("defect.1.type = hanging-sleeper: not available with sleeper.model = beam"),
+    EXPECT_NE(std::string(e.what()).find(
+                  "defect.1.type = hanging-sleeper: not available with sleeper.model = beam"),
               std::string::npos)
         << e.what();
   }

@@ -3,9 +3,13 @@
 // train, and every error naming key and value.
 #include "model/wheel_defects.hpp"
 
+#include "model/contact.hpp"
+
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <numbers>
 #include <string>
@@ -210,6 +214,68 @@ TEST(WheelDefectProfile, DefectsOnChosenWheelsAtTheirPositions) {
   flat.wheels = {};
   flat.position = std::nan("");
   expect_error([&] { make_wheel_defect_profile({flat}, 8, kRadius); }, {"wheel_defect.1.position = nan"});
+}
+
+// --------------------------------------------------------------------------------------------------
+// A flat's impact grows with speed in the low-speed range: the wheel of the lumped P2 model (unsprung
+// mass 1100 kg with the static 97.85 kN, Hertz contact, track mass 245 kg on 150 MN/m and 55.4 kN s/m:
+// Network Rail's per-wheel constants) rolls over a 50 mm flat from static equilibrium, contact
+// compression delta = z_u - z_t - r_w(x - position). Below ~30 km/h the wheel drops into the flat
+// faster the faster it rolls and strikes the rail harder (the full-track check is the dynamic run's;
+// this one exercises the defect's shape and sign in the contact). RK4, dt = 1e-6 s (omega dt = 2.6e-3
+// for the 420 Hz Hertz mode).
+namespace lumped {
+
+constexpr double kUnsprung = 1100.0, kTrackMass = 245.0, kTrackStiffness = 150e6, kTrackDamping = 55.4e3;
+constexpr double kLoad = 97.85e3;
+
+/// Peak contact force (N) while the flat passes and 30 ms after.
+double peak_force(const WheelDefect& flat, double speed) {
+  const ContactLaw law(ContactModel::Hertz, zhai_hertz_coefficient(kRadius));
+  const double position = 0.05;         // m: the flat's leading edge meets the rail at x = 0.05
+  using State = std::array<double, 4>;  // z_u, v_u, z_t, v_t (down positive)
+  State y{kLoad / kTrackStiffness + law.compression(kLoad), 0.0, kLoad / kTrackStiffness, 0.0};
+  const auto force = [&](double t, const State& s) {
+    return law.force(s[0] - s[2] - flat.elevation(speed * t - position));
+  };
+  const auto rate = [&](double t, const State& s) {
+    const double f = force(t, s);
+    return State{s[1], (kLoad - f) / kUnsprung, s[3],
+                 (f - kTrackStiffness * s[2] - kTrackDamping * s[3]) / kTrackMass};
+  };
+  const double dt = 1e-6;
+  const auto steps = static_cast<std::size_t>(((position + flat.extent()) / speed + 0.03) / dt);
+  double peak = 0.0, t = 0.0;
+  for (std::size_t i = 0; i < steps; ++i) {
+    peak = std::max(peak, force(t, y));
+    const State k1 = rate(t, y);
+    State a;
+    for (int j = 0; j < 4; ++j) a[j] = y[j] + 0.5 * dt * k1[j];
+    const State k2 = rate(t + 0.5 * dt, a);
+    for (int j = 0; j < 4; ++j) a[j] = y[j] + 0.5 * dt * k2[j];
+    const State k3 = rate(t + 0.5 * dt, a);
+    for (int j = 0; j < 4; ++j) a[j] = y[j] + dt * k3[j];
+    const State k4 = rate(t + dt, a);
+    for (int j = 0; j < 4; ++j) y[j] += dt / 6 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
+    t += dt;
+  }
+  return peak;
+}
+
+}  // namespace lumped
+
+TEST(WheelFlat, ImpactGrowsWithSpeedAtLowSpeed) {
+  for (const WheelFlatShape shape : {WheelFlatShape::New, WheelFlatShape::Rounded}) {
+    const WheelDefect flat = WheelDefect::flat(shape, kRadius, 0.05);
+    double previous = lumped::kLoad;                        // the static force: any flat must exceed it
+    for (const double speed : {1.0, 2.0, 4.0, 6.0, 8.0}) {  // m/s: 3.6 .. 28.8 km/h
+      const double peak = lumped::peak_force(flat, speed);
+      std::printf("[ info ] %s flat 50 mm, %4.1f km/h: peak %.1f kN\n",
+                  shape == WheelFlatShape::New ? "new" : "rounded", 3.6 * speed, peak / 1e3);
+      EXPECT_GT(peak, previous) << speed;
+      previous = peak;
+    }
+  }
 }
 
 }  // namespace

@@ -366,5 +366,48 @@ TEST(DynamicContact, LossAndRecoveryOverADeepDip) {
             << zero_steps * config.time.step * 1e3 << " ms), peak force " << max_force / p << " x static\n";
 }
 
+// The recorded state satisfies the contact law at every step: for each wheel the compression
+// delta = z_wheel - z_rail(x) - r(x), formed from the recorded wheelset displacement, rail deflection
+// at the contact point and the profile, is the law's compression for the recorded force when in
+// contact, and <= 0 when the force is zero. Tolerance: the Newton target (1e-13 of the compressions
+// ~1e-4 m) plus the round-off of forming delta from displacements of ~1e-3 m: 1e-15 m; bound
+// 1e-12 m, far below the 1e-5 m scale of compression changes.
+TEST(DynamicContact, RecordedStateSatisfiesTheContactLaw) {
+  model::Config config = testing::compact_config(40);
+  const model::TrainModel train = model::make_train(config.vehicle);
+  model::IrregularityParams dip;
+  dip.name = "irregularity.1";
+  dip.type = "cosine-dip";
+  dip.start = model::train_motion(config, train.wheels).leading_start + 0.5;
+  dip.length = 0.4;
+  dip.depth = 3e-3;
+  config.irregularities.push_back(dip);
+  config.time.duration = 0.04;
+  const model::Track track(config);
+  const model::ContactLaw law = model::make_contact_law(config.contact);
+  const model::IrregularityProfile profile = model::make_irregularity_profile(config.irregularities);
+  BandSolver band;
+  RecordingSink sink;
+  run_dynamic_analysis(config, track, band, sink);
+  int in_contact = 0, lifted = 0;
+  for (const auto& s : sink.steps) {
+    ASSERT_EQ(s.rail_deflection_at_wheel.size(), 4u);
+    for (std::size_t j = 0; j < 4; ++j) {
+      const double delta =
+          s.vehicle_displacement[static_cast<std::size_t>(train.wheel_dof(static_cast<int>(j)))] -
+          s.rail_deflection_at_wheel[j] - profile.elevation(s.wheel_position[j]);
+      if (s.contact_force[j] > 0.0) {
+        EXPECT_NEAR(delta, law.compression(s.contact_force[j]), 1e-12) << "step " << s.step << " wheel " << j;
+        ++in_contact;
+      } else {
+        EXPECT_LE(delta, 1e-12) << "step " << s.step << " wheel " << j;
+        ++lifted;
+      }
+    }
+  }
+  EXPECT_GT(lifted, 0);
+  EXPECT_GT(in_contact, 0);
+}
+
 }  // namespace
 }  // namespace dati::solver

@@ -21,8 +21,8 @@ namespace dati::solver::testing {
 struct RecordedStep {
   std::int64_t step = 0;
   double time = 0.0;
-  std::vector<double> wheel_position, contact_force, vehicle_displacement, vehicle_velocity,
-      vehicle_acceleration;
+  std::vector<double> wheel_position, contact_force, rail_deflection_at_wheel, vehicle_displacement,
+      vehicle_velocity, vehicle_acceleration;
   ProbeValue probe[kProbeCount];
   double pad_force = 0.0, ballast_force = 0.0;
 };
@@ -40,6 +40,7 @@ class RecordingSink : public ResultSink {
     s.time = r.time;
     s.wheel_position.assign(r.wheel_position.begin(), r.wheel_position.end());
     s.contact_force.assign(r.contact_force.begin(), r.contact_force.end());
+    s.rail_deflection_at_wheel.assign(r.rail_deflection_at_wheel.begin(), r.rail_deflection_at_wheel.end());
     s.vehicle_displacement.assign(r.vehicle_displacement.begin(), r.vehicle_displacement.end());
     s.vehicle_velocity.assign(r.vehicle_velocity.begin(), r.vehicle_velocity.end());
     s.vehicle_acceleration.assign(r.vehicle_acceleration.begin(), r.vehicle_acceleration.end());
