@@ -206,6 +206,13 @@ int execute_run(const model::Config& config, const InputSource& input,
   }
   check_output_directory(config.output.file, "output.file");
   if (!config.output.summary.empty()) check_output_directory(config.output.summary, "output.summary");
+  if (config.solver.type == model::SolverType::Frontal && config.solver.memory_budget > 0 &&
+      !config.solver.scratch_dir.empty()) {
+    std::error_code error;
+    if (!std::filesystem::is_directory(config.solver.scratch_dir, error)) {
+      throw IoError("solver.scratch_dir = " + config.solver.scratch_dir + ": not a directory");
+    }
+  }
 
   ResultProvenance provenance{input.name, input.text, format_config(config), quoted_command_line(arguments)};
   Hdf5ResultWriter writer(config.output.file, provenance);
@@ -224,7 +231,11 @@ int execute_run(const model::Config& config, const InputSource& input,
     writer.close();
   } catch (const std::exception& e) {
     writer.fail(e.what());
-    writer.close();
+    try {
+      writer.close();
+    } catch (const std::exception&) {
+      // The original failure is the one to report.
+    }
     if (!config.output.summary.empty()) {
       report.layout = sink.layout();
       report.summary.steps = sink.steps();

@@ -69,7 +69,9 @@ Handle create_filtered_plist(int rank, const hsize_t* chunk) {
   Handle plist(H5Pcreate(H5P_DATASET_CREATE), "create a dataset property list");
   check(H5Pset_chunk(plist.get(), rank, chunk), "set the chunk size");
   check(H5Pset_shuffle(plist.get()), "set the shuffle filter");
-  check(H5Pset_deflate(plist.get(), 0), "set the deflate filter");
+  // Level 1: on dati's time series level 4 saves about 1 % more space for ~20 % more time, and
+  // deflate is most of the cost of writing (measured: docs/results-format.md).
+  check(H5Pset_deflate(plist.get(), 1), "set the deflate filter");
   check(H5Pset_fletcher32(plist.get()), "set the fletcher32 checksum");
   return plist;
 }

@@ -100,8 +100,12 @@ class Track {
   /// above it (last seen in the bay's first rail element), and, with ballast shear, z_b closes in the
   /// link to the next ballast mass, after the bay's rail nodes (and, with free ends, the end rail
   /// nodes' rotations, which have no end element). The front (DOFs seen and not yet
-  /// closed) is 4 DOFs wide, 5 with ballast shear, whatever the track length. The view lives on the
-  /// stack and is valid during the call only; nothing is allocated.
+  /// closed) is 4 DOFs wide, 5 with ballast shear, whatever the track length. Beam sleeper: within a
+  /// support the order of first and last appearances follows the sleeper elements, not the DOF
+  /// numbers (z_b appears with the first sleeper element), and the front is 7 (n = 3) or 8 (n >= 4,
+  /// when the rail seat is not a node of the first element) DOFs, one more with ballast shear
+  /// (docs/model.md). The view lives on the stack and is valid during the call only; nothing is
+  /// allocated.
   void for_each_element(const std::function<void(const ElementView&)>& visit) const;
   std::int64_t element_count() const;
 

@@ -108,7 +108,8 @@ bool advance_kernel(const AdvanceArguments& p) {
   // Row i of M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a) into the next right-hand side; reads
   // the predictors of rows i .. i + bandwidth from the ring.
   const auto product = [&](std::size_t i) {
-    const auto begin = static_cast<std::size_t>(p.row_start[i]), end = static_cast<std::size_t>(p.row_start[i + 1]);
+    const auto begin = static_cast<std::size_t>(p.row_start[i]),
+               end = static_cast<std::size_t>(p.row_start[i + 1]);
     const double mass_i = mass_ring[i & ring_mask];
     const double damping_i = damping_ring[i & ring_mask];
     double sum = p.values[2 * begin] * mass_i + p.values[2 * begin + 1] * damping_i;
@@ -161,10 +162,18 @@ bool TrackStepper::advance(const double* column_loads) {
   p.damping_ring = damping_ring_.data();
   bool finite = false;
   switch (columns_) {  // a train of up to two half cars, or moving forces, unrolled
-    case 0: finite = advance_kernel<0>(p); break;
-    case 4: finite = advance_kernel<4>(p); break;
-    case 8: finite = advance_kernel<8>(p); break;
-    default: finite = advance_kernel<-1>(p); break;
+    case 0:
+      finite = advance_kernel<0>(p);
+      break;
+    case 4:
+      finite = advance_kernel<4>(p);
+      break;
+    case 8:
+      finite = advance_kernel<8>(p);
+      break;
+    default:
+      finite = advance_kernel<-1>(p);
+      break;
   }
   current_ = 1 - current_;
   // An overflow of v alone (finite a, infinite v) is not flagged here but shows in the next step's a.

@@ -41,11 +41,12 @@ solver::RunLayout dynamic_layout(std::int64_t steps) {
 
 /// A synthetic step whose every value is a known function of (step, index).
 struct SyntheticStep {
-  std::vector<double> position, force, displacement, velocity, acceleration;
+  std::vector<double> position, force, under_wheel, displacement, velocity, acceleration;
   solver::StepRecord record;
   explicit SyntheticStep(std::int64_t step)
       : position(kWheels),
         force(kWheels),
+        under_wheel(kWheels),
         displacement(kVehicleDofs),
         velocity(kVehicleDofs),
         acceleration(kVehicleDofs) {
@@ -53,6 +54,7 @@ struct SyntheticStep {
     for (int w = 0; w < kWheels; ++w) {
       position[w] = 20.0 + 0.0044 * s - 2.5 * w;
       force[w] = 1e5 + s + w;
+      under_wheel[w] = 1e-3 + 1e-9 * s + 1e-4 * w;
     }
     for (int k = 0; k < kVehicleDofs; ++k) {
       displacement[k] = 1e-6 * s + k;
@@ -63,6 +65,7 @@ struct SyntheticStep {
     record.time = 1e-4 * s;
     record.wheel_position = position;
     record.contact_force = force;
+    record.rail_deflection_at_wheel = under_wheel;
     record.vehicle_displacement = displacement;
     record.vehicle_velocity = velocity;
     record.vehicle_acceleration = acceleration;
@@ -152,6 +155,7 @@ TEST(IoHdf5, DynamicRunLayoutValuesAndStatus) {
   };
   const std::vector<Expected> observables = {{"wheel_position", kWheels, "m"},
                                              {"contact_force", kWheels, "N"},
+                                             {"rail_deflection_at_wheel", kWheels, "m"},
                                              {"vehicle_displacement", kVehicleDofs, "m | rad"},
                                              {"vehicle_velocity", kVehicleDofs, "m/s | rad/s"},
                                              {"vehicle_acceleration", kVehicleDofs, "m/s^2 | rad/s^2"},

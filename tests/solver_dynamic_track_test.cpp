@@ -170,13 +170,13 @@ TEST(MovingLoad, WinklerSteadyStateAmplification) {
   }
 }
 
-/// Peak-to-peak (N), the frequency of the spectrum's peak (Hz, 1 Hz grid, Hann window) and the
-/// amplitude at a given frequency relative to the peak, of one wheel's force over steps [first, end).
+/// One wheel's force over a window: samples (N) every dt (s), their mean, peak-to-peak (N), and the
+/// Hann-windowed DFT amplitude at any frequency; the spectrum's peak on a 1 Hz grid, 5-1000 Hz.
 struct ForceSignal {
-  double peak_to_peak = 0.0, peak_frequency = 0.0, peak_amplitude = 0.0;
-  double amplitude(double frequency) const { return amplitude_at(frequency) / peak_amplitude; }
   std::vector<double> samples;
-  double dt = 0.0, mean = 0.0;
+  double dt = 0.0, mean = 0.0, peak_to_peak = 0.0;
+  double peak_frequency = 0.0, peak_amplitude = 0.0;
+
   double amplitude_at(double frequency) const {
     std::complex<double> sum = 0.0;
     const auto n = samples.size();
@@ -189,6 +189,8 @@ struct ForceSignal {
     }
     return std::abs(sum);
   }
+  /// Amplitude at `frequency` relative to the peak's.
+  double amplitude(double frequency) const { return amplitude_at(frequency) / peak_amplitude; }
 };
 
 ForceSignal wheel_force_signal(const RecordingSink& sink, std::size_t first, double dt) {
