@@ -102,9 +102,9 @@ class Track {
   /// nodes' rotations, which have no end element). The front (DOFs seen and not yet
   /// closed) is 4 DOFs wide, 5 with ballast shear, whatever the track length. Beam sleeper: within a
   /// support the order of first and last appearances follows the sleeper elements, not the DOF
-  /// numbers (z_b appears with the first sleeper element), and the front is 7 (n = 3) or 8 (n >= 4,
-  /// when the rail seat is not a node of the first element) DOFs, one more with ballast shear
-  /// (docs/model.md). The view lives on the stack and is valid during the call only; nothing is
+  /// numbers (z_b appears with the first sleeper element), and the front is 7 DOFs when the rail seat
+  /// is a node of the first sleeper element (the default n = 3), else 8, one more with ballast
+  /// shear (docs/model.md). The view lives on the stack and is valid during the call only; nothing is
   /// allocated.
   void for_each_element(const std::function<void(const ElementView&)>& visit) const;
   std::int64_t element_count() const;

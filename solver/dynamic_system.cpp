@@ -24,8 +24,7 @@ TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, cons
   u_.assign(n, 0.0);
   v_.assign(n, 0.0);
   a_.assign(n, 0.0);
-  rhs_[0] = RhsMatrix::Zero(n_, 1 + columns_);
-  rhs_[1] = RhsMatrix::Zero(n_, 1 + columns_);
+  rhs_ = RhsMatrix::Zero(n_, 1 + columns_);
   std::size_t ring = 1;
   while (ring < static_cast<std::size_t>(operators_.bandwidth()) + 1) ring *= 2;
   ring_mask_ = ring - 1;
@@ -40,11 +39,11 @@ void TrackStepper::prepare() {
   const double coefficients[6] = {newmark_.a0(), newmark_.a2(), newmark_.a3(),
                                   newmark_.a1(), newmark_.a4(), newmark_.a5()};
   const auto stride = static_cast<std::size_t>(1 + columns_);
-  operators_.multiply_combination(state, 3, coefficients, rhs_[current_].data(), stride, stride);
+  operators_.multiply_combination(state, 3, coefficients, rhs_.data(), stride, stride);
 }
 
 void TrackStepper::solve() {
-  solver_.solve(rhs_[current_]);
+  solver_.solve(rhs_);
 }
 
 namespace {
@@ -53,8 +52,11 @@ namespace {
 struct AdvanceArguments {
   std::size_t n, columns, bandwidth, ring_mask;
   double a0, a1, a2, a3, a4, a5, a6, a7;
-  const double* solved;  ///< n x (1 + columns), row-major: u_free | G_1 .. G_columns
-  double* next;          ///< the next right-hand side, same shape
+  // The solution, n x (1 + columns) row-major (u_free | G_1 .. G_columns), and the next right-hand
+  // side, same shape: they may be the same buffer. Row r is read by update(r) before update(r)
+  // zeroes it, and product(i) writes rows i .. i + bandwidth only after update(i + bandwidth).
+  const double* solved;
+  double* next;
   const double* column_loads;
   double *u, *v, *a;
   const std::int64_t* row_start;
@@ -149,8 +151,8 @@ bool TrackStepper::advance(const double* column_loads) {
   p.a5 = newmark_.a5();
   p.a6 = newmark_.a6();
   p.a7 = newmark_.a7();
-  p.solved = rhs_[current_].data();
-  p.next = rhs_[1 - current_].data();
+  p.solved = rhs_.data();
+  p.next = rhs_.data();  // in place: see AdvanceArguments
   p.column_loads = column_loads;
   p.u = u_.data();
   p.v = v_.data();
@@ -175,7 +177,6 @@ bool TrackStepper::advance(const double* column_loads) {
       finite = advance_kernel<-1>(p);
       break;
   }
-  current_ = 1 - current_;
   // An overflow of v alone (finite a, infinite v) is not flagged here but shows in the next step's a.
   return finite;
 }

@@ -1,13 +1,16 @@
 #pragma once
 // The two linear halves of a coupled train-track Newmark step, each with a constant effective
 // stiffness factorized once. A step of the coupled system is
-//   1. prepare(): each half's free response right-hand side from the Newmark predictors;
+//   1. each half's free-response right-hand side from the Newmark predictors (the track's is built
+//      by the previous step's advance(), or by prepare() before the first step; the vehicles'
+//      by VehicleStepper::prepare());
 //   2. the track solves [free | unit load at each contact point] in ONE multi-column solve, the
 //      vehicles apply their precomputed inverse (10 x 10 per car);
 //   3. the contact forces f come from the non-linear contact equations on those responses
 //      (solver/contact_solver.hpp);
 //   4. advance(f): superpose u = u_free + sum_j G_j f_j (track), q = q_free - sum_j H_j f_j
-//      (vehicles: the contact force pushes the wheel up), then the Newmark update of v and a.
+//      (vehicles: the contact force pushes the wheel up), then the Newmark update of v and a (and,
+//      for the track, the next step's right-hand side in the same pass).
 // Since both halves are linear, this equals the fully coupled implicit Newmark step with the exact
 // contact law. State vectors are owned here; nothing is allocated after construction.
 
@@ -31,8 +34,8 @@ namespace dati::solver {
 ///
 /// Use: set the state (zero by default), prepare(); then per step: add the step's loads to rhs(),
 /// solve(), advance(loads). advance() makes ONE pass over the DOFs that both updates the state and
-/// builds the next step's right-hand side (a second, alternating buffer), so a step touches the
-/// state and the right-hand side once outside the solve. After changing the state through the
+/// builds the next step's right-hand side in place of the solution it has consumed, so a step
+/// touches the state and the right-hand side once outside the solve. After changing the state through the
 /// writable spans, call prepare() again.
 class TrackStepper {
  public:
@@ -58,8 +61,8 @@ class TrackStepper {
   /// loads at t_{n+1} are then added by the caller (column 0 for known loads, columns 1.. for unit
   /// loads).
   void prepare();
-  RhsMatrix& rhs() { return rhs_[current_]; }
-  const RhsMatrix& rhs() const { return rhs_[current_]; }
+  RhsMatrix& rhs() { return rhs_; }
+  const RhsMatrix& rhs() const { return rhs_; }
   /// One solve() for all columns; afterwards column 0 is u_free and column 1 + j is G_j.
   void solve();
   /// u_{n+1} = column 0 + sum_j column (1 + j) * column_loads[j] (load_columns values; may be null
@@ -78,8 +81,7 @@ class TrackStepper {
   int columns_;
   SymmetricSparse operators_;
   std::vector<double> u_, v_, a_;
-  RhsMatrix rhs_[2];  ///< this step's right-hand side / solution, and the next step's
-  int current_ = 0;
+  RhsMatrix rhs_;  ///< this step's right-hand side, then its solution, then the next right-hand side
   std::vector<double> mass_ring_, damping_ring_;  ///< predictors of the last rows advanced
   std::size_t ring_mask_ = 0;
 };

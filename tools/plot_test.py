@@ -21,8 +21,13 @@ import sys
 import tempfile
 import traceback
 
-import h5py
-import numpy as np
+try:
+    import h5py
+    import numpy as np
+except ImportError as missing:
+    sys.stderr.write("plot_test: %s (%s): run it with /usr/bin/python3 (Debian's python3-h5py)\n"
+                     % (missing, sys.executable))
+    sys.exit(2)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PLOT = os.path.join(HERE, "plot")
@@ -33,9 +38,11 @@ STATIC_FIGURES = ["static_deflection"]
 
 # A figure is 9 in wide (tools/plot); a PNG of dpi D is 9 D pixels wide, exactly.
 FIGURE_WIDTH_IN = 9.0
-# "Non-trivial": an empty 900 x 460 axes frame with labels is ~12 kB as a palette PNG, a figure
-# with its curves 25-100 kB; 15 kB separates the two with margin on both sides.
-MIN_PNG_BYTES = 15000
+# "Non-trivial": measured at dpi 100, an empty frame with title and labels is 11.6 kB (one panel)
+# and 15.7 kB (two panels) as tools/plot's palette PNG; the figures with their curves are 20-110 kB.
+# A floor of 1.3 x the empty frame fails an empty figure and passes every real one.
+MIN_PNG_BYTES = {1: 15000, 2: 20000}  # by number of panels
+TWO_PANELS = ("wheel_rail_force", "rail_acceleration_velocity")
 # docs/images must stay small (brief: <= 150 kB each at dpi ~100).
 MAX_PNG_BYTES = 150000
 
@@ -226,7 +233,8 @@ def check_pngs(directory, names, dpi=100, max_bytes=None):
         assert width == round(FIGURE_WIDTH_IN * dpi), "%s: %d px wide at dpi %d" % (name, width, dpi)
         assert height >= 0.4 * width, "%s: %d x %d px" % (name, width, height)
         size = os.path.getsize(path)
-        assert size >= MIN_PNG_BYTES * (dpi / 100.0) ** 2, "%s: only %d bytes" % (name, size)
+        floor = MIN_PNG_BYTES[2 if name[:-4] in TWO_PANELS else 1] * (dpi / 100.0) ** 2
+        assert size >= floor, "%s: only %d bytes (floor %d)" % (name, size, floor)
         if max_bytes is not None:
             assert size <= max_bytes, "%s: %d bytes > %d" % (name, size, max_bytes)
 
@@ -351,6 +359,13 @@ class Tests:
         path = os.path.join(self.work, "mm.h5")
         write_synthetic(path, unit_override=("observables/sleeper_displacement/value", "mm"))
         check_error(run_plot(path, "-o", self.out("e6")), "sleeper_displacement", "'mm'")
+
+    def test_error_truncated_file(self):
+        # What a kill during a write can leave: the HDF5 signature, then nothing usable.
+        path = os.path.join(self.work, "truncated.h5")
+        with open(self.dynamic, "rb") as source, open(path, "wb") as target:
+            target.write(source.read(os.path.getsize(self.dynamic) // 3))
+        check_error(run_plot(path, "-o", self.out("e9")), path)
 
     def test_error_bad_options(self):
         out = self.out("e7")
