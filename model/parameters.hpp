@@ -103,37 +103,37 @@ struct VehicleParams {
   int count = 1;                      ///< vehicles in the train
   double length = 26.4;               ///< m between the centres of consecutive vehicles
   // Whole-vehicle values; model/ halves them for the single-rail model.
-  double carbody_mass = 49500.0;           ///< kg
-  double carbody_pitch_inertia = 1.7e6;    ///< kg m^2
-  double bogie_mass = 10750.0;             ///< kg
-  double bogie_pitch_inertia = 9.6e3;      ///< kg m^2
-  double wheelset_mass = 2200.0;           ///< kg
-  double primary_stiffness = 4.36e6;       ///< N/m per wheelset
-  double primary_damping = 220e3;          ///< N s/m per wheelset
-  double secondary_stiffness = 1.72e6;     ///< N/m per bogie
-  double secondary_damping = 300e3;        ///< N s/m per bogie
-  double bogie_spacing = 19.0;             ///< m between bogie centres
-  double wheelbase = 2.5;                  ///< m between the axles of one bogie
-  double speed = 44.444;                   ///< m/s
-  std::optional<double> start_position;    ///< m, x of the leading wheel at t = 0; empty = auto
+  double carbody_mass = 49500.0;         ///< kg
+  double carbody_pitch_inertia = 1.7e6;  ///< kg m^2
+  double bogie_mass = 10750.0;           ///< kg
+  double bogie_pitch_inertia = 9.6e3;    ///< kg m^2
+  double wheelset_mass = 2200.0;         ///< kg
+  double primary_stiffness = 4.36e6;     ///< N/m per wheelset
+  double primary_damping = 220e3;        ///< N s/m per wheelset
+  double secondary_stiffness = 1.72e6;   ///< N/m per bogie
+  double secondary_damping = 300e3;      ///< N s/m per bogie
+  double bogie_spacing = 19.0;           ///< m between bogie centres
+  double wheelbase = 2.5;                ///< m between the axles of one bogie
+  double speed = 44.444;                 ///< m/s
+  std::optional<double> start_position;  ///< m, x of the leading wheel at t = 0; empty = auto
 };
 
 enum class ContactModel { Hertz, Linear };
 struct ContactParams {
   ContactModel model = ContactModel::Hertz;
-  double hertz_coefficient = 0.0;  ///< N/m^1.5; 0 = derive from wheel_radius (Zhai)
-  double wheel_radius = 0.46;      ///< m
-  double linear_stiffness = 2.4e8; ///< N/m
+  double hertz_coefficient = 0.0;   ///< N/m^1.5; 0 = derive from wheel_radius (Zhai)
+  double wheel_radius = 0.46;       ///< m
+  double linear_stiffness = 2.4e8;  ///< N/m
 };
 
 /// One [irregularity.N] section. `type` selects the shape; each shape reads the fields it needs and
 /// the others keep their defaults. r > 0 lowers the rail surface.
 struct IrregularityParams {
-  std::string name;           ///< the section name, e.g. "irregularity.1", for error messages
+  std::string name;  ///< the section name, e.g. "irregularity.1", for error messages
   std::string type = "v-shape";
-  double start = 14.0;        ///< m
-  double length = 0.6;        ///< m
-  double depth = 2e-3;        ///< m
+  double start = 14.0;  ///< m
+  double length = 0.6;  ///< m
+  double depth = 2e-3;  ///< m
 };
 
 /// One [defect.N] section: a track defect at one sleeper (`sleeper`) or at every sleeper with
@@ -154,9 +154,25 @@ struct TrackDefectParams {
   double gap = 0.0;             ///< hanging-sleeper: m, >= 0; the ballast link acts once z_s - z_b >= gap
 };
 
+/// One [wheel_defect.N] section: a defect of the wheel's running surface, repeating every
+/// revolution. `type` selects the defect; each type reads the fields it needs.
+struct WheelDefectParams {
+  std::string name = "wheel_defect.1";  ///< the section name, for error messages
+  std::string type = "flat";            ///< flat | out-of-round
+  std::string shape = "new";            ///< flat: new (chord) | rounded (haversine)
+  double length = 0.05;                 ///< m, flat length (the chord), 0 < length < 2 R
+  std::optional<double> depth;          ///< m, rounded flats only; empty = R - sqrt(R^2 - length^2/4)
+  std::optional<double> wheel_radius;   ///< m; empty = [contact] wheel_radius
+  int order = 1;                        ///< out-of-round: harmonic order n (waves per revolution), >= 1
+  double amplitude = 0.1e-3;            ///< m, out-of-round amplitude, >= 0
+  double phase = 0.0;                   ///< rad, out-of-round phase
+  double position = 0.0;                ///< m, x where the defect's origin is under the wheel (above)
+  std::vector<int> wheels;              ///< wheel numbers from 1, train order (leading first); empty = all
+};
+
 struct TimeParams {
-  double step = 1e-4;      ///< s
-  double duration = 0.0;   ///< s; 0 = until the last wheel is two spacings past the middle sleeper
+  double step = 1e-4;     ///< s
+  double duration = 0.0;  ///< s; 0 = until the last wheel is two spacings past the middle sleeper
   double newmark_beta = 0.25;
   double newmark_gamma = 0.5;
 };
@@ -164,14 +180,15 @@ struct TimeParams {
 enum class SolverType { Frontal, Band, Cholmod };
 struct SolverParams {
   SolverType type = SolverType::Frontal;
-  std::string scratch_dir;            ///< empty = system temp dir
-  std::uint64_t memory_budget = 0;    ///< bytes; 0 = keep the factor in memory
-  double window_tolerance = 1e-12;    ///< active-window time steps; 0 = full solve every step
+  std::string scratch_dir;          ///< empty = system temp dir
+  std::uint64_t memory_budget = 0;  ///< bytes; 0 = keep the factor in memory
+  double window_tolerance = 1e-12;  ///< active-window time steps; 0 = full solve every step
 };
 
 struct OutputParams {
   std::string file = "dati.h5";
-  std::string summary;  ///< optional JSON summary path
+  std::string summary;                 ///< optional JSON summary path
+  std::int64_t snapshot_interval = 0;  ///< steps between whole-track snapshots; 0 = none
 };
 
 /// Everything a run needs, as parsed and validated by io/.
@@ -186,6 +203,7 @@ struct Config {
   VehicleParams vehicle;
   ContactParams contact;
   std::vector<IrregularityParams> irregularities;
+  std::vector<WheelDefectParams> wheel_defects;
   std::vector<TrackDefectParams> defects;  ///< [defect.N] sections; none by default
   TimeParams time;
   SolverParams solver;

@@ -21,24 +21,9 @@
 #include <string>
 #include <vector>
 
-namespace dati::model {
+#include "model/parameters.hpp"
 
-/// One [wheel_defect.N] section. TO MOVE to model/parameters.hpp at integration (model::Config gets
-/// `std::vector<WheelDefectParams> wheel_defects`); kept here until then so that this file builds alone.
-/// `type` selects the defect; each type reads the fields it needs, the others keep their defaults.
-struct WheelDefectParams {
-  std::string name = "wheel_defect.1";  ///< the section name, for error messages
-  std::string type = "flat";            ///< flat | out-of-round
-  std::string shape = "new";            ///< flat: new (chord) | rounded (haversine)
-  double length = 0.05;                 ///< m, flat length (the chord), 0 < length < 2 R
-  std::optional<double> depth;          ///< m, rounded flats only; empty = R - sqrt(R^2 - length^2/4)
-  std::optional<double> wheel_radius;   ///< m; empty = [contact] wheel_radius
-  int order = 1;                        ///< out-of-round: harmonic order n (waves per revolution), >= 1
-  double amplitude = 0.1e-3;            ///< m, out-of-round amplitude, >= 0
-  double phase = 0.0;                   ///< rad, out-of-round phase
-  double position = 0.0;                ///< m, x where the defect's origin is under the wheel (above)
-  std::vector<int> wheels;              ///< wheel numbers from 1, train order (leading first); empty = all
-};
+namespace dati::model {
 
 enum class WheelFlatShape { New, Rounded };
 /// "new", "rounded".

@@ -97,6 +97,9 @@ class ResultSink {
   virtual void static_field(const TrackField& field) = 0;
   /// Dynamic analysis: called once per step, in order.
   virtual void step(const StepRecord& record) = 0;
+  /// Dynamic analysis: the deflected track every [output] snapshot_interval steps (and at step 0);
+  /// never called when the interval is 0. The default ignores snapshots.
+  virtual void snapshot(std::int64_t /*step*/, double /*time*/, const TrackField& /*field*/) {}
   virtual void envelopes(const Envelopes& envelopes) = 0;
   virtual void end(const RunSummary& summary) = 0;
 };
