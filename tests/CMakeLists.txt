@@ -17,3 +17,9 @@ foreach(source ${DATI_TEST_SOURCES})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${environment}")
 endforeach()
+
+# tools/plot: draws the paper's figures from synthetic and real result files (Debian's python3-h5py).
+if(EXISTS /usr/bin/python3)
+  add_test(NAME tools_plot COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/plot_test.py)
+  set_tests_properties(tools_plot PROPERTIES TIMEOUT 300 ENVIRONMENT "DATI_EXE=$<TARGET_FILE:dati>;OPENBLAS_NUM_THREADS=1")
+endif()
