@@ -44,6 +44,14 @@ double process_cpu_seconds() {
   return static_cast<double>(time.tv_sec) + 1e-9 * static_cast<double>(time.tv_nsec);
 }
 
+/// CPU time of the calling thread alone, s: next to the process's CPU time it separates the
+/// solver's own work from the scratch store's I/O thread.
+double thread_cpu_seconds() {
+  timespec time{};
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &time);
+  return static_cast<double>(time.tv_sec) + 1e-9 * static_cast<double>(time.tv_nsec);
+}
+
 /// System (kernel) CPU time of the process, s (getrusage, microsecond resolution): page faults on
 /// fresh memory and I/O system calls land here.
 double process_system_seconds() {
@@ -56,25 +64,30 @@ double process_system_seconds() {
 struct Best {
   double wall = std::numeric_limits<double>::infinity();
   double cpu = 0.0;
+  double thread_cpu = 0.0;  ///< the calling thread's CPU time of the best run
   double system = 0.0;
   double first = std::nan("");  ///< wall time of the first measurement (fresh memory, cold caches)
   Clock::time_point wall_start;
   double cpu_start = 0.0;
+  double thread_cpu_start = 0.0;
   double system_start = 0.0;
   void start() {
     system_start = process_system_seconds();
     cpu_start = process_cpu_seconds();
+    thread_cpu_start = thread_cpu_seconds();
     wall_start = Clock::now();
   }
   /// Ends a measurement; returns its wall time.
   double stop() {
     const double elapsed = seconds_since(wall_start);
     const double cpu_elapsed = process_cpu_seconds() - cpu_start;
+    const double thread_elapsed = thread_cpu_seconds() - thread_cpu_start;
     const double system_elapsed = process_system_seconds() - system_start;
     if (std::isnan(first)) first = elapsed;
     if (elapsed < wall) {
       wall = elapsed;
       cpu = cpu_elapsed;
+      thread_cpu = thread_elapsed;
       system = system_elapsed;
     }
     return elapsed;
@@ -358,6 +371,7 @@ int solver_configuration(const ChildOptions& options, const solver::TrackMatrixS
   }
   put("solve_s", solve.wall);
   put("solve_cpu_s", solve.cpu);
+  put("solve_thread_cpu_s", solve.thread_cpu);
   put("solve_sys_s", solve.system);
   put("scratch_read_per_solve_bytes", read_per_solve);
 

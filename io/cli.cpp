@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -11,17 +13,26 @@
 
 #include <boost/program_options.hpp>
 
+#include "io/compare.hpp"
 #include "io/config.hpp"
 #include "io/default_input.hpp"
 #include "io/errors.hpp"
 #include "io/hdf5_file.hpp"
+#include "io/progress.hpp"
+#include "io/report.hpp"
 #include "io/result_writer.hpp"
+#include "io/signals.hpp"
 #include "io/summary.hpp"
 #include "io/version.hpp"
+#include "io/xdmf.hpp"
 #include "model/track.hpp"
+#include "model/train.hpp"
+#include "model/vehicle.hpp"
 #include "scratch/record_store.hpp"
 #include "solver/analysis.hpp"
+#include "solver/frontal_solver.hpp"
 #include "solver/linear_solver.hpp"
+#include "solver/track_matrix.hpp"
 
 namespace dati::io {
 namespace {
@@ -29,7 +40,8 @@ namespace {
 namespace po = boost::program_options;
 
 constexpr const char* kUsage =
-    "usage: dati run [FILE.ini] [--section.key=value ...] [--print-config] [--quiet]\n"
+    "usage: dati run [FILE.ini] [--section.key=value ...] [--print-config] [--dry-run] [--quiet]\n"
+    "       dati report FILE.h5 | dati info FILE.h5 | dati compare A.h5 B.h5 [--rtol R] [--atol A]\n"
     "       dati --help | dati run --help | dati --version | dati --help-markdown\n";
 
 std::string version_text() {
@@ -42,11 +54,16 @@ std::string general_help() {
          "\nCommands:\n"
          "  run        run the analysis of FILE.ini, or of the embedded default input (the paper's case:\n"
          "             ICE2 on UIC60 at 160 km/h, examples/paper-ice2.ini) when FILE is omitted\n"
+         "  report     print the maxima table of a result file, as at the end of its run\n"
+         "  info       print the metadata of a result file: status, dates, version, solver, sizes\n"
+         "  compare    compare two result files dataset by dataset; exit 1 if they differ beyond\n"
+         "             |a - b| <= atol + rtol max(|a|, |b|) (default 0, 0: identical)\n"
          "\nOptions:\n"
          "  --help           this text; `dati run --help` lists every input key\n"
          "  --version        dati's version and git commit\n"
          "  --help-markdown  the input reference as Markdown (docs/input.md)\n"
-         "\nExit status: 0 success, 2 input error, 3 numerical failure, 4 I/O failure, 130 interrupted.\n";
+         "\nExit status: 0 success, 1 compare: the files differ, 2 input error, 3 numerical failure,\n"
+         "4 I/O failure, 130 interrupted (SIGINT/SIGTERM; a second signal stops at once).\n";
 }
 
 std::string run_help() {
@@ -56,7 +73,9 @@ std::string run_help() {
          "command line as --section.key=value; the command line overrides the file.\n"
          "\nOptions:\n"
          "  --print-config   print the effective configuration as a loadable INI and exit without running\n"
-         "  --quiet          do not print the maxima table\n"
+         "  --dry-run        validate, print DOFs, steps, predicted factor, scratch and output bytes; write "
+         "nothing\n"
+         "  --quiet          print neither progress (stderr) nor the maxima table\n"
          "  --help           this text\n"
          "\nInput keys (--section.key=default [unit]):\n" +
          format_keys_help();
@@ -68,6 +87,7 @@ struct RunArguments {
   std::vector<Assignment> keys;  ///< from --section.key=value, origin "command line"
   bool help = false;
   bool print_config = false;
+  bool dry_run = false;
   bool quiet = false;
 };
 
@@ -84,7 +104,8 @@ std::vector<std::string> numbered_sections_in(const std::vector<std::string>& ar
 RunArguments parse_run_arguments(const std::vector<std::string>& arguments) {
   po::options_description flags;
   flags.add_options()("help,h", po::bool_switch(), "")("print-config", po::bool_switch(), "")(
-      "quiet", po::bool_switch(), "")("input-file", po::value<std::vector<std::string>>(), "");
+      "dry-run", po::bool_switch(), "")("quiet", po::bool_switch(), "")(
+      "input-file", po::value<std::vector<std::string>>(), "");
   po::options_description all;
   all.add(flags).add(config_options(numbered_sections_in(arguments)));
   po::positional_options_description positional;
@@ -115,14 +136,16 @@ RunArguments parse_run_arguments(const std::vector<std::string>& arguments) {
       result.help = true;
     } else if (option.string_key == "print-config") {
       result.print_config = true;
+    } else if (option.string_key == "dry-run") {
+      result.dry_run = true;
     } else if (option.string_key == "quiet") {
       result.quiet = true;
     } else if (option.unregistered && option.string_key.find('.') == std::string::npos) {
       const std::string shown =
           option.original_tokens.empty() ? option.string_key : option.original_tokens.front();
-      throw ConfigError(
-          "command line: " + shown +
-          ": unknown option; expected FILE.ini, --print-config, --quiet, --help or --section.key=value");
+      throw ConfigError("command line: " + shown +
+                        ": unknown option; expected FILE.ini, --print-config, --dry-run, --quiet, --help or "
+                        "--section.key=value");
     } else {
       // An input key; unknown ones (unregistered) are refused by build_config with a suggestion.
       result.keys.push_back({option.string_key, value, "command line"});
@@ -174,6 +197,9 @@ class RecordingSink : public solver::ResultSink {
     target_.step(record);
     ++steps_;
   }
+  void snapshot(std::int64_t step, double time, const solver::TrackField& field) override {
+    target_.snapshot(step, time, field);
+  }
   void envelopes(const solver::Envelopes& envelopes) override { target_.envelopes(envelopes); }
   void end(const solver::RunSummary& summary) override { target_.end(summary); }
   const solver::RunLayout& layout() const { return layout_; }
@@ -187,20 +213,19 @@ class RecordingSink : public solver::ResultSink {
   std::optional<StaticPeaks> static_peaks_;
 };
 
-int execute_run(const model::Config& config, const InputSource& input,
-                const std::vector<std::string>& arguments, bool quiet, std::ostream& out) {
-  const auto started = std::chrono::steady_clock::now();
-  auto elapsed = [&started] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  };
-
-  // Everything that can refuse the input happens before the first file is created (parse_config
-  // has already built a Track once to check it).
+/// The track and the solver of a run, built once everything that can refuse the input was checked.
+struct PreparedRun {
   std::optional<model::Track> track;
   std::unique_ptr<solver::LinearSolver> linear_solver;
+};
+
+/// Everything that can refuse the input happens here, before the first file is created
+/// (parse_config has already built a Track once to check it).
+PreparedRun prepare_run(const model::Config& config, const InputSource& input) {
+  PreparedRun prepared;
   try {
-    track.emplace(config);
-    linear_solver = solver::make_linear_solver(config.solver);
+    prepared.track.emplace(config);
+    prepared.linear_solver = solver::make_linear_solver(config.solver);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(input.name + ": " + e.what());
   }
@@ -213,6 +238,89 @@ int execute_run(const model::Config& config, const InputSource& input,
       throw IoError("solver.scratch_dir = " + config.solver.scratch_dir + ": not a directory");
     }
   }
+  return prepared;
+}
+
+/// Time steps of a dynamic run: the integrator's count, floor(duration / dt) (solver/dynamic_analysis.cpp).
+std::int64_t planned_steps(const model::Config& config, const model::TrainModel& train) {
+  if (config.analysis.type == model::AnalysisType::Static) return 0;
+  const model::TrainMotion motion = model::train_motion(config, train.wheels);
+  return static_cast<std::int64_t>(std::floor(motion.duration / config.time.step + 1e-9));
+}
+
+/// `dati run --dry-run`: the figures of the run, nothing written. "name: value" lines.
+int dry_run(const model::Config& config, const InputSource& input, std::ostream& out) {
+  PreparedRun prepared = prepare_run(config, input);
+  const model::Track& track = *prepared.track;
+  const model::TrainModel train = model::make_train(config.vehicle);
+  const bool dynamic = config.analysis.type == model::AnalysisType::Dynamic;
+  const std::int64_t steps = planned_steps(config, train);
+  // The structure of K and of the effective stiffness is the same: analyze K's stream.
+  const solver::TrackMatrixStream stream(track, 1.0, 0.0, 0.0);
+  prepared.linear_solver->analyze(stream);
+  const solver::SolverStatistics statistics = prepared.linear_solver->statistics();
+  std::uint64_t scratch_bytes = 0;
+  const bool out_of_core =
+      config.solver.type == model::SolverType::Frontal && config.solver.memory_budget > 0;
+  if (out_of_core) {
+    const auto* frontal = dynamic_cast<const solver::FrontalSolver*>(prepared.linear_solver.get());
+    if (frontal != nullptr) scratch_bytes = frontal->predicted_chunks() * frontal->options().block_bytes;
+  }
+  const std::int64_t interval = config.output.snapshot_interval;
+  const std::int64_t snapshots = dynamic && interval > 0 ? steps / interval + 1 : 0;
+  solver::RunLayout layout;
+  layout.analysis = config.analysis.type;
+  layout.dofs = track.dofs().size();
+  layout.rail_node_x.assign(static_cast<std::size_t>(track.dofs().rail_nodes()), 0.0);
+  layout.sleeper_x.assign(static_cast<std::size_t>(track.dofs().sleepers()), 0.0);
+  layout.wheels = static_cast<int>(train.wheels.size());
+  layout.vehicle_dofs = train.dofs();
+  layout.steps = steps;
+  const std::string effective = format_config(config);
+  const std::uint64_t output_bytes =
+      estimate_result_bytes(layout, snapshots, input.text.size() + effective.size());
+
+  out << "dati run --dry-run: " << input.name << " is valid; nothing was written\n";
+  out << "analysis: " << (dynamic ? "dynamic" : "static") << "\n";
+  out << "dofs: " << layout.dofs << "\n";
+  out << "steps: " << steps << "\n";
+  if (dynamic) out << "time_step_s: " << format_real(config.time.step) << "\n";
+  out << "solver: " << statistics.name << (out_of_core ? " (out of core)" : " (in core)") << "\n";
+  out << "max_front: " << statistics.max_front << "\n";
+  out << "predicted_factor_bytes: " << statistics.predicted_factor_bytes << "\n";
+  out << "scratch_bytes: " << scratch_bytes;
+  if (out_of_core) {
+    out << " (in "
+        << (config.solver.scratch_dir.empty() ? std::filesystem::temp_directory_path().string()
+                                              : config.solver.scratch_dir)
+        << ")";
+  }
+  out << "\n";
+  out << "snapshots: " << snapshots << "\n";
+  out << "output_file: " << config.output.file << "\n";
+  out << "output_bytes: " << output_bytes << " (at most; deflate makes the file smaller)\n";
+  return kExitSuccess;
+}
+
+int execute_run(const model::Config& config, const InputSource& input,
+                const std::vector<std::string>& arguments, bool quiet, std::ostream& out, std::ostream& err,
+                const CliEnvironment& environment) {
+  const auto started = std::chrono::steady_clock::now();
+  auto elapsed = [&started] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
+
+  PreparedRun prepared = prepare_run(config, input);
+  const model::Track* track = &*prepared.track;
+  std::unique_ptr<solver::LinearSolver>& linear_solver = prepared.linear_solver;
+
+  // SIGINT / SIGTERM from here on: finish the step, write everything, exit 130 (io/signals.hpp).
+  std::optional<InterruptGuard> interrupts;
+  if (environment.handle_signals) interrupts.emplace();
+  ProgressMeter progress(err, ProgressMeter::style_for(environment.stderr_is_terminal, quiet));
+  solver::RunControl control;
+  if (interrupts) control.stop_requested = interrupts->stop_flag();
+  control.progress = [&progress](std::int64_t step, std::int64_t steps) { progress.update(step, steps); };
 
   ResultProvenance provenance{input.name, input.text, format_config(config), quoted_command_line(arguments)};
   Hdf5ResultWriter writer(config.output.file, provenance);
@@ -225,11 +333,12 @@ int execute_run(const model::Config& config, const InputSource& input,
     if (config.analysis.type == model::AnalysisType::Static) {
       report.summary = solver::run_static_analysis(config, *track, *linear_solver, sink);
     } else {
-      report.summary =
-          solver::run_dynamic_analysis(config, *track, *linear_solver, sink, solver::RunControl{});
+      report.summary = solver::run_dynamic_analysis(config, *track, *linear_solver, sink, control);
+      progress.finish();
     }
     writer.close();
   } catch (const std::exception& e) {
+    progress.finish();
     writer.fail(e.what());
     try {
       writer.close();
@@ -262,7 +371,8 @@ int execute_run(const model::Config& config, const InputSource& input,
   return report.summary.status == solver::RunStatus::Interrupted ? kExitInterrupted : kExitSuccess;
 }
 
-int run_command(const std::vector<std::string>& arguments, std::ostream& out) {
+int run_command(const std::vector<std::string>& arguments, std::ostream& out, std::ostream& err,
+                const CliEnvironment& environment) {
   const RunArguments parsed = parse_run_arguments(arguments);
   if (parsed.help) {
     out << run_help();
@@ -274,14 +384,73 @@ int run_command(const std::vector<std::string>& arguments, std::ostream& out) {
     out << format_config(config);
     return kExitSuccess;
   }
+  if (parsed.dry_run) return dry_run(config, input, out);
   std::vector<std::string> full{"run"};
   full.insert(full.end(), arguments.begin(), arguments.end());
-  return execute_run(config, input, full, parsed.quiet, out);
+  return execute_run(config, input, full, parsed.quiet, out, err, environment);
+}
+
+/// `dati report FILE.h5` / `dati info FILE.h5`: exactly one file.
+std::string single_file_argument(const std::string& command, const std::vector<std::string>& arguments) {
+  if (arguments.size() != 1 || arguments.front().rfind("--", 0) == 0) {
+    throw ConfigError("command line: dati " + command + ": expected exactly one FILE.h5, got " +
+                      std::to_string(arguments.size()) + " arguments");
+  }
+  return arguments.front();
+}
+
+double tolerance_value(const std::string& option, const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !(value >= 0.0) ||
+      !std::isfinite(value)) {
+    throw ConfigError("command line: " + option + " " + text + ": expected a real number >= 0");
+  }
+  return value;
+}
+
+int compare_command(const std::vector<std::string>& arguments, std::ostream& out) {
+  CompareOptions options;
+  std::vector<std::string> files;
+  for (std::size_t i = 0; i < arguments.size(); ++i) {
+    const std::string& argument = arguments[i];
+    std::string name = argument, value;
+    const std::size_t equals = argument.find('=');
+    if (argument.rfind("--", 0) == 0 && equals != std::string::npos) {
+      name = argument.substr(0, equals);
+      value = argument.substr(equals + 1);
+    }
+    if (name == "--rtol" || name == "--atol") {
+      if (equals == std::string::npos) {
+        if (i + 1 == arguments.size()) throw ConfigError("command line: " + name + ": expects a value");
+        value = arguments[++i];
+      }
+      (name == "--rtol" ? options.rtol : options.atol) = tolerance_value(name, value);
+    } else if (argument.rfind("--", 0) == 0) {
+      throw ConfigError("command line: dati compare: " + argument +
+                        ": unknown option; expected --rtol or --atol");
+    } else {
+      files.push_back(argument);
+    }
+  }
+  if (files.size() != 2) {
+    throw ConfigError("command line: dati compare: expected two files A.h5 B.h5, got " +
+                      std::to_string(files.size()));
+  }
+  const CompareResult result = compare_files(files[0], files[1], options);
+  out << format_compare_report(files[0], files[1], options, result);
+  return result.same() ? kExitSuccess : kExitDifferent;
 }
 
 }  // namespace
 
 int run_cli(const std::vector<std::string>& arguments, std::ostream& out, std::ostream& err) {
+  return run_cli(arguments, out, err, CliEnvironment{});
+}
+
+int run_cli(const std::vector<std::string>& arguments, std::ostream& out, std::ostream& err,
+            const CliEnvironment& environment) {
   if (arguments.empty()) {
     err << kUsage;
     return kExitInputError;
@@ -300,8 +469,18 @@ int run_cli(const std::vector<std::string>& arguments, std::ostream& out, std::o
     out << format_keys_markdown();
     return kExitSuccess;
   }
-  if (command == "run") return run_command(rest, out);
-  throw ConfigError("command line: " + command + ": unknown command; expected run, --help or --version");
+  if (command == "run") return run_command(rest, out, err, environment);
+  if (command == "report") {
+    out << report_text(single_file_argument(command, rest));
+    return kExitSuccess;
+  }
+  if (command == "info") {
+    out << info_text(single_file_argument(command, rest));
+    return kExitSuccess;
+  }
+  if (command == "compare") return compare_command(rest, out);
+  throw ConfigError("command line: " + command +
+                    ": unknown command; expected run, report, info, compare, --help or --version");
 }
 
 int report_failure(const std::exception_ptr& failure, std::ostream& err) noexcept {

@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <limits>
 #include <map>
+#include <numbers>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -15,11 +17,15 @@
 
 #include <boost/program_options.hpp>
 
+#include "io/profile_csv.hpp"
 #include "io/version.hpp"
 #include "model/irregularity.hpp"
+#include "model/rail_irregularities.hpp"
+#include "model/random_profile.hpp"
 #include "model/track.hpp"
 #include "model/track_defects.hpp"
 #include "model/train.hpp"
+#include "model/wheel_defects.hpp"
 
 namespace dati::io {
 namespace {
@@ -221,6 +227,40 @@ Codec<std::vector<double>> real_list(Range range) {
           }};
 }
 
+/// A comma-separated list of integers >= minimum; empty is allowed and means `empty_means`.
+Codec<std::vector<int>> integer_list(int minimum, const std::string& empty_means) {
+  const std::string allowed = "a comma-separated list of integers >= " + std::to_string(minimum) +
+                              " (empty: " + empty_means + ")";
+  return {allowed,
+          [minimum, allowed](std::string_view value, std::vector<int>& out) -> std::string {
+            std::vector<int> list;
+            if (!value.empty()) {
+              std::size_t begin = 0;
+              while (true) {
+                const std::size_t comma = value.find(',', begin);
+                const std::string_view item = trim(value.substr(
+                    begin, comma == std::string_view::npos ? std::string_view::npos : comma - begin));
+                const auto number = read_integer(item);
+                const std::string position = "item " + std::to_string(list.size() + 1);
+                if (!number)
+                  return position + " '" + std::string(item) + "' is not an integer; expected " + allowed;
+                if (*number < minimum || *number > std::numeric_limits<int>::max())
+                  return position + " is out of range; expected " + allowed;
+                list.push_back(static_cast<int>(*number));
+                if (comma == std::string_view::npos) break;
+                begin = comma + 1;
+              }
+            }
+            out = std::move(list);
+            return "";
+          },
+          [](const std::vector<int>& list) {
+            std::string joined;
+            for (const int n : list) joined += (joined.empty() ? "" : ", ") + std::to_string(n);
+            return joined;
+          }};
+}
+
 /// "auto" (an empty optional: the value is derived) or a real number in `range`.
 Codec<std::optional<double>> real_or_auto(Range range = kAnyReal) {
   const std::string allowed = "auto | " + real_words(range);
@@ -378,7 +418,8 @@ Family family(const char* name, std::vector<Section> Config::*list) {
 /// Adding a family: one line here, and its keys in make_schema with section "<family>.N".
 const std::vector<Family>& families() {
   static const std::vector<Family> all = {family("irregularity", &Config::irregularities),
-                                          family("defect", &Config::defects)};
+                                          family("defect", &Config::defects),
+                                          family("wheel_defect", &Config::wheel_defects)};
   return all;
 }
 
@@ -416,6 +457,7 @@ std::vector<KeySpec> make_schema() {
   using namespace model;
   const char* irr = "irregularity.N";
   const char* defect = "defect.N";
+  const char* wheel = "wheel_defect.N";
   // One line per key. The default of every key is the member initialiser in model/parameters.hpp.
   return {
       key("analysis", "type", "", field(&Config::analysis, &AnalysisParams::type),
@@ -615,15 +657,86 @@ std::vector<KeySpec> make_schema() {
           "HDF5 result file (overwritten)"),
       key("output", "summary", "", field(&Config::output, &OutputParams::summary), text(true),
           "JSON summary file written at the end of the run; empty: none"),
+      key("output", "snapshot_interval", "", field(&Config::output, &OutputParams::snapshot_interval),
+          integer<std::int64_t>(0),
+          "steps between whole-track snapshots (/snapshots and the .xmf file for ParaView); 0: none"),
 
       key(irr, "type", "", numbered_field(&Config::irregularities, &IrregularityParams::type),
-          word_string(irregularity_types()), "shape of the rail irregularity"),
+          word_string(irregularity_types()),
+          "shape of the rail irregularity; each type reads its own keys below and ignores the others "
+          "(docs/irregularities.md)"),
       key(irr, "start", "m", numbered_field(&Config::irregularities, &IrregularityParams::start),
           real(kAnyReal), "x where the irregularity begins"),
       key(irr, "length", "m", numbered_field(&Config::irregularities, &IrregularityParams::length),
           real(kPositive), "length of the irregularity along the track"),
       key(irr, "depth", "m", numbered_field(&Config::irregularities, &IrregularityParams::depth),
-          real(kAnyReal), "depth of the irregularity; > 0 lowers the rail surface (a dip)"),
+          real(kAnyReal),
+          "v-shape, cosine-dip, bad-weld: depth, > 0 lowers the rail surface (a dip), < 0 a bump; "
+          "rail-joint-step: the step height, > 0 steps down"),
+      key(irr, "angle", "rad", numbered_field(&Config::irregularities, &IrregularityParams::angle),
+          real(Range{0.0, false, std::numbers::pi, false}),
+          "dipped-joint: the total angle 2 alpha between the rail ends; depth (length/2) tan alpha (linear) "
+          "or (length/pi) tan alpha (cosine)"),
+      key(irr, "shape", "", numbered_field(&Config::irregularities, &IrregularityParams::shape),
+          word_string(ramp_shape_names()),
+          "dipped-joint: linear (a V) or cosine arms; rail-joint-step: linear or cosine ramp"),
+      key(irr, "end", "m", numbered_field(&Config::irregularities, &IrregularityParams::end),
+          optional_real(kAnyReal),
+          "corrugation, random: x where it ends (> start); empty: the track's end, (sleepers - 1) * "
+          "sleeper_spacing"),
+      key(irr, "wavelength", "m", numbered_field(&Config::irregularities, &IrregularityParams::wavelength),
+          real(kPositive), "corrugation: wavelength"),
+      key(irr, "amplitude", "m", numbered_field(&Config::irregularities, &IrregularityParams::amplitude),
+          real(kAnyReal), "corrugation: amplitude of the sine (its sign sets the phase)"),
+      key(irr, "taper", "m", numbered_field(&Config::irregularities, &IrregularityParams::taper),
+          optional_real(kPositive),
+          "corrugation, random: cosine taper at both ends (<= (end - start)/2); empty: corrugation one "
+          "wavelength, random 5 m (or (end - start)/4 if shorter)"),
+      key(irr, "spectrum", "", numbered_field(&Config::irregularities, &IrregularityParams::spectrum),
+          word_string(track_spectrum_names()),
+          "random: FRA class 1-6 (6 the best track) or German (ERRI) low / high interference spectrum"),
+      key(irr, "wavelength_min", "m",
+          numbered_field(&Config::irregularities, &IrregularityParams::wavelength_min),
+          optional_real(kPositive), "random: shortest wavelength of the band; empty: FRA 1.524, German 1"),
+      key(irr, "wavelength_max", "m",
+          numbered_field(&Config::irregularities, &IrregularityParams::wavelength_max),
+          optional_real(kPositive),
+          "random: longest wavelength of the band (> wavelength_min); empty: FRA 304.8, German 80"),
+      key(irr, "harmonics", "", numbered_field(&Config::irregularities, &IrregularityParams::harmonics),
+          integer<int>(1, 1000000), "random: number of harmonics, equally spaced in wavenumber over the band"),
+      key(irr, "seed", "", numbered_field(&Config::irregularities, &IrregularityParams::seed),
+          integer<std::int64_t>(0),
+          "random: seed of the phases (SplitMix64); the same keys and seed give the same profile bit for bit"),
+      key(irr, "file", "", numbered_field(&Config::irregularities, &IrregularityParams::file), text(true),
+          "measured: CSV file of x,r rows (m), linearly interpolated; a relative path is taken from the "
+          "directory of the INI file (of the working directory on the command line)"),
+
+      key(wheel, "type", "", numbered_field(&Config::wheel_defects, &WheelDefectParams::type),
+          word_string(wheel_defect_types()),
+          "the wheel defect: a wheel flat or out-of-roundness (one harmonic), repeating every revolution"),
+      key(wheel, "shape", "", numbered_field(&Config::wheel_defects, &WheelDefectParams::shape),
+          word_string(wheel_flat_shape_names()), "flat: new (the chord) or rounded (haversine)"),
+      key(wheel, "length", "m", numbered_field(&Config::wheel_defects, &WheelDefectParams::length),
+          real(kPositive), "flat: the chord length L (< 2 wheel_radius)"),
+      key(wheel, "depth", "m", numbered_field(&Config::wheel_defects, &WheelDefectParams::depth),
+          optional_real(kPositive),
+          "rounded flat: depth (< wheel_radius); empty: the new flat's R - sqrt(R^2 - L^2/4); an error for "
+          "new flats"),
+      key(wheel, "wheel_radius", "m", numbered_field(&Config::wheel_defects, &WheelDefectParams::wheel_radius),
+          optional_real(kPositive), "radius R of the defective wheel; empty: contact.wheel_radius"),
+      key(wheel, "order", "", numbered_field(&Config::wheel_defects, &WheelDefectParams::order),
+          integer<int>(1), "out-of-round: harmonic order n, waves per revolution"),
+      key(wheel, "amplitude", "m", numbered_field(&Config::wheel_defects, &WheelDefectParams::amplitude),
+          real(kNonNegative), "out-of-round: amplitude of r_w = amplitude cos(n s / R + phase)"),
+      key(wheel, "phase", "rad", numbered_field(&Config::wheel_defects, &WheelDefectParams::phase),
+          real(kAnyReal), "out-of-round: phase"),
+      key(wheel, "position", "m", numbered_field(&Config::wheel_defects, &WheelDefectParams::position),
+          real(kAnyReal),
+          "x at which the defect's origin (a flat's leading edge) is under the wheel; it repeats every 2 pi R"),
+      key(wheel, "wheels", "", numbered_field(&Config::wheel_defects, &WheelDefectParams::wheels),
+          integer_list(1, "every wheel"),
+          "the wheels that carry it, numbered from 1 = the leading wheel in train order (half-car vehicle v: "
+          "4v - 3 .. 4v)"),
 
       key(defect, "type", "", numbered_field(&Config::defects, &TrackDefectParams::type),
           words<TrackDefectType>(
@@ -990,6 +1103,65 @@ void check_cross_keys(const Config& c, const Origins& where) {
   } catch (const std::invalid_argument& e) {
     throw ConfigError(where.origin("vehicle.model") + ": " + e.what());
   }
+
+  // Wheel defects (model/wheel_defects checks each section's values and the wheel numbers).
+  if (!c.wheel_defects.empty()) {
+    const std::size_t wheel_count = model::train_wheels(v).size();
+    try {
+      (void)model::make_wheel_defect_profile(c.wheel_defects, wheel_count, c.contact.wheel_radius);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(where.origin_of_message(e.what(), "") + ": " + e.what());
+    }
+  }
+}
+
+/// The directory against which a relative path given at `origin` ("dir/case.ini:12", "command
+/// line", "embedded:paper-ice2.ini:3") is taken: the INI file's, or the working directory's ("").
+std::filesystem::path directory_of_origin(const std::string& origin) {
+  if (origin == "command line" || origin.rfind("embedded:", 0) == 0) return {};
+  const auto colon = origin.rfind(':');
+  const std::string file = colon == std::string::npos ? origin : origin.substr(0, colon);
+  return std::filesystem::path(file).parent_path();
+}
+
+/// The defaults of [irregularity.N] that need the track or a file, before the model checks them:
+///  - corrugation and random without `end`: the track's end, (sleepers - 1) * sleeper_spacing;
+///  - measured: `file` read (io/profile_csv) into profile_x, profile_r; a relative path is taken from
+///    the directory of the INI file that set it (the working directory for the command line), and
+///    `file` becomes the absolute path read, so that a printed configuration loads from anywhere.
+void resolve_irregularities(Config& c, const std::map<std::string, Assignment>& given, const Origins& where) {
+  const double track_end = static_cast<double>(c.track.sleepers - 1) * c.track.sleeper_spacing;
+  for (auto& section : c.irregularities) {
+    if ((section.type == "corrugation" || section.type == "random") && !section.end) {
+      if (!(section.start < track_end)) {
+        where.refuse(section.name + ".start", format_real(section.start),
+                     "expected < the track's end (sleepers - 1) * sleeper_spacing = " + format_real(track_end) +
+                         " (m), where " + section.name + ".end defaults; or set " + section.name + ".end");
+      }
+      section.end = track_end;
+    }
+    if (section.type != "measured") continue;
+    const std::string key = section.name + ".file";
+    if (section.file.empty()) {
+      where.refuse(key, "",
+                   "empty; type = measured needs a CSV file of x,r rows (m), relative to the INI file's "
+                   "directory");
+    }
+    const auto it = given.find(key);
+    std::filesystem::path path(section.file);
+    if (path.is_relative() && it != given.end()) path = directory_of_origin(it->second.origin) / path;
+    std::error_code error;
+    const std::filesystem::path absolute = std::filesystem::absolute(path, error);
+    if (!error) path = absolute.lexically_normal();
+    try {
+      ProfileTable table = read_profile_csv(path.string());
+      section.profile_x = std::move(table.x);
+      section.profile_r = std::move(table.r);
+    } catch (const ConfigError& e) {
+      where.refuse(key, section.file, e.what());
+    }
+    section.file = path.string();
+  }
 }
 
 }  // namespace
@@ -1106,7 +1278,9 @@ Config build_config(const std::vector<Assignment>& file, const std::vector<Assig
       given[a.name] = a;
     }
   }
-  check_cross_keys(config, Origins(given, input_name));
+  const Origins where(given, input_name);
+  resolve_irregularities(config, given, where);
+  check_cross_keys(config, where);
   return config;
 }
 

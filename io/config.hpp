@@ -6,9 +6,10 @@
 //
 // Syntax: Boost.Program_options config files (`[section]`, `key = value`, `#` starts a comment
 // anywhere on a line, values are taken literally: no quotes, no escapes) and `--section.key=value`
-// on the command line, which overrides the file. Numbered sections `[irregularity.N]` and
-// `[defect.N]` (N an integer >= 1, any number of them) each become one element of
-// Config::irregularities / Config::defects, ordered by N, named "irregularity.N" / "defect.N".
+// on the command line, which overrides the file. Numbered sections `[irregularity.N]`,
+// `[defect.N]` and `[wheel_defect.N]` (N an integer >= 1, any number of them) each become one element
+// of Config::irregularities / Config::defects / Config::wheel_defects, ordered by N, named
+// "irregularity.N" / "defect.N" / "wheel_defect.N".
 //
 // Errors: every failure is a ConfigError with a one-line message
 //   <file>:<line>: <section.key> = <value>: <what is allowed>
@@ -82,8 +83,12 @@ boost::program_options::options_description config_options(const std::vector<std
 std::vector<Assignment> read_ini(const InputSource& source);
 
 /// Defaults (model/parameters.hpp), then the file's assignments, then the command line's (they win);
-/// each value checked against its key's rule, then the cross-key checks (Newmark stability,
-/// moving-force lists, vehicle geometry, Rayleigh damping, the train stays on the track).
+/// each value checked against its key's rule, then the defaults that need the track or a file
+/// ([irregularity.N] end = the track's end for corrugation and random; a measured profile's CSV read,
+/// a relative `file` taken from the directory of the INI file that names it, `file` replaced by the
+/// absolute path read), then the cross-key checks (Newmark stability, moving-force lists, vehicle
+/// geometry, Rayleigh damping, every irregularity, track defect and wheel defect as model/ checks it,
+/// wheel numbers within the train, the train stays on the track).
 /// `input_name` names the input in messages that concern no single assignment. Throws ConfigError.
 model::Config build_config(const std::vector<Assignment>& file, const std::vector<Assignment>& command_line,
                            const std::string& input_name);

@@ -159,7 +159,19 @@ void Handle::close() {
 std::string last_error() {
   std::string message;
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, first_message, &message);
-  return message.empty() ? "unknown HDF5 error" : message;
+  if (message.empty()) return "unknown HDF5 error";
+  // A failed write(2) comes as "file write failed: time = ..., filename = ..., errno = 27, error
+  // message = 'File too large', buf = ...": keep the operation and the system's message.
+  const std::string system_tag = "error message = '";
+  const std::size_t system = message.find(system_tag);
+  const std::size_t details = message.find(": time = ");
+  if (system != std::string::npos && details != std::string::npos) {
+    const std::size_t begin = system + system_tag.size();
+    const std::size_t end = message.find('\'', begin);
+    return message.substr(0, details) + ": " + message.substr(begin, end - begin);
+  }
+  std::replace(message.begin(), message.end(), '\n', ' ');
+  return message;
 }
 
 void check(herr_t status, const std::string& what) {

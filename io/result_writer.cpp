@@ -1,16 +1,21 @@
 #include "io/result_writer.hpp"
 
+#include <SuiteSparse_config.h>
+#include <cholmod.h>
 #include <boost/version.hpp>
 
 #include <algorithm>
 #include <array>
 #include <cstdlib>
 #include <ctime>
+#include <filesystem>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "io/hdf5_file.hpp"
 #include "io/version.hpp"
+#include "io/xdmf.hpp"
 
 namespace dati::io {
 namespace {
@@ -34,6 +39,55 @@ std::string eigen_version() {
 std::string boost_version() {
   return std::to_string(BOOST_VERSION / 100000) + "." + std::to_string(BOOST_VERSION / 100 % 1000) + "." +
          std::to_string(BOOST_VERSION % 100);
+}
+
+std::string suitesparse_version() {
+  int version[3] = {0, 0, 0};
+  SuiteSparse_version(version);
+  return std::to_string(version[0]) + "." + std::to_string(version[1]) + "." + std::to_string(version[2]);
+}
+
+std::string cholmod_library_version() {
+  int version[3] = {0, 0, 0};
+  cholmod_version(version);
+  return std::to_string(version[0]) + "." + std::to_string(version[1]) + "." + std::to_string(version[2]);
+}
+
+/// Rows of a snapshot chunk: about 256 KiB of doubles per chunk, 1 to 64 rows.
+std::size_t snapshot_chunk_rows(std::size_t width) {
+  const std::size_t rows = (std::size_t{256} << 10) / (8 * std::max<std::size_t>(width, 1));
+  return std::clamp<std::size_t>(rows, 1, 64);
+}
+
+/// An index dimension scale 0 .. count-1 (int64) named `name` in `parent`.
+h5::Handle index_scale(hid_t parent, const std::string& name, std::int64_t count, const std::string& what) {
+  const hsize_t size = static_cast<hsize_t>(std::max<std::int64_t>(count, 0));
+  h5::Handle space(H5Screate_simple(1, &size, nullptr), "create a dataspace for " + name);
+  h5::Handle dataset(
+      H5Dcreate2(parent, name.c_str(), H5T_NATIVE_INT64, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      "create dataset " + name);
+  std::vector<std::int64_t> index(size);
+  for (std::size_t i = 0; i < index.size(); ++i) index[i] = static_cast<std::int64_t>(i);
+  if (size > 0) {
+    h5::check(H5Dwrite(dataset.get(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, index.data()),
+              "write dataset " + name);
+  }
+  h5::set_attribute(dataset.get(), "description", what);
+  h5::attach_scale(dataset.get(), name, {}, 0);
+  return dataset;
+}
+
+/// A small 2-D dataset written at once, contiguous (mesh data for XDMF).
+void write_matrix(hid_t parent, const std::string& name, hid_t type, std::size_t rows, std::size_t columns,
+                  const void* data) {
+  const hsize_t dims[2] = {rows, columns};
+  h5::Handle space(H5Screate_simple(2, dims, nullptr), "create a dataspace for " + name);
+  h5::Handle dataset(
+      H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      "create dataset " + name);
+  if (rows * columns > 0) {
+    h5::check(H5Dwrite(dataset.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write dataset " + name);
+  }
 }
 
 /// One per-step quantity: /observables/<name>/value, rows of `width` values.
@@ -85,6 +139,85 @@ struct Hdf5ResultWriter::Impl {
   std::size_t vehicle_displacement = kNone, vehicle_velocity = kNone, vehicle_acceleration = kNone;
   std::array<std::array<std::size_t, 3>, solver::kProbeCount> probe{};
   std::size_t pad_force = kNone, ballast_force = kNone;
+  h5::Handle wheel_scale, vehicle_dof_scale;  ///< /train/wheel, /train/vehicle_dof
+
+  // Snapshots (created at the first one).
+  h5::Handle snapshots_group;
+  h5::AppendableDataset snapshot_steps, snapshot_times, snapshot_rail, snapshot_sleeper, snapshot_ballast;
+  std::vector<double> snapshot_time_values;  ///< s, every snapshot row so far (for the XDMF file)
+  std::int64_t snapshot_rows = 0;
+  std::string xdmf_path;
+
+  void create_snapshots() {
+    const std::size_t rail_nodes = layout.rail_node_x.size();
+    const std::size_t sleepers = layout.sleeper_x.size();
+    snapshots_group = h5::create_group(file.get(), "snapshots");
+    const hid_t g = snapshots_group.get();
+    h5::set_attribute(
+        g, "description",
+        "the deflection (m, positive downward) of every rail node, sleeper (rail seat) and ballast "
+        "mass every [output] snapshot_interval steps; rows are snapshots");
+    snapshot_steps = h5::AppendableDataset(g, "step", h5::AppendableDataset::Type::Int64, 1, 64);
+    snapshot_times = h5::AppendableDataset(g, "time", h5::AppendableDataset::Type::Double, 1, 64);
+    h5::set_attribute(snapshot_times.id(), "unit", "s");
+    snapshot_rail = h5::AppendableDataset(g, "rail", h5::AppendableDataset::Type::Double, rail_nodes,
+                                          snapshot_chunk_rows(rail_nodes));
+    snapshot_sleeper = h5::AppendableDataset(g, "sleeper", h5::AppendableDataset::Type::Double, sleepers,
+                                             snapshot_chunk_rows(sleepers));
+    snapshot_ballast = h5::AppendableDataset(g, "ballast", h5::AppendableDataset::Type::Double, sleepers,
+                                             snapshot_chunk_rows(sleepers));
+    for (const hid_t id : {snapshot_rail.id(), snapshot_sleeper.id(), snapshot_ballast.id()})
+      h5::set_attribute(id, "unit", "m");
+    const hid_t by_time[] = {snapshot_steps.id(), snapshot_rail.id(), snapshot_sleeper.id(),
+                             snapshot_ballast.id()};
+    h5::attach_scale(snapshot_times.id(), "time", by_time, 0);
+    h5::Handle x_rail = h5::open_dataset(file.get(), "/track/x_rail");
+    h5::Handle x_sleeper = h5::open_dataset(file.get(), "/track/x_sleeper");
+    const hid_t on_rail[] = {snapshot_rail.id()};
+    const hid_t on_sleepers[] = {snapshot_sleeper.id(), snapshot_ballast.id()};
+    h5::attach_scale(x_rail.get(), "x_rail", on_rail, 1);
+    h5::attach_scale(x_sleeper.get(), "x_sleeper", on_sleepers, 1);
+
+    // The mesh the XDMF file draws (io/xdmf.hpp): points (x, 0, z) and their connectivity.
+    h5::Handle mesh = h5::create_group(g, "mesh");
+    h5::set_attribute(
+        mesh.get(), "description",
+        "display mesh for the XDMF file: rail polyline at z = 0, sleepers and ballast as points "
+        "below it (m)");
+    std::vector<double> points(3 * std::max(rail_nodes, sleepers), 0.0);
+    for (std::size_t i = 0; i < rail_nodes; ++i) points[3 * i] = layout.rail_node_x[i];
+    write_matrix(mesh.get(), "rail_points", H5T_NATIVE_DOUBLE, rail_nodes, 3, points.data());
+    for (const auto& [name, depth] :
+         {std::pair{"sleeper_points", kSleeperDrawDepth}, std::pair{"ballast_points", kBallastDrawDepth}}) {
+      for (std::size_t i = 0; i < sleepers; ++i) {
+        points[3 * i] = layout.sleeper_x[i];
+        points[3 * i + 1] = 0.0;
+        points[3 * i + 2] = -depth;
+      }
+      write_matrix(mesh.get(), name, H5T_NATIVE_DOUBLE, sleepers, 3, points.data());
+    }
+    std::vector<std::int64_t> connectivity(2 * std::max<std::size_t>(rail_nodes, 1));
+    for (std::size_t i = 0; i + 1 < rail_nodes; ++i) {
+      connectivity[2 * i] = static_cast<std::int64_t>(i);
+      connectivity[2 * i + 1] = static_cast<std::int64_t>(i + 1);
+    }
+    write_matrix(mesh.get(), "rail_segments", H5T_NATIVE_INT64, rail_nodes > 0 ? rail_nodes - 1 : 0, 2,
+                 connectivity.data());
+    for (std::size_t i = 0; i < sleepers; ++i) connectivity[i] = static_cast<std::int64_t>(i);
+    connectivity.resize(std::max<std::size_t>(sleepers, 1));
+    write_matrix(mesh.get(), "point_vertices", H5T_NATIVE_INT64, sleepers, 1, connectivity.data());
+  }
+
+  /// The XDMF file of the snapshots so far (nothing when there are none).
+  void write_xdmf_file() {
+    if (snapshot_rows == 0) return;
+    XdmfSnapshots description;
+    description.hdf5_file_name = std::filesystem::path(path).filename().string();
+    description.rail_nodes = static_cast<std::int64_t>(layout.rail_node_x.size());
+    description.sleepers = static_cast<std::int64_t>(layout.sleeper_x.size());
+    description.times = snapshot_time_values;
+    write_xdmf(xdmf_path, description);
+  }
 
   std::size_t add_observable(const std::string& name, std::size_t width, const std::string& unit) {
     Observable observable;
@@ -125,6 +258,20 @@ struct Hdf5ResultWriter::Impl {
         h5::set_attribute(observables[index].group.get(), "dof_names", layout.vehicle_dof_names);
       }
     }
+    // The second dimension of the per-wheel and per-DOF series: index scales in /train.
+    h5::Handle train = h5::create_group(file.get(), "train");
+    wheel_scale = index_scale(train.get(), "wheel", layout.wheels, "wheel index, leading wheel first");
+    if (layout.vehicle_dofs > 0) {
+      vehicle_dof_scale = index_scale(train.get(), "vehicle_dof", layout.vehicle_dofs,
+                                      "vehicle DOF index; attribute names names each");
+      h5::set_attribute(vehicle_dof_scale.get(), "names", layout.vehicle_dof_names);
+      std::vector<hid_t> per_dof;
+      for (const std::size_t index : {vehicle_displacement, vehicle_velocity, vehicle_acceleration})
+        per_dof.push_back(observables[index].value.id());
+      h5::attach_scale(vehicle_dof_scale.get(), "vehicle_dof", per_dof, 1);
+    }
+    const hid_t per_wheel[] = {observables[wheel_position].value.id(), observables[contact_force].value.id()};
+    h5::attach_scale(wheel_scale.get(), "wheel", per_wheel, 1);
     const char* quantity[3] = {"displacement", "velocity", "acceleration"};
     const char* unit[3] = {"m", "m/s", "m/s^2"};
     for (int p = 0; p < solver::kProbeCount; ++p) {
@@ -142,6 +289,7 @@ struct Hdf5ResultWriter::Impl {
     // time is the dimension scale of every value's first dimension.
     std::vector<hid_t> values;
     for (const auto& observable : observables) values.push_back(observable.value.id());
+    values.push_back(steps.id());
     h5::attach_scale(times.id(), "time", values, 0);
     step_buffer.assign(chunk_steps, 0);
     time_buffer.assign(chunk_steps, 0.0);
@@ -169,6 +317,7 @@ struct Hdf5ResultWriter::Impl {
     written += static_cast<std::int64_t>(buffered);
     buffered = 0;
     h5::set_attribute(run.get(), "steps_written", written);
+    h5::set_attribute(run.get(), "snapshots_written", snapshot_rows);
     h5::flush(file.get());
   }
 
@@ -230,6 +379,7 @@ Hdf5ResultWriter::Hdf5ResultWriter(const std::string& path, const ResultProvenan
   if (chunk_steps < 1) throw std::invalid_argument("Hdf5ResultWriter: chunk_steps must be >= 1");
   Impl& m = *impl_;
   m.path = path;
+  m.xdmf_path = xdmf_path_for(path);
   m.chunk_steps = static_cast<std::size_t>(chunk_steps);
   m.file = h5::create_file(path);
   const hid_t root = m.file.get();
@@ -251,6 +401,8 @@ Hdf5ResultWriter::Hdf5ResultWriter(const std::string& path, const ResultProvenan
   h5::set_attribute(p, "hdf5_version", h5::library_version());
   h5::set_attribute(p, "eigen_version", eigen_version());
   h5::set_attribute(p, "boost_version", boost_version());
+  h5::set_attribute(p, "suitesparse_version", suitesparse_version());
+  h5::set_attribute(p, "cholmod_version", cholmod_library_version());
   h5::set_attribute(p, "start_time", utc_now());
   h5::write_text(p, "command_line", provenance.command_line);
 
@@ -262,6 +414,8 @@ Hdf5ResultWriter::Hdf5ResultWriter(const std::string& path, const ResultProvenan
   m.run = h5::create_group(root, "run");
   h5::set_attribute(m.run.get(), "status", "running");
   h5::set_attribute(m.run.get(), "steps_written", std::int64_t{0});
+  h5::set_attribute(m.run.get(), "snapshots_written", std::int64_t{0});
+  h5::set_attribute(m.run.get(), "flush_interval_steps", chunk_steps);
   h5::flush(root);
 }
 
@@ -311,6 +465,7 @@ void Hdf5ResultWriter::step(const solver::StepRecord& record) {
           m.add_observable("rail_deflection_at_wheel", m.observables[m.wheel_position].width, "m");
       const hid_t value[] = {m.observables[m.rail_deflection_at_wheel].value.id()};
       h5::attach_scale(m.times.id(), "time", value, 0);
+      h5::attach_scale(m.wheel_scale.get(), "wheel", value, 1);
       h5::set_attribute(
           m.observables[m.rail_deflection_at_wheel].group.get(), "description",
           "rail deflection at each wheel's contact point, with the loaded element's interior compliance");
@@ -334,6 +489,27 @@ void Hdf5ResultWriter::step(const solver::StepRecord& record) {
   if (++m.buffered == m.chunk_steps) m.flush_rows();
 }
 
+void Hdf5ResultWriter::snapshot(std::int64_t step, double time, const solver::TrackField& field) {
+  Impl& m = *impl_;
+  if (!m.begun) throw std::logic_error("Hdf5ResultWriter::snapshot before begin");
+  if (field.rail.size() != m.layout.rail_node_x.size() || field.sleeper.size() != m.layout.sleeper_x.size() ||
+      field.ballast.size() != m.layout.sleeper_x.size()) {
+    throw std::logic_error(
+        "Hdf5ResultWriter::snapshot: a field of " + std::to_string(field.rail.size()) + "/" +
+        std::to_string(field.sleeper.size()) + "/" + std::to_string(field.ballast.size()) +
+        " values (rail/sleeper/ballast), the layout has " + std::to_string(m.layout.rail_node_x.size()) +
+        " rail nodes and " + std::to_string(m.layout.sleeper_x.size()) + " sleepers");
+  }
+  if (!m.snapshots_group.valid()) m.create_snapshots();
+  m.snapshot_steps.append(&step, 1);
+  m.snapshot_times.append(&time, 1);
+  m.snapshot_rail.append(field.rail.data(), 1);
+  m.snapshot_sleeper.append(field.sleeper.data(), 1);
+  m.snapshot_ballast.append(field.ballast.data(), 1);
+  m.snapshot_time_values.push_back(time);
+  ++m.snapshot_rows;
+}
+
 void Hdf5ResultWriter::envelopes(const solver::Envelopes& envelopes) {
   Impl& m = *impl_;
   h5::Handle group = h5::create_group(m.file.get(), "envelopes");
@@ -350,8 +526,10 @@ void Hdf5ResultWriter::end(const solver::RunSummary& summary) {
   m.write_maxima(summary.maxima);
   h5::set_attribute(m.provenance.get(), "end_time", utc_now());
   h5::set_attribute(m.run.get(), "status", status_word(summary.status));
+  h5::set_attribute(m.run.get(), "snapshots_written", m.snapshot_rows);
   h5::flush(m.file.get());
   m.ended = true;
+  m.write_xdmf_file();
 }
 
 void Hdf5ResultWriter::fail(const std::string& reason) noexcept {
@@ -371,6 +549,11 @@ void Hdf5ResultWriter::fail(const std::string& reason) noexcept {
   } catch (...) {
     // Nothing more can be done for this file; the caller reports the original failure.
   }
+  try {
+    m.write_xdmf_file();
+  } catch (...) {
+    // As above: the snapshots in the HDF5 file remain usable without it.
+  }
 }
 
 void Hdf5ResultWriter::close() {
@@ -380,6 +563,14 @@ void Hdf5ResultWriter::close() {
   m.observables.clear();
   m.steps = {};
   m.times = {};
+  m.wheel_scale = {};
+  m.vehicle_dof_scale = {};
+  m.snapshot_steps = {};
+  m.snapshot_times = {};
+  m.snapshot_rail = {};
+  m.snapshot_sleeper = {};
+  m.snapshot_ballast = {};
+  m.snapshots_group = {};
   m.observables_group = {};
   m.run = {};
   m.provenance = {};
@@ -392,6 +583,40 @@ const std::string& Hdf5ResultWriter::path() const {
 
 std::int64_t Hdf5ResultWriter::steps_written() const {
   return impl_->written;
+}
+
+std::int64_t Hdf5ResultWriter::snapshots_written() const {
+  return impl_->snapshot_rows;
+}
+
+std::string Hdf5ResultWriter::xdmf_path() const {
+  return impl_->xdmf_path;
+}
+
+std::uint64_t estimate_result_bytes(const solver::RunLayout& layout, std::int64_t snapshots,
+                                    std::uint64_t text_bytes) {
+  const auto rail = static_cast<std::uint64_t>(layout.rail_node_x.size());
+  const auto sleepers = static_cast<std::uint64_t>(layout.sleeper_x.size());
+  const std::uint64_t field = rail + 2 * sleepers;  // one TrackField
+  std::uint64_t values = rail + sleepers;           // /track coordinates
+  if (layout.analysis == model::AnalysisType::Static) {
+    values += field;
+  } else {
+    const auto wheels = static_cast<std::uint64_t>(layout.wheels);
+    const auto vehicle_dofs = static_cast<std::uint64_t>(layout.vehicle_dofs);
+    // step, time, wheel_position, contact_force, rail_deflection_at_wheel, 3 vehicle series, 12
+    // probe series, pad and ballast force; the initial state is a row too.
+    const std::uint64_t per_step = 2 + 3 * wheels + 3 * vehicle_dofs + 3 * solver::kProbeCount + 2;
+    const auto rows = static_cast<std::uint64_t>(std::max<std::int64_t>(layout.steps, 0)) + 1;
+    values += rows * per_step + 2 * field + wheels + vehicle_dofs;
+    if (snapshots > 0) {
+      values += static_cast<std::uint64_t>(snapshots) * (2 + field);
+      values += 3 * rail + 2 * 3 * sleepers;           // mesh points
+      std::uint64_t ints = 2 * (rail - 1) + sleepers;  // mesh connectivity
+      values += ints;
+    }
+  }
+  return 8 * values + text_bytes + kMetadataAllowanceBytes;
 }
 
 }  // namespace dati::io

@@ -3,19 +3,27 @@
 //
 //   /h5md                       H5MD metadata: version [1, 1]; creator (dati + version); author
 //   /run                        status ("running" -> "completed" | "interrupted" | "failed"),
-//                               steps_written (updated at every flush), analysis, solver statistics
-//   /provenance                 dati version, git commit, HDF5/Eigen/Boost versions, start/end time,
-//                               command_line (dataset)
+//                               steps_written, snapshots_written (updated at every flush),
+//                               flush_interval_steps, analysis, solver statistics
+//   /provenance                 dati version, git commit, HDF5/Eigen/Boost/SuiteSparse/CHOLMOD
+//                               versions, start/end time, command_line (dataset)
 //   /input/text                 the input file's text; /input/effective_config: --print-config's INI
 //   /track/x_rail, /x_sleeper   m, node and sleeper coordinates (dimension scales)
+//   /train/wheel, /vehicle_dof  indices: the dimension scales of the per-wheel and per-DOF columns
 //   /static/{rail,sleeper,ballast}                 m, static deflections (static runs)
 //   /observables/<quantity>/{step,time,value}      per-step time series (dynamic runs), H5MD style
+//   /snapshots/{step,time,rail,sleeper,ballast}    the whole track every [output] snapshot_interval
+//                                                  steps (snapshots x n), and /snapshots/mesh (XDMF)
 //   /envelopes/{max,min}/{rail,sleeper,ballast}    m, max/min over time (dynamic runs)
 //   /maxima                     the maxima of the run as attributes (the JSON summary's "max")
+// Every dimension of every observable, snapshot and field dataset has a dimension scale attached.
+// Beside the file, <file stem>.xmf (io/xdmf.hpp) describes the snapshots for ParaView; it is written
+// at the end of a run that took snapshots (also an interrupted or failed one).
 //
 // Per-step values are buffered and written as whole chunks of `chunk_steps` steps (shuffle +
 // deflate + fletcher32); each chunk write is followed by an H5Fflush and a steps_written update, so
-// a killed run leaves the file readable up to the last flush. No allocation per step.
+// a killed run leaves the file readable up to the last flush. Snapshots are appended as they come
+// (one row each) and reach the disk with the next flush. No allocation per step.
 //
 // Errors: every HDF5 failure throws IoError naming the file. If the run fails or the writer is
 // destroyed before end(), fail() / the destructor mark the file "failed" where still possible.
@@ -49,6 +57,8 @@ class Hdf5ResultWriter : public solver::ResultSink {
   void begin(const solver::RunLayout& layout) override;
   void static_field(const solver::TrackField& field) override;
   void step(const solver::StepRecord& record) override;
+  /// Appends one row to /snapshots (created at the first call). Field sizes must match the layout.
+  void snapshot(std::int64_t step, double time, const solver::TrackField& field) override;
   void envelopes(const solver::Envelopes& envelopes) override;
   /// Flushes the buffered steps, writes status, statistics and maxima, and flushes the file.
   void end(const solver::RunSummary& summary) override;
@@ -60,6 +70,9 @@ class Hdf5ResultWriter : public solver::ResultSink {
 
   const std::string& path() const;
   std::int64_t steps_written() const;
+  std::int64_t snapshots_written() const;
+  /// The XDMF file written beside the HDF5 file when the run took snapshots (xdmf_path_for(path)).
+  std::string xdmf_path() const;
 
  private:
   struct Impl;
@@ -68,5 +81,13 @@ class Hdf5ResultWriter : public solver::ResultSink {
 
 /// Status words of /run/status.
 const char* status_word(solver::RunStatus status);
+
+/// Upper bound of the result file's size, bytes, for `dati run --dry-run`: every dataset the writer
+/// creates for `layout` (steps + 1 rows of time series, `snapshots` snapshot rows, fields, texts of
+/// `text_bytes`) at 8 bytes a value before compression, plus a fixed allowance for HDF5 metadata
+/// (kMetadataAllowanceBytes). Deflate usually makes the file smaller; it is never larger.
+std::uint64_t estimate_result_bytes(const solver::RunLayout& layout, std::int64_t snapshots,
+                                    std::uint64_t text_bytes);
+inline constexpr std::uint64_t kMetadataAllowanceBytes = 256 * 1024;
 
 }  // namespace dati::io

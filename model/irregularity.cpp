@@ -1,9 +1,13 @@
 #include "model/irregularity.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+
+#include "model/rail_irregularities.hpp"
+#include "model/random_profile.hpp"
 
 namespace dati::model {
 
@@ -82,7 +86,8 @@ struct FactoryEntry {
   Factory make;
 };
 
-// One row per type. Issue 5 adds its types here.
+// One row per type, in the order the docs list them (docs/irregularities.md). Each constructor checks
+// its own values and names "<section>.<key> = <value>" in its message.
 constexpr FactoryEntry kFactories[] = {
     {"v-shape",
      [](const IrregularityParams& p) -> std::unique_ptr<Irregularity> {
@@ -93,6 +98,43 @@ constexpr FactoryEntry kFactories[] = {
      [](const IrregularityParams& p) -> std::unique_ptr<Irregularity> {
        check_compact_shape(p);
        return std::make_unique<CosineDipIrregularity>(p.start, p.length, p.depth);
+     }},
+    {"dipped-joint",
+     [](const IrregularityParams& p) -> std::unique_ptr<Irregularity> {
+       return std::make_unique<DippedJointIrregularity>(p.start, p.length, p.angle,
+                                                        parse_ramp_shape(p.shape, p.name), p.name);
+     }},
+    {"bad-weld",
+     [](const IrregularityParams& p) -> std::unique_ptr<Irregularity> {
+       return std::make_unique<BadWeldIrregularity>(p.start, p.length, p.depth, p.name);
+     }},
+    {"rail-joint-step",
+     [](const IrregularityParams& p) -> std::unique_ptr<Irregularity> {
+       return std::make_unique<RailJointStepIrregularity>(p.start, p.length, p.depth,
+                                                          parse_ramp_shape(p.shape, p.name), p.name);
+     }},
+    {"corrugation",
+     [](const IrregularityParams& p) -> std::unique_ptr<Irregularity> {
+       return std::make_unique<CorrugationIrregularity>(p.start, p.end, p.wavelength, p.amplitude, p.taper,
+                                                        p.name);
+     }},
+    {"random",
+     [](const IrregularityParams& p) -> std::unique_ptr<Irregularity> {
+       if (p.seed < 0) {
+         throw std::invalid_argument(p.name + ".seed = " + std::to_string(p.seed) +
+                                     ": must be an integer >= 0 (the SplitMix64 seed)");
+       }
+       return make_random_profile(p.name, p.spectrum, p.start, p.end, p.wavelength_min, p.wavelength_max,
+                                  p.harmonics, static_cast<std::uint64_t>(p.seed), p.taper);
+     }},
+    {"measured",
+     [](const IrregularityParams& p) -> std::unique_ptr<Irregularity> {
+       if (p.profile_x.empty() && p.profile_r.empty()) {
+         throw std::invalid_argument(p.name + ".file = " + (p.file.empty() ? std::string("\"\"") : p.file) +
+                                     ": no points read; type measured needs a CSV file of x,r rows (m), "
+                                     "read by io/ into profile_x, profile_r");
+       }
+       return std::make_unique<TabulatedIrregularity>(p.profile_x, p.profile_r, p.name + ".file = " + p.file);
      }},
 };
 

@@ -3,9 +3,10 @@
 // compression is delta = z_wheel - z_rail - r, model/conventions.hpp). Each [irregularity.N] section
 // is one Irregularity; a run's profile is the sum of its sections.
 //
-// Adding a type (issue 5: random spectra, joints, wheel flats, ...) means one class deriving from
-// Irregularity and one row in the factory table of irregularity.cpp; the solver only sees
-// IrregularityProfile and never changes.
+// Adding a type means one class deriving from Irregularity, one row in the factory table of
+// irregularity.cpp and its keys in io/config.cpp; the solver only sees IrregularityProfile and never
+// changes. The shapes beyond v-shape and cosine-dip live in model/rail_irregularities.hpp and
+// model/random_profile.hpp.
 
 #include <memory>
 #include <optional>
@@ -73,12 +74,17 @@ class IrregularityProfile {
   std::vector<std::unique_ptr<Irregularity>> sections_;
 };
 
-/// The type words the factory knows, in the order the README lists them ("v-shape", "cosine-dip").
+/// The type words the factory knows, in the order docs/irregularities.md lists them: "v-shape",
+/// "cosine-dip", "dipped-joint", "bad-weld", "rail-joint-step", "corrugation", "random", "measured".
 std::vector<std::string> irregularity_types();
 
-/// One section from its parameters. Throws std::invalid_argument naming "<section>.type" with the
-/// value and the allowed words for an unknown type, and "<section>.length" / "<section>.depth" /
-/// "<section>.start" for a value out of range (length must be > 0, every value finite).
+/// One section from its parameters; each type reads its own fields (parameters.hpp, docs/irregularities.md)
+/// and ignores the others. Throws std::invalid_argument "<section>.<key> = <value>: <what is allowed>"
+/// for an unknown type (the allowed words listed) and for every value out of range (the type's
+/// constructor checks them: model/rail_irregularities.hpp, model/random_profile.hpp). The factory
+/// resolves no defaults that need the track or a file: `end` of corrugation and random must be set
+/// (io/ puts the track's end there), and `measured` takes its points from profile_x / profile_r (io/
+/// reads `file` into them); both missing are errors naming the key.
 std::unique_ptr<Irregularity> make_irregularity(const IrregularityParams& params);
 
 /// The run's profile from Config::irregularities.

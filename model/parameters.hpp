@@ -134,6 +134,21 @@ struct IrregularityParams {
   double start = 14.0;  ///< m
   double length = 0.6;  ///< m
   double depth = 2e-3;  ///< m
+  // The issue 5 types (model/rail_irregularities.hpp, model/random_profile.hpp; docs/irregularities.md).
+  double angle = 0.01;                   ///< rad, dipped-joint: the total angle 2 alpha at the joint
+  std::string shape = "linear";          ///< dipped-joint (linear = a V), rail-joint-step: linear | cosine
+  std::optional<double> end;             ///< m, corrugation, random: where it ends; io/: empty = track end
+  double wavelength = 0.05;              ///< m, corrugation
+  double amplitude = 20e-6;              ///< m, corrugation
+  std::optional<double> taper;           ///< m, corrugation, random: end tapers; empty = the type's default
+  std::string spectrum = "fra-4";        ///< random: fra-1 .. fra-6 | german-low | german-high
+  std::optional<double> wavelength_min;  ///< m, random: shortest wavelength; empty = the spectrum's band
+  std::optional<double> wavelength_max;  ///< m, random: longest wavelength; empty = the spectrum's band
+  int harmonics = 1000;                  ///< random: number of harmonics N
+  std::int64_t seed = 1;                 ///< random: SplitMix64 seed of the phases, >= 0
+  std::string file;  ///< measured: the CSV file x,r (io/ reads it; a relative path is from the INI's directory)
+  /// measured: the points (m), filled by io/ from `file`; not INI keys.
+  std::vector<double> profile_x, profile_r;
 };
 
 /// One [defect.N] section: a track defect at one sleeper (`sleeper`) or at every sleeper with

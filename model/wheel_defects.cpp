@@ -199,15 +199,17 @@ WheelDefectProfile make_wheel_defect_profile(const std::vector<WheelDefectParams
     if (!std::isfinite(params.position))
       throw_bad_value(params.name, "position", params.position, "must be finite (m)");
     std::vector<bool> chosen(wheel_count, false);
+    std::string listed;  // the list as an INI value, for messages: "1, 9"
+    for (const int number : params.wheels) listed += (listed.empty() ? "" : ", ") + std::to_string(number);
     for (const int number : params.wheels) {
       if (number < 1 || static_cast<std::size_t>(number) > wheel_count) {
-        throw std::invalid_argument(params.name + ".wheels: wheel " + std::to_string(number) +
+        throw std::invalid_argument(params.name + ".wheels = " + listed + ": wheel " + std::to_string(number) +
                                     " does not exist; the train has wheels 1 .. " +
                                     std::to_string(wheel_count) + " (from the leading wheel)");
       }
       if (chosen[static_cast<std::size_t>(number - 1)]) {
-        throw std::invalid_argument(params.name + ".wheels: wheel " + std::to_string(number) +
-                                    " is listed twice");
+        throw std::invalid_argument(params.name + ".wheels = " + listed + ": wheel " + std::to_string(number) +
+                                    " is listed twice; expected each wheel number once");
       }
       chosen[static_cast<std::size_t>(number - 1)] = true;
     }

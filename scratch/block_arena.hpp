@@ -22,6 +22,12 @@ class BlockArena {
   /// A new block of block_bytes, 4096-aligned, valid until the arena is destroyed. Throws
   /// std::bad_alloc if mmap fails or max_blocks would be exceeded.
   std::byte* allocate();
+  /// Makes the next `blocks` allocations come from one mapping: if the newest region has fewer
+  /// blocks left, maps a region of exactly `blocks` blocks (the rest of the old region, never
+  /// touched, stays unused) and pre-faults it with MADV_POPULATE_WRITE where the kernel has it (one
+  /// system call instead of a fault per page; advice only, ignored where unsupported). Throws
+  /// std::bad_alloc if mmap fails or max_blocks would be exceeded.
+  void reserve(std::size_t blocks);
   std::size_t allocated() const { return allocated_; }
 
  private:
@@ -36,6 +42,9 @@ class BlockArena {
   std::byte* next_ = nullptr;
   std::size_t next_region_bytes_;
   std::vector<Region> regions_;
+
+  /// Maps a region of `blocks` blocks (2 MiB aligned, huge-page advised) and makes it the newest.
+  void map_region(std::size_t blocks);
 };
 
 }  // namespace dati::scratch::detail

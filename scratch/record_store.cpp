@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <iterator>
 #include <mutex>
 #include <new>
 #include <optional>
@@ -65,6 +66,7 @@ struct RecordStore::Impl {
   void start_block();
   void finish_block();
   void seal();
+  void clear();
 
   // --- reading
   const std::byte* acquire(std::uint64_t block, Direction direction);
@@ -82,6 +84,13 @@ struct RecordStore::Impl {
   void write_block(std::byte* data, std::uint64_t block) const;
   void read_block(std::byte* data, std::uint64_t block) const;
   void wait_for_writes(std::unique_lock<std::mutex>& lock);
+  struct BlockRun {
+    std::int64_t first = 0;
+    std::int64_t count = 0;
+  };
+  static constexpr std::size_t kMaxAdviceRuns = 8;
+  std::size_t plan_advice(std::int64_t wanted, Direction direction, BlockRun (&runs)[kMaxAdviceRuns]);
+  void advise(const BlockRun* runs, std::size_t count) const;
   void rethrow_failure() const {
     if (failure) std::rethrow_exception(failure);
   }
@@ -94,6 +103,7 @@ struct RecordStore::Impl {
   const bool threaded;             ///< file mode with >= 2 buffers: background I/O thread
 
   StoreStatistics statistics;          ///< caller's thread: records, blocks, payload bytes
+  std::uint64_t file_blocks = 0;       ///< file mode: blocks the scratch file may hold (by seal/clear)
   std::uint64_t io_bytes_written = 0;  ///< guarded by `mutex` (the I/O thread adds to them)
   std::uint64_t io_bytes_read = 0;
   mutable StoreStatistics snapshot;  ///< what statistics() returns
@@ -110,7 +120,8 @@ struct RecordStore::Impl {
 
   // Memory for blocks (memory mode) or buffers (file mode, at most buffer_limit of them).
   detail::BlockArena arena;
-  std::vector<std::byte*> memory_blocks;  ///< memory mode: block i
+  /// Memory mode: block i for i < blocks; entries beyond are blocks kept by clear() for reuse.
+  std::vector<std::byte*> memory_blocks;
 
   // File mode. `buffers` is reserved to buffer_limit at construction, so elements never move while
   // the I/O thread holds a reference; it grows lazily (fresh pages cost page faults).
@@ -124,6 +135,9 @@ struct RecordStore::Impl {
   std::condition_variable work_available;  ///< caller -> I/O thread
   std::condition_variable job_done;        ///< I/O thread -> caller
   bool stopping = false;
+  /// Read-ahead advice waiting for the I/O thread (guarded by `mutex`; advice beyond is dropped).
+  BlockRun pending_advice[2 * kMaxAdviceRuns];
+  std::size_t pending_advice_count = 0;
   std::exception_ptr failure;  ///< first error; the store stays failed and every call rethrows it
   std::atomic<bool> failed{false};
   std::uint64_t use_clock = 0;
@@ -140,6 +154,9 @@ struct RecordStore::Impl {
     std::uint64_t epoch = 0;
     std::uint32_t position = 0;   ///< forward: next RecordHeader; backward: next RecordHeader, 0 = none
     std::uint32_t remaining = 0;  ///< forward: records left in the block
+    /// Next block to consider for page-cache read-ahead advice, in the cursor's direction; -2 = the
+    /// cursor has not been advised yet.
+    std::int64_t advise_next = -2;
   } cursor;
 };
 
@@ -195,8 +212,8 @@ std::byte* RecordStore::Impl::place_record(std::size_t size) {
 
 void RecordStore::Impl::start_block() {
   if (memory_mode) {
-    memory_blocks.push_back(arena.allocate());
-    fill = memory_blocks.back();
+    if (blocks == memory_blocks.size()) memory_blocks.push_back(arena.allocate());
+    fill = memory_blocks[blocks];  // a block kept by clear() when there is one
   } else {
     std::unique_lock lock(mutex);
     fill_buffer = claim_buffer(lock, -1, -1, true);
@@ -217,11 +234,8 @@ void RecordStore::Impl::finish_block() {
   header.used_bytes = fill_used;
   header.last_record = fill_last;
   header.block_index = blocks - 1;
-  detail::store_block_header(fill, header);
-  if (memory_mode) {
-    header.checksum = detail::block_checksum(fill, fill_used);
-    detail::store_block_header(fill, header);
-  } else {
+  detail::store_block_header(fill, header);  // checksum 0: memory mode computes none
+  if (!memory_mode) {
     std::unique_lock lock(mutex);
     buffers[fill_buffer].state = BufferState::writing;
     buffers[fill_buffer].last_use = ++use_clock;  // writes finish in order: the oldest is reused first
@@ -237,8 +251,44 @@ void RecordStore::Impl::seal() {
     std::unique_lock lock(mutex);
     wait_for_writes(lock);
     rethrow_failure();
+    // Every block [0, blocks) is now in the file. A cleared store refilled with fewer blocks drops
+    // the stale ones beyond (truncating never extends: the file holds at least `blocks` blocks).
+    if (file_blocks > blocks) file->truncate(blocks * block_bytes);
+    file_blocks = blocks;
   }
   sealed = true;
+}
+
+void RecordStore::Impl::clear() {
+  if (!memory_mode) {
+    std::unique_lock lock(mutex);
+    wait_for_writes(lock);  // no job may touch a buffer from here on
+    rethrow_failure();
+    for (Buffer& buffer : buffers) {
+      buffer.state = BufferState::empty;
+      buffer.block = -1;
+      buffer.last_use = 0;
+    }
+    queue_head = 0;
+    queue_size = 0;
+    io_bytes_written = 0;
+    io_bytes_read = 0;
+    use_clock = 0;
+    file_blocks = std::max(file_blocks, blocks);  // blocks [0, blocks) may have been written
+  } else {
+    rethrow_failure();
+  }
+  statistics = StoreStatistics{};
+  sealed = false;
+  blocks = 0;
+  fill = nullptr;
+  fill_buffer = 0;
+  fill_used = 0;
+  fill_count = 0;
+  fill_last = 0;
+  last_location = RecordLocation{};
+  ++generation;  // cursors made before are stale
+  cursor = CursorState{};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -342,15 +392,18 @@ void RecordStore::Impl::read_block(std::byte* data, std::uint64_t block) const {
   const std::uint64_t offset = block * block_bytes;
   file->read_exactly(data, block_bytes, offset, block);
   const BlockHeader header = detail::load_block_header(data);
-  const std::string where = "block " + std::to_string(block) + " at offset " + std::to_string(offset) +
-                            " of " + file->path().string();
+  // The error context is built only on failure: a successful read allocates nothing.
+  const auto where = [&] {
+    return "block " + std::to_string(block) + " at offset " + std::to_string(offset) + " of " +
+           file->path().string();
+  };
   const bool header_sane = header.magic == detail::kBlockMagic && header.block_index == block &&
                            header.used_bytes >= kBlockHeaderBytes && header.used_bytes <= block_bytes &&
                            header.used_bytes % 8 == 0 && header.record_count >= 1 &&
                            header.last_record >= kBlockHeaderBytes &&
                            header.last_record + kRecordHeaderBytes <= header.used_bytes;
   if (!header_sane) {
-    throw ScratchError("scratch: corrupt header in " + where + " (magic " + std::to_string(header.magic) +
+    throw ScratchError("scratch: corrupt header in " + where() + " (magic " + std::to_string(header.magic) +
                            ", block index " + std::to_string(header.block_index) + ", used bytes " +
                            std::to_string(header.used_bytes) + "): " + std::strerror(EIO),
                        file->path(), offset, EIO);
@@ -361,7 +414,7 @@ void RecordStore::Impl::read_block(std::byte* data, std::uint64_t block) const {
     std::snprintf(values, sizeof values,
                   " (stored %016llx, computed %016llx): ", static_cast<unsigned long long>(header.checksum),
                   static_cast<unsigned long long>(computed));
-    throw ScratchError("scratch: checksum mismatch in " + where + values + std::strerror(EIO), file->path(),
+    throw ScratchError("scratch: checksum mismatch in " + where() + values + std::strerror(EIO), file->path(),
                        offset, EIO);
   }
 }
@@ -373,8 +426,19 @@ void RecordStore::Impl::wait_for_writes(std::unique_lock<std::mutex>& lock) {
 void RecordStore::Impl::worker_loop() {
   std::unique_lock lock(mutex);
   for (;;) {
-    work_available.wait(lock, [&] { return stopping || queue_size > 0; });
+    work_available.wait(lock, [&] { return stopping || queue_size > 0 || pending_advice_count > 0; });
     if (stopping) return;
+    if (queue_size == 0) {  // advice only, after the jobs (a job may be what the caller waits for)
+      BlockRun runs[2 * kMaxAdviceRuns];
+      const std::size_t count = pending_advice_count;
+      std::copy(pending_advice, pending_advice + count, runs);
+      pending_advice_count = 0;
+      const bool skip = failure != nullptr;
+      lock.unlock();
+      if (!skip) advise(runs, count);
+      lock.lock();
+      continue;
+    }
     const std::size_t index = queue[queue_head];
     queue_head = (queue_head + 1) % buffer_limit;
     --queue_size;
@@ -455,10 +519,70 @@ const std::byte* RecordStore::Impl::acquire(std::uint64_t block, Direction direc
       buffers[index].last_use = use_clock;
       submit(index, lock);
     }
+  }
+  if (direction != Direction::random) {
+    // Page-cache read-ahead beyond the buffers: the I/O thread gives the advice between its jobs
+    // (the kernel's work of starting the reads stays off the caller's thread); without a thread,
+    // the caller gives it, outside the lock.
+    BlockRun runs[kMaxAdviceRuns];
+    const std::size_t run_count = plan_advice(wanted, direction, runs);
+    if (run_count > 0 && threaded) {
+      for (std::size_t i = 0; i < run_count && pending_advice_count < std::size(pending_advice); ++i) {
+        pending_advice[pending_advice_count++] = runs[i];
+      }
+      work_available.notify_one();
+    } else if (run_count > 0) {
+      lock.unlock();
+      advise(runs, run_count);
+      lock.lock();
+    }
+  }
+  if (threaded) {
     job_done.wait(lock, [&] { return failure != nullptr || current.state != BufferState::reading; });
     rethrow_failure();
   }
   return current.bytes;
+}
+
+void RecordStore::Impl::advise(const BlockRun* runs, std::size_t count) const {
+  for (std::size_t i = 0; i < count; ++i) {
+    file->advise_will_need(static_cast<std::uint64_t>(runs[i].first) * block_bytes,
+                           static_cast<std::uint64_t>(runs[i].count) * block_bytes);
+  }
+}
+
+// Which blocks to advise (posix_fadvise WILLNEED) as a cursor reaches `wanted`: those not held in a
+// buffer among the next `buffer_limit` blocks beyond the read-ahead window, each considered once
+// per cursor. The kernel then reads them from the device asynchronously, several at a time, while
+// the single I/O thread is busy with earlier blocks; its pread finds them in the page cache. At
+// most one budget's worth of blocks is advised ahead of the window (page cache is the kernel's,
+// not the process's, and is not counted in the budget). Returns the number of runs written.
+std::size_t RecordStore::Impl::plan_advice(std::int64_t wanted, Direction direction,
+                                           BlockRun (&runs)[kMaxAdviceRuns]) {
+  const auto last = static_cast<std::int64_t>(blocks) - 1;
+  const auto span = static_cast<std::int64_t>(threaded ? 2 * buffer_limit - 1 : 1);
+  const std::int64_t step = direction == Direction::forward ? 1 : -1;
+  const std::int64_t limit = direction == Direction::forward ? std::min(last, wanted + span)
+                                                             : std::max<std::int64_t>(0, wanted - span);
+  std::int64_t next = cursor.advise_next == -2 ? wanted + step : cursor.advise_next;
+  if (direction == Direction::forward) next = std::max(next, wanted + 1);
+  if (direction == Direction::backward) next = std::min(next, wanted - 1);
+  std::size_t count = 0;
+  for (; direction == Direction::forward ? next <= limit : next >= limit; next += step) {
+    if (find_block(next)) continue;
+    BlockRun* run = count > 0 ? &runs[count - 1] : nullptr;
+    const bool extends = run != nullptr && (direction == Direction::forward ? run->first + run->count == next
+                                                                            : run->first - 1 == next);
+    if (extends) {
+      if (direction == Direction::backward) --run->first;
+      ++run->count;
+    } else {
+      if (count == kMaxAdviceRuns) break;  // the rest is advised at the next block
+      runs[count++] = BlockRun{next, 1};
+    }
+  }
+  cursor.advise_next = next;
+  return count;
 }
 
 std::span<const std::byte> RecordStore::Impl::forward_next() {
@@ -564,6 +688,15 @@ RecordLocation RecordStore::last_location() const {
 
 void RecordStore::seal() {
   impl_->seal();
+}
+void RecordStore::clear() {
+  impl_->clear();
+}
+void RecordStore::reserve_blocks(std::uint64_t blocks) {
+  Impl& impl = *impl_;
+  if (!impl.memory_mode || blocks <= impl.memory_blocks.size()) return;
+  impl.arena.reserve(static_cast<std::size_t>(blocks - impl.memory_blocks.size()));
+  impl.memory_blocks.reserve(static_cast<std::size_t>(blocks));
 }
 bool RecordStore::sealed() const {
   return impl_->sealed;

@@ -6,7 +6,8 @@
 // as needed. One cursor at a time reads from the store (a new cursor invalidates the old one).
 //
 // Layout: a record never straddles a block; each record starts 8-byte aligned inside its block, so
-// its bytes may be read as doubles or integers. Every block carries a checksum, verified on read.
+// its bytes may be read as doubles or integers. Every block written to the scratch file carries a
+// checksum, verified when it is read back; memory mode computes none (no I/O, nothing to verify).
 //
 // Storage modes, with identical record bytes:
 //   memory_budget == 0 : every block stays in memory; no file is created.
@@ -110,6 +111,20 @@ class RecordStore {
   /// Ends writing: flushes every block. Appending afterwards is a logic error.
   void seal();
   bool sealed() const;
+
+  /// Drops every record and returns the store to the empty, writable state of a new store with the
+  /// same options, keeping its memory for reuse: memory-mode blocks, file-mode buffers and the
+  /// scratch file (its blocks are overwritten in place; seal() truncates what a smaller refill no
+  /// longer uses). Refilling a cleared store therefore touches no fresh pages (a first touch costs
+  /// ~10 us per 4 KiB page on the target VMs). Statistics restart at zero; every cursor made before
+  /// is invalidated. Waits for the I/O thread's pending jobs. A failed store stays failed: clear()
+  /// rethrows its error.
+  void clear();
+  /// Capacity hint before appending: room for `blocks` blocks in memory mode is mapped at once, in
+  /// one mapping (pre-faulted with huge pages where the kernel supports MADV_POPULATE_WRITE), instead
+  /// of growing region by region as blocks fill. A no-op in file mode (the buffers are bounded by the
+  /// budget) and for blocks already held. Throws std::bad_alloc if the mapping fails.
+  void reserve_blocks(std::uint64_t blocks);
 
   std::uint64_t record_count() const;
   std::uint64_t block_count() const;

@@ -185,5 +185,19 @@ void ScratchFile::read_exactly(std::byte* data, std::size_t bytes, std::uint64_t
   }
 }
 
+void ScratchFile::advise_will_need(std::uint64_t offset, std::uint64_t bytes) const noexcept {
+  ::posix_fadvise(descriptor_, static_cast<off_t>(offset), static_cast<off_t>(bytes), POSIX_FADV_WILLNEED);
+}
+
+void ScratchFile::truncate(std::uint64_t bytes) const {
+  while (::ftruncate(descriptor_, static_cast<off_t>(bytes)) != 0) {
+    if (errno == EINTR) continue;
+    const int error_number = errno;
+    throw ScratchError("scratch: cannot truncate " + path_.string() + " to " + std::to_string(bytes) +
+                           " bytes: " + system_message(error_number),
+                       path_, bytes, error_number);
+  }
+}
+
 }  // namespace detail
 }  // namespace dati::scratch

@@ -32,6 +32,12 @@ class ScratchFile {
                      std::uint64_t block) const;
   /// Reads exactly `bytes` at `offset` or throws ScratchError (an early end of file is a short read).
   void read_exactly(std::byte* data, std::size_t bytes, std::uint64_t offset, std::uint64_t block) const;
+  /// Advises the kernel that [offset, offset + bytes) will be read soon (posix_fadvise WILLNEED:
+  /// asynchronous read-ahead into the page cache). Advice only: never throws, errors are ignored.
+  void advise_will_need(std::uint64_t offset, std::uint64_t bytes) const noexcept;
+  /// Sets the file's length to `bytes` (ftruncate, retrying EINTR) or throws ScratchError naming
+  /// the path and the length.
+  void truncate(std::uint64_t bytes) const;
 
  private:
   int descriptor_ = -1;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -342,19 +343,34 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
 
   // ---- Time loop.
   track_stepper.prepare();
+  std::vector<double> previous_x = wheel_x;
+  const bool kHandover = std::getenv("DATI_NO_HANDOVER") == nullptr;
   PhaseTimer timer;
   std::int64_t step = 0;
   RunStatus status = RunStatus::Completed;
   while (step < steps) {
     ++step;
     const double time = static_cast<double>(step) * dt;
+    previous_x = wheel_x;
     place_wheels(time);
 
     // Right-hand sides: the track's free response (built by the previous advance, or by prepare()
     // before the first step) and the unit loads at the contact points.
     for (std::size_t j = 0; j < wheel_count; ++j) {
+      const std::int64_t previous_element = points[j].element;
       points[j] = track.rail_point(wheel_x[j]);
       const model::RailPoint& p = points[j];
+      if (kHandover && p.element != previous_element && force[j] != 0.0) {
+        const double velocity = (wheel_x[j] - previous_x[j]) / dt;
+        const std::int64_t lo = std::min(previous_element, p.element), hi = std::max(previous_element, p.element);
+        for (std::int64_t node = lo + 1; node <= hi; ++node) {
+          const model::BeamSection& left = track.rail_element_section(node - 1);
+          const model::BeamSection& right = track.rail_element_section(std::min(node, dofs.rail_nodes() - 2));
+          const double shear_compliance =
+              0.5 * (left.shear_flexibility / left.bending_stiffness + right.shear_flexibility / right.bending_stiffness);
+          track_stepper.add_velocity_jump(dofs.rail_deflection(node), -velocity * force[j] * shear_compliance);
+        }
+      }
       const Eigen::Index column = half_car ? static_cast<Eigen::Index>(1 + j) : 0;
       const double scale = half_car ? 1.0 : static_load[j];
       RhsMatrix& rhs = track_stepper.rhs();

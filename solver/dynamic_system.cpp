@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <cstdlib>
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
@@ -179,6 +180,39 @@ bool TrackStepper::advance(const double* column_loads) {
   }
   // An overflow of v alone (finite a, infinite v) is not flagged here but shows in the next step's a.
   return finite;
+}
+
+void TrackStepper::add_velocity_jump(DofIndex dof, double jump) {
+  const auto d = static_cast<std::size_t>(dof);
+  static const int mode = std::getenv("DATI_IMPULSE") ? std::atoi(std::getenv("DATI_IMPULSE")) : 0;
+  double a2 = newmark_.a2(), a4 = newmark_.a4();
+  if (mode == 1) {  // as a force M e_d jump / dt at the next time level
+    a2 = 1.0 / newmark_.time_step();
+    a4 = 0.0;
+  } else {
+    v_[d] += jump;
+  }
+  // Column d of a2 M + a4 C, from the upper-triangle CSR: row d holds (d, j >= d); rows
+  // d - bandwidth .. d - 1 may hold (i, d).
+  const std::int64_t* row_start = operators_.row_start();
+  const std::int32_t* column_of = operators_.columns();
+  const double* values = operators_.values();
+  const auto stride = static_cast<std::size_t>(1 + columns_);
+  double* rhs = rhs_.data();
+  for (auto e = static_cast<std::size_t>(row_start[d]); e < static_cast<std::size_t>(row_start[d + 1]); ++e) {
+    const auto j = static_cast<std::size_t>(column_of[e]);
+    rhs[j * stride] += (a2 * values[2 * e] + a4 * values[2 * e + 1]) * jump;
+  }
+  const std::size_t first = d > static_cast<std::size_t>(operators_.bandwidth())
+                                ? d - static_cast<std::size_t>(operators_.bandwidth())
+                                : 0;
+  for (std::size_t i = first; i < d; ++i) {
+    for (auto e = static_cast<std::size_t>(row_start[i]) + 1; e < static_cast<std::size_t>(row_start[i + 1]);
+         ++e) {
+      if (static_cast<std::size_t>(column_of[e]) != d) continue;
+      rhs[i * stride] += (a2 * values[2 * e] + a4 * values[2 * e + 1]) * jump;
+    }
+  }
 }
 
 DofIndex TrackStepper::first_non_finite() const {

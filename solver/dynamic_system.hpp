@@ -72,6 +72,11 @@ class TrackStepper {
   bool advance(const double* column_loads);
   /// The first DOF whose displacement, velocity or acceleration is not finite, or -1.
   DofIndex first_non_finite() const;
+  /// Between steps (after advance() or prepare(), before the loads are added and solve() is called):
+  /// v[dof] += jump (m/s), and column 0 of rhs() updated by (a2 M + a4 C) e_dof jump, as prepare()
+  /// would make it from the changed state. A velocity jump without a force: the momentum a
+  /// massless part of the model hands to the nodes (docs/dynamics.md, section 5). O(bandwidth).
+  void add_velocity_jump(DofIndex dof, double jump);
 
  private:
   const model::Track& track_;

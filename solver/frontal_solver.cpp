@@ -58,70 +58,70 @@ void plan_batches(std::size_t m, std::size_t r, std::size_t capacity, OnBatch&& 
   }
 }
 
-/// DOF -> front slot, open addressing with linear probing (keys -1 = empty), backward-shift
+/// DOF -> front slot, open addressing with linear probing (key -1 = empty), backward-shift
 /// deletion. Sized for the front (capacity >= 2 x entries), so its memory does not grow with the track.
+/// Key and slot share one entry, so a probe touches one cache line.
 class FrontIndex {
  public:
   void reset(std::size_t expected) {
     std::size_t capacity = 16;
     while (capacity < 2 * expected) capacity *= 2;
-    keys_.assign(capacity, -1);
-    slots_.assign(capacity, -1);
+    entries_.assign(capacity, Entry{});
     mask_ = capacity - 1;
     size_ = 0;
   }
   int find(DofIndex dof) const {
+    const Entry* const entries = entries_.data();
     for (std::size_t i = home(dof);; i = (i + 1) & mask_) {
-      if (keys_[i] == dof) return slots_[i];
-      if (keys_[i] < 0) return -1;
+      if (entries[i].key == dof) return entries[i].slot;
+      if (entries[i].key < 0) return -1;
     }
   }
   /// dof must be absent.
   void insert(DofIndex dof, int slot) {
-    if (2 * (size_ + 1) > keys_.size()) grow();
+    if (2 * (size_ + 1) > entries_.size()) grow();
     std::size_t i = home(dof);
-    while (keys_[i] >= 0) i = (i + 1) & mask_;
-    keys_[i] = dof;
-    slots_[i] = slot;
+    while (entries_[i].key >= 0) i = (i + 1) & mask_;
+    entries_[i] = Entry{dof, slot};
     ++size_;
   }
   /// dof must be present.
   void erase(DofIndex dof) {
+    Entry* const entries = entries_.data();
     std::size_t i = home(dof);
-    while (keys_[i] != dof) i = (i + 1) & mask_;
+    while (entries[i].key != dof) i = (i + 1) & mask_;
     // Backward shift: move later entries of the probe run into the hole when their home allows.
     for (std::size_t j = (i + 1) & mask_;; j = (j + 1) & mask_) {
-      if (keys_[j] < 0) break;
-      const std::size_t h = home(keys_[j]);
+      if (entries[j].key < 0) break;
+      const std::size_t h = home(entries[j].key);
       const bool movable = i <= j ? (h <= i || h > j) : (h <= i && h > j);
       if (movable) {
-        keys_[i] = keys_[j];
-        slots_[i] = slots_[j];
+        entries[i] = entries[j];
         i = j;
       }
     }
-    keys_[i] = -1;
-    slots_[i] = -1;
+    entries[i] = Entry{};
     --size_;
   }
   std::size_t size() const { return size_; }
 
  private:
+  struct Entry {
+    DofIndex key = -1;
+    int slot = -1;
+  };
   // Identity hashing: the DOFs of a front lie in a narrow window of consecutive numbers (track order),
   // which then never collide; scattered DOFs still work, with longer probe runs.
   std::size_t home(DofIndex dof) const { return static_cast<std::size_t>(dof) & mask_; }
   void grow() {
-    std::vector<DofIndex> keys;
-    std::vector<int> slots;
-    keys.swap(keys_);
-    slots.swap(slots_);
-    reset(keys.size());  // doubles the capacity
-    for (std::size_t i = 0; i < keys.size(); ++i) {
-      if (keys[i] >= 0) insert(keys[i], slots[i]);
+    std::vector<Entry> old;
+    old.swap(entries_);
+    reset(old.size());  // doubles the capacity
+    for (const Entry& entry : old) {
+      if (entry.key >= 0) insert(entry.key, entry.slot);
     }
   }
-  std::vector<DofIndex> keys_;
-  std::vector<int> slots_;
+  std::vector<Entry> entries_;
   std::size_t mask_ = 0;
   std::size_t size_ = 0;
 };
@@ -291,6 +291,116 @@ void solve_passes(scratch::RecordStore& store, double* b, Eigen::Index stride, E
   }
 }
 
+// -----------------------------------------------------------------------------------------------
+// Elimination kernel. One pivot (front slot p, its inverse pivot checked and computed): writes the
+// multipliers L(rest[t], p) = A(rest[t], p) / d_p, t < later, to v; applies the Schur update
+// A(t, u) -= L(t, p) A(u, p) to the later DOFs, each pair once, written to both triangles; clears
+// p's row and column (the free-slot invariant). Returns v past the multipliers. Later > 0: the count
+// at compile time, so the loops unroll completely for the narrow fronts of a track; Later == 0: the
+// count at run time, with `work` (2 * later doubles) for the pivot column and the multipliers.
+// `a` is the front (slot-indexed, column-major, leading dimension `capacity`); v and work never
+// overlap it.
+
+template <int Later>
+double* pivot_kernel(double* __restrict const a, const std::size_t capacity, const std::size_t p,
+                     const int* __restrict const rest, const std::size_t later_at_run_time,
+                     const double inverse_pivot, double* __restrict const v, double* __restrict const work) {
+  constexpr bool kFixed = Later > 0;
+  const std::size_t later = kFixed ? static_cast<std::size_t>(Later) : later_at_run_time;
+  double fixed_work[kFixed ? 2 * Later : 1];
+  double* const w = kFixed ? fixed_work : work;  // A(rest[t], p)
+  double* const l = w + later;                   // L(rest[t], p)
+  double* const column_p = a + p * capacity;
+  for (std::size_t t = 0; t < later; ++t) {
+    const double wt = column_p[rest[t]];
+    w[t] = wt;
+    l[t] = wt * inverse_pivot;
+    v[t] = l[t];
+  }
+  for (std::size_t u = 0; u < later; ++u) {
+    const auto slot_u = static_cast<std::size_t>(rest[u]);
+    const double w_u = w[u];
+    double* const column_u = a + slot_u * capacity;
+    for (std::size_t t = u; t < later; ++t) {
+      const auto slot_t = static_cast<std::size_t>(rest[t]);
+      const double updated = column_u[slot_t] - l[t] * w_u;
+      column_u[slot_t] = updated;
+      a[slot_u + slot_t * capacity] = updated;
+    }
+  }
+  for (std::size_t t = 0; t < later; ++t) {
+    const auto slot_t = static_cast<std::size_t>(rest[t]);
+    column_p[slot_t] = 0.0;
+    a[p + slot_t * capacity] = 0.0;
+  }
+  column_p[p] = 0.0;
+  return v + later;
+}
+
+/// Adds the upper triangle of a size x size element matrix (column-major, symmetric) to both
+/// triangles of the front at the element's slots. Size > 0: fixed at compile time (unrolled).
+template <int Size>
+void assemble_kernel(double* __restrict const a, const std::size_t capacity,
+                     const int* __restrict const slots, const double* __restrict const values,
+                     const int size_at_run_time) {
+  const int size = Size > 0 ? Size : size_at_run_time;
+  for (int q = 0; q < size; ++q) {
+    const double* const column = values + static_cast<std::ptrdiff_t>(q) * size;
+    const auto slot_q = static_cast<std::size_t>(slots[q]);
+    double* const front_column = a + slot_q * capacity;
+    for (int p = 0; p < q; ++p) {
+      const auto slot_p = static_cast<std::size_t>(slots[p]);
+      front_column[slot_p] += column[p];
+      a[slot_q + slot_p * capacity] += column[p];
+    }
+    front_column[slot_q] += column[q];
+  }
+}
+
+inline void assemble_element(double* a, std::size_t capacity, const int* slots, const double* values,
+                             int size) {
+  switch (size) {
+    case 2:
+      return assemble_kernel<2>(a, capacity, slots, values, size);
+    case 3:
+      return assemble_kernel<3>(a, capacity, slots, values, size);
+    case 4:
+      return assemble_kernel<4>(a, capacity, slots, values, size);
+    case 6:
+      return assemble_kernel<6>(a, capacity, slots, values, size);
+    case 8:
+      return assemble_kernel<8>(a, capacity, slots, values, size);
+    default:
+      return assemble_kernel<0>(a, capacity, slots, values, size);
+  }
+}
+
+/// pivot_kernel with the count fixed at compile time for later <= 7 (fronts up to 8 wide).
+inline double* eliminate_pivot(double* a, std::size_t capacity, std::size_t p, const int* rest,
+                               std::size_t later, double inverse_pivot, double* v, double* work) {
+  switch (later) {
+    case 0:
+      a[p + p * capacity] = 0.0;
+      return v;
+    case 1:
+      return pivot_kernel<1>(a, capacity, p, rest, later, inverse_pivot, v, work);
+    case 2:
+      return pivot_kernel<2>(a, capacity, p, rest, later, inverse_pivot, v, work);
+    case 3:
+      return pivot_kernel<3>(a, capacity, p, rest, later, inverse_pivot, v, work);
+    case 4:
+      return pivot_kernel<4>(a, capacity, p, rest, later, inverse_pivot, v, work);
+    case 5:
+      return pivot_kernel<5>(a, capacity, p, rest, later, inverse_pivot, v, work);
+    case 6:
+      return pivot_kernel<6>(a, capacity, p, rest, later, inverse_pivot, v, work);
+    case 7:
+      return pivot_kernel<7>(a, capacity, p, rest, later, inverse_pivot, v, work);
+    default:
+      return pivot_kernel<0>(a, capacity, p, rest, later, inverse_pivot, v, work);
+  }
+}
+
 }  // namespace
 
 // -----------------------------------------------------------------------------------------------
@@ -301,12 +411,13 @@ struct FrontalSolver::Front {
   std::size_t capacity = 0;
   std::vector<double> matrix;
   std::vector<DofIndex> dof_of_slot;
-  std::vector<int> active;      ///< active slots, arrival order
-  std::vector<int> free_slots;  ///< stack
+  std::vector<int> active;  ///< active slots [0, active_count), arrival order
+  std::size_t active_count = 0;
+  std::vector<int> free_slots;  ///< stack [0, free_count)
+  std::size_t free_count = 0;
   std::vector<std::uint8_t> is_pivot;
   std::vector<int> order;            ///< elimination order of a batch: pivots, then remaining slots
-  std::vector<double> pivot_column;  ///< A(order[j + 1 + t], pivot) while eliminating pivot j
-  std::vector<double> multipliers;   ///< L(order[j + 1 + t], pivot)
+  std::vector<double> pivot_column;  ///< work of the run-time-width kernel: A(., pivot), then L(., pivot)
   std::vector<int> element_slots;
   FrontIndex index;
   // The chunk being filled: a record reserved in the store with its planned size, written in place.
@@ -319,14 +430,14 @@ struct FrontalSolver::Front {
     capacity = front_capacity;
     matrix.assign(capacity * capacity, 0.0);
     dof_of_slot.assign(capacity, -1);
-    active.clear();
-    active.reserve(capacity);
+    active.assign(capacity, -1);
+    active_count = 0;
     free_slots.resize(capacity);
     for (std::size_t s = 0; s < capacity; ++s) free_slots[s] = static_cast<int>(capacity - 1 - s);
+    free_count = capacity;
     is_pivot.assign(capacity, 0);
     order.resize(capacity + 1);  // +1: the branch-free filter in eliminate_after_element writes one past
-    pivot_column.resize(capacity);
-    multipliers.resize(capacity);
+    pivot_column.resize(2 * capacity);
     element_slots.resize(max_element_size);
     index.reset(capacity);
     chunk = nullptr;
@@ -506,128 +617,97 @@ void FrontalSolver::eliminate_after_element(const MatrixStream& matrix, const St
   Front& f = *front_;
   const int size = element.size;
   const std::size_t capacity = f.capacity;
-  double* const a = f.matrix.data();  // a[row + column * capacity]
+  double* __restrict const a = f.matrix.data();  // a[row + column * capacity]
   int* const slots = f.element_slots.data();
-  // Enter the element's new DOFs into free slots.
+  int* const order = f.order.data();  // the fully summed slots (element DOF order), then the rest
+  int* const active = f.active.data();
+  std::uint8_t* const is_pivot = f.is_pivot.data();
+  DofIndex* const dof_of_slot = f.dof_of_slot.data();
+  // Enter the element's new DOFs into free slots; collect its fully summed DOFs, in its DOF order.
+  std::size_t m = 0;
   for (int p = 0; p < size; ++p) {
     const DofIndex dof = element.dofs[p];
     int slot = f.index.find(dof);
     if (slot < 0) {
-      if (f.free_slots.empty()) {
+      if (f.free_count == 0) {
         throw std::logic_error("FrontalSolver: the front outgrew its analysis at stream element " +
                                std::to_string(element.ordinal) + " (the stream changed since analyze)");
       }
-      slot = f.free_slots.back();
-      f.free_slots.pop_back();
+      slot = f.free_slots[--f.free_count];
       f.index.insert(dof, slot);
-      f.dof_of_slot[static_cast<std::size_t>(slot)] = dof;
-      f.active.push_back(slot);
+      dof_of_slot[slot] = dof;
+      active[f.active_count++] = slot;
     }
     slots[p] = slot;
-  }
-  // Assemble the element's upper triangle (the matrix is symmetric) into both triangles of the front.
-  const double* values = element.values;
-  for (int q = 0; q < size; ++q) {
-    const double* column = values + static_cast<std::ptrdiff_t>(q) * size;
-    const std::size_t slot_q = static_cast<std::size_t>(slots[q]);
-    double* front_column = a + slot_q * capacity;
-    for (int p = 0; p < q; ++p) {
-      const std::size_t slot_p = static_cast<std::size_t>(slots[p]);
-      front_column[slot_p] += column[p];
-      a[slot_q + slot_p * capacity] += column[p];
-    }
-    front_column[slot_q] += column[q];
-  }
-  // The fully summed DOFs, in the element's DOF order, then the rest of the front.
-  int* const order = f.order.data();
-  std::size_t m = 0;
-  for (int p = 0; p < size; ++p) {
     if ((bits[p >> 3] >> (p & 7)) & 1u) {
-      order[m++] = slots[p];
-      f.is_pivot[static_cast<std::size_t>(slots[p])] = 1;
+      order[m++] = slot;
+      is_pivot[slot] = 1;
     }
   }
+  assemble_element(a, capacity, slots, element.values, size);
   if (m == 0) return;
+  // The rest of the front, in arrival order (branch-free filter: order has one spare entry).
   std::size_t total = m;
-  for (const int slot : f.active) {
+  const std::size_t active_count = f.active_count;
+  for (std::size_t i = 0; i < active_count; ++i) {
+    const int slot = active[i];
     order[total] = slot;
-    total += f.is_pivot[static_cast<std::size_t>(slot)] ^ 1u;
+    total += is_pivot[slot] ^ 1u;
   }
   const std::size_t r = total - m;
-  double* const w = f.pivot_column.data();
-  double* const l = f.multipliers.data();
+  double* const work = f.pivot_column.data();
 
   plan_batches(m, r, chunk_capacity_, [&](std::size_t first, std::size_t count, std::size_t remaining) {
     const std::size_t bytes = batch_bytes(count, remaining);
-    std::byte* const out = chunk_space(bytes);
+    std::byte* out;
+    if (f.chunk != nullptr && f.chunk_used + bytes <= f.chunk_size) {  // fits the current record
+      out = f.chunk + f.chunk_used;
+      f.chunk_used += bytes;
+    } else {
+      out = chunk_space(bytes);  // the next planned record, or a logic error
+    }
     const std::uint16_t counts[2] = {static_cast<std::uint16_t>(count),
                                      static_cast<std::uint16_t>(remaining)};
     std::memcpy(out, counts, sizeof counts);
-    auto* dofs = reinterpret_cast<std::int32_t*>(out + 4);
-    for (std::size_t t = first; t < total; ++t) {
-      dofs[t - first] = static_cast<std::int32_t>(f.dof_of_slot[static_cast<std::size_t>(order[t])]);
-    }
+    auto* const dofs = reinterpret_cast<std::int32_t*>(out + 4);
+    for (std::size_t t = first; t < total; ++t)
+      dofs[t - first] = static_cast<std::int32_t>(dof_of_slot[order[t]]);
     if ((1 + count + remaining) % 2 != 0) dofs[total - first] = 0;  // padding
     auto* v = reinterpret_cast<double*>(out + batch_index_bytes(count, remaining));
     for (std::size_t j = first; j < first + count; ++j) {
-      const std::size_t p = static_cast<std::size_t>(order[j]);
-      double* const column_p = a + p * capacity;
-      const double pivot = column_p[p];
+      const auto p = static_cast<std::size_t>(order[j]);
+      const double pivot = a[p + p * capacity];
       if (!(pivot > 0.0) || !std::isfinite(pivot)) {
-        const DofIndex dof = f.dof_of_slot[p];
+        const DofIndex dof = dof_of_slot[p];
         throw NonPositivePivot(dof, pivot, matrix.describe_dof(dof), element.ordinal);
       }
       const double inverse_pivot = 1.0 / pivot;
       *v++ = inverse_pivot;
-      // The pivot's column over the later DOFs (t > j), then its multipliers L(t, p) = A(t, p) / d.
-      const std::size_t later = total - j - 1;
-      const int* const rest = order + j + 1;
-      for (std::size_t t = 0; t < later; ++t) {
-        const double wt = column_p[rest[t]];
-        const double lt = wt * inverse_pivot;
-        w[t] = wt;
-        l[t] = lt;
-        *v++ = lt;
-      }
-      // Schur complement on the later DOFs: A(t, u) -= L(t, p) A(u, p), computed once per pair and
-      // written to both triangles; then the pivot's row and column are cleared (free-slot invariant).
-      for (std::size_t u = 0; u < later; ++u) {
-        const std::size_t slot_u = static_cast<std::size_t>(rest[u]);
-        const double w_u = w[u];
-        double* const column_u = a + slot_u * capacity;
-        for (std::size_t t = u; t < later; ++t) {
-          const std::size_t slot_t = static_cast<std::size_t>(rest[t]);
-          const double updated = column_u[slot_t] - l[t] * w_u;
-          column_u[slot_t] = updated;
-          a[slot_u + slot_t * capacity] = updated;
-        }
-        column_p[slot_u] = 0.0;
-        a[p + slot_u * capacity] = 0.0;
-      }
-      column_p[p] = 0.0;
+      v = eliminate_pivot(a, capacity, p, order + j + 1, total - j - 1, inverse_pivot, v, work);
     }
   });
 
   // The pivots leave the front; the remaining slots keep their arrival order.
   for (std::size_t j = 0; j < m; ++j) {
     const auto slot = static_cast<std::size_t>(order[j]);
-    f.index.erase(f.dof_of_slot[slot]);
-    f.dof_of_slot[slot] = -1;
-    f.is_pivot[slot] = 0;
-    f.free_slots.push_back(order[j]);
+    f.index.erase(dof_of_slot[slot]);
+    dof_of_slot[slot] = -1;
+    is_pivot[slot] = 0;
+    f.free_slots[f.free_count++] = order[j];
   }
-  f.active.assign(order + m, order + total);
+  std::copy(order + m, order + total, active);
+  f.active_count = r;
 }
 
 void FrontalSolver::factorize(const MatrixStream& matrix) {
   if (!analyzed_ || matrix.dof_count() != n_) analyze(matrix);
   factorized_ = false;
-  store_.reset();
   const auto start = std::chrono::steady_clock::now();
   statistics_.factor_bytes = 0;
   statistics_.scratch_bytes_written = 0;
   statistics_.scratch_bytes_read = 0;
   if (missing_dof_ >= 0) {
+    store_.reset();
     throw NonPositivePivot(missing_dof_, 0.0, matrix.describe_dof(missing_dof_) + ", in no stream element");
   }
   scratch::StoreOptions store_options;
@@ -638,7 +718,13 @@ void FrontalSolver::factorize(const MatrixStream& matrix) {
   store_options.name = "dati-frontal";
   store_options.faults = options_.faults;
   try {
-    store_ = std::make_unique<scratch::RecordStore>(store_options);
+    if (store_ != nullptr) {
+      // A refactorization reuses the store's memory (and scratch file): no fresh pages to fault.
+      store_->clear();
+    } else {
+      store_ = std::make_unique<scratch::RecordStore>(store_options);
+    }
+    store_->reserve_blocks(predicted_chunks_);  // a chunk is one record, so at most one block
     if (store_->max_record_bytes() != chunk_capacity_) {
       throw std::logic_error("FrontalSolver: the record store's record size differs between its modes");
     }
@@ -657,7 +743,7 @@ void FrontalSolver::factorize(const MatrixStream& matrix) {
       bits_at += bit_bytes(element.size);
       ++elements;
     });
-    if (elements != element_count_ || fingerprint != structure_fingerprint_ || !f.active.empty()) {
+    if (elements != element_count_ || fingerprint != structure_fingerprint_ || f.active_count != 0) {
       throw std::logic_error(
           "FrontalSolver: the element stream's structure changed since analyze; call "
           "analyze() again");

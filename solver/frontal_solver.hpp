@@ -62,7 +62,10 @@ class FrontalSolver : public LinearSolver {
   /// Throws std::invalid_argument for a DOF outside [0, n) or repeated within an element,
   /// std::length_error for n >= 2^31 or a front wider than 65535.
   void analyze(const MatrixStream& matrix) override;
-  /// Creates a new record store (the previous factor is dropped), eliminates, seals the store.
+  /// Eliminates into the record store and seals it. The previous factor is dropped; its store is
+  /// cleared and reused (memory, buffers and scratch file), so a refactorization faults no fresh
+  /// pages. The store is created on the first call, pre-sized from analyze's planned records, and
+  /// destroyed (its scratch file removed) when factorize fails.
   void factorize(const MatrixStream& matrix) override;
   /// rhs n x k row-major, overwritten by the solution. No allocation after the first call with k
   /// (beyond what the store's cursors do).

@@ -56,6 +56,7 @@ TEST(IoCli, RunHelpListsEveryKeyWithUnitAndDefault) {
   model::Config defaults;
   defaults.irregularities.push_back({});
   defaults.defects.push_back({});
+  defaults.wheel_defects.push_back({});
   for (const auto& spec : config_schema()) {
     const std::string shown = "--" + spec.name() + "=" + spec.print(defaults, 0) +
                               (spec.unit.empty() ? "" : " [" + spec.unit + "]");

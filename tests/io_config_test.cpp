@@ -3,12 +3,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "io/config.hpp"
 #include "io/default_input.hpp"
 #include "io_testing.hpp"
+#include "model/irregularity.hpp"
 
 namespace dati::io {
 namespace {
@@ -432,6 +434,265 @@ TEST(IoConfigErrors, EveryMessageIsOneLineWithKeyAndValue) {
     EXPECT_THAT(message, HasSubstr("case.ini:2: " + name + " = 1.5.5: ")) << name;
     EXPECT_THAT(message, HasSubstr("expected")) << name;
   }
+}
+
+
+// ---- Issue 5: every irregularity type, wheel defects and their errors (docs/irregularities.md). ----
+
+/// The issue 5 fields of two configurations' irregularity and wheel-defect sections, exactly
+/// (io_testing.hpp's expect_same_config compares the older fields).
+void expect_same_issue5_sections(const model::Config& a, const model::Config& b) {
+  ASSERT_EQ(a.irregularities.size(), b.irregularities.size());
+  for (std::size_t i = 0; i < a.irregularities.size(); ++i) {
+    const auto &x = a.irregularities[i], &y = b.irregularities[i];
+    EXPECT_EQ(x.angle, y.angle) << x.name;
+    EXPECT_EQ(x.shape, y.shape) << x.name;
+    EXPECT_EQ(x.end, y.end) << x.name;
+    EXPECT_EQ(x.wavelength, y.wavelength) << x.name;
+    EXPECT_EQ(x.amplitude, y.amplitude) << x.name;
+    EXPECT_EQ(x.taper, y.taper) << x.name;
+    EXPECT_EQ(x.spectrum, y.spectrum) << x.name;
+    EXPECT_EQ(x.wavelength_min, y.wavelength_min) << x.name;
+    EXPECT_EQ(x.wavelength_max, y.wavelength_max) << x.name;
+    EXPECT_EQ(x.harmonics, y.harmonics) << x.name;
+    EXPECT_EQ(x.seed, y.seed) << x.name;
+    EXPECT_EQ(x.file, y.file) << x.name;
+    EXPECT_EQ(x.profile_x, y.profile_x) << x.name;
+    EXPECT_EQ(x.profile_r, y.profile_r) << x.name;
+  }
+  ASSERT_EQ(a.wheel_defects.size(), b.wheel_defects.size());
+  for (std::size_t i = 0; i < a.wheel_defects.size(); ++i) {
+    const auto &x = a.wheel_defects[i], &y = b.wheel_defects[i];
+    EXPECT_EQ(x.name, y.name);
+    EXPECT_EQ(x.type, y.type) << x.name;
+    EXPECT_EQ(x.shape, y.shape) << x.name;
+    EXPECT_EQ(x.length, y.length) << x.name;
+    EXPECT_EQ(x.depth, y.depth) << x.name;
+    EXPECT_EQ(x.wheel_radius, y.wheel_radius) << x.name;
+    EXPECT_EQ(x.order, y.order) << x.name;
+    EXPECT_EQ(x.amplitude, y.amplitude) << x.name;
+    EXPECT_EQ(x.phase, y.phase) << x.name;
+    EXPECT_EQ(x.position, y.position) << x.name;
+    EXPECT_EQ(x.wheels, y.wheels) << x.name;
+  }
+}
+
+/// Every irregularity type in one input (a 100-sleeper track: its end is x = 99 * 0.55 = 54.45 m).
+const char* const kEveryIrregularity =
+    "[irregularity.1]\ntype = v-shape\nstart = 14\nlength = 0.6\ndepth = 2e-3\n"
+    "[irregularity.2]\ntype = cosine-dip\nstart = 16\nlength = 1.2\ndepth = 1e-3\n"
+    "[irregularity.3]\ntype = dipped-joint\nstart = 18\nlength = 1.0\nangle = 0.02\nshape = cosine\n"
+    "[irregularity.4]\ntype = bad-weld\nstart = 20\nlength = 0.1\ndepth = -0.2e-3\n"
+    "[irregularity.5]\ntype = rail-joint-step\nstart = 22\nlength = 0.05\ndepth = 0.3e-3\nshape = linear\n"
+    "[irregularity.6]\ntype = corrugation\nstart = 24\nwavelength = 0.06\namplitude = 25e-6\n"
+    "[irregularity.7]\ntype = random\nstart = 0\nend = 50\nspectrum = german-high\nwavelength_min = 2\n"
+    "wavelength_max = 40\nharmonics = 300\nseed = 12345\ntaper = 2.5\n"
+    "[irregularity.8]\ntype = measured\nfile = profiles/rail.csv\n";
+
+TEST(IoIrregularities, EveryTypeIsSelectableWithItsKeys) {
+  testing::TempDir dir;
+  std::filesystem::create_directory(dir.path() / "profiles");
+  testing::write_file(dir.file("profiles/rail.csv"), "x,r\n30,0\n30.5,1e-3\n31,0\n");
+  const model::Config c = parse_config({dir.file("case.ini"), kEveryIrregularity});
+  ASSERT_EQ(c.irregularities.size(), 8u);
+  const auto& irr = c.irregularities;
+  EXPECT_EQ(irr[2].type, "dipped-joint");
+  EXPECT_EQ(irr[2].angle, 0.02);
+  EXPECT_EQ(irr[2].shape, "cosine");
+  EXPECT_EQ(irr[3].depth, -0.2e-3);
+  EXPECT_EQ(irr[4].shape, "linear");
+  EXPECT_EQ(irr[5].wavelength, 0.06);
+  EXPECT_EQ(irr[5].amplitude, 25e-6);
+  EXPECT_FALSE(irr[5].taper.has_value());  // the class's default (one wavelength)
+  // An empty end is the track's end, (sleepers - 1) * sleeper_spacing, computed as io/ does.
+  ASSERT_TRUE(irr[5].end.has_value());
+  EXPECT_EQ(*irr[5].end, 99.0 * 0.55);
+  EXPECT_EQ(*irr[6].end, 50.0);  // given: kept
+  EXPECT_EQ(irr[6].spectrum, "german-high");
+  EXPECT_EQ(irr[6].wavelength_min, 2.0);
+  EXPECT_EQ(irr[6].wavelength_max, 40.0);
+  EXPECT_EQ(irr[6].harmonics, 300);
+  EXPECT_EQ(irr[6].seed, 12345);
+  EXPECT_EQ(irr[6].taper, 2.5);
+  // The measured file, relative to the INI's directory, read into the points; `file` is the path read.
+  EXPECT_EQ(irr[7].profile_x, (std::vector<double>{30.0, 30.5, 31.0}));
+  EXPECT_EQ(irr[7].profile_r, (std::vector<double>{0.0, 1e-3, 0.0}));
+  EXPECT_EQ(std::filesystem::path(irr[7].file), (dir.path() / "profiles/rail.csv").lexically_normal());
+
+  // The run's profile is their sum; each section at a point where only it is non-zero.
+  const model::IrregularityProfile profile = model::make_irregularity_profile(c.irregularities);
+  ASSERT_EQ(profile.size(), 8u);
+  EXPECT_EQ(profile.section(7).elevation(30.5), 1e-3);
+  EXPECT_EQ(profile.section(4).elevation(40.0), 0.3e-3);  // the step stays down after its ramp
+  EXPECT_EQ(profile.section(5).support_end(), 99.0 * 0.55);
+  // Reading the same input again gives the same random profile bit for bit (same keys and seed).
+  const model::IrregularityProfile again =
+      model::make_irregularity_profile(parse_config({dir.file("case.ini"), kEveryIrregularity}).irregularities);
+  for (double x : {0.5, 7.25, 33.3, 49.0}) EXPECT_EQ(again.elevation(x), profile.elevation(x)) << x;
+}
+
+TEST(IoIrregularities, PrintedConfigurationWithEveryTypeReadsBackExactly) {
+  testing::TempDir dir;
+  std::filesystem::create_directory(dir.path() / "profiles");
+  testing::write_file(dir.file("profiles/rail.csv"), "30,0\n30.5,1e-3\n31,0\n");
+  const std::string ini = std::string(kEveryIrregularity) +
+                          "[vehicle]\ncount = 2\n[time]\nduration = 0.1\n"
+                          "[wheel_defect.2]\ntype = out-of-round\norder = 3\namplitude = 5e-5\nphase = 0.5\n"
+                          "wheel_radius = 0.45\n"
+                          "[wheel_defect.1]\ntype = flat\nshape = rounded\nlength = 0.06\ndepth = 0.5e-3\n"
+                          "position = 1.25\nwheels = 1, 6\n";
+  const model::Config original = parse_config({dir.file("case.ini"), ini});
+  const std::string printed = format_config(original);
+  // Printed elsewhere (another directory): the measured file is named by its absolute path.
+  const model::Config reread = parse_config({"elsewhere/printed.ini", printed});
+  expect_same_config(reread, original);
+  expect_same_issue5_sections(reread, original);
+  EXPECT_THAT(printed, HasSubstr("[wheel_defect.1]"));
+  EXPECT_THAT(printed, HasSubstr("wheels = 1, 6"));
+  ASSERT_EQ(original.wheel_defects.size(), 2u);
+  EXPECT_EQ(original.wheel_defects[0].wheels, (std::vector<int>{1, 6}));
+  EXPECT_EQ(original.wheel_defects[1].name, "wheel_defect.2");
+  EXPECT_EQ(original.wheel_defects[1].order, 3);
+  EXPECT_EQ(original.wheel_defects[1].wheel_radius, 0.45);
+  EXPECT_FALSE(original.wheel_defects[1].depth.has_value());
+  EXPECT_TRUE(original.wheel_defects[1].wheels.empty());  // every wheel
+}
+
+TEST(IoIrregularities, CommandLineFileIsTakenFromTheWorkingDirectory) {
+  testing::TempDir dir;
+  testing::write_file(dir.file("rail.csv"), "30,0\n31,1e-4\n");
+  // An absolute path on the command line (a relative one would be the working directory's).
+  const model::Config c = parse_config({dir.file("case.ini"), "[irregularity.1]\ntype = measured\n"},
+                                       {argument("irregularity.1.file", dir.file("rail.csv"))});
+  EXPECT_EQ(c.irregularities[0].profile_r, (std::vector<double>{0.0, 1e-4}));
+}
+
+// Each type's input errors through parse_config: one line naming where, the key, the value and
+// what is allowed.
+TEST(IoIrregularityErrors, EachTypesValuesAreChecked) {
+  EXPECT_THAT(error_of("[irregularity.1]\ntype = sine\n"),
+              HasSubstr("case.ini:2: irregularity.1.type = sine: unknown word; expected one of v-shape | "
+                        "cosine-dip | dipped-joint | bad-weld | rail-joint-step | corrugation | random | "
+                        "measured"));
+  EXPECT_EQ(error_of("[irregularity.1]\ntype = dipped-joint\nangle = 3.5\n"),
+            "case.ini:3: irregularity.1.angle = 3.5: out of range; expected a real number in (0, "
+            "3.141592653589793) (rad)");
+  EXPECT_EQ(error_of("[irregularity.1]\ntype = dipped-joint\nshape = round\n"),
+            "case.ini:3: irregularity.1.shape = round: unknown word; expected one of linear | cosine");
+  EXPECT_EQ(error_of("[irregularity.2]\ntype = bad-weld\nlength = 0\n"),
+            "case.ini:3: irregularity.2.length = 0: out of range; expected a real number > 0 (m)");
+  EXPECT_EQ(error_of("[irregularity.1]\ntype = corrugation\nwavelength = -0.05\n"),
+            "case.ini:3: irregularity.1.wavelength = -0.05: out of range; expected a real number > 0 (m)");
+  // What the class checks (taper against its end) is reported at the key it names.
+  EXPECT_EQ(error_of("[irregularity.1]\ntype = corrugation\nstart = 10\nend = 11\ntaper = 0.6\n"),
+            "case.ini:5: irregularity.1.taper = 0.6: must be > 0 and <= (end - start)/2 = 0.5 (m)");
+  EXPECT_EQ(error_of("[irregularity.1]\ntype = corrugation\nstart = 10\nend = 9\n"),
+            "case.ini:4: irregularity.1.end = 9: must be finite and > start = 10 (m)");
+  // The default end (the track's end) behind the start: said so, at the start key.
+  EXPECT_EQ(error_of("[irregularity.3]\ntype = random\nstart = 60\n"),
+            "case.ini:3: irregularity.3.start = 60: expected < the track's end (sleepers - 1) * "
+            "sleeper_spacing = 54.45 (m), where irregularity.3.end defaults; or set irregularity.3.end");
+  EXPECT_EQ(error_of("[irregularity.1]\ntype = random\nspectrum = fra-7\n"),
+            "case.ini:3: irregularity.1.spectrum = fra-7: unknown word; expected one of fra-1 | fra-2 | fra-3 | "
+            "fra-4 | fra-5 | fra-6 | german-low | german-high");
+  EXPECT_EQ(error_of("[irregularity.1]\ntype = random\nharmonics = 0\n"),
+            "case.ini:3: irregularity.1.harmonics = 0: out of range; expected an integer in [1, 1000000]");
+  EXPECT_EQ(error_of("[irregularity.1]\ntype = random\nseed = -3\n"),
+            "case.ini:3: irregularity.1.seed = -3: out of range; expected an integer >= 0");
+  EXPECT_THAT(error_of("[irregularity.1]\ntype = random\nstart = 0\nwavelength_min = 50\nwavelength_max = 40\n"),
+              HasSubstr("case.ini:5: irregularity.1.wavelength_max = 40: "));
+}
+
+TEST(IoIrregularityErrors, MeasuredProfileFileErrorsNameTheFileAndLine) {
+  testing::TempDir dir;
+  const std::string ini_path = dir.file("case.ini");
+  const auto measured_error = [&](const std::string& csv) {
+    testing::write_file(dir.file("rail.csv"), csv);
+    try {
+      parse_config({ini_path, "[irregularity.4]\ntype = measured\nfile = rail.csv\n"});
+    } catch (const ConfigError& e) {
+      const std::string message = e.what();
+      EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+      // Where the key is, the key and value as written, then the file's own line.
+      EXPECT_THAT(message, HasSubstr(ini_path + ":3: irregularity.4.file = rail.csv: " + dir.file("rail.csv")));
+      return message;
+    }
+    ADD_FAILURE() << "accepted: " << csv;
+    return std::string();
+  };
+  EXPECT_THAT(measured_error("x,r\n0,0\n1.25,abc\n"),
+              HasSubstr("rail.csv:3: '1.25,abc': r = 'abc' is not a number; expected x,r as two real numbers (m)"));
+  EXPECT_THAT(measured_error("0,0\n2,1e-4\n1,0\n"),
+              HasSubstr("rail.csv:3: '1,0': x = 1 is not greater than x = 2 on line 2 (unsorted)"));
+  EXPECT_THAT(measured_error("0,0\n2,1e-4\n2,0\n"), HasSubstr("(duplicate)"));
+  EXPECT_THAT(measured_error("0,0\n"), HasSubstr("rail.csv:1: end of file after 1 data row; expected at least 2"));
+  EXPECT_THAT(measured_error("0,0,1\n1,0\n"), HasSubstr("rail.csv:1: '0,0,1': 3 columns"));
+  // A file that does not exist: its path and the system's reason.
+  std::filesystem::remove(dir.file("rail.csv"));
+  try {
+    parse_config({ini_path, "[irregularity.4]\ntype = measured\nfile = rail.csv\n"});
+    ADD_FAILURE() << "a missing file was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_THAT(std::string(e.what()),
+                HasSubstr(ini_path + ":3: irregularity.4.file = rail.csv: " + dir.file("rail.csv") +
+                          ": cannot open the profile file: No such file or directory"));
+  }
+  // No file at all.
+  EXPECT_EQ(error_of("[irregularity.2]\ntype = measured\n"),
+            "case.ini: irregularity.2.file = \"\": empty; type = measured needs a CSV file of x,r rows (m), "
+            "relative to the INI file's directory");
+}
+
+TEST(IoWheelDefectErrors, EachValueAndTheWheelNumbersAreChecked) {
+  EXPECT_EQ(error_of("[wheel_defect.1]\ntype = crack\n"),
+            "case.ini:2: wheel_defect.1.type = crack: unknown word; expected one of flat | out-of-round");
+  EXPECT_EQ(error_of("[wheel_defect.1]\nshape = square\n"),
+            "case.ini:2: wheel_defect.1.shape = square: unknown word; expected one of new | rounded");
+  EXPECT_EQ(error_of("[wheel_defect.1]\nlength = -0.05\n"),
+            "case.ini:2: wheel_defect.1.length = -0.05: out of range; expected a real number > 0 (m)");
+  EXPECT_EQ(error_of("[wheel_defect.1]\ntype = out-of-round\norder = 0\n"),
+            "case.ini:3: wheel_defect.1.order = 0: out of range; expected an integer >= 1");
+  EXPECT_EQ(error_of("[wheel_defect.1]\nwheels = 1, two\n"),
+            "case.ini:2: wheel_defect.1.wheels = 1, two: item 2 'two' is not an integer; expected a "
+            "comma-separated list of integers >= 1 (empty: every wheel)");
+  // What model/ checks: the chord against the wheel, the depth of a new flat.
+  EXPECT_THAT(error_of("[wheel_defect.2]\nlength = 1\n"),
+              HasSubstr("case.ini:2: wheel_defect.2.length = 1: "));
+  EXPECT_THAT(error_of("[wheel_defect.2]\nlength = 1\n"), HasSubstr("0.92"));  // 2 R, R = contact.wheel_radius
+  EXPECT_THAT(error_of("[wheel_defect.1]\nshape = new\ndepth = 1e-3\n"),
+              HasSubstr("case.ini:3: wheel_defect.1.depth = 0.001: "));
+  // Wheel numbers within the train: one half car has wheels 1 .. 4, two have 1 .. 8.
+  EXPECT_EQ(error_of("[wheel_defect.3]\nwheels = 2, 5\n"),
+            "case.ini:2: wheel_defect.3.wheels = 2, 5: wheel 5 does not exist; the train has wheels 1 .. 4 "
+            "(from the leading wheel)");
+  EXPECT_NO_THROW(parse("[vehicle]\ncount = 2\n[time]\nduration = 0.1\n[wheel_defect.3]\nwheels = 2, 5\n"));
+  EXPECT_THAT(error_of("[wheel_defect.1]\nwheels = 3, 3\n"),
+              HasSubstr("case.ini:2: wheel_defect.1.wheels = 3, 3: wheel 3 is listed twice"));
+  EXPECT_THAT(error_of("[wheel_defect]\ntype = flat\n"),
+              HasSubstr("unknown section [wheel_defect]; wheel_defect sections are [wheel_defect.N]"));
+}
+
+TEST(IoTrackDefectErrors, LocationsAndValuesAreChecked) {
+  // A sleeper outside the track (100 sleepers: 0 .. 99), a range with no sleeper, no location.
+  EXPECT_EQ(error_of("[defect.2]\ntype = hanging-sleeper\nsleeper = 100\ngap = 1e-3\n"),
+            "case.ini:3: defect.2.sleeper = 100: must lie in [0, 99] (track.sleepers = 100)");
+  EXPECT_EQ(error_of("[defect.1]\ntype = ballast\nstart = 1.0\nend = 1.05\nstiffness_factor = 0.5\n"),
+            "case.ini:3: defect.1.start = 1: the range [1, 1.05] m contains no sleeper (sleeper i at x = i * "
+            "0.55 m, i = 0 .. 99)");
+  EXPECT_EQ(error_of("[defect.1]\ntype = fastening\nstiffness_factor = 0\n"),
+            "case.ini:2: defect.1.type = fastening: give defect.1.sleeper or defect.1.start and defect.1.end "
+            "(m)");
+  EXPECT_EQ(error_of("[defect.1]\ntype = hanging-sleeper\nsleeper = 3\ngap = -1e-3\n"),
+            "case.ini:4: defect.1.gap = -1e-3: out of range; expected a real number >= 0 (m)");
+  EXPECT_EQ(error_of("[defect.1]\ntype = fastening\nsleeper = 3\ndamping_factor = -1\n"),
+            "case.ini:4: defect.1.damping_factor = -1: out of range; expected a real number >= 0");
+  // The flexible sleeper's keys, and a hanging sleeper on it.
+  EXPECT_THAT(error_of("[sleeper]\nmodel = beam\nrail_seat = 1\n"),
+              HasSubstr("case.ini:3: sleeper.rail_seat = 1: must lie in [0, sleeper.length - "
+                        "sleeper.centre_length = 0.95] m"));
+  EXPECT_EQ(error_of("[sleeper]\nmodel = beam\n[defect.1]\ntype = hanging-sleeper\nsleeper = 3\n"),
+            "case.ini:4: defect.1.type = hanging-sleeper: not available with sleeper.model = beam (the beam's "
+            "foundation is distributed; use sleeper.model = rigid)");
 }
 
 }  // namespace

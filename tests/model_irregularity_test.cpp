@@ -6,6 +6,11 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
+#include <vector>
+
+#include "model/rail_irregularities.hpp"
+#include "model/random_profile.hpp"
 
 namespace dati::model {
 namespace {
@@ -80,7 +85,9 @@ TEST(Factory, UnknownTypeNamesSectionValueAndAllowedWords) {
     for (const std::string& word : irregularity_types())
       EXPECT_NE(what.find(word), std::string::npos) << what;
   }
-  EXPECT_EQ(irregularity_types(), (std::vector<std::string>{"v-shape", "cosine-dip"}));
+  EXPECT_EQ(irregularity_types(),
+            (std::vector<std::string>{"v-shape", "cosine-dip", "dipped-joint", "bad-weld", "rail-joint-step",
+                                      "corrugation", "random", "measured"}));
 }
 
 TEST(Factory, NonPositiveLengthNamesTheKey) {
@@ -92,6 +99,100 @@ TEST(Factory, NonPositiveLengthNamesTheKey) {
   }
   EXPECT_THROW(make_irregularity(section("irregularity.8", "v-shape", NAN, 1.0, 1e-3)),
                std::invalid_argument);
+}
+
+/// The message of make_irregularity(p), which must throw std::invalid_argument.
+std::string factory_error(const IrregularityParams& p) {
+  try {
+    (void)make_irregularity(p);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << p.name << " (" << p.type << ") accepted";
+  return "";
+}
+
+// Each issue 5 row of the factory builds its class from the section's fields: the same values as the
+// class built directly, bit for bit (the same constructor with the same arguments).
+TEST(Factory, EveryTypeBuildsItsClassFromTheSectionFields) {
+  IrregularityParams p = section("irregularity.1", "dipped-joint", 3.0, 1.2, 0.0);
+  p.angle = 0.01;
+  p.shape = "cosine";
+  const auto joint = make_irregularity(p);
+  const DippedJointIrregularity joint_direct(3.0, 1.2, 0.01, RampShape::Cosine);
+  EXPECT_EQ(joint->elevation(3.3), joint_direct.elevation(3.3));
+  // Closed form: the cosine dip of depth (length / pi) tan(angle / 2) (docs/irregularities.md): a
+  // handful of operations on values of order 1, so 1e-18 m (~ulp of 4e-3 m) is the bound.
+  EXPECT_NEAR(joint->elevation(3.6), 1.2 / std::numbers::pi * std::tan(0.005), 1e-18);
+
+  p = section("irregularity.2", "bad-weld", 5.0, 0.1, -0.3e-3);
+  EXPECT_EQ(make_irregularity(p)->elevation(5.05), BadWeldIrregularity(5.0, 0.1, -0.3e-3).elevation(5.05));
+
+  p = section("irregularity.3", "rail-joint-step", 7.0, 0.02, 0.5e-3);
+  p.shape = "linear";
+  const auto step = make_irregularity(p);
+  EXPECT_EQ(step->elevation(7.01), RailJointStepIrregularity(7.0, 0.02, 0.5e-3).elevation(7.01));
+  EXPECT_EQ(step->elevation(100.0), 0.5e-3);
+
+  p = section("irregularity.4", "corrugation", 2.0, 0.0, 0.0);
+  p.end = 4.0;
+  p.wavelength = 0.05;
+  p.amplitude = 30e-6;
+  const auto corrugation = make_irregularity(p);
+  EXPECT_EQ(corrugation->elevation(3.0123),
+            CorrugationIrregularity(2.0, 4.0, 0.05, 30e-6).elevation(3.0123));
+  EXPECT_EQ(corrugation->support_end(), 4.0);
+
+  p = section("irregularity.5", "random", 0.0, 0.0, 0.0);
+  p.end = 30.0;
+  p.spectrum = "german-low";
+  p.harmonics = 200;
+  p.seed = 7;
+  p.wavelength_min = 2.0;
+  const auto random = make_irregularity(p);
+  const auto random_direct = make_random_profile("irregularity.5", "german-low", 0.0, 30.0, 2.0, std::nullopt,
+                                                 200, 7, std::nullopt);
+  for (double x : {1.0, 12.345, 29.0}) EXPECT_EQ(random->elevation(x), random_direct->elevation(x)) << x;
+
+  p = section("irregularity.6", "measured", 0.0, 0.0, 0.0);
+  p.file = "rail.csv";
+  p.profile_x = {1.0, 2.0, 4.0};
+  p.profile_r = {0.0, 1e-3, 0.0};
+  const auto measured = make_irregularity(p);
+  EXPECT_EQ(measured->elevation(3.0), 0.5e-3);  // exact: midway between 1e-3 and 0
+  EXPECT_EQ(measured->support_begin(), 1.0);
+  EXPECT_EQ(measured->support_end(), 4.0);
+}
+
+TEST(Factory, EveryTypesErrorsNameTheSectionKeyAndValue) {
+  IrregularityParams p = section("irregularity.4", "dipped-joint", 0.0, 1.0, 0.0);
+  p.shape = "parabolic";
+  EXPECT_NE(factory_error(p).find("irregularity.4.shape = parabolic: unknown word; allowed: linear | cosine"),
+            std::string::npos);
+  p.shape = "linear";
+  p.angle = 4.0;
+  EXPECT_NE(factory_error(p).find("irregularity.4.angle = 4: "), std::string::npos);
+
+  p = section("irregularity.5", "corrugation", 2.0, 0.0, 0.0);
+  EXPECT_NE(factory_error(p).find("irregularity.5.end"), std::string::npos);  // the track end is io/'s
+  p.end = 2.5;
+  p.taper = 0.3;
+  EXPECT_NE(factory_error(p).find("irregularity.5.taper = 0.3: must be > 0 and <= (end - start)/2 = 0.25"),
+            std::string::npos);
+
+  p = section("irregularity.6", "random", 0.0, 0.0, 0.0);
+  p.end = 50.0;
+  p.spectrum = "fra-7";
+  EXPECT_NE(factory_error(p).find("irregularity.6.spectrum = fra-7: unknown word"), std::string::npos);
+  p.spectrum = "fra-4";
+  p.seed = -1;
+  EXPECT_NE(factory_error(p).find("irregularity.6.seed = -1: must be an integer >= 0"), std::string::npos);
+
+  p = section("irregularity.7", "measured", 0.0, 0.0, 0.0);
+  EXPECT_NE(factory_error(p).find("irregularity.7.file = \"\": no points read"), std::string::npos);
+
+  p = section("irregularity.8", "rail-joint-step", 1.0, 0.0, 1e-3);
+  EXPECT_NE(factory_error(p).find("irregularity.8.length = 0: must be > 0"), std::string::npos);
 }
 
 }  // namespace

@@ -391,13 +391,46 @@ TEST_P(ScratchFailures, InjectedCorruptionAndTheStoreStaysFailed) {
     expect_names(error, path, 4 * kBlock, EIO);
     EXPECT_TRUE(contains(error.what(), "checksum mismatch in block 4")) << error.what();
   }
-  // A failed store stays failed: the next read reports the same error, never stale data.
+  // A failed store stays failed: the next read reports the same error, never stale data, and
+  // clearing it for reuse reports it too.
   try {
     read_all_backward(store);
     FAIL() << "a failed store kept reading";
   } catch (const ScratchError& error) {
     EXPECT_TRUE(contains(error.what(), "checksum mismatch in block 4")) << error.what();
   }
+  try {
+    store.clear();
+    FAIL() << "a failed store was cleared for reuse";
+  } catch (const ScratchError& error) {
+    EXPECT_TRUE(contains(error.what(), "checksum mismatch in block 4")) << error.what();
+  }
+}
+
+TEST_P(ScratchFailures, ClearedAndRefilledStoreStillVerifiesChecksums) {
+  std::string path;
+  try {
+    RecordStore store(file_options(dir, GetParam()));
+    path = store.path().string();
+    fill_and_seal(store, 12);
+    read_all_forward(store);
+    store.clear();  // the refill overwrites the same file in place
+    fill_and_seal(store, 10);
+    const int fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC);
+    ASSERT_GE(fd, 0);
+    const off_t victim = static_cast<off_t>(2 * kBlock + 700);  // block 2: not held after seal
+    unsigned char byte = 0;
+    ASSERT_EQ(::pread(fd, &byte, 1, victim), 1);
+    byte ^= 0x10u;
+    ASSERT_EQ(::pwrite(fd, &byte, 1, victim), 1);
+    ::close(fd);
+    read_all_backward(store);
+    FAIL() << "corruption of a refilled block not detected";
+  } catch (const ScratchError& error) {
+    expect_names(error, path, 2 * kBlock, EIO);
+    EXPECT_TRUE(contains(error.what(), "checksum mismatch in block 2")) << error.what();
+  }
+  EXPECT_EQ(dir.entries(), 0u);
 }
 
 TEST_P(ScratchFailures, StoreDestroyedDuringAnExceptionLeavesNoFile) {

@@ -280,6 +280,93 @@ TEST_P(ScratchRoundTrip, MisuseIsALogicError) {
   EXPECT_EQ(new_cursor.next().size(), 1u);
 }
 
+/// Appends `records`, seals, and checks a forward pass, a backward pass and read_at of every record.
+void fill_and_check(RecordStore& store, const std::vector<Record>& records, const std::string& what) {
+  SCOPED_TRACE(what);
+  std::vector<RecordLocation> locations;
+  for (const Record& r : records) locations.push_back(store.append(r.data(), r.size()));
+  store.seal();
+  ASSERT_EQ(store.record_count(), records.size());
+  auto forward = store.read_forward();
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    ASSERT_TRUE(same_bytes(forward.next(), records[i])) << "forward record " << i;
+  }
+  EXPECT_EQ(forward.next().data(), nullptr);
+  auto backward = store.read_backward();
+  for (std::size_t i = records.size(); i-- > 0;) {
+    ASSERT_TRUE(same_bytes(backward.next(), records[i])) << "backward record " << i;
+  }
+  EXPECT_EQ(backward.next().data(), nullptr);
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    ASSERT_TRUE(same_bytes(store.read_at(locations[i]), records[i])) << "read_at record " << i;
+  }
+}
+
+TEST_P(ScratchRoundTrip, ClearedStoreRefillsLikeANewStore) {
+  RecordStore store(options());
+  const std::filesystem::path path = store.path();
+  // A large first fill, a smaller refill (the file must shrink), a larger one (it grows again),
+  // and a clear in the middle of writing: each reads back exactly as a new store would.
+  const std::vector<Record> large = random_records(900, store.max_record_bytes(), 21);
+  const std::vector<Record> small = random_records(150, 4000, 22);
+  const std::vector<Record> larger = random_records(1200, store.max_record_bytes(), 23);
+  fill_and_check(store, large, "first fill");
+  const std::uint64_t large_blocks = store.block_count();
+  const std::byte* const first_block = store.read_forward().next().data();
+  auto stale = store.read_forward();
+
+  store.clear();
+  EXPECT_FALSE(store.sealed());
+  EXPECT_EQ(store.block_count(), 0u);
+  EXPECT_EQ(store.record_count(), 0u);
+  EXPECT_EQ(store.statistics().payload_bytes, 0u);
+  EXPECT_EQ(store.statistics().bytes_written, 0u);
+  EXPECT_EQ(store.statistics().bytes_read, 0u);
+  EXPECT_THROW(stale.next(), std::logic_error);          // cursors made before clear() are stale
+  EXPECT_THROW(store.read_forward(), std::logic_error);  // not sealed
+  EXPECT_EQ(store.path(), path);                         // the same scratch file is reused
+
+  fill_and_check(store, small, "smaller refill");
+  // Memory mode keeps its blocks: the refill lands in the memory of the first fill (no fresh pages).
+  if (!file_mode()) {
+    EXPECT_EQ(store.read_forward().next().data(), first_block);
+  }
+  const std::uint64_t small_blocks = store.block_count();
+  ASSERT_LT(small_blocks, large_blocks);
+  if (file_mode()) {
+    EXPECT_EQ(store.statistics().bytes_written, small_blocks * kBlock);  // counts restarted
+    EXPECT_EQ(std::filesystem::file_size(path), small_blocks * kBlock);  // stale blocks dropped
+  }
+
+  store.clear();
+  for (int i = 0; i < 300; ++i)
+    store.append(large[static_cast<std::size_t>(i)].data(), large[static_cast<std::size_t>(i)].size());
+  store.clear();  // before seal(): the half-written fill is dropped
+  fill_and_check(store, larger, "larger refill after a clear in mid-fill");
+  EXPECT_GT(store.block_count(), large_blocks);
+  if (file_mode()) {
+    EXPECT_EQ(std::filesystem::file_size(path), store.block_count() * kBlock);
+    EXPECT_EQ(dir.entries(), 1u);
+  }
+}
+
+TEST_P(ScratchRoundTrip, ReserveBlocksIsACapacityHintOnly) {
+  const std::vector<Record> records = random_records(700, 6000, 31);
+  RecordStore plain(options());
+  fill_and_check(plain, records, "no reservation");
+  // Reserving fewer, exactly as many or more blocks than the fill needs changes nothing readable.
+  for (const std::uint64_t reserved : {std::uint64_t{3}, plain.block_count(), 4 * plain.block_count()}) {
+    RecordStore store(options());
+    store.reserve_blocks(reserved);
+    fill_and_check(store, records, "reserved " + std::to_string(reserved) + " blocks");
+    EXPECT_EQ(store.block_count(), plain.block_count());
+    EXPECT_EQ(store.statistics().bytes_written, plain.statistics().bytes_written);
+    store.clear();
+    store.reserve_blocks(reserved);  // on a cleared store: the kept blocks count
+    fill_and_check(store, records, "refilled after reserving " + std::to_string(reserved) + " blocks");
+  }
+}
+
 TEST(ScratchOptions, InvalidBlockSizeNamesTheValue) {
   StoreOptions options;
   options.block_bytes = 5000;

@@ -168,6 +168,76 @@ TEST(FrontalStorage, BatchesLargerThanARecordAreSplit) {
   EXPECT_LE((Eigen::MatrixXd(x_core) - reference).norm(), 1e-12 * reference.norm());
 }
 
+/// The same element structure with other values: every element matrix times `scale`, plus `shift`
+/// on its diagonal (scale > 0, shift >= 0 keep an SPD stream SPD; scale < 0 makes it indefinite).
+ElementListStream rescaled(const ElementListStream& stream, double scale, double shift) {
+  ElementListStream copy(stream.dof_count());
+  stream.for_each([&](const StreamElement& element) {
+    const auto size = static_cast<std::size_t>(element.size);
+    std::vector<DofIndex> dofs(element.dofs, element.dofs + size);
+    std::vector<double> values(element.values, element.values + size * size);
+    for (double& value : values) value *= scale;
+    for (std::size_t i = 0; i < size; ++i) values[i + i * size] += shift;
+    copy.add(dofs, values);
+  });
+  return copy;
+}
+
+TEST(FrontalStorage, RefactorizationReusesTheStoreAndMatchesAFreshSolver) {
+  ScratchDirectory directory("refactorize");
+  const ElementListStream first = make_random_mesh_stream(3000, 8, 23);
+  const ElementListStream second = rescaled(first, 0.5, 3.0);
+  for (const std::uint64_t budget : {std::uint64_t{0}, std::uint64_t{4 * kBlock}}) {
+    SCOPED_TRACE(budget == 0 ? "in core" : "out of core, 4 buffers");
+    FrontalOptions options = out_of_core(directory.path(), budget);
+    FrontalSolver reused(options);
+    reused.factorize(first);
+    const fs::path path = reused.scratch_path();
+    const SolverStatistics first_statistics = reused.statistics();
+    for (const ElementListStream* stream : {&second, &first}) {
+      reused.factorize(*stream);  // same structure, new values: the store is cleared and refilled
+      EXPECT_EQ(reused.scratch_path(), path);
+      EXPECT_EQ(directory.file_count(), budget == 0 ? 0u : 1u);
+      FrontalSolver fresh(options);
+      fresh.factorize(*stream);
+      EXPECT_EQ(reused.statistics().factor_bytes, fresh.statistics().factor_bytes);
+      // Counts restart with each factor rather than accumulating over the reused store.
+      EXPECT_EQ(reused.statistics().scratch_bytes_written, fresh.statistics().scratch_bytes_written);
+      EXPECT_EQ(reused.statistics().scratch_bytes_written, first_statistics.scratch_bytes_written);
+      for (const Eigen::Index k : {1, 3}) {
+        const RhsMatrix b = random_rhs(stream->dof_count(), k, 40u + static_cast<unsigned>(k));
+        RhsMatrix x_reused = b;
+        RhsMatrix x_fresh = b;
+        reused.solve(x_reused);
+        fresh.solve(x_fresh);
+        EXPECT_TRUE(bitwise_equal(x_reused, x_fresh)) << "k = " << k;
+      }
+    }
+  }
+  EXPECT_EQ(directory.file_count(), 0u);
+}
+
+TEST(FrontalStorage, FailedRefactorizationDropsTheStoreAndTheNextOneStartsAfresh) {
+  ScratchDirectory directory("refactorize-failure");
+  const ElementListStream good = make_chain_stream(800, 4, 3);
+  const ElementListStream indefinite = rescaled(good, -1.0, 0.0);  // same structure, -A
+  FrontalSolver solver(out_of_core(directory.path(), 2 * kBlock));
+  solver.factorize(good);
+  EXPECT_EQ(directory.file_count(), 1u);
+  EXPECT_THROW(solver.factorize(indefinite), NonPositivePivot);
+  EXPECT_TRUE(solver.scratch_path().empty());
+  EXPECT_EQ(directory.file_count(), 0u);  // the failed factor's file is gone at once
+  RhsMatrix x = random_rhs(good.dof_count(), 1, 5);
+  EXPECT_THROW(solver.solve(x), std::logic_error);  // no factor
+  solver.factorize(good);
+  FrontalSolver fresh(out_of_core(directory.path(), 2 * kBlock));
+  fresh.factorize(good);
+  RhsMatrix y = x;
+  solver.solve(x);
+  fresh.solve(y);
+  EXPECT_TRUE(bitwise_equal(x, y));
+}
+
 TEST(FrontalStorage, ScratchFileLivesAsLongAsTheFactor) {
   ScratchDirectory directory("lifecycle");
   const ElementListStream chain = make_chain_stream(500, 4, 1);

@@ -63,11 +63,10 @@ TEST(SolveAllocation, FrontalInCore) {
   expect_no_allocation_after_first_solve(solver, mesh);
 }
 
-// Disabled until the record store stops allocating on its read path: RecordStore::Impl::read_block
-// (scratch/record_store.cpp) builds its error-message string for every block it reads, about 600
-// allocations per solve here. The frontal solver's own solve code allocates nothing (the in-core
-// test above runs the same kernels); enable this test once the store builds messages only on failure.
-TEST(SolveAllocation, DISABLED_FrontalOutOfCore) {
+// Out of core the solve reads blocks back through the store's buffers, with read-ahead on its I/O
+// thread: that path must not allocate either (the store builds its error messages only on failure).
+// The budget of 4 blocks of 4 KiB against a factor of many blocks makes every solve read the file.
+TEST(SolveAllocation, FrontalOutOfCore) {
   const ElementListStream mesh = make_random_mesh_stream(2000, 8, 4);
   const auto directory = std::filesystem::temp_directory_path();
   FrontalOptions options;
@@ -76,6 +75,8 @@ TEST(SolveAllocation, DISABLED_FrontalOutOfCore) {
   options.memory_budget = 4 * 4096;
   FrontalSolver solver(options);
   expect_no_allocation_after_first_solve(solver, mesh);
+  EXPECT_GT(solver.statistics().factor_bytes, 8u * 4096u);        // the factor outgrows the buffers
+  EXPECT_GT(solver.statistics().scratch_bytes_read, 8u * 4096u);  // so the solves read the file
 }
 
 TEST(SolveAllocation, Band) {

@@ -1,0 +1,193 @@
+#include "io/report.hpp"
+
+#include <cstdio>
+#include <functional>
+#include <vector>
+
+#include "io/errors.hpp"
+#include "io/hdf5_file.hpp"
+
+namespace dati::io {
+namespace {
+
+/// Attribute readers that give a default when the attribute is missing (unfinished runs).
+struct Attributes {
+  hid_t object;
+  std::string text(const std::string& name, const std::string& missing = "-") const {
+    return h5::has_attribute(object, name) ? h5::string_attribute(object, name) : missing;
+  }
+  double real(const std::string& name, double missing = 0.0) const {
+    return h5::has_attribute(object, name) ? h5::double_attribute(object, name) : missing;
+  }
+  std::int64_t integer(const std::string& name, std::int64_t missing = 0) const {
+    return h5::has_attribute(object, name) ? h5::int_attribute(object, name) : missing;
+  }
+  bool has(const std::string& name) const { return h5::has_attribute(object, name); }
+};
+
+std::string bytes_text(double bytes) {
+  const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB"};
+  int unit = 0;
+  double value = bytes;
+  while (value >= 1024.0 && unit < 4) {
+    value /= 1024.0;
+    ++unit;
+  }
+  char text[48];
+  std::snprintf(text, sizeof text, unit == 0 ? "%.0f %s" : "%.1f %s", value, units[unit]);
+  return text;
+}
+
+std::string real_text(double value) {
+  char text[40];
+  std::snprintf(text, sizeof text, "%.6g", value);
+  return text;
+}
+
+std::int64_t length_of(hid_t file, const std::string& path) {
+  if (!h5::exists(file, path)) return -1;
+  h5::Handle dataset = h5::open_dataset(file, path);
+  h5::Handle space(H5Dget_space(dataset.get()), "read the shape of " + path);
+  hsize_t dims[2] = {0, 0};
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 1 || rank > 2) return -1;
+  H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+  return static_cast<std::int64_t>(dims[0]);
+}
+
+}  // namespace
+
+RunReport read_run_report(const std::string& path) {
+  h5::Handle file = h5::open_file(path);
+  const hid_t f = file.get();
+  if (!h5::exists(f, "/run")) throw IoError(path + ": not a dati result file (no /run group)");
+  h5::Handle run_group = h5::open_group(f, "/run");
+  const Attributes run{run_group.get()};
+  const std::string status = run.text("status", "unknown");
+  if (!h5::exists(f, "/maxima")) {
+    std::string why = "the run did not end (status " + status + ")";
+    if (run.has("failure")) why += ": " + run.text("failure");
+    throw IoError(path + ": no maxima: " + why);
+  }
+  RunReport report;
+  report.status = status;
+  report.output_file = path;
+  report.layout.analysis =
+      run.text("analysis") == "static" ? model::AnalysisType::Static : model::AnalysisType::Dynamic;
+  report.layout.dofs = run.integer("dofs");
+  report.layout.wheels = static_cast<int>(run.integer("wheels"));
+  report.layout.vehicle_dofs = static_cast<int>(run.integer("vehicle_dofs"));
+  report.layout.time_step = run.real("time_step");
+  report.layout.steps = run.integer("steps_planned");
+  report.summary.steps = run.integer("steps");
+  report.summary.solver.name = run.text("solver", "");
+  report.summary.wall_seconds = run.real("wall_seconds");
+  if (h5::exists(f, "/input")) report.input_name = Attributes{h5::open_group(f, "/input").get()}.text("name");
+
+  h5::Handle maxima_group = h5::open_group(f, "/maxima");
+  const Attributes maxima{maxima_group.get()};
+  solver::Maxima& m = report.summary.maxima;
+  for (int p = 0; p < solver::kProbeCount; ++p) {
+    const std::string name = solver::kProbeNames[p];
+    m.probe[p].displacement = maxima.real(name + "_displacement_m");
+    m.probe[p].velocity = maxima.real(name + "_velocity_m_s");
+    m.probe[p].acceleration = maxima.real(name + "_acceleration_m_s2");
+  }
+  m.wheel_rail_force_max = maxima.real("wheel_rail_force_max_N");
+  m.wheel_rail_force_min = maxima.real("wheel_rail_force_min_N");
+  m.rail_sleeper_force = maxima.real("rail_sleeper_force_N");
+  m.sleeper_ballast_force = maxima.real("sleeper_ballast_force_N");
+  report.layout.static_wheel_load = maxima.real("static_wheel_load_N", run.real("static_wheel_load"));
+
+  if (h5::exists(f, "/static/rail")) {
+    report.layout.rail_node_x = h5::read_doubles(f, "/track/x_rail");
+    report.layout.sleeper_x = h5::read_doubles(f, "/track/x_sleeper");
+    solver::TrackField field;
+    field.rail = h5::read_doubles(f, "/static/rail");
+    field.sleeper = h5::read_doubles(f, "/static/sleeper");
+    field.ballast = h5::read_doubles(f, "/static/ballast");
+    report.static_peaks = static_peaks(field, report.layout);
+  }
+  return report;
+}
+
+std::string report_text(const std::string& path) {
+  return format_maxima_table(read_run_report(path));
+}
+
+std::string info_text(const std::string& path) {
+  h5::Handle file = h5::open_file(path);
+  const hid_t f = file.get();
+  if (!h5::exists(f, "/run")) throw IoError(path + ": not a dati result file (no /run group)");
+  h5::Handle run_group = h5::open_group(f, "/run");
+  const Attributes run{run_group.get()};
+  h5::Handle provenance_group;
+  if (h5::exists(f, "/provenance")) provenance_group = h5::open_group(f, "/provenance");
+  h5::Handle input_group;
+  if (h5::exists(f, "/input")) input_group = h5::open_group(f, "/input");
+
+  std::vector<std::pair<std::string, std::string>> lines;
+  auto add = [&lines](const std::string& name, const std::string& value) { lines.emplace_back(name, value); };
+  auto provenance = [&](const std::string& name) {
+    return provenance_group.valid() ? Attributes{provenance_group.get()}.text(name) : std::string("-");
+  };
+
+  add("file", path);
+  std::string status = run.text("status", "unknown");
+  if (status == "running") status += " (the run did not end: killed, or still going)";
+  if (run.has("failure")) status += ": " + run.text("failure");
+  add("status", status);
+  add("analysis", run.text("analysis"));
+  add("input", input_group.valid() ? Attributes{input_group.get()}.text("name") : "-");
+  add("dati", provenance("dati_version") + " (git " + provenance("git_commit") + ")");
+  add("libraries", "HDF5 " + provenance("hdf5_version") + ", Eigen " + provenance("eigen_version") +
+                       ", Boost " + provenance("boost_version") + ", SuiteSparse " +
+                       provenance("suitesparse_version") + " (CHOLMOD " + provenance("cholmod_version") +
+                       ")");
+  add("started", provenance("start_time"));
+  add("ended", provenance("end_time"));
+  add("command line", h5::exists(f, "/provenance/command_line") ? h5::read_text(f, "/provenance/command_line")
+                                                                : std::string("-"));
+  const std::int64_t rail_nodes = length_of(f, "/track/x_rail");
+  const std::int64_t sleepers = length_of(f, "/track/x_sleeper");
+  add("DOFs", run.has("dofs") ? std::to_string(run.integer("dofs")) : "-");
+  add("track", rail_nodes < 0
+                   ? "-"
+                   : std::to_string(rail_nodes) + " rail nodes, " + std::to_string(sleepers) + " sleepers");
+  add("train", run.has("wheels") ? std::to_string(run.integer("wheels")) + " wheels, " +
+                                       std::to_string(run.integer("vehicle_dofs")) + " vehicle DOFs"
+                                 : "-");
+  if (run.text("analysis") == "dynamic") {
+    add("time step", real_text(run.real("time_step")) + " s");
+    add("steps", std::to_string(run.integer("steps_written")) + " written of " +
+                     std::to_string(run.integer("steps_planned")) +
+                     " planned (+ the initial state), flushed every " +
+                     std::to_string(run.integer("flush_interval_steps")) + " steps");
+    const std::int64_t snapshots = length_of(f, "/snapshots/time");
+    add("snapshots", snapshots < 0 ? "none" : std::to_string(snapshots));
+  }
+  if (run.has("solver")) {
+    add("solver", run.text("solver") + ", max front " + std::to_string(run.integer("max_front")) +
+                      ", factor " + bytes_text(static_cast<double>(run.integer("factor_bytes"))) +
+                      " (predicted " +
+                      bytes_text(static_cast<double>(run.integer("predicted_factor_bytes"))) + "), " +
+                      std::to_string(run.integer("solves")) + " solves");
+    add("scratch", bytes_text(static_cast<double>(run.integer("scratch_bytes_written"))) + " written, " +
+                       bytes_text(static_cast<double>(run.integer("scratch_bytes_read"))) + " read");
+    add("times", "analyze " + real_text(run.real("analyze_seconds")) + " s, factorize " +
+                     real_text(run.real("factorize_seconds")) + " s, solve " +
+                     real_text(run.real("solve_seconds")) + " s, wall " +
+                     real_text(run.real("wall_seconds")) + " s");
+  } else {
+    add("solver", "- (written at the end of the run)");
+  }
+  std::size_t width = 0;
+  for (const auto& line : lines) width = std::max(width, line.first.size());
+  std::string text;
+  for (const auto& [name, value] : lines) {
+    text += name + ":" + std::string(width + 2 - name.size(), ' ') + value + "\n";
+  }
+  return text;
+}
+
+}  // namespace dati::io

@@ -1,0 +1,372 @@
+// The commands and robustness paths of issue 6 (items 2, 5, 7), on the real `dati` executable:
+// report and info, compare's exit codes on equal, perturbed and reshaped files, --dry-run's figures
+// against an actual run, SIGINT / SIGTERM (once and twice) sent to a running dati, SIGKILL mid-run
+// and what the file holds afterwards (C API and h5py), and a full output disk (RLIMIT_FSIZE, /dev/full).
+#include <fcntl.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "io/cli.hpp"
+#include "io/hdf5_file.hpp"
+#include "io_testing.hpp"
+
+extern char** environ;
+
+namespace dati::io {
+namespace {
+
+using testing::CommandResult;
+using ::testing::HasSubstr;
+using testing::run_dati;
+using testing::TempDir;
+
+/// A short dynamic run of the default case: 0.05 s (500 steps), enough for every series.
+const std::vector<std::string> kShortRun = {"run", "--time.duration=0.05", "--quiet"};
+
+std::vector<std::string> with(std::vector<std::string> arguments, const std::vector<std::string>& more) {
+  arguments.insert(arguments.end(), more.begin(), more.end());
+  return arguments;
+}
+
+std::size_t line_count(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
+std::string status_of(const std::string& path) {
+  h5::Handle file = h5::open_file(path);
+  return h5::string_attribute(h5::open_group(file.get(), "/run").get(), "status");
+}
+
+/// The scratch files (the frontal solver's) in a directory.
+std::vector<std::string> scratch_files(const TempDir& dir) {
+  std::vector<std::string> names;
+  for (const auto& name : dir.entries())
+    if (name.rfind("dati", 0) == 0 && name.find(".h5") == std::string::npos &&
+        name.find(".json") == std::string::npos)
+      names.push_back(name);
+  return names;
+}
+
+TEST(IoCommands, ReportPrintsTheTableOfTheRunAndInfoItsMetadata) {
+  TempDir dir;
+  for (const bool dynamic : {true, false}) {
+    const std::vector<std::string> run =
+        dynamic ? std::vector<std::string>{"run", "--time.duration=0.05", "--output.file=r.h5"}
+                : std::vector<std::string>{"run", "--analysis.type=static", "--output.file=r.h5"};
+    const CommandResult ran = run_dati(run, dir);
+    ASSERT_EQ(ran.status, 0) << ran.err;
+    const CommandResult report = run_dati({"report", "r.h5"}, dir);
+    EXPECT_EQ(report.status, 0) << report.err;
+    EXPECT_EQ(report.out, ran.out) << "the table of `dati report` differs from the run's";
+    const CommandResult info = run_dati({"info", "r.h5"}, dir);
+    ASSERT_EQ(info.status, 0) << info.err;
+    EXPECT_THAT(info.out, HasSubstr("status:        completed\n"));
+    EXPECT_THAT(info.out, HasSubstr("input:         embedded:paper-ice2.ini\n"));
+    EXPECT_THAT(info.out, HasSubstr("DOFs:          598\n"));
+    EXPECT_THAT(info.out, HasSubstr("track:         199 rail nodes, 100 sleepers\n"));
+    EXPECT_THAT(info.out, HasSubstr("solver:        frontal, max front "));
+    EXPECT_THAT(info.out, ::testing::ContainsRegex("started: +20[0-9][0-9]-"));
+    EXPECT_THAT(info.out, ::testing::ContainsRegex("libraries: +HDF5 1\\.10"));
+    if (dynamic) {
+      EXPECT_THAT(info.out, HasSubstr("steps:         501 written of 500 planned"));
+    }
+  }
+  // Usage and file errors.
+  EXPECT_EQ(run_dati({"report"}, dir).status, kExitInputError);
+  EXPECT_EQ(run_dati({"info", "a.h5", "b.h5"}, dir).status, kExitInputError);
+  const CommandResult missing = run_dati({"report", "missing.h5"}, dir);
+  EXPECT_EQ(missing.status, kExitIoFailure);
+  EXPECT_EQ(line_count(missing.err), 1u) << missing.err;
+  EXPECT_THAT(missing.err, HasSubstr("missing.h5"));
+}
+
+/// Multiplies one value of a dataset in place by (1 + relative).
+void perturb(const std::string& path, const std::string& dataset, hsize_t row, hsize_t column,
+             double relative) {
+  h5::Handle file = h5::open_file(path, true);
+  h5::Handle data = h5::open_dataset(file.get(), dataset);
+  h5::Handle space(H5Dget_space(data.get()), "space");
+  const hsize_t start[2] = {row, column}, count[2] = {1, 1};
+  h5::check(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr), "select");
+  h5::Handle memory(H5Screate_simple(1, count, nullptr), "memory");
+  double value = 0.0;
+  h5::check(H5Dread(data.get(), H5T_NATIVE_DOUBLE, memory.get(), space.get(), H5P_DEFAULT, &value), "read");
+  value *= 1.0 + relative;
+  h5::check(H5Dwrite(data.get(), H5T_NATIVE_DOUBLE, memory.get(), space.get(), H5P_DEFAULT, &value), "write");
+}
+
+TEST(IoCommands, CompareInCoreAgainstOutOfCoreIsIdentityAndPerturbationsAreFound) {
+  TempDir dir;
+  ASSERT_EQ(run_dati(with(kShortRun, {"--output.file=a.h5"}), dir).status, 0);
+  ASSERT_EQ(run_dati(with(kShortRun, {"--output.file=b.h5", "--solver.memory_budget=1M",
+                                      "--solver.scratch_dir=" + dir.path().string()}),
+                     dir)
+                .status,
+            0);
+  // In-core and out-of-core frontal runs: bitwise identical (rtol = atol = 0).
+  const CommandResult same = run_dati({"compare", "a.h5", "b.h5"}, dir);
+  EXPECT_EQ(same.status, 0) << same.out;
+  EXPECT_THAT(same.out, HasSubstr("a.h5 and b.h5 agree within rtol = 0, atol = 0"));
+  EXPECT_THAT(same.out, HasSubstr("not compared"));
+
+  // One value changed by 1e-6 (relative): found with its dataset and index; within rtol 1e-5 it agrees.
+  std::filesystem::copy_file(dir.file("a.h5"), dir.file("c.h5"));
+  perturb(dir.file("c.h5"), "/observables/contact_force/value", 100, 1, 1e-6);
+  const CommandResult changed = run_dati({"compare", "a.h5", "c.h5"}, dir);
+  EXPECT_EQ(changed.status, kExitDifferent) << changed.out;
+  EXPECT_THAT(changed.out,
+              HasSubstr("/observables/contact_force/value: 1 of 2004 values differ; worst at [100, 1]"));
+  EXPECT_EQ(run_dati({"compare", "a.h5", "c.h5", "--rtol", "1e-5"}, dir).status, 0);
+  EXPECT_EQ(run_dati({"compare", "a.h5", "c.h5", "--rtol=1e-7"}, dir).status, kExitDifferent);
+  // |a - b| ~ 0.1 N at ~1e5 N: an absolute tolerance of 1 N accepts it.
+  EXPECT_EQ(run_dati({"compare", "--atol=1", "a.h5", "c.h5"}, dir).status, 0);
+
+  // A dataset present in one file only, and datasets of another shape (a longer run).
+  std::filesystem::copy_file(dir.file("a.h5"), dir.file("d.h5"));
+  {
+    h5::Handle file = h5::open_file(dir.file("d.h5"), true);
+    h5::check(H5Ldelete(file.get(), "/envelopes/max/rail", H5P_DEFAULT), "delete");
+  }
+  const CommandResult missing = run_dati({"compare", "a.h5", "d.h5", "--rtol=1"}, dir);
+  EXPECT_EQ(missing.status, kExitDifferent);
+  EXPECT_THAT(missing.out, HasSubstr("/envelopes/max/rail: only in a.h5"));
+  ASSERT_EQ(run_dati({"run", "--time.duration=0.06", "--quiet", "--output.file=e.h5"}, dir).status, 0);
+  const CommandResult longer = run_dati({"compare", "a.h5", "e.h5", "--rtol=1"}, dir);
+  EXPECT_EQ(longer.status, kExitDifferent);
+  EXPECT_THAT(longer.out, HasSubstr("shape 501 x 4 in a.h5, 601 x 4 in e.h5"));
+
+  // Usage errors exit 2, unreadable files 4.
+  EXPECT_EQ(run_dati({"compare", "a.h5"}, dir).status, kExitInputError);
+  EXPECT_EQ(run_dati({"compare", "a.h5", "b.h5", "--rtol=-1"}, dir).status, kExitInputError);
+  EXPECT_EQ(run_dati({"compare", "a.h5", "b.h5", "--tol=1"}, dir).status, kExitInputError);
+  EXPECT_EQ(run_dati({"compare", "a.h5", "nothing.h5"}, dir).status, kExitIoFailure);
+}
+
+/// The integer after "<name>: " in `text`, or -1.
+long long figure(const std::string& text, const std::string& name) {
+  std::smatch match;
+  if (!std::regex_search(text, match, std::regex("(^|\n)" + name + ": ([0-9]+)"))) return -1;
+  return std::stoll(match[2]);
+}
+
+TEST(IoCommands, DryRunFiguresMatchAnActualRunAndNothingIsWritten) {
+  TempDir dir;
+  const std::vector<std::string> run = {"run",
+                                        "--time.duration=0.05",
+                                        "--solver.memory_budget=1M",
+                                        "--solver.scratch_dir=" + dir.path().string(),
+                                        "--output.file=r.h5",
+                                        "--output.snapshot_interval=100",
+                                        "--quiet"};
+  const CommandResult dry = run_dati(with(run, {"--dry-run"}), dir);
+  ASSERT_EQ(dry.status, 0) << dry.err;
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{}) << "a dry run writes nothing";
+  const CommandResult real = run_dati(with(run, {"--output.summary=s.json"}), dir);
+  ASSERT_EQ(real.status, 0) << real.err;
+  const auto summary = nlohmann::json::parse(testing::read_file(dir.file("s.json")));
+  EXPECT_EQ(figure(dry.out, "dofs"), summary["dofs"].get<long long>());
+  EXPECT_EQ(figure(dry.out, "steps"), summary["steps"].get<long long>());
+  EXPECT_EQ(figure(dry.out, "max_front"), summary["run"]["max_front"].get<long long>());
+  EXPECT_EQ(figure(dry.out, "predicted_factor_bytes"), summary["run"]["factor_bytes"].get<long long>());
+  // The scratch file holds whole blocks: its size is what one factorization writes.
+  EXPECT_EQ(figure(dry.out, "scratch_bytes"), summary["run"]["scratch_bytes_written"].get<long long>());
+  // The output estimate is an upper bound (no compression counted); deflate on these smooth series
+  // saves 10-30 %, so the file is at least half of it: a looser bound would not catch a missing term.
+  const auto file_bytes = static_cast<long long>(std::filesystem::file_size(dir.file("r.h5")));
+  EXPECT_LE(file_bytes, figure(dry.out, "output_bytes"));
+  EXPECT_GE(2 * file_bytes, figure(dry.out, "output_bytes"));
+  // Snapshots at steps 0, 100, ..., 500 (when the analysis takes them).
+  EXPECT_EQ(figure(dry.out, "snapshots"), 6);
+}
+
+/// A dati process started in the background with its output in files of `dir`.
+class BackgroundDati {
+ public:
+  BackgroundDati(const std::vector<std::string>& arguments, const TempDir& dir) : dir_(dir) {
+    std::vector<std::string> all{DATI_EXE};
+    all.insert(all.end(), arguments.begin(), arguments.end());
+    std::vector<char*> argv;
+    for (auto& argument : all) argv.push_back(argument.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, dir.file("bg.out").c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, dir.file("bg.err").c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    // The working directory stays the test's: arguments use absolute paths.
+    if (posix_spawn(&pid_, DATI_EXE, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~BackgroundDati() {
+    if (pid_ > 0 && !waited_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  pid_t pid() const { return pid_; }
+  /// Waits (at most `seconds`) for the process; its exit status, or -1 for a timeout or a signal.
+  int wait(double seconds) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < deadline) {
+      int raw = 0;
+      if (waitpid(pid_, &raw, WNOHANG) == pid_) {
+        waited_ = true;
+        return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return -1;
+  }
+  std::string err() const { return testing::read_file(dir_.file("bg.err")); }
+
+ private:
+  const TempDir& dir_;
+  pid_t pid_ = -1;
+  bool waited_ = false;
+};
+
+/// A run long enough to be stopped: the train stands still (speed 0) for 1000 s of 0.1 ms steps,
+/// the factor out of core in `dir` (so a scratch file exists).
+std::vector<std::string> long_run(const TempDir& dir) {
+  return {"run",
+          "--vehicle.speed=0",
+          "--time.duration=1000",
+          "--solver.memory_budget=1M",
+          "--solver.scratch_dir=" + dir.path().string(),
+          "--output.file=" + dir.file("long.h5"),
+          "--output.summary=" + dir.file("long.json")};
+}
+
+/// Waits until the scratch file exists (the factorization has started), at most 10 s.
+bool wait_for_scratch(const TempDir& dir) {
+  for (int i = 0; i < 2000; ++i) {
+    if (!scratch_files(dir).empty()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return false;
+}
+
+TEST(IoCommands, SigintAndSigtermFinishTheStepWriteEverythingAndExit130) {
+  for (const int number : {SIGINT, SIGTERM}) {
+    TempDir dir;
+    BackgroundDati dati(long_run(dir), dir);
+    ASSERT_GT(dati.pid(), 0);
+    ASSERT_TRUE(wait_for_scratch(dir)) << dati.err();
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // well into the step loop
+    kill(dati.pid(), number);
+    // Finishing a step and writing takes milliseconds; 20 s is for a loaded machine.
+    ASSERT_EQ(dati.wait(20.0), kExitInterrupted) << dati.err();
+    EXPECT_THAT(dati.err(), HasSubstr("finishing the current step"));
+    EXPECT_EQ(scratch_files(dir), std::vector<std::string>{}) << "the scratch file must be removed";
+    const auto summary = nlohmann::json::parse(testing::read_file(dir.file("long.json")));
+    EXPECT_EQ(summary["status"], "interrupted");
+    const long long steps = summary["steps"].get<long long>();
+    EXPECT_GT(steps, 0);
+    h5::Handle file = h5::open_file(dir.file("long.h5"));
+    h5::Handle run = h5::open_group(file.get(), "/run");
+    EXPECT_EQ(h5::string_attribute(run.get(), "status"), "interrupted");
+    // Every step done is in the file: the initial state and steps 1 .. steps.
+    EXPECT_EQ(h5::int_attribute(run.get(), "steps_written"), steps + 1);
+    EXPECT_EQ(h5::read_doubles(file.get(), "/observables/pad_force/value").size(),
+              static_cast<std::size_t>(steps + 1));
+    EXPECT_TRUE(h5::exists(file.get(), "/maxima"));
+  }
+}
+
+TEST(IoCommands, ASecondSignalEndsAtOnceAndRemovesTheScratchFile) {
+  TempDir dir;
+  BackgroundDati dati(long_run(dir), dir);
+  ASSERT_TRUE(wait_for_scratch(dir)) << dati.err();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // Back to back: the second arrives microseconds after the first, long before the orderly end
+  // (which flushes the file and writes the summary, milliseconds).
+  kill(dati.pid(), SIGTERM);
+  kill(dati.pid(), SIGTERM);
+  ASSERT_EQ(dati.wait(20.0), kExitInterrupted) << dati.err();
+  EXPECT_THAT(dati.err(), HasSubstr("second signal: stopped at once"));
+  EXPECT_EQ(scratch_files(dir), std::vector<std::string>{});
+}
+
+TEST(IoCommands, SigkillLeavesAFileReadableUpToItsLastFlush) {
+  TempDir dir;
+  BackgroundDati dati(long_run(dir), dir);
+  ASSERT_TRUE(wait_for_scratch(dir)) << dati.err();
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));  // tens of flushes of 1024 steps
+  kill(dati.pid(), SIGKILL);
+  EXPECT_EQ(dati.wait(20.0), -1);  // killed: no exit status
+  // What the C API reads: status "running" (the run never ended), steps_written a whole number of
+  // flushes, and every series readable (fletcher32 checked) for at least those rows.
+  h5::Handle file = h5::open_file(dir.file("long.h5"));
+  h5::Handle run = h5::open_group(file.get(), "/run");
+  EXPECT_EQ(h5::string_attribute(run.get(), "status"), "running");
+  const std::int64_t written = h5::int_attribute(run.get(), "steps_written");
+  EXPECT_GT(written, 0);
+  EXPECT_EQ(written % 1024, 0);
+  const std::vector<std::int64_t> steps = h5::read_int64s(file.get(), "/observables/wheel_position/step");
+  ASSERT_GE(steps.size(), static_cast<std::size_t>(written));
+  for (std::int64_t i = 0; i < written; ++i) ASSERT_EQ(steps[static_cast<std::size_t>(i)], i);
+  for (const char* series :
+       {"contact_force", "pad_force", "rail_midspan_acceleration", "vehicle_displacement"}) {
+    EXPECT_NO_THROW(h5::read_doubles(file.get(), std::string("/observables/") + series + "/value")) << series;
+  }
+  file = {};
+  run = {};
+  // h5py reads the same.
+  if (std::system("/usr/bin/python3 -c 'import h5py' 2>/dev/null") != 0) GTEST_SKIP() << "no h5py";
+  const std::string command =
+      "/usr/bin/python3 -c 'import sys, h5py; f = h5py.File(sys.argv[1], \"r\"); n = "
+      "f[\"run\"].attrs[\"steps_written\"]; "
+      "assert f[\"run\"].attrs[\"status\"] == \"running\"; "
+      "assert (f[\"observables/pad_force/step\"][:n] == range(n)).all(); "
+      "assert f[\"observables/contact_force/value\"][:n].shape == (n, 4)' " +
+      testing::shell_quoted(dir.file("long.h5"));
+  EXPECT_EQ(std::system(command.c_str()), 0);
+}
+
+TEST(IoCommands, AFullOutputDiskIsOneLineAndExitFour) {
+  TempDir dir;
+  // The result file may not grow beyond 300 KiB (RLIMIT_FSIZE set by the shell's ulimit; SIGXFSZ
+  // ignored so that write(2) fails with EFBIG): the run fails at a flush.
+  const std::string command =
+      "cd " + testing::shell_quoted(dir.path().string()) + " && sh -c \"ulimit -f 300; trap '' XFSZ; exec " +
+      testing::shell_quoted(DATI_EXE) + " run --quiet --output.file=r.h5\" > out.txt 2> err.txt";
+  const int raw = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(raw));
+  EXPECT_EQ(WEXITSTATUS(raw), kExitIoFailure);
+  const std::string err = testing::read_file(dir.file("err.txt"));
+  EXPECT_EQ(line_count(err), 1u) << err;
+  EXPECT_THAT(err, HasSubstr("dati: I/O failure: HDF5: cannot "));
+  EXPECT_THAT(err, HasSubstr("File too large"));
+  // The partial file is never taken for a complete one: HDF5 cannot open it (its metadata could not
+  // be written), or it says it is not "completed".
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const hid_t partial = H5Fopen(dir.file("r.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (partial >= 0) {
+    H5Fclose(partial);
+    EXPECT_NE(status_of(dir.file("r.h5")), "completed");
+  }
+
+  // A summary that cannot be written (/dev/full: ENOSPC on write): exit 4, one line.
+  const CommandResult summary = run_dati(
+      {"run", "--analysis.type=static", "--output.file=s.h5", "--output.summary=/dev/full", "--quiet"}, dir);
+  EXPECT_EQ(summary.status, kExitIoFailure);
+  EXPECT_EQ(summary.err,
+            "dati: I/O failure: cannot write the JSON summary /dev/full: No space left on device\n");
+}
+
+}  // namespace
+}  // namespace dati::io
