@@ -2,6 +2,7 @@
 # file formats.
 file(GLOB DATI_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM DATI_IO_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+list(FILTER DATI_IO_SOURCES EXCLUDE REGEX "/fuzz_[^/]*\\.cpp$")  # fuzz targets: below
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/io/version.hpp @ONLY)
 # The embedded default input: the text of examples/paper-ice2.ini in a generated header (re-configured
 # whenever the example changes).
@@ -19,3 +20,31 @@ target_link_libraries(dati_io PUBLIC dati_solver dati_model Boost::program_optio
 add_executable(dati ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 target_link_libraries(dati PRIVATE dati_io dati_warnings)
 set_target_properties(dati PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# The libFuzzer target of the INI parser (io/fuzz_ini.cpp), clang only. `--target fuzz` builds it and
+# runs it for DATI_FUZZ_SECONDS on a copy of the corpus tests/fuzz/ini (new inputs go to the copy,
+# crashes to the build directory); a crash fails the target.
+option(DATI_BUILD_FUZZ "Build the libFuzzer target of the INI parser (clang only)" OFF)
+set(DATI_FUZZ_SECONDS 60 CACHE STRING "Seconds the fuzz target runs")
+if(DATI_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "DATI_BUILD_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++ (found ${CMAKE_CXX_COMPILER_ID})")
+  endif()
+  target_compile_options(dati_io PRIVATE -fsanitize=fuzzer-no-link,address -fno-omit-frame-pointer)
+  add_executable(dati_fuzz_ini ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_ini.cpp)
+  target_compile_options(dati_fuzz_ini PRIVATE -fsanitize=fuzzer,address -fno-omit-frame-pointer)
+  target_link_options(dati_fuzz_ini PRIVATE -fsanitize=fuzzer,address)
+  target_link_libraries(dati_fuzz_ini PRIVATE dati_io dati_warnings)
+  set(DATI_FUZZ_WORK ${PROJECT_BINARY_DIR}/fuzz-work)
+  add_custom_target(fuzz
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${DATI_FUZZ_WORK}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${DATI_FUZZ_WORK}/corpus
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/tests/fuzz/ini ${DATI_FUZZ_WORK}/corpus
+    COMMAND $<TARGET_FILE:dati_fuzz_ini> -max_total_time=${DATI_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+            -max_len=4096 -dict=${PROJECT_SOURCE_DIR}/tests/fuzz/ini.dict -artifact_prefix=${DATI_FUZZ_WORK}/
+            -print_final_stats=1 ${DATI_FUZZ_WORK}/corpus
+    DEPENDS dati_fuzz_ini
+    WORKING_DIRECTORY ${DATI_FUZZ_WORK}
+    COMMENT "Fuzzing the INI parser for ${DATI_FUZZ_SECONDS} s"
+    VERBATIM)
+endif()

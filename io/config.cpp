@@ -229,8 +229,8 @@ Codec<std::vector<double>> real_list(Range range) {
 
 /// A comma-separated list of integers >= minimum; empty is allowed and means `empty_means`.
 Codec<std::vector<int>> integer_list(int minimum, const std::string& empty_means) {
-  const std::string allowed = "a comma-separated list of integers >= " + std::to_string(minimum) +
-                              " (empty: " + empty_means + ")";
+  const std::string allowed =
+      "a comma-separated list of integers >= " + std::to_string(minimum) + " (empty: " + empty_means + ")";
   return {allowed,
           [minimum, allowed](std::string_view value, std::vector<int>& out) -> std::string {
             std::vector<int> list;
@@ -703,10 +703,11 @@ std::vector<KeySpec> make_schema() {
           optional_real(kPositive),
           "random: longest wavelength of the band (> wavelength_min); empty: FRA 304.8, German 80"),
       key(irr, "harmonics", "", numbered_field(&Config::irregularities, &IrregularityParams::harmonics),
-          integer<int>(1, 1000000), "random: number of harmonics, equally spaced in wavenumber over the band"),
+          integer<int>(1, 1000000),
+          "random: number of harmonics, equally spaced in wavenumber over the band"),
       key(irr, "seed", "", numbered_field(&Config::irregularities, &IrregularityParams::seed),
           integer<std::int64_t>(0),
-          "random: seed of the phases (SplitMix64); the same keys and seed give the same profile bit for bit"),
+          "random: seed of the phases (SplitMix64); same keys and seed, same profile bit for bit"),
       key(irr, "file", "", numbered_field(&Config::irregularities, &IrregularityParams::file), text(true),
           "measured: CSV file of x,r rows (m), linearly interpolated; a relative path is taken from the "
           "directory of the INI file (of the working directory on the command line)"),
@@ -722,8 +723,9 @@ std::vector<KeySpec> make_schema() {
           optional_real(kPositive),
           "rounded flat: depth (< wheel_radius); empty: the new flat's R - sqrt(R^2 - L^2/4); an error for "
           "new flats"),
-      key(wheel, "wheel_radius", "m", numbered_field(&Config::wheel_defects, &WheelDefectParams::wheel_radius),
-          optional_real(kPositive), "radius R of the defective wheel; empty: contact.wheel_radius"),
+      key(wheel, "wheel_radius", "m",
+          numbered_field(&Config::wheel_defects, &WheelDefectParams::wheel_radius), optional_real(kPositive),
+          "radius R of the defective wheel; empty: contact.wheel_radius"),
       key(wheel, "order", "", numbered_field(&Config::wheel_defects, &WheelDefectParams::order),
           integer<int>(1), "out-of-round: harmonic order n, waves per revolution"),
       key(wheel, "amplitude", "m", numbered_field(&Config::wheel_defects, &WheelDefectParams::amplitude),
@@ -732,7 +734,7 @@ std::vector<KeySpec> make_schema() {
           real(kAnyReal), "out-of-round: phase"),
       key(wheel, "position", "m", numbered_field(&Config::wheel_defects, &WheelDefectParams::position),
           real(kAnyReal),
-          "x at which the defect's origin (a flat's leading edge) is under the wheel; it repeats every 2 pi R"),
+          "x at which the defect's origin (a flat's leading edge) is under the wheel; repeats every 2 pi R"),
       key(wheel, "wheels", "", numbered_field(&Config::wheel_defects, &WheelDefectParams::wheels),
           integer_list(1, "every wheel"),
           "the wheels that carry it, numbered from 1 = the leading wheel in train order (half-car vehicle v: "
@@ -1134,9 +1136,10 @@ void resolve_irregularities(Config& c, const std::map<std::string, Assignment>& 
   for (auto& section : c.irregularities) {
     if ((section.type == "corrugation" || section.type == "random") && !section.end) {
       if (!(section.start < track_end)) {
-        where.refuse(section.name + ".start", format_real(section.start),
-                     "expected < the track's end (sleepers - 1) * sleeper_spacing = " + format_real(track_end) +
-                         " (m), where " + section.name + ".end defaults; or set " + section.name + ".end");
+        where.refuse(
+            section.name + ".start", format_real(section.start),
+            "expected < the track's end (sleepers - 1) * sleeper_spacing = " + format_real(track_end) +
+                " (m), where " + section.name + ".end defaults; or set " + section.name + ".end");
       }
       section.end = track_end;
     }

@@ -125,4 +125,17 @@ double beam_interior_compliance(const BeamSection& section, double length, doubl
          (3.0 * section.bending_stiffness * L * (L * L + 12.0 * g));
 }
 
+double beam_patch_compliance(const BeamSection& section, double length, double centre, double half) {
+  const double L = length;
+  const double g = section.shear_flexibility;
+  const double ab = centre * (L - centre);
+  const double h = half;
+  const double shear_sum = L * L + 12.0 * g;
+  const double numerator = 2.0 * ab * (ab * ab + 3.0 * g * (L * L + ab) + 36.0 * g * g) -
+                           h * (2.0 * L * g * shear_sum +
+                                h * (4.0 * ab * (ab + 3.0 * g) -
+                                     h * (0.4 * L * shear_sum - h * (2.0 / 3.0) * (L * L - 3.0 * ab + 3.0 * g))));
+  return numerator / (6.0 * section.bending_stiffness * L * shear_sum);
+}
+
 }  // namespace dati::model

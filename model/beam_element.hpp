@@ -53,4 +53,14 @@ std::array<double, 4> beam_rotation_shape(const BeamSection& section, double len
 /// element split at xi into two (exact-for-statics) elements of lengths a and b.
 double beam_interior_compliance(const BeamSection& section, double length, double xi);
 
+/// The same for a load of 1 N spread uniformly over [centre - half, centre + half] (local x in m from
+/// node 1, 0 <= centre - half, centre + half <= length): the mean deflection over that interval, m/N,
+/// of the element with both end nodes held (the double integral of its Green's function over the
+/// interval, divided by (2 half)^2). With a = centre, b = L - centre, h = half, g = EI / kappa G A:
+///   c = [2ab(a^2 b^2 + 3g(L^2 + ab) + 36g^2) - 2Lg(L^2 + 12g) h - 4ab(ab + 3g) h^2
+///        + (2/5) L (L^2 + 12g) h^3 - (2/3)(L^2 - 3ab + 3g) h^4] / (6 EI L (L^2 + 12g)),
+/// beam_interior_compliance at h = 0; L^3 / 720 EI for an Euler-Bernoulli element loaded all over.
+/// The term linear in h is the shear cusp of the point-load deflection averaged over the patch.
+double beam_patch_compliance(const BeamSection& section, double length, double centre, double half);
+
 }  // namespace dati::model

@@ -1,5 +1,6 @@
 #include "model/contact.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -42,6 +43,22 @@ ContactLaw make_contact_law(const ContactParams& params) {
   const double c_h =
       params.hertz_coefficient > 0.0 ? params.hertz_coefficient : zhai_hertz_coefficient(params.wheel_radius);
   return ContactLaw(ContactModel::Hertz, c_h);
+}
+
+double contact_patch_length(const ContactParams& params, double wheel_load) {
+  if (params.patch_length) {
+    const double length = *params.patch_length;
+    if (!(length >= 0.0) || !std::isfinite(length)) {
+      std::ostringstream message;
+      message << "contact.patch_length = " << length << ": must be a finite value >= 0 (m; 0 = point load)";
+      throw std::invalid_argument(message.str());
+    }
+    return length;
+  }
+  const double c_h =
+      params.hertz_coefficient > 0.0 ? params.hertz_coefficient : zhai_hertz_coefficient(params.wheel_radius);
+  const double delta = ContactLaw(ContactModel::Hertz, c_h).compression(std::max(wheel_load, 0.0));
+  return 2.0 * std::sqrt(params.wheel_radius * delta);
 }
 
 }  // namespace dati::model

@@ -53,4 +53,10 @@ class ContactLaw {
 /// linear with linear_stiffness. Throws std::invalid_argument naming the key for a non-positive value.
 ContactLaw make_contact_law(const ContactParams& params);
 
+/// The contact patch length (m) of [contact] patch_length, or when it is empty 2 sqrt(R delta) with
+/// R = wheel_radius and delta the Hertz compression (hertz_coefficient, or Zhai's from R) under
+/// `wheel_load` (N, the mean static wheel load). Throws std::invalid_argument naming
+/// contact.patch_length for a negative or non-finite value.
+double contact_patch_length(const ContactParams& params, double wheel_load);
+
 }  // namespace dati::model

@@ -124,6 +124,11 @@ struct ContactParams {
   double hertz_coefficient = 0.0;   ///< N/m^1.5; 0 = derive from wheel_radius (Zhai)
   double wheel_radius = 0.46;       ///< m
   double linear_stiffness = 2.4e8;  ///< N/m
+  /// m, length of rail over which a wheel's force is spread uniformly (the contact patch; must not
+  /// exceed a rail element); empty = auto: 2 sqrt(R delta), the chord of a wheel of radius R pressed
+  /// delta = (P/C_H)^(2/3) into the rail by the mean static wheel load P (Hertz, whatever `model`):
+  /// 14 mm for the ICE2. 0 = a point load. docs/dynamics.md section 5.
+  std::optional<double> patch_length;
 };
 
 /// One [irregularity.N] section. `type` selects the shape; each shape reads the fields it needs and
@@ -146,7 +151,7 @@ struct IrregularityParams {
   std::optional<double> wavelength_max;  ///< m, random: longest wavelength; empty = the spectrum's band
   int harmonics = 1000;                  ///< random: number of harmonics N
   std::int64_t seed = 1;                 ///< random: SplitMix64 seed of the phases, >= 0
-  std::string file;  ///< measured: the CSV file x,r (io/ reads it; a relative path is from the INI's directory)
+  std::string file;  ///< measured: CSV file x,r (io/ reads it; relative paths: from the INI's directory)
   /// measured: the points (m), filled by io/ from `file`; not INI keys.
   std::vector<double> profile_x, profile_r;
 };

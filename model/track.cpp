@@ -472,6 +472,62 @@ RailPoint Track::rail_point(double x) const {
   return point;
 }
 
+RailPatch Track::rail_patch(double x, double half) const {
+  const double le = element_length();
+  if (!(half >= 0.0) || !(2.0 * half <= le)) {
+    std::ostringstream message;
+    message << "contact patch of length " << 2.0 * half << " m: must be >= 0 and no longer than a rail element ("
+            << le << " m); use a shorter patch or fewer elements per bay";
+    throw std::invalid_argument(message.str());
+  }
+  const RailPoint centre = rail_point(x);  // checks the range
+  RailPatch patch;
+  if (half == 0.0) {
+    patch.first_element = centre.element;
+    for (std::size_t k = 0; k < 4; ++k) {
+      patch.dofs[k] = centre.dofs[k];
+      patch.weights[k] = centre.weights[k];
+    }
+    patch.interior_compliance = centre.interior_compliance;
+    return patch;
+  }
+  const double lo = std::max(0.0, x - half), hi = std::min(length(), x + half);
+  const double span = hi - lo;
+  const std::int64_t elements = dofs_.rail_nodes() - 1;
+  const std::int64_t first = std::min(static_cast<std::int64_t>(std::floor(lo / le)), elements - 1);
+  // The element holding the end: the one before a node the patch ends on.
+  std::int64_t last = std::min(static_cast<std::int64_t>(std::ceil(hi / le)) - 1, elements - 1);
+  last = std::max(last, first);
+  patch.first_element = first;
+  patch.elements = static_cast<int>(last - first + 1);
+  patch.terms = 2 * (patch.elements + 1);
+  for (int node = 0; node <= patch.elements; ++node) {
+    const DofIndex w = dofs_.rail_deflection(first + node);
+    patch.dofs[static_cast<std::size_t>(2 * node)] = w;
+    patch.dofs[static_cast<std::size_t>(2 * node + 1)] = w + 1;
+  }
+  // Each piece [a, b] (local x in element e): mean of the shape functions by 2-point Gauss (exact for
+  // the cubic shapes), weighted by the piece's share of the patch; its interior compliance.
+  const double gauss = 1.0 / std::sqrt(3.0);
+  double interior = 0.0;
+  for (int piece = 0; piece < patch.elements; ++piece) {
+    const std::int64_t e = first + piece;
+    const double a = std::max(lo, static_cast<double>(e) * le) - static_cast<double>(e) * le;
+    const double b = std::min(hi, static_cast<double>(e + 1) * le) - static_cast<double>(e) * le;
+    const double share = (b - a) / span;
+    const double mid = 0.5 * (a + b), piece_half = 0.5 * (b - a);
+    const BeamSection& section = rail_element_section(e);
+    for (const double sign : {-1.0, 1.0}) {
+      const double xi = std::clamp((mid + sign * gauss * piece_half) / le, 0.0, 1.0);
+      const std::array<double, 4> n = beam_deflection_shape(section, le, xi);
+      for (std::size_t k = 0; k < 4; ++k) patch.weights[static_cast<std::size_t>(2 * piece) + k] += 0.5 * share * n[k];
+    }
+    interior += share * share * beam_patch_compliance(section, le, mid, piece_half);
+  }
+  patch.interior_compliance = interior;
+  return patch;
+}
+
 double Track::pad_stiffness(std::int64_t i) const {
   return variant_of(i).pad_stiffness;
 }

@@ -42,6 +42,24 @@ struct RailPoint {
   double interior_compliance = 0.0;
 };
 
+/// A load spread uniformly over the rail from x - half to x + half (a wheel's contact patch; clipped
+/// to the track): the mean rail deflection over the patch is sum_k weights[k] * u[dofs[k]] +
+/// interior_compliance * P for a patch load P, and the consistent nodal loads of P are weights[k] * P
+/// (the same weights, by reciprocity). The patch covers one rail element (terms = 4: w, theta of its
+/// two nodes, as RailPoint) or two (terms = 6: three nodes); interior_compliance (m/N) is the mean
+/// deflection over the patch of the covered elements' interiors with their end nodes held
+/// (model::beam_patch_compliance; the pieces in two elements do not interact). half = 0 gives the
+/// RailPoint at x. Additive to RailPoint (solver: the wheel-rail contact, docs/dynamics.md section 5).
+struct RailPatch {
+  static constexpr int kMaxTerms = 6;
+  std::int64_t first_element = 0;  ///< the rail element holding the patch's start
+  int elements = 1;                ///< 1 or 2
+  int terms = 4;                   ///< used entries of dofs and weights: 4 or 6
+  std::array<DofIndex, kMaxTerms> dofs{};
+  std::array<double, kMaxTerms> weights{};
+  double interior_compliance = 0.0;  ///< m/N
+};
+
 /// Rayleigh coefficients C = alpha M + beta K from two modal damping ratios (paper eq. 2-4).
 struct RayleighCoefficients {
   double alpha = 0.0;  ///< 1/s
@@ -111,6 +129,9 @@ class Track {
 
   /// The rail at x, 0 <= x <= length(); throws std::out_of_range outside.
   RailPoint rail_point(double x) const;
+  /// A load spread uniformly over [x - half, x + half] clipped to [0, length()] (RailPatch); x as
+  /// rail_point. Throws std::invalid_argument when 2 half (m) exceeds element_length() or is negative.
+  RailPatch rail_patch(double x, double half) const;
 
   /// Rail-sleeper (pad) force at support i, N, positive when the pad is compressed (rail pushes down):
   /// K_p (w_rail - z_s) + C_p (w_rail' - z_s'). u, v: global displacement and velocity vectors

@@ -17,10 +17,43 @@ double max_abs(const double* x, int n) {
 
 }  // namespace
 
+UnilateralLaw UnilateralLaw::from(const model::ContactLaw& law) {
+  UnilateralLaw result;
+  result.kind = law.model() == model::ContactModel::Hertz ? Kind::Hertz : Kind::Linear;
+  result.coefficient = law.coefficient();
+  return result;
+}
+
+double UnilateralLaw::force(double delta) const {
+  if (kind == Kind::Hertz) return delta > 0.0 ? coefficient * delta * std::sqrt(delta) : 0.0;
+  return std::max(0.0, coefficient * delta - offset);
+}
+
+double UnilateralLaw::stiffness(double delta) const {
+  if (kind == Kind::Hertz) return delta > 0.0 ? 1.5 * coefficient * std::sqrt(delta) : 0.0;
+  return coefficient * delta - offset > 0.0 ? coefficient : 0.0;
+}
+
+double UnilateralLaw::energy(double delta) const {
+  if (kind == Kind::Hertz) return delta > 0.0 ? 0.4 * coefficient * delta * delta * std::sqrt(delta) : 0.0;
+  const double f = coefficient * delta - offset;
+  return f > 0.0 ? 0.5 * f * f / coefficient : 0.0;
+}
+
+double UnilateralLaw::compression(double f) const {
+  if (kind == Kind::Hertz) return f > 0.0 ? std::cbrt((f / coefficient) * (f / coefficient)) : 0.0;
+  return (f + offset) / coefficient;
+}
+
 ContactSolver::ContactSolver(const model::ContactLaw& law, int contacts, ContactSolverOptions options)
-    : law_(law), n_(contacts), options_(options) {
+    : ContactSolver(contacts, options) {
+  for (UnilateralLaw& l : laws_) l = UnilateralLaw::from(law);
+}
+
+ContactSolver::ContactSolver(int contacts, ContactSolverOptions options) : n_(contacts), options_(options) {
   if (contacts < 0) throw std::invalid_argument("ContactSolver: negative contact count");
   const auto n = static_cast<std::size_t>(contacts);
+  laws_.assign(n, UnilateralLaw{});
   cholesky_.resize(n * n);
   jacobian_.resize(n * n);
   pivots_.resize(n);
@@ -36,7 +69,7 @@ void ContactSolver::residual(const double* compliance, const double* delta_free,
   for (int i = 0; i < n_; ++i) {
     double sum = delta[i] - delta_free[i];
     const double* row = compliance + static_cast<std::ptrdiff_t>(i) * n_;
-    for (int j = 0; j < n_; ++j) sum += row[j] * law_.force(delta[j]);
+    for (int j = 0; j < n_; ++j) sum += row[j] * laws_[static_cast<std::size_t>(j)].force(delta[j]);
     out[i] = sum;
   }
 }
@@ -46,7 +79,7 @@ double ContactSolver::scale(const double* compliance, const double* delta_free, 
   for (int i = 0; i < n_; ++i) {
     double sum = 0.0;
     const double* row = compliance + static_cast<std::ptrdiff_t>(i) * n_;
-    for (int j = 0; j < n_; ++j) sum += row[j] * law_.force(delta[j]);
+    for (int j = 0; j < n_; ++j) sum += row[j] * laws_[static_cast<std::size_t>(j)].force(delta[j]);
     s = std::max(s, std::abs(sum));
   }
   return s;
@@ -62,7 +95,7 @@ double ContactSolver::merit(const double* delta_free, const double* delta) {
     z /= row[i];
     work_[static_cast<std::size_t>(i)] = z;
     quadratic += z * z;
-    potential += law_.energy(delta[i]);
+    potential += laws_[static_cast<std::size_t>(i)].energy(delta[i]);
   }
   return 0.5 * quadratic + potential;
 }
@@ -78,10 +111,10 @@ ContactSolution ContactSolver::solve(const double* compliance, const double* del
     solution.converged = true;
     return solution;
   }
-  // Cholesky of A (for the merit function and its gradient).
+  // Cholesky of the symmetric part of A (for the merit function and its gradient).
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j <= i; ++j) {
-      double sum = compliance[at(i, j)];
+      double sum = 0.5 * (compliance[at(i, j)] + compliance[at(j, i)]);
       for (int k = 0; k < j; ++k) sum -= cholesky_[at(i, k)] * cholesky_[at(j, k)];
       if (i == j) {
         if (!(sum > 0.0)) {
@@ -111,7 +144,8 @@ ContactSolution ContactSolver::solve(const double* compliance, const double* del
     // Newton step: (I + A D) p = -r, D = diag(phi'(delta)). Gaussian elimination, partial pivoting.
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j)
-        jacobian_[at(i, j)] = compliance[at(i, j)] * law_.stiffness(delta[j]) + (i == j ? 1.0 : 0.0);
+        jacobian_[at(i, j)] =
+            compliance[at(i, j)] * laws_[static_cast<std::size_t>(j)].stiffness(delta[j]) + (i == j ? 1.0 : 0.0);
       p[i] = -r[i];
     }
     for (int k = 0; k < n; ++k) {
@@ -175,7 +209,7 @@ ContactSolution ContactSolver::solve(const double* compliance, const double* del
     }
     rel = relative(delta, r);
   }
-  for (int i = 0; i < n; ++i) force[i] = law_.force(delta[i]);
+  for (int i = 0; i < n; ++i) force[i] = laws_[static_cast<std::size_t>(i)].force(delta[i]);
   solution.iterations = iteration;
   solution.relative_residual = rel;
   solution.converged = rel <= options_.required_residual;

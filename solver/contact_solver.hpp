@@ -1,19 +1,25 @@
 #pragma once
-// The per-step wheel-rail contact equations, solved exactly on the n contact unknowns.
+// The per-step unilateral equations, solved exactly on their n unknowns: the wheel-rail contacts
+// (Hertz or linear springs, zero force once the wheel lifts) and any other unilateral springs of
+// the step (the ballast links of hanging sleepers: a spring and its dashpot that act only while the
+// gap is closed).
 //
-// With every force f_j = phi(delta_j) (model::ContactLaw: Hertz or linear, zero for delta <= 0),
-// the compressions after the step are
+// Each unknown i has a compression delta_i (m) and a force f_i = phi_i(delta_i) >= 0 (N) with phi_i
+// continuous and non-decreasing, zero below a threshold (UnilateralLaw). After the step
 //     delta = delta_free - A f,
-// where delta_free (m) is the compression the step would give without contact forces and A (m/N,
-// n x n, symmetric positive definite) the combined compliance of rail and vehicles at the contact
-// points for this step. The solver finds delta with
+// where delta_free (m) is the compression the step would give without these forces and A (m/N,
+// n x n, positive definite; symmetric for the plain step, nearly so with the rail kink's inertia
+// terms of docs/dynamics.md section 5) the compliance of the step at the unknowns. The solver finds
+// delta with
 //     F(delta) = delta - delta_free + A phi(delta) = 0
-// by Newton's method (Jacobian I + A diag(phi'(delta)), always non-singular). F = A grad E for the
-// strictly convex E(delta) = 1/2 (delta - delta_free)^T A^-1 (delta - delta_free) + sum Phi(delta_j)
-// (Phi' = phi), and the Newton step is E's Newton step, so a backtracking line search on E makes the
-// iteration globally convergent; from the previous step's solution it converges in a few steps.
-// Convergence: ||F||_inf <= target * scale, scale = max(||delta||, ||delta_free||, ||A f||)_inf.
-// Nothing is allocated after construction.
+// by Newton's method (Jacobian I + A diag(phi'(delta)), non-singular since A is positive definite
+// and phi' >= 0). For symmetric A, F = A grad E with the strictly convex
+// E(delta) = 1/2 (delta - delta_free)^T A^-1 (delta - delta_free) + sum Phi_i(delta_i) (Phi_i' =
+// phi_i): the Newton step is E's, so a backtracking line search on E makes the iteration globally
+// convergent. A step is accepted when it lowers ||F||_inf; otherwise it is halved until E (built on
+// the symmetric part of A) satisfies Armijo's condition. From the previous step's solution it
+// converges in a few iterations. Convergence: ||F||_inf <= target * scale,
+// scale = max(||delta||, ||delta_free||, ||A f||)_inf. Nothing is allocated after construction.
 
 #include <cstdint>
 #include <vector>
@@ -21,6 +27,30 @@
 #include "model/contact.hpp"
 
 namespace dati::solver {
+
+/// The force law of one unknown, f = phi(delta) >= 0:
+///   Hertz:  f = coefficient delta^1.5 for delta > 0, else 0        (coefficient C_H, N/m^1.5)
+///   Linear: f = max(0, coefficient delta - offset)                   (coefficient k, N/m; offset N)
+/// The linear law with an offset is a spring and dashpot in one Newmark step: f = K o + C o' with
+/// o' = a1 (o - o_n) - a4 o'_n - a5 o''_n gives coefficient K + a1 C and offset
+/// C (a1 o_n + a4 o'_n + a5 o''_n), clipped at zero (the link pushes, never pulls).
+struct UnilateralLaw {
+  enum class Kind { Hertz, Linear };
+  Kind kind = Kind::Linear;
+  double coefficient = 0.0;  ///< > 0
+  double offset = 0.0;       ///< N, Linear only
+
+  /// The wheel-rail law of model/contact.hpp (offset 0).
+  static UnilateralLaw from(const model::ContactLaw& law);
+
+  double force(double delta) const;
+  /// d phi / d delta (the right derivative at a kink).
+  double stiffness(double delta) const;
+  /// Phi(delta) = the integral of phi from its threshold (J).
+  double energy(double delta) const;
+  /// The compression at which phi = f > 0 (the inverse law).
+  double compression(double force) const;
+};
 
 struct ContactSolverOptions {
   double target_residual = 1e-13;   ///< relative residual at which Newton stops
@@ -36,12 +66,19 @@ struct ContactSolution {
 
 class ContactSolver {
  public:
+  /// n unknowns, each with a zero linear law until set with law(i).
+  explicit ContactSolver(int unknowns, ContactSolverOptions options = {});
+  /// n unknowns, every one with the wheel-rail law `law`.
   ContactSolver(const model::ContactLaw& law, int contacts, ContactSolverOptions options = {});
 
   int contacts() const { return n_; }
-  /// compliance: n x n row-major, SPD (m/N); delta_free (m). delta: in = initial guess (e.g. the
-  /// previous step's), out = solution; force out = phi(delta) (N). Throws std::runtime_error when
-  /// `compliance` is not positive definite.
+  /// The law of unknown i (0 <= i < contacts()); may be changed between solves (no allocation).
+  UnilateralLaw& law(int i) { return laws_[static_cast<std::size_t>(i)]; }
+  const UnilateralLaw& law(int i) const { return laws_[static_cast<std::size_t>(i)]; }
+
+  /// compliance: n x n row-major, positive definite (m/N); delta_free (m). delta: in = initial guess
+  /// (e.g. the previous step's), out = solution; force out = phi(delta) (N). Throws
+  /// std::runtime_error when the symmetric part of `compliance` is not positive definite.
   ContactSolution solve(const double* compliance, const double* delta_free, double* delta, double* force);
 
   /// F(delta) of the header comment for given delta, into residual (n). For tests.
@@ -52,10 +89,10 @@ class ContactSolver {
   double merit(const double* delta_free, const double* delta);  ///< E(delta), needs the Cholesky factor
   double scale(const double* compliance, const double* delta_free, const double* delta) const;
 
-  model::ContactLaw law_;
   int n_;
   ContactSolverOptions options_;
-  std::vector<double> cholesky_;  ///< lower Cholesky factor of A, row-major n x n
+  std::vector<UnilateralLaw> laws_;
+  std::vector<double> cholesky_;  ///< lower Cholesky factor of (A + A^T) / 2, row-major n x n
   std::vector<double> jacobian_;  ///< I + A D, row-major, LU in place
   std::vector<int> pivots_;
   std::vector<double> force_, residual_, step_, trial_, work_;

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -200,6 +199,44 @@ std::array<PointProbe, kProbeCount> make_probes(const model::Track& track, const
   return probes;
 }
 
+/// The massless rail kink of one wheel (docs/dynamics.md, section 5). A point load on a shear-flexible
+/// rail kinks the deflection line under it (slope jump f / kappa G A); as the load crosses a rail
+/// node the node's material velocity jumps by -v f / kappa G A, which a continuum point of rail does
+/// without any force but a node of mass ~ rho A L could only do with an impulse from the contact. So
+/// the node's share of the kink is carried without inertia, like the loaded element's interior:
+/// u = u_massive + sum_k phi_k(x) f e_k on the w DOFs of the loaded element's two nodes, with
+///   phi_left = L (1 - xi)^2 / (4 kappa G A),   phi_right = L xi^2 / (4 kappa G A),
+/// continuous with continuous slope everywhere except at the node under the load, where the slope
+/// jumps by exactly the exact static kink -1 / kappa G A. Only u_massive carries the Newmark inertia
+/// and damping predictors; the unit-load column of the wheel is N^T + sum_k [a0 phi_k M + ((a1 -
+/// 1/dt) phi_k - v phi_k') C] e_k, and the free column gets sum_k phi_k f_n / dt C e_k (the kink's
+/// velocity d(phi f)/dt with f' = (f_{n+1} - f_n) / dt). Zero for an Euler-Bernoulli rail.
+struct RailKink {
+  std::array<DofIndex, 2> dofs{};  ///< w of the loaded element's left and right node
+  std::array<double, 2> shape{};   ///< phi_k, m/N
+  std::array<double, 2> slope{};   ///< d phi_k / d x (x the wheel's contact point), 1/N
+};
+
+RailKink rail_kink(const model::Track& track, const model::RailPoint& point) {
+  const model::BeamSection& section = track.rail_element_section(point.element);
+  const double shear = section.shear_flexibility / section.bending_stiffness;  // 1 / kappa G A, 1/N
+  const double length = track.element_length();
+  const double xi = point.xi;
+  RailKink kink;
+  kink.dofs = {point.dofs[0], point.dofs[2]};
+  kink.shape = {0.25 * length * shear * (1.0 - xi) * (1.0 - xi), 0.25 * length * shear * xi * xi};
+  kink.slope = {-0.5 * shear * (1.0 - xi), 0.5 * shear * xi};
+  return kink;
+}
+
+/// The kink part of the track state, (dof, displacement, velocity) per wheel and node, as last
+/// added to the state vectors.
+struct KinkState {
+  std::array<DofIndex, 2> dofs{};
+  std::array<double, 2> displacement{};  ///< m
+  std::array<double, 2> velocity{};      ///< m/s
+};
+
 std::string describe_time(std::int64_t step, double time) {
   std::ostringstream text;
   text << "step " << step << " (t = " << time << " s)";
@@ -341,40 +378,71 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   emit(0, 0.0);
   timings.setup_seconds = seconds_since(run_start);
 
-  // ---- Time loop.
-  track_stepper.prepare();
-  std::vector<double> previous_x = wheel_x;
-  const bool kHandover = std::getenv("DATI_NO_HANDOVER") == nullptr;
+  // ---- Time loop. The state vectors hold the total track state between steps; only its massive
+  // part (total minus the wheels' rail kinks) enters the Newmark predictors and update.
+  const double speed = motion.speed;
+  std::vector<RailKink> kinks(wheel_count);
+  std::vector<KinkState> kink_state(wheel_count);
+  std::vector<double> previous_force(wheel_count, 0.0);
+  // kink_state := the kinks of `kinks` under the current forces; force_before: the forces one step
+  // earlier (for the kink's velocity).
+  const auto compute_kinks = [&](const std::vector<double>& force_before) {
+    for (std::size_t j = 0; j < wheel_count; ++j) {
+      for (std::size_t k = 0; k < 2; ++k) {
+        kink_state[j].dofs[k] = kinks[j].dofs[k];
+        kink_state[j].displacement[k] = kinks[j].shape[k] * force[j];
+        kink_state[j].velocity[k] =
+            speed * kinks[j].slope[k] * force[j] + kinks[j].shape[k] * (force[j] - force_before[j]) / dt;
+      }
+    }
+  };
+  // state += sign * kink_state.
+  const auto apply_kinks = [&](double sign) {
+    const auto u = track_stepper.displacement();
+    const auto v = track_stepper.velocity();
+    for (const KinkState& state : kink_state) {
+      for (std::size_t k = 0; k < 2; ++k) {
+        u[static_cast<std::size_t>(state.dofs[k])] += sign * state.displacement[k];
+        v[static_cast<std::size_t>(state.dofs[k])] += sign * state.velocity[k];
+      }
+    }
+  };
+  for (std::size_t j = 0; j < wheel_count; ++j) kinks[j] = rail_kink(track, points[j]);
+  // The initial state is total (a static start is at rest: zero total velocity); its kink is that of
+  // the initial forces, moving with the train.
+  compute_kinks(force);
+  apply_kinks(-1.0);
+  track_stepper.prepare();  // the first right-hand side from the massive state
+  apply_kinks(1.0);
   PhaseTimer timer;
   std::int64_t step = 0;
   RunStatus status = RunStatus::Completed;
   while (step < steps) {
     ++step;
     const double time = static_cast<double>(step) * dt;
-    previous_x = wheel_x;
     place_wheels(time);
 
     // Right-hand sides: the track's free response (built by the previous advance, or by prepare()
     // before the first step) and the unit loads at the contact points.
     for (std::size_t j = 0; j < wheel_count; ++j) {
-      const std::int64_t previous_element = points[j].element;
+      previous_force[j] = force[j];
       points[j] = track.rail_point(wheel_x[j]);
+      kinks[j] = rail_kink(track, points[j]);
       const model::RailPoint& p = points[j];
-      if (kHandover && p.element != previous_element && force[j] != 0.0) {
-        const double velocity = (wheel_x[j] - previous_x[j]) / dt;
-        const std::int64_t lo = std::min(previous_element, p.element), hi = std::max(previous_element, p.element);
-        for (std::int64_t node = lo + 1; node <= hi; ++node) {
-          const model::BeamSection& left = track.rail_element_section(node - 1);
-          const model::BeamSection& right = track.rail_element_section(std::min(node, dofs.rail_nodes() - 2));
-          const double shear_compliance =
-              0.5 * (left.shear_flexibility / left.bending_stiffness + right.shear_flexibility / right.bending_stiffness);
-          track_stepper.add_velocity_jump(dofs.rail_deflection(node), -velocity * force[j] * shear_compliance);
-        }
-      }
       const Eigen::Index column = half_car ? static_cast<Eigen::Index>(1 + j) : 0;
       const double scale = half_car ? 1.0 : static_load[j];
       RhsMatrix& rhs = track_stepper.rhs();
       for (std::size_t k = 0; k < 4; ++k) rhs(p.dofs[k], column) += p.weights[k] * scale;
+      // The rail kink's inertia and damping (RailKink): its displacement phi f and velocity
+      // v phi' f + phi (f - f_n) / dt are not the massive part's.
+      for (std::size_t k = 0; k < 2; ++k) {
+        const double phi = kinks[j].shape[k];
+        if (phi == 0.0) continue;
+        track_stepper.add_mass_damping_column(
+            kinks[j].dofs[k], newmark.a0() * phi * scale,
+            ((newmark.a1() - 1.0 / dt) * phi - speed * kinks[j].slope[k]) * scale, static_cast<int>(column));
+        track_stepper.add_mass_damping_column(kinks[j].dofs[k], 0.0, phi * force[j] / dt, 0);
+      }
     }
     timer.lap(timings.rhs_seconds);
 
@@ -441,7 +509,19 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
         fail(step, time, "non-finite state at " + describe_time(step, time) + ": " + train.dof_name(dof));
       }
     }
-    if (!track_stepper.advance(half_car ? force.data() : nullptr)) {
+    // The Newmark update acts on the massive part: remove the old kink from the state and the new one
+    // from the solution, update, then add the new kink.
+    apply_kinks(-1.0);
+    {
+      RhsMatrix& solved = track_stepper.rhs();
+      for (std::size_t j = 0; j < wheel_count; ++j) {
+        for (std::size_t k = 0; k < 2; ++k) solved(kinks[j].dofs[k], 0) -= kinks[j].shape[k] * force[j];
+      }
+    }
+    const bool finite = track_stepper.advance(half_car ? force.data() : nullptr);
+    compute_kinks(previous_force);
+    apply_kinks(1.0);
+    if (!finite) {
       const DofIndex dof = track_stepper.first_non_finite();
       fail(step, time,
            "non-finite state at " + describe_time(step, time) + ": " +

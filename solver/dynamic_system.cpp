@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <cstdlib>
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
@@ -182,35 +181,26 @@ bool TrackStepper::advance(const double* column_loads) {
   return finite;
 }
 
-void TrackStepper::add_velocity_jump(DofIndex dof, double jump) {
+void TrackStepper::add_mass_damping_column(DofIndex dof, double mass_coefficient, double damping_coefficient,
+                                           int column) {
   const auto d = static_cast<std::size_t>(dof);
-  static const int mode = std::getenv("DATI_IMPULSE") ? std::atoi(std::getenv("DATI_IMPULSE")) : 0;
-  double a2 = newmark_.a2(), a4 = newmark_.a4();
-  if (mode == 1) {  // as a force M e_d jump / dt at the next time level
-    a2 = 1.0 / newmark_.time_step();
-    a4 = 0.0;
-  } else {
-    v_[d] += jump;
-  }
-  // Column d of a2 M + a4 C, from the upper-triangle CSR: row d holds (d, j >= d); rows
-  // d - bandwidth .. d - 1 may hold (i, d).
   const std::int64_t* row_start = operators_.row_start();
   const std::int32_t* column_of = operators_.columns();
-  const double* values = operators_.values();
+  const double* values = operators_.values();  // (M, C) pairs
   const auto stride = static_cast<std::size_t>(1 + columns_);
-  double* rhs = rhs_.data();
+  double* out = rhs_.data() + column;
+  // Column d of the symmetric matrices from the upper-triangle CSR: row d holds (d, j >= d), rows
+  // d - bandwidth .. d - 1 may hold (i, d).
   for (auto e = static_cast<std::size_t>(row_start[d]); e < static_cast<std::size_t>(row_start[d + 1]); ++e) {
     const auto j = static_cast<std::size_t>(column_of[e]);
-    rhs[j * stride] += (a2 * values[2 * e] + a4 * values[2 * e + 1]) * jump;
+    out[j * stride] += mass_coefficient * values[2 * e] + damping_coefficient * values[2 * e + 1];
   }
-  const std::size_t first = d > static_cast<std::size_t>(operators_.bandwidth())
-                                ? d - static_cast<std::size_t>(operators_.bandwidth())
-                                : 0;
-  for (std::size_t i = first; i < d; ++i) {
+  const auto bandwidth = static_cast<std::size_t>(operators_.bandwidth());
+  for (std::size_t i = d > bandwidth ? d - bandwidth : 0; i < d; ++i) {
     for (auto e = static_cast<std::size_t>(row_start[i]) + 1; e < static_cast<std::size_t>(row_start[i + 1]);
          ++e) {
       if (static_cast<std::size_t>(column_of[e]) != d) continue;
-      rhs[i * stride] += (a2 * values[2 * e] + a4 * values[2 * e + 1]) * jump;
+      out[i * stride] += mass_coefficient * values[2 * e] + damping_coefficient * values[2 * e + 1];
     }
   }
 }
@@ -298,6 +288,51 @@ std::vector<double> static_track_deflection(const model::Track& track, LinearSol
   }
   solver.solve(rhs);
   return std::vector<double>(rhs.data(), rhs.data() + rhs.size());
+}
+
+StaticTrackState static_track_state(const model::Track& track, LinearSolver& solver,
+                                    std::span<const model::RailPatch> loads_at, std::span<const double> loads,
+                                    const std::vector<model::UnilateralSupport>& links) {
+  const TrackMatrixStream stiffness(track, 1.0, 0.0, 0.0);
+  solver.factorize(stiffness);
+  const auto links_count = static_cast<Eigen::Index>(links.size());
+  RhsMatrix rhs = RhsMatrix::Zero(track.dofs().size(), 1 + links_count);
+  for (std::size_t j = 0; j < loads_at.size(); ++j) {
+    const model::RailPatch& patch = loads_at[j];
+    for (int k = 0; k < patch.terms; ++k) {
+      rhs(patch.dofs[static_cast<std::size_t>(k)], 0) += patch.weights[static_cast<std::size_t>(k)] * loads[j];
+    }
+  }
+  // Link l's pair load for a unit compression force: -1 on z_s (pushed up), +1 on z_b.
+  for (Eigen::Index l = 0; l < links_count; ++l) {
+    rhs(links[static_cast<std::size_t>(l)].sleeper_dof, 1 + l) = -1.0;
+    rhs(links[static_cast<std::size_t>(l)].ballast_dof, 1 + l) = 1.0;
+  }
+  solver.solve(rhs);
+  StaticTrackState state;
+  state.displacement.assign(static_cast<std::size_t>(rhs.rows()), 0.0);
+  for (Eigen::Index i = 0; i < rhs.rows(); ++i) state.displacement[static_cast<std::size_t>(i)] = rhs(i, 0);
+  if (links.empty()) return state;
+  Eigen::MatrixXd compliance(links_count, links_count);
+  Eigen::VectorXd opening(links_count);
+  for (Eigen::Index i = 0; i < links_count; ++i) {
+    const model::UnilateralSupport& link = links[static_cast<std::size_t>(i)];
+    opening(i) = rhs(link.sleeper_dof, 0) - rhs(link.ballast_dof, 0) - link.gap;
+    for (Eigen::Index l = 0; l < links_count; ++l) {
+      // Change of z_s - z_b at link i per newton at link l (positive: the link's own force opens it).
+      compliance(i, l) = -(rhs(link.sleeper_dof, 1 + l) - rhs(link.ballast_dof, 1 + l));
+    }
+  }
+  compliance = 0.5 * (compliance + compliance.transpose()).eval();  // equal to round-off of the solve
+  const model::UnilateralStatics statics = model::solve_unilateral_statics(links, compliance, opening);
+  state.iterations = statics.iterations;
+  state.link_forces.assign(statics.forces.data(), statics.forces.data() + statics.forces.size());
+  for (Eigen::Index i = 0; i < rhs.rows(); ++i) {
+    double u = rhs(i, 0);
+    for (Eigen::Index l = 0; l < links_count; ++l) u += rhs(i, 1 + l) * statics.forces(l);
+    state.displacement[static_cast<std::size_t>(i)] = u;
+  }
+  return state;
 }
 
 }  // namespace dati::solver

@@ -72,11 +72,10 @@ class TrackStepper {
   bool advance(const double* column_loads);
   /// The first DOF whose displacement, velocity or acceleration is not finite, or -1.
   DofIndex first_non_finite() const;
-  /// Between steps (after advance() or prepare(), before the loads are added and solve() is called):
-  /// v[dof] += jump (m/s), and column 0 of rhs() updated by (a2 M + a4 C) e_dof jump, as prepare()
-  /// would make it from the changed state. A velocity jump without a force: the momentum a
-  /// massless part of the model hands to the nodes (docs/dynamics.md, section 5). O(bandwidth).
-  void add_velocity_jump(DofIndex dof, double jump);
+  /// rhs() column `column` += (mass_coefficient M + damping_coefficient C) e_dof: a load shaped like
+  /// the mass and damping columns of one DOF (the inertia and damping of the massless rail kink,
+  /// docs/dynamics.md section 5). O(bandwidth), no allocation.
+  void add_mass_damping_column(DofIndex dof, double mass_coefficient, double damping_coefficient, int column);
 
  private:
   const model::Track& track_;
@@ -132,5 +131,22 @@ class VehicleStepper {
 /// factorizing K through `solver` (the solver is refactorized by whoever uses it next).
 std::vector<double> static_track_deflection(const model::Track& track, LinearSolver& solver,
                                             std::span<const double> x, std::span<const double> loads);
+
+/// A static state of the track with its unilateral supports (hanging sleepers).
+struct StaticTrackState {
+  std::vector<double> displacement;  ///< m, rad; every DOF
+  std::vector<double> link_forces;   ///< N, >= 0, one per unilateral support (track.unilateral_supports())
+  int iterations = 0;                ///< active-set iterations (0 without unilateral supports)
+};
+
+/// The static state under loads P_j (N, down) spread over the patches `loads_at` (their consistent
+/// nodal loads), with the unilateral supports `links` (springs only): K u = sum_j B_j P_j +
+/// sum_l f_l (e_zb - e_zs)_l, f_l = K_l (z_s - z_b - gap)+. K (without the links) is factorized once
+/// through `solver`; one solve with 1 + links.size() columns gives the free deflection and each
+/// link's response, and model::solve_unilateral_statics the link forces (exact, active set).
+/// Throws std::runtime_error when the active set does not settle, NumericalFailure-free otherwise.
+StaticTrackState static_track_state(const model::Track& track, LinearSolver& solver,
+                                    std::span<const model::RailPatch> loads_at, std::span<const double> loads,
+                                    const std::vector<model::UnilateralSupport>& links);
 
 }  // namespace dati::solver

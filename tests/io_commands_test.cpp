@@ -293,8 +293,9 @@ TEST(IoCommands, ASecondSignalEndsAtOnceAndRemovesTheScratchFile) {
   ASSERT_TRUE(wait_for_scratch(dir)) << dati.err();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   // Back to back: the second arrives microseconds after the first, long before the orderly end
-  // (which flushes the file and writes the summary, milliseconds).
-  kill(dati.pid(), SIGTERM);
+  // (which flushes the file and writes the summary, milliseconds). Two different signals, since two
+  // of one kind sent before the first is delivered merge into one pending signal.
+  kill(dati.pid(), SIGINT);
   kill(dati.pid(), SIGTERM);
   ASSERT_EQ(dati.wait(20.0), kExitInterrupted) << dati.err();
   EXPECT_THAT(dati.err(), HasSubstr("second signal: stopped at once"));

@@ -436,7 +436,6 @@ TEST(IoConfigErrors, EveryMessageIsOneLineWithKeyAndValue) {
   }
 }
 
-
 // ---- Issue 5: every irregularity type, wheel defects and their errors (docs/irregularities.md). ----
 
 /// The issue 5 fields of two configurations' irregularity and wheel-defect sections, exactly
@@ -526,8 +525,8 @@ TEST(IoIrregularities, EveryTypeIsSelectableWithItsKeys) {
   EXPECT_EQ(profile.section(4).elevation(40.0), 0.3e-3);  // the step stays down after its ramp
   EXPECT_EQ(profile.section(5).support_end(), 99.0 * 0.55);
   // Reading the same input again gives the same random profile bit for bit (same keys and seed).
-  const model::IrregularityProfile again =
-      model::make_irregularity_profile(parse_config({dir.file("case.ini"), kEveryIrregularity}).irregularities);
+  const model::IrregularityProfile again = model::make_irregularity_profile(
+      parse_config({dir.file("case.ini"), kEveryIrregularity}).irregularities);
   for (double x : {0.5, 7.25, 33.3, 49.0}) EXPECT_EQ(again.elevation(x), profile.elevation(x)) << x;
 }
 
@@ -592,15 +591,17 @@ TEST(IoIrregularityErrors, EachTypesValuesAreChecked) {
   EXPECT_EQ(error_of("[irregularity.3]\ntype = random\nstart = 60\n"),
             "case.ini:3: irregularity.3.start = 60: expected < the track's end (sleepers - 1) * "
             "sleeper_spacing = 54.45 (m), where irregularity.3.end defaults; or set irregularity.3.end");
-  EXPECT_EQ(error_of("[irregularity.1]\ntype = random\nspectrum = fra-7\n"),
-            "case.ini:3: irregularity.1.spectrum = fra-7: unknown word; expected one of fra-1 | fra-2 | fra-3 | "
-            "fra-4 | fra-5 | fra-6 | german-low | german-high");
+  EXPECT_EQ(
+      error_of("[irregularity.1]\ntype = random\nspectrum = fra-7\n"),
+      "case.ini:3: irregularity.1.spectrum = fra-7: unknown word; expected one of fra-1 | fra-2 | fra-3 | "
+      "fra-4 | fra-5 | fra-6 | german-low | german-high");
   EXPECT_EQ(error_of("[irregularity.1]\ntype = random\nharmonics = 0\n"),
             "case.ini:3: irregularity.1.harmonics = 0: out of range; expected an integer in [1, 1000000]");
   EXPECT_EQ(error_of("[irregularity.1]\ntype = random\nseed = -3\n"),
             "case.ini:3: irregularity.1.seed = -3: out of range; expected an integer >= 0");
-  EXPECT_THAT(error_of("[irregularity.1]\ntype = random\nstart = 0\nwavelength_min = 50\nwavelength_max = 40\n"),
-              HasSubstr("case.ini:5: irregularity.1.wavelength_max = 40: "));
+  EXPECT_THAT(
+      error_of("[irregularity.1]\ntype = random\nstart = 0\nwavelength_min = 50\nwavelength_max = 40\n"),
+      HasSubstr("case.ini:5: irregularity.1.wavelength_max = 40: "));
 }
 
 TEST(IoIrregularityErrors, MeasuredProfileFileErrorsNameTheFileAndLine) {
@@ -614,18 +615,21 @@ TEST(IoIrregularityErrors, MeasuredProfileFileErrorsNameTheFileAndLine) {
       const std::string message = e.what();
       EXPECT_EQ(message.find('\n'), std::string::npos) << message;
       // Where the key is, the key and value as written, then the file's own line.
-      EXPECT_THAT(message, HasSubstr(ini_path + ":3: irregularity.4.file = rail.csv: " + dir.file("rail.csv")));
+      EXPECT_THAT(message,
+                  HasSubstr(ini_path + ":3: irregularity.4.file = rail.csv: " + dir.file("rail.csv")));
       return message;
     }
     ADD_FAILURE() << "accepted: " << csv;
     return std::string();
   };
-  EXPECT_THAT(measured_error("x,r\n0,0\n1.25,abc\n"),
-              HasSubstr("rail.csv:3: '1.25,abc': r = 'abc' is not a number; expected x,r as two real numbers (m)"));
+  EXPECT_THAT(
+      measured_error("x,r\n0,0\n1.25,abc\n"),
+      HasSubstr("rail.csv:3: '1.25,abc': r = 'abc' is not a number; expected x,r as two real numbers (m)"));
   EXPECT_THAT(measured_error("0,0\n2,1e-4\n1,0\n"),
               HasSubstr("rail.csv:3: '1,0': x = 1 is not greater than x = 2 on line 2 (unsorted)"));
   EXPECT_THAT(measured_error("0,0\n2,1e-4\n2,0\n"), HasSubstr("(duplicate)"));
-  EXPECT_THAT(measured_error("0,0\n"), HasSubstr("rail.csv:1: end of file after 1 data row; expected at least 2"));
+  EXPECT_THAT(measured_error("0,0\n"),
+              HasSubstr("rail.csv:1: end of file after 1 data row; expected at least 2"));
   EXPECT_THAT(measured_error("0,0,1\n1,0\n"), HasSubstr("rail.csv:1: '0,0,1': 3 columns"));
   // A file that does not exist: its path and the system's reason.
   std::filesystem::remove(dir.file("rail.csv"));
@@ -658,7 +662,8 @@ TEST(IoWheelDefectErrors, EachValueAndTheWheelNumbersAreChecked) {
   // What model/ checks: the chord against the wheel, the depth of a new flat.
   EXPECT_THAT(error_of("[wheel_defect.2]\nlength = 1\n"),
               HasSubstr("case.ini:2: wheel_defect.2.length = 1: "));
-  EXPECT_THAT(error_of("[wheel_defect.2]\nlength = 1\n"), HasSubstr("0.92"));  // 2 R, R = contact.wheel_radius
+  EXPECT_THAT(error_of("[wheel_defect.2]\nlength = 1\n"),
+              HasSubstr("0.92"));  // 2 R, R = contact.wheel_radius
   EXPECT_THAT(error_of("[wheel_defect.1]\nshape = new\ndepth = 1e-3\n"),
               HasSubstr("case.ini:3: wheel_defect.1.depth = 0.001: "));
   // Wheel numbers within the train: one half car has wheels 1 .. 4, two have 1 .. 8.
@@ -690,9 +695,10 @@ TEST(IoTrackDefectErrors, LocationsAndValuesAreChecked) {
   EXPECT_THAT(error_of("[sleeper]\nmodel = beam\nrail_seat = 1\n"),
               HasSubstr("case.ini:3: sleeper.rail_seat = 1: must lie in [0, sleeper.length - "
                         "sleeper.centre_length = 0.95] m"));
-  EXPECT_EQ(error_of("[sleeper]\nmodel = beam\n[defect.1]\ntype = hanging-sleeper\nsleeper = 3\n"),
-            "case.ini:4: defect.1.type = hanging-sleeper: not available with sleeper.model = beam (the beam's "
-            "foundation is distributed; use sleeper.model = rigid)");
+  EXPECT_EQ(
+      error_of("[sleeper]\nmodel = beam\n[defect.1]\ntype = hanging-sleeper\nsleeper = 3\n"),
+      "case.ini:4: defect.1.type = hanging-sleeper: not available with sleeper.model = beam (the beam's "
+      "foundation is distributed; use sleeper.model = rigid)");
 }
 
 }  // namespace

@@ -139,8 +139,7 @@ TEST(Factory, EveryTypeBuildsItsClassFromTheSectionFields) {
   p.wavelength = 0.05;
   p.amplitude = 30e-6;
   const auto corrugation = make_irregularity(p);
-  EXPECT_EQ(corrugation->elevation(3.0123),
-            CorrugationIrregularity(2.0, 4.0, 0.05, 30e-6).elevation(3.0123));
+  EXPECT_EQ(corrugation->elevation(3.0123), CorrugationIrregularity(2.0, 4.0, 0.05, 30e-6).elevation(3.0123));
   EXPECT_EQ(corrugation->support_end(), 4.0);
 
   p = section("irregularity.5", "random", 0.0, 0.0, 0.0);
@@ -150,8 +149,8 @@ TEST(Factory, EveryTypeBuildsItsClassFromTheSectionFields) {
   p.seed = 7;
   p.wavelength_min = 2.0;
   const auto random = make_irregularity(p);
-  const auto random_direct = make_random_profile("irregularity.5", "german-low", 0.0, 30.0, 2.0, std::nullopt,
-                                                 200, 7, std::nullopt);
+  const auto random_direct =
+      make_random_profile("irregularity.5", "german-low", 0.0, 30.0, 2.0, std::nullopt, 200, 7, std::nullopt);
   for (double x : {1.0, 12.345, 29.0}) EXPECT_EQ(random->elevation(x), random_direct->elevation(x)) << x;
 
   p = section("irregularity.6", "measured", 0.0, 0.0, 0.0);

@@ -18,6 +18,7 @@ packages=(
   libeigen3-dev libboost-program-options-dev libhdf5-dev libsuitesparse-dev liblapack-dev libopenblas-dev
   nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-h5py python3-matplotlib python3-numpy
+  clang libclang-rt-14-dev
 )
 
 install_deps() {

@@ -1,0 +1,27 @@
+// libFuzzer target for the INI reader and the configuration builder (io/config.hpp): any bytes
+// must either give a Config or a ConfigError; anything else (another exception, a crash, a leak,
+// an out-of-bounds access under AddressSanitizer) is a bug. Built only with clang and
+// -DDATI_BUILD_FUZZ=ON (io/CMakeLists.txt); `cmake --build <dir> --target fuzz` runs it for
+// DATI_FUZZ_SECONDS on the corpus in tests/fuzz/ini (see .ci/run).
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "io/config.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  // Inputs are text files of a few KiB; longer ones only slow the search down.
+  if (size > 16 * 1024) return 0;
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  try {
+    const dati::io::InputSource source{"fuzz.ini", text};
+    const dati::model::Config config = dati::io::build_config(dati::io::read_ini(source), {}, source.name);
+    // What is accepted must print as a loadable INI that gives the same text again.
+    const std::string printed = dati::io::format_config(config);
+    const dati::model::Config again = dati::io::parse_config({"printed.ini", printed});
+    if (dati::io::format_config(again) != printed) __builtin_trap();
+  } catch (const dati::io::ConfigError&) {
+    // The expected refusal of a bad input.
+  }
+  return 0;
+}
