@@ -44,7 +44,7 @@ if(DATI_BUILD_FUZZ)
             -max_len=4096 -dict=${PROJECT_SOURCE_DIR}/tests/fuzz/ini.dict -artifact_prefix=${DATI_FUZZ_WORK}/
             -print_final_stats=1 ${DATI_FUZZ_WORK}/corpus
     DEPENDS dati_fuzz_ini
-    WORKING_DIRECTORY ${DATI_FUZZ_WORK}
+    WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
     COMMENT "Fuzzing the INI parser for ${DATI_FUZZ_SECONDS} s"
     VERBATIM)
 endif()

@@ -1,6 +1,8 @@
 #include "model/beam_element.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -136,6 +138,49 @@ double beam_patch_compliance(const BeamSection& section, double length, double c
                                 h * (4.0 * ab * (ab + 3.0 * g) -
                                      h * (0.4 * L * shear_sum - h * (2.0 / 3.0) * (L * L - 3.0 * ab + 3.0 * g))));
   return numerator / (6.0 * section.bending_stiffness * L * shear_sum);
+}
+
+double beam_interior_green(const BeamSection& section, double length, double x, double a) {
+  const double L = length, g = section.shear_flexibility;
+  if (x > a) std::swap(x, a);  // G(x, a) = G(a, x); below x <= a
+  const double bracket = 3.0 * L * L * a * x + 6.0 * L * L * g - L * L * x * x - 3.0 * L * a * a * x + 6.0 * L * a * g -
+                         L * a * x * x - 12.0 * a * a * g + 2.0 * a * a * x * x + 18.0 * a * g * x + 72.0 * g * g -
+                         12.0 * g * x * x;
+  return x * (L - a) * bracket / (6.0 * section.bending_stiffness * L * (L * L + 12.0 * g));
+}
+
+namespace {
+
+/// 6 EI L (L^2 + 12 g) times the antiderivative in a of the Green's function at x, for a >= x
+/// (above) and a <= x (below); both vanish at a = 0.
+double green_antiderivative_above(double L, double g, double x, double a) {
+  const double c4 = -0.25 * x * (2.0 * x * x - 3.0 * L * x - 12.0 * g);
+  const double c3 = x * (L * x * x - 2.0 * L * L * x - 6.0 * L * g - 6.0 * g * x);
+  const double c2 = 1.5 * x * (L * L * L * x + 6.0 * L * g * x - 24.0 * g * g + 4.0 * g * x * x);
+  const double c1 = -L * x * (L * L + 12.0 * g) * (x * x - 6.0 * g);
+  return a * (c1 + a * (c2 + a * (c3 + a * c4)));
+}
+double green_antiderivative_below(double L, double g, double x, double a) {
+  const double d4 = -0.25 * (x - L) * (2.0 * x * x - L * x - L * L - 12.0 * g);
+  const double d3 = x * (x - L) * (L * x - L * L - 6.0 * g);
+  const double d2 = 3.0 * g * (x - L) * (2.0 * x * x - L * x - L * L - 12.0 * g);
+  return a * a * (d2 + a * (d3 + a * d4));
+}
+
+}  // namespace
+
+double beam_interior_deflection(const BeamSection& section, double length, double x, double a1, double a2) {
+  const double L = length, g = section.shear_flexibility;
+  double integral = 0.0;
+  if (a1 < x) {
+    const double top = std::min(a2, x);
+    integral += green_antiderivative_below(L, g, x, top) - green_antiderivative_below(L, g, x, a1);
+  }
+  if (a2 > x) {
+    const double bottom = std::max(a1, x);
+    integral += green_antiderivative_above(L, g, x, a2) - green_antiderivative_above(L, g, x, bottom);
+  }
+  return integral / ((a2 - a1) * 6.0 * section.bending_stiffness * L * (L * L + 12.0 * g));
 }
 
 }  // namespace dati::model

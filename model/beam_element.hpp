@@ -63,4 +63,11 @@ double beam_interior_compliance(const BeamSection& section, double length, doubl
 /// The term linear in h is the shear cusp of the point-load deflection averaged over the patch.
 double beam_patch_compliance(const BeamSection& section, double length, double centre, double half);
 
+/// The element's Green's function with both end nodes held: the deflection at local x (m) per newton
+/// at local a (0 <= x, a <= length), symmetric in (x, a); beam_interior_compliance(xi) at x = a = xi L.
+double beam_interior_green(const BeamSection& section, double length, double x, double a);
+/// The deflection at local x per newton spread uniformly over [a1, a2] (0 <= a1 < a2 <= length): the
+/// mean of beam_interior_green(x, a) over a, integrated in closed form.
+double beam_interior_deflection(const BeamSection& section, double length, double x, double a1, double a2);
+
 }  // namespace dati::model

@@ -1,6 +1,7 @@
 // The dynamic run: the train moving over the track, Newmark in time, the track's effective stiffness
-// factorized once, the wheel-rail contact solved exactly at every step on the contact unknowns.
-// docs/dynamics.md derives the step; solver/dynamic_analysis.hpp states the sink protocol.
+// factorized once, the wheel-rail contacts and the unilateral ballast links of hanging sleepers
+// solved exactly at every step on their unknowns. docs/dynamics.md derives the step;
+// solver/dynamic_analysis.hpp states the sink protocol.
 #include "solver/dynamic_analysis.hpp"
 
 #include <algorithm>
@@ -13,8 +14,10 @@
 
 #include "model/contact.hpp"
 #include "model/irregularity.hpp"
+#include "model/track_defects.hpp"
 #include "model/train.hpp"
 #include "model/vehicle.hpp"
+#include "model/wheel_defects.hpp"
 #include "solver/contact_solver.hpp"
 #include "solver/dynamic_system.hpp"
 #include "solver/newmark.hpp"
@@ -113,23 +116,111 @@ PointProbe single_dof_probe(DofIndex dof) {
   return probe;
 }
 
-/// start = static, half cars: each wheel on the statically deflected rail (u0, with the loaded
-/// element's interior compliance) plus r(x) plus the static compression (P/C_H)^(2/3); the car bodies
-/// in static equilibrium on those wheel heights; contact state delta0, P. Velocities and
-/// accelerations stay zero (static equilibrium: M a = F - K u = 0).
-void set_static_start(const model::Track& track, const model::TrainModel& train, const model::ContactLaw& law,
-                      const model::IrregularityProfile& profile, std::span<const double> wheel_x,
+/// The massless rail kink of a wheel (docs/dynamics.md, section 5). A load on a shear-flexible rail
+/// kinks the deflection line under it (slope jump f / kappa G A, spread over the contact patch); as
+/// the load crosses a rail node the node's material velocity changes by -v f / kappa G A within the
+/// patch's passage, which the continuum does with a negligible force (the rail under the patch weighs
+/// grams) but a node of mass ~ rho A L could only do with an impulse rho A L v f / kappa G A from the
+/// contact (0.29 N s per crossing for the ICE2: a force dip at every node). So the nodes' share of
+/// the kink is carried without inertia, like the loaded element's interior:
+///   u = u_massive + f sum_n phi_h(x - x_n) e_w(n),
+///   phi(d) = L (1 - |d|/L)^2 / (4 kappa G A) for |d| < L (0 beyond),
+///   phi_h(d) = (1 / 2h) int_{-h}^{h} phi(d + s) ds    (the patch's mean; phi_h = phi for h = 0),
+/// phi continuous with continuous slope except at d = 0, where its slope jumps by exactly the
+/// point load's static kink -1 / kappa G A; phi_h is smooth. Only u_massive carries inertia and
+/// damping; zero for an Euler-Bernoulli rail.
+class KinkShape {
+ public:
+  KinkShape(double element_length, double shear_compliance, double half)
+      : length_(element_length), shear_(shear_compliance), half_(half) {}
+  double reach() const { return length_ + half_; }  ///< phi_h = 0 for |d| >= reach
+  /// phi_h(d), m/N.
+  double value(double d) const {
+    if (half_ == 0.0) return phi(d);
+    return (antiderivative(d + half_) - antiderivative(d - half_)) / (2.0 * half_);
+  }
+  /// d phi_h / dd, 1/N (0 at the kink of a point load).
+  double slope(double d) const {
+    if (half_ == 0.0) return d == 0.0 ? 0.0 : dphi(d);
+    return (phi(d + half_) - phi(d - half_)) / (2.0 * half_);
+  }
+
+ private:
+  double phi(double d) const {
+    const double s = 1.0 - std::abs(d) / length_;
+    return s > 0.0 ? 0.25 * length_ * shear_ * s * s : 0.0;
+  }
+  double dphi(double d) const {
+    const double s = 1.0 - std::abs(d) / length_;
+    return s > 0.0 ? (d > 0.0 ? -0.5 : 0.5) * shear_ * s : 0.0;
+  }
+  double antiderivative(double d) const {  // int_0^d phi
+    const double s = std::max(0.0, 1.0 - std::abs(d) / length_);
+    const double magnitude = length_ * length_ * shear_ / 12.0 * (1.0 - s * s * s);
+    return d < 0.0 ? -magnitude : magnitude;
+  }
+  double length_, shear_, half_;
+};
+
+struct RailKink {
+  static constexpr int kMaxNodes = 4;
+  int nodes = 0;
+  std::array<DofIndex, kMaxNodes> dofs{};  ///< w of the nodes with phi_h != 0
+  std::array<double, kMaxNodes> shape{};   ///< phi_h(x - x_n), m/N
+  std::array<double, kMaxNodes> slope{};   ///< d phi_h / dx, 1/N
+};
+
+RailKink rail_kink(const model::Track& track, const KinkShape& shape, double x) {
+  RailKink kink;
+  const double le = track.element_length();
+  const std::int64_t last_node = track.dofs().rail_nodes() - 1;
+  const auto first = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil((x - shape.reach()) / le)));
+  const auto last = std::min(last_node, static_cast<std::int64_t>(std::floor((x + shape.reach()) / le)));
+  for (std::int64_t node = first; node <= last && kink.nodes < RailKink::kMaxNodes; ++node) {
+    const double d = x - track.rail_node_x(node);
+    const double value = shape.value(d);
+    if (value == 0.0) continue;
+    const auto k = static_cast<std::size_t>(kink.nodes++);
+    kink.dofs[k] = track.dofs().rail_deflection(node);
+    kink.shape[k] = value;
+    kink.slope[k] = shape.slope(d);
+  }
+  return kink;
+}
+
+/// The kink part of the track state as last added to the state vectors: per wheel and node, the
+/// DOF, displacement (m) and velocity (m/s).
+struct KinkState {
+  int nodes = 0;
+  std::array<DofIndex, RailKink::kMaxNodes> dofs{};
+  std::array<double, RailKink::kMaxNodes> displacement{}, velocity{};
+};
+
+/// Mean rail deflection over a patch: sum_k weights[k] u[dofs[k]] (the interior term is the caller's).
+double patch_mean(const model::RailPatch& patch, std::span<const double> u) {
+  double w = 0.0;
+  for (int k = 0; k < patch.terms; ++k) {
+    w += patch.weights[static_cast<std::size_t>(k)] * u[static_cast<std::size_t>(patch.dofs[static_cast<std::size_t>(k)])];
+  }
+  return w;
+}
+
+/// start = static, half cars: each wheel on the statically deflected rail (the mean deflection over
+/// its contact patch, interior included) plus the rail and wheel irregularities plus the static
+/// compression delta0 = phi^-1(P); the car bodies in static equilibrium on those wheel heights.
+/// Velocities and accelerations stay zero (static equilibrium: M a = F - K u = 0).
+void set_static_start(const model::TrainModel& train, const model::ContactLaw& law,
+                      const model::IrregularityProfile& profile, const model::WheelDefectProfile& wheel_defects,
+                      std::span<const double> wheel_x, std::span<const model::RailPatch> patches,
                       std::span<const double> static_u, VehicleStepper& vehicles, std::span<double> delta,
                       std::span<double> force) {
   std::vector<double> wheel_z(train.wheels.size());
   for (std::size_t j = 0; j < train.wheels.size(); ++j) {
     const double load = train.wheels[j].static_load;
-    const model::RailPoint p = track.rail_point(wheel_x[j]);
-    double rail = p.interior_compliance * load;
-    for (std::size_t k = 0; k < 4; ++k) rail += p.weights[k] * static_u[static_cast<std::size_t>(p.dofs[k])];
+    const double rail = patch_mean(patches[j], static_u) + patches[j].interior_compliance * load;
     delta[j] = law.compression(load);
     force[j] = load;
-    wheel_z[j] = rail + profile.elevation(wheel_x[j]) + delta[j];
+    wheel_z[j] = rail + profile.elevation(wheel_x[j]) + wheel_defects.elevation(j, wheel_x[j]) + delta[j];
   }
   for (int v = 0; v < train.vehicles; ++v) {
     std::array<double, 4> z{};
@@ -143,11 +234,14 @@ void set_static_start(const model::Track& track, const model::TrainModel& train,
 /// start = rest, half cars: the unstrained car touching the undeformed rail (delta = 0, f = 0),
 /// gravity on; the consistent acceleration M^-1 (F_gravity - K q) is g on every translational DOF.
 void set_rest_start(const model::TrainModel& train, const model::IrregularityProfile& profile,
-                    std::span<const double> wheel_x, VehicleStepper& vehicles) {
+                    const model::WheelDefectProfile& wheel_defects, std::span<const double> wheel_x,
+                    VehicleStepper& vehicles) {
   for (int v = 0; v < train.vehicles; ++v) {
     std::array<double, 4> z{};
-    for (std::size_t axle = 0; axle < 4; ++axle)
-      z[axle] = profile.elevation(wheel_x[static_cast<std::size_t>(4 * v) + axle]);
+    for (std::size_t axle = 0; axle < 4; ++axle) {
+      const std::size_t j = static_cast<std::size_t>(4 * v) + axle;
+      z[axle] = profile.elevation(wheel_x[j]) + wheel_defects.elevation(j, wheel_x[j]);
+    }
     const model::HalfCarVector q = model::unstrained_state(train.car, z);
     const model::HalfCarVector a = train.car.mass.diagonal().cwiseInverse().cwiseProduct(
         train.car.gravity_load - train.car.stiffness * q);
@@ -199,44 +293,6 @@ std::array<PointProbe, kProbeCount> make_probes(const model::Track& track, const
   return probes;
 }
 
-/// The massless rail kink of one wheel (docs/dynamics.md, section 5). A point load on a shear-flexible
-/// rail kinks the deflection line under it (slope jump f / kappa G A); as the load crosses a rail
-/// node the node's material velocity jumps by -v f / kappa G A, which a continuum point of rail does
-/// without any force but a node of mass ~ rho A L could only do with an impulse from the contact. So
-/// the node's share of the kink is carried without inertia, like the loaded element's interior:
-/// u = u_massive + sum_k phi_k(x) f e_k on the w DOFs of the loaded element's two nodes, with
-///   phi_left = L (1 - xi)^2 / (4 kappa G A),   phi_right = L xi^2 / (4 kappa G A),
-/// continuous with continuous slope everywhere except at the node under the load, where the slope
-/// jumps by exactly the exact static kink -1 / kappa G A. Only u_massive carries the Newmark inertia
-/// and damping predictors; the unit-load column of the wheel is N^T + sum_k [a0 phi_k M + ((a1 -
-/// 1/dt) phi_k - v phi_k') C] e_k, and the free column gets sum_k phi_k f_n / dt C e_k (the kink's
-/// velocity d(phi f)/dt with f' = (f_{n+1} - f_n) / dt). Zero for an Euler-Bernoulli rail.
-struct RailKink {
-  std::array<DofIndex, 2> dofs{};  ///< w of the loaded element's left and right node
-  std::array<double, 2> shape{};   ///< phi_k, m/N
-  std::array<double, 2> slope{};   ///< d phi_k / d x (x the wheel's contact point), 1/N
-};
-
-RailKink rail_kink(const model::Track& track, const model::RailPoint& point) {
-  const model::BeamSection& section = track.rail_element_section(point.element);
-  const double shear = section.shear_flexibility / section.bending_stiffness;  // 1 / kappa G A, 1/N
-  const double length = track.element_length();
-  const double xi = point.xi;
-  RailKink kink;
-  kink.dofs = {point.dofs[0], point.dofs[2]};
-  kink.shape = {0.25 * length * shear * (1.0 - xi) * (1.0 - xi), 0.25 * length * shear * xi * xi};
-  kink.slope = {-0.5 * shear * (1.0 - xi), 0.5 * shear * xi};
-  return kink;
-}
-
-/// The kink part of the track state, (dof, displacement, velocity) per wheel and node, as last
-/// added to the state vectors.
-struct KinkState {
-  std::array<DofIndex, 2> dofs{};
-  std::array<double, 2> displacement{};  ///< m
-  std::array<double, 2> velocity{};      ///< m/s
-};
-
 std::string describe_time(std::int64_t step, double time) {
   std::ostringstream text;
   text << "step " << step << " (t = " << time << " s)";
@@ -244,6 +300,23 @@ std::string describe_time(std::int64_t step, double time) {
 }
 
 }  // namespace
+
+double contact_patch_half_length(const model::Config& config, const model::Track& track) {
+  const std::vector<model::Wheel> wheels = model::train_wheels(config.vehicle);
+  double load = 0.0;
+  for (const model::Wheel& wheel : wheels) load += wheel.static_load;
+  if (!wheels.empty()) load /= static_cast<double>(wheels.size());
+  const double length = model::contact_patch_length(config.contact, load);
+  if (length > track.element_length()) {
+    std::ostringstream message;
+    message << "contact.patch_length = " << length << " m" << (config.contact.patch_length ? "" : " (auto)")
+            << " exceeds the rail element length " << track.element_length()
+            << " m (track.sleeper_spacing / track.elements_per_bay): use fewer elements per bay or a shorter "
+               "contact.patch_length";
+    throw std::invalid_argument(message.str());
+  }
+  return 0.5 * length;
+}
 
 RunSummary run_dynamic_analysis(const model::Config& config, const model::Track& track, LinearSolver& solver,
                                 ResultSink& sink, const RunControl& control) {
@@ -256,18 +329,26 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   const Clock::time_point run_start = Clock::now();
   timings = DynamicTimings{};
 
-  // ---- Set up: train, motion, contact law, irregularities, integrator.
+  // ---- Set up: train, motion, contact law and patch, irregularities and wheel defects, integrator.
   const model::TrainModel train = model::make_train(config.vehicle);
   const model::TrainMotion motion = model::train_motion(config, train.wheels);
   const model::ContactLaw law = model::make_contact_law(config.contact);
   const model::IrregularityProfile profile = model::make_irregularity_profile(config.irregularities);
+  const model::WheelDefectProfile wheel_defects =
+      model::make_wheel_defect_profile(config.wheel_defects, train.wheels.size(), config.contact.wheel_radius);
+  const double half_patch = contact_patch_half_length(config, track);
   const Newmark newmark(config.time.step, config.time.newmark_beta, config.time.newmark_gamma);
   const double dt = newmark.time_step();
   const auto steps = static_cast<std::int64_t>(std::floor(motion.duration / dt + 1e-9));
   const bool half_car = train.vehicles > 0;
-  const int wheels = static_cast<int>(train.wheels.size());
-  const auto wheel_count = static_cast<std::size_t>(wheels);
+  const auto wheel_count = train.wheels.size();
   const model::DofMap& dofs = track.dofs();
+  const double speed = motion.speed;
+  const std::vector<model::UnilateralSupport> links = track.unilateral_supports();
+  const std::size_t link_count = links.size();
+  // Unknowns of the per-step unilateral problem: the wheels (half cars only), then the links.
+  const std::size_t wheel_unknowns = half_car ? wheel_count : 0;
+  const std::size_t unknowns = wheel_unknowns + link_count;
 
   std::vector<double> wheel_x(wheel_count), static_load(wheel_count);
   const auto place_wheels = [&](double t) {
@@ -277,55 +358,80 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   };
   for (std::size_t j = 0; j < wheel_count; ++j) static_load[j] = train.wheels[j].static_load;
   place_wheels(0.0);
+  std::vector<model::RailPatch> patches(wheel_count);
+  for (std::size_t j = 0; j < wheel_count; ++j) patches[j] = track.rail_patch(wheel_x[j], half_patch);
 
-  // ---- Static start: K u0 = sum_j N_j P_j (factorization of K alone).
-  std::vector<double> static_u;
+  // ---- Static start: K u0 = sum_j B_j P_j with the links' static forces (factorization of K alone).
+  StaticTrackState static_state;
   if (config.analysis.start == model::StartState::Static) {
     const Clock::time_point start = Clock::now();
-    static_u = static_track_deflection(track, solver, wheel_x, static_load);
+    static_state = static_track_state(track, solver, patches, static_load, links);
     timings.factorize_seconds += seconds_since(start);
   }
 
   // ---- The two linear halves; the track's effective stiffness is factorized here, once.
   const Clock::time_point factorize_start = Clock::now();
-  TrackStepper track_stepper(track, solver, newmark, half_car ? wheels : 0);
+  TrackStepper track_stepper(track, solver, newmark, static_cast<int>(unknowns));
   timings.factorize_seconds += seconds_since(factorize_start);
   VehicleStepper vehicles(train, newmark);
-  ContactSolver contact(law, half_car ? wheels : 0);
+  ContactSolver contact(static_cast<int>(unknowns));
+  for (std::size_t i = 0; i < wheel_unknowns; ++i) contact.law(static_cast<int>(i)) = UnilateralLaw::from(law);
 
-  // Contact state: compressions delta (m) and forces f (N, on the rail downward, on the wheel up).
-  std::vector<double> delta(wheel_count, 0.0), force(wheel_count, 0.0);
-  std::vector<double> delta_free(wheel_count, 0.0), compliance(wheel_count * wheel_count, 0.0);
-  std::vector<model::RailPoint> points(wheel_count);
-  for (std::size_t j = 0; j < wheel_count; ++j) points[j] = track.rail_point(wheel_x[j]);
-  // Rail deflection at each contact point: N_j u + c_j f_j (interior compliance of the loaded element).
+  // Unilateral state: compressions delta (m; a link's: its opening z_s - z_b - gap) and forces f
+  // (N; a wheel's on the rail downward, on the wheel up; a link's in compression). The wheel forces
+  // of the record: the contact forces, or the moving forces' constant loads.
+  std::vector<double> delta(unknowns, 0.0), force(unknowns, 0.0);
+  std::vector<double> wheel_force(wheel_count, 0.0), previous_wheel_force(wheel_count, 0.0);
+  std::vector<double> delta_free(unknowns, 0.0), compliance(unknowns * unknowns, 0.0);
+  // Rail deflection at each contact patch: B_j u + c_j f_j (the mean over the patch).
   std::vector<double> rail_at_wheel(wheel_count, 0.0);
   const auto update_rail_at_wheels = [&]() {
     const auto u = track_stepper.displacement();
     for (std::size_t j = 0; j < wheel_count; ++j) {
-      const model::RailPoint& p = points[j];
-      double rail = p.interior_compliance * force[j];
-      for (std::size_t k = 0; k < 4; ++k) rail += p.weights[k] * u[static_cast<std::size_t>(p.dofs[k])];
-      rail_at_wheel[j] = rail;
+      rail_at_wheel[j] = patch_mean(patches[j], u) + patches[j].interior_compliance * wheel_force[j];
     }
   };
 
   // ---- Initial state.
   if (config.analysis.start == model::StartState::Static) {
-    std::copy(static_u.begin(), static_u.end(), track_stepper.displacement().begin());
-    if (half_car) set_static_start(track, train, law, profile, wheel_x, static_u, vehicles, delta, force);
+    std::copy(static_state.displacement.begin(), static_state.displacement.end(),
+              track_stepper.displacement().begin());
+    if (half_car) {
+      set_static_start(train, law, profile, wheel_defects, wheel_x, patches, static_state.displacement,
+                       vehicles, std::span<double>(delta).first(wheel_count),
+                       std::span<double>(force).first(wheel_count));
+    }
+    for (std::size_t l = 0; l < link_count; ++l) force[wheel_unknowns + l] = static_state.link_forces[l];
   } else if (half_car) {
-    set_rest_start(train, profile, wheel_x, vehicles);
+    set_rest_start(train, profile, wheel_defects, wheel_x, vehicles);
   }
-  if (!half_car) {
-    for (std::size_t j = 0; j < wheel_count; ++j) force[j] = static_load[j];  // moving forces: always on
+  const auto gather_wheel_forces = [&]() {
+    for (std::size_t j = 0; j < wheel_count; ++j) wheel_force[j] = half_car ? force[j] : static_load[j];
+  };
+  gather_wheel_forces();
+  for (std::size_t l = 0; l < link_count; ++l) {
+    const model::UnilateralSupport& link = links[l];
+    const auto u = track_stepper.displacement();
+    delta[wheel_unknowns + l] = u[static_cast<std::size_t>(link.sleeper_dof)] -
+                                u[static_cast<std::size_t>(link.ballast_dof)] - link.gap;
   }
   update_rail_at_wheels();
 
-  // ---- Layout, probes, envelopes.
+  // ---- Layout, probes, envelopes, snapshots.
   const RunLayout layout = make_layout(track, train, dt, steps);
   const std::array<PointProbe, kProbeCount> probes = make_probes(track, layout);
+  std::ptrdiff_t probe_link = -1;  // the link under the probe sleeper, if it is hanging
+  for (std::size_t l = 0; l < link_count; ++l) {
+    if (links[l].sleeper == layout.probe_sleeper) probe_link = static_cast<std::ptrdiff_t>(l);
+  }
   EnvelopeTracker envelopes(dofs);
+  const std::int64_t snapshot_interval = std::max<std::int64_t>(0, config.output.snapshot_interval);
+  TrackField snapshot;
+  if (snapshot_interval > 0) {
+    snapshot.rail.assign(static_cast<std::size_t>(dofs.rail_nodes()), 0.0);
+    snapshot.sleeper.assign(static_cast<std::size_t>(dofs.sleepers()), 0.0);
+    snapshot.ballast.assign(static_cast<std::size_t>(dofs.sleepers()), 0.0);
+  }
   RunSummary summary;
   Maxima& maxima = summary.maxima;
   maxima.wheel_rail_force_max = -std::numeric_limits<double>::infinity();
@@ -333,7 +439,7 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
 
   StepRecord record;
   record.wheel_position = wheel_x;
-  record.contact_force = force;
+  record.contact_force = wheel_force;
   record.rail_deflection_at_wheel = rail_at_wheel;
   record.vehicle_displacement = vehicles.displacement();
   record.vehicle_velocity = vehicles.velocity();
@@ -348,15 +454,25 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
       update_max(maxima.probe[k], record.probe[k]);
     }
     record.pad_force = track.pad_force(layout.probe_sleeper, u.data(), v.data());
-    record.ballast_force = track.ballast_force(layout.probe_sleeper, u.data(), v.data());
+    record.ballast_force = probe_link >= 0 ? force[wheel_unknowns + static_cast<std::size_t>(probe_link)]
+                                           : track.ballast_force(layout.probe_sleeper, u.data(), v.data());
     maxima.rail_sleeper_force = std::max(maxima.rail_sleeper_force, std::abs(record.pad_force));
     maxima.sleeper_ballast_force = std::max(maxima.sleeper_ballast_force, std::abs(record.ballast_force));
-    for (double f : force) {
+    for (double f : wheel_force) {
       maxima.wheel_rail_force_max = std::max(maxima.wheel_rail_force_max, f);
       maxima.wheel_rail_force_min = std::min(maxima.wheel_rail_force_min, f);
     }
     envelopes.update(u.data());
     sink.step(record);
+    if (snapshot_interval > 0 && step % snapshot_interval == 0) {
+      for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node)
+        snapshot.rail[static_cast<std::size_t>(node)] = u[static_cast<std::size_t>(dofs.rail_deflection(node))];
+      for (std::int64_t i = 0; i < dofs.sleepers(); ++i) {
+        snapshot.sleeper[static_cast<std::size_t>(i)] = u[static_cast<std::size_t>(dofs.sleeper(i))];
+        snapshot.ballast[static_cast<std::size_t>(i)] = u[static_cast<std::size_t>(dofs.ballast(i))];
+      }
+      sink.snapshot(step, time, snapshot);
+    }
   };
   const auto finish = [&](RunStatus status, std::int64_t steps_done) {
     summary.status = status;
@@ -374,106 +490,145 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
     throw NumericalFailure(what, step, time);
   };
 
-  sink.begin(layout);
-  emit(0, 0.0);
-  timings.setup_seconds = seconds_since(run_start);
-
-  // ---- Time loop. The state vectors hold the total track state between steps; only its massive
-  // part (total minus the wheels' rail kinks) enters the Newmark predictors and update.
-  const double speed = motion.speed;
+  // ---- The rail kinks. The state vectors hold the total track state between steps; only its
+  // massive part (total minus the kinks) enters the Newmark predictors and update.
+  const model::BeamSection& rail = track.rail_section();
+  const KinkShape kink_shape(track.element_length(), rail.shear_flexibility / rail.bending_stiffness, half_patch);
   std::vector<RailKink> kinks(wheel_count);
   std::vector<KinkState> kink_state(wheel_count);
-  std::vector<double> previous_force(wheel_count, 0.0);
-  // kink_state := the kinks of `kinks` under the current forces; force_before: the forces one step
-  // earlier (for the kink's velocity).
-  const auto compute_kinks = [&](const std::vector<double>& force_before) {
+  const auto compute_kinks = [&]() {  // kink_state := the kinks of `kinks` under wheel_force
     for (std::size_t j = 0; j < wheel_count; ++j) {
-      for (std::size_t k = 0; k < 2; ++k) {
-        kink_state[j].dofs[k] = kinks[j].dofs[k];
-        kink_state[j].displacement[k] = kinks[j].shape[k] * force[j];
-        kink_state[j].velocity[k] =
-            speed * kinks[j].slope[k] * force[j] + kinks[j].shape[k] * (force[j] - force_before[j]) / dt;
+      KinkState& state = kink_state[j];
+      const RailKink& kink = kinks[j];
+      state.nodes = kink.nodes;
+      const double rate = (wheel_force[j] - previous_wheel_force[j]) / dt;
+      for (std::size_t k = 0; k < static_cast<std::size_t>(kink.nodes); ++k) {
+        state.dofs[k] = kink.dofs[k];
+        state.displacement[k] = kink.shape[k] * wheel_force[j];
+        state.velocity[k] = speed * kink.slope[k] * wheel_force[j] + kink.shape[k] * rate;
       }
     }
   };
-  // state += sign * kink_state.
-  const auto apply_kinks = [&](double sign) {
+  const auto apply_kinks = [&](double sign) {  // state += sign * kink_state
     const auto u = track_stepper.displacement();
     const auto v = track_stepper.velocity();
     for (const KinkState& state : kink_state) {
-      for (std::size_t k = 0; k < 2; ++k) {
+      for (std::size_t k = 0; k < static_cast<std::size_t>(state.nodes); ++k) {
         u[static_cast<std::size_t>(state.dofs[k])] += sign * state.displacement[k];
         v[static_cast<std::size_t>(state.dofs[k])] += sign * state.velocity[k];
       }
     }
   };
-  for (std::size_t j = 0; j < wheel_count; ++j) kinks[j] = rail_kink(track, points[j]);
+  for (std::size_t j = 0; j < wheel_count; ++j) kinks[j] = rail_kink(track, kink_shape, wheel_x[j]);
   // The initial state is total (a static start is at rest: zero total velocity); its kink is that of
-  // the initial forces, moving with the train.
-  compute_kinks(force);
+  // the initial forces, moving with the train (previous force = initial force: no rate).
+  previous_wheel_force = wheel_force;
+  compute_kinks();
+
+  sink.begin(layout);
+  emit(0, 0.0);
+  timings.setup_seconds = seconds_since(run_start);
+
+  // ---- Time loop.
   apply_kinks(-1.0);
   track_stepper.prepare();  // the first right-hand side from the massive state
   apply_kinks(1.0);
   PhaseTimer timer;
   std::int64_t step = 0;
   RunStatus status = RunStatus::Completed;
+  const double a0 = newmark.a0(), a1 = newmark.a1(), a4 = newmark.a4(), a5 = newmark.a5();
   while (step < steps) {
     ++step;
     const double time = static_cast<double>(step) * dt;
     place_wheels(time);
+    previous_wheel_force = wheel_force;
 
     // Right-hand sides: the track's free response (built by the previous advance, or by prepare()
-    // before the first step) and the unit loads at the contact points.
+    // before the first step), then per wheel its patch load with its kink's inertia and damping
+    // (column 1 + j for a half car, column 0 scaled by the load for moving forces), per link its pair
+    // load (column 1 + wheel_unknowns + l: -1 on z_s, +1 on z_b).
+    RhsMatrix& rhs = track_stepper.rhs();
     for (std::size_t j = 0; j < wheel_count; ++j) {
-      previous_force[j] = force[j];
-      points[j] = track.rail_point(wheel_x[j]);
-      kinks[j] = rail_kink(track, points[j]);
-      const model::RailPoint& p = points[j];
+      patches[j] = track.rail_patch(wheel_x[j], half_patch);
+      kinks[j] = rail_kink(track, kink_shape, wheel_x[j]);
+      const model::RailPatch& p = patches[j];
       const Eigen::Index column = half_car ? static_cast<Eigen::Index>(1 + j) : 0;
       const double scale = half_car ? 1.0 : static_load[j];
-      RhsMatrix& rhs = track_stepper.rhs();
-      for (std::size_t k = 0; k < 4; ++k) rhs(p.dofs[k], column) += p.weights[k] * scale;
-      // The rail kink's inertia and damping (RailKink): its displacement phi f and velocity
-      // v phi' f + phi (f - f_n) / dt are not the massive part's.
-      for (std::size_t k = 0; k < 2; ++k) {
-        const double phi = kinks[j].shape[k];
-        if (phi == 0.0) continue;
-        track_stepper.add_mass_damping_column(
-            kinks[j].dofs[k], newmark.a0() * phi * scale,
-            ((newmark.a1() - 1.0 / dt) * phi - speed * kinks[j].slope[k]) * scale, static_cast<int>(column));
-        track_stepper.add_mass_damping_column(kinks[j].dofs[k], 0.0, phi * force[j] / dt, 0);
+      for (int k = 0; k < p.terms; ++k) {
+        rhs(p.dofs[static_cast<std::size_t>(k)], column) += p.weights[static_cast<std::size_t>(k)] * scale;
       }
+      // The kink phi f with velocity v phi' f + phi (f - f_n) / dt is not the massive part's:
+      // K^ u = ... + [a0 phi M + ((a1 - 1/dt) phi - v phi') C] f + phi f_n / dt C on its DOFs.
+      const RailKink& kink = kinks[j];
+      for (std::size_t k = 0; k < static_cast<std::size_t>(kink.nodes); ++k) {
+        const double phi = kink.shape[k];
+        track_stepper.add_mass_damping_column(kink.dofs[k], a0 * phi * scale,
+                                              ((a1 - 1.0 / dt) * phi - speed * kink.slope[k]) * scale,
+                                              static_cast<int>(column));
+        track_stepper.add_mass_damping_column(kink.dofs[k], 0.0, phi * previous_wheel_force[j] / dt, 0);
+      }
+    }
+    for (std::size_t l = 0; l < link_count; ++l) {
+      const auto column = static_cast<Eigen::Index>(1 + wheel_unknowns + l);
+      rhs(links[l].sleeper_dof, column) -= 1.0;
+      rhs(links[l].ballast_dof, column) += 1.0;
     }
     timer.lap(timings.rhs_seconds);
 
     track_stepper.solve();
     timer.lap(timings.solve_seconds);
 
-    if (half_car) {
-      // Contact: delta = delta_free - A f with A = rail compliance at the contact points (N_i G_j,
-      // plus the loaded element's interior compliance on the diagonal) + wheel compliance.
-      vehicles.prepare();
-      const RhsMatrix& rhs = track_stepper.rhs();
-      for (std::size_t i = 0; i < wheel_count; ++i) {
-        const model::RailPoint& p = points[i];
-        double rail_free = 0.0;
-        for (std::size_t k = 0; k < 4; ++k) rail_free += p.weights[k] * rhs(p.dofs[k], 0);
-        delta_free[i] =
-            vehicles.free_wheel_displacement(static_cast<int>(i)) - rail_free - profile.elevation(wheel_x[i]);
-        for (std::size_t j = 0; j < wheel_count; ++j) {
-          double a = 0.0;
-          for (std::size_t k = 0; k < 4; ++k)
-            a += p.weights[k] * rhs(p.dofs[k], static_cast<Eigen::Index>(1 + j));
-          if (i == j) a += p.interior_compliance;
-          compliance[i * wheel_count + j] =
-              a + vehicles.wheel_compliance(static_cast<int>(i), static_cast<int>(j));
+    if (unknowns > 0) {
+      // delta = delta_free - A f. A wheel's compression: wheel - rail (patch mean) - irregularities;
+      // a link's: its opening z_s - z_b - gap. A_ik = o_i G_k: o_i = B_i (wheel) or -(e_zs - e_zb)
+      // (link), G_k the response to unknown k's unit load; plus the cars' wheel compliance.
+      if (half_car) vehicles.prepare();
+      const RhsMatrix& solved = track_stepper.rhs();
+      const auto observe = [&](std::size_t i, Eigen::Index column) {
+        if (i < wheel_unknowns) {
+          const model::RailPatch& p = patches[i];
+          double w = 0.0;
+          for (int k = 0; k < p.terms; ++k)
+            w += p.weights[static_cast<std::size_t>(k)] * solved(p.dofs[static_cast<std::size_t>(k)], column);
+          return w;
+        }
+        const model::UnilateralSupport& link = links[i - wheel_unknowns];
+        return -(solved(link.sleeper_dof, column) - solved(link.ballast_dof, column));
+      };
+      for (std::size_t i = 0; i < unknowns; ++i) {
+        if (i < wheel_unknowns) {
+          delta_free[i] = vehicles.free_wheel_displacement(static_cast<int>(i)) - observe(i, 0) -
+                          profile.elevation(wheel_x[i]) - wheel_defects.elevation(i, wheel_x[i]);
+        } else {
+          delta_free[i] = -observe(i, 0) - links[i - wheel_unknowns].gap;
+        }
+        for (std::size_t k = 0; k < unknowns; ++k) {
+          double a = observe(i, static_cast<Eigen::Index>(1 + k));
+          if (i == k && i < wheel_unknowns) a += patches[i].interior_compliance;
+          if (i < wheel_unknowns && k < wheel_unknowns)
+            a += vehicles.wheel_compliance(static_cast<int>(i), static_cast<int>(k));
+          compliance[i * unknowns + k] = a;
         }
       }
-      // Symmetrize: N_i G_j and N_j G_i agree to round-off of the solve.
-      for (std::size_t i = 0; i < wheel_count; ++i) {
-        for (std::size_t j = 0; j < i; ++j) {
-          const double mean = 0.5 * (compliance[i * wheel_count + j] + compliance[j * wheel_count + i]);
-          compliance[i * wheel_count + j] = compliance[j * wheel_count + i] = mean;
+      // Each link's law in this step: its spring, and its dashpot if it was closed at t_n (Newmark's
+      // velocity of the opening, f = K o + C o' = (K + a1 C) o - C (a1 o_n + a4 o'_n + a5 o''_n),
+      // clipped at zero); a link that was open closes as a spring (its dashpot acts from the next step).
+      {
+        const auto u = track_stepper.displacement(), v = track_stepper.velocity(),
+                   a = track_stepper.acceleration();
+        for (std::size_t l = 0; l < link_count; ++l) {
+          const model::UnilateralSupport& link = links[l];
+          const auto s = static_cast<std::size_t>(link.sleeper_dof), b = static_cast<std::size_t>(link.ballast_dof);
+          const double opening = u[s] - u[b] - link.gap;
+          UnilateralLaw& link_law = contact.law(static_cast<int>(wheel_unknowns + l));
+          link_law.kind = UnilateralLaw::Kind::Linear;
+          if (opening > 0.0 && link.damping > 0.0) {
+            link_law.coefficient = link.stiffness + a1 * link.damping;
+            link_law.offset = link.damping * (a1 * opening + a4 * (v[s] - v[b]) + a5 * (a[s] - a[b]));
+          } else {
+            link_law.coefficient = link.stiffness;
+            link_law.offset = 0.0;
+          }
         }
       }
       ContactSolution solution;
@@ -486,40 +641,47 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
       timings.max_contact_iterations = std::max(timings.max_contact_iterations, solution.iterations);
       timings.max_contact_residual = std::max(timings.max_contact_residual, solution.relative_residual);
       if (!solution.converged || !std::isfinite(solution.relative_residual)) {
-        // Name the wheel with the largest residual (allocating is fine on this way out).
-        std::vector<double> residual(wheel_count);
+        // Name the unknown with the largest residual (allocating is fine on this way out).
+        std::vector<double> residual(unknowns);
         contact.residual(compliance.data(), delta_free.data(), delta.data(), residual.data());
         std::size_t worst = 0;
-        for (std::size_t j = 1; j < wheel_count; ++j) {
-          if (!(std::abs(residual[j]) <= std::abs(residual[worst]))) worst = j;
+        for (std::size_t i = 1; i < unknowns; ++i) {
+          if (!(std::abs(residual[i]) <= std::abs(residual[worst]))) worst = i;
         }
-        const model::Wheel& wheel = train.wheels[worst];
         std::ostringstream what;
         what << "contact equations not converged at " << describe_time(step, time) << ": relative residual "
              << solution.relative_residual << " after " << solution.iterations
-             << " Newton iterations (required " << ContactSolverOptions{}.required_residual
-             << "); worst at wheel " << worst << " (vehicle " << wheel.vehicle << " wheelset "
-             << wheel.axle + 1 << ", x = " << wheel_x[worst] << " m, compression " << delta[worst] << " m)";
+             << " Newton iterations (required " << ContactSolverOptions{}.required_residual << "); worst at ";
+        if (worst < wheel_unknowns) {
+          const model::Wheel& wheel = train.wheels[worst];
+          what << "wheel " << worst << " (vehicle " << wheel.vehicle << " wheelset " << wheel.axle + 1
+               << ", x = " << wheel_x[worst] << " m, compression " << delta[worst] << " m)";
+        } else {
+          what << "the ballast link of hanging sleeper " << links[worst - wheel_unknowns].sleeper << " (opening "
+               << delta[worst] << " m)";
+        }
         fail(step, time, what.str());
       }
-      for (double f : force) timings.wheel_steps_without_contact += f == 0.0 ? 1 : 0;
+      for (std::size_t j = 0; j < wheel_unknowns; ++j) timings.wheel_steps_without_contact += force[j] == 0.0 ? 1 : 0;
       timer.lap(timings.contact_seconds);
-      if (!vehicles.advance(force.data())) {
+      if (half_car && !vehicles.advance(force.data())) {
         const int dof = vehicles.first_non_finite();
         fail(step, time, "non-finite state at " + describe_time(step, time) + ": " + train.dof_name(dof));
       }
     }
-    // The Newmark update acts on the massive part: remove the old kink from the state and the new one
-    // from the solution, update, then add the new kink.
+    gather_wheel_forces();
+    // The Newmark update acts on the massive part: remove the old kink from the state and the new
+    // one from the solution, update, then add the new kink.
     apply_kinks(-1.0);
     {
       RhsMatrix& solved = track_stepper.rhs();
       for (std::size_t j = 0; j < wheel_count; ++j) {
-        for (std::size_t k = 0; k < 2; ++k) solved(kinks[j].dofs[k], 0) -= kinks[j].shape[k] * force[j];
+        for (std::size_t k = 0; k < static_cast<std::size_t>(kinks[j].nodes); ++k)
+          solved(kinks[j].dofs[k], 0) -= kinks[j].shape[k] * wheel_force[j];
       }
     }
-    const bool finite = track_stepper.advance(half_car ? force.data() : nullptr);
-    compute_kinks(previous_force);
+    const bool finite = track_stepper.advance(unknowns > 0 ? force.data() : nullptr);
+    compute_kinks();
     apply_kinks(1.0);
     if (!finite) {
       const DofIndex dof = track_stepper.first_non_finite();

@@ -34,6 +34,11 @@ struct DynamicTimings {
   std::int64_t wheel_steps_without_contact = 0;  ///< (wheel, step) pairs with f = 0
 };
 
+/// Half the wheel-rail contact patch (m): model::contact_patch_length of config.contact for the
+/// train's mean static wheel load, halved. Throws std::invalid_argument naming contact.patch_length
+/// when the patch is longer than a rail element (track.sleeper_spacing / track.elements_per_bay).
+double contact_patch_half_length(const model::Config& config, const model::Track& track);
+
 /// run_dynamic_analysis, filling `timings`.
 RunSummary run_dynamic_analysis(const model::Config& config, const model::Track& track, LinearSolver& solver,
                                 ResultSink& sink, const RunControl& control, DynamicTimings& timings);

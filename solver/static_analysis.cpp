@@ -1,4 +1,6 @@
-// The static analysis: the train's static wheel loads at their start positions, K u = F.
+// The static analysis: the train's static wheel loads at their start positions, each spread over its
+// contact patch as in the dynamic run, K u = F, with the unilateral ballast links of hanging sleepers
+// (springs that act once their gap closes) solved exactly on the factor of K.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -6,7 +8,8 @@
 
 #include "model/train.hpp"
 #include "solver/analysis.hpp"
-#include "solver/track_matrix.hpp"
+#include "solver/dynamic_analysis.hpp"
+#include "solver/dynamic_system.hpp"
 
 namespace dati::solver {
 namespace {
@@ -17,18 +20,30 @@ struct StandingLoad {
   double load = 0.0;
 };
 
-/// Rail deflection at x from the nodal solution u. The loaded element's interior compliance is
-/// added for a load standing exactly at x (its exact deflection under its own load); a load
-/// elsewhere inside the same element also bends its interior, a term this interpolation does not
-/// carry (the probes are nodes for even elements_per_bay, where it vanishes).
+/// Rail deflection at x from the nodal solution u: the interpolated nodal value plus the interior
+/// deflection of x's element (ends held) under the part of every wheel's contact patch that lies in
+/// that element (model::beam_interior_deflection; the point load's own interior compliance for a
+/// point load at x, beam_interior_green elsewhere). Exact for statics at any x.
 double rail_deflection_at(const model::Track& track, const double* u, double x,
-                          const std::vector<StandingLoad>& loads) {
+                          const std::vector<StandingLoad>& loads, double half_patch) {
   const model::RailPoint point = track.rail_point(x);
   double w = 0.0;
   for (std::size_t k = 0; k < point.dofs.size(); ++k) w += point.weights[k] * u[point.dofs[k]];
-  const double same_point = 1e-9 * track.element_length();
+  const double le = track.element_length();
+  const double start = static_cast<double>(point.element) * le;
+  const model::BeamSection& section = track.rail_element_section(point.element);
+  const double local = x - start;
   for (const auto& load : loads) {
-    if (std::abs(load.x - x) <= same_point) w += point.interior_compliance * load.load;
+    if (half_patch == 0.0) {
+      if (load.x < start || load.x > start + le) continue;
+      w += model::beam_interior_green(section, le, local, load.x - start) * load.load;
+      continue;
+    }
+    const double lo = std::max(0.0, load.x - half_patch), hi = std::min(track.length(), load.x + half_patch);
+    const double a1 = std::max(lo, start) - start, a2 = std::min(hi, start + le) - start;
+    if (!(a2 > a1)) continue;
+    const double share = (a2 - a1) / (hi - lo);
+    w += share * model::beam_interior_deflection(section, le, local, a1, a2) * load.load;
   }
   return w;
 }
@@ -67,18 +82,18 @@ RunSummary run_static_analysis(const model::Config& config, const model::Track& 
   layout.static_wheel_load = loads.empty() ? 0.0 : total_load / static_cast<double>(loads.size());
   sink.begin(layout);
 
-  // Consistent nodal loads of each wheel: F[dofs[k]] += weights[k] * P.
-  RhsMatrix displacement = RhsMatrix::Zero(n, 1);
+  // Each wheel's load over its contact patch (consistent nodal loads), the links' forces by the
+  // active set on the factor of K (solver/dynamic_system.hpp).
+  const double half_patch = contact_patch_half_length(config, track);
+  std::vector<model::RailPatch> patches;
+  std::vector<double> wheel_loads;
   for (const auto& load : loads) {
-    const model::RailPoint point = track.rail_point(load.x);
-    for (std::size_t k = 0; k < point.dofs.size(); ++k)
-      displacement(point.dofs[k], 0) += point.weights[k] * load.load;
+    patches.push_back(track.rail_patch(load.x, half_patch));
+    wheel_loads.push_back(load.load);
   }
-
-  const TrackMatrixStream stiffness(track, 1.0, 0.0, 0.0);
-  solver.factorize(stiffness);
-  solver.solve(displacement);
-  const double* u = displacement.data();  // n x 1, contiguous
+  const std::vector<model::UnilateralSupport> links = track.unilateral_supports();
+  const StaticTrackState state = static_track_state(track, solver, patches, wheel_loads, links);
+  const double* u = state.displacement.data();
   for (DofIndex dof = 0; dof < n; ++dof) {
     if (!std::isfinite(u[dof])) {
       throw NumericalFailure("static solution is not finite at DOF " + std::to_string(dof) + " (" +
@@ -109,9 +124,9 @@ RunSummary run_static_analysis(const model::Config& config, const model::Track& 
   summary.steps = 0;
   Maxima& maxima = summary.maxima;
   maxima.probe[static_cast<int>(Probe::RailMidspan)].displacement =
-      std::abs(rail_deflection_at(track, u, layout.probe_midspan_x, loads));
+      std::abs(rail_deflection_at(track, u, layout.probe_midspan_x, loads, half_patch));
   maxima.probe[static_cast<int>(Probe::RailSupport)].displacement =
-      std::abs(rail_deflection_at(track, u, track.sleeper_x(probe), loads));
+      std::abs(rail_deflection_at(track, u, track.sleeper_x(probe), loads, half_patch));
   maxima.probe[static_cast<int>(Probe::Sleeper)].displacement = std::abs(u[dofs.sleeper(probe)]);
   maxima.probe[static_cast<int>(Probe::Ballast)].displacement = std::abs(u[dofs.ballast(probe)]);
   maxima.rail_sleeper_force = std::abs(track.pad_force(probe, u, velocity.data()));

@@ -46,8 +46,9 @@ TEST(IoCli, UsageVersionAndUnknownCommand) {
 
   const CommandResult unknown = run_dati({"rn"}, dir);
   EXPECT_EQ(unknown.status, kExitInputError);
-  EXPECT_EQ(unknown.err,
-            "dati: command line: rn: unknown command; expected run, report, info, compare, --help or --version\n");
+  EXPECT_EQ(
+      unknown.err,
+      "dati: command line: rn: unknown command; expected run, report, info, compare, --help or --version\n");
 }
 
 TEST(IoCli, RunHelpListsEveryKeyWithUnitAndDefault) {

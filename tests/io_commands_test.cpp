@@ -188,8 +188,10 @@ TEST(IoCommands, DryRunFiguresMatchAnActualRunAndNothingIsWritten) {
   const auto file_bytes = static_cast<long long>(std::filesystem::file_size(dir.file("r.h5")));
   EXPECT_LE(file_bytes, figure(dry.out, "output_bytes"));
   EXPECT_GE(2 * file_bytes, figure(dry.out, "output_bytes"));
-  // Snapshots at steps 0, 100, ..., 500 (when the analysis takes them).
+  // Snapshots at steps 0, 100, ..., 500.
   EXPECT_EQ(figure(dry.out, "snapshots"), 6);
+  h5::Handle file = h5::open_file(dir.file("r.h5"));
+  EXPECT_EQ(h5::read_int64s(file.get(), "/snapshots/step").size(), 6u);
 }
 
 /// A dati process started in the background with its output in files of `dir`.
@@ -326,6 +328,14 @@ TEST(IoCommands, SigkillLeavesAFileReadableUpToItsLastFlush) {
   }
   file = {};
   run = {};
+  // info reads the unfinished file; report has no maxima to show (one line, exit 4).
+  const CommandResult info = run_dati({"info", dir.file("long.h5")}, dir);
+  EXPECT_EQ(info.status, 0) << info.err;
+  EXPECT_THAT(info.out, HasSubstr("status:        running (the run did not end"));
+  const CommandResult report = run_dati({"report", dir.file("long.h5")}, dir);
+  EXPECT_EQ(report.status, kExitIoFailure);
+  EXPECT_THAT(report.err, HasSubstr("no maxima: the run did not end (status running)"));
+  EXPECT_EQ(line_count(report.err), 1u);
   // h5py reads the same.
   if (std::system("/usr/bin/python3 -c 'import h5py' 2>/dev/null") != 0) GTEST_SKIP() << "no h5py";
   const std::string command =
@@ -336,6 +346,33 @@ TEST(IoCommands, SigkillLeavesAFileReadableUpToItsLastFlush) {
       "assert f[\"observables/contact_force/value\"][:n].shape == (n, 4)' " +
       testing::shell_quoted(dir.file("long.h5"));
   EXPECT_EQ(std::system(command.c_str()), 0);
+}
+
+TEST(IoCommands, ProgressIsPlainLinesOnAFileABarOnATerminalAndNothingWhenQuiet) {
+  TempDir dir;
+  // stderr to a file: one line per 10 %.
+  const CommandResult lines = run_dati({"run", "--time.duration=0.05", "--output.file=r.h5"}, dir);
+  ASSERT_EQ(lines.status, 0) << lines.err;
+  EXPECT_EQ(line_count(lines.err), 10u) << lines.err;
+  EXPECT_THAT(lines.err, HasSubstr("dati: 10 % (50 of 500 steps"));
+  EXPECT_THAT(lines.err, HasSubstr("dati: 100 % (500 of 500 steps"));
+  EXPECT_EQ(lines.err.find('\r'), std::string::npos);
+  // --quiet: nothing at all.
+  const CommandResult quiet = run_dati({"run", "--time.duration=0.05", "--output.file=r.h5", "--quiet"}, dir);
+  EXPECT_EQ(quiet.err, "");
+  EXPECT_EQ(quiet.out, "");
+  // A terminal: script(1) gives dati a pseudo-terminal; the bar is redrawn with carriage returns.
+  if (std::system("command -v script > /dev/null 2>&1") != 0) GTEST_SKIP() << "no script(1) for a terminal";
+  const std::string command = "cd " + testing::shell_quoted(dir.path().string()) + " && script -qec " +
+                              testing::shell_quoted(testing::shell_quoted(DATI_EXE) +
+                                                    " run --time.duration=0.05 --output.file=t.h5") +
+                              " /dev/null > tty.txt 2>&1 < /dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  const std::string terminal = testing::read_file(dir.file("tty.txt"));
+  EXPECT_THAT(terminal, HasSubstr("\r["));
+  EXPECT_THAT(terminal, HasSubstr("100.0 %  500/500 steps"));
+  EXPECT_THAT(terminal, ::testing::ContainsRegex("steps/s  ETA 0:00"));
+  EXPECT_EQ(terminal.find("dati: 10 %"), std::string::npos);
 }
 
 TEST(IoCommands, AFullOutputDiskIsOneLineAndExitFour) {

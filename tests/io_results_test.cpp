@@ -265,6 +265,33 @@ TEST(IoResults, XdmfIsWellFormedAndEveryReferenceExistsWithItsShape) {
   EXPECT_EQ(std::system(command.c_str()), 0) << xml.substr(0, 2000);
 }
 
+TEST(IoResults, ARealRunWritesItsSnapshotsAndTheXdmfFile) {
+  TempDir dir;
+  // 0.05 s = 500 steps of 0.1 ms, a snapshot every 100 steps: steps 0, 100, ..., 500.
+  const testing::CommandResult run = testing::run_dati(
+      {"run", "--time.duration=0.05", "--output.snapshot_interval=100", "--output.file=r.h5", "--quiet"},
+      dir);
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_EQ(dir.entries(), (std::vector<std::string>{"r.h5", "r.xmf"}));
+  h5::Handle file = h5::open_file(dir.file("r.h5"));
+  EXPECT_EQ(h5::read_int64s(file.get(), "/snapshots/step"),
+            (std::vector<std::int64_t>{0, 100, 200, 300, 400, 500}));
+  std::vector<hsize_t> shape;
+  const std::vector<double> rail = h5::read_doubles(file.get(), "/snapshots/rail", &shape);
+  EXPECT_EQ(shape, (std::vector<hsize_t>{6, 199}));
+  // Row 0 is the static start: the same deflection as the envelope cannot exceed, and not all zero.
+  const std::vector<double> envelope = h5::read_doubles(file.get(), "/envelopes/max/rail");
+  double largest = 0.0;
+  for (std::size_t i = 0; i < 199; ++i) {
+    EXPECT_LE(rail[i], envelope[i]) << i;
+    largest = std::max(largest, rail[i]);
+  }
+  EXPECT_GT(largest, 1e-4);  // the wheels press the rail down by ~1 mm (z positive downward)
+  const std::vector<Reference> references = references_of(testing::read_file(dir.file("r.xmf")));
+  EXPECT_EQ(references.size(), 6u * 3u * 3u);
+  for (const Reference& reference : references) EXPECT_TRUE(h5::exists(file.get(), reference.dataset));
+}
+
 TEST(IoResults, NoSnapshotsNoXdmf) {
   TempDir dir;
   {

@@ -109,14 +109,48 @@ TEST(ContactSolver, NonPositiveDefiniteComplianceThrows) {
 
 // ---------------------------------------------------------------------------------------------
 // Brute force: the whole coupled step as ONE dense non-linear system on (u, q, f) -- track DOFs,
-// vehicle DOFs and contact forces -- solved by plain Newton with a dense LU each iteration:
-//   (K + a0 M + a1 C) u - r_u - sum_j N_j^T f_j = 0
+// vehicle DOFs and contact forces -- solved by plain Newton with a dense LU each iteration, in the
+// formulation of docs/dynamics.md: each wheel's load spread over its contact patch (weights B_j,
+// mean interior compliance c_j), and each wheel's rail kink f_j Phi_j(x) carried without inertia
+// (only u - sum_j Phi_j f_j enters the Newmark predictors and update):
+//   K^ u - r(massive state) - sum_j [B_j + a0 M Phi_j + C ((a1 - 1/dt) Phi_j - v Phi_j')] f_j
+//        - sum_j C Phi_j f_j,n / dt = 0
 //   (K_v + a0 M_v + a1 C_v) q - r_q + sum_j e_j f_j = 0
-//   f_j - phi(q_wj - N_j u - c_j f_j - r(x_j)) = 0
-// then Newmark's update, with the constants written out here.
+//   f_j - phi(q_wj - B_j u - c_j f_j - r(x_j)) = 0
+// then Newmark's update of the massive part, with the constants written out here. The kink shape is
+// formed here independently of the run: its patch mean by Simpson quadrature (exact, piecewise) of
+// phi(d) = L (1 - |d|/L)^2 / (4 kappa G A), its slope from phi at the patch ends.
 struct MonolithicHistory {
   std::vector<std::vector<double>> force, vehicle;
   std::vector<double> rail_support;
+};
+
+/// phi_h(d) and d phi_h / dd of docs/dynamics.md section 5, by quadrature.
+struct ReferenceKink {
+  double length, shear, half;
+  double phi(double d) const {
+    const double s = 1.0 - std::abs(d) / length;
+    return s > 0.0 ? 0.25 * length * shear * s * s : 0.0;
+  }
+  double value(double d) const {
+    if (half == 0.0) return phi(d);
+    // Simpson's rule on each piece between phi's breakpoints (-L, 0, L): exact, phi is quadratic there.
+    std::vector<double> cuts = {d - half};
+    for (double breakpoint : {-length, 0.0, length}) {
+      if (breakpoint > d - half && breakpoint < d + half) cuts.push_back(breakpoint);
+    }
+    cuts.push_back(d + half);
+    double sum = 0.0;
+    for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+      const double lo = cuts[i], hi = cuts[i + 1];
+      sum += (hi - lo) / 6.0 * (phi(lo) + 4.0 * phi(0.5 * (lo + hi)) + phi(hi));
+    }
+    return sum / (2.0 * half);
+  }
+  double slope(double d) const {
+    if (half == 0.0) return d == 0.0 ? 0.0 : (d > 0 ? -0.5 : 0.5) * shear * std::max(0.0, 1.0 - std::abs(d) / length);
+    return (phi(d + half) - phi(d - half)) / (2.0 * half);
+  }
 };
 
 MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t steps) {
@@ -128,6 +162,9 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
   const model::TrainMotion motion = model::train_motion(config, train.wheels);
   const model::ContactLaw law = model::make_contact_law(config.contact);
   const model::IrregularityProfile profile = model::make_irregularity_profile(config.irregularities);
+  const double half = contact_patch_half_length(config, track);
+  const ReferenceKink kink{track.element_length(),
+                           track.rail_section().shear_flexibility / track.rail_section().bending_stiffness, half};
   const double beta = config.time.newmark_beta, gamma = config.time.newmark_gamma, dt = config.time.step;
   const double a0 = 1 / (beta * dt * dt), a1 = gamma / (beta * dt), a2 = 1 / (beta * dt),
                a3 = 1 / (2 * beta) - 1, a4 = gamma / beta - 1, a5 = dt / 2 * (gamma / beta - 2),
@@ -138,19 +175,31 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
                         mv = model::train_mass(train);
   const Eigen::VectorXd gravity = model::train_gravity_load(train);
   const Eigen::MatrixXd k_eff = k + a0 * m + a1 * c, kv_eff = kv + a0 * mv + a1 * cv;
+  const double speed = motion.speed;
   const auto wheel_x = [&](int j, double t) {
     return motion.leading_start - train.wheels[static_cast<std::size_t>(j)].offset + motion.speed * t;
   };
-  const auto n_vector = [&](const model::RailPoint& p) {
+  const auto b_vector = [&](const model::RailPatch& p) {
     Eigen::VectorXd v = Eigen::VectorXd::Zero(n);
-    for (std::size_t i = 0; i < 4; ++i) v[p.dofs[i]] += p.weights[i];
+    for (int i = 0; i < p.terms; ++i) v[p.dofs[static_cast<std::size_t>(i)]] += p.weights[static_cast<std::size_t>(i)];
     return v;
   };
+  // Phi_j (m/N) and d Phi_j / dx on every rail node's deflection.
+  const auto kink_vectors = [&](double x, Eigen::VectorXd& value, Eigen::VectorXd& slope) {
+    value = Eigen::VectorXd::Zero(n);
+    slope = Eigen::VectorXd::Zero(n);
+    for (std::int64_t node = 0; node < track.dofs().rail_nodes(); ++node) {
+      const double d = x - track.rail_node_x(node);
+      value[track.dofs().rail_deflection(node)] = kink.value(d);
+      slope[track.dofs().rail_deflection(node)] = kink.slope(d);
+    }
+  };
 
-  // Static start: K u = sum N_j P_j; wheels at rail + r + (P/C_H)^(2/3); car bodies in equilibrium.
+  // Static start: K u = sum B_j P_j; wheels at the patch's mean rail deflection + r + (P/C_H)^(2/3);
+  // car bodies in equilibrium.
   Eigen::VectorXd load = Eigen::VectorXd::Zero(n);
   for (int j = 0; j < nw; ++j)
-    load += n_vector(track.rail_point(wheel_x(j, 0))) * train.wheels[static_cast<std::size_t>(j)].static_load;
+    load += b_vector(track.rail_patch(wheel_x(j, 0), half)) * train.wheels[static_cast<std::size_t>(j)].static_load;
   Eigen::VectorXd u = k.ldlt().solve(load), v = Eigen::VectorXd::Zero(n), a = Eigen::VectorXd::Zero(n);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(nv), qv = q, qa = q, f(nw);
   std::vector<int> body, wheel_dofs;
@@ -159,9 +208,8 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
   }
   for (int j = 0; j < nw; ++j) {
     const double p = train.wheels[static_cast<std::size_t>(j)].static_load;
-    const model::RailPoint rp = track.rail_point(wheel_x(j, 0));
-    q[train.wheel_dof(j)] = n_vector(rp).dot(u) + rp.interior_compliance * p +
-                            profile.elevation(wheel_x(j, 0)) +
+    const model::RailPatch rp = track.rail_patch(wheel_x(j, 0), half);
+    q[train.wheel_dof(j)] = b_vector(rp).dot(u) + rp.interior_compliance * p + profile.elevation(wheel_x(j, 0)) +
                             std::cbrt(p * p / (law.coefficient() * law.coefficient()));
     f[j] = p;
     wheel_dofs.push_back(train.wheel_dof(j));
@@ -179,6 +227,14 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
     const Eigen::VectorXd qb = kff.ldlt().solve(rhs);
     for (int i = 0; i < nb; ++i) q[body[static_cast<std::size_t>(i)]] = qb[i];
   }
+  // The kink at t_n: displacement and velocity (total state minus massive state).
+  Eigen::VectorXd kink_u = Eigen::VectorXd::Zero(n), kink_v = Eigen::VectorXd::Zero(n);
+  for (int j = 0; j < nw; ++j) {
+    Eigen::VectorXd value, slope;
+    kink_vectors(wheel_x(j, 0), value, slope);
+    kink_u += value * f[j];
+    kink_v += speed * slope * f[j];
+  }
 
   MonolithicHistory history;
   const auto record = [&]() {
@@ -191,13 +247,21 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
   const int size = n + nv + nw;
   for (std::int64_t s = 1; s <= steps; ++s) {
     const double t = static_cast<double>(s) * dt;
-    std::vector<model::RailPoint> points;
-    std::vector<Eigen::VectorXd> nj;
+    std::vector<model::RailPatch> patches;
+    std::vector<Eigen::VectorXd> bj, load_j, phi_j, slope_j;
+    Eigen::VectorXd known = Eigen::VectorXd::Zero(n);
     for (int j = 0; j < nw; ++j) {
-      points.push_back(track.rail_point(wheel_x(j, t)));
-      nj.push_back(n_vector(points.back()));
+      patches.push_back(track.rail_patch(wheel_x(j, t), half));
+      bj.push_back(b_vector(patches.back()));
+      Eigen::VectorXd value, slope;
+      kink_vectors(wheel_x(j, t), value, slope);
+      phi_j.push_back(value);
+      slope_j.push_back(slope);
+      load_j.push_back(bj.back() + a0 * (m * value) + c * ((a1 - 1.0 / dt) * value - speed * slope));
+      known += c * value * f[j] / dt;
     }
-    const Eigen::VectorXd r_u = m * (a0 * u + a2 * v + a3 * a) + c * (a1 * u + a4 * v + a5 * a);
+    const Eigen::VectorXd um = u - kink_u, vm = v - kink_v;  // the massive state at t_n
+    const Eigen::VectorXd r_u = m * (a0 * um + a2 * vm + a3 * a) + c * (a1 * um + a4 * vm + a5 * a) + known;
     const Eigen::VectorXd r_q =
         gravity + mv * (a0 * q + a2 * qv + a3 * qa) + cv * (a1 * q + a4 * qv + a5 * qa);
     Eigen::VectorXd y(size);
@@ -211,17 +275,17 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
       jacobian.topLeftCorner(n, n) = k_eff;
       jacobian.block(n, n, nv, nv) = kv_eff;
       for (int j = 0; j < nw; ++j) {
+        const auto jj = static_cast<std::size_t>(j);
         const int wd = train.wheel_dof(j);
-        residual.head(n) -= nj[static_cast<std::size_t>(j)] * fn[j];
+        residual.head(n) -= load_j[jj] * fn[j];
         residual[n + wd] += fn[j];
-        jacobian.block(0, n + nv + j, n, 1) = -nj[static_cast<std::size_t>(j)];
+        jacobian.block(0, n + nv + j, n, 1) = -load_j[jj];
         jacobian(n + wd, n + nv + j) = 1.0;
-        const double c_j = points[static_cast<std::size_t>(j)].interior_compliance;
-        const double delta =
-            qn[wd] - nj[static_cast<std::size_t>(j)].dot(un) - c_j * fn[j] - profile.elevation(wheel_x(j, t));
+        const double c_j = patches[jj].interior_compliance;
+        const double delta = qn[wd] - bj[jj].dot(un) - c_j * fn[j] - profile.elevation(wheel_x(j, t));
         const double kh = law.stiffness(delta);
         residual[n + nv + j] = fn[j] - law.force(delta);
-        jacobian.block(n + nv + j, 0, 1, n) = kh * nj[static_cast<std::size_t>(j)].transpose();
+        jacobian.block(n + nv + j, 0, 1, n) = kh * bj[jj].transpose();
         jacobian(n + nv + j, n + wd) = -kh;
         jacobian(n + nv + j, n + nv + j) = 1.0 + kh * c_j;
       }
@@ -232,15 +296,25 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
         break;
       }
     }
-    const Eigen::VectorXd un = y.head(n), qn = y.segment(n, nv);
-    f = y.tail(nw);
-    const Eigen::VectorXd an = a0 * (un - u) - a2 * v - a3 * a, qan = a0 * (qn - q) - a2 * qv - a3 * qa;
-    v += a6 * a + a7 * an;
+    const Eigen::VectorXd un = y.head(n), qn = y.segment(n, nv), fn = y.tail(nw);
+    Eigen::VectorXd kink_u_new = Eigen::VectorXd::Zero(n), kink_v_new = Eigen::VectorXd::Zero(n);
+    for (int j = 0; j < nw; ++j) {
+      const auto jj = static_cast<std::size_t>(j);
+      kink_u_new += phi_j[jj] * fn[j];
+      kink_v_new += speed * slope_j[jj] * fn[j] + phi_j[jj] * (fn[j] - f[j]) / dt;
+    }
+    const Eigen::VectorXd um_new = un - kink_u_new;
+    const Eigen::VectorXd an = a0 * (um_new - um) - a2 * vm - a3 * a, qan = a0 * (qn - q) - a2 * qv - a3 * qa;
+    const Eigen::VectorXd vm_new = vm + a6 * a + a7 * an;
     qv += a6 * qa + a7 * qan;
     a = an;
     qa = qan;
     u = un;
+    v = vm_new + kink_v_new;
     q = qn;
+    f = fn;
+    kink_u = kink_u_new;
+    kink_v = kink_v_new;
     record();
   }
   return history;
@@ -291,6 +365,7 @@ TEST(DynamicContact, PerStepSolveEqualsMonolithicNewton) {
   for (std::size_t s = 0; s < sink.steps.size(); ++s) {
     force_error =
         std::max(force_error, testing::max_difference(sink.steps[s].contact_force, reference.force[s]));
+
     vehicle_error = std::max(
         vehicle_error, testing::max_difference(sink.steps[s].vehicle_displacement, reference.vehicle[s]));
     rail_error =

@@ -49,12 +49,20 @@ class RecordingSink : public ResultSink {
     s.ballast_force = r.ballast_force;
     steps.push_back(std::move(s));
   }
+  void snapshot(std::int64_t step, double time, const TrackField& field) override {
+    snapshot_steps.push_back(step);
+    snapshot_times.push_back(time);
+    snapshots.push_back(field);
+  }
   void envelopes(const Envelopes& e) override { envelopes_ = e; }
   void end(const RunSummary& summary) override {
     summary_ = summary;
     ++ends;
   }
 
+  std::vector<std::int64_t> snapshot_steps;
+  std::vector<double> snapshot_times;
+  std::vector<TrackField> snapshots;
   RunLayout layout_;
   TrackField static_field_;
   std::vector<RecordedStep> steps;

@@ -253,5 +253,94 @@ TEST(MovingLoad, NoElementPassingArtefact) {
             << " Hz); 2 v/a relative amplitude " << harmonic[0] << ", " << harmonic[1] << "\n";
 }
 
+// Continuity across element boundaries (docs/dynamics.md section 5). On a smooth rail the wheel's
+// contact force and the rail deflection under it vary smoothly as the wheel crosses a rail node that
+// has no support under it: no numerical event happens there. Before the contact patch and the
+// massless rail kink, the loaded node had to take the shear kink's velocity jump -v f / kappa G A
+// (1.8 cm/s) through its mass (~rho A L): at every such node the force dropped 1.2 kN in one step
+// (20 x the smooth variation) and rang at ~2 kHz, and the rail deflection under the wheel jumped 1 um
+// in one step (measured on the ICE2 default, steps of 4.4 mm). Here, with 2 elements per bay (the
+// mid-span nodes are element boundaries without supports), for every mid-span node the leading wheel
+// crosses in the steady window, the largest step-to-step change of force and of rail deflection while
+// its patch touches the node must stay within 2 x the largest change over the half element before
+// (the smooth variation there; over nodes on a support the point pad's own shear kink makes the
+// force change faster, physically, so they are not in this test). Measured: ratios ~1.
+TEST(MovingLoad, ContactForceAndRailDeflectionAreContinuousAcrossElementBoundaries) {
+  model::Config config = testing::compact_config(60);
+  config.time.duration = 0.2;
+  const model::Track track(config);
+  BandSolver band;
+  RecordingSink sink;
+  run_dynamic_analysis(config, track, band, sink);
+  const double le = track.element_length(), half = contact_patch_half_length(config, track);
+  const double advance = config.vehicle.speed * config.time.step;
+  const int per_bay = config.track.elements_per_bay;
+  double worst_force = 0.0, worst_deflection = 0.0;
+  int crossings = 0;
+  for (std::int64_t node = 1; node + 1 < track.dofs().rail_nodes(); ++node) {
+    if (node % per_bay == 0) continue;  // a node over a support
+    const double xk = track.rail_node_x(node);
+    double jump_force = 0.0, jump_deflection = 0.0, smooth_force = 0.0, smooth_deflection = 0.0;
+    bool touched = false;
+    for (std::size_t s = 1; s < sink.steps.size(); ++s) {
+      if (sink.steps[s].time < 0.05) continue;
+      const double x = sink.steps[s].wheel_position[0];
+      const double df = std::abs(sink.steps[s].contact_force[0] - sink.steps[s - 1].contact_force[0]);
+      const double dw = std::abs(sink.steps[s].rail_deflection_at_wheel[0] -
+                                 sink.steps[s - 1].rail_deflection_at_wheel[0]);
+      if (std::abs(x - xk) <= half + advance) {
+        touched = true;
+        jump_force = std::max(jump_force, df);
+        jump_deflection = std::max(jump_deflection, dw);
+      } else if (x >= xk - 0.5 * le && x < xk - half - advance) {
+        smooth_force = std::max(smooth_force, df);
+        smooth_deflection = std::max(smooth_deflection, dw);
+      }
+    }
+    if (!touched || smooth_force == 0.0) continue;  // not crossed in the window (or its run-up not seen)
+    ++crossings;
+    EXPECT_LE(jump_force, 2.0 * smooth_force) << "node " << node << " at x = " << xk << " m";
+    EXPECT_LE(jump_deflection, 2.0 * smooth_deflection) << "node " << node << " at x = " << xk << " m";
+    worst_force = std::max(worst_force, jump_force / smooth_force);
+    worst_deflection = std::max(worst_deflection, jump_deflection / smooth_deflection);
+  }
+  EXPECT_GE(crossings, 10);
+  std::cout << crossings << " mid-span node crossings: largest step change / smooth variation " << worst_force
+            << " (force), " << worst_deflection << " (rail deflection under the wheel)\n";
+}
+
+// The rail's acceleration under passing wheels converges as the mesh is refined. A point load on a
+// Timoshenko rail gives the material under it a velocity jump (a Dirac acceleration); a discrete node
+// of mass ~rho A L made it finite but mesh dependent: the ICE2 default's mid-span maximum went 23.8,
+// 27.5, 50.9, 215 g at 2, 4, 8, 16 elements per bay. With the contact patch (the kink passes a point
+// in 2h / v = 0.32 ms) and the kink's nodal share carried without mass it is 4.8, 4.2, 4.2, 4.4 g
+// (docs/dynamics.md). Here the compact car, run until all four wheels have passed the probes: the
+// mid-span probe's largest |a| after the start-up (t >= 50 ms) at 8 elements per bay within 20 % of
+// that at 2 (measured below), and the wheel force's largest value within 1 %.
+TEST(MovingLoad, RailAccelerationConvergesWithTheMesh) {
+  model::Config config = testing::compact_config(60);
+  config.time.duration = 0.35;
+  double acceleration[2] = {0.0, 0.0}, force[2] = {0.0, 0.0};
+  const int meshes[2] = {2, 8};
+  for (int k = 0; k < 2; ++k) {
+    config.track.elements_per_bay = meshes[k];
+    const model::Track track(config);
+    BandSolver band;
+    RecordingSink sink;
+    run_dynamic_analysis(config, track, band, sink);
+    for (const auto& s : sink.steps) {
+      if (s.time < 0.05) continue;
+      acceleration[k] =
+          std::max(acceleration[k], std::abs(s.probe[static_cast<int>(Probe::RailMidspan)].acceleration));
+      for (double f : s.contact_force) force[k] = std::max(force[k], f);
+    }
+  }
+  EXPECT_NEAR(acceleration[1], acceleration[0], 0.2 * acceleration[0]);
+  EXPECT_NEAR(force[1], force[0], 0.01 * force[0]);
+  std::cout << "mid-span rail acceleration " << acceleration[0] / kGravity << " g (2 per bay), "
+            << acceleration[1] / kGravity << " g (8 per bay); largest wheel force " << force[0] << ", " << force[1]
+            << " N\n";
+}
+
 }  // namespace
 }  // namespace dati::solver

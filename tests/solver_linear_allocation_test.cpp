@@ -16,6 +16,11 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+// These replace the global allocation functions for the whole executable, so new and delete stay
+// matched (both go to malloc/free); GCC's -Wmismatched-new-delete cannot see that inside the
+// replacements themselves (it fires with the asan preset's flags) and is silenced for them only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 void* operator new(std::size_t bytes) {
   ++g_allocations;
   if (void* p = std::malloc(bytes == 0 ? 1 : bytes)) return p;
@@ -38,6 +43,7 @@ void operator delete(void* p, std::size_t) noexcept {
 void operator delete[](void* p, std::size_t) noexcept {
   std::free(p);
 }
+#pragma GCC diagnostic pop
 
 namespace dati::solver {
 namespace {
