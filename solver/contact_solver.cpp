@@ -144,8 +144,8 @@ ContactSolution ContactSolver::solve(const double* compliance, const double* del
     // Newton step: (I + A D) p = -r, D = diag(phi'(delta)). Gaussian elimination, partial pivoting.
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j)
-        jacobian_[at(i, j)] =
-            compliance[at(i, j)] * laws_[static_cast<std::size_t>(j)].stiffness(delta[j]) + (i == j ? 1.0 : 0.0);
+        jacobian_[at(i, j)] = compliance[at(i, j)] * laws_[static_cast<std::size_t>(j)].stiffness(delta[j]) +
+                              (i == j ? 1.0 : 0.0);
       p[i] = -r[i];
     }
     for (int k = 0; k < n; ++k) {

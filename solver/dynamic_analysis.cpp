@@ -174,7 +174,8 @@ RailKink rail_kink(const model::Track& track, const KinkShape& shape, double x) 
   RailKink kink;
   const double le = track.element_length();
   const std::int64_t last_node = track.dofs().rail_nodes() - 1;
-  const auto first = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil((x - shape.reach()) / le)));
+  const auto first =
+      std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil((x - shape.reach()) / le)));
   const auto last = std::min(last_node, static_cast<std::int64_t>(std::floor((x + shape.reach()) / le)));
   for (std::int64_t node = first; node <= last && kink.nodes < RailKink::kMaxNodes; ++node) {
     const double d = x - track.rail_node_x(node);
@@ -200,7 +201,8 @@ struct KinkState {
 double patch_mean(const model::RailPatch& patch, std::span<const double> u) {
   double w = 0.0;
   for (int k = 0; k < patch.terms; ++k) {
-    w += patch.weights[static_cast<std::size_t>(k)] * u[static_cast<std::size_t>(patch.dofs[static_cast<std::size_t>(k)])];
+    w += patch.weights[static_cast<std::size_t>(k)] *
+         u[static_cast<std::size_t>(patch.dofs[static_cast<std::size_t>(k)])];
   }
   return w;
 }
@@ -210,10 +212,10 @@ double patch_mean(const model::RailPatch& patch, std::span<const double> u) {
 /// compression delta0 = phi^-1(P); the car bodies in static equilibrium on those wheel heights.
 /// Velocities and accelerations stay zero (static equilibrium: M a = F - K u = 0).
 void set_static_start(const model::TrainModel& train, const model::ContactLaw& law,
-                      const model::IrregularityProfile& profile, const model::WheelDefectProfile& wheel_defects,
-                      std::span<const double> wheel_x, std::span<const model::RailPatch> patches,
-                      std::span<const double> static_u, VehicleStepper& vehicles, std::span<double> delta,
-                      std::span<double> force) {
+                      const model::IrregularityProfile& profile,
+                      const model::WheelDefectProfile& wheel_defects, std::span<const double> wheel_x,
+                      std::span<const model::RailPatch> patches, std::span<const double> static_u,
+                      VehicleStepper& vehicles, std::span<double> delta, std::span<double> force) {
   std::vector<double> wheel_z(train.wheels.size());
   for (std::size_t j = 0; j < train.wheels.size(); ++j) {
     const double load = train.wheels[j].static_load;
@@ -334,8 +336,8 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   const model::TrainMotion motion = model::train_motion(config, train.wheels);
   const model::ContactLaw law = model::make_contact_law(config.contact);
   const model::IrregularityProfile profile = model::make_irregularity_profile(config.irregularities);
-  const model::WheelDefectProfile wheel_defects =
-      model::make_wheel_defect_profile(config.wheel_defects, train.wheels.size(), config.contact.wheel_radius);
+  const model::WheelDefectProfile wheel_defects = model::make_wheel_defect_profile(
+      config.wheel_defects, train.wheels.size(), config.contact.wheel_radius);
   const double half_patch = contact_patch_half_length(config, track);
   const Newmark newmark(config.time.step, config.time.newmark_beta, config.time.newmark_gamma);
   const double dt = newmark.time_step();
@@ -375,7 +377,8 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   timings.factorize_seconds += seconds_since(factorize_start);
   VehicleStepper vehicles(train, newmark);
   ContactSolver contact(static_cast<int>(unknowns));
-  for (std::size_t i = 0; i < wheel_unknowns; ++i) contact.law(static_cast<int>(i)) = UnilateralLaw::from(law);
+  for (std::size_t i = 0; i < wheel_unknowns; ++i)
+    contact.law(static_cast<int>(i)) = UnilateralLaw::from(law);
 
   // Unilateral state: compressions delta (m; a link's: its opening z_s - z_b - gap) and forces f
   // (N; a wheel's on the rail downward, on the wheel up; a link's in compression). The wheel forces
@@ -466,7 +469,8 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
     sink.step(record);
     if (snapshot_interval > 0 && step % snapshot_interval == 0) {
       for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node)
-        snapshot.rail[static_cast<std::size_t>(node)] = u[static_cast<std::size_t>(dofs.rail_deflection(node))];
+        snapshot.rail[static_cast<std::size_t>(node)] =
+            u[static_cast<std::size_t>(dofs.rail_deflection(node))];
       for (std::int64_t i = 0; i < dofs.sleepers(); ++i) {
         snapshot.sleeper[static_cast<std::size_t>(i)] = u[static_cast<std::size_t>(dofs.sleeper(i))];
         snapshot.ballast[static_cast<std::size_t>(i)] = u[static_cast<std::size_t>(dofs.ballast(i))];
@@ -493,7 +497,8 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   // ---- The rail kinks. The state vectors hold the total track state between steps; only its
   // massive part (total minus the kinks) enters the Newmark predictors and update.
   const model::BeamSection& rail = track.rail_section();
-  const KinkShape kink_shape(track.element_length(), rail.shear_flexibility / rail.bending_stiffness, half_patch);
+  const KinkShape kink_shape(track.element_length(), rail.shear_flexibility / rail.bending_stiffness,
+                             half_patch);
   std::vector<RailKink> kinks(wheel_count);
   std::vector<KinkState> kink_state(wheel_count);
   const auto compute_kinks = [&]() {  // kink_state := the kinks of `kinks` under wheel_force
@@ -618,7 +623,8 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
                    a = track_stepper.acceleration();
         for (std::size_t l = 0; l < link_count; ++l) {
           const model::UnilateralSupport& link = links[l];
-          const auto s = static_cast<std::size_t>(link.sleeper_dof), b = static_cast<std::size_t>(link.ballast_dof);
+          const auto s = static_cast<std::size_t>(link.sleeper_dof),
+                     b = static_cast<std::size_t>(link.ballast_dof);
           const double opening = u[s] - u[b] - link.gap;
           UnilateralLaw& link_law = contact.law(static_cast<int>(wheel_unknowns + l));
           link_law.kind = UnilateralLaw::Kind::Linear;
@@ -657,12 +663,13 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
           what << "wheel " << worst << " (vehicle " << wheel.vehicle << " wheelset " << wheel.axle + 1
                << ", x = " << wheel_x[worst] << " m, compression " << delta[worst] << " m)";
         } else {
-          what << "the ballast link of hanging sleeper " << links[worst - wheel_unknowns].sleeper << " (opening "
-               << delta[worst] << " m)";
+          what << "the ballast link of hanging sleeper " << links[worst - wheel_unknowns].sleeper
+               << " (opening " << delta[worst] << " m)";
         }
         fail(step, time, what.str());
       }
-      for (std::size_t j = 0; j < wheel_unknowns; ++j) timings.wheel_steps_without_contact += force[j] == 0.0 ? 1 : 0;
+      for (std::size_t j = 0; j < wheel_unknowns; ++j)
+        timings.wheel_steps_without_contact += force[j] == 0.0 ? 1 : 0;
       timer.lap(timings.contact_seconds);
       if (half_car && !vehicles.advance(force.data())) {
         const int dof = vehicles.first_non_finite();

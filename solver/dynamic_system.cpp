@@ -300,7 +300,8 @@ StaticTrackState static_track_state(const model::Track& track, LinearSolver& sol
   for (std::size_t j = 0; j < loads_at.size(); ++j) {
     const model::RailPatch& patch = loads_at[j];
     for (int k = 0; k < patch.terms; ++k) {
-      rhs(patch.dofs[static_cast<std::size_t>(k)], 0) += patch.weights[static_cast<std::size_t>(k)] * loads[j];
+      rhs(patch.dofs[static_cast<std::size_t>(k)], 0) +=
+          patch.weights[static_cast<std::size_t>(k)] * loads[j];
     }
   }
   // Link l's pair load for a unit compression force: -1 on z_s (pushed up), +1 on z_b.

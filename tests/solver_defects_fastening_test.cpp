@@ -65,9 +65,12 @@ std::vector<double> sherman_morrison_rail(double pad_factor) {
   band.analyze(k_matrix);
   band.factorize(k_matrix);
   RhsMatrix rhs = RhsMatrix::Zero(dofs.size(), 2);
-  const model::RailPoint p =
-      track.rail_point(static_cast<double>(kDefectSleeper) * config.track.sleeper_spacing);
-  for (std::size_t k = 0; k < 4; ++k) rhs(p.dofs[k], 0) += p.weights[k] * kLoad;
+  // The same load vector as the static run: the wheel's load spread over its contact patch.
+  const model::RailPatch p =
+      track.rail_patch(static_cast<double>(kDefectSleeper) * config.track.sleeper_spacing,
+                       contact_patch_half_length(config, track));
+  for (int k = 0; k < p.terms; ++k)
+    rhs(p.dofs[static_cast<std::size_t>(k)], 0) += p.weights[static_cast<std::size_t>(k)] * kLoad;
   const DofIndex rail = dofs.rail_deflection(dofs.rail_node_of_sleeper(kDefectSleeper));
   const DofIndex sleeper = dofs.sleeper(kDefectSleeper);
   rhs(rail, 1) = 1.0;

@@ -1,8 +1,8 @@
 // A hanging (unsupported) sleeper in a dynamic run (issue 5 item 6): `[defect.N] type =
 // hanging-sleeper` with a gap between the sleeper and the ballast. The sleeper carries no ballast
 // force until the gap closes; then it carries less than an intact sleeper does, and its neighbours
-// carry more. Until the time loop adds the unilateral link's force (H11), the sleeper hangs freely
-// and the checks on the force it carries fail.
+// carry more. (A sleeper left hanging freely, the link never acting, would fail the first test: the
+// law's force K_b times its large opening exceeds the intact force.)
 #include <gtest/gtest.h>
 
 #include <algorithm>

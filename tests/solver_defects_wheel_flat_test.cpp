@@ -1,8 +1,8 @@
 // A wheel flat on the full track (issue 5 item 6): `[wheel_defect.N] type = flat` on the leading wheel
 // of the ICE2 car; the impact (the peak contact force as the flat passes) grows with speed in the
 // low-speed range, as in the lumped model of tests/model_wheel_defects_test.cpp
-// (docs/irregularities.md: 120 -> 287 kN from 3.6 to 28.8 km/h for a 50 mm new flat). Until the run
-// feeds the wheel defects into the contact (H11), this test fails: the flat has no effect.
+// (docs/irregularities.md: 120 -> 287 kN from 3.6 to 28.8 km/h for a 50 mm new flat), and the wheel
+// unloads where the flat's leading edge (`position`) comes under it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -21,7 +21,8 @@ using testing::RecordingSink;
 struct FlatRun {
   double static_load = 0.0;     ///< P0, N
   double peak = 0.0;            ///< max force of the flat wheel while the flat is under it or just after, N
-  double first_unload_x = 0.0;  ///< m, where that wheel's force first falls below 0.9 P0 (the flat's edge)
+  double first_unload_x = 0.0;  ///< m, where that wheel's force first falls below 0.98 P0 (the flat's edge)
+  double min_force = 1e300;     ///< N, over the run
   double flat_position = 0.0;   ///< m, x of the flat's leading edge under the wheel
 };
 
@@ -56,7 +57,8 @@ FlatRun run_flat(model::WheelFlatShape shape, double speed, bool with_flat = tru
   result.first_unload_x = -1.0;
   for (const auto& step : sink.steps) {
     const double x = step.wheel_position[0], f = step.contact_force[0];
-    if (result.first_unload_x < 0.0 && f < 0.9 * result.static_load) result.first_unload_x = x;
+    if (result.first_unload_x < 0.0 && f < 0.98 * result.static_load) result.first_unload_x = x;
+    result.min_force = std::min(result.min_force, f);
     if (x >= flat.position - 0.01) result.peak = std::max(result.peak, f);
   }
   return result;
@@ -68,8 +70,12 @@ TEST(WheelFlatOnTheTrack, ImpactGrowsWithSpeedAtLowSpeeds) {
     double previous = 0.0;
     for (const double speed : {1.0, 2.0, 4.0, 8.0}) {  // 3.6 .. 28.8 km/h
       const FlatRun r = run_flat(shape, speed);
-      std::printf("[ info ] 50 mm %s flat at %.0f m/s (%.1f km/h): peak %.1f kN (P0 %.1f kN, x %.2f P0)\n",
-                  name, speed, 3.6 * speed, r.peak / 1e3, r.static_load / 1e3, r.peak / r.static_load);
+      std::printf(
+          "[ info ] 50 mm %s flat at %.0f m/s (%.1f km/h): peak %.1f kN (P0 %.1f kN, x %.2f P0), min %.1f "
+          "kN, "
+          "first below 0.98 P0 %.3f m after the flat's edge\n",
+          name, speed, 3.6 * speed, r.peak / 1e3, r.static_load / 1e3, r.peak / r.static_load,
+          r.min_force / 1e3, r.first_unload_x - r.flat_position);
       EXPECT_GT(r.peak, previous) << name << " flat, " << speed << " m/s";
       previous = r.peak;
       // The wheel first unloads over the flat: between its leading edge and its end (the rolled
@@ -84,7 +90,9 @@ TEST(WheelFlatOnTheTrack, ImpactGrowsWithSpeedAtLowSpeeds) {
   // Without the flat, the same run stays near the static load (the sleeper-passing variation at
   // 8 m/s is far below 10 %).
   const FlatRun smooth = run_flat(model::WheelFlatShape::New, 8.0, false);
+  std::printf("[ info ] no flat at 8 m/s: %.1f .. %.1f kN\n", smooth.min_force / 1e3, smooth.peak / 1e3);
   EXPECT_LT(smooth.peak, 1.1 * smooth.static_load);
+  EXPECT_LT(smooth.first_unload_x, 0.0);  // never below 0.98 P0: the unloading above is the flat's
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "model/irregularity.hpp"
 #include "model/train.hpp"
 #include "model/vehicle.hpp"
+#include "model/wheel_defects.hpp"
 #include "solver/band_solver.hpp"
 #include "solver/contact_solver.hpp"
 #include "solver/dynamic_analysis.hpp"
@@ -148,7 +149,8 @@ struct ReferenceKink {
     return sum / (2.0 * half);
   }
   double slope(double d) const {
-    if (half == 0.0) return d == 0.0 ? 0.0 : (d > 0 ? -0.5 : 0.5) * shear * std::max(0.0, 1.0 - std::abs(d) / length);
+    if (half == 0.0)
+      return d == 0.0 ? 0.0 : (d > 0 ? -0.5 : 0.5) * shear * std::max(0.0, 1.0 - std::abs(d) / length);
     return (phi(d + half) - phi(d - half)) / (2.0 * half);
   }
 };
@@ -164,7 +166,8 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
   const model::IrregularityProfile profile = model::make_irregularity_profile(config.irregularities);
   const double half = contact_patch_half_length(config, track);
   const ReferenceKink kink{track.element_length(),
-                           track.rail_section().shear_flexibility / track.rail_section().bending_stiffness, half};
+                           track.rail_section().shear_flexibility / track.rail_section().bending_stiffness,
+                           half};
   const double beta = config.time.newmark_beta, gamma = config.time.newmark_gamma, dt = config.time.step;
   const double a0 = 1 / (beta * dt * dt), a1 = gamma / (beta * dt), a2 = 1 / (beta * dt),
                a3 = 1 / (2 * beta) - 1, a4 = gamma / beta - 1, a5 = dt / 2 * (gamma / beta - 2),
@@ -181,7 +184,8 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
   };
   const auto b_vector = [&](const model::RailPatch& p) {
     Eigen::VectorXd v = Eigen::VectorXd::Zero(n);
-    for (int i = 0; i < p.terms; ++i) v[p.dofs[static_cast<std::size_t>(i)]] += p.weights[static_cast<std::size_t>(i)];
+    for (int i = 0; i < p.terms; ++i)
+      v[p.dofs[static_cast<std::size_t>(i)]] += p.weights[static_cast<std::size_t>(i)];
     return v;
   };
   // Phi_j (m/N) and d Phi_j / dx on every rail node's deflection.
@@ -199,7 +203,8 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
   // car bodies in equilibrium.
   Eigen::VectorXd load = Eigen::VectorXd::Zero(n);
   for (int j = 0; j < nw; ++j)
-    load += b_vector(track.rail_patch(wheel_x(j, 0), half)) * train.wheels[static_cast<std::size_t>(j)].static_load;
+    load += b_vector(track.rail_patch(wheel_x(j, 0), half)) *
+            train.wheels[static_cast<std::size_t>(j)].static_load;
   Eigen::VectorXd u = k.ldlt().solve(load), v = Eigen::VectorXd::Zero(n), a = Eigen::VectorXd::Zero(n);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(nv), qv = q, qa = q, f(nw);
   std::vector<int> body, wheel_dofs;
@@ -209,7 +214,8 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
   for (int j = 0; j < nw; ++j) {
     const double p = train.wheels[static_cast<std::size_t>(j)].static_load;
     const model::RailPatch rp = track.rail_patch(wheel_x(j, 0), half);
-    q[train.wheel_dof(j)] = b_vector(rp).dot(u) + rp.interior_compliance * p + profile.elevation(wheel_x(j, 0)) +
+    q[train.wheel_dof(j)] = b_vector(rp).dot(u) + rp.interior_compliance * p +
+                            profile.elevation(wheel_x(j, 0)) +
                             std::cbrt(p * p / (law.coefficient() * law.coefficient()));
     f[j] = p;
     wheel_dofs.push_back(train.wheel_dof(j));
@@ -482,6 +488,71 @@ TEST(DynamicContact, RecordedStateSatisfiesTheContactLaw) {
   }
   EXPECT_GT(lifted, 0);
   EXPECT_GT(in_contact, 0);
+}
+
+// A wheel flat enters the contact compression: delta = z_wheel - z_rail - r(x) - r_wheel(x) for the
+// flat wheel (model/wheel_defects.hpp), and the wheel unloads over the flat. Checked on the recorded
+// state as RecordedStateSatisfiesTheContactLaw (same tolerance), with a 50 mm new flat on wheel 2
+// (index 1) that reaches the rail 0.2 m after the start. At t = 0 the static start stands each wheel
+// on its own surface; standing still with the flat under a wheel at t = 0 nothing moves.
+TEST(DynamicContact, WheelFlatEntersTheCompression) {
+  model::Config config = testing::compact_config(40);
+  const model::TrainModel train = model::make_train(config.vehicle);
+  const double x1 = model::train_motion(config, train.wheels).leading_start - train.wheels[1].offset;
+  model::WheelDefectParams flat;
+  flat.name = "wheel_defect.1";
+  flat.type = "flat";
+  flat.length = 0.05;
+  flat.position = x1 + 0.2;
+  flat.wheels = {2};
+  config.wheel_defects.push_back(flat);
+  config.time.duration = 0.4 / config.vehicle.speed;
+  const model::Track track(config);
+  const model::ContactLaw law = model::make_contact_law(config.contact);
+  const model::IrregularityProfile profile = model::make_irregularity_profile(config.irregularities);
+  const model::WheelDefectProfile defects =
+      model::make_wheel_defect_profile(config.wheel_defects, 4, config.contact.wheel_radius);
+  BandSolver band;
+  RecordingSink sink;
+  run_dynamic_analysis(config, track, band, sink);
+  double min_flat = INFINITY, min_other = INFINITY;
+  for (const auto& s : sink.steps) {
+    for (std::size_t j = 0; j < 4; ++j) {
+      const double delta =
+          s.vehicle_displacement[static_cast<std::size_t>(train.wheel_dof(static_cast<int>(j)))] -
+          s.rail_deflection_at_wheel[j] - profile.elevation(s.wheel_position[j]) -
+          defects.elevation(j, s.wheel_position[j]);
+      if (s.contact_force[j] > 0.0) {
+        EXPECT_NEAR(delta, law.compression(s.contact_force[j]), 1e-12) << "step " << s.step << " wheel " << j;
+      } else {
+        EXPECT_LE(delta, 1e-12) << "step " << s.step << " wheel " << j;
+      }
+    }
+    min_flat = std::min(min_flat, s.contact_force[1]);
+    min_other = std::min(min_other, s.contact_force[0]);
+  }
+  const double p = train.wheels[1].static_load;
+  EXPECT_LT(min_flat, 0.5 * p);   // the flat wheel unloads (a 0.68 mm deep flat at 160 km/h)
+  EXPECT_GT(min_other, 0.8 * p);  // the others hardly notice
+  std::cout << "flat wheel's least force " << min_flat / p << " x static, leading wheel's " << min_other / p
+            << "\n";
+
+  // Standing still with the flat's deepest point under wheel 2: static start, no transient.
+  config.vehicle.speed = 0.0;
+  config.time.duration = 0.01;
+  config.wheel_defects[0].position = x1 - 0.025;  // the flat's middle (its chord's centre) under the wheel
+  BandSolver band2;
+  RecordingSink still;
+  run_dynamic_analysis(config, track, band2, still);
+  double max_acceleration = 0.0, max_change = 0.0;
+  for (const auto& s : still.steps) {
+    for (double a : s.vehicle_acceleration) max_acceleration = std::max(max_acceleration, std::abs(a));
+    for (std::size_t j = 0; j < 4; ++j)
+      max_change = std::max(max_change, std::abs(s.contact_force[j] - still.steps[0].contact_force[j]));
+  }
+  EXPECT_LE(max_acceleration, 1e-6);  // m/s^2: round-off, as the smooth standing-still test
+  EXPECT_LE(max_change, 1e-9 * p);    // N
+  EXPECT_NEAR(still.steps[0].contact_force[1], p, 1e-9 * p);
 }
 
 }  // namespace

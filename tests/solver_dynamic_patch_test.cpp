@@ -46,8 +46,8 @@ double patch_deflection(const model::Track& track, double x, double half) {
 TEST(RailPatch, MeanDeflectionIsExactWhateverTheMesh) {
   const double half = 0.0071;  // the ICE2's default patch, 14.2 mm
   const double support = 49 * 0.55;
-  for (const double x : {support + 0.275, support + 0.2751, support + 0.1, support, support + 0.005,
-                         support - 0.0068}) {
+  for (const double x :
+       {support + 0.275, support + 0.2751, support + 0.1, support, support + 0.005, support - 0.0068}) {
     double reference = 0.0;
     for (const int per_bay : {1, 2, 3, 5, 7}) {
       model::Config config;
@@ -106,7 +106,8 @@ TEST(RailPatch, UniformLoadOverAHeldElement) {
     EXPECT_NEAR(model::beam_patch_compliance(euler, length, 0.5 * length, 0.5 * length), bending,
                 1e-13 * bending);
     const double both = bending + length / (12.0 * kappa_g_a);
-    EXPECT_NEAR(model::beam_patch_compliance(timoshenko, length, 0.5 * length, 0.5 * length), both, 1e-13 * both);
+    EXPECT_NEAR(model::beam_patch_compliance(timoshenko, length, 0.5 * length, 0.5 * length), both,
+                1e-13 * both);
   }
 }
 

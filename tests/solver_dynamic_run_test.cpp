@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <optional>
 
 #include "model/train.hpp"
 #include "solver/band_solver.hpp"
@@ -308,6 +309,123 @@ TEST(DynamicRun, BandCholmodAndFrontalGiveTheSameHistories) {
     std::cout << other.summary_.solver.name << " vs band: force " << force / p << ", rail " << rail / max_u
               << " (relative)\n";
   }
+}
+
+// Snapshots (solver/results.hpp): the whole deflected track at step 0 and every
+// output.snapshot_interval steps, none for interval 0. Each snapshot is the state recorded at its
+// step: the rail at the probe sleeper's node equals that step's rail-support probe, the sleeper and
+// ballast rows those probes, exactly (the same numbers).
+TEST(DynamicRun, SnapshotsAtStepZeroAndEveryInterval) {
+  model::Config config = testing::compact_config(40);
+  config.time.duration = 0.01;  // 100 steps
+  config.output.snapshot_interval = 30;
+  const model::Track track(config);
+  BandSolver band;
+  RecordingSink sink;
+  run_dynamic_analysis(config, track, band, sink);
+  ASSERT_EQ(sink.snapshot_steps, (std::vector<std::int64_t>{0, 30, 60, 90}));
+  const auto node = static_cast<std::size_t>(track.dofs().rail_node_of_sleeper(19));
+  for (std::size_t k = 0; k < sink.snapshots.size(); ++k) {
+    const TrackField& field = sink.snapshots[k];
+    ASSERT_EQ(field.rail.size(), static_cast<std::size_t>(track.dofs().rail_nodes()));
+    ASSERT_EQ(field.sleeper.size(), 40u);
+    ASSERT_EQ(field.ballast.size(), 40u);
+    const auto& step = sink.steps[static_cast<std::size_t>(sink.snapshot_steps[k])];
+    EXPECT_EQ(sink.snapshot_times[k], step.time);
+    EXPECT_EQ(field.rail[node], step.probe[kRailSupport].displacement);
+    EXPECT_EQ(field.sleeper[19], step.probe[static_cast<int>(Probe::Sleeper)].displacement);
+    EXPECT_EQ(field.ballast[19], step.probe[static_cast<int>(Probe::Ballast)].displacement);
+  }
+  EXPECT_GT(sink.snapshots[3].rail[node], 0.0);
+  config.output.snapshot_interval = 0;
+  BandSolver band2;
+  RecordingSink none;
+  run_dynamic_analysis(config, track, band2, none);
+  EXPECT_TRUE(none.snapshots.empty());
+}
+
+/// The compact car with a hanging middle sleeper (gap in m), or the intact track (gap < 0).
+RecordingSink run_hanging(double gap, double duration, double speed = 44.444,
+                          std::optional<double> start = std::nullopt) {
+  model::Config config = testing::compact_config(40);
+  config.time.duration = duration;
+  config.vehicle.speed = speed;
+  config.vehicle.start_position = start;
+  if (gap >= 0.0) {
+    model::TrackDefectParams hanging;
+    hanging.name = "defect.1";
+    hanging.type = model::TrackDefectType::HangingSleeper;
+    hanging.sleeper = 19;
+    hanging.gap = gap;
+    config.defects.push_back(hanging);
+  }
+  const model::Track track(config);
+  BandSolver band;
+  RecordingSink sink;
+  run_dynamic_analysis(config, track, band, sink);
+  return sink;
+}
+
+// A hanging sleeper with gap 0 is the intact sleeper as long as its ballast link is in compression:
+// the link's spring and (while closed) its dashpot enter the same Newmark step as unilateral unknowns
+// instead of through the factor, so the histories agree to the solver round-off and the Newton
+// tolerance: bound 1e-9 relative (forces to the static load, displacements to their maxima). The
+// intact link can also pull (where the rail lifts ahead of the bowl), which the unilateral one
+// cannot, so the comparison stops at the first step the intact link is in tension (after it the two
+// part). The car starts with its leading wheel 0.5 m before the sleeper: over the leading bogie's
+// passage the link stays compressed (measured: all 1000 steps; agreement 1.4e-11).
+TEST(DynamicRun, HangingSleeperWithNoGapIsTheIntactSleeperWhileCompressed) {
+  const double start = 19 * 0.55 - 0.5;
+  const RecordingSink intact = run_hanging(-1.0, 0.1, 44.444, start),
+                      closed = run_hanging(0.0, 0.1, 44.444, start);
+  ASSERT_EQ(intact.steps.size(), closed.steps.size());
+  const double p = intact.layout_.static_wheel_load;
+  double max_ballast = 0.0, max_u = 0.0;
+  for (const auto& s : intact.steps) {
+    max_ballast = std::max(max_ballast, std::abs(s.ballast_force));
+    max_u = std::max(max_u, std::abs(s.probe[kRailSupport].displacement));
+  }
+  std::size_t compared = 0;
+  double force = 0.0, ballast = 0.0, rail = 0.0;
+  for (std::size_t s = 0; s < intact.steps.size(); ++s) {
+    if (intact.steps[s].ballast_force < 0.0) break;
+    force = std::max(force,
+                     testing::max_difference(intact.steps[s].contact_force, closed.steps[s].contact_force));
+    ballast = std::max(ballast, std::abs(intact.steps[s].ballast_force - closed.steps[s].ballast_force));
+    rail = std::max(rail, std::abs(intact.steps[s].probe[kRailSupport].displacement -
+                                   closed.steps[s].probe[kRailSupport].displacement));
+    ++compared;
+  }
+  // The leading bogie (1.5 m wheelbase) has passed the sleeper by then: 2 m at 44.4 m/s, 450 steps.
+  EXPECT_GT(compared, 450u);
+  EXPECT_GT(max_ballast, 10e3);  // N: the link carried a good part of the wheel loads
+  EXPECT_LE(force, 1e-9 * p);
+  EXPECT_LE(ballast, 1e-9 * max_ballast);
+  EXPECT_LE(rail, 1e-9 * max_u);
+  std::cout << "gap 0 vs intact over " << compared << " steps in compression: force " << force / p
+            << ", ballast force " << ballast / max_ballast << ", rail " << rail / max_u << " (relative)\n";
+}
+
+// A hanging sleeper whose gap never closes carries nothing; standing still its neighbours take its
+// share. With the car standing over the middle sleeper's neighbourhood the static start itself must
+// already be the static solution with the link open, and stay there (no transient): accelerations
+// round-off, the link force exactly zero.
+TEST(DynamicRun, HangingSleeperStaticStartStandingStill) {
+  const RecordingSink open = run_hanging(5e-3, 0.01, 0.0), intact = run_hanging(-1.0, 0.01, 0.0);
+  double max_acceleration = 0.0;
+  for (const auto& s : open.steps) {
+    EXPECT_EQ(s.ballast_force, 0.0);
+    for (int k = 0; k < kProbeCount; ++k)
+      max_acceleration = std::max(max_acceleration, std::abs(s.probe[k].acceleration));
+  }
+  EXPECT_LE(max_acceleration, 1e-6);  // m/s^2, as DynamicRun.StaticStartStandingStillHasNoTransient
+  // The sleeper hangs: it goes down with the rail but its ballast mass does not follow.
+  const auto& o = open.steps.front().probe;
+  const auto& i = intact.steps.front().probe;
+  EXPECT_GT(o[static_cast<int>(Probe::Sleeper)].displacement,
+            i[static_cast<int>(Probe::Sleeper)].displacement);
+  EXPECT_LT(o[static_cast<int>(Probe::Ballast)].displacement,
+            i[static_cast<int>(Probe::Ballast)].displacement);
 }
 
 }  // namespace

@@ -286,8 +286,8 @@ TEST(MovingLoad, ContactForceAndRailDeflectionAreContinuousAcrossElementBoundari
       if (sink.steps[s].time < 0.05) continue;
       const double x = sink.steps[s].wheel_position[0];
       const double df = std::abs(sink.steps[s].contact_force[0] - sink.steps[s - 1].contact_force[0]);
-      const double dw = std::abs(sink.steps[s].rail_deflection_at_wheel[0] -
-                                 sink.steps[s - 1].rail_deflection_at_wheel[0]);
+      const double dw =
+          std::abs(sink.steps[s].rail_deflection_at_wheel[0] - sink.steps[s - 1].rail_deflection_at_wheel[0]);
       if (std::abs(x - xk) <= half + advance) {
         touched = true;
         jump_force = std::max(jump_force, df);
@@ -338,8 +338,8 @@ TEST(MovingLoad, RailAccelerationConvergesWithTheMesh) {
   EXPECT_NEAR(acceleration[1], acceleration[0], 0.2 * acceleration[0]);
   EXPECT_NEAR(force[1], force[0], 0.01 * force[0]);
   std::cout << "mid-span rail acceleration " << acceleration[0] / kGravity << " g (2 per bay), "
-            << acceleration[1] / kGravity << " g (8 per bay); largest wheel force " << force[0] << ", " << force[1]
-            << " N\n";
+            << acceleration[1] / kGravity << " g (8 per bay); largest wheel force " << force[0] << ", "
+            << force[1] << " N\n";
 }
 
 }  // namespace

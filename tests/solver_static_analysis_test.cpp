@@ -201,5 +201,42 @@ TEST(SolverStatic, BandCholmodAndFrontalGiveTheSameField) {
   }
 }
 
+// Hanging sleepers in the static analysis: one 100 kN load over the middle sleeper 50. A gap of 0
+// reproduces the intact track (the link is compressed there; the active-set solve on the factor of K
+// without the link equals the factor with it to round-off: 1e-9 relative); a gap the load cannot
+// close leaves the sleeper's ballast mass unloaded (z_b = 0 to round-off, bound 1e-15 m) and its
+// neighbours' ballast masses go down further than intact.
+TEST(SolverStatic, HangingSleeperCarriesNothingUntilItsGapCloses) {
+  model::Config c;
+  c.analysis.type = model::AnalysisType::Static;
+  c.track.sleepers = 101;
+  c.vehicle.model = model::VehicleModel::MovingForce;
+  c.vehicle.wheel_loads = {100e3};
+  c.vehicle.wheel_offsets = {0.0};
+  c.vehicle.start_position = 50 * c.track.sleeper_spacing;
+  c.solver.type = model::SolverType::Band;
+  const StaticResult intact = run_static(c);
+  model::TrackDefectParams hanging;
+  hanging.name = "defect.1";
+  hanging.type = model::TrackDefectType::HangingSleeper;
+  hanging.sleeper = 50;
+  hanging.gap = 0.0;
+  c.defects.push_back(hanging);
+  const StaticResult closed = run_static(c);
+  for (std::size_t i = 0; i < intact.sink.field.rail.size(); ++i) {
+    EXPECT_NEAR(closed.sink.field.rail[i], intact.sink.field.rail[i], 1e-9 * intact.sink.field.rail[100]);
+  }
+  EXPECT_NEAR(closed.summary.maxima.sleeper_ballast_force, intact.summary.maxima.sleeper_ballast_force,
+              1e-9 * intact.summary.maxima.sleeper_ballast_force);
+  c.defects[0].gap = 5e-3;  // far more than the 0.6 mm the sleeper goes down
+  const StaticResult open = run_static(c);
+  EXPECT_NEAR(open.sink.field.ballast[50], 0.0, 1e-15);
+  EXPECT_EQ(open.summary.maxima.sleeper_ballast_force, 0.0);
+  EXPECT_GT(open.sink.field.ballast[49], intact.sink.field.ballast[49]);
+  EXPECT_GT(open.sink.field.ballast[51], intact.sink.field.ballast[51]);
+  EXPECT_GT(open.summary.maxima.probe[static_cast<int>(Probe::RailSupport)].displacement,
+            intact.summary.maxima.probe[static_cast<int>(Probe::RailSupport)].displacement);
+}
+
 }  // namespace
 }  // namespace dati::solver
