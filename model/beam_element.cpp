@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <utility>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace dati::model {
 namespace {
@@ -133,19 +133,20 @@ double beam_patch_compliance(const BeamSection& section, double length, double c
   const double ab = centre * (L - centre);
   const double h = half;
   const double shear_sum = L * L + 12.0 * g;
-  const double numerator = 2.0 * ab * (ab * ab + 3.0 * g * (L * L + ab) + 36.0 * g * g) -
-                           h * (2.0 * L * g * shear_sum +
-                                h * (4.0 * ab * (ab + 3.0 * g) -
-                                     h * (0.4 * L * shear_sum - h * (2.0 / 3.0) * (L * L - 3.0 * ab + 3.0 * g))));
+  const double numerator =
+      2.0 * ab * (ab * ab + 3.0 * g * (L * L + ab) + 36.0 * g * g) -
+      h * (2.0 * L * g * shear_sum +
+           h * (4.0 * ab * (ab + 3.0 * g) -
+                h * (0.4 * L * shear_sum - h * (2.0 / 3.0) * (L * L - 3.0 * ab + 3.0 * g))));
   return numerator / (6.0 * section.bending_stiffness * L * shear_sum);
 }
 
 double beam_interior_green(const BeamSection& section, double length, double x, double a) {
   const double L = length, g = section.shear_flexibility;
   if (x > a) std::swap(x, a);  // G(x, a) = G(a, x); below x <= a
-  const double bracket = 3.0 * L * L * a * x + 6.0 * L * L * g - L * L * x * x - 3.0 * L * a * a * x + 6.0 * L * a * g -
-                         L * a * x * x - 12.0 * a * a * g + 2.0 * a * a * x * x + 18.0 * a * g * x + 72.0 * g * g -
-                         12.0 * g * x * x;
+  const double bracket = 3.0 * L * L * a * x + 6.0 * L * L * g - L * L * x * x - 3.0 * L * a * a * x +
+                         6.0 * L * a * g - L * a * x * x - 12.0 * a * a * g + 2.0 * a * a * x * x +
+                         18.0 * a * g * x + 72.0 * g * g - 12.0 * g * x * x;
   return x * (L - a) * bracket / (6.0 * section.bending_stiffness * L * (L * L + 12.0 * g));
 }
 

@@ -476,8 +476,9 @@ RailPatch Track::rail_patch(double x, double half) const {
   const double le = element_length();
   if (!(half >= 0.0) || !(2.0 * half <= le)) {
     std::ostringstream message;
-    message << "contact patch of length " << 2.0 * half << " m: must be >= 0 and no longer than a rail element ("
-            << le << " m); use a shorter patch or fewer elements per bay";
+    message << "contact patch of length " << 2.0 * half
+            << " m: must be >= 0 and no longer than a rail element (" << le
+            << " m); use a shorter patch or fewer elements per bay";
     throw std::invalid_argument(message.str());
   }
   const RailPoint centre = rail_point(x);  // checks the range
@@ -520,7 +521,8 @@ RailPatch Track::rail_patch(double x, double half) const {
     for (const double sign : {-1.0, 1.0}) {
       const double xi = std::clamp((mid + sign * gauss * piece_half) / le, 0.0, 1.0);
       const std::array<double, 4> n = beam_deflection_shape(section, le, xi);
-      for (std::size_t k = 0; k < 4; ++k) patch.weights[static_cast<std::size_t>(2 * piece) + k] += 0.5 * share * n[k];
+      for (std::size_t k = 0; k < 4; ++k)
+        patch.weights[static_cast<std::size_t>(2 * piece) + k] += 0.5 * share * n[k];
     }
     interior += share * share * beam_patch_compliance(section, le, mid, piece_half);
   }
