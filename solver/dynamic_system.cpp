@@ -277,6 +277,108 @@ int VehicleStepper::first_non_finite() const {
   return -1;
 }
 
+UnitResponseCache::UnitResponseCache(const model::Track& track, LinearSolver& solver,
+                                     const SymmetricSparse& mass_and_damping, double tolerance, int capacity)
+    : track_(track), solver_(solver), operators_(mass_and_damping), tolerance_(tolerance) {
+  if (!(tolerance >= 0.0) || capacity < 1) {
+    throw std::invalid_argument("UnitResponseCache: tolerance " + std::to_string(tolerance) + " and capacity " +
+                                std::to_string(capacity) + " must be >= 0 and >= 1");
+  }
+  entries_.resize(static_cast<std::size_t>(capacity));
+  slot_of_node_.assign(static_cast<std::size_t>(track.dofs().rail_nodes()), -1);
+  batch_ = RhsMatrix::Zero(track.dofs().size(), 4);
+}
+
+void UnitResponseCache::solve_into(Entry& entry, int columns) {
+  solver_.solve(batch_);
+  const DofIndex n = batch_.rows();
+  // The window: every DOF where some column reaches tolerance x that column's largest magnitude.
+  double largest[4] = {0.0, 0.0, 0.0, 0.0};
+  for (DofIndex d = 0; d < n; ++d) {
+    for (int c = 0; c < columns; ++c) largest[c] = std::max(largest[c], std::abs(batch_(d, c)));
+  }
+  DofIndex first = n, last = -1;
+  for (DofIndex d = 0; d < n; ++d) {
+    for (int c = 0; c < columns; ++c) {
+      if (std::abs(batch_(d, c)) > tolerance_ * largest[c]) {
+        first = std::min(first, d);
+        last = std::max(last, d);
+      }
+    }
+  }
+  if (last < first) first = last = 0;
+  entry.first = first;
+  entry.size = last - first + 1;
+  entry.values.resize(static_cast<std::size_t>(entry.size * columns));
+  for (DofIndex r = 0; r < entry.size; ++r) {
+    for (int c = 0; c < columns; ++c)
+      entry.values[static_cast<std::size_t>(r * columns + c)] = batch_(first + r, c);
+  }
+  largest_ = std::max(largest_, entry.size);
+}
+
+void UnitResponseCache::add_link(DofIndex sleeper_dof, DofIndex ballast_dof) {
+  batch_.setZero();
+  batch_(sleeper_dof, 0) = -1.0;
+  batch_(ballast_dof, 0) = 1.0;
+  // Columns 1..3 stay zero: solve them too (one solve shape for the solver), keep column 0.
+  Entry entry;
+  solve_into(entry, 1);
+  links_.push_back(std::move(entry));
+}
+
+UnitResponseCache::Window UnitResponseCache::link(std::size_t l) const {
+  const Entry& e = links_[l];
+  return Window{e.first, e.size, 1, e.values.data()};
+}
+
+UnitResponseCache::Window UnitResponseCache::node(std::int64_t node, std::int64_t now) {
+  int slot = slot_of_node_[static_cast<std::size_t>(node)];
+  if (slot < 0) {
+    // Evict the least recently used entry (never one stamped `now` while older ones exist).
+    slot = 0;
+    for (std::size_t k = 1; k < entries_.size(); ++k) {
+      if (entries_[k].stamp < entries_[static_cast<std::size_t>(slot)].stamp) slot = static_cast<int>(k);
+    }
+    Entry& entry = entries_[static_cast<std::size_t>(slot)];
+    if (entry.stamp == now) {
+      throw std::logic_error("UnitResponseCache: capacity " + std::to_string(entries_.size()) +
+                             " too small for the nodes of one step");
+    }
+    if (entry.node >= 0) slot_of_node_[static_cast<std::size_t>(entry.node)] = -1;
+    const model::DofMap& dofs = track_.dofs();
+    const DofIndex w = dofs.rail_deflection(node);
+    batch_.setZero();
+    batch_(w, 0) = 1.0;
+    batch_(w + 1, 1) = 1.0;
+    // Columns 2, 3: column w of M and of C (symmetric: row w's entries and the rows above that hold w).
+    const std::int64_t* row_start = operators_.row_start();
+    const std::int32_t* column_of = operators_.columns();
+    const double* values = operators_.values();
+    const auto d = static_cast<std::size_t>(w);
+    for (auto e = static_cast<std::size_t>(row_start[d]); e < static_cast<std::size_t>(row_start[d + 1]); ++e) {
+      batch_(column_of[e], 2) += values[2 * e];
+      batch_(column_of[e], 3) += values[2 * e + 1];
+    }
+    const auto bandwidth = static_cast<std::size_t>(operators_.bandwidth());
+    for (std::size_t i = d > bandwidth ? d - bandwidth : 0; i < d; ++i) {
+      for (auto e = static_cast<std::size_t>(row_start[i]) + 1; e < static_cast<std::size_t>(row_start[i + 1]);
+           ++e) {
+        if (static_cast<std::size_t>(column_of[e]) != d) continue;
+        batch_(static_cast<Eigen::Index>(i), 2) += values[2 * e];
+        batch_(static_cast<Eigen::Index>(i), 3) += values[2 * e + 1];
+      }
+    }
+    solve_into(entry, 4);
+    entry.node = node;
+    slot_of_node_[static_cast<std::size_t>(node)] = slot;
+    ++fills_;
+  }
+  Entry& entry = entries_[static_cast<std::size_t>(slot)];
+  entry.stamp = now;
+  return Window{entry.first, entry.size, 4, entry.values.data()};
+}
+
 std::vector<double> static_track_deflection(const model::Track& track, LinearSolver& solver,
                                             std::span<const double> x, std::span<const double> loads) {
   const TrackMatrixStream stiffness(track, 1.0, 0.0, 0.0);

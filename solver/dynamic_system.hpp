@@ -127,6 +127,64 @@ class VehicleStepper {
   std::vector<double> q_, qv_, qa_, q_free_, q_new_;
 };
 
+/// The effective stiffness's responses to unit loads at rail nodes, for the windowed step
+/// (solver.window_tolerance > 0, docs/dynamics.md section 2): for rail node n,
+///   Y(n) = K^-1 [e_w(n), e_theta(n), M e_w(n), C e_w(n)]      (m per N, per N m, ...)
+/// -- a wheel's patch load and its rail kink's inertia and damping are combinations of these four
+/// on the nodes they touch -- and for each unilateral link l the response to its pair load
+/// (-1 on z_s, +1 on z_b). K^ is constant, so each response is solved once, when first needed (one
+/// 4-column solve on `solver`, which must hold the factor of K^), and kept only on the window of
+/// DOFs [first, first + size) outside which every column is below `tolerance` times its largest
+/// magnitude (the responses decay by ~1e-3 per metre of rail for a 1e-4 s step: windows of a few
+/// metres). Node entries are evicted least recently used; `capacity` must exceed the nodes needed in
+/// one step. Memory: capacity windows, plus one n x 4 right-hand side for the fills.
+class UnitResponseCache {
+ public:
+  /// One cached response: `size` rows of `width` values, row-major, for DOFs first .. first+size-1.
+  struct Window {
+    DofIndex first = 0;
+    DofIndex size = 0;
+    int width = 0;
+    const double* values = nullptr;
+    /// Column c at DOF d (0 outside the window).
+    double at(DofIndex d, int c) const {
+      const DofIndex r = d - first;
+      return r >= 0 && r < size ? values[r * width + c] : 0.0;
+    }
+  };
+
+  UnitResponseCache(const model::Track& track, LinearSolver& solver, const SymmetricSparse& mass_and_damping,
+                    double tolerance, int capacity);
+  /// Adds link l's response (solved now, kept for the run); links are numbered in the order added.
+  void add_link(DofIndex sleeper_dof, DofIndex ballast_dof);
+  /// Node n's responses, solved first if they are not cached; stamps the entry with `now` (a step
+  /// number) so that it is not evicted before entries used earlier. Valid until the next call that
+  /// has to solve a node not cached.
+  Window node(std::int64_t node, std::int64_t now);
+  Window link(std::size_t l) const;
+  std::int64_t fills() const { return fills_; }          ///< node responses solved so far
+  DofIndex largest_window() const { return largest_; }  ///< DOFs, over all entries
+
+ private:
+  struct Entry {
+    std::int64_t node = -1;
+    std::int64_t stamp = -1;
+    DofIndex first = 0, size = 0;
+    std::vector<double> values;
+  };
+  void solve_into(Entry& entry, int columns);  ///< from batch_'s first `columns` columns
+
+  const model::Track& track_;
+  LinearSolver& solver_;
+  const SymmetricSparse& operators_;
+  double tolerance_;
+  std::vector<Entry> entries_, links_;
+  std::vector<int> slot_of_node_;  ///< -1: not cached
+  RhsMatrix batch_;
+  std::int64_t fills_ = 0;
+  DofIndex largest_ = 0;
+};
+
 /// The static deflection of the track under point loads P_j (N, down) at x_j: K u = sum_j N_j P_j,
 /// factorizing K through `solver` (the solver is refactorized by whoever uses it next).
 std::vector<double> static_track_deflection(const model::Track& track, LinearSolver& solver,

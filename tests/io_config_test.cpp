@@ -557,6 +557,25 @@ TEST(IoIrregularities, PrintedConfigurationWithEveryTypeReadsBackExactly) {
   EXPECT_TRUE(original.wheel_defects[1].wheels.empty());  // every wheel
 }
 
+TEST(IoIrregularities, TheVShapeExampleIsThePapersCasePlusOneV) {
+  // examples/paper-vshape.ini (docs/validation.md, the V-shape study): the paper's case, the V with its
+  // bottom over the middle sleeper, and the finer time step; nothing else differs.
+  const std::string path = DATI_SOURCE_DIR "/examples/paper-vshape.ini";
+  const model::Config v = parse_config({path, testing::read_file(path)});
+  ASSERT_EQ(v.irregularities.size(), 1u);
+  const model::IrregularityParams& dip = v.irregularities[0];
+  EXPECT_EQ(dip.type, "v-shape");
+  EXPECT_EQ(dip.length, 0.6);
+  EXPECT_EQ(dip.depth, 2e-3);
+  const double middle = static_cast<double>((v.track.sleepers - 1) / 2) * v.track.sleeper_spacing;
+  EXPECT_NEAR(dip.start + 0.5 * dip.length, middle, 1e-12);  // 26.95 m, up to the decimal inputs' rounding
+  model::Config same = v;
+  same.irregularities.clear();
+  same.time.step = model::Config{}.time.step;
+  same.output.file = model::Config{}.output.file;
+  expect_same_config(same, model::Config{});
+}
+
 TEST(IoIrregularities, CommandLineFileIsTakenFromTheWorkingDirectory) {
   testing::TempDir dir;
   testing::write_file(dir.file("rail.csv"), "30,0\n31,1e-4\n");
