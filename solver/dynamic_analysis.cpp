@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -165,8 +166,9 @@ class KinkShape {
 struct RailKink {
   static constexpr int kMaxNodes = 4;
   int nodes = 0;
-  std::array<DofIndex, kMaxNodes> dofs{};  ///< w of the nodes with phi_h != 0
-  std::array<double, kMaxNodes> shape{};   ///< phi_h(x - x_n), m/N
+  std::array<DofIndex, kMaxNodes> dofs{};       ///< w of the nodes with phi_h != 0
+  std::array<std::int64_t, kMaxNodes> node{};   ///< those rail nodes
+  std::array<double, kMaxNodes> shape{};        ///< phi_h(x - x_n), m/N
   std::array<double, kMaxNodes> slope{};   ///< d phi_h / dx, 1/N
 };
 
@@ -183,6 +185,7 @@ RailKink rail_kink(const model::Track& track, const KinkShape& shape, double x) 
     if (value == 0.0) continue;
     const auto k = static_cast<std::size_t>(kink.nodes++);
     kink.dofs[k] = track.dofs().rail_deflection(node);
+    kink.node[k] = node;
     kink.shape[k] = value;
     kink.slope[k] = shape.slope(d);
   }
@@ -195,6 +198,37 @@ struct KinkState {
   int nodes = 0;
   std::array<DofIndex, RailKink::kMaxNodes> dofs{};
   std::array<double, RailKink::kMaxNodes> displacement{}, velocity{};
+};
+
+/// A wheel's load column in the windowed step: per rail node it touches, the coefficients of the
+/// four cached unit responses (UnitResponseCache: e_w, e_theta, M e_w, C e_w) and their window.
+struct WheelLoad {
+  static constexpr int kMaxNodes = 6;
+  int nodes = 0;
+  std::array<std::int64_t, kMaxNodes> node{};
+  std::array<std::array<double, 4>, kMaxNodes> coefficient{};
+  std::array<UnitResponseCache::Window, kMaxNodes> window{};
+  std::array<double, 4>& at(std::int64_t n) {
+    for (int k = 0; k < nodes; ++k) {
+      if (node[static_cast<std::size_t>(k)] == n) return coefficient[static_cast<std::size_t>(k)];
+    }
+    node[static_cast<std::size_t>(nodes)] = n;
+    coefficient[static_cast<std::size_t>(nodes)] = {0.0, 0.0, 0.0, 0.0};
+    return coefficient[static_cast<std::size_t>(nodes++)];
+  }
+  /// Its response at DOF d (m/N).
+  double response(DofIndex d) const {
+    double value = 0.0;
+    for (int k = 0; k < nodes; ++k) {
+      const UnitResponseCache::Window& w = window[static_cast<std::size_t>(k)];
+      const DofIndex r = d - w.first;
+      if (r < 0 || r >= w.size) continue;
+      const double* row = w.values + r * 4;
+      const std::array<double, 4>& c = coefficient[static_cast<std::size_t>(k)];
+      value += c[0] * row[0] + c[1] * row[1] + c[2] * row[2] + c[3] * row[3];
+    }
+    return value;
+  }
 };
 
 /// Mean rail deflection over a patch: sum_k weights[k] u[dofs[k]] (the interior term is the caller's).
@@ -373,9 +407,20 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
 
   // ---- The two linear halves; the track's effective stiffness is factorized here, once.
   const Clock::time_point factorize_start = Clock::now();
-  TrackStepper track_stepper(track, solver, newmark, static_cast<int>(unknowns));
+  // The windowed step (solver.window_tolerance > 0): the unknowns' unit responses come from
+  // UnitResponseCache, solved once per rail node the wheels reach and kept on their windows, so
+  // that each step solves the free column alone; 0: every step solves 1 + unknowns columns.
+  const bool windowed = config.solver.window_tolerance > 0.0 && unknowns > 0;
+  TrackStepper track_stepper(track, solver, newmark, windowed ? 0 : static_cast<int>(unknowns));
   timings.factorize_seconds += seconds_since(factorize_start);
   VehicleStepper vehicles(train, newmark);
+  std::optional<UnitResponseCache> responses;
+  if (windowed) {
+    responses.emplace(track, solver, track_stepper.mass_and_damping(), config.solver.window_tolerance,
+                      static_cast<int>(std::max<std::size_t>(64, 8 * wheel_count + 8)));
+    for (const model::UnilateralSupport& link : links) responses->add_link(link.sleeper_dof, link.ballast_dof);
+  }
+  std::vector<WheelLoad> wheel_loads(wheel_unknowns);
   ContactSolver contact(static_cast<int>(unknowns));
   for (std::size_t i = 0; i < wheel_unknowns; ++i)
     contact.law(static_cast<int>(i)) = UnilateralLaw::from(law);
@@ -557,26 +602,48 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
       patches[j] = track.rail_patch(wheel_x[j], half_patch);
       kinks[j] = rail_kink(track, kink_shape, wheel_x[j]);
       const model::RailPatch& p = patches[j];
-      const Eigen::Index column = half_car ? static_cast<Eigen::Index>(1 + j) : 0;
-      const double scale = half_car ? 1.0 : static_load[j];
-      for (int k = 0; k < p.terms; ++k) {
-        rhs(p.dofs[static_cast<std::size_t>(k)], column) += p.weights[static_cast<std::size_t>(k)] * scale;
-      }
-      // The kink phi f with velocity v phi' f + phi (f - f_n) / dt is not the massive part's:
-      // K^ u = ... + [a0 phi M + ((a1 - 1/dt) phi - v phi') C] f + phi f_n / dt C on its DOFs.
       const RailKink& kink = kinks[j];
+      if (windowed && half_car) {
+        // Its load column as a combination of cached unit responses (patch: e_w, e_theta; kink: the
+        // mass and damping columns below), with their windows.
+        WheelLoad& load = wheel_loads[j];
+        load.nodes = 0;
+        for (int k = 0; k < p.terms; ++k) {
+          const std::int64_t node = p.first_element + k / 2;
+          load.at(node)[static_cast<std::size_t>(k % 2)] += p.weights[static_cast<std::size_t>(k)];
+        }
+        for (std::size_t k = 0; k < static_cast<std::size_t>(kink.nodes); ++k) {
+          std::array<double, 4>& c = load.at(kink.node[k]);
+          c[2] += a0 * kink.shape[k];
+          c[3] += (a1 - 1.0 / dt) * kink.shape[k] - speed * kink.slope[k];
+        }
+        for (int k = 0; k < load.nodes; ++k)
+          load.window[static_cast<std::size_t>(k)] = responses->node(load.node[static_cast<std::size_t>(k)], step);
+      } else {
+        const Eigen::Index column = half_car ? static_cast<Eigen::Index>(1 + j) : 0;
+        const double scale = half_car ? 1.0 : static_load[j];
+        for (int k = 0; k < p.terms; ++k) {
+          rhs(p.dofs[static_cast<std::size_t>(k)], column) += p.weights[static_cast<std::size_t>(k)] * scale;
+        }
+        // The kink phi f with velocity v phi' f + phi (f - f_n) / dt is not the massive part's:
+        // K^ u = ... + [a0 phi M + ((a1 - 1/dt) phi - v phi') C] f + phi f_n / dt C on its DOFs.
+        for (std::size_t k = 0; k < static_cast<std::size_t>(kink.nodes); ++k) {
+          const double phi = kink.shape[k];
+          track_stepper.add_mass_damping_column(kink.dofs[k], a0 * phi * scale,
+                                                ((a1 - 1.0 / dt) * phi - speed * kink.slope[k]) * scale,
+                                                static_cast<int>(column));
+        }
+      }
       for (std::size_t k = 0; k < static_cast<std::size_t>(kink.nodes); ++k) {
-        const double phi = kink.shape[k];
-        track_stepper.add_mass_damping_column(kink.dofs[k], a0 * phi * scale,
-                                              ((a1 - 1.0 / dt) * phi - speed * kink.slope[k]) * scale,
-                                              static_cast<int>(column));
-        track_stepper.add_mass_damping_column(kink.dofs[k], 0.0, phi * previous_wheel_force[j] / dt, 0);
+        track_stepper.add_mass_damping_column(kink.dofs[k], 0.0, kink.shape[k] * previous_wheel_force[j] / dt, 0);
       }
     }
-    for (std::size_t l = 0; l < link_count; ++l) {
-      const auto column = static_cast<Eigen::Index>(1 + wheel_unknowns + l);
-      rhs(links[l].sleeper_dof, column) -= 1.0;
-      rhs(links[l].ballast_dof, column) += 1.0;
+    if (!windowed) {
+      for (std::size_t l = 0; l < link_count; ++l) {
+        const auto column = static_cast<Eigen::Index>(1 + wheel_unknowns + l);
+        rhs(links[l].sleeper_dof, column) -= 1.0;
+        rhs(links[l].ballast_dof, column) += 1.0;
+      }
     }
     timer.lap(timings.rhs_seconds);
 
@@ -589,7 +656,24 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
       // (link), G_k the response to unknown k's unit load; plus the cars' wheel compliance.
       if (half_car) vehicles.prepare();
       const RhsMatrix& solved = track_stepper.rhs();
+      // Unknown k's unit response at DOF d: column 1 + k of the solve, or the cached responses.
+      const auto response = [&](std::size_t k, DofIndex d) {
+        if (k < wheel_unknowns) return wheel_loads[k].response(d);
+        return responses->link(k - wheel_unknowns).at(d, 0);
+      };
+      const auto observe_response = [&](std::size_t i, std::size_t k) {
+        if (i < wheel_unknowns) {
+          const model::RailPatch& p = patches[i];
+          double w = 0.0;
+          for (int m = 0; m < p.terms; ++m)
+            w += p.weights[static_cast<std::size_t>(m)] * response(k, p.dofs[static_cast<std::size_t>(m)]);
+          return w;
+        }
+        const model::UnilateralSupport& link = links[i - wheel_unknowns];
+        return -(response(k, link.sleeper_dof) - response(k, link.ballast_dof));
+      };
       const auto observe = [&](std::size_t i, Eigen::Index column) {
+        if (windowed && column > 0) return observe_response(i, static_cast<std::size_t>(column - 1));
         if (i < wheel_unknowns) {
           const model::RailPatch& p = patches[i];
           double w = 0.0;
@@ -682,12 +766,36 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
     apply_kinks(-1.0);
     {
       RhsMatrix& solved = track_stepper.rhs();
+      if (windowed) {
+        // u_{n+1} = u_free + sum_k f_k G_k over the responses' windows.
+        double* column = solved.data();  // one column
+        for (std::size_t k = 0; k < wheel_unknowns; ++k) {
+          const double f = force[k];
+          if (f == 0.0) continue;
+          const WheelLoad& load = wheel_loads[k];
+          for (int m = 0; m < load.nodes; ++m) {
+            const UnitResponseCache::Window& w = load.window[static_cast<std::size_t>(m)];
+            const std::array<double, 4>& c = load.coefficient[static_cast<std::size_t>(m)];
+            const double c0 = f * c[0], c1 = f * c[1], c2 = f * c[2], c3 = f * c[3];
+            for (DofIndex r = 0; r < w.size; ++r) {
+              const double* row = w.values + r * 4;
+              column[w.first + r] += c0 * row[0] + c1 * row[1] + c2 * row[2] + c3 * row[3];
+            }
+          }
+        }
+        for (std::size_t l = 0; l < link_count; ++l) {
+          const double g = force[wheel_unknowns + l];
+          if (g == 0.0) continue;
+          const UnitResponseCache::Window w = responses->link(l);
+          for (DofIndex r = 0; r < w.size; ++r) column[w.first + r] += g * w.values[r];
+        }
+      }
       for (std::size_t j = 0; j < wheel_count; ++j) {
         for (std::size_t k = 0; k < static_cast<std::size_t>(kinks[j].nodes); ++k)
           solved(kinks[j].dofs[k], 0) -= kinks[j].shape[k] * wheel_force[j];
       }
     }
-    const bool finite = track_stepper.advance(unknowns > 0 ? force.data() : nullptr);
+    const bool finite = track_stepper.advance(unknowns > 0 && !windowed ? force.data() : nullptr);
     compute_kinks();
     apply_kinks(1.0);
     if (!finite) {
@@ -708,6 +816,10 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
     }
   }
   timings.steps = step;
+  if (responses) {
+    timings.response_fills = responses->fills();
+    timings.largest_window = responses->largest_window();
+  }
   finish(status, step);
   return summary;
 }

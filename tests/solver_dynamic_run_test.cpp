@@ -428,5 +428,65 @@ TEST(DynamicRun, HangingSleeperStaticStartStandingStill) {
             i[static_cast<int>(Probe::Ballast)].displacement);
 }
 
+// The windowed step (solver.window_tolerance > 0, the default 1e-12) takes the unknowns' unit
+// responses from UnitResponseCache -- solved once per rail node, kept where they exceed 1e-12 of
+// their peak -- and solves only the free column each step; window_tolerance = 0 solves all
+// 1 + unknowns columns every step. On a run with loss of contact (a 2 mm v-shape) and a hanging
+// sleeper that closes, both must give the same histories to far below the 1e-9 the solvers are held
+// to: the truncated tails are < 1e-12 of each response. Bound 1e-9 relative (forces to the static
+// load, displacements to their maxima); measured ~1e-12.
+TEST(DynamicRun, WindowedStepEqualsTheFullSolve) {
+  model::Config config = testing::compact_config(40);
+  config.time.duration = 0.05;
+  const std::vector<model::Wheel> wheels = model::train_wheels(config.vehicle);
+  model::IrregularityParams dip;
+  dip.name = "irregularity.1";
+  dip.type = "v-shape";
+  dip.start = model::train_motion(config, wheels).leading_start + 0.2;
+  dip.length = 0.6;
+  dip.depth = 2e-3;
+  config.irregularities.push_back(dip);
+  model::TrackDefectParams hanging;
+  hanging.name = "defect.1";
+  hanging.type = model::TrackDefectType::HangingSleeper;
+  hanging.sleeper = 12;
+  hanging.gap = 0.2e-3;
+  config.defects.push_back(hanging);
+  const model::Track track(config);
+  RecordingSink full, windowed;
+  DynamicTimings timings;
+  {
+    config.solver.window_tolerance = 0.0;
+    BandSolver band;
+    run_dynamic_analysis(config, track, band, full);
+  }
+  {
+    config.solver.window_tolerance = 1e-12;
+    BandSolver band;
+    run_dynamic_analysis(config, track, band, windowed, {}, timings);
+  }
+  ASSERT_EQ(full.steps.size(), windowed.steps.size());
+  const double p = full.layout_.static_wheel_load;
+  double max_u = 0.0, force = 0.0, rail = 0.0;
+  bool lost_contact = false;
+  for (const auto& s : full.steps) {
+    max_u = std::max(max_u, std::abs(s.probe[kRailSupport].displacement));
+    lost_contact = lost_contact || s.contact_force[0] == 0.0;
+  }
+  for (std::size_t s = 0; s < full.steps.size(); ++s) {
+    force = std::max(force, testing::max_difference(full.steps[s].contact_force, windowed.steps[s].contact_force));
+    rail = std::max(rail, std::abs(full.steps[s].probe[kRailSupport].displacement -
+                                   windowed.steps[s].probe[kRailSupport].displacement));
+  }
+  EXPECT_TRUE(lost_contact);
+  EXPECT_GT(timings.response_fills, 0);
+  EXPECT_LT(timings.largest_window, track.dofs().size() / 2);  // windows are local
+  EXPECT_LE(force, 1e-9 * p);
+  EXPECT_LE(rail, 1e-9 * max_u);
+  std::cout << "windowed vs full: force " << force / p << ", rail " << rail / max_u << " (relative); "
+            << timings.response_fills << " node responses solved, largest window " << timings.largest_window
+            << " of " << track.dofs().size() << " DOFs\n";
+}
+
 }  // namespace
 }  // namespace dati::solver
