@@ -166,10 +166,10 @@ class KinkShape {
 struct RailKink {
   static constexpr int kMaxNodes = 4;
   int nodes = 0;
-  std::array<DofIndex, kMaxNodes> dofs{};       ///< w of the nodes with phi_h != 0
-  std::array<std::int64_t, kMaxNodes> node{};   ///< those rail nodes
-  std::array<double, kMaxNodes> shape{};        ///< phi_h(x - x_n), m/N
-  std::array<double, kMaxNodes> slope{};   ///< d phi_h / dx, 1/N
+  std::array<DofIndex, kMaxNodes> dofs{};      ///< w of the nodes with phi_h != 0
+  std::array<std::int64_t, kMaxNodes> node{};  ///< those rail nodes
+  std::array<double, kMaxNodes> shape{};       ///< phi_h(x - x_n), m/N
+  std::array<double, kMaxNodes> slope{};       ///< d phi_h / dx, 1/N
 };
 
 RailKink rail_kink(const model::Track& track, const KinkShape& shape, double x) {
@@ -418,7 +418,8 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   if (windowed) {
     responses.emplace(track, solver, track_stepper.mass_and_damping(), config.solver.window_tolerance,
                       static_cast<int>(std::max<std::size_t>(64, 8 * wheel_count + 8)));
-    for (const model::UnilateralSupport& link : links) responses->add_link(link.sleeper_dof, link.ballast_dof);
+    for (const model::UnilateralSupport& link : links)
+      responses->add_link(link.sleeper_dof, link.ballast_dof);
   }
   std::vector<WheelLoad> wheel_loads(wheel_unknowns);
   ContactSolver contact(static_cast<int>(unknowns));
@@ -596,7 +597,8 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
     // Right-hand sides: the track's free response (built by the previous advance, or by prepare()
     // before the first step), then per wheel its patch load with its kink's inertia and damping
     // (column 1 + j for a half car, column 0 scaled by the load for moving forces), per link its pair
-    // load (column 1 + wheel_unknowns + l: -1 on z_s, +1 on z_b).
+    // load (column 1 + wheel_unknowns + l: -1 on z_s, +1 on z_b). In the windowed step there are no
+    // unknowns' columns: their loads are combinations of cached unit responses (WheelLoad).
     RhsMatrix& rhs = track_stepper.rhs();
     for (std::size_t j = 0; j < wheel_count; ++j) {
       patches[j] = track.rail_patch(wheel_x[j], half_patch);
@@ -618,7 +620,8 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
           c[3] += (a1 - 1.0 / dt) * kink.shape[k] - speed * kink.slope[k];
         }
         for (int k = 0; k < load.nodes; ++k)
-          load.window[static_cast<std::size_t>(k)] = responses->node(load.node[static_cast<std::size_t>(k)], step);
+          load.window[static_cast<std::size_t>(k)] =
+              responses->node(load.node[static_cast<std::size_t>(k)], step);
       } else {
         const Eigen::Index column = half_car ? static_cast<Eigen::Index>(1 + j) : 0;
         const double scale = half_car ? 1.0 : static_load[j];
@@ -635,7 +638,8 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
         }
       }
       for (std::size_t k = 0; k < static_cast<std::size_t>(kink.nodes); ++k) {
-        track_stepper.add_mass_damping_column(kink.dofs[k], 0.0, kink.shape[k] * previous_wheel_force[j] / dt, 0);
+        track_stepper.add_mass_damping_column(kink.dofs[k], 0.0, kink.shape[k] * previous_wheel_force[j] / dt,
+                                              0);
       }
     }
     if (!windowed) {

@@ -2,14 +2,23 @@
 // The dynamic run (declared in solver/analysis.hpp) with an optional per-phase timing report, and
 // the run's conventions for whoever records it:
 //  - sink.begin(layout) once; sink.step(record) for the initial state (step 0, t = 0) and after
-//    every time step 1 .. layout.steps; sink.envelopes(...) and sink.end(summary) at the end.
+//    every time step 1 .. layout.steps; sink.snapshot(step, time, field) at step 0 and every
+//    config.output.snapshot_interval steps (never for 0); sink.envelopes(...) and sink.end(summary)
+//    at the end.
+//  - Recorded rail displacements and velocities are total; the rail accelerations are those of the
+//    massive part of the state (the wheels' massless rail kinks excluded, docs/dynamics.md section 5).
+//  - Wheel defects (config.wheel_defects) enter each wheel's contact compression; hanging sleepers
+//    (Track::unilateral_supports) are unilateral unknowns of every step beside the contacts; a
+//    hanging probe sleeper's recorded ballast force is its link's force.
 //  - On a numerical failure (non-finite state, contact equations not converged) the run calls
 //    sink.end with status Failed and the steps done, then throws NumericalFailure (step, time, and
 //    the DOF: "rail node 3 deflection (x = 0.825 m)" or "vehicle 0 wheelset 2").
 //  - On RunControl::stop_requested the current step is finished and recorded, then the run ends with
 //    status Interrupted (envelopes and summary cover the steps done).
 //  - start = static: the solver is factorized twice (K for the static state, then the effective
-//    stiffness); start = rest: once.
+//    stiffness); start = rest: once. With config.solver.window_tolerance > 0 (the default) the
+//    solver is also used, between steps, for the unit responses of UnitResponseCache
+//    (solver/dynamic_system.hpp): its solves() count exceeds the steps.
 // Algorithm and equations: docs/dynamics.md.
 
 #include <cstdint>

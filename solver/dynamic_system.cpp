@@ -281,8 +281,8 @@ UnitResponseCache::UnitResponseCache(const model::Track& track, LinearSolver& so
                                      const SymmetricSparse& mass_and_damping, double tolerance, int capacity)
     : track_(track), solver_(solver), operators_(mass_and_damping), tolerance_(tolerance) {
   if (!(tolerance >= 0.0) || capacity < 1) {
-    throw std::invalid_argument("UnitResponseCache: tolerance " + std::to_string(tolerance) + " and capacity " +
-                                std::to_string(capacity) + " must be >= 0 and >= 1");
+    throw std::invalid_argument("UnitResponseCache: tolerance " + std::to_string(tolerance) +
+                                " and capacity " + std::to_string(capacity) + " must be >= 0 and >= 1");
   }
   entries_.resize(static_cast<std::size_t>(capacity));
   slot_of_node_.assign(static_cast<std::size_t>(track.dofs().rail_nodes()), -1);
@@ -356,14 +356,15 @@ UnitResponseCache::Window UnitResponseCache::node(std::int64_t node, std::int64_
     const std::int32_t* column_of = operators_.columns();
     const double* values = operators_.values();
     const auto d = static_cast<std::size_t>(w);
-    for (auto e = static_cast<std::size_t>(row_start[d]); e < static_cast<std::size_t>(row_start[d + 1]); ++e) {
+    for (auto e = static_cast<std::size_t>(row_start[d]); e < static_cast<std::size_t>(row_start[d + 1]);
+         ++e) {
       batch_(column_of[e], 2) += values[2 * e];
       batch_(column_of[e], 3) += values[2 * e + 1];
     }
     const auto bandwidth = static_cast<std::size_t>(operators_.bandwidth());
     for (std::size_t i = d > bandwidth ? d - bandwidth : 0; i < d; ++i) {
-      for (auto e = static_cast<std::size_t>(row_start[i]) + 1; e < static_cast<std::size_t>(row_start[i + 1]);
-           ++e) {
+      for (auto e = static_cast<std::size_t>(row_start[i]) + 1;
+           e < static_cast<std::size_t>(row_start[i + 1]); ++e) {
         if (static_cast<std::size_t>(column_of[e]) != d) continue;
         batch_(static_cast<Eigen::Index>(i), 2) += values[2 * e];
         batch_(static_cast<Eigen::Index>(i), 3) += values[2 * e + 1];

@@ -162,7 +162,7 @@ class UnitResponseCache {
   /// has to solve a node not cached.
   Window node(std::int64_t node, std::int64_t now);
   Window link(std::size_t l) const;
-  std::int64_t fills() const { return fills_; }          ///< node responses solved so far
+  std::int64_t fills() const { return fills_; }         ///< node responses solved so far
   DofIndex largest_window() const { return largest_; }  ///< DOFs, over all entries
 
  private:

@@ -326,14 +326,15 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
   return history;
 }
 
-// The per-step decomposition (one multi-column solve, vehicle inverse, Newton on the contact forces,
-// superposition) must reproduce the monolithic step: both solve the same equations, so they differ
-// by round-off and the Newton tolerances only. The tiny model: a compact half car on 14 sleepers
-// (122 unknowns in the monolithic system), 3 rail elements per bay, Rayleigh rail damping, 120 steps
-// over a 1 mm cosine dip deep enough to lift the leading wheel. Tolerance 1e-9 relative (forces to
-// the static load, displacements to their maxima). Found: 6e-15 after the first step, growing
-// about linearly to ~2e-11 after 120 steps: round-off of two different factorizations, magnified
-// a0 = 4e8 times in the accelerations and carried forward by the (neutrally stable) scheme.
+// The per-step decomposition (the free solve with the windowed unit responses, vehicle inverse,
+// Newton on the contact forces, superposition, the kink's massless bookkeeping) must reproduce the
+// monolithic step: both solve the same equations, so they differ by round-off, the Newton
+// tolerances and the responses' 1e-12 windows only. The tiny model: a compact half car on 14
+// sleepers (122 unknowns in the monolithic system), 3 rail elements per bay, Rayleigh rail damping,
+// 120 steps over a 1 mm cosine dip deep enough to lift the leading wheel. Tolerance 1e-9 relative
+// (forces to the static load, displacements to their maxima). Found: 2e-11 (force), 1e-11 (rail),
+// 4e-12 (vehicle): round-off of two different factorizations, magnified a0 = 4e8 times in the
+// accelerations and carried forward by the (neutrally stable) scheme.
 TEST(DynamicContact, PerStepSolveEqualsMonolithicNewton) {
   model::Config config = testing::compact_config(14);
   config.track.elements_per_bay = 3;

@@ -474,7 +474,8 @@ TEST(DynamicRun, WindowedStepEqualsTheFullSolve) {
     lost_contact = lost_contact || s.contact_force[0] == 0.0;
   }
   for (std::size_t s = 0; s < full.steps.size(); ++s) {
-    force = std::max(force, testing::max_difference(full.steps[s].contact_force, windowed.steps[s].contact_force));
+    force = std::max(force,
+                     testing::max_difference(full.steps[s].contact_force, windowed.steps[s].contact_force));
     rail = std::max(rail, std::abs(full.steps[s].probe[kRailSupport].displacement -
                                    windowed.steps[s].probe[kRailSupport].displacement));
   }
