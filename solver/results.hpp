@@ -15,16 +15,16 @@ namespace dati::solver {
 struct RunLayout {
   model::AnalysisType analysis = model::AnalysisType::Static;
   DofIndex dofs = 0;
-  std::vector<double> rail_node_x;  ///< m, every rail node
-  std::vector<double> sleeper_x;    ///< m, every sleeper
-  int wheels = 0;                   ///< wheels of the train (single rail)
-  int vehicle_dofs = 0;             ///< 10 per half-car vehicle, 0 for moving forces
+  std::vector<double> rail_node_x;             ///< m, every rail node
+  std::vector<double> sleeper_x;               ///< m, every sleeper
+  int wheels = 0;                              ///< wheels of the train (single rail)
+  int vehicle_dofs = 0;                        ///< 10 per half-car vehicle, 0 for moving forces
   std::vector<std::string> vehicle_dof_names;  ///< "vehicle 0 carbody bounce", ...
-  std::int64_t probe_sleeper = 0;   ///< the middle sleeper
-  double probe_midspan_x = 0.0;     ///< m, rail probe in the middle of the bay after it
-  double time_step = 0.0;           ///< s (dynamic)
-  std::int64_t steps = 0;           ///< planned time steps (dynamic)
-  double static_wheel_load = 0.0;   ///< N, per wheel on the single rail (mean over wheels)
+  std::int64_t probe_sleeper = 0;              ///< the middle sleeper
+  double probe_midspan_x = 0.0;                ///< m, rail probe in the middle of the bay after it
+  double time_step = 0.0;                      ///< s (dynamic)
+  std::int64_t steps = 0;                      ///< planned time steps (dynamic)
+  double static_wheel_load = 0.0;              ///< N, per wheel on the single rail (mean over wheels)
 };
 
 /// Displacement (m), velocity (m/s) and acceleration (m/s^2) of one probe.
@@ -37,14 +37,15 @@ struct ProbeValue {
 /// The four probes of the paper, in this order.
 enum class Probe : int { RailMidspan = 0, RailSupport = 1, Sleeper = 2, Ballast = 3 };
 inline constexpr int kProbeCount = 4;
-inline constexpr const char* kProbeNames[kProbeCount] = {"rail_midspan", "rail_support", "sleeper", "ballast"};
+inline constexpr const char* kProbeNames[kProbeCount] = {"rail_midspan", "rail_support", "sleeper",
+                                                         "ballast"};
 
 /// One time step's recorded values. Spans are valid during the call only.
 struct StepRecord {
   std::int64_t step = 0;
-  double time = 0.0;                        ///< s
-  std::span<const double> wheel_position;   ///< m, x of each wheel
-  std::span<const double> contact_force;    ///< N, each wheel, >= 0 (0 = loss of contact)
+  double time = 0.0;                       ///< s
+  std::span<const double> wheel_position;  ///< m, x of each wheel
+  std::span<const double> contact_force;   ///< N, each wheel, >= 0 (0 = loss of contact)
   /// m, rail deflection at each wheel's contact point, including the loaded element's interior
   /// compliance times the contact force (dynamic runs; empty where an analysis does not give it).
   std::span<const double> rail_deflection_at_wheel;
@@ -72,10 +73,10 @@ struct Envelopes {
 /// Maxima of absolute values over the run (the JSON summary's "max" block).
 struct Maxima {
   ProbeValue probe[kProbeCount];
-  double wheel_rail_force_max = 0.0;  ///< N over all wheels
-  double wheel_rail_force_min = 0.0;  ///< N over all wheels
-  double rail_sleeper_force = 0.0;    ///< N, max |pad force| at the probe sleeper
-  double sleeper_ballast_force = 0.0; ///< N, max |ballast force| at the probe sleeper
+  double wheel_rail_force_max = 0.0;   ///< N over all wheels
+  double wheel_rail_force_min = 0.0;   ///< N over all wheels
+  double rail_sleeper_force = 0.0;     ///< N, max |pad force| at the probe sleeper
+  double sleeper_ballast_force = 0.0;  ///< N, max |ballast force| at the probe sleeper
 };
 
 enum class RunStatus { Completed, Interrupted, Failed };
