@@ -32,6 +32,21 @@ NonPositivePivot::NonPositivePivot(DofIndex dof, double pivot, const std::string
       pivot_(pivot),
       element_(element) {}
 
+void LinearSolver::solve_window(Eigen::Ref<RhsMatrix> rhs, DofIndex first) {
+  const SolverStatistics figures = statistics();
+  const DofIndex n = figures.dofs;
+  if (first < 0 || rhs.rows() > n - first) {
+    throw std::invalid_argument("solve_window: window [" + std::to_string(first) + ", " +
+                                std::to_string(first + rhs.rows()) + ") outside the matrix's " +
+                                std::to_string(n) + " DOFs");
+  }
+  // The reference: the whole system in a temporary, b zero outside the window.
+  RhsMatrix full = RhsMatrix::Zero(n, rhs.cols());
+  full.middleRows(first, rhs.rows()) = rhs;
+  solve(full);
+  rhs = full.middleRows(first, rhs.rows());
+}
+
 std::unique_ptr<LinearSolver> make_linear_solver(const model::SolverParams& params) {
   switch (params.type) {
     case model::SolverType::Band:

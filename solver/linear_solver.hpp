@@ -54,8 +54,15 @@ struct SolverStatistics {
   std::uint64_t scratch_bytes_read = 0;
   double analyze_seconds = 0.0;
   double factorize_seconds = 0.0;
-  double solve_seconds = 0.0;  ///< accumulated over all solve() calls
-  std::int64_t solves = 0;     ///< number of solve() calls
+  double solve_seconds = 0.0;  ///< accumulated over all solve() and solve_window() calls
+  std::int64_t solves = 0;     ///< number of solve() and solve_window() calls
+  // Windowed solves since the last factorize() (solve_window; a full solve() counts as the window
+  // [0, dofs)): the union of the windows, and the factor records read (frontal: one record = one
+  // scratch block; each read of a record by a solve counts once, in memory and out of core).
+  std::int64_t window_solves = 0;
+  DofIndex lowest_dof_solved = -1;   ///< smallest DOF of any window, -1 before the first solve
+  DofIndex highest_dof_solved = -1;  ///< largest DOF of any window
+  std::uint64_t factor_records_read = 0;
 };
 
 /// A non-positive (or non-finite) pivot: the matrix is not positive definite, a modelling error.
@@ -86,6 +93,18 @@ class LinearSolver {
   virtual void factorize(const MatrixStream& matrix) = 0;
   /// Overwrites rhs (n x k) with the solution. No allocation after the first call with this k.
   virtual void solve(Eigen::Ref<RhsMatrix> rhs) = 0;
+  /// The windowed solve (issue 7, docs/solvers.md "Windowed solves"): rhs row r is DOF first + r,
+  /// for the window W = [first, first + rhs.rows()) inside [0, n). Solves L_W D_W L_W^T x_W = b_W,
+  /// where L_W is the factor's principal submatrix on W (in the solver's elimination order): the
+  /// substitutions run over W only, b outside W is taken as zero and x outside W is not computed.
+  /// When the exact solution x = A^-1 b decays below a tolerance within W (b concentrated well inside
+  /// W), x_W equals it to that tolerance. Cost and factor reads follow the window, not n, for the
+  /// solvers with windowed_solves(); the others (CHOLMOD, the reference) solve the whole system in
+  /// an n x k temporary and return its window. No allocation after the first call with this k
+  /// (windowed solvers). Throws std::invalid_argument for a window outside [0, n).
+  virtual void solve_window(Eigen::Ref<RhsMatrix> rhs, DofIndex first);
+  /// True when solve_window costs O(window) (frontal, band); false when it is a full solve.
+  virtual bool windowed_solves() const { return false; }
   virtual SolverStatistics statistics() const = 0;
 };
 
