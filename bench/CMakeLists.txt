@@ -5,3 +5,9 @@
 # bench/run_solver_bench.sh builds it with the preset and runs the whole table.
 add_executable(solver_bench solver_bench.cpp bench_child.cpp lapack_band.cpp process.cpp)
 target_link_libraries(solver_bench PRIVATE dati_solver dati_model LAPACK::LAPACK dati_warnings)
+
+# The long-track benchmark of issue 7 (docs/performance.md, "Long tracks (issue 7)"): one dynamic run
+# per process on the embedded default input with a track of --length-km, one JSON line on stdout;
+# bench/run_long_track_bench.sh runs the table.
+add_executable(long_track_bench long_track_bench.cpp)
+target_link_libraries(long_track_bench PRIVATE dati_io dati_solver dati_model dati_warnings)

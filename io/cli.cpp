@@ -277,8 +277,8 @@ int dry_run(const model::Config& config, const InputSource& input, std::ostream&
   layout.vehicle_dofs = train.dofs();
   layout.steps = steps;
   const std::string effective = format_config(config);
-  const std::uint64_t output_bytes =
-      estimate_result_bytes(layout, snapshots, input.text.size() + effective.size());
+  const std::uint64_t output_bytes = estimate_result_bytes(
+      layout, snapshots, input.text.size() + effective.size(), config.output.record_interval);
 
   out << "dati run --dry-run: " << input.name << " is valid; nothing was written\n";
   out << "analysis: " << (dynamic ? "dynamic" : "static") << "\n";
@@ -323,7 +323,7 @@ int execute_run(const model::Config& config, const InputSource& input,
   control.progress = [&progress](std::int64_t step, std::int64_t steps) { progress.update(step, steps); };
 
   ResultProvenance provenance{input.name, input.text, format_config(config), quoted_command_line(arguments)};
-  Hdf5ResultWriter writer(config.output.file, provenance);
+  Hdf5ResultWriter writer(config.output.file, provenance, kChunkSteps, config.output.record_interval);
   RecordingSink sink(writer);
 
   RunReport report;

@@ -13,6 +13,7 @@
 
 #include "io/errors.hpp"
 #include "io/hdf5_file.hpp"
+#include "io/result_check.hpp"
 
 namespace dati::io {
 namespace {
@@ -249,7 +250,14 @@ class NumberTally {
 class Comparison {
  public:
   Comparison(const std::string& a, const std::string& b, const CompareOptions& options)
-      : name_a_(a), name_b_(b), options_(options), file_a_(h5::open_file(a)), file_b_(h5::open_file(b)) {}
+      : name_a_(a),
+        name_b_(b),
+        options_(options),
+        file_a_(open_result_file(a)),
+        file_b_(open_result_file(b)) {
+    refuse_unfinished(file_a_.get(), name_a_);
+    refuse_unfinished(file_b_.get(), name_b_);
+  }
 
   CompareResult run() {
     const auto objects_a = objects_of(file_a_.get(), name_a_);
@@ -286,6 +294,19 @@ class Comparison {
   }
 
  private:
+  /// A dati result file whose run did not end (killed: rows beyond steps_written are not to be
+  /// trusted) is refused, after check_result_file said whether it is readable at all. Other HDF5
+  /// files (no /run) are compared as they are.
+  static void refuse_unfinished(hid_t file, const std::string& path) {
+    if (!h5::exists(file, "/run")) return;
+    const ResultFileState state = check_result_file(file, path);
+    if (!state.ended) {
+      throw IoError(path + ": the run did not end (status running: killed, or still going); readable up to " +
+                    std::to_string(state.steps_written) +
+                    " rows, but compare needs the file of a run that ended");
+    }
+  }
+
   void note_excluded(const std::string& what) {
     // Only the top-level exclusions are listed (not everything under /provenance).
     for (const auto& prefix : kExcludedObjects) {

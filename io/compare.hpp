@@ -52,7 +52,8 @@ struct CompareResult {
 /// The paths and attribute names skipped (see above), as documented.
 const std::vector<std::string>& compare_exclusions();
 
-/// Compares two HDF5 files. Throws IoError when a file cannot be opened or read.
+/// Compares two HDF5 files. Throws IoError naming the file when one cannot be opened or read, or is
+/// the result file of a run that did not end (status running: check_result_file, io/result_check.hpp).
 CompareResult compare_files(const std::string& a, const std::string& b, const CompareOptions& options);
 
 /// The report printed by `dati compare`: the verdict line, then the worst differences.

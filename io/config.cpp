@@ -26,6 +26,7 @@
 #include "model/track_defects.hpp"
 #include "model/train.hpp"
 #include "model/wheel_defects.hpp"
+#include "solver/dynamic_analysis.hpp"
 
 namespace dati::io {
 namespace {
@@ -631,6 +632,11 @@ std::vector<KeySpec> make_schema() {
           real(kPositive), "wheel rolling radius"),
       key("contact", "linear_stiffness", "N/m", field(&Config::contact, &ContactParams::linear_stiffness),
           real(kPositive), "contact stiffness K_H of the linear contact law"),
+      key("contact", "patch_length", "m", field(&Config::contact, &ContactParams::patch_length),
+          real_or_auto(kNonNegative),
+          "length of rail over which a wheel's force is spread uniformly (at most one rail element); auto: "
+          "the Hertz chord 2 sqrt(R delta) under the mean static wheel load (14 mm for the ICE2); 0: a point "
+          "load"),
 
       key("time", "step", "s", field(&Config::time, &TimeParams::step), real(kPositive), "time step"),
       key("time", "duration", "s", field(&Config::time, &TimeParams::duration), real(kNonNegative),
@@ -660,6 +666,10 @@ std::vector<KeySpec> make_schema() {
       key("output", "snapshot_interval", "", field(&Config::output, &OutputParams::snapshot_interval),
           integer<std::int64_t>(0),
           "steps between whole-track snapshots (/snapshots and the .xmf file for ParaView); 0: none"),
+      key("output", "record_interval", "", field(&Config::output, &OutputParams::record_interval),
+          integer<std::int64_t>(1),
+          "the time series in /observables keep every N-th step (and step 0 and the last step); maxima, "
+          "envelopes and the JSON summary still cover every step"),
 
       key(irr, "type", "", numbered_field(&Config::irregularities, &IrregularityParams::type),
           word_string(irregularity_types()),
@@ -1083,8 +1093,9 @@ void check_cross_keys(const Config& c, const Origins& where) {
       throw ConfigError(where.origin_of_message(e.what(), section.name + ".type") + ": " + e.what());
     }
   }
+  std::optional<model::Track> track;
   try {
-    const model::Track track(c);
+    track.emplace(c);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(where.origin_of_message(e.what(), "") + ": " + e.what());
   }
@@ -1104,6 +1115,17 @@ void check_cross_keys(const Config& c, const Origins& where) {
     throw ConfigError(where.origin("track.sleepers") + ": " + e.what());
   } catch (const std::invalid_argument& e) {
     throw ConfigError(where.origin("vehicle.model") + ": " + e.what());
+  }
+
+  // The contact patch (given, or auto from the Hertz contact) must fit in one rail element
+  // (solver/dynamic_analysis.hpp): refused here, before anything runs. The origin is the key's line,
+  // or for auto the line of track.elements_per_bay (the other half of the conflict).
+  try {
+    (void)solver::contact_patch_half_length(c, *track);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(
+        where.origin(c.contact.patch_length ? "contact.patch_length" : "track.elements_per_bay") + ": " +
+        e.what());
   }
 
   // Wheel defects (model/wheel_defects checks each section's values and the wheel numbers).

@@ -6,6 +6,7 @@
 
 #include "io/errors.hpp"
 #include "io/hdf5_file.hpp"
+#include "io/result_check.hpp"
 
 namespace dati::io {
 namespace {
@@ -58,13 +59,15 @@ std::int64_t length_of(hid_t file, const std::string& path) {
 }  // namespace
 
 RunReport read_run_report(const std::string& path) {
-  h5::Handle file = h5::open_file(path);
+  h5::Handle file = open_result_file(path);
   const hid_t f = file.get();
   if (!h5::exists(f, "/run")) throw IoError(path + ": not a dati result file (no /run group)");
   h5::Handle run_group = h5::open_group(f, "/run");
   const Attributes run{run_group.get()};
   const std::string status = run.text("status", "unknown");
-  if (!h5::exists(f, "/maxima")) {
+  // A run that did not end has no trustworthy maxima, even when the kill came after they were
+  // written (they are written before the final status).
+  if (status == "running" || !h5::exists(f, "/maxima")) {
     std::string why = "the run did not end (status " + status + ")";
     if (run.has("failure")) why += ": " + run.text("failure");
     throw IoError(path + ": no maxima: " + why);
@@ -116,9 +119,9 @@ std::string report_text(const std::string& path) {
 }
 
 std::string info_text(const std::string& path) {
-  h5::Handle file = h5::open_file(path);
+  h5::Handle file = open_result_file(path);
   const hid_t f = file.get();
-  if (!h5::exists(f, "/run")) throw IoError(path + ": not a dati result file (no /run group)");
+  (void)check_result_file(f, path);  // an unfinished file: readable up to its last flush, or refused
   h5::Handle run_group = h5::open_group(f, "/run");
   const Attributes run{run_group.get()};
   h5::Handle provenance_group;
@@ -159,10 +162,14 @@ std::string info_text(const std::string& path) {
                                  : "-");
   if (run.text("analysis") == "dynamic") {
     add("time step", real_text(run.real("time_step")) + " s");
+    const std::int64_t record_interval = run.integer("record_interval", 1);
     add("steps", std::to_string(run.integer("steps_written")) + " written of " +
-                     std::to_string(run.integer("steps_planned")) +
-                     " planned (+ the initial state), flushed every " +
-                     std::to_string(run.integer("flush_interval_steps")) + " steps");
+                     std::to_string(run.integer("steps_planned")) + " planned (+ the initial state)" +
+                     (record_interval > 1
+                          ? ", recorded every " + std::to_string(record_interval) + " steps (and the last)"
+                          : std::string()) +
+                     ", flushed every " + std::to_string(run.integer("flush_interval_steps")) +
+                     (record_interval > 1 ? " rows" : " steps"));
     const std::int64_t snapshots = length_of(f, "/snapshots/time");
     add("snapshots", snapshots < 0 ? "none" : std::to_string(snapshots));
   }

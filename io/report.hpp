@@ -10,7 +10,8 @@ namespace dati::io {
 
 /// The RunReport a finished run had, rebuilt from its file: status, analysis, DOFs, solver name,
 /// steps, maxima, static wheel load, and the static peaks (static runs). Throws IoError naming the
-/// file when it cannot be read or has no /maxima (a run that did not end: killed, or failed).
+/// file when it cannot be read, its run did not end (status running: killed, or still going) or it
+/// has no /maxima (failed before the end).
 RunReport read_run_report(const std::string& path);
 
 /// The maxima table of the file, exactly as `dati run` printed it at the end of the run.
@@ -19,7 +20,9 @@ std::string report_text(const std::string& path);
 /// The run's metadata, one "name: value" line each: file, status, steps written, analysis, input,
 /// dati version and commit, library versions, start and end times, solver and its statistics, DOFs,
 /// track and train sizes, time step, snapshots, wall time. Works on any file dati wrote, also an
-/// unfinished one (what is missing is shown as "-"). Throws IoError when the file cannot be opened.
+/// unfinished one (what is missing is shown as "-") once check_result_file (io/result_check.hpp)
+/// found it readable up to its last flush. Throws IoError naming the file when it cannot be opened
+/// or is incomplete.
 std::string info_text(const std::string& path);
 
 }  // namespace dati::io

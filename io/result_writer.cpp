@@ -53,11 +53,12 @@ std::string cholmod_library_version() {
   return std::to_string(version[0]) + "." + std::to_string(version[1]) + "." + std::to_string(version[2]);
 }
 
-/// Rows of a snapshot chunk: about 256 KiB of doubles per chunk, 1 to 64 rows.
-std::size_t snapshot_chunk_rows(std::size_t width) {
-  const std::size_t rows = (std::size_t{256} << 10) / (8 * std::max<std::size_t>(width, 1));
-  return std::clamp<std::size_t>(rows, 1, 64);
-}
+/// Rows of a snapshot chunk: one. Snapshots are appended a row at a time and reach the disk at the
+/// next flush; a chunk of several rows would be rewritten (recompressed, moved) at every flush, and
+/// HDF5 may reuse the space it frees before the chunk index that still points there is on disk, so
+/// a kill in that window would leave earlier snapshots unreadable. A chunk written once is never
+/// moved. (Overhead: one chunk index entry, ~40 bytes, per row and dataset.)
+constexpr std::size_t kSnapshotChunkRows = 1;
 
 /// An index dimension scale 0 .. count-1 (int64) named `name` in `parent`.
 h5::Handle index_scale(hid_t parent, const std::string& name, std::int64_t count, const std::string& what) {
@@ -116,6 +117,7 @@ const char* status_word(solver::RunStatus status) {
 struct Hdf5ResultWriter::Impl {
   std::string path;
   std::size_t chunk_steps = 1024;
+  std::int64_t record_interval = 1;  ///< steps k with k % record_interval == 0 are kept (and the last)
   h5::Handle file;
   h5::Handle run;
   h5::Handle provenance;
@@ -132,6 +134,9 @@ struct Hdf5ResultWriter::Impl {
   std::vector<Observable> observables;
   std::size_t buffered = 0;  ///< rows in the buffers
   std::int64_t written = 0;  ///< rows in the file
+  /// The buffers' row `buffered` holds the latest step, which was not kept (step % record_interval
+  /// != 0): it is kept when no step follows (end, fail), since the last step is always recorded.
+  bool latest_pending = false;
   // Where each StepRecord field goes (kNone when not recorded).
   std::size_t wheel_position = kNone, contact_force = kNone;
   std::size_t rail_deflection_at_wheel = kNone;  ///< created at the first step, if the analysis gives it
@@ -157,15 +162,17 @@ struct Hdf5ResultWriter::Impl {
         g, "description",
         "the deflection (m, positive downward) of every rail node, sleeper (rail seat) and ballast "
         "mass every [output] snapshot_interval steps; rows are snapshots");
-    snapshot_steps = h5::AppendableDataset(g, "step", h5::AppendableDataset::Type::Int64, 1, 64);
-    snapshot_times = h5::AppendableDataset(g, "time", h5::AppendableDataset::Type::Double, 1, 64);
+    snapshot_steps =
+        h5::AppendableDataset(g, "step", h5::AppendableDataset::Type::Int64, 1, kSnapshotChunkRows);
+    snapshot_times =
+        h5::AppendableDataset(g, "time", h5::AppendableDataset::Type::Double, 1, kSnapshotChunkRows);
     h5::set_attribute(snapshot_times.id(), "unit", "s");
-    snapshot_rail = h5::AppendableDataset(g, "rail", h5::AppendableDataset::Type::Double, rail_nodes,
-                                          snapshot_chunk_rows(rail_nodes));
+    snapshot_rail =
+        h5::AppendableDataset(g, "rail", h5::AppendableDataset::Type::Double, rail_nodes, kSnapshotChunkRows);
     snapshot_sleeper = h5::AppendableDataset(g, "sleeper", h5::AppendableDataset::Type::Double, sleepers,
-                                             snapshot_chunk_rows(sleepers));
+                                             kSnapshotChunkRows);
     snapshot_ballast = h5::AppendableDataset(g, "ballast", h5::AppendableDataset::Type::Double, sleepers,
-                                             snapshot_chunk_rows(sleepers));
+                                             kSnapshotChunkRows);
     for (const hid_t id : {snapshot_rail.id(), snapshot_sleeper.id(), snapshot_ballast.id()})
       h5::set_attribute(id, "unit", "m");
     const hid_t by_time[] = {snapshot_steps.id(), snapshot_rail.id(), snapshot_sleeper.id(),
@@ -309,6 +316,13 @@ struct Hdf5ResultWriter::Impl {
 
   void copy_value(std::size_t index, double value) { observables[index].buffer[buffered] = value; }
 
+  /// Keeps the pending latest step (the last of the run) as a row.
+  void keep_latest() {
+    if (!latest_pending) return;
+    latest_pending = false;
+    ++buffered;  // < chunk_steps before: every full buffer is flushed at once
+  }
+
   void flush_rows() {
     if (buffered == 0) return;
     steps.append(step_buffer.data(), buffered);
@@ -316,6 +330,12 @@ struct Hdf5ResultWriter::Impl {
     for (auto& observable : observables) observable.value.append(observable.buffer.data(), buffered);
     written += static_cast<std::int64_t>(buffered);
     buffered = 0;
+    // Two flushes: first the rows (chunks, chunk index, extents), then the counts that vouch for
+    // them. A kill during the first leaves the old counts, whose rows are untouched (whole chunks
+    // are only ever added); only a kill during the second, one small object header, or a chunk
+    // index node split in the first can leave counts that the data does not back, which
+    // check_result_file (io/result_check.hpp) detects.
+    h5::flush(file.get());
     h5::set_attribute(run.get(), "steps_written", written);
     h5::set_attribute(run.get(), "snapshots_written", snapshot_rows);
     h5::flush(file.get());
@@ -374,13 +394,18 @@ struct Hdf5ResultWriter::Impl {
 };
 
 Hdf5ResultWriter::Hdf5ResultWriter(const std::string& path, const ResultProvenance& provenance,
-                                   std::int64_t chunk_steps)
+                                   std::int64_t chunk_steps, std::int64_t record_interval)
     : impl_(std::make_unique<Impl>()) {
   if (chunk_steps < 1) throw std::invalid_argument("Hdf5ResultWriter: chunk_steps must be >= 1");
+  if (record_interval < 1) {
+    throw std::invalid_argument("Hdf5ResultWriter: record_interval = " + std::to_string(record_interval) +
+                                ": must be >= 1");
+  }
   Impl& m = *impl_;
   m.path = path;
   m.xdmf_path = xdmf_path_for(path);
   m.chunk_steps = static_cast<std::size_t>(chunk_steps);
+  m.record_interval = record_interval;
   m.file = h5::create_file(path);
   const hid_t root = m.file.get();
 
@@ -416,6 +441,7 @@ Hdf5ResultWriter::Hdf5ResultWriter(const std::string& path, const ResultProvenan
   h5::set_attribute(m.run.get(), "steps_written", std::int64_t{0});
   h5::set_attribute(m.run.get(), "snapshots_written", std::int64_t{0});
   h5::set_attribute(m.run.get(), "flush_interval_steps", chunk_steps);
+  h5::set_attribute(m.run.get(), "record_interval", record_interval);
   h5::flush(root);
 }
 
@@ -486,7 +512,10 @@ void Hdf5ResultWriter::step(const solver::StepRecord& record) {
   m.copy_value(m.ballast_force, record.ballast_force);
   m.step_buffer[m.buffered] = record.step;
   m.time_buffer[m.buffered] = record.time;
-  if (++m.buffered == m.chunk_steps) m.flush_rows();
+  // Every step is copied into row `buffered`; only the kept ones advance it, so a step not kept
+  // stays there until the next step overwrites it, or the run ends and keep_latest() keeps it.
+  m.latest_pending = record.step % m.record_interval != 0;
+  if (!m.latest_pending && ++m.buffered == m.chunk_steps) m.flush_rows();
 }
 
 void Hdf5ResultWriter::snapshot(std::int64_t step, double time, const solver::TrackField& field) {
@@ -521,12 +550,16 @@ void Hdf5ResultWriter::envelopes(const solver::Envelopes& envelopes) {
 
 void Hdf5ResultWriter::end(const solver::RunSummary& summary) {
   Impl& m = *impl_;
+  m.keep_latest();
   m.flush_rows();
   m.write_statistics(summary);
   m.write_maxima(summary.maxima);
   h5::set_attribute(m.provenance.get(), "end_time", utc_now());
-  h5::set_attribute(m.run.get(), "status", status_word(summary.status));
   h5::set_attribute(m.run.get(), "snapshots_written", m.snapshot_rows);
+  h5::flush(m.file.get());
+  // The status last, alone in its flush: a kill before it leaves "running", never a "completed"
+  // file whose other metadata is not on disk.
+  h5::set_attribute(m.run.get(), "status", status_word(summary.status));
   h5::flush(m.file.get());
   m.ended = true;
   m.write_xdmf_file();
@@ -537,6 +570,7 @@ void Hdf5ResultWriter::fail(const std::string& reason) noexcept {
   if (!m.file.valid()) return;
   m.ended = true;
   try {
+    m.keep_latest();
     m.flush_rows();
   } catch (...) {
     // The data may be what failed; the status below is still worth trying.
@@ -593,8 +627,14 @@ std::string Hdf5ResultWriter::xdmf_path() const {
   return impl_->xdmf_path;
 }
 
+std::int64_t recorded_rows(std::int64_t steps, std::int64_t record_interval) {
+  if (steps < 0) return 0;
+  const std::int64_t interval = std::max<std::int64_t>(record_interval, 1);
+  return steps / interval + 1 + (steps % interval != 0 ? 1 : 0);
+}
+
 std::uint64_t estimate_result_bytes(const solver::RunLayout& layout, std::int64_t snapshots,
-                                    std::uint64_t text_bytes) {
+                                    std::uint64_t text_bytes, std::int64_t record_interval) {
   const auto rail = static_cast<std::uint64_t>(layout.rail_node_x.size());
   const auto sleepers = static_cast<std::uint64_t>(layout.sleeper_x.size());
   const std::uint64_t field = rail + 2 * sleepers;  // one TrackField
@@ -607,7 +647,8 @@ std::uint64_t estimate_result_bytes(const solver::RunLayout& layout, std::int64_
     // step, time, wheel_position, contact_force, rail_deflection_at_wheel, 3 vehicle series, 12
     // probe series, pad and ballast force; the initial state is a row too.
     const std::uint64_t per_step = 2 + 3 * wheels + 3 * vehicle_dofs + 3 * solver::kProbeCount + 2;
-    const auto rows = static_cast<std::uint64_t>(std::max<std::int64_t>(layout.steps, 0)) + 1;
+    const auto rows =
+        static_cast<std::uint64_t>(recorded_rows(std::max<std::int64_t>(layout.steps, 0), record_interval));
     values += rows * per_step + 2 * field + wheels + vehicle_dofs;
     if (snapshots > 0) {
       values += static_cast<std::uint64_t>(snapshots) * (2 + field);

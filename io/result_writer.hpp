@@ -3,8 +3,9 @@
 //
 //   /h5md                       H5MD metadata: version [1, 1]; creator (dati + version); author
 //   /run                        status ("running" -> "completed" | "interrupted" | "failed"),
-//                               steps_written, snapshots_written (updated at every flush),
-//                               flush_interval_steps, analysis, solver statistics
+//                               steps_written (rows), snapshots_written (updated at every flush),
+//                               flush_interval_steps (rows), record_interval, analysis, solver
+//                               statistics
 //   /provenance                 dati version, git commit, HDF5/Eigen/Boost/SuiteSparse/CHOLMOD
 //                               versions, start/end time, command_line (dataset)
 //   /input/text                 the input file's text; /input/effective_config: --print-config's INI
@@ -20,10 +21,14 @@
 // Beside the file, <file stem>.xmf (io/xdmf.hpp) describes the snapshots for ParaView; it is written
 // at the end of a run that took snapshots (also an interrupted or failed one).
 //
-// Per-step values are buffered and written as whole chunks of `chunk_steps` steps (shuffle +
-// deflate + fletcher32); each chunk write is followed by an H5Fflush and a steps_written update, so
-// a killed run leaves the file readable up to the last flush. Snapshots are appended as they come
-// (one row each) and reach the disk with the next flush. No allocation per step.
+// The time series keep the steps k with k % record_interval == 0 ([output] record_interval; step 0
+// always) and the last step handed over (known at end() or fail()); every step still reaches
+// step(), so whoever else listens (maxima, envelopes, the summary: solver/) sees all of them.
+// Kept steps are buffered and written as whole chunks of `chunk_steps` rows (shuffle + deflate +
+// fletcher32); each chunk write is followed by a steps_written update and an H5Fflush. After a kill
+// the file is readable up to the last flush, or detectably incomplete (HDF5 1.10 without SWMR
+// promises nothing; check_result_file() in io/report.hpp tells which). Snapshots are appended as they
+// come (one row each) and reach the disk with the next flush. No allocation per step.
 //
 // Errors: every HDF5 failure throws IoError naming the file. If the run fails or the writer is
 // destroyed before end(), fail() / the destructor mark the file "failed" where still possible.
@@ -44,12 +49,16 @@ struct ResultProvenance {
   std::string command_line;      ///< the full command line, for provenance
 };
 
+/// Rows of the time series per chunk and per flush: what a kill loses at most (kept rows).
+inline constexpr std::int64_t kChunkSteps = 1024;
+
 class Hdf5ResultWriter : public solver::ResultSink {
  public:
   /// Creates (truncates) the file and writes /h5md, /provenance, /input and /run (status
-  /// "running"). Throws IoError.
+  /// "running", record_interval). `chunk_steps` rows per chunk and per flush (>= 1), every
+  /// `record_interval`-th step kept (>= 1). Throws IoError; std::invalid_argument for a bad count.
   Hdf5ResultWriter(const std::string& path, const ResultProvenance& provenance,
-                   std::int64_t chunk_steps = 1024);
+                   std::int64_t chunk_steps = kChunkSteps, std::int64_t record_interval = 1);
   ~Hdf5ResultWriter() override;
   Hdf5ResultWriter(const Hdf5ResultWriter&) = delete;
   Hdf5ResultWriter& operator=(const Hdf5ResultWriter&) = delete;
@@ -83,11 +92,16 @@ class Hdf5ResultWriter : public solver::ResultSink {
 const char* status_word(solver::RunStatus status);
 
 /// Upper bound of the result file's size, bytes, for `dati run --dry-run`: every dataset the writer
-/// creates for `layout` (steps + 1 rows of time series, `snapshots` snapshot rows, fields, texts of
-/// `text_bytes`) at 8 bytes a value before compression, plus a fixed allowance for HDF5 metadata
-/// (kMetadataAllowanceBytes). Deflate usually makes the file smaller; it is never larger.
+/// creates for `layout` (recorded_rows(layout.steps, record_interval) rows of time series,
+/// `snapshots` snapshot rows, fields, texts of `text_bytes`) at 8 bytes a value before compression,
+/// plus a fixed allowance for HDF5 metadata (kMetadataAllowanceBytes). Deflate usually makes the
+/// file smaller; it is never larger.
 std::uint64_t estimate_result_bytes(const solver::RunLayout& layout, std::int64_t snapshots,
-                                    std::uint64_t text_bytes);
+                                    std::uint64_t text_bytes, std::int64_t record_interval = 1);
+/// Rows of the time series of a run of `steps` time steps (steps 0 .. steps) keeping every
+/// `record_interval`-th step and the last: steps / record_interval + 1, plus 1 when the last step is
+/// not a multiple of the interval.
+std::int64_t recorded_rows(std::int64_t steps, std::int64_t record_interval);
 inline constexpr std::uint64_t kMetadataAllowanceBytes = 256 * 1024;
 
 }  // namespace dati::io

@@ -209,6 +209,9 @@ struct OutputParams {
   std::string file = "dati.h5";
   std::string summary;                 ///< optional JSON summary path
   std::int64_t snapshot_interval = 0;  ///< steps between whole-track snapshots; 0 = none
+  /// >= 1: the HDF5 time series keep steps 0, N, 2N, ... and the last step; the analysis still hands
+  /// every step to the sink (maxima, envelopes and the summary cover every step).
+  std::int64_t record_interval = 1;
 };
 
 /// Everything a run needs, as parsed and validated by io/.

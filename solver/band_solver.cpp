@@ -65,6 +65,10 @@ void BandSolver::analyze(const MatrixStream& matrix) {
 void BandSolver::factorize(const MatrixStream& matrix) {
   if (!analyzed_ || matrix.dof_count() != n_) analyze(matrix);
   factorized_ = false;
+  statistics_.window_solves = 0;
+  statistics_.lowest_dof_solved = -1;
+  statistics_.highest_dof_solved = -1;
+  statistics_.factor_records_read = 0;
   const auto start = std::chrono::steady_clock::now();
   const auto n = static_cast<std::size_t>(n_);
   values_.assign(static_cast<std::size_t>(profile_entries()), 0.0);
@@ -123,6 +127,49 @@ void BandSolver::factorize(const MatrixStream& matrix) {
   factorized_ = true;
 }
 
+void BandSolver::substitute(double* b, Eigen::Index stride, Eigen::Index k, DofIndex low,
+                            DofIndex high) const {
+  // b points at DOF `low` (row r = DOF low + r). The loops are those of a full solve with every row
+  // index i restricted to [low, high): for [0, n) they are exactly the full solve's operations.
+  const DofIndex* first = first_row_.data();
+  const std::int64_t* column = column_start_.data();
+  const double* values = values_.data();
+  const auto row = [b, stride, low](DofIndex dof) { return b + (dof - low) * stride; };  // dof in [low, high)
+  // Forward: L y = b, row j of L is column j of the storage (contiguous rows first(j) .. j-1).
+  for (DofIndex j = low; j < high; ++j) {
+    const double* l = values + column[j];  // l[i - first(j)] = L(j, i)
+    double* y_j = row(j);
+    for (DofIndex i = std::max(low, first[j]); i < j; ++i) {
+      const double l_ji = l[i - first[j]];
+      const double* y_i = row(i);
+      for (Eigen::Index c = 0; c < k; ++c) y_j[c] -= l_ji * y_i[c];
+    }
+  }
+  // Diagonal: z = D^-1 y.
+  for (DofIndex j = low; j < high; ++j) {
+    const double inverse = inverse_pivot_[static_cast<std::size_t>(j)];
+    double* z_j = row(j);
+    for (Eigen::Index c = 0; c < k; ++c) z_j[c] *= inverse;
+  }
+  // Backward: L^T x = z, column j of the storage is row j of L^T (axpy into rows first(j) .. j-1).
+  for (DofIndex j = high - 1; j >= low; --j) {
+    const double* l = values + column[j];
+    const double* x_j = row(j);
+    for (DofIndex i = std::max(low, first[j]); i < j; ++i) {
+      const double l_ji = l[i - first[j]];
+      double* x_i = row(i);
+      for (Eigen::Index c = 0; c < k; ++c) x_i[c] -= l_ji * x_j[c];
+    }
+  }
+}
+
+void BandSolver::record_window(DofIndex low, DofIndex high) {
+  if (high <= low) return;
+  statistics_.lowest_dof_solved =
+      statistics_.lowest_dof_solved < 0 ? low : std::min(statistics_.lowest_dof_solved, low);
+  statistics_.highest_dof_solved = std::max(statistics_.highest_dof_solved, high - 1);
+}
+
 void BandSolver::solve(Eigen::Ref<RhsMatrix> rhs) {
   if (!factorized_) throw std::logic_error("BandSolver::solve called before factorize");
   if (rhs.rows() != n_) {
@@ -130,42 +177,26 @@ void BandSolver::solve(Eigen::Ref<RhsMatrix> rhs) {
                                 " rows, the matrix " + std::to_string(n_));
   }
   const auto start = std::chrono::steady_clock::now();
-  const Eigen::Index k = rhs.cols();
-  const Eigen::Index stride = rhs.outerStride();
-  double* b = rhs.data();
-  const DofIndex* first = first_row_.data();
-  const std::int64_t* column = column_start_.data();
-  const double* values = values_.data();
-  if (k > 0 && n_ > 0) {
-    // Forward: L y = b, row j of L is column j of the storage (contiguous rows first(j) .. j-1).
-    for (DofIndex j = 0; j < n_; ++j) {
-      const double* l = values + column[j];  // l[i - first(j)] = L(j, i)
-      double* y_j = b + j * stride;
-      for (DofIndex i = first[j]; i < j; ++i) {
-        const double l_ji = l[i - first[j]];
-        const double* y_i = b + i * stride;
-        for (Eigen::Index c = 0; c < k; ++c) y_j[c] -= l_ji * y_i[c];
-      }
-    }
-    // Diagonal: z = D^-1 y.
-    for (DofIndex j = 0; j < n_; ++j) {
-      const double inverse = inverse_pivot_[static_cast<std::size_t>(j)];
-      double* z_j = b + j * stride;
-      for (Eigen::Index c = 0; c < k; ++c) z_j[c] *= inverse;
-    }
-    // Backward: L^T x = z, column j of the storage is row j of L^T (axpy into rows first(j) .. j-1).
-    for (DofIndex j = n_ - 1; j >= 0; --j) {
-      const double* l = values + column[j];
-      const double* x_j = b + j * stride;
-      for (DofIndex i = first[j]; i < j; ++i) {
-        const double l_ji = l[i - first[j]];
-        double* x_i = b + i * stride;
-        for (Eigen::Index c = 0; c < k; ++c) x_i[c] -= l_ji * x_j[c];
-      }
-    }
-  }
+  if (rhs.cols() > 0 && n_ > 0) substitute(rhs.data(), rhs.outerStride(), rhs.cols(), 0, n_);
+  record_window(0, n_);
   statistics_.solve_seconds += seconds_since(start);
   ++statistics_.solves;
+}
+
+void BandSolver::solve_window(Eigen::Ref<RhsMatrix> rhs, DofIndex first) {
+  if (!factorized_) throw std::logic_error("BandSolver::solve_window called before factorize");
+  if (first < 0 || first > n_ || rhs.rows() > n_ - first) {
+    throw std::invalid_argument("BandSolver::solve_window: window [" + std::to_string(first) + ", " +
+                                std::to_string(first + rhs.rows()) + ") outside the matrix's " +
+                                std::to_string(n_) + " DOFs");
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const DofIndex high = first + static_cast<DofIndex>(rhs.rows());
+  if (rhs.cols() > 0 && high > first) substitute(rhs.data(), rhs.outerStride(), rhs.cols(), first, high);
+  record_window(first, high);
+  statistics_.solve_seconds += seconds_since(start);
+  ++statistics_.solves;
+  ++statistics_.window_solves;
 }
 
 }  // namespace dati::solver

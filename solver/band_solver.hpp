@@ -30,12 +30,26 @@ class BandSolver : public LinearSolver {
   /// rhs: n x k row-major; overwritten by the solution. Forward, diagonal, backward: each pass
   /// reads the factor once for all k columns. No allocation.
   void solve(Eigen::Ref<RhsMatrix> rhs) override;
+  /// The windowed solve (LinearSolver::solve_window) on W = [first, first + rhs.rows()), natural
+  /// order: forward for j in W over rows max(first, first(j)) .. j-1 of column j, the diagonal on W,
+  /// backward (axpy into the same rows). Cost O(|W| x bandwidth) multiply-adds per column of rhs,
+  /// no allocation. For W = [0, n) the operations are those of solve(), in the same order (bitwise
+  /// equal). Throws std::logic_error before factorize(), std::invalid_argument for a window outside
+  /// [0, n).
+  void solve_window(Eigen::Ref<RhsMatrix> rhs, DofIndex first) override;
+  bool windowed_solves() const override { return true; }
+  /// factor_records_read stays 0 (the band factor is not stored in records); window figures are
+  /// reset by factorize().
   SolverStatistics statistics() const override { return statistics_; }
 
   /// Number of stored entries (diagonal included), known after analyze.
   std::int64_t profile_entries() const { return column_start_.empty() ? 0 : column_start_.back(); }
 
  private:
+  /// The substitutions on rows [low, high); b = row of DOF low, row stride `stride`.
+  void substitute(double* b, Eigen::Index stride, Eigen::Index k, DofIndex low, DofIndex high) const;
+  void record_window(DofIndex low, DofIndex high);
+
   DofIndex n_ = 0;
   bool analyzed_ = false;
   bool factorized_ = false;

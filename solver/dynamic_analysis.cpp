@@ -47,7 +47,8 @@ class PhaseTimer {
 };
 
 /// Max/min over time of every rail node deflection, sleeper and ballast displacement, updated in
-/// place (indices and rows allocated once).
+/// place (indices and rows allocated once). The windowed step updates the DOFs of its window and
+/// folds zero into those that left it (their state is exactly zero from then on).
 class EnvelopeTracker {
  public:
   explicit EnvelopeTracker(const model::DofMap& dofs) {
@@ -65,24 +66,94 @@ class EnvelopeTracker {
       field->ballast.assign(ballast_.size(), start);
     }
   }
-  void update(const double* u) {
-    update(rail_, u, envelopes_.max.rail, envelopes_.min.rail);
-    update(sleeper_, u, envelopes_.max.sleeper, envelopes_.min.sleeper);
-    update(ballast_, u, envelopes_.max.ballast, envelopes_.min.ballast);
+  /// The DOFs in [first, end) take their values from u.
+  void update(const double* u, DofIndex first, DofIndex end) {
+    update(rail_, u, first, end, envelopes_.max.rail, envelopes_.min.rail);
+    update(sleeper_, u, first, end, envelopes_.max.sleeper, envelopes_.min.sleeper);
+    update(ballast_, u, first, end, envelopes_.max.ballast, envelopes_.min.ballast);
+  }
+  /// The DOFs in [first, end) are zero.
+  void fold_zero(DofIndex first, DofIndex end) {
+    update(rail_, nullptr, first, end, envelopes_.max.rail, envelopes_.min.rail);
+    update(sleeper_, nullptr, first, end, envelopes_.max.sleeper, envelopes_.min.sleeper);
+    update(ballast_, nullptr, first, end, envelopes_.max.ballast, envelopes_.min.ballast);
   }
   const Envelopes& envelopes() const { return envelopes_; }
 
  private:
-  static void update(const std::vector<DofIndex>& dofs, const double* u, std::vector<double>& max,
-                     std::vector<double>& min) {
-    for (std::size_t k = 0; k < dofs.size(); ++k) {
-      const double value = u[dofs[k]];
+  /// dofs ascending; u == nullptr: the value zero.
+  static void update(const std::vector<DofIndex>& dofs, const double* u, DofIndex first, DofIndex end,
+                     std::vector<double>& max, std::vector<double>& min) {
+    if (end <= first) return;
+    const auto begin =
+        static_cast<std::size_t>(std::lower_bound(dofs.begin(), dofs.end(), first) - dofs.begin());
+    const auto stop =
+        static_cast<std::size_t>(std::lower_bound(dofs.begin(), dofs.end(), end) - dofs.begin());
+    for (std::size_t k = begin; k < stop; ++k) {
+      const double value = u != nullptr ? u[dofs[k]] : 0.0;
       max[k] = std::max(max[k], value);
       min[k] = std::min(min[k], value);
     }
   }
   std::vector<DofIndex> rail_, sleeper_, ballast_;
   Envelopes envelopes_;
+};
+
+/// A range of DOFs [first, end).
+struct DofRange {
+  DofIndex first = 0, end = 0;
+  DofIndex size() const { return end - first; }
+};
+
+/// The windowed step's bookkeeping (docs/dynamics.md section 6): the run's maxima of |u|, |v|, |a|
+/// over every DOF and step so far, the rows of the last state above tolerance x those maxima (the
+/// active rows), the loads of this step, and from them the window W = active rows and loads widened
+/// by bandwidth + margin on each side.
+class ActiveWindow {
+ public:
+  ActiveWindow(DofIndex dofs, DofIndex bandwidth, DofIndex margin, double tolerance)
+      : n_(dofs), widen_(bandwidth + margin), tolerance_(tolerance) {}
+  /// Scans rows [first, end) of the state (zero outside): raises the maxima to include it, then
+  /// sets the active rows to those of the range above tolerance x the maxima.
+  void scan(std::span<const double> u, std::span<const double> v, std::span<const double> a, DofIndex first,
+            DofIndex end) {
+    double mu = max_u_, mv = max_v_, ma = max_a_;
+    for (DofIndex r = first; r < end; ++r) {
+      const auto i = static_cast<std::size_t>(r);
+      mu = std::max(mu, std::abs(u[i]));
+      mv = std::max(mv, std::abs(v[i]));
+      ma = std::max(ma, std::abs(a[i]));
+    }
+    max_u_ = mu;
+    max_v_ = mv;
+    max_a_ = ma;
+    const double tu = tolerance_ * mu, tv = tolerance_ * mv, ta = tolerance_ * ma;
+    const auto above = [&](DofIndex r) {
+      const auto i = static_cast<std::size_t>(r);
+      return std::abs(u[i]) > tu || std::abs(v[i]) > tv || std::abs(a[i]) > ta;
+    };
+    DofIndex low = first, high = end - 1;
+    while (low < end && !above(low)) ++low;
+    while (high >= low && !above(high)) --high;
+    active_first_ = low < end ? low : n_;
+    active_last_ = low < end ? high : -1;
+  }
+  /// A load acts on `dof` this step.
+  void include(DofIndex dof) {
+    active_first_ = std::min(active_first_, dof);
+    active_last_ = std::max(active_last_, dof);
+  }
+  /// This step's window from the active rows and the loads included since the last scan.
+  DofRange window() const {
+    if (active_last_ < active_first_) return {};
+    return {std::max<DofIndex>(0, active_first_ - widen_), std::min(n_, active_last_ + 1 + widen_)};
+  }
+
+ private:
+  DofIndex n_, widen_;
+  double tolerance_;
+  double max_u_ = 0.0, max_v_ = 0.0, max_a_ = 0.0;
+  DofIndex active_first_ = 0, active_last_ = -1;
 };
 
 void update_max(ProbeValue& max, const ProbeValue& value) {
@@ -410,14 +481,24 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   // The windowed step (solver.window_tolerance > 0): the unknowns' unit responses come from
   // UnitResponseCache, solved once per rail node the wheels reach and kept on their windows, so
   // that each step solves the free column alone; 0: every step solves 1 + unknowns columns.
-  const bool windowed = config.solver.window_tolerance > 0.0 && unknowns > 0;
+  // The step is also windowed in space: each step solves and updates only the DOF window W around
+  // the train and its wake (ActiveWindow), widened by the measured reach of K^-1.
+  const double tolerance = config.solver.window_tolerance;
+  const bool windowed = tolerance > 0.0;
   TrackStepper track_stepper(track, solver, newmark, windowed ? 0 : static_cast<int>(unknowns));
   timings.factorize_seconds += seconds_since(factorize_start);
+  const DofIndex reach =
+      windowed ? response_reach(track, solver, tolerance,
+                                wheel_x.empty()
+                                    ? dofs.rail_nodes() / 2
+                                    : static_cast<std::int64_t>(wheel_x.front() / track.element_length()))
+               : 0;
+  timings.window_reach = reach;
   VehicleStepper vehicles(train, newmark);
   std::optional<UnitResponseCache> responses;
-  if (windowed) {
-    responses.emplace(track, solver, track_stepper.mass_and_damping(), config.solver.window_tolerance,
-                      static_cast<int>(std::max<std::size_t>(64, 8 * wheel_count + 8)));
+  if (windowed && unknowns > 0) {
+    responses.emplace(track, solver, track_stepper.mass_and_damping(), tolerance,
+                      static_cast<int>(std::max<std::size_t>(64, 8 * wheel_count + 8)), reach);
     for (const model::UnilateralSupport& link : links)
       responses->add_link(link.sleeper_dof, link.ballast_dof);
   }
@@ -493,6 +574,9 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   record.vehicle_displacement = vehicles.displacement();
   record.vehicle_velocity = vehicles.velocity();
   record.vehicle_acceleration = vehicles.acceleration();
+  // The DOFs whose state may be non-zero after the last step (the windowed step's W; everything
+  // otherwise): the envelopes are updated there and are zero elsewhere.
+  DofRange live{0, dofs.size()};
   const auto emit = [&](std::int64_t step, double time) {
     const auto u = track_stepper.displacement(), v = track_stepper.velocity(),
                a = track_stepper.acceleration();
@@ -511,7 +595,7 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
       maxima.wheel_rail_force_max = std::max(maxima.wheel_rail_force_max, f);
       maxima.wheel_rail_force_min = std::min(maxima.wheel_rail_force_min, f);
     }
-    envelopes.update(u.data());
+    envelopes.update(u.data(), live.first, live.end);
     sink.step(record);
     if (snapshot_interval > 0 && step % snapshot_interval == 0) {
       for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node)
@@ -584,6 +668,15 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   apply_kinks(-1.0);
   track_stepper.prepare();  // the first right-hand side from the massive state
   apply_kinks(1.0);
+  const DofIndex bandwidth = track_stepper.bandwidth();
+  ActiveWindow active(dofs.size(), bandwidth, reach, tolerance);
+  if (windowed) {
+    active.scan(track_stepper.displacement(), track_stepper.velocity(), track_stepper.acceleration(), 0,
+                dofs.size());
+  }
+  DofRange rhs_live{0, dofs.size()};  // the right-hand side is zero outside (windowed step)
+  DofRange window{0, dofs.size()};    // this step's W
+  double window_dofs_sum = 0.0;
   PhaseTimer timer;
   std::int64_t step = 0;
   RunStatus status = RunStatus::Completed;
@@ -603,6 +696,24 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
     for (std::size_t j = 0; j < wheel_count; ++j) {
       patches[j] = track.rail_patch(wheel_x[j], half_patch);
       kinks[j] = rail_kink(track, kink_shape, wheel_x[j]);
+    }
+    if (windowed) {
+      // W from the active rows of the last state and this step's loads; what lies outside W is
+      // dropped (it is below tolerance): state and right-hand side rows set to zero.
+      for (std::size_t j = 0; j < wheel_count; ++j) {
+        for (int k = 0; k < patches[j].terms; ++k)
+          active.include(patches[j].dofs[static_cast<std::size_t>(k)]);
+        for (int k = 0; k < kinks[j].nodes; ++k) active.include(kinks[j].dofs[static_cast<std::size_t>(k)]);
+      }
+      window = active.window();
+      track_stepper.clear_rows(rhs_live.first, std::min(rhs_live.end, window.first));
+      track_stepper.clear_rows(std::max(rhs_live.first, window.end), rhs_live.end);
+      envelopes.fold_zero(live.first, std::min(live.end, window.first));
+      envelopes.fold_zero(std::max(live.first, window.end), live.end);
+      window_dofs_sum += static_cast<double>(window.size());
+      timings.largest_step_window = std::max<std::int64_t>(timings.largest_step_window, window.size());
+    }
+    for (std::size_t j = 0; j < wheel_count; ++j) {
       const model::RailPatch& p = patches[j];
       const RailKink& kink = kinks[j];
       if (windowed && half_car) {
@@ -651,7 +762,11 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
     }
     timer.lap(timings.rhs_seconds);
 
-    track_stepper.solve();
+    if (!windowed) {
+      track_stepper.solve();
+    } else if (window.size() > 0) {
+      track_stepper.solve_window(window.first, window.end);
+    }
     timer.lap(timings.solve_seconds);
 
     if (unknowns > 0) {
@@ -781,7 +896,9 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
             const UnitResponseCache::Window& w = load.window[static_cast<std::size_t>(m)];
             const std::array<double, 4>& c = load.coefficient[static_cast<std::size_t>(m)];
             const double c0 = f * c[0], c1 = f * c[1], c2 = f * c[2], c3 = f * c[3];
-            for (DofIndex r = 0; r < w.size; ++r) {
+            const DofIndex begin = std::max<DofIndex>(0, window.first - w.first),
+                           stop = std::min(w.size, window.end - w.first);
+            for (DofIndex r = begin; r < stop; ++r) {
               const double* row = w.values + r * 4;
               column[w.first + r] += c0 * row[0] + c1 * row[1] + c2 * row[2] + c3 * row[3];
             }
@@ -791,7 +908,9 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
           const double g = force[wheel_unknowns + l];
           if (g == 0.0) continue;
           const UnitResponseCache::Window w = responses->link(l);
-          for (DofIndex r = 0; r < w.size; ++r) column[w.first + r] += g * w.values[r];
+          const DofIndex begin = std::max<DofIndex>(0, window.first - w.first),
+                         stop = std::min(w.size, window.end - w.first);
+          for (DofIndex r = begin; r < stop; ++r) column[w.first + r] += g * w.values[r];
         }
       }
       for (std::size_t j = 0; j < wheel_count; ++j) {
@@ -799,9 +918,23 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
           solved(kinks[j].dofs[k], 0) -= kinks[j].shape[k] * wheel_force[j];
       }
     }
-    const bool finite = track_stepper.advance(unknowns > 0 && !windowed ? force.data() : nullptr);
+    bool finite = true;
+    if (!windowed) {
+      finite = track_stepper.advance(unknowns > 0 ? force.data() : nullptr);
+    } else {
+      // The state and solution are zero outside W: the pass over W +- bandwidth updates W and builds
+      // the next right-hand side, which reaches bandwidth beyond W.
+      rhs_live = {std::max<DofIndex>(0, window.first - bandwidth),
+                  std::min(dofs.size(), window.end + bandwidth)};
+      finite = track_stepper.advance_range(nullptr, rhs_live.first, rhs_live.end);
+    }
     compute_kinks();
     apply_kinks(1.0);
+    if (windowed) {
+      live = window;
+      active.scan(track_stepper.displacement(), track_stepper.velocity(), track_stepper.acceleration(),
+                  window.first, window.end);
+    }
     if (!finite) {
       const DofIndex dof = track_stepper.first_non_finite();
       fail(step, time,
@@ -820,6 +953,7 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
     }
   }
   timings.steps = step;
+  if (windowed && step > 0) timings.mean_step_window = window_dofs_sum / static_cast<double>(step);
   if (responses) {
     timings.response_fills = responses->fills();
     timings.largest_window = responses->largest_window();

@@ -41,8 +41,11 @@ struct DynamicTimings {
   int max_contact_iterations = 0;                ///< in one step
   double max_contact_residual = 0.0;             ///< worst relative residual of the contact equations
   std::int64_t wheel_steps_without_contact = 0;  ///< (wheel, step) pairs with f = 0
-  std::int64_t response_fills = 0;  ///< windowed step: rail nodes whose unit responses were solved
-  std::int64_t largest_window = 0;  ///< windowed step: DOFs of the largest response window
+  std::int64_t response_fills = 0;       ///< windowed step: rail nodes whose unit responses were solved
+  std::int64_t largest_window = 0;       ///< windowed step: DOFs of the largest response window
+  std::int64_t window_reach = 0;         ///< windowed step: measured reach of K^-1 (DOFs), the margin
+  std::int64_t largest_step_window = 0;  ///< windowed step: DOFs of the largest step window W
+  double mean_step_window = 0.0;         ///< windowed step: mean DOFs of W over the steps
 };
 
 /// Half the wheel-rail contact patch (m): model::contact_patch_length of config.contact for the

@@ -25,8 +25,11 @@ TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, cons
   v_.assign(n, 0.0);
   a_.assign(n, 0.0);
   rhs_ = RhsMatrix::Zero(n_, 1 + columns_);
+  // The ring holds the predictors of the rows a product reads: bandwidth + 1 of them in the full
+  // pass; 2 bandwidth in the tail of a windowed pass (advance_range), which zeroes the slots of the
+  // rows beyond its range.
   std::size_t ring = 1;
-  while (ring < static_cast<std::size_t>(operators_.bandwidth()) + 1) ring *= 2;
+  while (ring < 2 * static_cast<std::size_t>(operators_.bandwidth()) + 1) ring *= 2;
   ring_mask_ = ring - 1;
   mass_ring_.assign(ring, 0.0);
   damping_ring_.assign(ring, 0.0);
@@ -51,6 +54,7 @@ namespace {
 /// Everything the fused advance pass reads and writes.
 struct AdvanceArguments {
   std::size_t n, columns, bandwidth, ring_mask;
+  std::size_t first, end;  ///< the rows of the pass, [first, end) within [0, n)
   double a0, a1, a2, a3, a4, a5, a6, a7;
   // The solution, n x (1 + columns) row-major (u_free | G_1 .. G_columns), and the next right-hand
   // side, same shape: they may be the same buffer. Row r is read by update(r) before update(r)
@@ -123,23 +127,53 @@ bool advance_kernel(const AdvanceArguments& p) {
     }
     next[i * stride] += sum;
   };
-  // One pass: the product lags the update by the bandwidth.
-  const std::size_t n = p.n, bandwidth = p.bandwidth;
-  const std::size_t lead = std::min(bandwidth, n);
-  for (std::size_t r = 0; r < lead; ++r) update(r);
-  for (std::size_t r = lead; r < n; ++r) {
+  // One pass: the product lags the update by the bandwidth. A pass that stops short of the track's
+  // end reads zero predictors beyond it (those rows' state is zero: advance_range's precondition).
+  const std::size_t n = p.n, bandwidth = p.bandwidth, first = p.first, end = p.end;
+  const std::size_t lead = std::min(bandwidth, end - first);
+  for (std::size_t r = first; r < first + lead; ++r) update(r);
+  for (std::size_t r = first + lead; r < end; ++r) {
     update(r);
     product(r - bandwidth);
   }
-  for (std::size_t i = n - lead; i < n; ++i) product(i);
+  for (std::size_t r = end; r < std::min(n, end + bandwidth); ++r) {
+    mass_ring[r & ring_mask] = 0.0;
+    damping_ring[r & ring_mask] = 0.0;
+  }
+  for (std::size_t i = end - lead; i < end; ++i) product(i);
   return bad == 0;
 }
 
 }  // namespace
 
 bool TrackStepper::advance(const double* column_loads) {
+  return advance_range(column_loads, 0, n_);
+}
+
+void TrackStepper::clear_rows(DofIndex first, DofIndex end) {
+  first = std::max<DofIndex>(first, 0);
+  end = std::min(end, n_);
+  if (end <= first) return;
+  const auto begin = static_cast<std::ptrdiff_t>(first), stop = static_cast<std::ptrdiff_t>(end);
+  std::fill(u_.begin() + begin, u_.begin() + stop, 0.0);
+  std::fill(v_.begin() + begin, v_.begin() + stop, 0.0);
+  std::fill(a_.begin() + begin, a_.begin() + stop, 0.0);
+  rhs_.middleRows(first, end - first).setZero();
+}
+
+void TrackStepper::solve_window(DofIndex first, DofIndex end) {
+  solver_.solve_window(rhs_.middleRows(first, end - first), first);
+}
+
+bool TrackStepper::advance_range(const double* column_loads, DofIndex first, DofIndex end) {
+  if (first < 0 || end > n_ || end < first) {
+    throw std::invalid_argument("TrackStepper::advance_range: rows [" + std::to_string(first) + ", " +
+                                std::to_string(end) + ") outside [0, " + std::to_string(n_) + ")");
+  }
   AdvanceArguments p{};
   p.n = static_cast<std::size_t>(n_);
+  p.first = static_cast<std::size_t>(first);
+  p.end = static_cast<std::size_t>(end);
   p.columns = static_cast<std::size_t>(columns_);
   p.bandwidth = static_cast<std::size_t>(operators_.bandwidth());
   p.ring_mask = ring_mask_;
@@ -278,36 +312,51 @@ int VehicleStepper::first_non_finite() const {
 }
 
 UnitResponseCache::UnitResponseCache(const model::Track& track, LinearSolver& solver,
-                                     const SymmetricSparse& mass_and_damping, double tolerance, int capacity)
+                                     const SymmetricSparse& mass_and_damping, double tolerance, int capacity,
+                                     DofIndex reach)
     : track_(track), solver_(solver), operators_(mass_and_damping), tolerance_(tolerance) {
-  if (!(tolerance >= 0.0) || capacity < 1) {
-    throw std::invalid_argument("UnitResponseCache: tolerance " + std::to_string(tolerance) +
-                                " and capacity " + std::to_string(capacity) + " must be >= 0 and >= 1");
+  if (!(tolerance >= 0.0) || capacity < 1 || reach < 0) {
+    throw std::invalid_argument("UnitResponseCache: tolerance " + std::to_string(tolerance) + ", capacity " +
+                                std::to_string(capacity) + " and reach " + std::to_string(reach) +
+                                " must be >= 0, >= 1 and >= 0");
   }
   entries_.resize(static_cast<std::size_t>(capacity));
   slot_of_node_.assign(static_cast<std::size_t>(track.dofs().rail_nodes()), -1);
-  batch_ = RhsMatrix::Zero(track.dofs().size(), 4);
+  const DofIndex n = track.dofs().size();
+  // The window around a load: its reach, plus the bandwidth that M e_w and C e_w spread over.
+  reach_ = reach > 0 ? std::min<DofIndex>(n, reach + mass_and_damping.bandwidth()) : 0;
+  batch_ = RhsMatrix::Zero(reach_ > 0 ? std::min<DofIndex>(n, 2 * reach_ + 1) : n, 4);
+}
+
+void UnitResponseCache::open_batch(DofIndex center) {
+  const DofIndex n = track_.dofs().size();
+  batch_first_ = reach_ > 0 ? std::clamp<DofIndex>(center - reach_, 0, n - batch_.rows()) : 0;
+  batch_.setZero();
 }
 
 void UnitResponseCache::solve_into(Entry& entry, int columns) {
-  solver_.solve(batch_);
-  const DofIndex n = batch_.rows();
+  if (reach_ > 0) {
+    solver_.solve_window(batch_, batch_first_);
+  } else {
+    solver_.solve(batch_);
+  }
+  const DofIndex rows = batch_.rows();
   // The window: every DOF where some column reaches tolerance x that column's largest magnitude.
   double largest[4] = {0.0, 0.0, 0.0, 0.0};
-  for (DofIndex d = 0; d < n; ++d) {
-    for (int c = 0; c < columns; ++c) largest[c] = std::max(largest[c], std::abs(batch_(d, c)));
+  for (DofIndex r = 0; r < rows; ++r) {
+    for (int c = 0; c < columns; ++c) largest[c] = std::max(largest[c], std::abs(batch_(r, c)));
   }
-  DofIndex first = n, last = -1;
-  for (DofIndex d = 0; d < n; ++d) {
+  DofIndex first = rows, last = -1;
+  for (DofIndex r = 0; r < rows; ++r) {
     for (int c = 0; c < columns; ++c) {
-      if (std::abs(batch_(d, c)) > tolerance_ * largest[c]) {
-        first = std::min(first, d);
-        last = std::max(last, d);
+      if (std::abs(batch_(r, c)) > tolerance_ * largest[c]) {
+        first = std::min(first, r);
+        last = std::max(last, r);
       }
     }
   }
   if (last < first) first = last = 0;
-  entry.first = first;
+  entry.first = batch_first_ + first;
   entry.size = last - first + 1;
   entry.values.resize(static_cast<std::size_t>(entry.size * columns));
   for (DofIndex r = 0; r < entry.size; ++r) {
@@ -318,9 +367,9 @@ void UnitResponseCache::solve_into(Entry& entry, int columns) {
 }
 
 void UnitResponseCache::add_link(DofIndex sleeper_dof, DofIndex ballast_dof) {
-  batch_.setZero();
-  batch_(sleeper_dof, 0) = -1.0;
-  batch_(ballast_dof, 0) = 1.0;
+  open_batch(sleeper_dof);
+  batch_(sleeper_dof - batch_first_, 0) = -1.0;
+  batch_(ballast_dof - batch_first_, 0) = 1.0;
   // Columns 1..3 stay zero: solve them too (one solve shape for the solver), keep column 0.
   Entry entry;
   solve_into(entry, 1);
@@ -348,9 +397,10 @@ UnitResponseCache::Window UnitResponseCache::node(std::int64_t node, std::int64_
     if (entry.node >= 0) slot_of_node_[static_cast<std::size_t>(entry.node)] = -1;
     const model::DofMap& dofs = track_.dofs();
     const DofIndex w = dofs.rail_deflection(node);
-    batch_.setZero();
-    batch_(w, 0) = 1.0;
-    batch_(w + 1, 1) = 1.0;
+    open_batch(w);
+    const DofIndex base = batch_first_;
+    batch_(w - base, 0) = 1.0;
+    batch_(w + 1 - base, 1) = 1.0;
     // Columns 2, 3: column w of M and of C (symmetric: row w's entries and the rows above that hold w).
     const std::int64_t* row_start = operators_.row_start();
     const std::int32_t* column_of = operators_.columns();
@@ -358,16 +408,16 @@ UnitResponseCache::Window UnitResponseCache::node(std::int64_t node, std::int64_
     const auto d = static_cast<std::size_t>(w);
     for (auto e = static_cast<std::size_t>(row_start[d]); e < static_cast<std::size_t>(row_start[d + 1]);
          ++e) {
-      batch_(column_of[e], 2) += values[2 * e];
-      batch_(column_of[e], 3) += values[2 * e + 1];
+      batch_(column_of[e] - base, 2) += values[2 * e];
+      batch_(column_of[e] - base, 3) += values[2 * e + 1];
     }
     const auto bandwidth = static_cast<std::size_t>(operators_.bandwidth());
     for (std::size_t i = d > bandwidth ? d - bandwidth : 0; i < d; ++i) {
       for (auto e = static_cast<std::size_t>(row_start[i]) + 1;
            e < static_cast<std::size_t>(row_start[i + 1]); ++e) {
         if (static_cast<std::size_t>(column_of[e]) != d) continue;
-        batch_(static_cast<Eigen::Index>(i), 2) += values[2 * e];
-        batch_(static_cast<Eigen::Index>(i), 3) += values[2 * e + 1];
+        batch_(static_cast<Eigen::Index>(i) - base, 2) += values[2 * e];
+        batch_(static_cast<Eigen::Index>(i) - base, 3) += values[2 * e + 1];
       }
     }
     solve_into(entry, 4);
@@ -378,6 +428,26 @@ UnitResponseCache::Window UnitResponseCache::node(std::int64_t node, std::int64_
   Entry& entry = entries_[static_cast<std::size_t>(slot)];
   entry.stamp = now;
   return Window{entry.first, entry.size, 4, entry.values.data()};
+}
+
+DofIndex response_reach(const model::Track& track, LinearSolver& solver, double tolerance,
+                        std::int64_t rail_node) {
+  const model::DofMap& dofs = track.dofs();
+  const DofIndex n = dofs.size();
+  const DofIndex load = dofs.rail_deflection(std::clamp<std::int64_t>(rail_node, 0, dofs.rail_nodes() - 1));
+  for (DofIndex half = 256;; half *= 2) {
+    const DofIndex first = std::max<DofIndex>(0, load - half), end = std::min(n, load + half + 1);
+    RhsMatrix rhs = RhsMatrix::Zero(end - first, 1);
+    rhs(load - first, 0) = 1.0;
+    solver.solve_window(rhs, first);
+    double peak = 0.0;
+    for (DofIndex r = 0; r < rhs.rows(); ++r) peak = std::max(peak, std::abs(rhs(r, 0)));
+    DofIndex reach = 0;
+    for (DofIndex r = 0; r < rhs.rows(); ++r) {
+      if (std::abs(rhs(r, 0)) > tolerance * peak) reach = std::max(reach, std::abs(first + r - load));
+    }
+    if (2 * reach < half || (first == 0 && end == n)) return reach;
+  }
 }
 
 std::vector<double> static_track_deflection(const model::Track& track, LinearSolver& solver,

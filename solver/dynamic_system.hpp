@@ -77,6 +77,23 @@ class TrackStepper {
   /// docs/dynamics.md section 5). O(bandwidth), no allocation.
   void add_mass_damping_column(DofIndex dof, double mass_coefficient, double damping_coefficient, int column);
 
+  // ---- The active-window step (solver.window_tolerance > 0, docs/dynamics.md section 6). The
+  // caller keeps the invariants: the state is zero outside the window of the last step, W, and the
+  // right-hand side outside W +- bandwidth(); before solving on a new window it clears what lies
+  // outside (clear_rows), after the solve it advances over the new window +- bandwidth().
+
+  /// Half bandwidth of the M / C pattern (DOFs): a row of M u reaches this far.
+  DofIndex bandwidth() const { return operators_.bandwidth(); }
+  /// u, v, a and every right-hand side column := 0 on rows [first, end).
+  void clear_rows(DofIndex first, DofIndex end);
+  /// solver.solve_window on rows [first, end) of rhs(); rows outside must be zero (not read).
+  void solve_window(DofIndex first, DofIndex end);
+  /// advance() restricted to rows [first, end): the same fused pass, for a solution and a state that
+  /// are zero outside [first + bandwidth(), end - bandwidth()) (clipped to the track). Rows outside
+  /// [first, end) are not touched; the next right-hand side is complete on [first, end) and zero
+  /// beyond. advance_range(loads, 0, size()) is advance(loads), operation for operation.
+  bool advance_range(const double* column_loads, DofIndex first, DofIndex end);
+
  private:
   const model::Track& track_;
   LinearSolver& solver_;
@@ -153,8 +170,10 @@ class UnitResponseCache {
     }
   };
 
+  /// `reach` (DOFs): each response is solved on the window [dof - reach, dof + reach] around its load
+  /// (solver.solve_window; response_reach() measures it for the tolerance); 0 = the whole track.
   UnitResponseCache(const model::Track& track, LinearSolver& solver, const SymmetricSparse& mass_and_damping,
-                    double tolerance, int capacity);
+                    double tolerance, int capacity, DofIndex reach = 0);
   /// Adds link l's response (solved now, kept for the run); links are numbered in the order added.
   void add_link(DofIndex sleeper_dof, DofIndex ballast_dof);
   /// Node n's responses, solved first if they are not cached; stamps the entry with `now` (a step
@@ -172,7 +191,11 @@ class UnitResponseCache {
     DofIndex first = 0, size = 0;
     std::vector<double> values;
   };
-  void solve_into(Entry& entry, int columns);  ///< from batch_'s first `columns` columns
+  /// Solves batch_ (its first `columns` columns, rows = DOFs batch_first_ ..) and keeps the part
+  /// above tolerance in `entry`.
+  void solve_into(Entry& entry, int columns);
+  /// batch_ := zero on the window of DOFs [center - reach, center + reach] (clipped).
+  void open_batch(DofIndex center);
 
   const model::Track& track_;
   LinearSolver& solver_;
@@ -180,10 +203,21 @@ class UnitResponseCache {
   double tolerance_;
   std::vector<Entry> entries_, links_;
   std::vector<int> slot_of_node_;  ///< -1: not cached
-  RhsMatrix batch_;
+  DofIndex reach_ = 0;
+  RhsMatrix batch_;  ///< window x 4, rows = DOFs batch_first_ ..
+  DofIndex batch_first_ = 0;
   std::int64_t fills_ = 0;
   DofIndex largest_ = 0;
 };
+
+/// How far the effective stiffness's inverse reaches: the largest distance, in DOFs, between the
+/// deflection DOF of `rail_node` and a DOF whose response to a unit load there exceeds `tolerance`
+/// times the response's peak (the solver must hold the factor of K^). Found with windowed solves
+/// (solver.solve_window) on windows of growing size, until the reach lies in the inner half of the
+/// window or the window is the whole track; so it touches only the factor around the node (the
+/// dynamic run measures at the leading wheel's start). docs/dynamics.md section 6.
+DofIndex response_reach(const model::Track& track, LinearSolver& solver, double tolerance,
+                        std::int64_t rail_node);
 
 /// The static deflection of the track under point loads P_j (N, down) at x_j: K u = sum_j N_j P_j,
 /// factorizing K through `solver` (the solver is refactorized by whoever uses it next).

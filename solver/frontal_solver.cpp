@@ -8,6 +8,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace dati::solver {
 namespace {
@@ -37,6 +38,8 @@ constexpr std::size_t column_offset(std::size_t j, std::size_t f) {
 }
 
 constexpr std::size_t kMaxFront = std::numeric_limits<std::uint16_t>::max();
+/// Pivots per group of the window index (frontal_solver.hpp, "Windowed solves").
+constexpr std::size_t kGroupPivots = 64;
 
 /// Splits the elimination of m pivots (r DOFs remaining after all of them) into batches that fit a
 /// record of `capacity` bytes: on_batch(first, count, remaining) for consecutive pivot groups.
@@ -221,9 +224,22 @@ inline BatchView read_batch(const std::byte* at) {
   return batch;
 }
 
+/// Row of DOF `dof` in b, whose first row is DOF `base` (0 for a full solve, the window's first DOF
+/// for a windowed one).
+inline double* row_of(double* b, std::int32_t dof, DofIndex base, Eigen::Index stride) {
+  return b + (static_cast<Eigen::Index>(dof) - base) * stride;
+}
+
+/// True when dof lies in [low, low + size) (one unsigned compare).
+inline bool in_window(std::int32_t dof, DofIndex low, std::uint64_t size) {
+  return static_cast<std::uint64_t>(static_cast<std::int64_t>(dof) - low) < size;
+}
+
+// The fast kernels: every DOF the bytes reference is a row of b (a full solve, or a group of
+// batches inside the window). Forward: L y = b and z = D^-1 y per pivot, in elimination order.
 template <int K>
 void forward_chunk(std::span<const std::byte> chunk, double* b, Eigen::Index stride, Eigen::Index k,
-                   double* work) {
+                   double* work, DofIndex base) {
   const Eigen::Index columns = Columns<K>::count(k);
   const std::byte* at = chunk.data();
   const std::byte* const end = at + chunk.size();
@@ -234,11 +250,82 @@ void forward_chunk(std::span<const std::byte> chunk, double* b, Eigen::Index str
     const double* v = batch.values;
     for (std::size_t j = 0; j < batch.m; ++j) {
       const double inverse_pivot = *v++;
-      double* b_j = b + static_cast<Eigen::Index>(batch.dofs[j]) * stride;
+      double* b_j = row_of(b, batch.dofs[j], base, stride);
       for (Eigen::Index c = 0; c < columns; ++c) y[c] = b_j[c];
       for (std::size_t t = j + 1; t < batch.f; ++t) {
         const double l = *v++;
-        double* b_t = b + static_cast<Eigen::Index>(batch.dofs[t]) * stride;
+        double* b_t = row_of(b, batch.dofs[t], base, stride);
+        for (Eigen::Index c = 0; c < columns; ++c) b_t[c] -= l * y[c];
+      }
+      for (Eigen::Index c = 0; c < columns; ++c) b_j[c] = y[c] * inverse_pivot;
+    }
+    at = batch.end;
+  }
+}
+
+/// Finds the starts of the batches of `chunk` (headers only) into offsets; returns their number.
+inline std::size_t batch_starts(std::span<const std::byte> chunk, std::span<std::uint32_t> offsets) {
+  std::size_t batches = 0;
+  for (const std::byte* at = chunk.data(); at < chunk.data() + chunk.size(); at = read_batch(at).end) {
+    if (batches == offsets.size())
+      throw std::logic_error("FrontalSolver: a factor record holds more batches than planned");
+    offsets[batches++] = static_cast<std::uint32_t>(at - chunk.data());
+  }
+  return batches;
+}
+
+// Backward: L^T x = z, batches and pivots in reverse elimination order.
+template <int K>
+void backward_chunk(std::span<const std::byte> chunk, double* b, Eigen::Index stride, Eigen::Index k,
+                    double* work, std::span<std::uint32_t> offsets, DofIndex base) {
+  const Eigen::Index columns = Columns<K>::count(k);
+  // Batches are variable-length: find their starts (headers only), then visit them in reverse.
+  std::size_t batches = batch_starts(chunk, offsets);
+  double fixed[K > 0 ? K : 1];
+  double* x = K > 0 ? fixed : work;
+  while (batches > 0) {
+    const BatchView batch = read_batch(chunk.data() + offsets[--batches]);
+    for (std::size_t j = batch.m; j-- > 0;) {
+      const double* l = batch.values + column_offset(j, batch.f) + 1;  // skip the inverse pivot
+      double* b_j = row_of(b, batch.dofs[j], base, stride);
+      for (Eigen::Index c = 0; c < columns; ++c) x[c] = b_j[c];
+      for (std::size_t t = j + 1; t < batch.f; ++t) {
+        const double l_tj = *l++;
+        const double* b_t = row_of(b, batch.dofs[t], base, stride);
+        for (Eigen::Index c = 0; c < columns; ++c) x[c] -= l_tj * b_t[c];
+      }
+      for (Eigen::Index c = 0; c < columns; ++c) b_j[c] = x[c];
+    }
+  }
+}
+
+// The checked kernels, for batches that reference DOFs outside the window W = [low, low + size)
+// (b's first row is DOF low): the same operations as the fast kernels, skipping every pivot whose
+// DOF is outside W and every update that reads or writes a DOF outside W (the substitutions of
+// L_W D_W L_W^T, L_W the factor's principal submatrix on W).
+template <int K>
+void forward_checked(std::span<const std::byte> bytes, double* b, Eigen::Index stride, Eigen::Index k,
+                     double* work, DofIndex low, std::uint64_t size) {
+  const Eigen::Index columns = Columns<K>::count(k);
+  const std::byte* at = bytes.data();
+  const std::byte* const end = at + bytes.size();
+  double fixed[K > 0 ? K : 1];
+  double* y = K > 0 ? fixed : work;
+  while (at < end) {
+    const BatchView batch = read_batch(at);
+    const double* v = batch.values;
+    for (std::size_t j = 0; j < batch.m; ++j) {
+      if (!in_window(batch.dofs[j], low, size)) {
+        v += batch.f - j;  // the inverse pivot and the column's f - j - 1 multipliers
+        continue;
+      }
+      const double inverse_pivot = *v++;
+      double* b_j = row_of(b, batch.dofs[j], low, stride);
+      for (Eigen::Index c = 0; c < columns; ++c) y[c] = b_j[c];
+      for (std::size_t t = j + 1; t < batch.f; ++t) {
+        const double l = *v++;
+        if (!in_window(batch.dofs[t], low, size)) continue;
+        double* b_t = row_of(b, batch.dofs[t], low, stride);
         for (Eigen::Index c = 0; c < columns; ++c) b_t[c] -= l * y[c];
       }
       for (Eigen::Index c = 0; c < columns; ++c) b_j[c] = y[c] * inverse_pivot;
@@ -248,27 +335,23 @@ void forward_chunk(std::span<const std::byte> chunk, double* b, Eigen::Index str
 }
 
 template <int K>
-void backward_chunk(std::span<const std::byte> chunk, double* b, Eigen::Index stride, Eigen::Index k,
-                    double* work, std::span<std::uint32_t> offsets) {
+void backward_checked(std::span<const std::byte> bytes, double* b, Eigen::Index stride, Eigen::Index k,
+                      double* work, std::span<std::uint32_t> offsets, DofIndex low, std::uint64_t size) {
   const Eigen::Index columns = Columns<K>::count(k);
-  // Batches are variable-length: find their starts (headers only), then visit them in reverse.
-  std::size_t batches = 0;
-  for (const std::byte* at = chunk.data(); at < chunk.data() + chunk.size(); at = read_batch(at).end) {
-    if (batches == offsets.size())
-      throw std::logic_error("FrontalSolver: a factor record holds more batches than planned");
-    offsets[batches++] = static_cast<std::uint32_t>(at - chunk.data());
-  }
+  std::size_t batches = batch_starts(bytes, offsets);
   double fixed[K > 0 ? K : 1];
   double* x = K > 0 ? fixed : work;
   while (batches > 0) {
-    const BatchView batch = read_batch(chunk.data() + offsets[--batches]);
+    const BatchView batch = read_batch(bytes.data() + offsets[--batches]);
     for (std::size_t j = batch.m; j-- > 0;) {
+      if (!in_window(batch.dofs[j], low, size)) continue;
       const double* l = batch.values + column_offset(j, batch.f) + 1;  // skip the inverse pivot
-      double* b_j = b + static_cast<Eigen::Index>(batch.dofs[j]) * stride;
+      double* b_j = row_of(b, batch.dofs[j], low, stride);
       for (Eigen::Index c = 0; c < columns; ++c) x[c] = b_j[c];
       for (std::size_t t = j + 1; t < batch.f; ++t) {
         const double l_tj = *l++;
-        const double* b_t = b + static_cast<Eigen::Index>(batch.dofs[t]) * stride;
+        if (!in_window(batch.dofs[t], low, size)) continue;
+        const double* b_t = row_of(b, batch.dofs[t], low, stride);
         for (Eigen::Index c = 0; c < columns; ++c) x[c] -= l_tj * b_t[c];
       }
       for (Eigen::Index c = 0; c < columns; ++c) b_j[c] = x[c];
@@ -282,12 +365,37 @@ void solve_passes(scratch::RecordStore& store, double* b, Eigen::Index stride, E
   {
     auto cursor = store.read_forward();
     for (auto chunk = cursor.next(); chunk.data() != nullptr; chunk = cursor.next()) {
-      forward_chunk<K>(chunk, b, stride, k, work);
+      forward_chunk<K>(chunk, b, stride, k, work, 0);
     }
   }
   auto cursor = store.read_backward();
   for (auto chunk = cursor.next(); chunk.data() != nullptr; chunk = cursor.next()) {
-    backward_chunk<K>(chunk, b, stride, k, work, offsets);
+    backward_chunk<K>(chunk, b, stride, k, work, offsets, 0);
+  }
+}
+
+/// Calls body(std::integral_constant<int, K>) with K = k for k in 1..8, K = 0 (run time) otherwise.
+template <class Body>
+void dispatch_columns(Eigen::Index k, Body&& body) {
+  switch (k) {
+    case 1:
+      return body(std::integral_constant<int, 1>{});
+    case 2:
+      return body(std::integral_constant<int, 2>{});
+    case 3:
+      return body(std::integral_constant<int, 3>{});
+    case 4:
+      return body(std::integral_constant<int, 4>{});
+    case 5:
+      return body(std::integral_constant<int, 5>{});
+    case 6:
+      return body(std::integral_constant<int, 6>{});
+    case 7:
+      return body(std::integral_constant<int, 7>{});
+    case 8:
+      return body(std::integral_constant<int, 8>{});
+    default:
+      return body(std::integral_constant<int, 0>{});
   }
 }
 
@@ -590,6 +698,48 @@ void FrontalSolver::finish_chunk() {
   f.chunk = nullptr;
 }
 
+void FrontalSolver::index_batch(const WindowGroup& batch, std::size_t m) {
+  WindowGroup& group = open_group_;
+  if (open_group_pivots_ == 0) {
+    group = batch;
+  } else {
+    group.pivot_low = std::min(group.pivot_low, batch.pivot_low);
+    group.pivot_high = std::max(group.pivot_high, batch.pivot_high);
+    group.reference_low = std::min(group.reference_low, batch.reference_low);
+    group.reference_high = std::max(group.reference_high, batch.reference_high);
+  }
+  open_group_pivots_ += m;
+  if (open_group_pivots_ >= kGroupPivots) close_group();
+}
+
+void FrontalSolver::close_group() {
+  if (open_group_pivots_ == 0) return;
+  window_groups_.push_back(open_group_);
+  open_group_pivots_ = 0;
+}
+
+void FrontalSolver::finish_index() {
+  close_group();
+  const std::size_t groups = window_groups_.size();
+  running_pivot_high_.resize(groups);
+  running_pivot_low_.resize(groups);
+  std::int32_t high = -1;
+  for (std::size_t g = 0; g < groups; ++g) {
+    high = std::max(high, window_groups_[g].pivot_high);
+    running_pivot_high_[g] = high;
+  }
+  std::int32_t low = std::numeric_limits<std::int32_t>::max();
+  for (std::size_t g = groups; g-- > 0;) {
+    low = std::min(low, window_groups_[g].pivot_low);
+    running_pivot_low_[g] = low;
+  }
+}
+
+std::uint64_t FrontalSolver::window_index_bytes() const {
+  return window_chunks_.size() * sizeof(WindowChunk) + window_groups_.size() * sizeof(WindowGroup) +
+         (running_pivot_high_.size() + running_pivot_low_.size()) * sizeof(std::int32_t);
+}
+
 std::byte* FrontalSolver::chunk_space(std::size_t bytes) {
   Front& f = *front_;
   if (f.chunk == nullptr || f.chunk_used + bytes > chunk_capacity_) {
@@ -599,6 +749,10 @@ std::byte* FrontalSolver::chunk_space(std::size_t bytes) {
           "FrontalSolver: more factor records than planned (the stream changed since analyze)");
     }
     const std::span<std::byte> record = store_->reserve(chunk_sizes_[f.next_chunk++]);
+    close_group();
+    const scratch::RecordLocation location = store_->last_location();
+    window_chunks_.push_back(
+        WindowChunk{location.block, location.offset, static_cast<std::uint32_t>(window_groups_.size())});
     f.chunk = record.data();
     f.chunk_size = record.size();
     f.chunk_used = 0;
@@ -670,9 +824,27 @@ void FrontalSolver::eliminate_after_element(const MatrixStream& matrix, const St
                                      static_cast<std::uint16_t>(remaining)};
     std::memcpy(out, counts, sizeof counts);
     auto* const dofs = reinterpret_cast<std::int32_t*>(out + 4);
-    for (std::size_t t = first; t < total; ++t)
-      dofs[t - first] = static_cast<std::int32_t>(dof_of_slot[order[t]]);
+    // The DOF list, and its ranges for the window index (scalar loops: indexed loads).
+    std::int32_t pivot_low = std::numeric_limits<std::int32_t>::max();
+    std::int32_t pivot_high = -1;
+    for (std::size_t t = first; t < first + count; ++t) {
+      const auto dof = static_cast<std::int32_t>(dof_of_slot[order[t]]);
+      dofs[t - first] = dof;
+      pivot_low = std::min(pivot_low, dof);
+      pivot_high = std::max(pivot_high, dof);
+    }
+    std::int32_t reference_low = pivot_low;
+    std::int32_t reference_high = pivot_high;
+    for (std::size_t t = first + count; t < total; ++t) {
+      const auto dof = static_cast<std::int32_t>(dof_of_slot[order[t]]);
+      dofs[t - first] = dof;
+      reference_low = std::min(reference_low, dof);
+      reference_high = std::max(reference_high, dof);
+    }
     if ((1 + count + remaining) % 2 != 0) dofs[total - first] = 0;  // padding
+    index_batch(WindowGroup{static_cast<std::uint32_t>(out - f.chunk), pivot_low, pivot_high, reference_low,
+                            reference_high},
+                count);
     auto* v = reinterpret_cast<double*>(out + batch_index_bytes(count, remaining));
     for (std::size_t j = first; j < first + count; ++j) {
       const auto p = static_cast<std::size_t>(order[j]);
@@ -706,6 +878,15 @@ void FrontalSolver::factorize(const MatrixStream& matrix) {
   statistics_.factor_bytes = 0;
   statistics_.scratch_bytes_written = 0;
   statistics_.scratch_bytes_read = 0;
+  statistics_.window_solves = 0;
+  statistics_.lowest_dof_solved = -1;
+  statistics_.highest_dof_solved = -1;
+  statistics_.factor_records_read = 0;
+  window_chunks_.clear();  // capacity kept: a refactorization allocates nothing here
+  window_groups_.clear();
+  running_pivot_high_.clear();
+  running_pivot_low_.clear();
+  open_group_pivots_ = 0;
   if (missing_dof_ >= 0) {
     store_.reset();
     throw NonPositivePivot(missing_dof_, 0.0, matrix.describe_dof(missing_dof_) + ", in no stream element");
@@ -749,6 +930,7 @@ void FrontalSolver::factorize(const MatrixStream& matrix) {
           "analyze() again");
     }
     finish_chunk();
+    finish_index();
     if (f.next_chunk != chunk_sizes_.size()) {
       throw std::logic_error(
           "FrontalSolver: fewer factor records than planned (the stream changed since analyze)");
@@ -763,6 +945,13 @@ void FrontalSolver::factorize(const MatrixStream& matrix) {
   factorized_ = true;
 }
 
+void FrontalSolver::record_window(DofIndex low, DofIndex high) {
+  if (high <= low) return;
+  statistics_.lowest_dof_solved =
+      statistics_.lowest_dof_solved < 0 ? low : std::min(statistics_.lowest_dof_solved, low);
+  statistics_.highest_dof_solved = std::max(statistics_.highest_dof_solved, high - 1);
+}
+
 void FrontalSolver::solve(Eigen::Ref<RhsMatrix> rhs) {
   if (!factorized_) throw std::logic_error("FrontalSolver::solve called before factorize");
   if (rhs.rows() != n_) {
@@ -775,38 +964,120 @@ void FrontalSolver::solve(Eigen::Ref<RhsMatrix> rhs) {
     double* b = rhs.data();
     const Eigen::Index stride = rhs.outerStride();
     const std::span<std::uint32_t> offsets(batch_offsets_);
-    switch (k) {
-      case 1:
-        solve_passes<1>(*store_, b, stride, k, nullptr, offsets);
-        break;
-      case 2:
-        solve_passes<2>(*store_, b, stride, k, nullptr, offsets);
-        break;
-      case 3:
-        solve_passes<3>(*store_, b, stride, k, nullptr, offsets);
-        break;
-      case 4:
-        solve_passes<4>(*store_, b, stride, k, nullptr, offsets);
-        break;
-      case 5:
-        solve_passes<5>(*store_, b, stride, k, nullptr, offsets);
-        break;
-      case 6:
-        solve_passes<6>(*store_, b, stride, k, nullptr, offsets);
-        break;
-      case 7:
-        solve_passes<7>(*store_, b, stride, k, nullptr, offsets);
-        break;
-      case 8:
-        solve_passes<8>(*store_, b, stride, k, nullptr, offsets);
-        break;
-      default:
-        if (solve_work_.size() < static_cast<std::size_t>(k)) solve_work_.resize(static_cast<std::size_t>(k));
-        solve_passes<0>(*store_, b, stride, k, solve_work_.data(), offsets);
-    }
+    if (k > 8 && solve_work_.size() < static_cast<std::size_t>(k))
+      solve_work_.resize(static_cast<std::size_t>(k));
+    double* const work = k > 8 ? solve_work_.data() : nullptr;
+    dispatch_columns(k, [&](auto columns) {
+      solve_passes<decltype(columns)::value>(*store_, b, stride, k, work, offsets);
+    });
+    statistics_.factor_records_read += 2 * window_chunks_.size();  // each record once per pass
   }
+  record_window(0, n_);
   statistics_.solve_seconds += seconds_since(start);
   ++statistics_.solves;
+}
+
+// The windowed passes. Groups [g0, g1] are those that may hold a pivot in W: g0 the first whose
+// running maximum of pivot DOFs reaches W, g1 the last whose running minimum (over the groups
+// after it) lies below W's end. Among them, a group without a pivot in W is skipped unread; one
+// whose every referenced DOF lies in W goes through the fast kernels, the others through the
+// checked ones. A chunk is read (store.read_at) when the pass reaches its first needed group.
+void FrontalSolver::solve_window(Eigen::Ref<RhsMatrix> rhs, DofIndex first) {
+  if (!factorized_) throw std::logic_error("FrontalSolver::solve_window called before factorize");
+  if (first < 0 || first > n_ || rhs.rows() > n_ - first) {
+    throw std::invalid_argument("FrontalSolver::solve_window: window [" + std::to_string(first) + ", " +
+                                std::to_string(first + rhs.rows()) + ") outside the matrix's " +
+                                std::to_string(n_) + " DOFs");
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const Eigen::Index k = rhs.cols();
+  const DofIndex high = first + static_cast<DofIndex>(rhs.rows());
+  const auto size = static_cast<std::uint64_t>(high - first);
+  const auto g0 = static_cast<std::size_t>(
+      std::lower_bound(running_pivot_high_.begin(), running_pivot_high_.end(), first) -
+      running_pivot_high_.begin());
+  const auto g_end =
+      static_cast<std::size_t>(std::lower_bound(running_pivot_low_.begin(), running_pivot_low_.end(), high) -
+                               running_pivot_low_.begin());
+  if (k > 0 && size > 0 && g0 < g_end) {
+    double* b = rhs.data();
+    const Eigen::Index stride = rhs.outerStride();
+    const std::span<std::uint32_t> offsets(batch_offsets_);
+    if (k > 8 && solve_work_.size() < static_cast<std::size_t>(k))
+      solve_work_.resize(static_cast<std::size_t>(k));
+    double* const work = k > 8 ? solve_work_.data() : nullptr;
+    const std::size_t chunk_count = window_chunks_.size();
+    const std::size_t group_count = window_groups_.size();
+    // The chunk holding group g: the last whose first group is <= g.
+    const auto chunk_of = [&](std::size_t g) {
+      std::size_t low = 0;
+      std::size_t count = chunk_count;
+      while (count > 0) {  // first chunk whose first_group > g
+        const std::size_t half = count / 2;
+        if (window_chunks_[low + half].first_group <= g) {
+          low += half + 1;
+          count -= half + 1;
+        } else {
+          count = half;
+        }
+      }
+      return low - 1;
+    };
+    const auto group_end = [&](std::size_t g, std::size_t c, std::size_t chunk_bytes) {
+      const bool last_of_chunk =
+          g + 1 == group_count || (c + 1 < chunk_count && window_chunks_[c + 1].first_group == g + 1);
+      return last_of_chunk ? chunk_bytes : std::size_t{window_groups_[g + 1].offset};
+    };
+    const auto needed = [&](const WindowGroup& group) {
+      return group.pivot_high >= first && group.pivot_low < high;
+    };
+    const auto interior = [&](const WindowGroup& group) {
+      return group.reference_low >= first && group.reference_high < high;
+    };
+    dispatch_columns(k, [&](auto columns) {
+      constexpr int K = decltype(columns)::value;
+      std::size_t c = chunk_of(g0);
+      std::size_t loaded = chunk_count;  // none
+      std::span<const std::byte> chunk;
+      const auto load = [&](std::size_t wanted) {
+        if (loaded == wanted) return;
+        const WindowChunk& entry = window_chunks_[wanted];
+        chunk = store_->read_at(scratch::RecordLocation{entry.block, entry.offset});
+        loaded = wanted;
+        ++statistics_.factor_records_read;
+      };
+      for (std::size_t g = g0; g < g_end; ++g) {
+        while (c + 1 < chunk_count && window_chunks_[c + 1].first_group <= g) ++c;
+        const WindowGroup& group = window_groups_[g];
+        if (!needed(group)) continue;
+        load(c);
+        const std::span<const std::byte> bytes =
+            chunk.subspan(group.offset, group_end(g, c, chunk.size()) - group.offset);
+        if (interior(group)) {
+          forward_chunk<K>(bytes, b, stride, k, work, first);
+        } else {
+          forward_checked<K>(bytes, b, stride, k, work, first, size);
+        }
+      }
+      for (std::size_t g = g_end; g-- > g0;) {
+        while (window_chunks_[c].first_group > g) --c;
+        const WindowGroup& group = window_groups_[g];
+        if (!needed(group)) continue;
+        load(c);
+        const std::span<const std::byte> bytes =
+            chunk.subspan(group.offset, group_end(g, c, chunk.size()) - group.offset);
+        if (interior(group)) {
+          backward_chunk<K>(bytes, b, stride, k, work, offsets, first);
+        } else {
+          backward_checked<K>(bytes, b, stride, k, work, offsets, first, size);
+        }
+      }
+    });
+  }
+  record_window(first, high);
+  statistics_.solve_seconds += seconds_since(start);
+  ++statistics_.solves;
+  ++statistics_.window_solves;
 }
 
 SolverStatistics FrontalSolver::statistics() const {

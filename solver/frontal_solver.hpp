@@ -21,12 +21,30 @@
 //   so a batch holds m(m + r) - m(m - 1)/2 doubles and 4(1 + m + r) bytes (rounded up to 8) of
 //   header and indices; the solve gathers/scatters the right-hand sides once per batch entry.
 //
+// Windowed solves (solve_window, docs/solvers.md "Windowed solves"): for W = [first, first + rows)
+//   the substitutions of L_W D_W L_W^T x_W = b_W, L_W the principal submatrix of L on W's DOFs in
+//   elimination order: every pivot outside W and every update reading or writing outside W skipped.
+//   The window index, built by factorize alongside the records: per chunk a WindowChunk (its
+//   RecordLocation and its first group, 16 bytes); per group (consecutive batches of one chunk,
+//   closed once they hold >= 64 pivots, and at the chunk's end) a WindowGroup (byte offset, range
+//   of pivot DOFs, range of referenced DOFs: 20 bytes) and two running bounds (max pivot DOF over
+//   the groups up to it, min over the groups from it: 8 bytes). Total 28 bytes per group: at most
+//   28/64 = 0.44 bytes per DOF, plus 16 + 28 bytes per chunk (its last, partial group); on the
+//   paper's track 0.455 bytes per DOF with 64 KiB blocks, 0.439 with 1 MiB (window_index_bytes()).
+//   The groups a window needs are found by binary search over the running bounds (elimination
+//   follows the track, so they are consecutive); groups without a pivot in W are skipped unread,
+//   groups whose referenced DOFs all lie in W go through the fast kernels, the others (W's edges)
+//   through checked kernels. Chunks are read with RecordStore::read_at (out of core: the store's LRU
+//   buffers keep the blocks of a sliding window, so each is read about once per passage).
+//   Cost: O(|W| + 2 x 64 pivots) x front, O(log groups), and one or two record reads per pass.
+//
 // Storage modes: memory_budget == 0 keeps the records in memory; memory_budget > 0 writes them to a
 // scratch file in scratch_dir with at most memory_budget bytes of record buffers. Both modes run the
 // same code on the same record bytes: results are bitwise identical.
 // Memory: in-core, analyze uses 8 bytes per DOF once; out of core it works in windows of
 // analysis_memory_bytes (one extra stream pass per window). Persistent state is the last-appearance
-// bits (~1 byte per element), the front, one chunk buffer, and the store's buffers.
+// bits (~1 byte per element), the window index (above), the front, one chunk buffer, and the
+// store's buffers.
 // Failures: NonPositivePivot names the DOF and the stream element after which it was eliminated;
 // scratch::ScratchError comes from the store unchanged (the scratch file is removed); a stream whose
 // structure (element sizes and DOFs, checked by a fingerprint) changes between analyze and factorize
@@ -70,12 +88,23 @@ class FrontalSolver : public LinearSolver {
   /// rhs n x k row-major, overwritten by the solution. No allocation after the first call with k
   /// (beyond what the store's cursors do).
   void solve(Eigen::Ref<RhsMatrix> rhs) override;
+  /// The windowed solve (LinearSolver::solve_window, "Windowed solves" above): reads only the
+  /// records whose groups hold a pivot in W = [first, first + rhs.rows()); no allocation after the
+  /// first call with this k. For W = [0, n) the same operations as solve(), in the same order
+  /// (bitwise equal). Throws std::logic_error before factorize(), std::invalid_argument for a
+  /// window outside [0, n); scratch::ScratchError from the store as solve() does.
+  void solve_window(Eigen::Ref<RhsMatrix> rhs, DofIndex first) override;
+  bool windowed_solves() const override { return true; }
   SolverStatistics statistics() const override;
 
   const FrontalOptions& options() const { return options_; }
   /// Records (chunks) and batches of the factor, known after analyze.
   std::uint64_t predicted_chunks() const { return predicted_chunks_; }
   std::uint64_t predicted_batches() const { return predicted_batches_; }
+  /// Groups of the window index (see "Windowed solves"), known after factorize.
+  std::uint64_t window_groups() const { return window_groups_.size(); }
+  /// Bytes of the window index held with the factor (chunk table, groups, running bounds).
+  std::uint64_t window_index_bytes() const;
   /// The scratch file while a factor is held out of core; empty otherwise.
   std::filesystem::path scratch_path() const;
 
@@ -86,6 +115,9 @@ class FrontalSolver : public LinearSolver {
   /// when the batch does not fit the current one.
   std::byte* chunk_space(std::size_t bytes);
   void finish_chunk();
+  void close_group();
+  void finish_index();
+  void record_window(DofIndex low, DofIndex high);
 
   FrontalOptions options_;
   DofIndex n_ = 0;
@@ -107,6 +139,29 @@ class FrontalSolver : public LinearSolver {
   struct Front;
   std::unique_ptr<Front> front_;
   std::unique_ptr<scratch::RecordStore> store_;
+
+  // Window index (built by factorize; "Windowed solves" above). A group: consecutive batches of one
+  // chunk, closed once it holds kGroupPivots pivots (and at the chunk's end).
+  struct WindowChunk {
+    std::uint64_t block;  ///< the record's RecordLocation
+    std::uint32_t offset;
+    std::uint32_t first_group;  ///< index of its first group in window_groups_
+  };
+  struct WindowGroup {
+    std::uint32_t offset;    ///< byte offset of its first batch in the chunk
+    std::int32_t pivot_low;  ///< smallest and largest DOF eliminated by its batches
+    std::int32_t pivot_high;
+    std::int32_t reference_low;  ///< smallest and largest DOF any of its batches references
+    std::int32_t reference_high;
+  };
+  std::vector<WindowChunk> window_chunks_;
+  std::vector<WindowGroup> window_groups_;
+  std::vector<std::int32_t> running_pivot_high_;  ///< max of pivot_high over groups [0, g]
+  std::vector<std::int32_t> running_pivot_low_;   ///< min of pivot_low over groups [g, end)
+  /// Window index: a batch of m pivots just written to the current chunk (its offset and ranges).
+  void index_batch(const WindowGroup& batch, std::size_t m);
+  WindowGroup open_group_{};
+  std::size_t open_group_pivots_ = 0;  ///< 0 = no group open
 
   // Solve workspace.
   std::vector<std::uint32_t> batch_offsets_;

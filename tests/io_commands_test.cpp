@@ -1,7 +1,9 @@
 // The commands and robustness paths of issue 6 (items 2, 5, 7), on the real `dati` executable:
 // report and info, compare's exit codes on equal, perturbed and reshaped files, --dry-run's figures
 // against an actual run, SIGINT / SIGTERM (once and twice) sent to a running dati, SIGKILL mid-run
-// and what the file holds afterwards (C API and h5py), and a full output disk (RLIMIT_FSIZE, /dev/full).
+// and what the file holds afterwards (readable up to its last flush, C API and h5py, or refused on
+// one line by info, report and compare; both outcomes also made deterministically), and a full
+// output disk (RLIMIT_FSIZE, /dev/full).
 #include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -12,6 +14,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <random>
 #include <regex>
 #include <string>
 #include <thread>
@@ -304,38 +309,88 @@ TEST(IoCommands, ASecondSignalEndsAtOnceAndRemovesTheScratchFile) {
   EXPECT_EQ(scratch_files(dir), std::vector<std::string>{});
 }
 
-TEST(IoCommands, SigkillLeavesAFileReadableUpToItsLastFlush) {
+/// The two outcomes a reader of a killed run's file may report (io/result_check.hpp).
+enum class KilledFile { Readable, Incomplete };
+
+/// What `dati info`, `report` and `compare` must say of a file whose run did not end, and which
+/// outcome info found. Readable: info prints the metadata with status "running" (exit 0); report
+/// has no maxima and compare refuses the file (exit 4, one line each, naming the file).
+/// Incomplete: all three refuse it on one line naming the file (exit 4), never a crash.
+KilledFile expect_readers_agree(const std::string& path, const TempDir& dir) {
+  const CommandResult info = run_dati({"info", path}, dir);
+  const CommandResult report = run_dati({"report", path}, dir);
+  const CommandResult compare = run_dati({"compare", path, path}, dir);
+  for (const CommandResult* refused : {&report, &compare}) {
+    EXPECT_EQ(refused->status, kExitIoFailure) << refused->err;  // not a signal (-1), not 0
+    EXPECT_EQ(line_count(refused->err), 1u) << refused->err;
+    EXPECT_THAT(refused->err, HasSubstr("dati: I/O failure: "));
+    EXPECT_THAT(refused->err, HasSubstr(path));
+    EXPECT_EQ(refused->out, "");
+  }
+  if (info.status == kExitSuccess) {
+    EXPECT_THAT(info.out, HasSubstr("status:        running (the run did not end"));
+    EXPECT_EQ(info.err, "");
+    EXPECT_THAT(report.err, HasSubstr(path + ": no maxima: the run did not end (status running)"));
+    EXPECT_THAT(compare.err, HasSubstr(path + ": the run did not end (status running"));
+    return KilledFile::Readable;
+  }
+  EXPECT_EQ(info.status, kExitIoFailure) << info.err;
+  EXPECT_EQ(line_count(info.err), 1u) << info.err;
+  EXPECT_THAT(info.err, HasSubstr(path));
+  EXPECT_THAT(info.err, ::testing::ContainsRegex("incomplete result file|cannot open file"));
+  EXPECT_EQ(info.out, "");
+  return KilledFile::Incomplete;
+}
+
+/// Waits (at most 20 s) until the file has at least `bytes` bytes.
+bool wait_for_size(const std::string& path, std::uintmax_t bytes) {
+  for (int i = 0; i < 4000; ++i) {
+    std::error_code error;
+    if (std::filesystem::file_size(path, error) >= bytes && !error) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return false;
+}
+
+TEST(IoCommands, SigkillLeavesAFileReadableUpToItsLastFlushOrDetectablyIncomplete) {
   TempDir dir;
   BackgroundDati dati(long_run(dir), dir);
   ASSERT_TRUE(wait_for_scratch(dir)) << dati.err();
-  std::this_thread::sleep_for(std::chrono::milliseconds(800));  // tens of flushes of 1024 steps
+  // 1 MiB of results: about 7 flushes of 1024 steps (~140 KiB each) are on disk, whatever the
+  // machine's load. Then a kill at a time that varies from run to run within a flush interval
+  // (~17 ms unloaded), so that it lands in the step loop or, now and then, in a flush.
+  ASSERT_TRUE(wait_for_size(dir.file("long.h5"), std::uintmax_t{1} << 20)) << dati.err();
+  std::this_thread::sleep_for(std::chrono::microseconds(std::random_device{}() % 20000));
   kill(dati.pid(), SIGKILL);
   EXPECT_EQ(dati.wait(20.0), -1);  // killed: no exit status
-  // What the C API reads: status "running" (the run never ended), steps_written a whole number of
-  // flushes, and every series readable (fletcher32 checked) for at least those rows.
-  h5::Handle file = h5::open_file(dir.file("long.h5"));
-  h5::Handle run = h5::open_group(file.get(), "/run");
-  EXPECT_EQ(h5::string_attribute(run.get(), "status"), "running");
-  const std::int64_t written = h5::int_attribute(run.get(), "steps_written");
-  EXPECT_GT(written, 0);
-  EXPECT_EQ(written % 1024, 0);
-  const std::vector<std::int64_t> steps = h5::read_int64s(file.get(), "/observables/wheel_position/step");
-  ASSERT_GE(steps.size(), static_cast<std::size_t>(written));
-  for (std::int64_t i = 0; i < written; ++i) ASSERT_EQ(steps[static_cast<std::size_t>(i)], i);
-  for (const char* series :
-       {"contact_force", "pad_force", "rail_midspan_acceleration", "vehicle_displacement"}) {
-    EXPECT_NO_THROW(h5::read_doubles(file.get(), std::string("/observables/") + series + "/value")) << series;
+
+  // HDF5 1.10 without SWMR promises nothing after a kill: the file is either readable up to its
+  // last flush or detectably incomplete (a kill during a flush). dati info decides which.
+  const std::string path = dir.file("long.h5");
+  const KilledFile outcome = expect_readers_agree(path, dir);
+  std::printf("[  KILLED  ] the file is %s\n", outcome == KilledFile::Readable ? "readable" : "incomplete");
+  if (outcome == KilledFile::Incomplete) return;  // the three readers refused it on one line: checked
+
+  // Readable: what the C API reads. Status "running" (the run never ended), steps_written a whole
+  // number of flushes, and every series readable (fletcher32 checked) for at least those rows.
+  {
+    h5::Handle file = h5::open_file(path);
+    h5::Handle run = h5::open_group(file.get(), "/run");
+    EXPECT_EQ(h5::string_attribute(run.get(), "status"), "running");
+    const std::int64_t written = h5::int_attribute(run.get(), "steps_written");
+    EXPECT_GT(written, 0);
+    EXPECT_EQ(written % 1024, 0);
+    const std::vector<std::int64_t> steps = h5::read_int64s(file.get(), "/observables/wheel_position/step");
+    ASSERT_GE(steps.size(), static_cast<std::size_t>(written));
+    for (std::int64_t i = 0; i < written; ++i) ASSERT_EQ(steps[static_cast<std::size_t>(i)], i);
+    for (const char* series :
+         {"contact_force", "pad_force", "rail_midspan_acceleration", "vehicle_displacement"}) {
+      std::vector<hsize_t> shape;
+      EXPECT_NO_THROW(h5::read_doubles(file.get(), std::string("/observables/") + series + "/value", &shape))
+          << series;
+      EXPECT_GE(shape.empty() ? 0 : shape[0], static_cast<hsize_t>(written)) << series;
+    }
   }
-  file = {};
-  run = {};
-  // info reads the unfinished file; report has no maxima to show (one line, exit 4).
-  const CommandResult info = run_dati({"info", dir.file("long.h5")}, dir);
-  EXPECT_EQ(info.status, 0) << info.err;
-  EXPECT_THAT(info.out, HasSubstr("status:        running (the run did not end"));
-  const CommandResult report = run_dati({"report", dir.file("long.h5")}, dir);
-  EXPECT_EQ(report.status, kExitIoFailure);
-  EXPECT_THAT(report.err, HasSubstr("no maxima: the run did not end (status running)"));
-  EXPECT_EQ(line_count(report.err), 1u);
   // h5py reads the same.
   if (std::system("/usr/bin/python3 -c 'import h5py' 2>/dev/null") != 0) GTEST_SKIP() << "no h5py";
   const std::string command =
@@ -344,8 +399,74 @@ TEST(IoCommands, SigkillLeavesAFileReadableUpToItsLastFlush) {
       "assert f[\"run\"].attrs[\"status\"] == \"running\"; "
       "assert (f[\"observables/pad_force/step\"][:n] == range(n)).all(); "
       "assert f[\"observables/contact_force/value\"][:n].shape == (n, 4)' " +
-      testing::shell_quoted(dir.file("long.h5"));
+      testing::shell_quoted(path);
   EXPECT_EQ(std::system(command.c_str()), 0);
+}
+
+/// Overwrites `bytes` bytes of a file at `offset` with a pattern (what a torn write leaves).
+void scribble(const std::string& path, haddr_t offset, std::size_t bytes) {
+  const int fd = open(path.c_str(), O_WRONLY);
+  ASSERT_GE(fd, 0) << path;
+  const std::vector<char> junk(bytes, '\x5a');
+  ASSERT_EQ(pwrite(fd, junk.data(), junk.size(), static_cast<off_t>(offset)), static_cast<ssize_t>(bytes));
+  close(fd);
+}
+
+/// The file address of the chunk holding row `row` of a dataset.
+haddr_t chunk_address(const std::string& path, const std::string& dataset, hsize_t row) {
+  h5::Handle file = h5::open_file(path);
+  h5::Handle data = h5::open_dataset(file.get(), dataset);
+  const hsize_t offset[2] = {row, 0};
+  unsigned filters = 0;
+  haddr_t address = HADDR_UNDEF;
+  hsize_t size = 0;
+  h5::check(H5Dget_chunk_info_by_coord(data.get(), offset, &filters, &address, &size), "locate a chunk");
+  return address;
+}
+
+TEST(IoCommands, WhatAKillCanLeaveIsReadUpToTheLastFlushOrRefusedOnOneLine) {
+  // Deterministic versions of the outcomes of a kill, made from a finished file: 0.25 s = 2500
+  // steps, two whole flushes and the rows of the end.
+  TempDir dir;
+  ASSERT_EQ(run_dati({"run", "--time.duration=0.25", "--output.file=done.h5", "--quiet"}, dir).status, 0);
+  auto variant = [&dir](const std::string& name, std::int64_t steps_written) {
+    std::filesystem::copy_file(dir.file("done.h5"), dir.file(name));
+    h5::Handle file = h5::open_file(dir.file(name), true);
+    h5::Handle run = h5::open_group(file.get(), "/run");
+    h5::set_attribute(run.get(), "status", "running");  // as a run killed before its end leaves it
+    h5::set_attribute(run.get(), "steps_written", steps_written);
+    return dir.file(name);
+  };
+  // A kill between two flushes: status running, the rows of the last flush vouched for. Readable.
+  const std::string between = variant("between.h5", 2048);
+  EXPECT_EQ(expect_readers_agree(between, dir), KilledFile::Readable);
+
+  // A kill during a flush, which wrote the counts but not all the rows they vouch for.
+  const std::string short_rows = variant("short.h5", 4096);
+  EXPECT_EQ(expect_readers_agree(short_rows, dir), KilledFile::Incomplete);
+  EXPECT_THAT(
+      run_dati({"info", short_rows}, dir).err,
+      HasSubstr(short_rows + ": incomplete result file (status running: the run was killed or is still being "
+                             "written): /observables/"));
+  EXPECT_THAT(run_dati({"info", short_rows}, dir).err, HasSubstr("2501 rows, /run says 4096 are on disk"));
+
+  // A chunk the index points to but whose bytes are not what was written: fletcher32 says so.
+  const std::string torn = variant("torn.h5", 2048);
+  scribble(torn, chunk_address(torn, "/observables/contact_force/value", 1024) + 16, 64);
+  EXPECT_EQ(expect_readers_agree(torn, dir), KilledFile::Incomplete);
+  EXPECT_THAT(run_dati({"info", torn}, dir).err, HasSubstr("/observables/contact_force/value"));
+
+  // Metadata never written (the superblock says the file is longer): HDF5 cannot open it.
+  const std::string cut = variant("cut.h5", 2048);
+  std::filesystem::resize_file(cut, std::filesystem::file_size(cut) / 2);
+  EXPECT_EQ(expect_readers_agree(cut, dir), KilledFile::Incomplete);
+  EXPECT_THAT(run_dati({"info", cut}, dir).err, HasSubstr("cannot open file " + cut));
+  EXPECT_THAT(run_dati({"info", cut}, dir).err, HasSubstr("damaged or left incomplete"));
+
+  // The finished file itself: info and report read it, compare finds it equal to itself.
+  EXPECT_EQ(run_dati({"info", dir.file("done.h5")}, dir).status, 0);
+  EXPECT_EQ(run_dati({"report", dir.file("done.h5")}, dir).status, 0);
+  EXPECT_EQ(run_dati({"compare", dir.file("done.h5"), dir.file("done.h5")}, dir).status, 0);
 }
 
 TEST(IoCommands, ProgressIsPlainLinesOnAFileABarOnATerminalAndNothingWhenQuiet) {

@@ -85,6 +85,30 @@ TEST(IoConfig, ValuesOfEveryKind) {
   EXPECT_FALSE(parse("[vehicle]\nstart_position = auto\n").vehicle.start_position.has_value());
 }
 
+TEST(IoConfig, ContactPatchLengthIsAutoAPointLoadOrALength) {
+  // Absent or "auto": empty, the solver derives the Hertz chord (model/contact.hpp); 0: a point load.
+  EXPECT_FALSE(parse("").contact.patch_length.has_value());
+  EXPECT_FALSE(parse("[contact]\npatch_length = auto\n").contact.patch_length.has_value());
+  const model::Config given = parse("[contact]\npatch_length = 0.012\n");
+  ASSERT_TRUE(given.contact.patch_length.has_value());
+  EXPECT_EQ(*given.contact.patch_length, 0.012);
+  const model::Config point = parse("", {argument("contact.patch_length", "0")});
+  ASSERT_TRUE(point.contact.patch_length.has_value());
+  EXPECT_EQ(*point.contact.patch_length, 0.0);
+  // Printed as it reads back.
+  EXPECT_THAT(format_config(model::Config{}), HasSubstr("\npatch_length = auto"));
+  EXPECT_THAT(format_config(given), HasSubstr("\npatch_length = 0.012"));
+  // A patch exactly one rail element long (0.55 m / 2) is still allowed.
+  EXPECT_EQ(*parse("[contact]\npatch_length = 0.275\n").contact.patch_length, 0.275);
+}
+
+TEST(IoConfig, RecordIntervalIsAPositiveStepCount) {
+  EXPECT_EQ(parse("").output.record_interval, 1);
+  EXPECT_EQ(parse("[output]\nrecord_interval = 7\n").output.record_interval, 7);
+  EXPECT_EQ(parse("", {argument("output.record_interval", "+1000")}).output.record_interval, 1000);
+  EXPECT_THAT(format_config(parse("[output]\nrecord_interval = 7\n")), HasSubstr("\nrecord_interval = 7"));
+}
+
 TEST(IoConfig, MemoryBudgetSuffixesArePowersOf1024) {
   EXPECT_EQ(parse("[solver]\nmemory_budget = 0\n").solver.memory_budget, 0u);
   EXPECT_EQ(parse("[solver]\nmemory_budget = 4096\n").solver.memory_budget, 4096u);
@@ -176,13 +200,14 @@ TEST(IoConfig, PrintedConfigurationReadsBackExactly) {
       "secondary_stiffness = 1e6\nsecondary_damping = 4e4\nbogie_spacing = 18\nwheelbase = 2.7\nspeed = 0.1\n"
       "start_position = 20.125\n"
       "[contact]\nmodel = linear\nhertz_coefficient = 8.7e10\nwheel_radius = 0.43\nlinear_stiffness = 1.5e9\n"
+      "patch_length = 0.0125\n"
       "[irregularity.3]\ntype = cosine-dip\nstart = -1\nlength = 0.3\ndepth = -1e-4\n"
       "[irregularity.1]\nstart = 30\n"
       "[defect.4]\ntype = hanging-sleeper\nsleeper = 12\ngap = 1e-3\n"
       "[defect.1]\ntype = ballast\nstart = 5\nend = 7.5\nstiffness_factor = 0.25\ndamping_factor = 0.5\n"
       "[time]\nstep = 2.5e-5\nduration = 0.125\nnewmark_beta = 0.3025\nnewmark_gamma = 0.6\n"
       "[solver]\ntype = cholmod\nscratch_dir = /tmp/x\nmemory_budget = 1536K\nwindow_tolerance = 0\n"
-      "[output]\nfile = a b.h5\nsummary = s.json\n";
+      "[output]\nfile = a b.h5\nsummary = s.json\nsnapshot_interval = 50\nrecord_interval = 3\n";
   const model::Config original = parse(ini);
   const std::string printed = format_config(original);
   expect_same_config(parse_config({"printed.ini", printed}), original);
@@ -307,6 +332,32 @@ TEST(IoConfigErrors, OutOfRangeValues) {
               HasSubstr("vehicle.count = 99999999999: out of range"));
   EXPECT_EQ(error_of("[time]\nnewmark_gamma = 0.4\n"),
             "case.ini:2: time.newmark_gamma = 0.4: out of range; expected a real number >= 0.5");
+}
+
+TEST(IoConfigErrors, ContactPatchLengthMustBeNonNegativeAndFitInARailElement) {
+  EXPECT_EQ(error_of("[contact]\npatch_length = -0.01\n"),
+            "case.ini:2: contact.patch_length = -0.01: out of range; expected auto | a real number >= 0 (m)");
+  EXPECT_EQ(error_of("[contact]\npatch_length = short\n"),
+            "case.ini:2: contact.patch_length = short: not a real number nor auto; expected auto | a real "
+            "number >= 0 (m)");
+  // Longer than a rail element (0.55 m / 2 elements per bay): refused before the run, naming both.
+  EXPECT_THAT(error_of("[contact]\npatch_length = 0.3\n"),
+              HasSubstr("case.ini:2: contact.patch_length = 0.3 m exceeds the rail element length 0.275 m"));
+  // auto (the 14 mm Hertz chord of the ICE2) on 1.1 cm elements: the origin is elements_per_bay's line.
+  const std::string fine = error_of("[track]\nelements_per_bay = 50\n");
+  EXPECT_THAT(fine, HasSubstr("case.ini:2: contact.patch_length = 0.014"));
+  EXPECT_THAT(fine, HasSubstr(" m (auto) exceeds the rail element length 0.011 m"));
+}
+
+TEST(IoConfigErrors, RecordIntervalMustBeAnIntegerOfAtLeastOne) {
+  EXPECT_EQ(error_of("[output]\nrecord_interval = 0\n"),
+            "case.ini:2: output.record_interval = 0: out of range; expected an integer >= 1");
+  EXPECT_EQ(error_of("[output]\nrecord_interval = -3\n"),
+            "case.ini:2: output.record_interval = -3: out of range; expected an integer >= 1");
+  EXPECT_EQ(error_of("[output]\nrecord_interval = 2.5\n"),
+            "case.ini:2: output.record_interval = 2.5: not an integer; expected an integer >= 1");
+  EXPECT_EQ(error_of("", {argument("output.record_interval", "")}),
+            "command line: output.record_interval = \"\": not an integer; expected an integer >= 1");
 }
 
 TEST(IoConfigErrors, NewmarkStabilityNamesBothParameters) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "io/compare.hpp"
 #include "io/errors.hpp"
 #include "io/hdf5_file.hpp"
 #include "io/result_writer.hpp"
@@ -273,6 +274,106 @@ TEST(IoHdf5, InterruptedStatus) {
   }
   h5::Handle file = h5::open_file(path);
   EXPECT_EQ(h5::string_attribute(h5::open_group(file.get(), "/run").get(), "status"), "interrupted");
+}
+
+/// Writes steps 0 .. last of the synthetic run with `interval`, `chunk` rows per flush; ends it
+/// (Completed), or fails it when `fail` is set.
+void write_thinned(const std::string& path, std::int64_t last, std::int64_t interval, std::int64_t chunk,
+                   bool fail = false) {
+  Hdf5ResultWriter writer(path, provenance(), chunk, interval);
+  writer.begin(dynamic_layout(last));
+  for (std::int64_t step = 0; step <= last; ++step) writer.step(SyntheticStep(step).record);
+  if (fail) {
+    writer.fail("numerical failure after step " + std::to_string(last));
+  } else {
+    solver::RunSummary summary;
+    summary.steps = last;
+    writer.end(summary);
+  }
+  writer.close();
+}
+
+/// Every row of the file against the synthetic step it claims to be (exact: the writer copies).
+void expect_rows_are_steps(const std::string& path, const std::vector<std::int64_t>& steps) {
+  h5::Handle file = h5::open_file(path);
+  const hid_t f = file.get();
+  EXPECT_EQ(h5::int_attribute(h5::open_group(f, "/run").get(), "steps_written"),
+            static_cast<std::int64_t>(steps.size()));
+  EXPECT_EQ(h5::read_int64s(f, "/observables/wheel_position/step"), steps);
+  const std::vector<double> time = h5::read_doubles(f, "/observables/pad_force/time");
+  const std::vector<double> force = h5::read_doubles(f, "/observables/contact_force/value");
+  const std::vector<double> displacement = h5::read_doubles(f, "/observables/vehicle_displacement/value");
+  const std::vector<double> pad = h5::read_doubles(f, "/observables/pad_force/value");
+  const std::vector<double> acceleration = h5::read_doubles(f, "/observables/ballast_acceleration/value");
+  ASSERT_EQ(time.size(), steps.size());
+  ASSERT_EQ(force.size(), steps.size() * kWheels);
+  ASSERT_EQ(displacement.size(), steps.size() * kVehicleDofs);
+  for (std::size_t row = 0; row < steps.size(); ++row) {
+    const SyntheticStep expected(steps[row]);
+    EXPECT_EQ(time[row], expected.record.time) << row;
+    EXPECT_EQ(pad[row], expected.record.pad_force) << row;
+    EXPECT_EQ(acceleration[row], expected.record.probe[3].acceleration) << row;
+    for (int w = 0; w < kWheels; ++w) EXPECT_EQ(force[row * kWheels + w], expected.force[w]) << row;
+    for (int k = 0; k < kVehicleDofs; ++k)
+      EXPECT_EQ(displacement[row * kVehicleDofs + k], expected.displacement[k]) << row;
+  }
+}
+
+TEST(IoHdf5, RecordIntervalKeepsEveryNthStepStepZeroAndTheLast) {
+  TempDir dir;
+  // 4 rows per flush, so that kept rows cross flush boundaries. Steps 0 .. 22 every 7: the last
+  // step (22) is kept although 22 % 7 != 0; steps 0 .. 21: 21 is kept once.
+  write_thinned(dir.file("a.h5"), 22, 7, 4);
+  expect_rows_are_steps(dir.file("a.h5"), {0, 7, 14, 21, 22});
+  write_thinned(dir.file("b.h5"), 21, 7, 4);
+  expect_rows_are_steps(dir.file("b.h5"), {0, 7, 14, 21});
+  // A failed (or interrupted) run keeps its last step too; a run of step 0 alone has one row.
+  write_thinned(dir.file("c.h5"), 34, 10, 2, true);
+  expect_rows_are_steps(dir.file("c.h5"), {0, 10, 20, 30, 34});
+  write_thinned(dir.file("d.h5"), 0, 5, 3);
+  expect_rows_are_steps(dir.file("d.h5"), {0});
+  h5::Handle file = h5::open_file(dir.file("a.h5"));
+  EXPECT_EQ(h5::int_attribute(h5::open_group(file.get(), "/run").get(), "record_interval"), 7);
+}
+
+TEST(IoHdf5, RecordIntervalOneIsTodaysFileBitForBit) {
+  TempDir dir;
+  constexpr std::int64_t kLast = 2100;  // two whole chunks of 1024 rows and a partial one
+  {
+    Hdf5ResultWriter writer(dir.file("default.h5"), provenance());  // the writer without the interval
+    writer.begin(dynamic_layout(kLast));
+    for (std::int64_t step = 0; step <= kLast; ++step) writer.step(SyntheticStep(step).record);
+    solver::RunSummary summary;
+    summary.steps = kLast;
+    writer.end(summary);
+  }
+  write_thinned(dir.file("one.h5"), kLast, 1, kChunkSteps);
+  // Every dataset and attribute (rtol = atol = 0; only /provenance's times and such are skipped).
+  const CompareResult result = compare_files(dir.file("default.h5"), dir.file("one.h5"), CompareOptions{});
+  EXPECT_TRUE(result.same()) << format_compare_report("default.h5", "one.h5", CompareOptions{}, result);
+  EXPECT_GT(result.datasets_compared, 20u);
+  std::vector<std::int64_t> every(kLast + 1);
+  for (std::int64_t k = 0; k <= kLast; ++k) every[static_cast<std::size_t>(k)] = k;
+  expect_rows_are_steps(dir.file("one.h5"), every);
+}
+
+TEST(IoHdf5, RecordedRowsAndABadIntervalAreRefused) {
+  // steps / interval + 1 rows, + 1 when the last step is not a multiple.
+  EXPECT_EQ(recorded_rows(500, 1), 501);
+  EXPECT_EQ(recorded_rows(500, 7), 73);  // 0, 7, ..., 497 (72 rows) and 500
+  EXPECT_EQ(recorded_rows(21, 7), 4);
+  EXPECT_EQ(recorded_rows(0, 7), 1);
+  EXPECT_LT(estimate_result_bytes(dynamic_layout(100000), 0, 0, 100),
+            estimate_result_bytes(dynamic_layout(100000), 0, 0, 1) / 50);
+  TempDir dir;
+  for (const std::int64_t interval : {0, -3}) {
+    try {
+      Hdf5ResultWriter writer(dir.file("bad.h5"), provenance(), kChunkSteps, interval);
+      ADD_FAILURE() << "accepted record_interval " << interval;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(std::string(e.what()), HasSubstr("record_interval = " + std::to_string(interval)));
+    }
+  }
 }
 
 TEST(IoHdf5, StepWidthsMustMatchTheLayout) {

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "io/hdf5_file.hpp"
 #include "io/progress.hpp"
 #include "io/result_writer.hpp"
@@ -290,6 +292,70 @@ TEST(IoResults, ARealRunWritesItsSnapshotsAndTheXdmfFile) {
   const std::vector<Reference> references = references_of(testing::read_file(dir.file("r.xmf")));
   EXPECT_EQ(references.size(), 6u * 3u * 3u);
   for (const Reference& reference : references) EXPECT_TRUE(h5::exists(file.get(), reference.dataset));
+}
+
+TEST(IoResults, RecordIntervalThinsTheSeriesButNotTheMaximaEnvelopesOrSummary) {
+  TempDir dir;
+  // The default case for 0.05 s: 500 steps of 0.1 ms, the whole train on the track.
+  auto run = [&dir](const std::string& name, const std::vector<std::string>& more) {
+    std::vector<std::string> arguments = {"run", "--time.duration=0.05", "--output.file=" + name + ".h5",
+                                          "--quiet", "--output.summary=" + name + ".json"};
+    arguments.insert(arguments.end(), more.begin(), more.end());
+    const testing::CommandResult result = testing::run_dati(arguments, dir);
+    EXPECT_EQ(result.status, 0) << result.err;
+  };
+  run("full", {});
+  run("one", {"--output.record_interval=1"});
+  run("thin", {"--output.record_interval=7"});
+
+  // Interval 1 is the file without the key, bit for bit (dati compare, rtol = atol = 0).
+  const testing::CommandResult same = testing::run_dati({"compare", "full.h5", "one.h5"}, dir);
+  EXPECT_EQ(same.status, 0) << same.out;
+
+  // Interval 7: steps 0, 7, ..., 497 and the last, 500; every kept row is the full run's row of
+  // that step exactly (the analysis is the same, the writer only leaves rows out).
+  std::vector<std::int64_t> kept;
+  for (std::int64_t step = 0; step <= 500; step += 7) kept.push_back(step);
+  kept.push_back(500);
+  h5::Handle full = h5::open_file(dir.file("full.h5"));
+  h5::Handle thin = h5::open_file(dir.file("thin.h5"));
+  EXPECT_EQ(h5::read_int64s(thin.get(), "/observables/wheel_position/step"), kept);
+  EXPECT_EQ(h5::int_attribute(h5::open_group(thin.get(), "/run").get(), "steps_written"),
+            static_cast<std::int64_t>(kept.size()));
+  std::size_t series = 0;
+  for (const std::string& path : datasets_of(full.get())) {
+    if (path.rfind("/observables/", 0) != 0 || path.find("/step") != std::string::npos) continue;
+    std::vector<hsize_t> full_shape, thin_shape;
+    const std::vector<double> all = h5::read_doubles(full.get(), path, &full_shape);
+    const std::vector<double> some = h5::read_doubles(thin.get(), path, &thin_shape);
+    ASSERT_EQ(full_shape[0], 501u) << path;
+    ASSERT_EQ(thin_shape[0], kept.size()) << path;
+    const std::size_t width = all.size() / 501;
+    for (std::size_t row = 0; row < kept.size(); ++row) {
+      for (std::size_t column = 0; column < width; ++column) {
+        ASSERT_EQ(some[row * width + column], all[static_cast<std::size_t>(kept[row]) * width + column])
+            << path << " row " << row << " (step " << kept[row] << ")";
+      }
+    }
+    ++series;
+  }
+  EXPECT_GE(series, 20u);  // time and every value: 4 probes x 3, forces, wheels, vehicle
+
+  // Maxima, envelopes and the summary cover every step: identical.
+  for (const char* path : {"/envelopes/max/rail", "/envelopes/min/rail", "/envelopes/max/ballast"})
+    EXPECT_EQ(h5::read_doubles(thin.get(), path), h5::read_doubles(full.get(), path)) << path;
+  EXPECT_EQ(testing::run_dati({"report", "thin.h5"}, dir).out,
+            testing::run_dati({"report", "full.h5"}, dir).out);
+  const auto full_summary = nlohmann::json::parse(testing::read_file(dir.file("full.json")));
+  const auto thin_summary = nlohmann::json::parse(testing::read_file(dir.file("thin.json")));
+  EXPECT_EQ(thin_summary["max"], full_summary["max"]);
+  EXPECT_EQ(thin_summary["steps"], full_summary["steps"]);
+  EXPECT_EQ(thin_summary["status"], "completed");
+  // And the file is smaller (the time series are most of it).
+  EXPECT_LT(std::filesystem::file_size(dir.file("thin.h5")), std::filesystem::file_size(dir.file("full.h5")));
+  const testing::CommandResult info = testing::run_dati({"info", "thin.h5"}, dir);
+  EXPECT_THAT(info.out, HasSubstr("steps:         73 written of 500 planned (+ the initial state), recorded "
+                                  "every 7 steps (and the last), flushed every 1024 rows\n"));
 }
 
 TEST(IoResults, NoSnapshotsNoXdmf) {

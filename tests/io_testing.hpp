@@ -161,6 +161,7 @@ inline void expect_same_config(const model::Config& a, const model::Config& b) {
   DATI_EXPECT_SAME(contact.hertz_coefficient);
   DATI_EXPECT_SAME(contact.wheel_radius);
   DATI_EXPECT_SAME(contact.linear_stiffness);
+  DATI_EXPECT_SAME(contact.patch_length);
   DATI_EXPECT_SAME(time.step);
   DATI_EXPECT_SAME(time.duration);
   DATI_EXPECT_SAME(time.newmark_beta);
@@ -171,6 +172,8 @@ inline void expect_same_config(const model::Config& a, const model::Config& b) {
   DATI_EXPECT_SAME(solver.window_tolerance);
   DATI_EXPECT_SAME(output.file);
   DATI_EXPECT_SAME(output.summary);
+  DATI_EXPECT_SAME(output.snapshot_interval);
+  DATI_EXPECT_SAME(output.record_interval);
   ASSERT_EQ(a.irregularities.size(), b.irregularities.size());
   for (std::size_t i = 0; i < a.irregularities.size(); ++i) {
     DATI_EXPECT_SAME(irregularities[i].name);

@@ -53,7 +53,7 @@ case "${1:-}" in
     ;;
   test)
     install_deps; build
-    OPENBLAS_NUM_THREADS=1 ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" --repeat until-pass:2
+    OPENBLAS_NUM_THREADS=1 ctest --test-dir "$build_dir" --output-on-failure -j "$jobs"
     ;;
   *)
     sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
