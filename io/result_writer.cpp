@@ -497,6 +497,9 @@ void Hdf5ResultWriter::step(const solver::StepRecord& record) {
           "rail deflection at each wheel's contact point, with the loaded element's interior compliance");
     }
   }
+  // This step overwrites row `buffered`: a pending step there is gone (even if a copy below throws,
+  // so that fail() never keeps a row of two steps).
+  m.latest_pending = false;
   m.copy_row(m.wheel_position, record.wheel_position);
   m.copy_row(m.contact_force, record.contact_force);
   m.copy_row(m.rail_deflection_at_wheel, record.rail_deflection_at_wheel);

@@ -22,13 +22,15 @@
 // at the end of a run that took snapshots (also an interrupted or failed one).
 //
 // The time series keep the steps k with k % record_interval == 0 ([output] record_interval; step 0
-// always) and the last step handed over (known at end() or fail()); every step still reaches
-// step(), so whoever else listens (maxima, envelopes, the summary: solver/) sees all of them.
-// Kept steps are buffered and written as whole chunks of `chunk_steps` rows (shuffle + deflate +
-// fletcher32); each chunk write is followed by a steps_written update and an H5Fflush. After a kill
-// the file is readable up to the last flush, or detectably incomplete (HDF5 1.10 without SWMR
-// promises nothing; check_result_file() in io/report.hpp tells which). Snapshots are appended as they
-// come (one row each) and reach the disk with the next flush. No allocation per step.
+// always) and the last step handed over (known at end() or fail()); the writer decides this alone,
+// the analysis hands it every step (the maxima, envelopes and summary, computed in solver/, cover
+// them all). Kept steps are buffered and written as whole chunks of `chunk_steps` rows (shuffle +
+// deflate + fletcher32); after each chunk the file is flushed, then steps_written and
+// snapshots_written are updated and flushed, so the counts on disk never run ahead of the rows.
+// After a kill the file is readable up to the last flush, or detectably incomplete (HDF5 1.10
+// without SWMR promises nothing; check_result_file() in io/result_check.hpp tells which). Snapshots
+// are appended as they come (one row, one chunk each: never rewritten) and reach the disk with the
+// next flush. The final status is written alone in the last flush. No allocation per step.
 //
 // Errors: every HDF5 failure throws IoError naming the file. If the run fails or the writer is
 // destroyed before end(), fail() / the destructor mark the file "failed" where still possible.
@@ -78,6 +80,7 @@ class Hdf5ResultWriter : public solver::ResultSink {
   void close();
 
   const std::string& path() const;
+  /// Rows of the time series on disk (recorded steps, not time steps).
   std::int64_t steps_written() const;
   std::int64_t snapshots_written() const;
   /// The XDMF file written beside the HDF5 file when the run took snapshots (xdmf_path_for(path)).

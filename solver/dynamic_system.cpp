@@ -63,8 +63,9 @@ struct AdvanceArguments {
   double* next;
   const double* column_loads;
   double *u, *v, *a;
-  const std::int64_t* row_start;
-  const std::int32_t* column_of;
+  const std::uint32_t* row_pattern;  ///< SymmetricSparse's row patterns
+  const std::uint32_t* pattern_start;
+  const std::int32_t* offsets;
   const double* values;  ///< (M, C) pairs
   double *mass_ring, *damping_ring;
 };
@@ -114,13 +115,13 @@ bool advance_kernel(const AdvanceArguments& p) {
   // Row i of M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a) into the next right-hand side; reads
   // the predictors of rows i .. i + bandwidth from the ring.
   const auto product = [&](std::size_t i) {
-    const auto begin = static_cast<std::size_t>(p.row_start[i]),
-               end = static_cast<std::size_t>(p.row_start[i + 1]);
+    const std::uint32_t pattern = p.row_pattern[i];
+    const std::size_t begin = p.pattern_start[pattern], end = p.pattern_start[pattern + 1];
     const double mass_i = mass_ring[i & ring_mask];
     const double damping_i = damping_ring[i & ring_mask];
     double sum = p.values[2 * begin] * mass_i + p.values[2 * begin + 1] * damping_i;
     for (std::size_t e = begin + 1; e < end; ++e) {
-      const auto j = static_cast<std::size_t>(p.column_of[e]);
+      const std::size_t j = i + static_cast<std::size_t>(p.offsets[e]);
       const double m = p.values[2 * e], c = p.values[2 * e + 1];
       sum += m * mass_ring[j & ring_mask] + c * damping_ring[j & ring_mask];
       next[j * stride] += m * mass_i + c * damping_i;
@@ -191,8 +192,9 @@ bool TrackStepper::advance_range(const double* column_loads, DofIndex first, Dof
   p.u = u_.data();
   p.v = v_.data();
   p.a = a_.data();
-  p.row_start = operators_.row_start();
-  p.column_of = operators_.columns();
+  p.row_pattern = operators_.row_pattern();
+  p.pattern_start = operators_.pattern_start();
+  p.offsets = operators_.offsets();
   p.values = operators_.values();
   p.mass_ring = mass_ring_.data();
   p.damping_ring = damping_ring_.data();
@@ -217,26 +219,12 @@ bool TrackStepper::advance_range(const double* column_loads, DofIndex first, Dof
 
 void TrackStepper::add_mass_damping_column(DofIndex dof, double mass_coefficient, double damping_coefficient,
                                            int column) {
-  const auto d = static_cast<std::size_t>(dof);
-  const std::int64_t* row_start = operators_.row_start();
-  const std::int32_t* column_of = operators_.columns();
-  const double* values = operators_.values();  // (M, C) pairs
   const auto stride = static_cast<std::size_t>(1 + columns_);
   double* out = rhs_.data() + column;
-  // Column d of the symmetric matrices from the upper-triangle CSR: row d holds (d, j >= d), rows
-  // d - bandwidth .. d - 1 may hold (i, d).
-  for (auto e = static_cast<std::size_t>(row_start[d]); e < static_cast<std::size_t>(row_start[d + 1]); ++e) {
-    const auto j = static_cast<std::size_t>(column_of[e]);
-    out[j * stride] += mass_coefficient * values[2 * e] + damping_coefficient * values[2 * e + 1];
-  }
-  const auto bandwidth = static_cast<std::size_t>(operators_.bandwidth());
-  for (std::size_t i = d > bandwidth ? d - bandwidth : 0; i < d; ++i) {
-    for (auto e = static_cast<std::size_t>(row_start[i]) + 1; e < static_cast<std::size_t>(row_start[i + 1]);
-         ++e) {
-      if (static_cast<std::size_t>(column_of[e]) != d) continue;
-      out[i * stride] += mass_coefficient * values[2 * e] + damping_coefficient * values[2 * e + 1];
-    }
-  }
+  operators_.for_each_in_column(dof, [&](DofIndex row, const double* values) {
+    out[static_cast<std::size_t>(row) * stride] +=
+        mass_coefficient * values[0] + damping_coefficient * values[1];
+  });
 }
 
 DofIndex TrackStepper::first_non_finite() const {
@@ -401,25 +389,11 @@ UnitResponseCache::Window UnitResponseCache::node(std::int64_t node, std::int64_
     const DofIndex base = batch_first_;
     batch_(w - base, 0) = 1.0;
     batch_(w + 1 - base, 1) = 1.0;
-    // Columns 2, 3: column w of M and of C (symmetric: row w's entries and the rows above that hold w).
-    const std::int64_t* row_start = operators_.row_start();
-    const std::int32_t* column_of = operators_.columns();
-    const double* values = operators_.values();
-    const auto d = static_cast<std::size_t>(w);
-    for (auto e = static_cast<std::size_t>(row_start[d]); e < static_cast<std::size_t>(row_start[d + 1]);
-         ++e) {
-      batch_(column_of[e] - base, 2) += values[2 * e];
-      batch_(column_of[e] - base, 3) += values[2 * e + 1];
-    }
-    const auto bandwidth = static_cast<std::size_t>(operators_.bandwidth());
-    for (std::size_t i = d > bandwidth ? d - bandwidth : 0; i < d; ++i) {
-      for (auto e = static_cast<std::size_t>(row_start[i]) + 1;
-           e < static_cast<std::size_t>(row_start[i + 1]); ++e) {
-        if (static_cast<std::size_t>(column_of[e]) != d) continue;
-        batch_(static_cast<Eigen::Index>(i) - base, 2) += values[2 * e];
-        batch_(static_cast<Eigen::Index>(i) - base, 3) += values[2 * e + 1];
-      }
-    }
+    // Columns 2, 3: column w of M and of C.
+    operators_.for_each_in_column(w, [&](DofIndex row, const double* values) {
+      batch_(row - base, 2) += values[0];
+      batch_(row - base, 3) += values[1];
+    });
     solve_into(entry, 4);
     entry.node = node;
     slot_of_node_[static_cast<std::size_t>(node)] = slot;

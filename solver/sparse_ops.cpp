@@ -1,10 +1,12 @@
 #include "solver/sparse_ops.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 
 namespace dati::solver {
 
@@ -30,107 +32,189 @@ SymmetricSparse SymmetricSparse::from_track(const model::Track& track,
   const auto count = static_cast<std::size_t>(s.count_);
   const auto& prototypes = track.prototypes();
 
-  // Pass 1: upper-triangle contributions per row, duplicates included (each DOF's diagonal is
-  // guaranteed by reserving one slot per row).
-  std::vector<std::int64_t> raw_start(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) raw_start[i + 1] = 1;
+  // Pass 1: each DOF's last element (the row closes there: every entry (i, j >= i) comes from an
+  // element holding i).
+  constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+  std::vector<std::uint32_t> last_element(n, kNone);
+  std::uint32_t ordinal = 0;
   track.for_each_element([&](const model::ElementView& view) {
-    for (int a = 0; a < view.size; ++a) {
-      for (int b = 0; b < view.size; ++b) {
-        if (view.dofs[static_cast<std::size_t>(b)] > view.dofs[static_cast<std::size_t>(a)]) {
-          ++raw_start[static_cast<std::size_t>(view.dofs[static_cast<std::size_t>(a)]) + 1];
-        }
+    if (ordinal == kNone) throw std::length_error("SymmetricSparse: more than 2^32 - 1 elements");
+    for (int a = 0; a < view.size; ++a)
+      last_element[static_cast<std::size_t>(view.dofs[static_cast<std::size_t>(a)])] = ordinal;
+    ++ordinal;
+  });
+
+  // Pass 2: open rows accumulate their contributions in stream order (the diagonal first); a row
+  // closed at its last element is sorted by column, stripped of off-diagonal zeros and looked up
+  // among the patterns (hash of its bytes, then an exact comparison).
+  struct OpenRow {
+    std::vector<std::int32_t> columns;
+    std::vector<double> values;  ///< count per column
+  };
+  std::unordered_map<DofIndex, OpenRow> open;
+  std::vector<OpenRow> spare;  // emptied rows, reused
+  std::unordered_multimap<std::uint64_t, std::uint32_t> by_hash;
+  s.row_pattern_.assign(n, 0);
+  s.pattern_start_.assign(1, 0);
+  std::vector<std::size_t> order;
+  std::vector<std::int32_t> row_offsets;
+  std::vector<double> row_values;
+  const auto close_row = [&](DofIndex i, OpenRow& row) {
+    order.resize(row.columns.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t x, std::size_t y) { return row.columns[x] < row.columns[y]; });
+    row_offsets.clear();
+    row_values.clear();
+    for (const std::size_t k : order) {
+      const double* v = row.values.data() + k * count;
+      const bool diagonal = row.columns[k] == i;
+      if (!diagonal && std::all_of(v, v + count, [](double x) { return x == 0.0; })) continue;
+      row_offsets.push_back(static_cast<std::int32_t>(row.columns[k] - i));
+      row_values.insert(row_values.end(), v, v + count);
+      s.bandwidth_ = std::max<DofIndex>(s.bandwidth_, row.columns[k] - i);
+    }
+    s.nonzeros_ += static_cast<std::int64_t>(row_offsets.size());
+    std::uint64_t hash = 0xcbf29ce484222325ull;
+    const auto fold = [&](const void* data, std::size_t bytes) {
+      const auto* p = static_cast<const unsigned char*>(data);
+      for (std::size_t k = 0; k < bytes; ++k) hash = (hash ^ p[k]) * 0x100000001b3ull;
+    };
+    fold(row_offsets.data(), row_offsets.size() * sizeof(std::int32_t));
+    fold(row_values.data(), row_values.size() * sizeof(double));
+    std::uint32_t pattern = kNone;
+    const auto [first, last] = by_hash.equal_range(hash);
+    for (auto it = first; it != last && pattern == kNone; ++it) {
+      const std::uint32_t p = it->second;
+      const std::size_t begin = s.pattern_start_[p], end = s.pattern_start_[p + 1];
+      if (end - begin == row_offsets.size() &&
+          std::equal(row_offsets.begin(), row_offsets.end(),
+                     s.offsets_.begin() + static_cast<std::ptrdiff_t>(begin)) &&
+          std::memcmp(row_values.data(), s.values_.data() + begin * count,
+                      row_values.size() * sizeof(double)) == 0) {
+        pattern = p;
       }
     }
-  });
-  std::partial_sum(raw_start.begin(), raw_start.end(), raw_start.begin());
-  const auto raw_entries = static_cast<std::size_t>(raw_start[n]);
-  std::vector<std::int32_t> raw_columns(raw_entries);
-  std::vector<double> raw_values(raw_entries * count, 0.0);
-  std::vector<std::int64_t> fill(raw_start.begin(), raw_start.end() - 1);
-  // The diagonal slot of each row comes first, accumulated in place.
-  for (std::size_t i = 0; i < n; ++i)
-    raw_columns[static_cast<std::size_t>(fill[i]++)] = static_cast<std::int32_t>(i);
-
-  // Pass 2: values.
+    if (pattern == kNone) {
+      pattern = static_cast<std::uint32_t>(s.pattern_start_.size() - 1);
+      s.offsets_.insert(s.offsets_.end(), row_offsets.begin(), row_offsets.end());
+      s.values_.insert(s.values_.end(), row_values.begin(), row_values.end());
+      s.pattern_start_.push_back(static_cast<std::uint32_t>(s.offsets_.size()));
+      by_hash.emplace(hash, pattern);
+    }
+    s.row_pattern_[static_cast<std::size_t>(i)] = pattern;
+  };
+  const auto row_of = [&](DofIndex i) -> OpenRow& {
+    auto it = open.find(i);
+    if (it != open.end()) return it->second;
+    OpenRow row;
+    if (!spare.empty()) {
+      row = std::move(spare.back());
+      spare.pop_back();
+    }
+    row.columns.assign(1, static_cast<std::int32_t>(i));  // the diagonal first
+    row.values.assign(count, 0.0);
+    return open.emplace(i, std::move(row)).first->second;
+  };
+  ordinal = 0;
   track.for_each_element([&](const model::ElementView& view) {
     const model::ElementMatrices& element = prototypes[static_cast<std::size_t>(view.prototype)];
     for (int a = 0; a < view.size; ++a) {
-      const auto i = static_cast<std::size_t>(view.dofs[static_cast<std::size_t>(a)]);
+      const DofIndex i = view.dofs[static_cast<std::size_t>(a)];
+      OpenRow& row = row_of(i);
       for (int b = 0; b < view.size; ++b) {
-        const auto j = static_cast<std::size_t>(view.dofs[static_cast<std::size_t>(b)]);
+        const DofIndex j = view.dofs[static_cast<std::size_t>(b)];
         if (j < i) continue;
-        std::size_t slot;
-        if (j == i) {
-          slot = static_cast<std::size_t>(raw_start[i]);
-        } else {
-          slot = static_cast<std::size_t>(fill[i]++);
-          raw_columns[slot] = static_cast<std::int32_t>(j);
+        std::size_t slot = 0;
+        if (j != i) {
+          // Each contribution its own slot, in stream order (merged at close, as a CSR assembly
+          // would sum them).
+          slot = row.columns.size();
+          row.columns.push_back(static_cast<std::int32_t>(j));
+          row.values.resize(row.values.size() + count, 0.0);
         }
         for (std::size_t m = 0; m < count; ++m)
-          raw_values[slot * count + m] += combined(element, matrices[m], a, b);
+          row.values[slot * count + m] += combined(element, matrices[m], a, b);
       }
     }
+    for (int a = 0; a < view.size; ++a) {
+      const DofIndex i = view.dofs[static_cast<std::size_t>(a)];
+      if (last_element[static_cast<std::size_t>(i)] != ordinal) continue;
+      auto it = open.find(i);
+      if (it == open.end()) continue;  // a DOF twice in one element closes once
+      // Merge duplicates: equal columns become one entry summed in stream order.
+      OpenRow& row = it->second;
+      OpenRow merged;
+      if (!spare.empty()) {
+        merged = std::move(spare.back());
+        spare.pop_back();
+      }
+      merged.columns.clear();
+      merged.values.clear();
+      order.resize(row.columns.size());
+      std::iota(order.begin(), order.end(), std::size_t{0});
+      std::stable_sort(order.begin(), order.end(),
+                       [&](std::size_t x, std::size_t y) { return row.columns[x] < row.columns[y]; });
+      for (std::size_t k = 0; k < order.size();) {
+        const std::int32_t column = row.columns[order[k]];
+        merged.columns.push_back(column);
+        const std::size_t at = merged.values.size();
+        merged.values.resize(at + count, 0.0);
+        for (; k < order.size() && row.columns[order[k]] == column; ++k) {
+          for (std::size_t m = 0; m < count; ++m) merged.values[at + m] += row.values[order[k] * count + m];
+        }
+      }
+      close_row(i, merged);
+      spare.push_back(std::move(merged));
+      spare.push_back(std::move(row));
+      open.erase(it);
+    }
+    ++ordinal;
   });
-
-  // Merge duplicates row by row (rows are a handful of entries), drop off-diagonal zeros.
-  s.row_start_.assign(n + 1, 0);
-  s.columns_.reserve(raw_entries / 2 + n);
-  s.values_.reserve((raw_entries / 2 + n) * count);
-  std::vector<std::size_t> order;
   for (std::size_t i = 0; i < n; ++i) {
-    const auto begin = static_cast<std::size_t>(raw_start[i]),
-               end = static_cast<std::size_t>(raw_start[i + 1]);
-    order.resize(end - begin);
-    std::iota(order.begin(), order.end(), begin);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t x, std::size_t y) { return raw_columns[x] < raw_columns[y]; });
-    for (std::size_t k = 0; k < order.size();) {
-      const std::int32_t column = raw_columns[order[k]];
-      const std::size_t first_value = s.values_.size();
-      s.values_.resize(first_value + count, 0.0);
-      for (; k < order.size() && raw_columns[order[k]] == column; ++k) {
-        for (std::size_t m = 0; m < count; ++m)
-          s.values_[first_value + m] += raw_values[order[k] * count + m];
-      }
-      const bool all_zero = std::all_of(s.values_.begin() + static_cast<std::ptrdiff_t>(first_value),
-                                        s.values_.end(), [](double v) { return v == 0.0; });
-      if (all_zero && static_cast<std::size_t>(column) != i) {
-        s.values_.resize(first_value);
-        continue;
-      }
-      s.columns_.push_back(column);
-      s.bandwidth_ = std::max<DofIndex>(s.bandwidth_, column - static_cast<DofIndex>(i));
+    if (last_element[i] == kNone) {  // a DOF in no element: an empty row with a zero diagonal
+      OpenRow row;
+      row.columns.assign(1, static_cast<std::int32_t>(i));
+      row.values.assign(count, 0.0);
+      close_row(static_cast<DofIndex>(i), row);
     }
-    s.row_start_[i + 1] = static_cast<std::int64_t>(s.columns_.size());
   }
-  s.columns_.shrink_to_fit();
+  s.offsets_.shrink_to_fit();
   s.values_.shrink_to_fit();
+  s.pattern_start_.shrink_to_fit();
   return s;
 }
 
 std::uint64_t SymmetricSparse::bytes() const {
-  return row_start_.size() * sizeof(std::int64_t) + columns_.size() * sizeof(std::int32_t) +
-         values_.size() * sizeof(double);
+  return row_pattern_.size() * sizeof(std::uint32_t) + pattern_start_.size() * sizeof(std::uint32_t) +
+         offsets_.size() * sizeof(std::int32_t) + values_.size() * sizeof(double);
 }
 
 namespace {
 
+/// The arrays of a row-pattern matrix, for the loops below.
+struct Patterns {
+  const std::uint32_t* row_pattern;
+  const std::uint32_t* pattern_start;
+  const std::int32_t* offsets;
+  const double* values;
+  std::size_t begin(std::size_t i) const { return pattern_start[row_pattern[i]]; }
+  std::size_t end(std::size_t i) const { return pattern_start[row_pattern[i] + 1]; }
+};
+
 template <int kCount>
-void multiply_fixed(std::size_t n, const std::int64_t* row_start, const std::int32_t* columns,
-                    const double* values, const double* const* x, double* y, std::size_t stride) {
+void multiply_fixed(std::size_t n, const Patterns& a, const double* const* x, double* y, std::size_t stride) {
   for (std::size_t i = 0; i < n; ++i) y[i * stride] = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const auto begin = static_cast<std::size_t>(row_start[i]),
-               end = static_cast<std::size_t>(row_start[i + 1]);
+    const std::size_t begin = a.begin(i), end = a.end(i);
     double xi[kCount];
     for (int m = 0; m < kCount; ++m) xi[m] = x[m][i];
     // Diagonal first.
     double sum = 0.0;
-    for (int m = 0; m < kCount; ++m) sum += values[begin * kCount + static_cast<std::size_t>(m)] * xi[m];
+    for (int m = 0; m < kCount; ++m) sum += a.values[begin * kCount + static_cast<std::size_t>(m)] * xi[m];
     for (std::size_t e = begin + 1; e < end; ++e) {
-      const auto j = static_cast<std::size_t>(columns[e]);
-      const double* v = values + e * kCount;
+      const std::size_t j = i + static_cast<std::size_t>(a.offsets[e]);
+      const double* v = a.values + e * kCount;
       double to_j = 0.0;
       for (int m = 0; m < kCount; ++m) {
         sum += v[m] * x[m][j];
@@ -146,15 +230,16 @@ void multiply_fixed(std::size_t n, const std::int64_t* row_start, const std::int
 
 void SymmetricSparse::multiply(const double* const* x, double* y, std::size_t y_stride) const {
   const auto n = static_cast<std::size_t>(n_);
+  const Patterns a{row_pattern_.data(), pattern_start_.data(), offsets_.data(), values_.data()};
   switch (count_) {
     case 1:
-      multiply_fixed<1>(n, row_start_.data(), columns_.data(), values_.data(), x, y, y_stride);
+      multiply_fixed<1>(n, a, x, y, y_stride);
       return;
     case 2:
-      multiply_fixed<2>(n, row_start_.data(), columns_.data(), values_.data(), x, y, y_stride);
+      multiply_fixed<2>(n, a, x, y, y_stride);
       return;
     case 3:
-      multiply_fixed<3>(n, row_start_.data(), columns_.data(), values_.data(), x, y, y_stride);
+      multiply_fixed<3>(n, a, x, y, y_stride);
       return;
     default:
       throw std::invalid_argument("SymmetricSparse::multiply: " + std::to_string(count_) +
@@ -176,21 +261,19 @@ void SymmetricSparse::multiply_combination(const double* const* vector, int vect
   const double* a = vector[2];
   const double c00 = coefficients[0], c01 = coefficients[1], c02 = coefficients[2];
   const double c10 = coefficients[3], c11 = coefficients[4], c12 = coefficients[5];
-  const std::int64_t* row_start = row_start_.data();
-  const std::int32_t* columns = columns_.data();
+  const Patterns p{row_pattern_.data(), pattern_start_.data(), offsets_.data(), values_.data()};
   const double* values = values_.data();
   for (std::size_t i = 0; i < n; ++i) {
     double* row = y + i * y_stride;
     for (std::size_t k = 0; k < zero_width; ++k) row[k] = 0.0;
   }
   for (std::size_t i = 0; i < n; ++i) {
-    const auto begin = static_cast<std::size_t>(row_start[i]),
-               end = static_cast<std::size_t>(row_start[i + 1]);
+    const std::size_t begin = p.begin(i), end = p.end(i);
     const double x0i = c00 * u[i] + c01 * v[i] + c02 * a[i];
     const double x1i = c10 * u[i] + c11 * v[i] + c12 * a[i];
     double sum = values[2 * begin] * x0i + values[2 * begin + 1] * x1i;  // diagonal first
     for (std::size_t e = begin + 1; e < end; ++e) {
-      const auto j = static_cast<std::size_t>(columns[e]);
+      const std::size_t j = i + static_cast<std::size_t>(p.offsets[e]);
       const double m = values[2 * e], c = values[2 * e + 1];
       sum += m * (c00 * u[j] + c01 * v[j] + c02 * a[j]) + c * (c10 * u[j] + c11 * v[j] + c12 * a[j]);
       y[j * y_stride] += m * x0i + c * x1i;
@@ -202,14 +285,14 @@ void SymmetricSparse::multiply_combination(const double* const* vector, int vect
 double SymmetricSparse::quadratic_form(int m, const double* x) const {
   const auto n = static_cast<std::size_t>(n_);
   const auto count = static_cast<std::size_t>(count_);
+  const Patterns p{row_pattern_.data(), pattern_start_.data(), offsets_.data(), values_.data()};
   double sum = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    const auto begin = static_cast<std::size_t>(row_start_[i]),
-               end = static_cast<std::size_t>(row_start_[i + 1]);
+    const std::size_t begin = p.begin(i), end = p.end(i);
     sum += values_[begin * count + static_cast<std::size_t>(m)] * x[i] * x[i];
     for (std::size_t e = begin + 1; e < end; ++e) {
       sum += 2.0 * values_[e * count + static_cast<std::size_t>(m)] * x[i] *
-             x[static_cast<std::size_t>(columns_[e])];
+             x[i + static_cast<std::size_t>(offsets_[e])];
     }
   }
   return sum;
@@ -217,10 +300,11 @@ double SymmetricSparse::quadratic_form(int m, const double* x) const {
 
 double SymmetricSparse::entry(int m, DofIndex i, DofIndex j) const {
   if (j < i) std::swap(i, j);
+  const Patterns p{row_pattern_.data(), pattern_start_.data(), offsets_.data(), values_.data()};
   const auto row = static_cast<std::size_t>(i);
-  for (auto e = static_cast<std::size_t>(row_start_[row]); e < static_cast<std::size_t>(row_start_[row + 1]);
-       ++e) {
-    if (columns_[e] == j) return values_[e * static_cast<std::size_t>(count_) + static_cast<std::size_t>(m)];
+  for (std::size_t e = p.begin(row); e < p.end(row); ++e) {
+    if (i + offsets_[e] == j)
+      return values_[e * static_cast<std::size_t>(count_) + static_cast<std::size_t>(m)];
   }
   return 0.0;
 }

@@ -2,9 +2,15 @@
 // Compact symmetric sparse matrices assembled once from the track's element stream, for the
 // products a time step needs (M and C times the Newmark predictors) without touching the factor.
 //
-// Storage: the upper triangle (diagonal first in each row) in CSR with 32-bit column indices, and
-// `count` matrices interleaved on one shared pattern, so one pass over the indices serves them all:
-// y = sum_m A_m x_m. Everything lives in a few contiguous arrays; products allocate nothing.
+// Storage: the upper triangle (diagonal first in each row, then columns ascending), `count`
+// matrices interleaved on one shared pattern, so one pass over the indices serves them all:
+// y = sum_m A_m x_m. A track is periodic, so its rows repeat: each distinct row (its column
+// offsets j - i and values) is stored once as a *row pattern*, and each row holds only the number
+// of its pattern -- 4 bytes per DOF, whatever the track length (a uniform track has a few dozen
+// patterns; every defect adds a few). Assembly streams the elements once to find each DOF's last
+// element (4 bytes per DOF, freed) and once to accumulate the rows, closing each row at its DOF's
+// last element; the values are summed in stream order, as a CSR assembly would. Products allocate
+// nothing.
 
 #include <cstdint>
 #include <span>
@@ -33,17 +39,41 @@ class SymmetricSparse {
 
   DofIndex size() const { return n_; }
   int matrices() const { return count_; }
-  /// Stored upper-triangle entries (diagonal included), per matrix.
-  std::int64_t nonzeros() const { return static_cast<std::int64_t>(columns_.size()); }
+  /// Upper-triangle entries of the whole matrix (diagonal included), per matrix.
+  std::int64_t nonzeros() const { return nonzeros_; }
+  /// Distinct rows stored.
+  std::int64_t patterns() const { return static_cast<std::int64_t>(pattern_start_.size()) - 1; }
   /// Largest column - row offset of a stored entry (the half bandwidth of the pattern).
   DofIndex bandwidth() const { return bandwidth_; }
-  /// The raw CSR arrays, for fused kernels: row i's entries are row_start()[i] ..
-  /// row_start()[i + 1] - 1, the diagonal first; entry e's column is columns()[e] and matrix m's
-  /// value values()[e * matrices() + m].
-  const std::int64_t* row_start() const { return row_start_.data(); }
-  const std::int32_t* columns() const { return columns_.data(); }
+  /// The raw arrays, for fused kernels: row i's entries are pattern entries
+  /// pattern_start()[p] .. pattern_start()[p + 1] - 1 with p = row_pattern()[i], the diagonal
+  /// first; entry e's column is i + offsets()[e] and matrix m's value values()[e * matrices() + m].
+  const std::uint32_t* row_pattern() const { return row_pattern_.data(); }
+  const std::uint32_t* pattern_start() const { return pattern_start_.data(); }
+  const std::int32_t* offsets() const { return offsets_.data(); }
   const double* values() const { return values_.data(); }
-  /// Bytes of the arrays (indices and values), for reports.
+  /// visit(row, values) for every stored entry of column `column` of the symmetric matrices, i.e.
+  /// (column, j >= column) from its row and (i < column, column) from the rows above, in this
+  /// order (rows ascending after the diagonal's row); values points to the matrices() values.
+  /// O(bandwidth) rows, no allocation.
+  template <typename Visit>
+  void for_each_in_column(DofIndex column, Visit&& visit) const {
+    const auto d = static_cast<std::size_t>(column);
+    const std::uint32_t own = row_pattern_[d];
+    for (std::uint32_t e = pattern_start_[own]; e < pattern_start_[own + 1]; ++e)
+      visit(column + offsets_[e],
+            values_.data() + static_cast<std::size_t>(e) * static_cast<std::size_t>(count_));
+    const auto bandwidth = static_cast<std::size_t>(bandwidth_);
+    for (std::size_t i = d > bandwidth ? d - bandwidth : 0; i < d; ++i) {
+      const std::uint32_t p = row_pattern_[i];
+      for (std::uint32_t e = pattern_start_[p] + 1; e < pattern_start_[p + 1]; ++e) {
+        if (i + static_cast<std::size_t>(offsets_[e]) != d) continue;
+        visit(static_cast<DofIndex>(i),
+              values_.data() + static_cast<std::size_t>(e) * static_cast<std::size_t>(count_));
+      }
+    }
+  }
+  /// Bytes of the arrays (per-row pattern numbers, patterns), for reports.
   std::uint64_t bytes() const;
 
   /// y[i * y_stride] = sum_m (A_m x[m])_i for every row i (overwrites y's strided entries).
@@ -67,9 +97,11 @@ class SymmetricSparse {
   DofIndex n_ = 0;
   int count_ = 0;
   DofIndex bandwidth_ = 0;
-  std::vector<std::int64_t> row_start_;  ///< size n + 1
-  std::vector<std::int32_t> columns_;    ///< column of each stored entry; the row's diagonal first
-  std::vector<double> values_;           ///< entry e of matrix m at values_[e * count_ + m]
+  std::int64_t nonzeros_ = 0;
+  std::vector<std::uint32_t> row_pattern_;    ///< size n
+  std::vector<std::uint32_t> pattern_start_;  ///< size patterns + 1
+  std::vector<std::int32_t> offsets_;         ///< column - row of each pattern entry; diagonal (0) first
+  std::vector<double> values_;                ///< pattern entry e of matrix m at values_[e * count_ + m]
 };
 
 }  // namespace dati::solver

@@ -332,6 +332,18 @@ TEST(IoHdf5, RecordIntervalKeepsEveryNthStepStepZeroAndTheLast) {
   expect_rows_are_steps(dir.file("c.h5"), {0, 10, 20, 30, 34});
   write_thinned(dir.file("d.h5"), 0, 5, 3);
   expect_rows_are_steps(dir.file("d.h5"), {0});
+  // A step refused half-copied (a width that does not match the layout) is not kept by fail(),
+  // nor is the step it overwrote: the rows are 0 and 7, never a row mixing steps 9 and 10.
+  {
+    Hdf5ResultWriter writer(dir.file("e.h5"), provenance(), 4, 7);
+    writer.begin(dynamic_layout(20));
+    for (std::int64_t step = 0; step <= 9; ++step) writer.step(SyntheticStep(step).record);
+    SyntheticStep bad(10);
+    bad.record.vehicle_velocity = std::span<const double>(bad.velocity.data(), kVehicleDofs - 1);
+    EXPECT_THROW(writer.step(bad.record), std::logic_error);
+    writer.fail("refused step 10");
+  }
+  expect_rows_are_steps(dir.file("e.h5"), {0, 7});
   h5::Handle file = h5::open_file(dir.file("a.h5"));
   EXPECT_EQ(h5::int_attribute(h5::open_group(file.get(), "/run").get(), "record_interval"), 7);
 }
