@@ -51,51 +51,58 @@ class PhaseTimer {
 /// folds zero into those that left it (their state is exactly zero from then on).
 class EnvelopeTracker {
  public:
-  explicit EnvelopeTracker(const model::DofMap& dofs) {
-    const std::int64_t nodes = dofs.rail_nodes(), sleepers = dofs.sleepers();
-    for (std::int64_t node = 0; node < nodes; ++node) rail_.push_back(dofs.rail_deflection(node));
-    for (std::int64_t i = 0; i < sleepers; ++i) {
-      sleeper_.push_back(dofs.sleeper(i));
-      ballast_.push_back(dofs.ballast(i));
-    }
+  explicit EnvelopeTracker(const model::DofMap& dofs) : dofs_(dofs) {
     const double inf = std::numeric_limits<double>::infinity();
     for (auto* field : {&envelopes_.max, &envelopes_.min}) {
       const double start = field == &envelopes_.max ? -inf : inf;
-      field->rail.assign(rail_.size(), start);
-      field->sleeper.assign(sleeper_.size(), start);
-      field->ballast.assign(ballast_.size(), start);
+      field->rail.assign(static_cast<std::size_t>(dofs.rail_nodes()), start);
+      field->sleeper.assign(static_cast<std::size_t>(dofs.sleepers()), start);
+      field->ballast.assign(static_cast<std::size_t>(dofs.sleepers()), start);
     }
   }
   /// The DOFs in [first, end) take their values from u.
-  void update(const double* u, DofIndex first, DofIndex end) {
-    update(rail_, u, first, end, envelopes_.max.rail, envelopes_.min.rail);
-    update(sleeper_, u, first, end, envelopes_.max.sleeper, envelopes_.min.sleeper);
-    update(ballast_, u, first, end, envelopes_.max.ballast, envelopes_.min.ballast);
-  }
+  void update(const double* u, DofIndex first, DofIndex end) { visit(u, first, end); }
   /// The DOFs in [first, end) are zero.
-  void fold_zero(DofIndex first, DofIndex end) {
-    update(rail_, nullptr, first, end, envelopes_.max.rail, envelopes_.min.rail);
-    update(sleeper_, nullptr, first, end, envelopes_.max.sleeper, envelopes_.min.sleeper);
-    update(ballast_, nullptr, first, end, envelopes_.max.ballast, envelopes_.min.ballast);
-  }
+  void fold_zero(DofIndex first, DofIndex end) { visit(nullptr, first, end); }
   const Envelopes& envelopes() const { return envelopes_; }
 
  private:
-  /// dofs ascending; u == nullptr: the value zero.
-  static void update(const std::vector<DofIndex>& dofs, const double* u, DofIndex first, DofIndex end,
-                     std::vector<double>& max, std::vector<double>& min) {
+  /// Each field's entries whose DOF (ascending in the entry: DofMap numbers along the track) lies
+  /// in [first, end) take u's value, or zero for u == nullptr.
+  void visit(const double* u, DofIndex first, DofIndex end) {
     if (end <= first) return;
-    const auto begin =
-        static_cast<std::size_t>(std::lower_bound(dofs.begin(), dofs.end(), first) - dofs.begin());
-    const auto stop =
-        static_cast<std::size_t>(std::lower_bound(dofs.begin(), dofs.end(), end) - dofs.begin());
-    for (std::size_t k = begin; k < stop; ++k) {
-      const double value = u != nullptr ? u[dofs[k]] : 0.0;
-      max[k] = std::max(max[k], value);
-      min[k] = std::min(min[k], value);
-    }
+    const auto field = [&](std::int64_t count, auto dof_of, std::vector<double>& max,
+                           std::vector<double>& min) {
+      const auto entry_at = [&](DofIndex dof) {  // first entry whose DOF is >= dof
+        std::int64_t low = 0, high = count;
+        while (low < high) {
+          const std::int64_t mid = low + (high - low) / 2;
+          if (dof_of(mid) < dof) {
+            low = mid + 1;
+          } else {
+            high = mid;
+          }
+        }
+        return low;
+      };
+      for (std::int64_t k = entry_at(first), stop = entry_at(end); k < stop; ++k) {
+        const double value = u != nullptr ? u[dof_of(k)] : 0.0;
+        const auto i = static_cast<std::size_t>(k);
+        max[i] = std::max(max[i], value);
+        min[i] = std::min(min[i], value);
+      }
+    };
+    field(
+        dofs_.rail_nodes(), [&](std::int64_t k) { return dofs_.rail_deflection(k); }, envelopes_.max.rail,
+        envelopes_.min.rail);
+    field(
+        dofs_.sleepers(), [&](std::int64_t k) { return dofs_.sleeper(k); }, envelopes_.max.sleeper,
+        envelopes_.min.sleeper);
+    field(
+        dofs_.sleepers(), [&](std::int64_t k) { return dofs_.ballast(k); }, envelopes_.max.ballast,
+        envelopes_.min.ballast);
   }
-  std::vector<DofIndex> rail_, sleeper_, ballast_;
+  const model::DofMap& dofs_;
   Envelopes envelopes_;
 };
 
@@ -485,7 +492,9 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   // the train and its wake (ActiveWindow), widened by the measured reach of K^-1.
   const double tolerance = config.solver.window_tolerance;
   const bool windowed = tolerance > 0.0;
-  TrackStepper track_stepper(track, solver, newmark, windowed ? 0 : static_cast<int>(unknowns));
+  // A static start's displacement becomes the stepper's (moved: the track's state is held once).
+  TrackStepper track_stepper(track, solver, newmark, windowed ? 0 : static_cast<int>(unknowns),
+                             std::move(static_state.displacement));
   timings.factorize_seconds += seconds_since(factorize_start);
   const DofIndex reach =
       windowed ? response_reach(track, solver, tolerance,
@@ -524,10 +533,8 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
 
   // ---- Initial state.
   if (config.analysis.start == model::StartState::Static) {
-    std::copy(static_state.displacement.begin(), static_state.displacement.end(),
-              track_stepper.displacement().begin());
     if (half_car) {
-      set_static_start(train, law, profile, wheel_defects, wheel_x, patches, static_state.displacement,
+      set_static_start(train, law, profile, wheel_defects, wheel_x, patches, track_stepper.displacement(),
                        vehicles, std::span<double>(delta).first(wheel_count),
                        std::span<double>(force).first(wheel_count));
     }

@@ -13,7 +13,7 @@
 namespace dati::solver {
 
 TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, const Newmark& newmark,
-                           int load_columns)
+                           int load_columns, std::vector<double> initial_displacement)
     : track_(track), solver_(solver), newmark_(newmark), n_(track.dofs().size()), columns_(load_columns) {
   if (load_columns < 0) throw std::invalid_argument("TrackStepper: negative load column count");
   const MatrixCoefficients mass_and_damping[2] = {{0.0, 0.0, 1.0}, {0.0, 1.0, 0.0}};
@@ -21,7 +21,15 @@ TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, cons
   const TrackMatrixStream effective(track, 1.0, newmark.a1(), newmark.a0());
   solver_.factorize(effective);
   const auto n = static_cast<std::size_t>(n_);
-  u_.assign(n, 0.0);
+  if (initial_displacement.empty()) {
+    u_.assign(n, 0.0);
+  } else if (initial_displacement.size() == n) {
+    u_ = std::move(initial_displacement);
+  } else {
+    throw std::invalid_argument("TrackStepper: initial displacement has " +
+                                std::to_string(initial_displacement.size()) + " values, the track " +
+                                std::to_string(n) + " DOFs");
+  }
   v_.assign(n, 0.0);
   a_.assign(n, 0.0);
   rhs_ = RhsMatrix::Zero(n_, 1 + columns_);

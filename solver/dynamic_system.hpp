@@ -40,8 +40,10 @@ namespace dati::solver {
 class TrackStepper {
  public:
   /// Factorizes the effective stiffness (solver.factorize, which analyzes on first use). State
-  /// starts at zero.
-  TrackStepper(const model::Track& track, LinearSolver& solver, const Newmark& newmark, int load_columns);
+  /// starts at zero, or with the displacement `initial_displacement` (size() values, taken over;
+  /// empty = zero).
+  TrackStepper(const model::Track& track, LinearSolver& solver, const Newmark& newmark, int load_columns,
+               std::vector<double> initial_displacement = {});
 
   DofIndex size() const { return n_; }
   int load_columns() const { return columns_; }
