@@ -118,7 +118,11 @@ h5::Handle open_result_file(const std::string& path) {
   } catch (const IoError& e) {
     std::error_code error;
     if (!std::filesystem::is_regular_file(path, error)) throw;  // missing, a directory: as HDF5 says
-    throw IoError(std::string(e.what()) +
+    const std::string message = e.what();
+    if (message.find("unable to lock file") != std::string::npos) {
+      throw IoError(message + " (another process has it open for writing: a run still going?)");
+    }
+    throw IoError(message +
                   " (the file exists: not an HDF5 file, or damaged or left incomplete, e.g. by a run killed "
                   "while it wrote)");
   }

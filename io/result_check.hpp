@@ -37,7 +37,8 @@ struct ResultFileState {
 };
 
 /// Opens a result file for reading. Throws IoError naming the file; when it exists but HDF5 cannot
-/// open it, the message says it is damaged or incomplete (a run killed during a flush can leave it so).
+/// open it, the message says why that may be: locked by a writer (a run still going), or damaged or
+/// incomplete (a run killed during a flush can leave it so).
 h5::Handle open_result_file(const std::string& path);
 
 /// Checks the open result file `file` (named `path` in messages) as described above. Throws

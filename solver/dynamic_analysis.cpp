@@ -112,7 +112,7 @@ struct DofRange {
   DofIndex size() const { return end - first; }
 };
 
-/// The windowed step's bookkeeping (docs/dynamics.md section 6): the run's maxima of |u|, |v|, |a|
+/// The windowed step's bookkeeping (docs/dynamics.md section 10): the run's maxima of |u|, |v|, |a|
 /// over every DOF and step so far, the rows of the last state above tolerance x those maxima (the
 /// active rows), the loads of this step, and from them the window W = active rows and loads widened
 /// by bandwidth + margin on each side.

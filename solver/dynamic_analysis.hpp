@@ -16,9 +16,12 @@
 //  - On RunControl::stop_requested the current step is finished and recorded, then the run ends with
 //    status Interrupted (envelopes and summary cover the steps done).
 //  - start = static: the solver is factorized twice (K for the static state, then the effective
-//    stiffness); start = rest: once. With config.solver.window_tolerance > 0 (the default) the
-//    solver is also used, between steps, for the unit responses of UnitResponseCache
-//    (solver/dynamic_system.hpp): its solves() count exceeds the steps.
+//    stiffness); start = rest: once. With config.solver.window_tolerance > 0 (the default 1e-12)
+//    the step is windowed (docs/dynamics.md section 10): each step solves (solver.solve_window) and
+//    updates only the DOFs around the train whose state or load is above the tolerance, widened by
+//    the measured reach of K^-1; the state outside is exactly zero. The solver is also used between
+//    steps for the unit responses of UnitResponseCache (solver/dynamic_system.hpp), so its solves()
+//    count exceeds the steps. window_tolerance = 0 is the full step (every DOF, every step).
 // Algorithm and equations: docs/dynamics.md.
 
 #include <cstdint>

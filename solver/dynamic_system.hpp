@@ -79,7 +79,7 @@ class TrackStepper {
   /// docs/dynamics.md section 5). O(bandwidth), no allocation.
   void add_mass_damping_column(DofIndex dof, double mass_coefficient, double damping_coefficient, int column);
 
-  // ---- The active-window step (solver.window_tolerance > 0, docs/dynamics.md section 6). The
+  // ---- The active-window step (solver.window_tolerance > 0, docs/dynamics.md section 10). The
   // caller keeps the invariants: the state is zero outside the window of the last step, W, and the
   // right-hand side outside W +- bandwidth(); before solving on a new window it clears what lies
   // outside (clear_rows), after the solve it advances over the new window +- bandwidth().
@@ -217,7 +217,7 @@ class UnitResponseCache {
 /// times the response's peak (the solver must hold the factor of K^). Found with windowed solves
 /// (solver.solve_window) on windows of growing size, until the reach lies in the inner half of the
 /// window or the window is the whole track; so it touches only the factor around the node (the
-/// dynamic run measures at the leading wheel's start). docs/dynamics.md section 6.
+/// dynamic run measures at the leading wheel's start). docs/dynamics.md section 10.
 DofIndex response_reach(const model::Track& track, LinearSolver& solver, double tolerance,
                         std::int64_t rail_node);
 

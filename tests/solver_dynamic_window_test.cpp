@@ -1,4 +1,4 @@
-// The active-window time step (issue 7, docs/dynamics.md section 6): with solver.window_tolerance
+// The active-window time step (issue 7, docs/dynamics.md section 10): with solver.window_tolerance
 // > 0 each step solves and updates only the DOF window around the train and its wake; the state
 // outside is exactly zero. These tests hold it to the full solve (window_tolerance = 0) on the cases
 // the issue lists, and check that the window follows the train and leaves the far ends untouched.
