@@ -113,6 +113,7 @@ struct Options {
   int harmonics = 1000;        ///< of the fra4 profile
   std::uint64_t seed = 20261212;
   std::string probe_csv, envelopes_csv, label;
+  std::vector<std::string> settings;  ///< --set=section.key=value, applied after the case's keys
   // Other modes.
   std::string compare_probes, compare_envelopes, table;
 };
@@ -134,6 +135,8 @@ void print_help(std::ostream& out) {
   --probe-csv=FILE         write per step the four probes (d, v, a), the contact forces, the pad
                            and ballast forces of the probe sleeper (shortest round-trip decimals)
   --envelopes-csv=FILE     write the envelopes (max/min per rail node, sleeper, ballast mass)
+  --set=SECTION.KEY=VALUE  any input key (repeatable), applied after the case's own keys, e.g.
+                           --set=rail.damping_ratio_1=0.01 (time.duration is always the case's)
   --label=TEXT             a name for the case in the JSON line and the table
   --compare-probes=A,B     compare two probe CSVs (JSON line: max relative difference per column)
   --compare-envelopes=A,B  compare two envelope CSVs
@@ -237,6 +240,11 @@ std::optional<Options> parse_arguments(int argc, char** argv) {
       options.probe_csv = value;
     } else if (take_value(argument, i, argc, argv, "envelopes-csv", value)) {
       options.envelopes_csv = value;
+    } else if (take_value(argument, i, argc, argv, "set", value)) {
+      const std::size_t equals = value.find('=');
+      if (equals == std::string::npos || equals == 0)
+        throw std::invalid_argument("--set=" + value + ": expected section.key=value");
+      options.settings.push_back(value);
     } else if (take_value(argument, i, argc, argv, "label", value)) {
       options.label = value;
     } else if (take_value(argument, i, argc, argv, "compare-probes", value)) {
@@ -452,10 +460,15 @@ CaseConfig make_case_config(const Options& options) {
     keys.push_back({"irregularity.1.harmonics", std::to_string(options.harmonics), origin});
     keys.push_back({"irregularity.1.seed", std::to_string(options.seed), origin});
   }
+  for (const std::string& setting : options.settings) {
+    const std::size_t equals = setting.find('=');
+    keys.push_back({setting.substr(0, equals), setting.substr(equals + 1), "--set"});
+  }
   const Clock::time_point start = Clock::now();
   made.config = io::parse_config({io::kDefaultInputName, std::string(io::kDefaultInputText)}, keys);
   made.parse_seconds = seconds_between(start, Clock::now());
   model::Config& config = made.config;
+  made.sleepers = config.track.sleepers;  // a --set=track.sleepers wins
   if (config.track.sleeper_spacing != kSleeperSpacing) {
     throw std::runtime_error("the embedded input's track.sleeper_spacing is " +
                              io::format_real(config.track.sleeper_spacing) + " m, this benchmark assumes " +
@@ -606,6 +619,7 @@ int run_case(const Options& options) {
   if (out_of_core) line["scratch_dir"] = config.solver.scratch_dir;
   line["window_tolerance"] = config.solver.window_tolerance;
   line["max_steps"] = options.max_steps;
+  line["set"] = options.settings;
   line["probe_csv"] = options.probe_csv;
   line["envelopes_csv"] = options.envelopes_csv;
   line["sleepers"] = made.sleepers;

@@ -7,6 +7,7 @@
 #
 # usage: bench/run_long_track_bench.sh [--quick] [--build-dir=DIR] [--scratch-dir=DIR]
 #                                      [--passage-max-steps=N] [--full-max-steps=N] [--results=FILE]
+#                                      [-- more long_track_bench arguments for every case]
 #   --quick               1 km and 10 km only, 2000 steps each, and the windowed-vs-full comparison
 #                         on a 0.2 km whole passage: a smoke check (< 2 min once built)
 #   --build-dir           default: the preset's binaryDir (build/bench)
@@ -20,6 +21,8 @@
 #                         (default 2000), extrapolated to the whole passage in the table
 #   --results=FILE        the JSONL file (default bench/results/long_track-<UTC date>.jsonl; a
 #                         -<time> suffix is added if it exists)
+#   -- ARGS               passed to every case, e.g. -- --set=rail.damping_ratio_1=0.01
+#                         --set=rail.damping_ratio_2=0.01 (a damped rail: docs/dynamics.md section 10)
 #
 # The cases (frontal out of core = --memory-budget=32M with the scratch directory above):
 #   smooth and FRA class 4, 1 / 10 / 100 km, frontal out of core, windowed step, whole passage;
@@ -38,6 +41,7 @@ quick=0
 passage_max_steps=0
 full_max_steps=2000
 results=""
+extra=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --quick) quick=1 ;;
@@ -46,6 +50,7 @@ while [[ $# -gt 0 ]]; do
     --passage-max-steps=*) passage_max_steps=${1#*=} ;;
     --full-max-steps=*) full_max_steps=${1#*=} ;;
     --results=*) results=${1#*=} ;;
+    --) shift; extra=("$@"); break ;;
     *) echo "run_long_track_bench.sh: unknown argument '$1' (see the header of this script)" >&2; exit 1 ;;
   esac
   shift
@@ -83,9 +88,9 @@ failures=0
 run_case() {
   local label=$1
   shift
-  echo "[$(date -u +%H:%M:%S)] $label: long_track_bench $*" >&2
+  echo "[$(date -u +%H:%M:%S)] $label: long_track_bench $* ${extra[*]}" >&2
   local line
-  if line=$(nice -n 10 "$bench" --label="$label" "$@"); then
+  if line=$(nice -n 10 "$bench" --label="$label" "$@" "${extra[@]}"); then
     echo "$line" >> "$results"
   else
     local status=$?
@@ -168,6 +173,7 @@ echo "- Machine: $cpu, $(nproc) cores, $(awk '/MemTotal/ {printf "%.1f GiB", $2 
 echo "- Source: commit $commit ($(git -C "$source_dir" status --porcelain 2>/dev/null | wc -l) uncommitted paths)"
 echo "- Load average at the start: $load_start; at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "- Results: ${results#"$source_dir"/}"
+[[ ${#extra[@]} -gt 0 ]] && echo "- Every case with: ${extra[*]}"
 echo
 "$bench" --table="$results"
 [[ $failures -eq 0 ]] || { echo "run_long_track_bench.sh: $failures case(s) failed" >&2; exit 1; }
