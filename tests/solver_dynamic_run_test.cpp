@@ -262,14 +262,7 @@ TEST(DynamicRun, NonFiniteStateNamesTheDof) {
 TEST(DynamicRun, BandCholmodAndFrontalGiveTheSameHistories) {
   model::Config config = testing::compact_config(40);
   config.time.duration = 0.03;
-  const std::vector<model::Wheel> wheels = model::train_wheels(config.vehicle);
-  model::IrregularityParams dip;
-  dip.name = "irregularity.1";
-  dip.type = "v-shape";
-  dip.start = model::train_motion(config, wheels).leading_start + 0.2;
-  dip.length = 0.6;
-  dip.depth = 2e-3;
-  config.irregularities.push_back(dip);
+  testing::add_v_shape_ahead(config, 0.2, 0.6, 2e-3);
   const model::Track track(config);
 
   std::vector<RecordingSink> sinks(3);
@@ -438,14 +431,7 @@ TEST(DynamicRun, HangingSleeperStaticStartStandingStill) {
 TEST(DynamicRun, WindowedStepEqualsTheFullSolve) {
   model::Config config = testing::compact_config(40);
   config.time.duration = 0.05;
-  const std::vector<model::Wheel> wheels = model::train_wheels(config.vehicle);
-  model::IrregularityParams dip;
-  dip.name = "irregularity.1";
-  dip.type = "v-shape";
-  dip.start = model::train_motion(config, wheels).leading_start + 0.2;
-  dip.length = 0.6;
-  dip.depth = 2e-3;
-  config.irregularities.push_back(dip);
+  testing::add_v_shape_ahead(config, 0.2, 0.6, 2e-3);
   model::TrackDefectParams hanging;
   hanging.name = "defect.1";
   hanging.type = model::TrackDefectType::HangingSleeper;

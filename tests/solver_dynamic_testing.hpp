@@ -4,12 +4,14 @@
 
 #include <cmath>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Dense>
 
 #include "model/parameters.hpp"
 #include "model/track.hpp"
+#include "model/train.hpp"
 #include "solver/analysis.hpp"
 #include "solver/band_solver.hpp"
 #include "solver/dynamic_analysis.hpp"
@@ -92,6 +94,19 @@ inline model::Config compact_config(std::int64_t sleepers = 40) {
   config.vehicle.wheelbase = 1.5;
   config.vehicle.length = 6.0;
   return config;
+}
+
+/// Adds a v-shaped rail dip (model/irregularity.hpp) starting `ahead` m in front of the leading
+/// wheel's start position: a deep one makes the wheels lose contact.
+inline void add_v_shape_ahead(model::Config& config, double ahead, double length, double depth) {
+  const std::vector<model::Wheel> wheels = model::train_wheels(config.vehicle);
+  model::IrregularityParams dip;
+  dip.name = "irregularity." + std::to_string(config.irregularities.size() + 1);
+  dip.type = "v-shape";
+  dip.start = model::train_motion(config, wheels).leading_start + ahead;
+  dip.length = length;
+  dip.depth = depth;
+  config.irregularities.push_back(dip);
 }
 
 /// The track's k K + c C + m M assembled densely from its element stream (reference solutions).

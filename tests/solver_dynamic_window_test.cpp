@@ -153,14 +153,7 @@ TEST(DynamicWindow, ThreeCarTrainEqualsTheFullSolve) {
 TEST(DynamicWindow, DeepDipWithLossOfContactEqualsTheFullSolve) {
   model::Config config = testing::compact_config(120);
   config.time.duration = 0.0;
-  const std::vector<model::Wheel> wheels = model::train_wheels(config.vehicle);
-  model::IrregularityParams dip;
-  dip.name = "irregularity.1";
-  dip.type = "v-shape";
-  dip.start = model::train_motion(config, wheels).leading_start + 0.3;
-  dip.length = 0.6;
-  dip.depth = 3e-3;
-  config.irregularities.push_back(dip);
+  testing::add_v_shape_ahead(config, 0.3, 0.6, 3e-3);
   const WindowedRun full = run(config, 0.0);
   bool lost_contact = false;
   for (const auto& s : full.sink.steps) lost_contact = lost_contact || s.contact_force[0] == 0.0;

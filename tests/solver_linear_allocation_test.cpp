@@ -12,38 +12,7 @@
 #include "solver/dense_reference.hpp"
 #include "solver/frontal_solver.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// These replace the global allocation functions for the whole executable, so new and delete stay
-// matched (both go to malloc/free); GCC's -Wmismatched-new-delete cannot see that inside the
-// replacements themselves (it fires with the asan preset's flags) and is silenced for them only.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t bytes) {
-  ++g_allocations;
-  if (void* p = std::malloc(bytes == 0 ? 1 : bytes)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t bytes) {
-  ++g_allocations;
-  if (void* p = std::malloc(bytes == 0 ? 1 : bytes)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-#pragma GCC diagnostic pop
+#include "solver_allocation_counter.hpp"
 
 namespace dati::solver {
 namespace {
