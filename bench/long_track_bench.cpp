@@ -309,8 +309,8 @@ class CsvFile {
     void operator()(std::FILE* file) const { std::fclose(file); }
   };
   std::string path_;
+  std::vector<char> buffer_;  // the stdio buffer; declared before file_, so destroyed after it is closed
   std::unique_ptr<std::FILE, Closer> file_;
-  std::vector<char> buffer_;  // declared after file_: destroyed after it is closed
 };
 
 // ---------------------------------------------------------------------------------------------

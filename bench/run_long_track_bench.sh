@@ -83,6 +83,9 @@ if [[ -z "$results" ]]; then
 fi
 : > "$results"
 
+# Single-threaded cases: without this, OpenBLAS (linked through CHOLMOD) starts a worker thread at
+# its first call in the set-up, which then spins for ~60 ms and shows in the loop's CPU time.
+export OPENBLAS_NUM_THREADS=1
 failures=0
 # run_case LABEL ARGS...: one case in its own process; its JSON line appended to the results.
 run_case() {
@@ -121,9 +124,10 @@ else
   full_lengths=(10 100)
   compare_km=1
 fi
-# passage KM: the steps option of a "whole passage" case of KM km.
+# passage KM: sets steps_args to the steps option of a "whole passage" case of KM km.
 passage() {
-  if [[ $passage_max_steps -gt 0 && ($quick == 1 || $1 != 1) ]]; then echo "--max-steps=$passage_max_steps"; fi
+  steps_args=()
+  if [[ $passage_max_steps -gt 0 && ($quick == 1 || $1 != 1) ]]; then steps_args=(--max-steps="$passage_max_steps"); fi
 }
 
 started=$(date -u +"%Y-%m-%d %H:%M UTC")
@@ -132,15 +136,18 @@ load_start=$(cut -d' ' -f1-3 /proc/loadavg)
 for irregularity in none fra4; do
   name=$([[ $irregularity == none ]] && echo smooth || echo "FRA 4")
   for km in "${lengths[@]}"; do
+    passage "$km"
     run_case "$name $km km, frontal out of core, windowed" --length-km="$km" --irregularity="$irregularity" \
-      "${ooc[@]}" $(passage "$km")
+      "${ooc[@]}" "${steps_args[@]}"
   done
 done
 for km in 1 10; do
+  passage "$km"
   run_case "smooth $km km, frontal in core, windowed" --length-km="$km" --solver=frontal --memory-budget=0 \
-    $(passage "$km")
+    "${steps_args[@]}"
 done
-run_case "smooth 1 km, band, windowed" --length-km=1 --solver=band $(passage 1)
+passage 1
+run_case "smooth 1 km, band, windowed" --length-km=1 --solver=band "${steps_args[@]}"
 if [[ $quick == 0 ]]; then
   run_case "smooth 1 km, frontal out of core, full solve" --length-km=1 --window-tolerance=0 "${ooc[@]}"
 fi
