@@ -432,12 +432,7 @@ TEST(DynamicRun, WindowedStepEqualsTheFullSolve) {
   model::Config config = testing::compact_config(40);
   config.time.duration = 0.05;
   testing::add_v_shape_ahead(config, 0.2, 0.6, 2e-3);
-  model::TrackDefectParams hanging;
-  hanging.name = "defect.1";
-  hanging.type = model::TrackDefectType::HangingSleeper;
-  hanging.sleeper = 12;
-  hanging.gap = 0.2e-3;
-  config.defects.push_back(hanging);
+  testing::add_hanging_sleeper(config, 12, 0.2e-3);
   const model::Track track(config);
   RecordingSink full, windowed;
   DynamicTimings timings;

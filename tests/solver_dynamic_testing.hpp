@@ -109,6 +109,17 @@ inline void add_v_shape_ahead(model::Config& config, double ahead, double length
   config.irregularities.push_back(dip);
 }
 
+/// Adds a hanging sleeper (model/track_defects.hpp): `sleeper` rests on its ballast only once the
+/// gap (m) has closed.
+inline void add_hanging_sleeper(model::Config& config, std::int64_t sleeper, double gap) {
+  model::TrackDefectParams hanging;
+  hanging.name = "defect." + std::to_string(config.defects.size() + 1);
+  hanging.type = model::TrackDefectType::HangingSleeper;
+  hanging.sleeper = sleeper;
+  hanging.gap = gap;
+  config.defects.push_back(hanging);
+}
+
 /// The track's k K + c C + m M assembled densely from its element stream (reference solutions).
 inline Eigen::MatrixXd dense_track_matrix(const model::Track& track, double k, double c, double m) {
   const auto n = static_cast<Eigen::Index>(track.dofs().size());

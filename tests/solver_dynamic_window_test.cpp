@@ -173,21 +173,10 @@ TEST(DynamicWindow, HangingSleepersEqualTheFullSolve) {
   config.time.duration = 0.0;
   const std::vector<model::Wheel> wheels = model::train_wheels(config.vehicle);
   const double start = model::train_motion(config, wheels).leading_start;
-  for (int k = 0; k < 3; ++k) {
-    model::TrackDefectParams hanging;
-    hanging.name = "defect." + std::to_string(k + 1);
-    hanging.type = model::TrackDefectType::HangingSleeper;
-    hanging.sleeper = static_cast<std::int64_t>(start / config.track.sleeper_spacing) + 2 + 3 * k;
-    hanging.gap = 0.2e-3;
-    config.defects.push_back(hanging);
-  }
-  // A far one the train never reaches: its link stays open and untouched.
-  model::TrackDefectParams far;
-  far.name = "defect.4";
-  far.type = model::TrackDefectType::HangingSleeper;
-  far.sleeper = 110;
-  far.gap = 0.1e-3;
-  config.defects.push_back(far);
+  for (int k = 0; k < 3; ++k)
+    testing::add_hanging_sleeper(
+        config, static_cast<std::int64_t>(start / config.track.sleeper_spacing) + 2 + 3 * k, 0.2e-3);
+  testing::add_hanging_sleeper(config, 110, 0.1e-3);  // one the train never reaches: its link stays open
   expect_windowed_equals_full(config, "hanging sleepers");
 }
 
