@@ -59,14 +59,11 @@ SymmetricSparse SymmetricSparse::from_track(const model::Track& track,
   std::vector<std::size_t> order;
   std::vector<std::int32_t> row_offsets;
   std::vector<double> row_values;
-  const auto close_row = [&](DofIndex i, OpenRow& row) {
-    order.resize(row.columns.size());
-    std::iota(order.begin(), order.end(), std::size_t{0});
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t x, std::size_t y) { return row.columns[x] < row.columns[y]; });
+  // row: merged, columns ascending (the diagonal, the smallest, first).
+  const auto close_row = [&](DofIndex i, const OpenRow& row) {
     row_offsets.clear();
     row_values.clear();
-    for (const std::size_t k : order) {
+    for (std::size_t k = 0; k < row.columns.size(); ++k) {
       const double* v = row.values.data() + k * count;
       const bool diagonal = row.columns[k] == i;
       if (!diagonal && std::all_of(v, v + count, [](double x) { return x == 0.0; })) continue;

@@ -121,10 +121,7 @@ model::Config joint_config(double total_angle, double speed) {
 /// The leading wheel's contact force at every step.
 std::vector<double> leading_wheel_force(const model::Config& config, std::vector<double>* position = nullptr,
                                         double* static_load = nullptr) {
-  const model::Track track(config);
-  BandSolver band;
-  RecordingSink sink;
-  run_dynamic_analysis(config, track, band, sink);
+  const RecordingSink sink = testing::record_run(config);
   std::vector<double> force;
   for (const auto& step : sink.steps) {
     force.push_back(step.contact_force[0]);

@@ -26,19 +26,8 @@ constexpr double kGap = 0.2e-3;  // m; an intact sleeper moves 0.5 mm on its bal
 RecordingSink run(std::int64_t sleeper) {
   model::Config config = testing::compact_config(40);
   config.time.step = 5e-5;
-  if (sleeper >= 0) {
-    model::TrackDefectParams hanging;
-    hanging.name = "defect.1";
-    hanging.type = model::TrackDefectType::HangingSleeper;
-    hanging.sleeper = sleeper;
-    hanging.gap = kGap;
-    config.defects.push_back(hanging);
-  }
-  const model::Track track(config);
-  BandSolver band;
-  RecordingSink sink;
-  run_dynamic_analysis(config, track, band, sink);
-  return sink;
+  if (sleeper >= 0) testing::add_hanging_sleeper(config, sleeper, kGap);
+  return testing::record_run(config);
 }
 
 TEST(HangingSleeperOnTheTrack, CarriesNoForceUntilTheGapClosesAndLessThanIntact) {

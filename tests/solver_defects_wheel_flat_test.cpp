@@ -47,10 +47,7 @@ FlatRun run_flat(model::WheelFlatShape shape, double speed, bool with_flat = tru
   if (with_flat) config.wheel_defects.push_back(flat);
   config.time.duration = 0.6 / speed;
 
-  const model::Track track(config);
-  BandSolver band;
-  RecordingSink sink;
-  run_dynamic_analysis(config, track, band, sink);
+  const RecordingSink sink = testing::record_run(config);
   FlatRun result;
   result.static_load = sink.layout_.static_wheel_load;
   result.flat_position = flat.position;

@@ -344,19 +344,8 @@ RecordingSink run_hanging(double gap, double duration, double speed = 44.444,
   config.time.duration = duration;
   config.vehicle.speed = speed;
   config.vehicle.start_position = start;
-  if (gap >= 0.0) {
-    model::TrackDefectParams hanging;
-    hanging.name = "defect.1";
-    hanging.type = model::TrackDefectType::HangingSleeper;
-    hanging.sleeper = 19;
-    hanging.gap = gap;
-    config.defects.push_back(hanging);
-  }
-  const model::Track track(config);
-  BandSolver band;
-  RecordingSink sink;
-  run_dynamic_analysis(config, track, band, sink);
-  return sink;
+  if (gap >= 0.0) testing::add_hanging_sleeper(config, 19, gap);
+  return testing::record_run(config);
 }
 
 // A hanging sleeper with gap 0 is the intact sleeper as long as its ballast link is in compression:

@@ -73,6 +73,15 @@ class RecordingSink : public ResultSink {
   int begins = 0, ends = 0;
 };
 
+/// The dynamic run of `config` with the band solver, everything recorded.
+inline RecordingSink record_run(const model::Config& config) {
+  const model::Track track(config);
+  BandSolver band;
+  RecordingSink sink;
+  run_dynamic_analysis(config, track, band, sink);
+  return sink;
+}
+
 /// A sink that only counts (for timing runs).
 class NullSink : public ResultSink {
  public:
