@@ -195,37 +195,49 @@ Codec<std::string> text(bool allow_empty) {
           [](const std::string& value) { return value; }};
 }
 
+/// Splits a comma-separated value into its trimmed items and calls visit(item, position) on each
+/// ("item 1", "item 2", ...); an empty value has no items. The first non-empty message visit returns
+/// stops the split and is returned.
+template <typename Visit>
+std::string for_each_list_item(std::string_view value, Visit&& visit) {
+  if (value.empty()) return "";
+  for (std::size_t begin = 0, index = 1;; ++index) {
+    const std::size_t comma = value.find(',', begin);
+    const std::string_view item =
+        trim(value.substr(begin, comma == std::string_view::npos ? std::string_view::npos : comma - begin));
+    std::string message = visit(item, "item " + std::to_string(index));
+    if (!message.empty()) return message;
+    if (comma == std::string_view::npos) return "";
+    begin = comma + 1;
+  }
+}
+
 Codec<std::vector<double>> real_list(Range range) {
   const std::string bound = range.describe();
   const std::string allowed =
       "a comma-separated list of real numbers" + (bound.empty() ? "" : " " + bound) + " (may be empty)";
-  return {allowed,
-          [range, allowed](std::string_view value, std::vector<double>& out) -> std::string {
-            std::vector<double> list;
-            if (!value.empty()) {
-              std::size_t begin = 0;
-              while (true) {
-                const std::size_t comma = value.find(',', begin);
-                const std::string_view item = trim(value.substr(
-                    begin, comma == std::string_view::npos ? std::string_view::npos : comma - begin));
-                const auto number = read_real(item);
-                const std::string position = "item " + std::to_string(list.size() + 1);
-                if (!number)
-                  return position + " '" + std::string(item) + "' is not a real number; expected " + allowed;
-                if (!range.contains(*number)) return position + " is out of range; expected " + allowed;
-                list.push_back(*number);
-                if (comma == std::string_view::npos) break;
-                begin = comma + 1;
-              }
-            }
-            out = std::move(list);
-            return "";
-          },
-          [](const std::vector<double>& list) {
-            std::string joined;
-            for (const double x : list) joined += (joined.empty() ? "" : ", ") + format_real(x);
-            return joined;
-          }};
+  return {
+      allowed,
+      [range, allowed](std::string_view value, std::vector<double>& out) -> std::string {
+        std::vector<double> list;
+        const std::string message =
+            for_each_list_item(value, [&](std::string_view item, const std::string& position) -> std::string {
+              const auto number = read_real(item);
+              if (!number)
+                return position + " '" + std::string(item) + "' is not a real number; expected " + allowed;
+              if (!range.contains(*number)) return position + " is out of range; expected " + allowed;
+              list.push_back(*number);
+              return "";
+            });
+        if (!message.empty()) return message;
+        out = std::move(list);
+        return "";
+      },
+      [](const std::vector<double>& list) {
+        std::string joined;
+        for (const double x : list) joined += (joined.empty() ? "" : ", ") + format_real(x);
+        return joined;
+      }};
 }
 
 /// A comma-separated list of integers >= minimum; empty is allowed and means `empty_means`.
@@ -235,23 +247,17 @@ Codec<std::vector<int>> integer_list(int minimum, const std::string& empty_means
   return {allowed,
           [minimum, allowed](std::string_view value, std::vector<int>& out) -> std::string {
             std::vector<int> list;
-            if (!value.empty()) {
-              std::size_t begin = 0;
-              while (true) {
-                const std::size_t comma = value.find(',', begin);
-                const std::string_view item = trim(value.substr(
-                    begin, comma == std::string_view::npos ? std::string_view::npos : comma - begin));
-                const auto number = read_integer(item);
-                const std::string position = "item " + std::to_string(list.size() + 1);
-                if (!number)
-                  return position + " '" + std::string(item) + "' is not an integer; expected " + allowed;
-                if (*number < minimum || *number > std::numeric_limits<int>::max())
-                  return position + " is out of range; expected " + allowed;
-                list.push_back(static_cast<int>(*number));
-                if (comma == std::string_view::npos) break;
-                begin = comma + 1;
-              }
-            }
+            const std::string message = for_each_list_item(
+                value, [&](std::string_view item, const std::string& position) -> std::string {
+                  const auto number = read_integer(item);
+                  if (!number)
+                    return position + " '" + std::string(item) + "' is not an integer; expected " + allowed;
+                  if (*number < minimum || *number > std::numeric_limits<int>::max())
+                    return position + " is out of range; expected " + allowed;
+                  list.push_back(static_cast<int>(*number));
+                  return "";
+                });
+            if (!message.empty()) return message;
             out = std::move(list);
             return "";
           },
