@@ -663,6 +663,11 @@ int run_case(const Options& options) {
   line["solver_statistics"] = statistics_json(s);
   line["timings"] = timings_json(timings);
   line["max"] = maxima_json(summary.maxima);
+  line["window"] = {{"tolerance", summary.window.tolerance},
+                    {"reach_dofs", summary.window.reach_dofs},
+                    {"mean_dofs", summary.window.mean_dofs},
+                    {"largest_dofs", summary.window.largest_dofs},
+                    {"largest_dropped", summary.window.largest_dropped}};
   std::cout << line.dump() << std::endl;
   return error.empty() ? 0 : 2;
 }

@@ -369,6 +369,11 @@ struct Hdf5ResultWriter::Impl {
     h5::set_attribute(r, "solves", static_cast<std::int64_t>(s.solves));
     h5::set_attribute(r, "steps", static_cast<std::int64_t>(summary.steps));
     h5::set_attribute(r, "wall_seconds", summary.wall_seconds);
+    if (summary.window.windowed) {  // the active-window step (docs/dynamics.md section 10)
+      h5::set_attribute(r, "window_mean_dofs", summary.window.mean_dofs);
+      h5::set_attribute(r, "window_largest_dofs", summary.window.largest_dofs);
+      h5::set_attribute(r, "window_largest_dropped", summary.window.largest_dropped);
+    }
   }
 
   void write_maxima(const solver::Maxima& maxima) {

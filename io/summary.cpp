@@ -105,6 +105,14 @@ nlohmann::json summary_json(const model::Config& config, const RunReport& report
       {"dati_version", kVersion},
       {"git_commit", kGitCommit},
   };
+  if (s.window.windowed) {
+    const solver::WindowSummary& w = s.window;
+    summary["window"] = {{"tolerance", w.tolerance},
+                         {"reach_dofs", w.reach_dofs},
+                         {"mean_dofs", w.mean_dofs},
+                         {"largest_dofs", w.largest_dofs},
+                         {"largest_dropped", w.largest_dropped}};
+  }
   if (report.static_peaks) {
     const StaticPeaks& p = *report.static_peaks;
     summary["static_field"] = {{"rail_max_m", p.rail.value},       {"rail_max_x_m", p.rail.x},

@@ -155,12 +155,28 @@ class ActiveWindow {
     if (active_last_ < active_first_) return {};
     return {std::max<DofIndex>(0, active_first_ - widen_), std::min(n_, active_last_ + 1 + widen_)};
   }
+  /// Rows [first, end) are about to be set to zero: the largest of them relative to the maxima
+  /// (max of |u|/max|u|, |v|/max|v|, |a|/max|a|; <= tolerance, they were scanned below it), also
+  /// kept as largest_dropped().
+  double drop(std::span<const double> u, std::span<const double> v, std::span<const double> a, DofIndex first,
+              DofIndex end) {
+    double largest = 0.0;
+    const auto relative = [](double value, double max) { return max > 0.0 ? std::abs(value) / max : 0.0; };
+    for (DofIndex r = first; r < end; ++r) {
+      const auto i = static_cast<std::size_t>(r);
+      largest = std::max({largest, relative(u[i], max_u_), relative(v[i], max_v_), relative(a[i], max_a_)});
+    }
+    largest_dropped_ = std::max(largest_dropped_, largest);
+    return largest;
+  }
+  double largest_dropped() const { return largest_dropped_; }
 
  private:
   DofIndex n_, widen_;
   double tolerance_;
   double max_u_ = 0.0, max_v_ = 0.0, max_a_ = 0.0;
   DofIndex active_first_ = 0, active_last_ = -1;
+  double largest_dropped_ = 0.0;
 };
 
 void update_max(ProbeValue& max, const ProbeValue& value) {
@@ -615,7 +631,18 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
       sink.snapshot(step, time, snapshot);
     }
   };
+  // The windowed step's figures (summary.window), kept up to date by the time loop.
+  summary.window.windowed = config.solver.window_tolerance > 0.0;
+  if (summary.window.windowed) {
+    summary.window.tolerance = config.solver.window_tolerance;
+    summary.window.reach_dofs = reach;
+  }
+  double window_dofs_sum = 0.0;
+  std::int64_t window_steps = 0;
   const auto finish = [&](RunStatus status, std::int64_t steps_done) {
+    if (window_steps > 0) summary.window.mean_dofs = window_dofs_sum / static_cast<double>(window_steps);
+    timings.largest_step_window = summary.window.largest_dofs;
+    timings.mean_step_window = summary.window.mean_dofs;
     summary.status = status;
     summary.steps = steps_done;
     summary.solver = solver.statistics();
@@ -683,7 +710,6 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
   }
   DofRange rhs_live{0, dofs.size()};  // the right-hand side is zero outside (windowed step)
   DofRange window{0, dofs.size()};    // this step's W
-  double window_dofs_sum = 0.0;
   PhaseTimer timer;
   std::int64_t step = 0;
   RunStatus status = RunStatus::Completed;
@@ -713,12 +739,20 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
         for (int k = 0; k < kinks[j].nodes; ++k) active.include(kinks[j].dofs[static_cast<std::size_t>(k)]);
       }
       window = active.window();
+      {
+        const auto u = track_stepper.displacement(), v = track_stepper.velocity(),
+                   a = track_stepper.acceleration();
+        active.drop(u, v, a, live.first, std::min(live.end, window.first));
+        active.drop(u, v, a, std::max(live.first, window.end), live.end);
+      }
       track_stepper.clear_rows(rhs_live.first, std::min(rhs_live.end, window.first));
       track_stepper.clear_rows(std::max(rhs_live.first, window.end), rhs_live.end);
       envelopes.fold_zero(live.first, std::min(live.end, window.first));
       envelopes.fold_zero(std::max(live.first, window.end), live.end);
       window_dofs_sum += static_cast<double>(window.size());
-      timings.largest_step_window = std::max<std::int64_t>(timings.largest_step_window, window.size());
+      ++window_steps;
+      summary.window.largest_dofs = std::max<std::int64_t>(summary.window.largest_dofs, window.size());
+      summary.window.largest_dropped = active.largest_dropped();
     }
     for (std::size_t j = 0; j < wheel_count; ++j) {
       const model::RailPatch& p = patches[j];
@@ -960,7 +994,6 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
     }
   }
   timings.steps = step;
-  if (windowed && step > 0) timings.mean_step_window = window_dofs_sum / static_cast<double>(step);
   if (responses) {
     timings.response_fills = responses->fills();
     timings.largest_window = responses->largest_window();

@@ -81,11 +81,25 @@ struct Maxima {
 
 enum class RunStatus { Completed, Interrupted, Failed };
 
+/// The active-window step of a dynamic run (solver.window_tolerance > 0; docs/dynamics.md section 10).
+struct WindowSummary {
+  bool windowed = false;           ///< false: the full solve every step (the fields below are 0)
+  double tolerance = 0.0;          ///< solver.window_tolerance
+  std::int64_t reach_dofs = 0;     ///< measured reach of K^-1, the margin on each side
+  std::int64_t largest_dofs = 0;   ///< DOFs of the largest step window
+  double mean_dofs = 0.0;          ///< mean DOFs of the step windows
+  /// The largest state set to zero as it left the window, relative to the run's maxima at the time
+  /// (max over dropped rows of max(|u|/max|u|, |v|/max|v|, |a|/max|a|)): <= tolerance by
+  /// construction; the figure says how much smaller than the tolerance the dropped state was.
+  double largest_dropped = 0.0;
+};
+
 struct RunSummary {
   RunStatus status = RunStatus::Completed;
   std::int64_t steps = 0;  ///< steps completed
   Maxima maxima;
   SolverStatistics solver;
+  WindowSummary window;
   double wall_seconds = 0.0;
 };
 

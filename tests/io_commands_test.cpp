@@ -186,6 +186,17 @@ TEST(IoCommands, DryRunFiguresMatchAnActualRunAndNothingIsWritten) {
   EXPECT_EQ(figure(dry.out, "steps"), summary["steps"].get<long long>());
   EXPECT_EQ(figure(dry.out, "max_front"), summary["run"]["max_front"].get<long long>());
   EXPECT_EQ(figure(dry.out, "predicted_factor_bytes"), summary["run"]["factor_bytes"].get<long long>());
+  // The windowed step (the default window_tolerance = 1e-12) reports its window: the reach of K^-1,
+  // the DOFs solved per step (fewer than the track's), and the largest state it set to zero relative
+  // to the maxima, which never exceeds the tolerance.
+  const auto& window = summary["window"];
+  EXPECT_EQ(window["tolerance"].get<double>(), 1e-12);
+  EXPECT_GT(window["reach_dofs"].get<long long>(), 0);
+  EXPECT_GT(window["mean_dofs"].get<double>(), 0.0);
+  EXPECT_LE(window["mean_dofs"].get<double>(), window["largest_dofs"].get<double>());
+  EXPECT_LE(window["largest_dofs"].get<long long>(), summary["dofs"].get<long long>());
+  EXPECT_GE(window["largest_dropped"].get<double>(), 0.0);
+  EXPECT_LE(window["largest_dropped"].get<double>(), 1e-12);
   // The scratch file holds whole blocks: its size is what one factorization writes.
   EXPECT_EQ(figure(dry.out, "scratch_bytes"), summary["run"]["scratch_bytes_written"].get<long long>());
   // The output estimate is an upper bound (no compression counted); deflate on these smooth series

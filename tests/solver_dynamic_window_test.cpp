@@ -89,6 +89,7 @@ Deviation compare_runs(const RecordingSink& full, const RecordingSink& windowed)
 
 struct WindowedRun {
   RecordingSink sink;
+  RunSummary summary;
   DynamicTimings timings;
   SolverStatistics solver;
 };
@@ -103,7 +104,7 @@ WindowedRun run(model::Config config, double tolerance, bool frontal = false) {
   } else {
     solver = std::make_unique<BandSolver>();
   }
-  run_dynamic_analysis(config, track, *solver, result.sink, {}, result.timings);
+  result.summary = run_dynamic_analysis(config, track, *solver, result.sink, {}, result.timings);
   result.solver = solver->statistics();
   return result;
 }
@@ -118,6 +119,9 @@ double expect_windowed_equals_full(const model::Config& config, const std::strin
   const model::Track track(config);
   EXPECT_LE(d.worst, 1e-9) << label << ": worst at " << d.where;
   EXPECT_GT(windowed.timings.window_reach, 0) << label;
+  EXPECT_FALSE(full.summary.window.windowed) << label;
+  EXPECT_TRUE(windowed.summary.window.windowed) << label;
+  EXPECT_LE(windowed.summary.window.largest_dropped, 1e-12) << label;
   EXPECT_LE(windowed.timings.largest_step_window, track.dofs().size()) << label;
   std::cout << label << ": windowed vs full " << d.worst << " (" << d.where << "); reach "
             << windowed.timings.window_reach << " DOFs, window mean " << windowed.timings.mean_step_window
@@ -240,8 +244,15 @@ TEST(DynamicWindow, FarEndsOfALongTrackAreNeverTouched) {
   WindowLog log(frontal);
   testing::NullSink sink;
   DynamicTimings timings;
-  run_dynamic_analysis(config, track, log, sink, {}, timings);
-  EXPECT_EQ(log.full_solves, 0);  // after the factorization of K^: windows only
+  const RunSummary summary = run_dynamic_analysis(config, track, log, sink, {}, timings);
+  EXPECT_EQ(log.full_solves, 0);
+  // The summary's window figures: what the window set to zero as it moved on was below the
+  // tolerance (and not nothing: the static start's bowl behind the train dies out and is dropped).
+  EXPECT_TRUE(summary.window.windowed);
+  EXPECT_GT(summary.window.largest_dropped, 0.0);
+  EXPECT_LE(summary.window.largest_dropped, config.solver.window_tolerance);
+  EXPECT_EQ(summary.window.largest_dofs, timings.largest_step_window);
+  EXPECT_LT(summary.window.mean_dofs, static_cast<double>(track.dofs().size()) / 5.0);  // after the factorization of K^: windows only
   EXPECT_EQ(log.lowest, frontal.statistics().lowest_dof_solved);
   EXPECT_EQ(log.highest, frontal.statistics().highest_dof_solved);
   const SolverStatistics statistics = frontal.statistics();
