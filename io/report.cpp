@@ -185,6 +185,11 @@ std::string info_text(const std::string& path) {
                      real_text(run.real("factorize_seconds")) + " s, solve " +
                      real_text(run.real("solve_seconds")) + " s, wall " +
                      real_text(run.real("wall_seconds")) + " s");
+    if (run.has("window_mean_dofs")) {  // the windowed step (docs/dynamics.md section 10)
+      add("window", "mean " + real_text(run.real("window_mean_dofs")) + " DOFs per step, largest " +
+                        std::to_string(run.integer("window_largest_dofs")) + ", largest state dropped " +
+                        real_text(run.real("window_largest_dropped")) + " of the maxima");
+    }
   } else {
     add("solver", "- (written at the end of the run)");
   }

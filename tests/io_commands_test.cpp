@@ -87,6 +87,11 @@ TEST(IoCommands, ReportPrintsTheTableOfTheRunAndInfoItsMetadata) {
     EXPECT_THAT(info.out, ::testing::ContainsRegex("libraries: +HDF5 1\\.10"));
     if (dynamic) {
       EXPECT_THAT(info.out, HasSubstr("steps:         501 written of 500 planned"));
+      // The windowed step (default window_tolerance 1e-12): what it solved and what it dropped.
+      EXPECT_THAT(info.out, ::testing::ContainsRegex("window: +mean [0-9.]+ DOFs per step, largest [0-9]+, "
+                                                     "largest state dropped [0-9.e+-]+ of the maxima\n"));
+    } else {
+      EXPECT_THAT(info.out, ::testing::Not(HasSubstr("window:")));
     }
   }
   // Usage and file errors.

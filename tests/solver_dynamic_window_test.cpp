@@ -218,10 +218,12 @@ class WindowLog : public LinearSolver {
     inner_.solve_window(rhs, first);
     lowest = lowest < 0 ? first : std::min(lowest, first);
     highest = std::max<DofIndex>(highest, first + rhs.rows() - 1);
+    last_first = first;
   }
   bool windowed_solves() const override { return inner_.windowed_solves(); }
   SolverStatistics statistics() const override { return inner_.statistics(); }
   DofIndex lowest = -1, highest = -1;
+  DofIndex last_first = -1;  ///< first DOF of the last window solved
   std::int64_t full_solves = 0;
 
  private:
@@ -281,6 +283,43 @@ TEST(DynamicWindow, FarEndsOfALongTrackAreNeverTouched) {
             << "] of " << dofs.size() << "; " << statistics.factor_records_read << " records read in "
             << statistics.solves << " solves (" << records << " records in the factor); mean window "
             << timings.mean_step_window << " DOFs\n";
+}
+
+// Behind the train on the paper's undamped rail (rail.damping_ratio_* = 0) the window's tail never
+// detaches with the average-acceleration rule (newmark_gamma = 1/2): the wake keeps modes above what
+// the time step resolves (measured ~6.7 kHz, omega dt ~ 4 at dt = 1e-4 s; 2 rail elements per bay
+// cannot resolve their ~0.6 m wavelength either), which the rule carries without any damping for
+// ever, at ~1e-3 of the run's largest acceleration; so the first DOF of every window stays at the
+// start of the track. The slightly dissipative rule newmark_gamma = 0.505 (beta = (1/2 + gamma)^2 / 4)
+// damps them, and the tail follows the train (docs/dynamics.md section 10). Here: the train travels
+// 178 m from the start of a 330 m track.
+TEST(DynamicWindow, UnresolvedModesHoldTheTailUnlessTheRuleDampsThem) {
+  const auto last_window_first = [](double gamma) {
+    model::Config config = long_config(600, 4.0);
+    config.time.newmark_gamma = gamma;
+    config.time.newmark_beta = 0.25 * (0.5 + gamma) * (0.5 + gamma);
+    config.solver.window_tolerance = 1e-12;
+    const model::Track track(config);
+    BandSolver band;
+    WindowLog log(band);
+    testing::NullSink sink;
+    DynamicTimings timings;
+    run_dynamic_analysis(config, track, log, sink, {}, timings);
+    const std::vector<model::Wheel> wheels = model::train_wheels(config.vehicle);
+    const model::TrainMotion motion = model::train_motion(config, wheels);
+    const double rear = motion.leading_start - wheels.back().offset + config.vehicle.speed * config.time.duration;
+    const double tail = static_cast<double>(log.last_first) / static_cast<double>(track.dofs().size()) *
+                        track.length();
+    std::cout << "newmark_gamma " << gamma << ": the last window starts at x = " << tail
+              << " m, the rear wheel at " << rear << " m; mean window " << timings.mean_step_window << " of "
+              << track.dofs().size() << " DOFs\n";
+    return std::pair{tail, rear};
+  };
+  const auto [undamped_tail, rear] = last_window_first(0.5);
+  EXPECT_LT(undamped_tail, 1.0);  // the start of the track, where the train was at t = 0
+  const auto [damped_tail, damped_rear] = last_window_first(0.505);
+  EXPECT_GT(damped_tail, 20.0);                  // the wake at the start has died out and was dropped
+  EXPECT_GT(damped_tail, damped_rear - 160.0);  // the tail follows the train (measured 134 m behind)
 }
 
 }  // namespace
