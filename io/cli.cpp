@@ -368,6 +368,8 @@ int execute_run(const model::Config& config, const InputSource& input,
   report.peak_rss_bytes = peak_rss_bytes();
   if (!config.output.summary.empty()) write_summary(config.output.summary, summary_json(config, report));
   if (!quiet) out << format_maxima_table(report);
+  if (const std::string note = window_note(report.summary, report.layout.dofs); !note.empty() && !quiet)
+    err << note << '\n';
   return report.summary.status == solver::RunStatus::Interrupted ? kExitInterrupted : kExitSuccess;
 }
 

@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 
 #include "io/errors.hpp"
 #include "io/version.hpp"
@@ -129,6 +131,18 @@ void write_summary(const std::string& path, const nlohmann::json& summary) {
   out << summary.dump(2) << '\n';
   out.flush();
   if (!out) throw IoError("cannot write the JSON summary " + path + ": " + std::strerror(errno));
+}
+
+std::string window_note(const solver::RunSummary& summary, std::int64_t dofs) {
+  const solver::WindowSummary& w = summary.window;
+  if (!w.windowed || dofs < kWindowNoteDofs || !(w.mean_dofs > 0.5 * static_cast<double>(dofs))) return {};
+  std::ostringstream line;
+  line << "note: the active window held " << static_cast<int>(std::lround(100.0 * w.mean_dofs / static_cast<double>(dofs)))
+       << " % of the track's DOFs per step on average (" << std::llround(w.mean_dofs) << " of " << dofs
+       << "): the wake behind the train never died out, so the cost per step grew with the distance "
+          "travelled; an undamped rail with time.newmark_gamma = 0.5 does this, rail damping or "
+          "newmark_gamma = 0.505 bounds the window (docs/dynamics.md section 10)";
+  return line.str();
 }
 
 std::string format_maxima_table(const RunReport& report) {

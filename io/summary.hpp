@@ -53,4 +53,10 @@ void write_summary(const std::string& path, const nlohmann::json& summary);
 /// The maxima table (mm, cm/s, g, kN), one block of text ending in a newline.
 std::string format_maxima_table(const RunReport& report);
 
+/// A windowed dynamic run on a long track (>= kWindowNoteDofs DOFs) whose window held more than
+/// half the track per step on average: one line for stderr saying that the wake never died out and
+/// what bounds it (docs/dynamics.md section 10). Empty otherwise.
+inline constexpr std::int64_t kWindowNoteDofs = 20000;  // ~1.8 km of the default track
+std::string window_note(const solver::RunSummary& summary, std::int64_t dofs);
+
 }  // namespace dati::io

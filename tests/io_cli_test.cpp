@@ -15,6 +15,7 @@
 #include "io/default_input.hpp"
 #include "io/errors.hpp"
 #include "io/hdf5_file.hpp"
+#include "io/summary.hpp"
 #include "io_testing.hpp"
 #include "scratch/record_store.hpp"
 #include "solver/analysis.hpp"
@@ -344,6 +345,26 @@ TEST(IoCli, StaticRunWritesSummaryTableAndHdf5) {
                            .out);
   EXPECT_THAT(text_dataset(file, "/provenance/command_line"), HasSubstr("--analysis.type=static"));
   H5Fclose(file);
+}
+
+// The note after a windowed run whose window held most of a long track (docs/dynamics.md section
+// 10): said only when it is so; quiet on short tracks (the paper's 598 DOFs are always all in the
+// window) and on full solves.
+TEST(IoSummary, WindowNoteOnlyWhenTheWakeFilledALongTrack) {
+  solver::RunSummary summary;
+  summary.window.windowed = true;
+  summary.window.mean_dofs = 9666.1;
+  EXPECT_EQ(window_note(summary, 10912), "");  // under kWindowNoteDofs: the track is short
+  summary.window.mean_dofs = 96661.0;
+  EXPECT_EQ(window_note(summary, 109096),
+            "note: the active window held 89 % of the track's DOFs per step on average (96661 of 109096): "
+            "the wake behind the train never died out, so the cost per step grew with the distance travelled; "
+            "an undamped rail with time.newmark_gamma = 0.5 does this, rail damping or newmark_gamma = 0.505 "
+            "bounds the window (docs/dynamics.md section 10)");
+  summary.window.mean_dofs = 2692.0;  // the window followed the train
+  EXPECT_EQ(window_note(summary, 109096), "");
+  summary.window = {};  // the full solve
+  EXPECT_EQ(window_note(summary, 109096), "");
 }
 
 }  // namespace
