@@ -627,6 +627,27 @@ TEST(IoIrregularities, TheVShapeExampleIsThePapersCasePlusOneV) {
   expect_same_config(same, model::Config{});
 }
 
+TEST(IoConfig, TheLongLineExampleIsThePapersCaseOnTenKilometres) {
+  // examples/long-line.ini (README, "Long tracks"; docs/dynamics.md section 10): the paper's case on
+  // 10 km with the dissipative Newmark rule, out of core, every 10th step recorded; nothing else.
+  const std::string path = DATI_SOURCE_DIR "/examples/long-line.ini";
+  const model::Config line = parse_config({path, testing::read_file(path)});
+  EXPECT_EQ(line.track.sleepers, 18183);
+  EXPECT_EQ(line.time.newmark_gamma, 0.505);
+  EXPECT_EQ(line.time.newmark_beta, 0.25250625);  // (1/2 + gamma)^2 / 4
+  EXPECT_EQ(line.solver.memory_budget, 32u << 20);
+  EXPECT_EQ(line.output.record_interval, 10);
+  model::Config same = line;
+  const model::Config defaults;
+  same.track.sleepers = defaults.track.sleepers;
+  same.time.newmark_gamma = defaults.time.newmark_gamma;
+  same.time.newmark_beta = defaults.time.newmark_beta;
+  same.solver.memory_budget = defaults.solver.memory_budget;
+  same.output.record_interval = defaults.output.record_interval;
+  same.output.file = defaults.output.file;
+  expect_same_config(same, defaults);
+}
+
 TEST(IoIrregularities, CommandLineFileIsTakenFromTheWorkingDirectory) {
   testing::TempDir dir;
   testing::write_file(dir.file("rail.csv"), "30,0\n31,1e-4\n");
