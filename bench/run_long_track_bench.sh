@@ -22,7 +22,9 @@
 #   --results=FILE        the JSONL file (default bench/results/long_track-<UTC date>.jsonl; a
 #                         -<time> suffix is added if it exists)
 #   -- ARGS               passed to every case, e.g. -- --set=rail.damping_ratio_1=0.01
-#                         --set=rail.damping_ratio_2=0.01 (a damped rail: docs/dynamics.md section 10)
+#                         --set=rail.damping_ratio_2=0.01 (a damped rail), or -- --set=time.newmark_gamma=0.505
+#                         --set=time.newmark_beta=0.25250625 (the paper's rail with a rule that damps the
+#                         unresolved modes): docs/dynamics.md section 10
 #
 # The cases (frontal out of core = --memory-budget=32M with the scratch directory above):
 #   smooth and FRA class 4, 1 / 10 / 100 km, frontal out of core, windowed step, whole passage;
