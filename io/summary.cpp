@@ -137,7 +137,8 @@ std::string window_note(const solver::RunSummary& summary, std::int64_t dofs) {
   const solver::WindowSummary& w = summary.window;
   if (!w.windowed || dofs < kWindowNoteDofs || !(w.mean_dofs > 0.5 * static_cast<double>(dofs))) return {};
   std::ostringstream line;
-  line << "note: the active window held " << static_cast<int>(std::lround(100.0 * w.mean_dofs / static_cast<double>(dofs)))
+  line << "note: the active window held "
+       << static_cast<int>(std::lround(100.0 * w.mean_dofs / static_cast<double>(dofs)))
        << " % of the track's DOFs per step on average (" << std::llround(w.mean_dofs) << " of " << dofs
        << "): the wake behind the train never died out, so the cost per step grew with the distance "
           "travelled; an undamped rail with time.newmark_gamma = 0.5 does this, rail damping or "

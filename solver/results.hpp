@@ -83,11 +83,11 @@ enum class RunStatus { Completed, Interrupted, Failed };
 
 /// The active-window step of a dynamic run (solver.window_tolerance > 0; docs/dynamics.md section 10).
 struct WindowSummary {
-  bool windowed = false;           ///< false: the full solve every step (the fields below are 0)
-  double tolerance = 0.0;          ///< solver.window_tolerance
-  std::int64_t reach_dofs = 0;     ///< measured reach of K^-1, the margin on each side
-  std::int64_t largest_dofs = 0;   ///< DOFs of the largest step window
-  double mean_dofs = 0.0;          ///< mean DOFs of the step windows
+  bool windowed = false;          ///< false: the full solve every step (the fields below are 0)
+  double tolerance = 0.0;         ///< solver.window_tolerance
+  std::int64_t reach_dofs = 0;    ///< measured reach of K^-1, the margin on each side
+  std::int64_t largest_dofs = 0;  ///< DOFs of the largest step window
+  double mean_dofs = 0.0;         ///< mean DOFs of the step windows
   /// The largest state set to zero as it left the window, relative to the run's maxima at the time
   /// (max over dropped rows of max(|u|/max|u|, |v|/max|v|, |a|/max|a|)): <= tolerance by
   /// construction; the figure says how much smaller than the tolerance the dropped state was.

@@ -356,11 +356,12 @@ TEST(IoSummary, WindowNoteOnlyWhenTheWakeFilledALongTrack) {
   summary.window.mean_dofs = 9666.1;
   EXPECT_EQ(window_note(summary, 10912), "");  // under kWindowNoteDofs: the track is short
   summary.window.mean_dofs = 96661.0;
-  EXPECT_EQ(window_note(summary, 109096),
-            "note: the active window held 89 % of the track's DOFs per step on average (96661 of 109096): "
-            "the wake behind the train never died out, so the cost per step grew with the distance travelled; "
-            "an undamped rail with time.newmark_gamma = 0.5 does this, rail damping or newmark_gamma = 0.505 "
-            "bounds the window (docs/dynamics.md section 10)");
+  EXPECT_EQ(
+      window_note(summary, 109096),
+      "note: the active window held 89 % of the track's DOFs per step on average (96661 of 109096): "
+      "the wake behind the train never died out, so the cost per step grew with the distance travelled; "
+      "an undamped rail with time.newmark_gamma = 0.5 does this, rail damping or newmark_gamma = 0.505 "
+      "bounds the window (docs/dynamics.md section 10)");
   summary.window.mean_dofs = 2692.0;  // the window followed the train
   EXPECT_EQ(window_note(summary, 109096), "");
   summary.window = {};  // the full solve

@@ -13,11 +13,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <random>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -167,9 +167,15 @@ TEST(IoCommands, CompareInCoreAgainstOutOfCoreIsIdentityAndPerturbationsAreFound
 
 /// The integer after "<name>: " in `text`, or -1.
 long long figure(const std::string& text, const std::string& name) {
-  std::smatch match;
-  if (!std::regex_search(text, match, std::regex("(^|\n)" + name + ": ([0-9]+)"))) return -1;
-  return std::stoll(match[2]);
+  // A plain search (std::regex trips GCC 12's -Wmaybe-uninitialized in the asan preset's build).
+  const std::string key = name + ": ";
+  for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 1)) {
+    const std::size_t digits = at + key.size();
+    if ((at == 0 || text[at - 1] == '\n') && digits < text.size() &&
+        std::isdigit(static_cast<unsigned char>(text[digits])))
+      return std::stoll(text.substr(digits));
+  }
+  return -1;
 }
 
 TEST(IoCommands, DryRunFiguresMatchAnActualRunAndNothingIsWritten) {

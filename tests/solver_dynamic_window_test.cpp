@@ -254,7 +254,8 @@ TEST(DynamicWindow, FarEndsOfALongTrackAreNeverTouched) {
   EXPECT_GT(summary.window.largest_dropped, 0.0);
   EXPECT_LE(summary.window.largest_dropped, config.solver.window_tolerance);
   EXPECT_EQ(summary.window.largest_dofs, timings.largest_step_window);
-  EXPECT_LT(summary.window.mean_dofs, static_cast<double>(track.dofs().size()) / 5.0);  // after the factorization of K^: windows only
+  EXPECT_LT(summary.window.mean_dofs,
+            static_cast<double>(track.dofs().size()) / 5.0);  // after the factorization of K^: windows only
   EXPECT_EQ(log.lowest, frontal.statistics().lowest_dof_solved);
   EXPECT_EQ(log.highest, frontal.statistics().highest_dof_solved);
   const SolverStatistics statistics = frontal.statistics();
@@ -307,9 +308,10 @@ TEST(DynamicWindow, UnresolvedModesHoldTheTailUnlessTheRuleDampsThem) {
     run_dynamic_analysis(config, track, log, sink, {}, timings);
     const std::vector<model::Wheel> wheels = model::train_wheels(config.vehicle);
     const model::TrainMotion motion = model::train_motion(config, wheels);
-    const double rear = motion.leading_start - wheels.back().offset + config.vehicle.speed * config.time.duration;
-    const double tail = static_cast<double>(log.last_first) / static_cast<double>(track.dofs().size()) *
-                        track.length();
+    const double rear =
+        motion.leading_start - wheels.back().offset + config.vehicle.speed * config.time.duration;
+    const double tail =
+        static_cast<double>(log.last_first) / static_cast<double>(track.dofs().size()) * track.length();
     std::cout << "newmark_gamma " << gamma << ": the last window starts at x = " << tail
               << " m, the rear wheel at " << rear << " m; mean window " << timings.mean_step_window << " of "
               << track.dofs().size() << " DOFs\n";
@@ -318,7 +320,7 @@ TEST(DynamicWindow, UnresolvedModesHoldTheTailUnlessTheRuleDampsThem) {
   const auto [undamped_tail, rear] = last_window_first(0.5);
   EXPECT_LT(undamped_tail, 1.0);  // the start of the track, where the train was at t = 0
   const auto [damped_tail, damped_rear] = last_window_first(0.505);
-  EXPECT_GT(damped_tail, 20.0);                  // the wake at the start has died out and was dropped
+  EXPECT_GT(damped_tail, 20.0);                 // the wake at the start has died out and was dropped
   EXPECT_GT(damped_tail, damped_rear - 160.0);  // the tail follows the train (measured 134 m behind)
 }
 
