@@ -163,13 +163,6 @@ void BandSolver::substitute(double* b, Eigen::Index stride, Eigen::Index k, DofI
   }
 }
 
-void BandSolver::record_window(DofIndex low, DofIndex high) {
-  if (high <= low) return;
-  statistics_.lowest_dof_solved =
-      statistics_.lowest_dof_solved < 0 ? low : std::min(statistics_.lowest_dof_solved, low);
-  statistics_.highest_dof_solved = std::max(statistics_.highest_dof_solved, high - 1);
-}
-
 void BandSolver::solve(Eigen::Ref<RhsMatrix> rhs) {
   if (!factorized_) throw std::logic_error("BandSolver::solve called before factorize");
   if (rhs.rows() != n_) {
@@ -178,22 +171,18 @@ void BandSolver::solve(Eigen::Ref<RhsMatrix> rhs) {
   }
   const auto start = std::chrono::steady_clock::now();
   if (rhs.cols() > 0 && n_ > 0) substitute(rhs.data(), rhs.outerStride(), rhs.cols(), 0, n_);
-  record_window(0, n_);
+  record_window(statistics_, 0, n_);
   statistics_.solve_seconds += seconds_since(start);
   ++statistics_.solves;
 }
 
 void BandSolver::solve_window(Eigen::Ref<RhsMatrix> rhs, DofIndex first) {
   if (!factorized_) throw std::logic_error("BandSolver::solve_window called before factorize");
-  if (first < 0 || first > n_ || rhs.rows() > n_ - first) {
-    throw std::invalid_argument("BandSolver::solve_window: window [" + std::to_string(first) + ", " +
-                                std::to_string(first + rhs.rows()) + ") outside the matrix's " +
-                                std::to_string(n_) + " DOFs");
-  }
+  check_window("BandSolver::solve_window", first, rhs.rows(), n_);
   const auto start = std::chrono::steady_clock::now();
   const DofIndex high = first + static_cast<DofIndex>(rhs.rows());
   if (rhs.cols() > 0 && high > first) substitute(rhs.data(), rhs.outerStride(), rhs.cols(), first, high);
-  record_window(first, high);
+  record_window(statistics_, first, high);
   statistics_.solve_seconds += seconds_since(start);
   ++statistics_.solves;
   ++statistics_.window_solves;

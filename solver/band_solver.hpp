@@ -48,7 +48,6 @@ class BandSolver : public LinearSolver {
  private:
   /// The substitutions on rows [low, high); b = row of DOF low, row stride `stride`.
   void substitute(double* b, Eigen::Index stride, Eigen::Index k, DofIndex low, DofIndex high) const;
-  void record_window(DofIndex low, DofIndex high);
 
   DofIndex n_ = 0;
   bool analyzed_ = false;

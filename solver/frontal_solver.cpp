@@ -945,13 +945,6 @@ void FrontalSolver::factorize(const MatrixStream& matrix) {
   factorized_ = true;
 }
 
-void FrontalSolver::record_window(DofIndex low, DofIndex high) {
-  if (high <= low) return;
-  statistics_.lowest_dof_solved =
-      statistics_.lowest_dof_solved < 0 ? low : std::min(statistics_.lowest_dof_solved, low);
-  statistics_.highest_dof_solved = std::max(statistics_.highest_dof_solved, high - 1);
-}
-
 void FrontalSolver::solve(Eigen::Ref<RhsMatrix> rhs) {
   if (!factorized_) throw std::logic_error("FrontalSolver::solve called before factorize");
   if (rhs.rows() != n_) {
@@ -972,7 +965,7 @@ void FrontalSolver::solve(Eigen::Ref<RhsMatrix> rhs) {
     });
     statistics_.factor_records_read += 2 * window_chunks_.size();  // each record once per pass
   }
-  record_window(0, n_);
+  record_window(statistics_, 0, n_);
   statistics_.solve_seconds += seconds_since(start);
   ++statistics_.solves;
 }
@@ -984,11 +977,7 @@ void FrontalSolver::solve(Eigen::Ref<RhsMatrix> rhs) {
 // checked ones. A chunk is read (store.read_at) when the pass reaches its first needed group.
 void FrontalSolver::solve_window(Eigen::Ref<RhsMatrix> rhs, DofIndex first) {
   if (!factorized_) throw std::logic_error("FrontalSolver::solve_window called before factorize");
-  if (first < 0 || first > n_ || rhs.rows() > n_ - first) {
-    throw std::invalid_argument("FrontalSolver::solve_window: window [" + std::to_string(first) + ", " +
-                                std::to_string(first + rhs.rows()) + ") outside the matrix's " +
-                                std::to_string(n_) + " DOFs");
-  }
+  check_window("FrontalSolver::solve_window", first, rhs.rows(), n_);
   const auto start = std::chrono::steady_clock::now();
   const Eigen::Index k = rhs.cols();
   const DofIndex high = first + static_cast<DofIndex>(rhs.rows());
@@ -1074,7 +1063,7 @@ void FrontalSolver::solve_window(Eigen::Ref<RhsMatrix> rhs, DofIndex first) {
       }
     });
   }
-  record_window(first, high);
+  record_window(statistics_, first, high);
   statistics_.solve_seconds += seconds_since(start);
   ++statistics_.solves;
   ++statistics_.window_solves;

@@ -117,7 +117,6 @@ class FrontalSolver : public LinearSolver {
   void finish_chunk();
   void close_group();
   void finish_index();
-  void record_window(DofIndex low, DofIndex high);
 
   FrontalOptions options_;
   DofIndex n_ = 0;

@@ -1,5 +1,6 @@
 #include "solver/linear_solver.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -32,14 +33,24 @@ NonPositivePivot::NonPositivePivot(DofIndex dof, double pivot, const std::string
       pivot_(pivot),
       element_(element) {}
 
-void LinearSolver::solve_window(Eigen::Ref<RhsMatrix> rhs, DofIndex first) {
-  const SolverStatistics figures = statistics();
-  const DofIndex n = figures.dofs;
-  if (first < 0 || rhs.rows() > n - first) {
-    throw std::invalid_argument("solve_window: window [" + std::to_string(first) + ", " +
-                                std::to_string(first + rhs.rows()) + ") outside the matrix's " +
-                                std::to_string(n) + " DOFs");
+void check_window(const char* who, DofIndex first, Eigen::Index rows, DofIndex n) {
+  if (first < 0 || rows > n - first) {
+    throw std::invalid_argument(std::string(who) + ": window [" + std::to_string(first) + ", " +
+                                std::to_string(first + rows) + ") outside the matrix's " + std::to_string(n) +
+                                " DOFs");
   }
+}
+
+void record_window(SolverStatistics& statistics, DofIndex low, DofIndex high) {
+  if (high <= low) return;
+  statistics.lowest_dof_solved =
+      statistics.lowest_dof_solved < 0 ? low : std::min(statistics.lowest_dof_solved, low);
+  statistics.highest_dof_solved = std::max(statistics.highest_dof_solved, high - 1);
+}
+
+void LinearSolver::solve_window(Eigen::Ref<RhsMatrix> rhs, DofIndex first) {
+  const DofIndex n = statistics().dofs;
+  check_window("solve_window", first, rhs.rows(), n);
   // The reference: the whole system in a temporary, b zero outside the window.
   RhsMatrix full = RhsMatrix::Zero(n, rhs.cols());
   full.middleRows(first, rhs.rows()) = rhs;

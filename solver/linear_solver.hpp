@@ -108,6 +108,13 @@ class LinearSolver {
   virtual SolverStatistics statistics() const = 0;
 };
 
+/// For the solvers' solve_window (allocates nothing unless it throws): throws std::invalid_argument "<who>:
+/// window [first, first + rows) outside the matrix's n DOFs" unless 0 <= first and first + rows <= n.
+void check_window(const char* who, DofIndex first, Eigen::Index rows, DofIndex n);
+
+/// Widens statistics.lowest_dof_solved / highest_dof_solved to include [low, high) (empty: no change).
+void record_window(SolverStatistics& statistics, DofIndex low, DofIndex high);
+
 /// The factory: solver type, scratch directory and memory budget from [solver].
 std::unique_ptr<LinearSolver> make_linear_solver(const model::SolverParams& params);
 

@@ -129,6 +129,13 @@ double expect_windowed_equals_full(const model::Config& config, const std::strin
   return d.worst;
 }
 
+/// testing::compact_config(sleepers) run until the train has passed the probe sleeper in the middle.
+model::Config whole_passage(std::int64_t sleepers) {
+  model::Config config = testing::compact_config(sleepers);
+  config.time.duration = 0.0;
+  return config;
+}
+
 /// The paper's coach on a track three coach lengths long, for a short stretch of its passage.
 model::Config long_config(std::int64_t sleepers, double duration) {
   model::Config config;
@@ -148,15 +155,13 @@ TEST(DynamicWindow, FrontalSolverEqualsTheFullSolve) {
 }
 
 TEST(DynamicWindow, ThreeCarTrainEqualsTheFullSolve) {
-  model::Config config = testing::compact_config(120);
+  model::Config config = whole_passage(120);
   config.vehicle.count = 3;
-  config.time.duration = 0.0;
   expect_windowed_equals_full(config, "three cars");
 }
 
 TEST(DynamicWindow, DeepDipWithLossOfContactEqualsTheFullSolve) {
-  model::Config config = testing::compact_config(120);
-  config.time.duration = 0.0;
+  model::Config config = whole_passage(120);
   testing::add_v_shape_ahead(config, 0.3, 0.6, 3e-3);
   const WindowedRun full = run(config, 0.0);
   bool lost_contact = false;
@@ -166,15 +171,13 @@ TEST(DynamicWindow, DeepDipWithLossOfContactEqualsTheFullSolve) {
 }
 
 TEST(DynamicWindow, RestStartEqualsTheFullSolve) {
-  model::Config config = testing::compact_config(120);
+  model::Config config = whole_passage(120);
   config.analysis.start = model::StartState::Rest;
-  config.time.duration = 0.0;
   expect_windowed_equals_full(config, "rest start");
 }
 
 TEST(DynamicWindow, HangingSleepersEqualTheFullSolve) {
-  model::Config config = testing::compact_config(120);
-  config.time.duration = 0.0;
+  model::Config config = whole_passage(120);
   const std::vector<model::Wheel> wheels = model::train_wheels(config.vehicle);
   const double start = model::train_motion(config, wheels).leading_start;
   for (int k = 0; k < 3; ++k)
@@ -185,18 +188,16 @@ TEST(DynamicWindow, HangingSleepersEqualTheFullSolve) {
 }
 
 TEST(DynamicWindow, FlexibleSleeperEqualsTheFullSolve) {
-  model::Config config = testing::compact_config(100);
+  model::Config config = whole_passage(100);
   config.sleeper.model = model::SleeperModel::Beam;
-  config.time.duration = 0.0;
   expect_windowed_equals_full(config, "flexible sleeper");
 }
 
 TEST(DynamicWindow, MovingForcesEqualTheFullSolve) {
-  model::Config config = testing::compact_config(120);
+  model::Config config = whole_passage(120);
   config.vehicle.model = model::VehicleModel::MovingForce;
   config.vehicle.wheel_loads = {97854.75, 97854.75};
   config.vehicle.wheel_offsets = {0.0, 2.5};
-  config.time.duration = 0.0;
   expect_windowed_equals_full(config, "moving forces");
 }
 
