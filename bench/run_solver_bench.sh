@@ -40,15 +40,8 @@ while [[ $# -gt 0 ]]; do
   shift
 done
 
-configure=(cmake --preset bench)
-if [[ -n "$build_dir" ]]; then
-  build_dir=$(realpath -m "$build_dir")  # the preset is configured from the source directory
-  configure+=(-B "$build_dir")
-else
-  build_dir=$source_dir/build/bench
-fi
-(cd "$source_dir" && "${configure[@]}" >&2)
-cmake --build "$build_dir" --target solver_bench -j2 >&2
+source "$source_dir/bench/build_bench.sh"
+build_bench solver_bench
 
 mkdir -p "$scratch_dir"
 cpu=$(lscpu | sed -n 's/^Model name: *//p' | head -1)
