@@ -18,6 +18,7 @@
 #include "io/default_input.hpp"
 #include "io/errors.hpp"
 #include "io/hdf5_file.hpp"
+#include "io/output_files.hpp"
 #include "io/progress.hpp"
 #include "io/report.hpp"
 #include "io/result_writer.hpp"
@@ -172,13 +173,19 @@ std::string quoted_command_line(const std::vector<std::string>& arguments) {
   return line;
 }
 
-/// The output directory must exist before the run starts (nothing is created otherwise).
-void check_output_directory(const std::string& path, const char* key) {
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  std::error_code error;
-  if (!parent.empty() && !std::filesystem::is_directory(parent, error)) {
-    throw IoError(std::string(key) + " = " + path + ": the directory " + parent.string() + " does not exist");
+/// The run's outputs under their final names.
+OutputPaths output_paths(const model::Config& config) {
+  return {config.output.file, config.output.summary, xdmf_path_for(config.output.file)};
+}
+
+/// The files the run reads, which no output may overwrite.
+std::vector<InputPath> input_paths(const model::Config& config, const InputSource& input) {
+  std::vector<InputPath> inputs;
+  if (input.name != kDefaultInputName) inputs.push_back({input.name, "the input file"});
+  for (const auto& section : config.irregularities) {
+    if (!section.file.empty()) inputs.push_back({section.file, section.name + ".file"});
   }
+  return inputs;
 }
 
 /// Passes everything to the HDF5 writer and remembers the layout and the steps, for the report.
@@ -229,8 +236,7 @@ PreparedRun prepare_run(const model::Config& config, const InputSource& input) {
   } catch (const std::invalid_argument& e) {
     throw ConfigError(input.name + ": " + e.what());
   }
-  check_output_directory(config.output.file, "output.file");
-  if (!config.output.summary.empty()) check_output_directory(config.output.summary, "output.summary");
+  check_output_paths(output_paths(config), input_paths(config, input));
   if (config.solver.type == model::SolverType::Frontal && config.solver.memory_budget > 0 &&
       !config.solver.scratch_dir.empty()) {
     std::error_code error;
@@ -302,6 +308,43 @@ int dry_run(const model::Config& config, const InputSource& input, std::ostream&
   return kExitSuccess;
 }
 
+/// The failure path of a run: marks the result failed, writes the failed summary, and publishes
+/// this run's files under their `.failed` names (earlier results stay). Never throws.
+void keep_failed_run(const model::Config& config, const std::string& reason, Hdf5ResultWriter& writer,
+                     RunOutputs& outputs, RunReport& report, std::ostream& err) noexcept {
+  try {
+    writer.fail(reason);
+    writer.close();
+  } catch (const std::exception&) {
+    // The original failure is the one to report.
+  }
+  const OutputPaths& temporary = outputs.temporary_paths();
+  const OutputPaths kept = outputs.published_paths(true);
+  try {
+    writer.write_xdmf(temporary.xdmf, std::filesystem::path(kept.result).filename().string());
+  } catch (const std::exception&) {
+    // The snapshots in the HDF5 file remain usable without it.
+  }
+  if (!config.output.summary.empty()) {
+    report.status = "failed";
+    report.error = reason;
+    report.output_file = kept.result;
+    try {
+      write_summary(temporary.summary, summary_json(config, report));
+    } catch (const std::exception&) {
+      // As above.
+    }
+  }
+  try {
+    outputs.publish(true);
+    err << "dati: this run's files are kept as " << kept.result
+        << (config.output.summary.empty() ? "" : " and " + kept.summary)
+        << "; earlier results under the final names are untouched\n";
+  } catch (const std::exception& e) {
+    err << "dati: " << e.what() << '\n';
+  }
+}
+
 int execute_run(const model::Config& config, const InputSource& input,
                 const std::vector<std::string>& arguments, bool quiet, std::ostream& out, std::ostream& err,
                 const CliEnvironment& environment) {
@@ -314,16 +357,26 @@ int execute_run(const model::Config& config, const InputSource& input,
   const model::Track* track = &*prepared.track;
   std::unique_ptr<solver::LinearSolver>& linear_solver = prepared.linear_solver;
 
-  // SIGINT / SIGTERM from here on: finish the step, write everything, exit 130 (io/signals.hpp).
+  // Checked and locked before anything is created; written under temporary names, published at
+  // the end (io/output_files.hpp).
+  RunOutputs outputs(output_paths(config), input_paths(config, input));
+  for (const std::string& stale : outputs.stale_partials())
+    err << "dati: replaced " << stale << ", left by an earlier run on these outputs that did not end\n";
+  const OutputPaths& temporary = outputs.temporary_paths();
+
+  // SIGINT / SIGTERM / SIGHUP from here on: finish the step, write everything, exit 130.
   std::optional<InterruptGuard> interrupts;
   if (environment.handle_signals) interrupts.emplace();
   ProgressMeter progress(err, ProgressMeter::style_for(environment.stderr_is_terminal, quiet));
   solver::RunControl control;
   if (interrupts) control.stop_requested = interrupts->stop_flag();
-  control.progress = [&progress](std::int64_t step, std::int64_t steps) { progress.update(step, steps); };
+  control.progress = [&progress, &environment](std::int64_t step, std::int64_t steps) {
+    progress.update(step, steps);
+    if (environment.on_progress) environment.on_progress(step, steps);
+  };
 
   ResultProvenance provenance{input.name, input.text, format_config(config), quoted_command_line(arguments)};
-  Hdf5ResultWriter writer(config.output.file, provenance, kChunkSteps, config.output.record_interval);
+  Hdf5ResultWriter writer(temporary.result, provenance, kChunkSteps, config.output.record_interval);
   RecordingSink sink(writer);
 
   RunReport report;
@@ -337,36 +390,24 @@ int execute_run(const model::Config& config, const InputSource& input,
       progress.finish();
     }
     writer.close();
+    writer.write_xdmf(temporary.xdmf, std::filesystem::path(config.output.file).filename().string());
+    report.layout = sink.layout();
+    report.static_peaks = sink.static_peaks();
+    report.status = status_word(report.summary.status);
+    report.wall_seconds = elapsed();
+    report.peak_rss_bytes = peak_rss_bytes();
+    if (!config.output.summary.empty()) write_summary(temporary.summary, summary_json(config, report));
+    outputs.publish(false);
   } catch (const std::exception& e) {
     progress.finish();
-    writer.fail(e.what());
-    try {
-      writer.close();
-    } catch (const std::exception&) {
-      // The original failure is the one to report.
-    }
-    if (!config.output.summary.empty()) {
-      report.layout = sink.layout();
-      report.summary.steps = sink.steps();
-      report.summary.solver = linear_solver->statistics();
-      report.status = "failed";
-      report.error = e.what();
-      report.wall_seconds = elapsed();
-      report.peak_rss_bytes = peak_rss_bytes();
-      try {
-        write_summary(config.output.summary, summary_json(config, report));
-      } catch (const std::exception&) {
-        // The original failure is the one to report.
-      }
-    }
+    report.layout = sink.layout();
+    report.summary.steps = sink.steps();
+    report.summary.solver = linear_solver->statistics();
+    report.wall_seconds = elapsed();
+    report.peak_rss_bytes = peak_rss_bytes();
+    keep_failed_run(config, e.what(), writer, outputs, report, err);
     throw;
   }
-  report.layout = sink.layout();
-  report.static_peaks = sink.static_peaks();
-  report.status = status_word(report.summary.status);
-  report.wall_seconds = elapsed();
-  report.peak_rss_bytes = peak_rss_bytes();
-  if (!config.output.summary.empty()) write_summary(config.output.summary, summary_json(config, report));
   if (!quiet) out << format_maxima_table(report);
   if (const std::string note = window_note(report.summary, report.layout.dofs); !note.empty() && !quiet)
     err << note << '\n';

@@ -11,18 +11,23 @@
 // ([output] summary) and prints the maxima table (--quiet: neither progress nor table).
 // --print-config prints the effective configuration as a loadable INI and runs nothing; --dry-run
 // validates, prints DOFs, steps, the predicted factor, scratch and output bytes, and writes nothing.
-// SIGINT / SIGTERM during a run: io/signals.hpp (exit 130, status "interrupted").
+// SIGINT / SIGTERM / SIGHUP during a run: io/signals.hpp (exit 130, status "interrupted").
+// Outputs are written under temporary names and published when the run ends; a failed run's files
+// are kept as `<name>.failed` beside the earlier results (io/output_files.hpp).
 // `report` prints a result file's maxima table (as at the end of its run), `info` its metadata,
 // `compare` the differences of two result files (io/compare.hpp).
 //
 // Exit status (ExitStatus): 0 success (compare: the files agree); 1 compare: the files differ;
-// 2 input error (one line on stderr, no output file created; also a bad command line of report,
+// 2 input error (one line on stderr, no output file created; an output that is an input or that
+// two outputs share; also a bad command line of report,
 // info, compare); 3 numerical failure (solver::NumericalFailure, solver::NonPositivePivot); 4 I/O
 // failure (HDF5, JSON or XDMF write, disk full, scratch::ScratchError; a result file that cannot be
 // read, or has no maxima for report); 130 interrupted; 1 also for anything else (an internal error,
 // with "internal error" in its message).
 
+#include <cstdint>
 #include <exception>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -42,7 +47,11 @@ enum ExitStatus : int {
 /// What the command line knows of the process it runs in.
 struct CliEnvironment {
   bool stderr_is_terminal = false;  ///< progress as a bar (true) or as plain lines
-  bool handle_signals = false;      ///< install the SIGINT / SIGTERM handlers during a run (main does)
+  bool handle_signals = false;  ///< install the SIGINT / SIGTERM / SIGHUP handlers during a run (main does)
+  /// Called with every progress report of a dynamic run (step done, steps planned), after the
+  /// meter. An exception it throws fails the run like any other failure: how the tests fail a run
+  /// midway. Empty in main.
+  std::function<void(std::int64_t, std::int64_t)> on_progress;
 };
 
 /// Runs one command. `arguments` excludes the program name. Normal output goes to `out`, progress

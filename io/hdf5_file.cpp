@@ -398,9 +398,9 @@ void attach_scale(hid_t scale, const std::string& name, std::span<const hid_t> d
 }
 
 AppendableDataset::AppendableDataset(hid_t parent, const std::string& name, Type type, std::size_t width,
-                                     std::size_t chunk_rows)
-    : type_(type), width_(width), name_(name) {
-  const int rank = width == 1 ? 1 : 2;
+                                     std::size_t chunk_rows, Shape shape)
+    : type_(type), width_(width), rank_(shape == Shape::Table || width != 1 ? 2 : 1), name_(name) {
+  const int rank = rank_;
   const std::array<hsize_t, 2> initial{0, width};
   const std::array<hsize_t, 2> maximum{H5S_UNLIMITED, width};
   const std::array<hsize_t, 2> chunk{std::max<std::size_t>(chunk_rows, 1), std::max<std::size_t>(width, 1)};
@@ -414,7 +414,7 @@ AppendableDataset::AppendableDataset(hid_t parent, const std::string& name, Type
 
 void AppendableDataset::append(const void* data, std::size_t rows) {
   if (rows == 0) return;
-  const int rank = width_ == 1 ? 1 : 2;
+  const int rank = rank_;
   const std::array<hsize_t, 2> extent{rows_ + rows, width_};
   check(H5Dset_extent(dataset_.get(), extent.data()), "extend dataset " + where(dataset_.get(), name_));
   Handle file_space(H5Dget_space(dataset_.get()), "read the shape of " + name_);

@@ -91,14 +91,17 @@ std::vector<std::int64_t> read_int64s(hid_t parent, const std::string& name);
 /// Makes `scale` a dimension scale named `name` and attaches it to dimension `dim` of each dataset.
 void attach_scale(hid_t scale, const std::string& name, std::span<const hid_t> datasets, unsigned dim);
 
-/// An extendible dataset of rows of `width` values (1-D when width == 1, else rows x width),
-/// chunked by `chunk_rows` rows, shuffle + deflate + fletcher32. Rows are appended in whole batches.
+/// An extendible dataset of rows of `width` values, chunked by `chunk_rows` rows, shuffle +
+/// deflate + fletcher32. Rows are appended in whole batches. Shape::ByWidth: 1-D when width == 1,
+/// else rows x width; Shape::Table: rows x width always (a per-wheel series of a one-wheel train is
+/// rows x 1, so that its second dimension carries the wheel scale).
 class AppendableDataset {
  public:
   enum class Type { Double, Int64 };
+  enum class Shape { ByWidth, Table };
   AppendableDataset() = default;
   AppendableDataset(hid_t parent, const std::string& name, Type type, std::size_t width,
-                    std::size_t chunk_rows);
+                    std::size_t chunk_rows, Shape shape = Shape::ByWidth);
 
   /// Appends `rows` rows from `data` (rows * width values, row-major, of the dataset's type).
   void append(const void* data, std::size_t rows);
@@ -110,6 +113,7 @@ class AppendableDataset {
   Handle dataset_;
   Type type_ = Type::Double;
   std::size_t width_ = 1;
+  int rank_ = 1;
   std::size_t rows_ = 0;
   std::string name_;
 };

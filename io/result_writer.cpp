@@ -151,7 +151,6 @@ struct Hdf5ResultWriter::Impl {
   h5::AppendableDataset snapshot_steps, snapshot_times, snapshot_rail, snapshot_sleeper, snapshot_ballast;
   std::vector<double> snapshot_time_values;  ///< s, every snapshot row so far (for the XDMF file)
   std::int64_t snapshot_rows = 0;
-  std::string xdmf_path;
 
   void create_snapshots() {
     const std::size_t rail_nodes = layout.rail_node_x.size();
@@ -167,8 +166,8 @@ struct Hdf5ResultWriter::Impl {
     snapshot_times =
         h5::AppendableDataset(g, "time", h5::AppendableDataset::Type::Double, 1, kSnapshotChunkRows);
     h5::set_attribute(snapshot_times.id(), "unit", "s");
-    snapshot_rail =
-        h5::AppendableDataset(g, "rail", h5::AppendableDataset::Type::Double, rail_nodes, kSnapshotChunkRows);
+    snapshot_rail = h5::AppendableDataset(g, "rail", h5::AppendableDataset::Type::Double, rail_nodes,
+                                          kSnapshotChunkRows, h5::AppendableDataset::Shape::Table);
     snapshot_sleeper = h5::AppendableDataset(g, "sleeper", h5::AppendableDataset::Type::Double, sleepers,
                                              kSnapshotChunkRows);
     snapshot_ballast = h5::AppendableDataset(g, "ballast", h5::AppendableDataset::Type::Double, sleepers,
@@ -215,18 +214,23 @@ struct Hdf5ResultWriter::Impl {
     write_matrix(mesh.get(), "point_vertices", H5T_NATIVE_INT64, sleepers, 1, connectivity.data());
   }
 
-  /// The XDMF file of the snapshots so far (nothing when there are none).
-  void write_xdmf_file() {
-    if (snapshot_rows == 0) return;
+  /// The XDMF file of the snapshots so far at `xdmf_path`, referencing the HDF5 file by
+  /// `hdf5_name` (nothing when there are none).
+  bool write_xdmf_file(const std::string& xdmf_path, const std::string& hdf5_name) const {
+    if (snapshot_rows == 0) return false;
     XdmfSnapshots description;
-    description.hdf5_file_name = std::filesystem::path(path).filename().string();
+    description.hdf5_file_name = hdf5_name;
     description.rail_nodes = static_cast<std::int64_t>(layout.rail_node_x.size());
     description.sleepers = static_cast<std::int64_t>(layout.sleeper_x.size());
     description.times = snapshot_time_values;
-    write_xdmf(xdmf_path, description);
+    io::write_xdmf(xdmf_path, description);
+    return true;
   }
 
-  std::size_t add_observable(const std::string& name, std::size_t width, const std::string& unit) {
+  /// A per-step series of `width` columns; `per_column` (per wheel, per vehicle DOF): a table even
+  /// with one column, since its second dimension carries a scale.
+  std::size_t add_observable(const std::string& name, std::size_t width, const std::string& unit,
+                             bool per_column = false) {
     Observable observable;
     observable.name = name;
     observable.width = width;
@@ -243,8 +247,9 @@ struct Hdf5ResultWriter::Impl {
       h5::hard_link(steps.id(), observable.group.get(), "step");
       h5::hard_link(times.id(), observable.group.get(), "time");
     }
-    observable.value = h5::AppendableDataset(observable.group.get(), "value",
-                                             h5::AppendableDataset::Type::Double, width, chunk_steps);
+    observable.value = h5::AppendableDataset(
+        observable.group.get(), "value", h5::AppendableDataset::Type::Double, width, chunk_steps,
+        per_column ? h5::AppendableDataset::Shape::Table : h5::AppendableDataset::Shape::ByWidth);
     h5::set_attribute(observable.value.id(), "unit", unit);
     observable.buffer.assign(chunk_steps * width, 0.0);
     observables.push_back(std::move(observable));
@@ -254,13 +259,13 @@ struct Hdf5ResultWriter::Impl {
   void create_observables() {
     observables_group = h5::create_group(file.get(), "observables");
     const auto wheels = static_cast<std::size_t>(layout.wheels);
-    wheel_position = add_observable("wheel_position", wheels, "m");
-    contact_force = add_observable("contact_force", wheels, "N");
+    wheel_position = add_observable("wheel_position", wheels, "m", true);
+    contact_force = add_observable("contact_force", wheels, "N", true);
     if (layout.vehicle_dofs > 0) {
       const auto dofs = static_cast<std::size_t>(layout.vehicle_dofs);
-      vehicle_displacement = add_observable("vehicle_displacement", dofs, "m | rad");
-      vehicle_velocity = add_observable("vehicle_velocity", dofs, "m/s | rad/s");
-      vehicle_acceleration = add_observable("vehicle_acceleration", dofs, "m/s^2 | rad/s^2");
+      vehicle_displacement = add_observable("vehicle_displacement", dofs, "m | rad", true);
+      vehicle_velocity = add_observable("vehicle_velocity", dofs, "m/s | rad/s", true);
+      vehicle_acceleration = add_observable("vehicle_acceleration", dofs, "m/s^2 | rad/s^2", true);
       for (const std::size_t index : {vehicle_displacement, vehicle_velocity, vehicle_acceleration}) {
         h5::set_attribute(observables[index].group.get(), "dof_names", layout.vehicle_dof_names);
       }
@@ -408,7 +413,6 @@ Hdf5ResultWriter::Hdf5ResultWriter(const std::string& path, const ResultProvenan
   }
   Impl& m = *impl_;
   m.path = path;
-  m.xdmf_path = xdmf_path_for(path);
   m.chunk_steps = static_cast<std::size_t>(chunk_steps);
   m.record_interval = record_interval;
   m.file = h5::create_file(path);
@@ -493,7 +497,7 @@ void Hdf5ResultWriter::step(const solver::StepRecord& record) {
     m.first_step = false;
     if (!record.rail_deflection_at_wheel.empty()) {
       m.rail_deflection_at_wheel =
-          m.add_observable("rail_deflection_at_wheel", m.observables[m.wheel_position].width, "m");
+          m.add_observable("rail_deflection_at_wheel", m.observables[m.wheel_position].width, "m", true);
       const hid_t value[] = {m.observables[m.rail_deflection_at_wheel].value.id()};
       h5::attach_scale(m.times.id(), "time", value, 0);
       h5::attach_scale(m.wheel_scale.get(), "wheel", value, 1);
@@ -570,7 +574,6 @@ void Hdf5ResultWriter::end(const solver::RunSummary& summary) {
   h5::set_attribute(m.run.get(), "status", status_word(summary.status));
   h5::flush(m.file.get());
   m.ended = true;
-  m.write_xdmf_file();
 }
 
 void Hdf5ResultWriter::fail(const std::string& reason) noexcept {
@@ -590,11 +593,6 @@ void Hdf5ResultWriter::fail(const std::string& reason) noexcept {
     h5::flush(m.file.get());
   } catch (...) {
     // Nothing more can be done for this file; the caller reports the original failure.
-  }
-  try {
-    m.write_xdmf_file();
-  } catch (...) {
-    // As above: the snapshots in the HDF5 file remain usable without it.
   }
 }
 
@@ -631,8 +629,8 @@ std::int64_t Hdf5ResultWriter::snapshots_written() const {
   return impl_->snapshot_rows;
 }
 
-std::string Hdf5ResultWriter::xdmf_path() const {
-  return impl_->xdmf_path;
+bool Hdf5ResultWriter::write_xdmf(const std::string& xdmf_path, const std::string& hdf5_name) const {
+  return impl_->write_xdmf_file(xdmf_path, hdf5_name);
 }
 
 std::int64_t recorded_rows(std::int64_t steps, std::int64_t record_interval) {

@@ -18,8 +18,9 @@
 //   /envelopes/{max,min}/{rail,sleeper,ballast}    m, max/min over time (dynamic runs)
 //   /maxima                     the maxima of the run as attributes (the JSON summary's "max")
 // Every dimension of every observable, snapshot and field dataset has a dimension scale attached.
-// Beside the file, <file stem>.xmf (io/xdmf.hpp) describes the snapshots for ParaView; it is written
-// at the end of a run that took snapshots (also an interrupted or failed one).
+// Beside the file, <file stem>.xmf (io/xdmf.hpp) describes the snapshots for ParaView; the command
+// line has it written (write_xdmf) at the end of a run that took snapshots (also an interrupted or
+// failed one), under the name the result file is published with (io/output_files.hpp).
 //
 // The time series keep the steps k with k % record_interval == 0 ([output] record_interval; step 0
 // always) and the last step handed over (known at end() or fail()); the writer decides this alone,
@@ -83,8 +84,10 @@ class Hdf5ResultWriter : public solver::ResultSink {
   /// Rows of the time series on disk (recorded steps, not time steps).
   std::int64_t steps_written() const;
   std::int64_t snapshots_written() const;
-  /// The XDMF file written beside the HDF5 file when the run took snapshots (xdmf_path_for(path)).
-  std::string xdmf_path() const;
+  /// Writes the XDMF description of the snapshots (io/xdmf.hpp) to `xdmf_path`, naming the HDF5
+  /// file `hdf5_name` (its file name once the run's outputs are in place); false, and nothing
+  /// written, when the run took no snapshots. Also after close(). Throws IoError.
+  bool write_xdmf(const std::string& xdmf_path, const std::string& hdf5_name) const;
 
  private:
   struct Impl;

@@ -24,6 +24,8 @@ std::atomic<bool> g_guard_active{false};
 
 struct sigaction g_previous_int {};
 struct sigaction g_previous_term {};
+struct sigaction g_previous_hup {};
+struct sigaction g_previous_pipe {};
 
 void say(const char* text) noexcept {
   const std::size_t length = std::strlen(text);
@@ -37,16 +39,18 @@ extern "C" void on_interrupt(int number) {
   if (g_signals_received.fetch_add(1) == 0) {
     g_first_signal.store(number);
     g_stop_requested.store(true);
-    say(number == SIGTERM
-            ? "\ndati: SIGTERM: finishing the current step and writing the results (a second "
-              "signal stops at once)\n"
-            : "\ndati: interrupted: finishing the current step and writing the results (a second "
-              "Ctrl-C stops at once)\n");
+    say(number == SIGTERM  ? "\ndati: SIGTERM: finishing the current step and writing the results (a "
+                             "second signal stops at once)\n"
+        : number == SIGHUP ? "\ndati: SIGHUP (the terminal closed): finishing the current step and "
+                             "writing the results (a second signal stops at once)\n"
+                           : "\ndati: interrupted: finishing the current step and writing the results "
+                             "(a second Ctrl-C stops at once)\n");
     errno = saved_errno;
     return;
   }
   scratch::remove_all_scratch_files();
-  say("\ndati: second signal: stopped at once; scratch files removed, the result file is incomplete\n");
+  say("\ndati: second signal: stopped at once; scratch files removed, this run's results stay "
+      "incomplete under their .partial names, earlier results are untouched\n");
   _exit(kExitInterrupted);
 }
 
@@ -69,11 +73,22 @@ InterruptGuard::InterruptGuard() {
   g_first_signal.store(0);
   install(SIGINT, &g_previous_int);
   install(SIGTERM, &g_previous_term);
+  install(SIGHUP, &g_previous_hup);
+  // A closed terminal or pipe must not kill the run half-written: writes to it fail (EPIPE), and
+  // are ignored, instead.
+  struct sigaction ignore {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  if (sigaction(SIGPIPE, &ignore, &g_previous_pipe) != 0) {
+    throw std::runtime_error(std::string("cannot ignore SIGPIPE: ") + std::strerror(errno));
+  }
 }
 
 InterruptGuard::~InterruptGuard() {
   sigaction(SIGINT, &g_previous_int, nullptr);
   sigaction(SIGTERM, &g_previous_term, nullptr);
+  sigaction(SIGHUP, &g_previous_hup, nullptr);
+  sigaction(SIGPIPE, &g_previous_pipe, nullptr);
   g_guard_active.store(false);
 }
 

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "io/errors.hpp"
+#include "io/output_files.hpp"
 #include "io/version.hpp"
 #include "model/conventions.hpp"
 
@@ -126,11 +127,7 @@ nlohmann::json summary_json(const model::Config& config, const RunReport& report
 }
 
 void write_summary(const std::string& path, const nlohmann::json& summary) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw IoError("cannot create the JSON summary " + path + ": " + std::strerror(errno));
-  out << summary.dump(2) << '\n';
-  out.flush();
-  if (!out) throw IoError("cannot write the JSON summary " + path + ": " + std::strerror(errno));
+  write_file_durably(path, summary.dump(2) + "\n", "the JSON summary");
 }
 
 std::string window_note(const solver::RunSummary& summary, std::int64_t dofs) {

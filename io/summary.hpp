@@ -47,7 +47,7 @@ std::uint64_t peak_rss_bytes();
 /// input, output_file, dati_version, git_commit, error; static_field{...} for static runs).
 nlohmann::json summary_json(const model::Config& config, const RunReport& report);
 
-/// Writes the summary, pretty-printed, to `path`. Throws IoError naming the path.
+/// Writes the summary, pretty-printed, to `path` and fsyncs it. Throws IoError naming the path.
 void write_summary(const std::string& path, const nlohmann::json& summary);
 
 /// The maxima table (mm, cm/s, g, kN), one block of text ending in a newline.

@@ -164,11 +164,11 @@ TEST(IoCli, OutputFailuresExitFour) {
   EXPECT_THAT(missing_dir.err,
               HasSubstr("output.file = no/such/dir/r.h5: the directory no/such/dir does not exist"));
   EXPECT_EQ(std::count(missing_dir.err.begin(), missing_dir.err.end(), '\n'), 1);
-  // An output path that is a directory: HDF5 cannot create it.
+  // An output path that is a directory: refused before anything is created.
   std::filesystem::create_directory(dir.file("taken"));
   const CommandResult taken = run_dati({"run", "--analysis.type=static", "--output.file=taken"}, dir);
-  EXPECT_EQ(taken.status, kExitIoFailure);
-  EXPECT_THAT(taken.err, HasSubstr("dati: I/O failure: HDF5: cannot create file taken"));
+  EXPECT_EQ(taken.status, kExitInputError);
+  EXPECT_THAT(taken.err, HasSubstr("dati: output.file = taken: is a directory"));
   EXPECT_EQ(std::count(taken.err.begin(), taken.err.end(), '\n'), 1);
 }
 
@@ -191,11 +191,14 @@ TEST(IoCli, AFailureAfterTheFileExistsMarksItFailedAndStillWritesTheSummary) {
   if (refused.status == 0) GTEST_SKIP() << "/dev/shm is not tmpfs here";
   EXPECT_EQ(refused.status, kExitIoFailure);
   EXPECT_THAT(refused.err, HasSubstr("dati: I/O failure: scratch: "));
-  EXPECT_EQ(std::count(refused.err.begin(), refused.err.end(), '\n'), 1);
-  const auto summary = nlohmann::json::parse(testing::read_file(dir.file("s.json")));
+  // The error line, and one line saying where this failed run's files are.
+  EXPECT_EQ(std::count(refused.err.begin(), refused.err.end(), '\n'), 2);
+  EXPECT_THAT(refused.err, HasSubstr("this run's files are kept as r.h5.failed and s.json.failed"));
+  EXPECT_THAT(dir.entries(), ElementsAre("r.h5.failed", "s.json.failed"));
+  const auto summary = nlohmann::json::parse(testing::read_file(dir.file("s.json.failed")));
   EXPECT_EQ(summary["status"], "failed");
   EXPECT_THAT(summary["error"].get<std::string>(), HasSubstr("scratch"));
-  const hid_t file = H5Fopen(dir.file("r.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t file = H5Fopen(dir.file("r.h5.failed").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(file, 0);
   const hid_t run = H5Gopen2(file, "/run", H5P_DEFAULT);
   EXPECT_EQ(h5::string_attribute(run, "status"), "failed");

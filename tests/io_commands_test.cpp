@@ -381,14 +381,14 @@ TEST(IoCommands, SigkillLeavesAFileReadableUpToItsLastFlushOrDetectablyIncomplet
   // 1 MiB of results: about 7 flushes of 1024 steps (~140 KiB each) are on disk, whatever the
   // machine's load. Then a kill at a time that varies from run to run within a flush interval
   // (~17 ms unloaded), so that it lands in the step loop or, now and then, in a flush.
-  ASSERT_TRUE(wait_for_size(dir.file("long.h5"), std::uintmax_t{1} << 20)) << dati.err();
+  ASSERT_TRUE(wait_for_size(dir.file("long.h5.partial"), std::uintmax_t{1} << 20)) << dati.err();
   std::this_thread::sleep_for(std::chrono::microseconds(std::random_device{}() % 20000));
   kill(dati.pid(), SIGKILL);
   EXPECT_EQ(dati.wait(20.0), -1);  // killed: no exit status
 
   // HDF5 1.10 without SWMR promises nothing after a kill: the file is either readable up to its
   // last flush or detectably incomplete (a kill during a flush). dati info decides which.
-  const std::string path = dir.file("long.h5");
+  const std::string path = dir.file("long.h5.partial");
   const KilledFile outcome = expect_readers_agree(path, dir);
   std::printf("[  KILLED  ] the file is %s\n", outcome == KilledFile::Readable ? "readable" : "incomplete");
   if (outcome == KilledFile::Incomplete) return;  // the three readers refused it on one line: checked
@@ -529,24 +529,29 @@ TEST(IoCommands, AFullOutputDiskIsOneLineAndExitFour) {
   ASSERT_TRUE(WIFEXITED(raw));
   EXPECT_EQ(WEXITSTATUS(raw), kExitIoFailure);
   const std::string err = testing::read_file(dir.file("err.txt"));
-  EXPECT_EQ(line_count(err), 1u) << err;
+  // The error, and where the failed run's file is kept.
+  EXPECT_EQ(line_count(err), 2u) << err;
   EXPECT_THAT(err, HasSubstr("dati: I/O failure: HDF5: cannot "));
   EXPECT_THAT(err, HasSubstr("File too large"));
-  // The partial file is never taken for a complete one: HDF5 cannot open it (its metadata could not
+  EXPECT_THAT(err, HasSubstr("this run's files are kept as r.h5.failed"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("r.h5")));
+  // The failed file is never taken for a complete one: HDF5 cannot open it (its metadata could not
   // be written), or it says it is not "completed".
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const hid_t partial = H5Fopen(dir.file("r.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t partial = H5Fopen(dir.file("r.h5.failed").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (partial >= 0) {
     H5Fclose(partial);
-    EXPECT_NE(status_of(dir.file("r.h5")), "completed");
+    EXPECT_NE(status_of(dir.file("r.h5.failed")), "completed");
   }
 
-  // A summary that cannot be written (/dev/full: ENOSPC on write): exit 4, one line.
+  // A summary path that is no regular file (/dev/full) is refused before anything is created:
+  // dati writes whole files under a temporary name and renames them into place.
   const CommandResult summary = run_dati(
       {"run", "--analysis.type=static", "--output.file=s.h5", "--output.summary=/dev/full", "--quiet"}, dir);
-  EXPECT_EQ(summary.status, kExitIoFailure);
-  EXPECT_EQ(summary.err,
-            "dati: I/O failure: cannot write the JSON summary /dev/full: No space left on device\n");
+  EXPECT_EQ(summary.status, kExitInputError);
+  EXPECT_THAT(summary.err, HasSubstr("dati: output.summary = /dev/full: is not a regular file"));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("s.h5")));
+  EXPECT_FALSE(std::filesystem::exists(dir.file("s.h5.partial")));
 }
 
 }  // namespace

@@ -98,6 +98,7 @@ void write_run(const std::string& path, std::int64_t steps, std::int64_t interva
   summary.solver.name = "frontal";
   writer.end(summary);
   writer.close();
+  writer.write_xdmf(xdmf_path_for(path), std::filesystem::path(path).filename().string());
 }
 
 /// Paths of every dataset in the file (hard links reported once per name).
@@ -365,6 +366,7 @@ TEST(IoResults, NoSnapshotsNoXdmf) {
     writer.begin(layout_of(3));
     for (int step = 0; step <= 3; ++step) writer.step(Step(step).record);
     writer.end(solver::RunSummary{});
+    EXPECT_FALSE(writer.write_xdmf(dir.file("run.xmf"), "run.h5"));
   }
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"run.h5"});
 }
