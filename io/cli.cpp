@@ -260,11 +260,15 @@ int dry_run(const model::Config& config, const InputSource& input, std::ostream&
   prepared.linear_solver->analyze(stream);
   const solver::SolverStatistics statistics = prepared.linear_solver->statistics();
   std::uint64_t scratch_bytes = 0;
+  std::filesystem::path scratch_dir;
   const bool out_of_core =
       config.solver.type == model::SolverType::Frontal && config.solver.memory_budget > 0;
   if (out_of_core) {
     const auto* frontal = dynamic_cast<const solver::FrontalSolver*>(prepared.linear_solver.get());
-    if (frontal != nullptr) scratch_bytes = frontal->predicted_chunks() * frontal->options().block_bytes;
+    if (frontal != nullptr) {
+      scratch_bytes = frontal->predicted_chunks() * frontal->options().block_bytes;
+      scratch_dir = frontal->scratch_location().path;
+    }
   }
   const std::int64_t interval = config.output.snapshot_interval;
   const std::int64_t snapshots = dynamic && interval > 0 ? steps / interval + 1 : 0;
@@ -290,10 +294,7 @@ int dry_run(const model::Config& config, const InputSource& input, std::ostream&
   out << "predicted_factor_bytes: " << statistics.predicted_factor_bytes << "\n";
   out << "scratch_bytes: " << scratch_bytes;
   if (out_of_core) {
-    out << " (in "
-        << (config.solver.scratch_dir.empty() ? std::filesystem::temp_directory_path().string()
-                                              : config.solver.scratch_dir)
-        << ")";
+    out << " (in " << scratch_dir.string() << ")";
   }
   out << "\n";
   out << "snapshots: " << snapshots << "\n";
@@ -313,6 +314,9 @@ int execute_run(const model::Config& config, const InputSource& input,
   PreparedRun prepared = prepare_run(config, input);
   const model::Track* track = &*prepared.track;
   std::unique_ptr<solver::LinearSolver>& linear_solver = prepared.linear_solver;
+  if (const auto* frontal = dynamic_cast<const solver::FrontalSolver*>(linear_solver.get()))
+    if (!frontal->scratch_location().note.empty() && !quiet)
+      err << "note: " << frontal->scratch_location().note << '\n';
 
   // SIGINT / SIGTERM from here on: finish the step, write everything, exit 130 (io/signals.hpp).
   std::optional<InterruptGuard> interrupts;

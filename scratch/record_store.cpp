@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <exception>
 #include <iterator>
 #include <mutex>
@@ -99,8 +100,10 @@ struct RecordStore::Impl {
   const StoreOptions options;
   const std::size_t block_bytes;
   const bool memory_mode;
-  const std::size_t buffer_limit;  ///< file mode: most buffers held (budget / block_bytes, at least 1)
-  const bool threaded;             ///< file mode with >= 2 buffers: background I/O thread
+  /// File mode: most buffers held (budget / block_bytes, at least 1). A ceiling: buffers are taken
+  /// only when no held one is free, so never more than the blocks the store has had at once.
+  const std::size_t buffer_limit;
+  const bool threaded;  ///< file mode with >= 2 buffers: background I/O thread
 
   StoreStatistics statistics;          ///< caller's thread: records, blocks, payload bytes
   std::uint64_t file_blocks = 0;       ///< file mode: blocks the scratch file may hold (by seal/clear)
@@ -123,11 +126,14 @@ struct RecordStore::Impl {
   /// Memory mode: block i for i < blocks; entries beyond are blocks kept by clear() for reuse.
   std::vector<std::byte*> memory_blocks;
 
-  // File mode. `buffers` is reserved to buffer_limit at construction, so elements never move while
-  // the I/O thread holds a reference; it grows lazily (fresh pages cost page faults).
+  // File mode. `buffers` grows lazily, one buffer when none is free and fewer than buffer_limit are
+  // held (fresh pages cost page faults, and a large budget must not cost memory before it is
+  // used); a deque, so elements never move while the I/O thread holds a reference.
   std::optional<detail::ScratchFile> file;
-  std::vector<Buffer> buffers;
-  std::vector<std::size_t> queue;  ///< ring of buffer indices waiting for the I/O thread
+  std::deque<Buffer> buffers;
+  /// Ring of buffer indices waiting for the I/O thread; as long as `buffers` (each buffer is queued
+  /// at most once), grown with it.
+  std::vector<std::size_t> queue;
   std::size_t queue_head = 0;
   std::size_t queue_size = 0;
   std::size_t jobs_in_flight = 0;  ///< queued or being performed
@@ -171,8 +177,6 @@ RecordStore::Impl::Impl(const StoreOptions& store_options)
       arena(store_options.block_bytes, buffer_limit) {
   if (memory_mode) return;
   file.emplace(options.directory, options.name, options.allow_tmpfs, options.faults);
-  buffers.reserve(buffer_limit);
-  queue.assign(buffer_limit, 0);
   if (threaded) worker = std::thread([this] { worker_loop(); });
 }
 
@@ -318,6 +322,10 @@ std::size_t RecordStore::Impl::claim_buffer(std::unique_lock<std::mutex>& lock, 
     }
     if (buffers.size() < buffer_limit) {
       buffers.push_back(Buffer{arena.allocate()});
+      // Grow the ring with the pool: the waiting entries move, in order, to the front.
+      std::rotate(queue.begin(), queue.begin() + static_cast<std::ptrdiff_t>(queue_head), queue.end());
+      queue_head = 0;
+      queue.push_back(0);
       return buffers.size() - 1;
     }
     std::size_t best = buffer_limit;
@@ -337,7 +345,7 @@ std::size_t RecordStore::Impl::claim_buffer(std::unique_lock<std::mutex>& lock, 
 void RecordStore::Impl::submit(std::size_t index, std::unique_lock<std::mutex>& lock) {
   Buffer& buffer = buffers[index];
   if (threaded) {
-    queue[(queue_head + queue_size) % buffer_limit] = index;
+    queue[(queue_head + queue_size) % queue.size()] = index;
     ++queue_size;
     ++jobs_in_flight;
     work_available.notify_one();
@@ -440,7 +448,7 @@ void RecordStore::Impl::worker_loop() {
       continue;
     }
     const std::size_t index = queue[queue_head];
-    queue_head = (queue_head + 1) % buffer_limit;
+    queue_head = (queue_head + 1) % queue.size();
     --queue_size;
     Buffer& buffer = buffers[index];
     const BufferState operation = buffer.state;
@@ -713,6 +721,7 @@ const StoreStatistics& RecordStore::statistics() const {
   impl_->snapshot = impl_->statistics;
   impl_->snapshot.bytes_written = impl_->io_bytes_written;
   impl_->snapshot.bytes_read = impl_->io_bytes_read;
+  impl_->snapshot.memory_bytes = static_cast<std::uint64_t>(impl_->arena.allocated()) * impl_->block_bytes;
   return impl_->snapshot;
 }
 

@@ -11,10 +11,12 @@
 //
 // Storage modes, with identical record bytes:
 //   memory_budget == 0 : every block stays in memory; no file is created.
-//   memory_budget  > 0 : blocks are written to one scratch file in `directory`; at most
-//                        memory_budget bytes of block buffers are held (at least one block), with
-//                        write-behind and read-ahead on a background thread when the budget allows
-//                        two or more buffers.
+//   memory_budget  > 0 : blocks are written to one scratch file in `directory` (resolved by
+//                        resolve_scratch_directory, scratch_location.hpp: never tmpfs/ramfs
+//                        unless allowed); at most memory_budget bytes of block buffers are held (at
+//                        least one block), taken only as needed: never more buffers than blocks,
+//                        whatever the budget. Write-behind and read-ahead on a background thread
+//                        when the budget allows two or more buffers.
 // Errors: every I/O failure (directory missing or unwritable, disk full, short read, checksum
 // mismatch) throws ScratchError naming the path, the offset and the system's message. The scratch
 // file is removed when the store is destroyed, whether after success, error or interruption.
@@ -64,13 +66,19 @@ struct FaultInjection {
 };
 
 struct StoreOptions {
-  std::filesystem::path directory;  ///< empty = the system temp directory
+  /// Where the scratch file goes: resolve_scratch_directory(directory) (scratch_location.hpp; empty
+  /// = the system temp directory, or /var/tmp when that is on tmpfs/ramfs; a tmpfs/ramfs directory
+  /// given here is refused).
+  std::filesystem::path directory;
   /// Fixed block size: a multiple of 4096 in [4096, 2^30] (else std::invalid_argument).
   std::size_t block_bytes = std::size_t{1} << 20;
-  /// Bytes of block buffers; 0 = keep every block in memory. File mode holds
-  /// max(1, memory_budget / block_bytes) buffers: a budget below one block still gets one block.
+  /// Bytes of block buffers; 0 = keep every block in memory. File mode holds at most
+  /// max(1, memory_budget / block_bytes) buffers (a budget below one block still gets one block),
+  /// each taken when no held one is free: a budget above the store's size costs nothing extra.
   std::uint64_t memory_budget = 0;
-  bool allow_tmpfs = false;   ///< refuse a tmpfs/ramfs directory unless set
+  /// Take `directory` (empty: the system temp directory) as is even on tmpfs/ramfs: no refusal, no
+  /// fallback to /var/tmp. For tests whose temp directory may be a tmpfs.
+  bool allow_tmpfs = false;
   std::string name = "dati";  ///< prefix of the scratch file name
   FaultInjection faults;      ///< test hook only (see FaultInjection)
 };
@@ -81,6 +89,8 @@ struct StoreStatistics {
   std::uint64_t payload_bytes = 0;  ///< record bytes appended
   std::uint64_t bytes_written = 0;  ///< to the scratch file
   std::uint64_t bytes_read = 0;     ///< from the scratch file
+  /// Bytes of block memory held: memory-mode blocks or file-mode buffers (kept by clear()).
+  std::uint64_t memory_bytes = 0;
 };
 
 /// Where a record lives: block number and byte offset of the record's first payload byte inside

@@ -3,8 +3,6 @@
 #include "scratch/scratch_file.hpp"
 
 #include <fcntl.h>
-#include <linux/magic.h>
-#include <sys/statfs.h>
 #include <unistd.h>
 
 #include <array>
@@ -13,6 +11,8 @@
 #include <climits>
 #include <cstring>
 #include <vector>
+
+#include "scratch/scratch_location.hpp"
 
 namespace dati::scratch {
 
@@ -75,30 +75,12 @@ ScratchFile::ScratchFile(const std::filesystem::path& directory, const std::stri
                          const FaultInjection& faults)
     : faults_(faults) {
   std::filesystem::path dir = directory;
-  if (dir.empty()) {
-    std::error_code error;
-    dir = std::filesystem::temp_directory_path(error);  // honours TMPDIR
-    if (error) {
-      throw ScratchError("scratch: cannot find the system temp directory: " + error.message(), dir, 0,
-                         error.value());
-    }
-  }
-  struct statfs filesystem {};
-  if (::statfs(dir.c_str(), &filesystem) != 0) {
-    const int error_number = errno;
-    throw ScratchError(
-        "scratch: cannot use scratch directory " + dir.string() + ": " + system_message(error_number), dir, 0,
-        error_number);
-  }
-  const auto type = static_cast<unsigned long>(filesystem.f_type);
-  const bool in_memory =
-      type == static_cast<unsigned long>(TMPFS_MAGIC) || type == static_cast<unsigned long>(RAMFS_MAGIC);
-  if (in_memory && !allow_tmpfs) {
-    throw ScratchError("scratch: refusing scratch directory " + dir.string() + ": it is on " +
-                           (type == static_cast<unsigned long>(TMPFS_MAGIC) ? "tmpfs" : "ramfs") +
-                           ", so a scratch file there is memory, not disk (set [solver] scratch_dir to a "
-                           "directory on a disk, or allow tmpfs explicitly)",
-                       dir, 0, 0);
+  if (!allow_tmpfs) {
+    dir = resolve_scratch_directory(directory).path;
+  } else {
+    if (dir.empty()) dir = system_temp_directory();
+    const FilesystemCheck check = examine_directory(dir);
+    if (check.error_number != 0) throw_unusable_directory(dir, check.error_number);
   }
   if (name.empty() || name.find('/') != std::string::npos) {
     throw ScratchError("scratch: invalid scratch file prefix '" + name + "' (must be non-empty, without '/')",

@@ -13,11 +13,26 @@
 
 namespace dati::scratch::detail {
 
+/// What statfs says of a directory: error_number != 0 when it fails; memory = "tmpfs" / "ramfs"
+/// for a file system in memory, nullptr otherwise.
+struct FilesystemCheck {
+  int error_number = 0;
+  const char* memory = nullptr;
+};
+FilesystemCheck examine_directory(const std::filesystem::path& directory);
+/// std::filesystem::temp_directory_path() (TMPDIR, else /tmp), or ScratchError.
+std::filesystem::path system_temp_directory();
+/// Throw the ScratchError for a directory statfs refused / a requested directory on tmpfs or ramfs.
+[[noreturn]] void throw_unusable_directory(const std::filesystem::path& directory, int error_number);
+[[noreturn]] void throw_memory_directory(const std::filesystem::path& directory, const char* memory);
+
 class ScratchFile {
  public:
   /// Creates "<directory>/<name>-XXXXXX" with mkostemp (O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC,
-  /// mode 0600). Throws ScratchError if the directory is missing, not a directory, unwritable, or
-  /// on tmpfs/ramfs while allow_tmpfs is false. An empty directory means the system temp directory.
+  /// mode 0600). The directory is resolve_scratch_directory(directory) (scratch_location.hpp: an
+  /// empty one is the system temp directory, or /var/tmp when that is on tmpfs/ramfs); with
+  /// allow_tmpfs, `directory` (empty: the system temp directory) is taken as is, tmpfs or not.
+  /// Throws ScratchError if the directory is missing, not a directory, unwritable, or refused.
   ScratchFile(const std::filesystem::path& directory, const std::string& name, bool allow_tmpfs,
               const FaultInjection& faults);
   ~ScratchFile();  ///< closes and unlinks the file; never throws

@@ -8,6 +8,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <system_error>
 #include <type_traits>
 
 namespace dati::solver {
@@ -555,11 +556,25 @@ struct FrontalSolver::Front {
   }
 };
 
-FrontalSolver::FrontalSolver(FrontalOptions options) : options_(std::move(options)) {}
+FrontalSolver::FrontalSolver(FrontalOptions options) : options_(std::move(options)) {
+  if (options_.memory_budget == 0) return;
+  if (!options_.scratch_dir.empty()) {
+    scratch_location_.path = options_.scratch_dir;  // checked by the store when it is created
+  } else if (!options_.allow_tmpfs) {
+    scratch_location_ = scratch::resolve_scratch_directory({});
+  } else {
+    std::error_code error;  // a failure is the store's to report
+    scratch_location_.path = std::filesystem::temp_directory_path(error);
+  }
+}
 FrontalSolver::~FrontalSolver() = default;
 
 std::filesystem::path FrontalSolver::scratch_path() const {
   return store_ != nullptr ? store_->path() : std::filesystem::path{};
+}
+
+std::uint64_t FrontalSolver::store_memory_bytes() const {
+  return store_ != nullptr ? store_->statistics().memory_bytes : 0;
 }
 
 void FrontalSolver::analyze(const MatrixStream& matrix) {
@@ -892,9 +907,12 @@ void FrontalSolver::factorize(const MatrixStream& matrix) {
     throw NonPositivePivot(missing_dof_, 0.0, matrix.describe_dof(missing_dof_) + ", in no stream element");
   }
   scratch::StoreOptions store_options;
-  store_options.directory = options_.scratch_dir;
+  store_options.directory = scratch_location_.path;
   store_options.block_bytes = options_.block_bytes;
-  store_options.memory_budget = options_.memory_budget;
+  // The budget is a ceiling: buffers for more blocks than the factor has would never be used.
+  store_options.memory_budget =
+      std::min(options_.memory_budget, std::max<std::uint64_t>(1, predicted_chunks_) *
+                                           static_cast<std::uint64_t>(options_.block_bytes));
   store_options.allow_tmpfs = options_.allow_tmpfs;
   store_options.name = "dati-frontal";
   store_options.faults = options_.faults;

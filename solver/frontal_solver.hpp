@@ -39,8 +39,10 @@
 //   Cost: O(|W| + 2 x 64 pivots) x front, O(log groups), and one or two record reads per pass.
 //
 // Storage modes: memory_budget == 0 keeps the records in memory; memory_budget > 0 writes them to a
-// scratch file in scratch_dir with at most memory_budget bytes of record buffers. Both modes run the
-// same code on the same record bytes: results are bitwise identical.
+// scratch file in scratch_location().path with at most min(memory_budget, the predicted factor's
+// blocks) bytes of record buffers: the budget is a ceiling, a budget above the factor runs with the
+// whole factor in buffers and allocates no more. Both modes run the same code on the same record
+// bytes: results are bitwise identical.
 // Memory: in-core, analyze uses 8 bytes per DOF once; out of core it works in windows of
 // analysis_memory_bytes (one extra stream pass per window). Persistent state is the last-appearance
 // bits (~1 byte per element), the window index (above), the front, one chunk buffer, and the
@@ -56,15 +58,21 @@
 #include <vector>
 
 #include "scratch/record_store.hpp"
+#include "scratch/scratch_location.hpp"
 #include "solver/linear_solver.hpp"
 
 namespace dati::solver {
 
 struct FrontalOptions {
-  std::filesystem::path scratch_dir;               ///< empty = the system temp directory
-  std::uint64_t memory_budget = 0;                 ///< bytes of record buffers; 0 = records in memory
+  /// Empty = the system temp directory, or /var/tmp when that is on tmpfs/ramfs (resolved by the
+  /// constructor, see scratch_location()); a directory given here is checked when the store is
+  /// created (a tmpfs/ramfs one is refused).
+  std::filesystem::path scratch_dir;
+  /// Ceiling on the bytes of record buffers (the store holds min(budget, predicted factor blocks));
+  /// 0 = records in memory.
+  std::uint64_t memory_budget = 0;
   std::size_t block_bytes = std::size_t{1} << 20;  ///< store block size (multiple of 4096)
-  bool allow_tmpfs = false;                        ///< passed to the store (refuses tmpfs by default)
+  bool allow_tmpfs = false;  ///< passed to the store: scratch_dir taken as is even on tmpfs (tests)
   /// Out of core only: memory for analyze's last-appearance table (8 bytes per DOF of a window).
   std::uint64_t analysis_memory_bytes = std::uint64_t{16} << 20;
   scratch::FaultInjection faults;  ///< test hook, passed to the store; leave at its defaults
@@ -72,6 +80,9 @@ struct FrontalOptions {
 
 class FrontalSolver : public LinearSolver {
  public:
+  /// Out of core (memory_budget > 0) without scratch_dir, resolves the scratch directory
+  /// (scratch::resolve_scratch_directory): throws scratch::ScratchError when the system temp
+  /// directory is on tmpfs/ramfs and /var/tmp is not a writable directory on a disk.
   explicit FrontalSolver(FrontalOptions options = {});
   ~FrontalSolver() override;
   FrontalSolver(const FrontalSolver&) = delete;
@@ -107,6 +118,12 @@ class FrontalSolver : public LinearSolver {
   std::uint64_t window_index_bytes() const;
   /// The scratch file while a factor is held out of core; empty otherwise.
   std::filesystem::path scratch_path() const;
+  /// Out of core: the directory of the scratch file and, when the system temp directory was on
+  /// tmpfs/ramfs and /var/tmp is used instead, a one-line note for the user (scratch/ prints
+  /// nothing). In core: empty path and note.
+  const scratch::ScratchLocation& scratch_location() const { return scratch_location_; }
+  /// Bytes of memory the record store holds for the factor (blocks or buffers); 0 before factorize.
+  std::uint64_t store_memory_bytes() const;
 
  private:
   void eliminate_after_element(const MatrixStream& matrix, const StreamElement& element,
@@ -119,6 +136,7 @@ class FrontalSolver : public LinearSolver {
   void finish_index();
 
   FrontalOptions options_;
+  scratch::ScratchLocation scratch_location_;
   DofIndex n_ = 0;
   bool analyzed_ = false;
   bool factorized_ = false;

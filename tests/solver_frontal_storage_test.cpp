@@ -1,19 +1,70 @@
 // The frontal solver's two storage modes: records in memory, or out of core in a scratch file with a
 // bounded buffer budget. Same arithmetic: bitwise identical results. Scratch files never outlive
-// the solver, whether it succeeds or fails.
+// the solver, whether it succeeds or fails; they go to a disk (never a tmpfs system temp
+// directory), and the budget is a ceiling (a budget above the factor allocates no more than it).
 #include <gtest/gtest.h>
-
+#include <malloc.h>
+#include <sys/statfs.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <new>
+#include <optional>
 #include <random>
 #include <string>
 
 #include "scratch/record_store.hpp"
 #include "solver/dense_reference.hpp"
 #include "solver/frontal_solver.hpp"
+
+// Heap bytes held by C++ allocations in this test executable, and their peak (reset by tests):
+// the global allocation functions are replaced (new and delete both go to malloc/free; sizes from
+// malloc_usable_size). The store's blocks come from mmap and are counted by store_memory_bytes().
+namespace {
+std::atomic<long long> g_heap_bytes{0};
+std::atomic<long long> g_heap_peak{0};
+void* counted_allocation(std::size_t bytes) {
+  void* p = std::malloc(bytes == 0 ? 1 : bytes);
+  if (p == nullptr) throw std::bad_alloc();
+  const long long now = g_heap_bytes += static_cast<long long>(malloc_usable_size(p));
+  long long peak = g_heap_peak.load();
+  while (now > peak && !g_heap_peak.compare_exchange_weak(peak, now)) {
+  }
+  return p;
+}
+void counted_free(void* p) noexcept {
+  if (p == nullptr) return;
+  g_heap_bytes -= static_cast<long long>(malloc_usable_size(p));
+  std::free(p);
+}
+}  // namespace
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t bytes) {
+  return counted_allocation(bytes);
+}
+void* operator new[](std::size_t bytes) {
+  return counted_allocation(bytes);
+}
+void operator delete(void* p) noexcept {
+  counted_free(p);
+}
+void operator delete[](void* p) noexcept {
+  counted_free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  counted_free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  counted_free(p);
+}
+#pragma GCC diagnostic pop
 
 namespace dati::solver {
 namespace {
@@ -324,6 +375,124 @@ TEST(FrontalStorage, NonPositivePivotOutOfCoreLeavesNoFile) {
     EXPECT_EQ(error.dof(), 3001);
   }
   EXPECT_EQ(directory.file_count(), 0u);
+}
+
+/// Peak heap bytes above the level at the start of `work`.
+long long peak_heap_bytes_during(const std::function<void()>& work) {
+  const long long start = g_heap_bytes.load();
+  g_heap_peak.store(start);
+  work();
+  return g_heap_peak.load() - start;
+}
+
+TEST(FrontalStorage, BudgetAboveTheFactorAllocatesNoMoreThanTheFactorNeeds) {
+  ScratchDirectory directory("huge-budget");
+  const ElementListStream mesh = make_random_mesh_stream(3000, 8, 29);
+  FrontalSolver probe(out_of_core(directory.path(), kBlock));
+  probe.analyze(mesh);
+  const std::uint64_t factor_blocks = probe.predicted_chunks();
+  ASSERT_GT(factor_blocks, 4u);
+  FrontalOptions in_memory;
+  in_memory.block_bytes = kBlock;
+  FrontalSolver in_core(in_memory);
+  in_core.factorize(mesh);
+  const RhsMatrix b = random_rhs(mesh.dof_count(), 3, 31);
+  RhsMatrix x_core = b;
+  in_core.solve(x_core);
+
+  // The same run with a budget of exactly the factor, and with 99999999G (far above any memory).
+  std::uint64_t memory_bytes[2] = {};
+  long long peak[2] = {};
+  const std::uint64_t budgets[2] = {factor_blocks * kBlock, std::uint64_t{99999999} << 30};
+  for (int i = 0; i < 2; ++i) {
+    SCOPED_TRACE(i == 0 ? "budget = the factor" : "budget = 99999999G");
+    std::optional<FrontalSolver> solver;
+    RhsMatrix x = b;
+    peak[i] = peak_heap_bytes_during([&] {
+      solver.emplace(out_of_core(directory.path(), budgets[i]));
+      solver->factorize(mesh);
+      solver->solve(x);
+    });
+    EXPECT_TRUE(bitwise_equal(x, x_core));
+    memory_bytes[i] = solver->store_memory_bytes();
+    EXPECT_EQ(memory_bytes[i], factor_blocks * kBlock);  // one buffer per block of the factor
+    // The whole factor is held in buffers: written once, never read back, as in core.
+    EXPECT_EQ(solver->statistics().scratch_bytes_written, factor_blocks * kBlock);
+    EXPECT_EQ(solver->statistics().scratch_bytes_read, 0u);
+  }
+  EXPECT_EQ(memory_bytes[1], memory_bytes[0]);
+  EXPECT_LE(peak[1], peak[0] + 4096) << "heap peak " << peak[1] << " vs " << peak[0] << " bytes";
+  EXPECT_LT(peak[1], 16ll << 20);
+  EXPECT_EQ(directory.file_count(), 0u);
+}
+
+/// Sets TMPDIR for the test's lifetime, restoring the previous value afterwards.
+class TmpdirOverride {
+ public:
+  explicit TmpdirOverride(const std::string& value) {
+    if (const char* old = std::getenv("TMPDIR")) previous_ = old;
+    ::setenv("TMPDIR", value.c_str(), 1);
+  }
+  ~TmpdirOverride() {
+    if (previous_) {
+      ::setenv("TMPDIR", previous_->c_str(), 1);
+    } else {
+      ::unsetenv("TMPDIR");
+    }
+  }
+  TmpdirOverride(const TmpdirOverride&) = delete;
+  TmpdirOverride& operator=(const TmpdirOverride&) = delete;
+
+ private:
+  std::optional<std::string> previous_;
+};
+
+bool on_tmpfs(const char* path) {
+  struct statfs info {};
+  return ::statfs(path, &info) == 0 && static_cast<unsigned long>(info.f_type) == 0x01021994ul;
+}
+
+TEST(FrontalStorage, TmpfsSystemTempDirectoryGivesWayToVarTmpWithANote) {
+  if (!on_tmpfs("/dev/shm")) GTEST_SKIP() << "/dev/shm is not a tmpfs here";
+  if (on_tmpfs("/var/tmp") || ::access("/var/tmp", W_OK | X_OK) != 0)
+    GTEST_SKIP() << "/var/tmp unusable here";
+  const ElementListStream chain = make_chain_stream(500, 4, 1);
+  TmpdirOverride tmpdir("/dev/shm");
+  FrontalSolver in_core{FrontalOptions{}};
+  EXPECT_EQ(in_core.scratch_location().path, fs::path());
+  EXPECT_EQ(in_core.scratch_location().note, "");  // nothing goes to a scratch file
+  FrontalOptions options;
+  options.block_bytes = kBlock;
+  options.memory_budget = 2 * kBlock;
+  fs::path scratch_file;
+  {
+    FrontalSolver solver(options);
+    EXPECT_EQ(solver.scratch_location().path, fs::path("/var/tmp"));
+    EXPECT_NE(solver.scratch_location().note.find("/dev/shm (TMPDIR) is a tmpfs"), std::string::npos)
+        << solver.scratch_location().note;
+    solver.factorize(chain);
+    scratch_file = solver.scratch_path();
+    EXPECT_EQ(scratch_file.parent_path(), fs::path("/var/tmp"));
+    EXPECT_TRUE(fs::exists(scratch_file));
+  }
+  EXPECT_FALSE(fs::exists(scratch_file));
+}
+
+TEST(FrontalStorage, ExplicitTmpfsScratchDirectoryIsRefusedNamingTheFix) {
+  if (!on_tmpfs("/dev/shm")) GTEST_SKIP() << "/dev/shm is not a tmpfs here";
+  const ElementListStream chain = make_chain_stream(200, 4, 1);
+  FrontalSolver solver(out_of_core("/dev/shm", 2 * kBlock));
+  EXPECT_EQ(solver.scratch_location().path, fs::path("/dev/shm"));
+  EXPECT_EQ(solver.scratch_location().note, "");
+  try {
+    solver.factorize(chain);
+    FAIL() << "a tmpfs scratch directory was accepted";
+  } catch (const scratch::ScratchError& error) {
+    EXPECT_EQ(std::string(error.what()),
+              "scratch: solver.scratch_dir = /dev/shm: a tmpfs (memory, not disk); choose a directory on a "
+              "disk, or solver.memory_budget = 0 to keep the factor in memory");
+  }
+  EXPECT_TRUE(solver.scratch_path().empty());
 }
 
 }  // namespace
