@@ -315,7 +315,7 @@ int execute_run(const model::Config& config, const InputSource& input,
   const model::Track* track = &*prepared.track;
   std::unique_ptr<solver::LinearSolver>& linear_solver = prepared.linear_solver;
   if (const auto* frontal = dynamic_cast<const solver::FrontalSolver*>(linear_solver.get()))
-    if (!frontal->scratch_location().note.empty() && !quiet)
+    if (!frontal->scratch_location().note.empty())
       err << "note: " << frontal->scratch_location().note << '\n';
 
   // SIGINT / SIGTERM from here on: finish the step, write everything, exit 130 (io/signals.hpp).

@@ -87,16 +87,23 @@ TEST_F(IoScratchLocation, TmpfsTempDirectoryRunsOutOfCoreInVarTmpWithOneNote) {
   const std::vector<std::string> var_tmp_before = scratch_files("/var/tmp");
   const std::vector<std::string> shm_before = scratch_files("/dev/shm");
   CommandResult run;
+  CommandResult quiet;
   {
     TmpdirOverride tmpdir("/dev/shm");
     run = run_dati({"run", "--solver.memory_budget=1M", "--output.summary=s.json"}, dir);
+    quiet = run_dati({"run", "--quiet", "--solver.memory_budget=1M", "--output.file=q.h5"}, dir);
   }
-  EXPECT_EQ(run.status, kExitSuccess) << run.err;
   const std::string note =
       "note: the system temp directory /dev/shm (TMPDIR) is a tmpfs (memory, not disk), so the scratch file "
       "goes to /var/tmp instead (solver.scratch_dir chooses the directory)\n";
-  EXPECT_EQ(std::count(run.err.begin(), run.err.end(), '\n'), 1) << run.err;
-  EXPECT_EQ(run.err, note);
+  EXPECT_EQ(run.status, kExitSuccess) << run.err;
+  // Once, before the progress lines.
+  EXPECT_EQ(run.err.rfind(note, 0), 0u) << run.err;
+  EXPECT_EQ(run.err.find(note, 1), std::string::npos) << run.err;
+  EXPECT_EQ(run.err.find("tmpfs", note.size()), std::string::npos) << run.err;
+  // --quiet silences the progress, not the note: stderr is that one line.
+  EXPECT_EQ(quiet.status, kExitSuccess) << quiet.err;
+  EXPECT_EQ(quiet.err, note);
   // The factor really went through the scratch file.
   const auto summary = nlohmann::json::parse(testing::read_file(dir.file("s.json")));
   EXPECT_EQ(summary["status"], "completed") << summary.dump();
