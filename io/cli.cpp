@@ -30,6 +30,7 @@
 #include "model/train.hpp"
 #include "model/vehicle.hpp"
 #include "scratch/record_store.hpp"
+#include "scratch/scratch_location.hpp"
 #include "solver/analysis.hpp"
 #include "solver/frontal_solver.hpp"
 #include "solver/linear_solver.hpp"
@@ -243,6 +244,8 @@ PreparedRun prepare_run(const model::Config& config, const InputSource& input) {
     if (!std::filesystem::is_directory(config.solver.scratch_dir, error)) {
       throw IoError("solver.scratch_dir = " + config.solver.scratch_dir + ": not a directory");
     }
+    // A tmpfs directory is refused here, before any file exists (ScratchError naming the fix).
+    (void)scratch::resolve_scratch_directory(config.solver.scratch_dir);
   }
   return prepared;
 }
@@ -309,10 +312,26 @@ int dry_run(const model::Config& config, const InputSource& input, std::ostream&
   return kExitSuccess;
 }
 
+/// A run that failed after its outputs were opened: the original failure (which decides the exit
+/// status and the error line) and one line for stderr after it, saying where the run's files are.
+class RunFailed : public std::exception {
+ public:
+  RunFailed(std::exception_ptr original, std::string note)
+      : original_(std::move(original)), note_(std::move(note)) {}
+  const char* what() const noexcept override { return note_.c_str(); }
+  const std::exception_ptr& original() const { return original_; }
+  const std::string& note() const { return note_; }
+
+ private:
+  std::exception_ptr original_;
+  std::string note_;
+};
+
 /// The failure path of a run: marks the result failed, writes the failed summary, and publishes
-/// this run's files under their `.failed` names (earlier results stay). Never throws.
-void keep_failed_run(const model::Config& config, const std::string& reason, Hdf5ResultWriter& writer,
-                     RunOutputs& outputs, RunReport& report, std::ostream& err) noexcept {
+/// this run's files under their `.failed` names (earlier results stay). Returns the line that says
+/// where they are. Never throws.
+std::string keep_failed_run(const model::Config& config, const std::string& reason, Hdf5ResultWriter& writer,
+                            RunOutputs& outputs, RunReport& report) noexcept {
   try {
     writer.fail(reason);
     writer.close();
@@ -338,11 +357,11 @@ void keep_failed_run(const model::Config& config, const std::string& reason, Hdf
   }
   try {
     outputs.publish(true);
-    err << "dati: this run's files are kept as " << kept.result
-        << (config.output.summary.empty() ? "" : " and " + kept.summary)
-        << "; earlier results under the final names are untouched\n";
+    return "this run's files are kept as " + kept.result +
+           (config.output.summary.empty() ? "" : " and " + kept.summary) +
+           "; earlier results under the final names are untouched";
   } catch (const std::exception& e) {
-    err << "dati: " << e.what() << '\n';
+    return e.what();
   }
 }
 
@@ -409,8 +428,7 @@ int execute_run(const model::Config& config, const InputSource& input,
     report.summary.solver = linear_solver->statistics();
     report.wall_seconds = elapsed();
     report.peak_rss_bytes = peak_rss_bytes();
-    keep_failed_run(config, e.what(), writer, outputs, report, err);
-    throw;
+    throw RunFailed(std::current_exception(), keep_failed_run(config, e.what(), writer, outputs, report));
   }
   if (!quiet) out << format_maxima_table(report);
   if (const std::string note = window_note(report.summary, report.layout.dofs); !note.empty() && !quiet)
@@ -538,6 +556,10 @@ int report_failure(const std::exception_ptr& failure, std::ostream& err) noexcep
   };
   try {
     std::rethrow_exception(failure);
+  } catch (const RunFailed& e) {
+    const int status = report_failure(e.original(), err);
+    say(e.note());
+    return status;
   } catch (const ConfigError& e) {
     say(e.what());
     return kExitInputError;

@@ -172,17 +172,15 @@ TEST(IoCli, OutputFailuresExitFour) {
   EXPECT_EQ(std::count(taken.err.begin(), taken.err.end(), '\n'), 1);
 }
 
-TEST(IoCli, AFailureAfterTheFileExistsMarksItFailedAndStillWritesTheSummary) {
+TEST(IoCli, ScratchDirectoryProblemsAreFoundBeforeAnythingIsCreated) {
   TempDir dir;
-  // A missing scratch directory is found before anything is created.
   const CommandResult missing = run_dati({"run", "--analysis.type=static", "--solver.memory_budget=1M",
                                           "--solver.scratch_dir=no-such-dir", "--output.file=r.h5"},
                                          dir);
   EXPECT_EQ(missing.status, kExitIoFailure);
   EXPECT_EQ(missing.err, "dati: I/O failure: solver.scratch_dir = no-such-dir: not a directory\n");
   EXPECT_EQ(dir.entries(), std::vector<std::string>{});
-  // The scratch store refuses a tmpfs directory when the factorization starts, after the result file
-  // was created: exit 4, the file says "failed", the summary too.
+  // A tmpfs scratch directory too (a failure after the outputs exist: tests/io_output_files_test.cpp).
   if (!std::filesystem::is_directory("/dev/shm")) GTEST_SKIP() << "no /dev/shm (tmpfs) on this machine";
   const CommandResult refused =
       run_dati({"run", "--analysis.type=static", "--solver.memory_budget=1M", "--solver.scratch_dir=/dev/shm",
@@ -190,21 +188,9 @@ TEST(IoCli, AFailureAfterTheFileExistsMarksItFailedAndStillWritesTheSummary) {
                dir);
   if (refused.status == 0) GTEST_SKIP() << "/dev/shm is not tmpfs here";
   EXPECT_EQ(refused.status, kExitIoFailure);
-  EXPECT_THAT(refused.err, HasSubstr("dati: I/O failure: scratch: "));
-  // The error line, and one line saying where this failed run's files are.
-  EXPECT_EQ(std::count(refused.err.begin(), refused.err.end(), '\n'), 2);
-  EXPECT_THAT(refused.err, HasSubstr("this run's files are kept as r.h5.failed and s.json.failed"));
-  EXPECT_THAT(dir.entries(), ElementsAre("r.h5.failed", "s.json.failed"));
-  const auto summary = nlohmann::json::parse(testing::read_file(dir.file("s.json.failed")));
-  EXPECT_EQ(summary["status"], "failed");
-  EXPECT_THAT(summary["error"].get<std::string>(), HasSubstr("scratch"));
-  const hid_t file = H5Fopen(dir.file("r.h5.failed").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  ASSERT_GE(file, 0);
-  const hid_t run = H5Gopen2(file, "/run", H5P_DEFAULT);
-  EXPECT_EQ(h5::string_attribute(run, "status"), "failed");
-  EXPECT_THAT(h5::string_attribute(run, "failure"), HasSubstr("scratch"));
-  H5Gclose(run);
-  H5Fclose(file);
+  EXPECT_THAT(refused.err, HasSubstr("dati: I/O failure: scratch: solver.scratch_dir = /dev/shm: a tmpfs"));
+  EXPECT_EQ(std::count(refused.err.begin(), refused.err.end(), '\n'), 1);
+  EXPECT_EQ(dir.entries(), std::vector<std::string>{});
 }
 
 TEST(IoCli, FailuresMapToTheirExitStatus) {
