@@ -213,6 +213,14 @@ struct Hdf5ResultWriter::Impl {
     for (std::size_t i = 0; i < sleepers; ++i) connectivity[i] = static_cast<std::int64_t>(i);
     connectivity.resize(std::max<std::size_t>(sleepers, 1));
     write_matrix(mesh.get(), "point_vertices", H5T_NATIVE_INT64, sleepers, 1, connectivity.data());
+    create_snapshot_view_groups(mesh.get());
+  }
+
+  /// The XDMF file's views of snapshot row `row` (io/xdmf.hpp), created with the row so that they
+  /// reach the disk with its regular flushes, before the run's status.
+  void add_snapshot_views(std::int64_t row) {
+    create_snapshot_row_views(file.get(), row, static_cast<std::int64_t>(layout.rail_node_x.size()),
+                              static_cast<std::int64_t>(layout.sleeper_x.size()));
   }
 
   /// The XDMF file of the snapshots so far (nothing when there are none).
@@ -278,7 +286,8 @@ struct Hdf5ResultWriter::Impl {
       h5::attach_scale(vehicle_dof_scale.get(), "vehicle_dof", per_dof, 1);
     }
     const hid_t per_wheel[] = {observables[wheel_position].value.id(), observables[contact_force].value.id()};
-    h5::attach_scale(wheel_scale.get(), "wheel", per_wheel, 1);
+    if (layout.wheels > 1)
+      h5::attach_scale(wheel_scale.get(), "wheel", per_wheel, 1);  // 1: no wheel dimension
     const char* quantity[3] = {"displacement", "velocity", "acceleration"};
     const char* unit[3] = {"m", "m/s", "m/s^2"};
     for (int p = 0; p < solver::kProbeCount; ++p) {
@@ -496,7 +505,7 @@ void Hdf5ResultWriter::step(const solver::StepRecord& record) {
           m.add_observable("rail_deflection_at_wheel", m.observables[m.wheel_position].width, "m");
       const hid_t value[] = {m.observables[m.rail_deflection_at_wheel].value.id()};
       h5::attach_scale(m.times.id(), "time", value, 0);
-      h5::attach_scale(m.wheel_scale.get(), "wheel", value, 1);
+      if (m.layout.wheels > 1) h5::attach_scale(m.wheel_scale.get(), "wheel", value, 1);
       h5::set_attribute(
           m.observables[m.rail_deflection_at_wheel].group.get(), "description",
           "rail deflection at each wheel's contact point, with the loaded element's interior compliance");
@@ -544,6 +553,7 @@ void Hdf5ResultWriter::snapshot(std::int64_t step, double time, const solver::Tr
   m.snapshot_sleeper.append(field.sleeper.data(), 1);
   m.snapshot_ballast.append(field.ballast.data(), 1);
   m.snapshot_time_values.push_back(time);
+  m.add_snapshot_views(m.snapshot_rows);
   ++m.snapshot_rows;
 }
 

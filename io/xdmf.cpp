@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "io/errors.hpp"
+#include "io/hdf5_file.hpp"
 
 namespace dati::io {
 namespace {
@@ -45,18 +46,17 @@ std::string shortest(double value) {
   return text;
 }
 
-/// A heavy data item in the HDF5 file.
+/// A heavy data item: the whole dataset `dataset` of the HDF5 file, of the given shape.
 void hdf_item(std::ostringstream& xml, const std::string& indent, const std::string& dimensions,
               const char* number_type, const std::string& file, const std::string& dataset) {
   xml << indent << "<DataItem Dimensions=\"" << dimensions << "\" NumberType=\"" << number_type
       << "\" Precision=\"8\" Format=\"HDF\">" << file << ":" << dataset << "</DataItem>\n";
 }
 
-/// One grid of a snapshot: topology, geometry, and row `row` of `values` as "deflection".
+/// One grid of a snapshot: topology, geometry, and `values` (one double per point) as "deflection".
 void grid(std::ostringstream& xml, const std::string& name, const char* topology, std::int64_t elements,
           int nodes_per_element, const std::string& connectivity, std::int64_t points,
-          const std::string& geometry, const std::string& values, std::int64_t row, std::int64_t rows,
-          const std::string& file) {
+          const std::string& geometry, const std::string& values, const std::string& file) {
   const std::string in = "        ";
   xml << "      <Grid Name=\"" << name << "\" GridType=\"Uniform\">\n";
   xml << in << "<Topology TopologyType=\"" << topology << "\" NumberOfElements=\"" << elements
@@ -68,13 +68,30 @@ void grid(std::ostringstream& xml, const std::string& name, const char* topology
   hdf_item(xml, in + "  ", std::to_string(points) + " 3", "Float", file, geometry);
   xml << in << "</Geometry>\n";
   xml << in << "<Attribute Name=\"deflection\" AttributeType=\"Scalar\" Center=\"Node\">\n";
-  xml << in << "  <DataItem ItemType=\"HyperSlab\" Dimensions=\"1 " << points << "\" Type=\"HyperSlab\">\n";
-  xml << in << "    <DataItem Dimensions=\"3 2\" NumberType=\"Int\" Format=\"XML\">" << row << " 0 1 1 1 "
-      << points << "</DataItem>\n";
-  hdf_item(xml, in + "    ", std::to_string(rows) + " " + std::to_string(points), "Float", file, values);
-  xml << in << "  </DataItem>\n";
+  hdf_item(xml, in + "  ", std::to_string(points), "Float", file, values);
   xml << in << "</Attribute>\n";
   xml << "      </Grid>\n";
+}
+
+/// One one-dimensional virtual dataset `name` in `group`: row `row` of `source` (rows x width).
+void row_view(hid_t group, const std::string& name, const std::string& source, std::int64_t row,
+              std::int64_t width) {
+  const std::string what = "the snapshot view " + source + "[" + std::to_string(row) + "]";
+  const hsize_t view_dims[1] = {static_cast<hsize_t>(width)};
+  h5::Handle view_space(H5Screate_simple(1, view_dims, nullptr), "create a dataspace for " + what);
+  const hsize_t source_dims[2] = {static_cast<hsize_t>(row) + 1, static_cast<hsize_t>(width)};
+  const hsize_t source_max[2] = {H5S_UNLIMITED, static_cast<hsize_t>(width)};
+  h5::Handle source_space(H5Screate_simple(2, source_dims, source_max), "create a dataspace for " + what);
+  const hsize_t start[2] = {static_cast<hsize_t>(row), 0};
+  const hsize_t count[2] = {1, static_cast<hsize_t>(width)};
+  h5::check(H5Sselect_hyperslab(source_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr),
+            "select " + what);
+  h5::Handle plist(H5Pcreate(H5P_DATASET_CREATE), "create the property list of " + what);
+  h5::check(H5Pset_virtual(plist.get(), view_space.get(), ".", source.c_str(), source_space.get()),
+            "map " + what);
+  h5::Handle dataset(H5Dcreate2(group, name.c_str(), H5T_NATIVE_DOUBLE, view_space.get(), H5P_DEFAULT,
+                                plist.get(), H5P_DEFAULT),
+                     "create " + what);
 }
 
 }  // namespace
@@ -86,7 +103,7 @@ std::string xdmf_text(const XdmfSnapshots& snapshots) {
   xml << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   xml << "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n";
   xml << "<!-- Written by dati: the track's deflection (m, positive downward) at every snapshot of " << file
-      << ". Open in ParaView (XDMF reader); Warp By Scalar along (0, 0, -1) shows it. -->\n";
+      << ". Open in ParaView (any of its XDMF readers); Warp By Scalar along (0, 0, -1) shows it. -->\n";
   xml << "<Xdmf Version=\"2.0\">\n";
   xml << "  <Domain>\n";
   xml << "    <Grid Name=\"track\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
@@ -94,11 +111,11 @@ std::string xdmf_text(const XdmfSnapshots& snapshots) {
     xml << "    <Grid Name=\"snapshot " << row << "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n";
     xml << "      <Time Value=\"" << shortest(snapshots.times[static_cast<std::size_t>(row)]) << "\"/>\n";
     grid(xml, "rail", "Polyline", snapshots.rail_nodes - 1, 2, "/snapshots/mesh/rail_segments",
-         snapshots.rail_nodes, "/snapshots/mesh/rail_points", "/snapshots/rail", row, rows, file);
+         snapshots.rail_nodes, "/snapshots/mesh/rail_points", snapshot_row_view("rail", row), file);
     grid(xml, "sleepers", "Polyvertex", snapshots.sleepers, 1, "/snapshots/mesh/point_vertices",
-         snapshots.sleepers, "/snapshots/mesh/sleeper_points", "/snapshots/sleeper", row, rows, file);
+         snapshots.sleepers, "/snapshots/mesh/sleeper_points", snapshot_row_view("sleeper", row), file);
     grid(xml, "ballast", "Polyvertex", snapshots.sleepers, 1, "/snapshots/mesh/point_vertices",
-         snapshots.sleepers, "/snapshots/mesh/ballast_points", "/snapshots/ballast", row, rows, file);
+         snapshots.sleepers, "/snapshots/mesh/ballast_points", snapshot_row_view("ballast", row), file);
     xml << "    </Grid>\n";
   }
   xml << "    </Grid>\n";
@@ -121,6 +138,22 @@ std::string xdmf_path_for(const std::string& hdf5_path) {
   path.replace_extension(".xmf");
   if (path.string() == hdf5_path) return hdf5_path + ".xmf";
   return path.string();
+}
+
+std::string snapshot_row_view(const std::string& field, std::int64_t row) {
+  return "/snapshots/mesh/" + field + "/" + std::to_string(row);
+}
+
+void create_snapshot_view_groups(hid_t mesh) {
+  for (const char* field : kSnapshotFields) h5::create_group(mesh, field);
+}
+
+void create_snapshot_row_views(hid_t file, std::int64_t row, std::int64_t rail_nodes, std::int64_t sleepers) {
+  for (const char* field : kSnapshotFields) {
+    h5::Handle group = h5::open_group(file, std::string("/snapshots/mesh/") + field);
+    row_view(group.get(), std::to_string(row), std::string("/snapshots/") + field, row,
+             std::string(field) == "rail" ? rail_nodes : sleepers);
+  }
 }
 
 }  // namespace dati::io
