@@ -23,3 +23,12 @@ if(EXISTS /usr/bin/python3)
   add_test(NAME tools_plot COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/plot_test.py)
   set_tests_properties(tools_plot PROPERTIES TIMEOUT 300 ENVIRONMENT "DATI_EXE=$<TARGET_FILE:dati>;OPENBLAS_NUM_THREADS=1")
 endif()
+
+# The XDMF file in ParaView's three XDMF readers (Debian's python3-paraview, installed by
+# tools/setup.sh test): exits 77 (skipped) when ParaView's Python modules are not importable. No X
+# display needed: the script removes DISPLAY before importing ParaView (readers only).
+if(EXISTS /usr/bin/python3)
+  add_test(NAME xdmf_paraview COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/xdmf_paraview_test.py)
+  set_tests_properties(xdmf_paraview PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
+                       ENVIRONMENT "DATI_EXE=$<TARGET_FILE:dati>;OPENBLAS_NUM_THREADS=1")
+endif()

@@ -7,9 +7,11 @@
 #include <hdf5.h>
 #include <hdf5_hl.h>
 
+#include <filesystem>
 #include <regex>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -24,6 +26,7 @@ namespace dati::io {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using testing::TempDir;
 
 constexpr int kWheels = 2;
@@ -382,6 +385,74 @@ TEST(IoResults, XdmfPathIsBesideTheFile) {
   EXPECT_EQ(xdmf_path_for("out/dati.h5"), "out/dati.xmf");
   EXPECT_EQ(xdmf_path_for("result"), "result.xmf");
   EXPECT_EQ(xdmf_path_for("odd.xmf"), "odd.xmf.xmf");
+}
+
+TEST(IoResults, XdmfRowViewsAreTheSnapshotRowsAndSurviveARename) {
+  // Four snapshots (steps 0, 100, 200, 300), and one (step 0 only).
+  for (const auto& [steps, interval, rows] : {std::tuple{300, 100, 4}, std::tuple{5, 1000, 1}}) {
+    TempDir dir;
+    write_run(dir.file("run.h5"), steps, interval, 64);
+    std::filesystem::rename(dir.file("run.h5"), dir.file("moved.h5"));
+    h5::Handle file = h5::open_file(dir.file("moved.h5"));
+    for (const char* field : kSnapshotFields) {
+      std::vector<hsize_t> shape;
+      const std::vector<double> all =
+          h5::read_doubles(file.get(), std::string("/snapshots/") + field, &shape);
+      ASSERT_EQ(shape.size(), 2u);
+      ASSERT_EQ(shape[0], static_cast<hsize_t>(rows)) << field;
+      const std::size_t width = shape[1];
+      for (int row = 0; row < rows; ++row) {
+        const std::string name = snapshot_row_view(field, row);
+        ASSERT_TRUE(h5::exists(file.get(), name)) << name;
+        h5::Handle view = h5::open_dataset(file.get(), name);
+        h5::Handle plist(H5Dget_create_plist(view.get()), "plist");
+        EXPECT_EQ(H5Pget_layout(plist.get()), H5D_VIRTUAL) << name;  // a mapping, not a copy
+        EXPECT_EQ(shape_of(view.get()), (std::vector<hsize_t>{width})) << name;
+        const std::vector<double> values = h5::read_doubles(file.get(), name);
+        EXPECT_EQ(values, std::vector<double>(all.begin() + static_cast<std::ptrdiff_t>(row * width),
+                                              all.begin() + static_cast<std::ptrdiff_t>((row + 1) * width)))
+            << name;
+      }
+      EXPECT_FALSE(h5::exists(file.get(), snapshot_row_view(field, rows)));
+    }
+  }
+}
+
+TEST(IoResults, XdmfTextNamesTheGivenFileInPlainTypedHdfItemsOnly) {
+  // One snapshot on the smallest mesh; the HDF5 name is the one given, escaped, whatever the
+  // path the text is written to.
+  XdmfSnapshots snapshots;
+  snapshots.hdf5_file_name = "final & co.h5";
+  snapshots.rail_nodes = 3;
+  snapshots.sleepers = 1;
+  snapshots.times = {0.0};
+  TempDir dir;
+  write_xdmf(dir.file("run.h5.part.xmf"), snapshots);
+  const std::string xml = testing::read_file(dir.file("run.h5.part.xmf"));
+  EXPECT_EQ(xml, xdmf_text(snapshots));
+  EXPECT_THAT(xml, Not(HasSubstr("part")));
+  // ParaView 5.11's Xdmf3 readers skip an attribute given as a HyperSlab or Function item.
+  EXPECT_THAT(xml, Not(HasSubstr("HyperSlab")));
+  EXPECT_THAT(xml, Not(HasSubstr("Function")));
+  EXPECT_THAT(xml, Not(HasSubstr("ItemType")));
+  const std::regex item("<DataItem ([^>]*)>([^<]*)</DataItem>");
+  int items = 0;
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), item); it != std::sregex_iterator(); ++it) {
+    ++items;
+    const std::string attributes = (*it)[1];
+    EXPECT_THAT(attributes,
+                ::testing::MatchesRegex("Dimensions=\"[0-9 ]+\" NumberType=\"(Int|Float)\" Precision=\"8\" "
+                                        "Format=\"HDF\""));
+    EXPECT_EQ(std::string((*it)[2]).rfind("final &amp; co.h5:/snapshots/", 0), 0u) << (*it)[2];
+  }
+  EXPECT_EQ(items, 3 * 3);
+  EXPECT_THAT(xml, HasSubstr(">final &amp; co.h5:/snapshots/mesh/rail/0<"));
+  EXPECT_THAT(xml, HasSubstr(">final &amp; co.h5:/snapshots/mesh/sleeper/0<"));
+  EXPECT_THAT(xml, HasSubstr(">final &amp; co.h5:/snapshots/mesh/ballast/0<"));
+  EXPECT_THAT(xml, HasSubstr("<DataItem Dimensions=\"1 1\" NumberType=\"Int\""));  // one sleeper
+  EXPECT_THAT(xml, HasSubstr("<DataItem Dimensions=\"1\" NumberType=\"Float\""));
+  const std::regex time("<Time Value=\"([^\"]+)\"/>");
+  EXPECT_EQ(std::distance(std::sregex_iterator(xml.begin(), xml.end(), time), std::sregex_iterator()), 1);
 }
 
 TEST(IoProgress, PlainLinesEveryTenPercentWithRateAndEta) {
