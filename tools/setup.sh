@@ -2,7 +2,7 @@
 # dati's one entry point for a fresh Debian 12 machine (run as root, or with sudo available).
 #
 #   bash tools/setup.sh run    install what is missing, build, run the main job on the embedded default input
-#   bash tools/setup.sh test   install what is missing, build, run the whole test suite (ctest)
+#   bash tools/setup.sh test   install what is missing (also python3-paraview), build, run the whole test suite (ctest)
 #   bash tools/setup.sh deps   only install the Debian packages
 #   bash tools/setup.sh build  install and build (build/release)
 #
@@ -20,10 +20,16 @@ packages=(
   python3 python3-h5py python3-matplotlib python3-numpy
   clang libclang-rt-14-dev
 )
+# Only for `test`: ParaView's Python modules, for the test that opens the .xmf file in ParaView's
+# XDMF readers (tests/xdmf_paraview_test.py; it reports itself skipped without them).
+test_packages=(
+  python3-paraview
+)
 
+# install_deps [PACKAGE...]: the packages above and the ones named, those not installed yet.
 install_deps() {
   local missing=()
-  for p in "${packages[@]}"; do
+  for p in "${packages[@]}" "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   if [ ${#missing[@]} -eq 0 ]; then
@@ -52,7 +58,7 @@ case "${1:-}" in
     echo "setup: results in $here/dati.h5 and $here/dati-summary.json"
     ;;
   test)
-    install_deps; build
+    install_deps "${test_packages[@]}"; build
     OPENBLAS_NUM_THREADS=1 ctest --test-dir "$build_dir" --output-on-failure -j "$jobs"
     ;;
   *)
