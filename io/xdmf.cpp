@@ -102,8 +102,10 @@ std::string xdmf_text(const XdmfSnapshots& snapshots) {
   std::ostringstream xml;
   xml << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   xml << "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n";
-  xml << "<!-- Written by dati: the track's deflection (m, positive downward) at every snapshot of " << file
-      << ". Open in ParaView (any of its XDMF readers); Warp By Scalar along (0, 0, -1) shows it. -->\n";
+  // The comment names no file: a "--" in a name would end it.
+  xml << "<!-- Written by dati: the track's deflection (m, positive downward) at every snapshot of the "
+         "HDF5 file beside this one. Open in ParaView (any of its XDMF readers); Warp By Scalar along "
+         "(0, 0, -1) shows it. -->\n";
   xml << "<Xdmf Version=\"2.0\">\n";
   xml << "  <Domain>\n";
   xml << "    <Grid Name=\"track\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";

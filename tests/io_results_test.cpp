@@ -422,7 +422,7 @@ TEST(IoResults, XdmfTextNamesTheGivenFileInPlainTypedHdfItemsOnly) {
   // One snapshot on the smallest mesh; the HDF5 name is the one given, escaped, whatever the
   // path the text is written to.
   XdmfSnapshots snapshots;
-  snapshots.hdf5_file_name = "final & co.h5";
+  snapshots.hdf5_file_name = "final & co--1.h5";
   snapshots.rail_nodes = 3;
   snapshots.sleepers = 1;
   snapshots.times = {0.0};
@@ -431,6 +431,11 @@ TEST(IoResults, XdmfTextNamesTheGivenFileInPlainTypedHdfItemsOnly) {
   const std::string xml = testing::read_file(dir.file("run.h5.part.xmf"));
   EXPECT_EQ(xml, xdmf_text(snapshots));
   EXPECT_THAT(xml, Not(HasSubstr("part")));
+  // Well-formed whatever the name: no "--" inside the comment.
+  const std::size_t comment = xml.find("<!--"), comment_end = xml.find("-->");
+  ASSERT_NE(comment, std::string::npos);
+  ASSERT_NE(comment_end, std::string::npos);
+  EXPECT_EQ(xml.substr(comment + 4, comment_end - comment - 4).find("--"), std::string::npos);
   // ParaView 5.11's Xdmf3 readers skip an attribute given as a HyperSlab or Function item.
   EXPECT_THAT(xml, Not(HasSubstr("HyperSlab")));
   EXPECT_THAT(xml, Not(HasSubstr("Function")));
@@ -443,12 +448,12 @@ TEST(IoResults, XdmfTextNamesTheGivenFileInPlainTypedHdfItemsOnly) {
     EXPECT_THAT(attributes,
                 ::testing::MatchesRegex("Dimensions=\"[0-9 ]+\" NumberType=\"(Int|Float)\" Precision=\"8\" "
                                         "Format=\"HDF\""));
-    EXPECT_EQ(std::string((*it)[2]).rfind("final &amp; co.h5:/snapshots/", 0), 0u) << (*it)[2];
+    EXPECT_EQ(std::string((*it)[2]).rfind("final &amp; co--1.h5:/snapshots/", 0), 0u) << (*it)[2];
   }
   EXPECT_EQ(items, 3 * 3);
-  EXPECT_THAT(xml, HasSubstr(">final &amp; co.h5:/snapshots/mesh/rail/0<"));
-  EXPECT_THAT(xml, HasSubstr(">final &amp; co.h5:/snapshots/mesh/sleeper/0<"));
-  EXPECT_THAT(xml, HasSubstr(">final &amp; co.h5:/snapshots/mesh/ballast/0<"));
+  EXPECT_THAT(xml, HasSubstr(">final &amp; co--1.h5:/snapshots/mesh/rail/0<"));
+  EXPECT_THAT(xml, HasSubstr(">final &amp; co--1.h5:/snapshots/mesh/sleeper/0<"));
+  EXPECT_THAT(xml, HasSubstr(">final &amp; co--1.h5:/snapshots/mesh/ballast/0<"));
   EXPECT_THAT(xml, HasSubstr("<DataItem Dimensions=\"1 1\" NumberType=\"Int\""));  // one sleeper
   EXPECT_THAT(xml, HasSubstr("<DataItem Dimensions=\"1\" NumberType=\"Float\""));
   const std::regex time("<Time Value=\"([^\"]+)\"/>");
