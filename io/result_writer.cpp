@@ -291,8 +291,7 @@ struct Hdf5ResultWriter::Impl {
       h5::attach_scale(vehicle_dof_scale.get(), "vehicle_dof", per_dof, 1);
     }
     const hid_t per_wheel[] = {observables[wheel_position].value.id(), observables[contact_force].value.id()};
-    if (layout.wheels > 1)
-      h5::attach_scale(wheel_scale.get(), "wheel", per_wheel, 1);  // 1: no wheel dimension
+    h5::attach_scale(wheel_scale.get(), "wheel", per_wheel, 1);
     const char* quantity[3] = {"displacement", "velocity", "acceleration"};
     const char* unit[3] = {"m", "m/s", "m/s^2"};
     for (int p = 0; p < solver::kProbeCount; ++p) {
@@ -509,7 +508,7 @@ void Hdf5ResultWriter::step(const solver::StepRecord& record) {
           m.add_observable("rail_deflection_at_wheel", m.observables[m.wheel_position].width, "m", true);
       const hid_t value[] = {m.observables[m.rail_deflection_at_wheel].value.id()};
       h5::attach_scale(m.times.id(), "time", value, 0);
-      if (m.layout.wheels > 1) h5::attach_scale(m.wheel_scale.get(), "wheel", value, 1);
+      h5::attach_scale(m.wheel_scale.get(), "wheel", value, 1);
       h5::set_attribute(
           m.observables[m.rail_deflection_at_wheel].group.get(), "description",
           "rail deflection at each wheel's contact point, with the loaded element's interior compliance");
