@@ -21,6 +21,7 @@
 #include "io/progress.hpp"
 #include "io/report.hpp"
 #include "io/result_writer.hpp"
+#include "io/run_limits.hpp"
 #include "io/signals.hpp"
 #include "io/summary.hpp"
 #include "io/version.hpp"
@@ -156,10 +157,15 @@ RunArguments parse_run_arguments(const std::vector<std::string>& arguments) {
 
 InputSource read_input(const std::optional<std::string>& path) {
   if (!path) return {kDefaultInputName, std::string(kDefaultInputText)};
+  std::error_code error;
+  if (std::filesystem::is_directory(*path, error)) {
+    throw ConfigError(*path + ": a directory, not an input file; expected FILE.ini");
+  }
   std::ifstream in(*path, std::ios::binary);
   if (!in) throw ConfigError(*path + ": cannot read the input file: " + std::strerror(errno));
   std::ostringstream text;
   text << in.rdbuf();
+  if (in.bad()) throw ConfigError(*path + ": cannot read the input file: " + std::strerror(errno));
   return {*path, text.str()};
 }
 
@@ -241,15 +247,22 @@ PreparedRun prepare_run(const model::Config& config, const InputSource& input) {
   return prepared;
 }
 
-/// Time steps of a dynamic run: the integrator's count, floor(duration / dt) (solver/dynamic_analysis.cpp).
+/// Time steps of a dynamic run: the integrator's count, floor(duration / dt) (solver/dynamic_analysis.cpp),
+/// computed in double; parse_config has refused counts outside [1, 2^53].
 std::int64_t planned_steps(const model::Config& config, const model::TrainModel& train) {
   if (config.analysis.type == model::AnalysisType::Static) return 0;
   const model::TrainMotion motion = model::train_motion(config, train.wheels);
-  return static_cast<std::int64_t>(std::floor(motion.duration / config.time.step + 1e-9));
+  const double steps = std::floor(motion.duration / config.time.step + 1e-9);
+  if (!(steps >= 0.0 && steps <= 0x1p53)) {
+    throw std::logic_error("planned_steps: " + format_real(steps) + " steps passed the input checks");
+  }
+  return static_cast<std::int64_t>(steps);
 }
 
-/// `dati run --dry-run`: the figures of the run, nothing written. "name: value" lines.
-int dry_run(const model::Config& config, const InputSource& input, std::ostream& out) {
+/// `dati run --dry-run`: the figures of the run, nothing written. "name: value" lines. `limits`: what
+/// check_run_limits checked the run against (run_command, before this).
+int dry_run(const model::Config& config, const InputSource& input, const MachineLimits& limits,
+            const RunPrediction& prediction, std::ostream& out) {
   PreparedRun prepared = prepare_run(config, input);
   const model::Track& track = *prepared.track;
   const model::TrainModel train = model::make_train(config.vehicle);
@@ -299,6 +312,18 @@ int dry_run(const model::Config& config, const InputSource& input, std::ostream&
   out << "snapshots: " << snapshots << "\n";
   out << "output_file: " << config.output.file << "\n";
   out << "output_bytes: " << output_bytes << " (at most; deflate makes the file smaller)\n";
+  // What check_run_limits compared (io/run_limits.hpp); memory_needed is an estimate.
+  out << "memory_needed_bytes: " << static_cast<std::uint64_t>(prediction.memory_bytes)
+      << (out_of_core ? " (solver.memory_budget + the run's vectors)"
+                      : " (the in-core factor + the run's vectors)")
+      << "\n";
+  out << "memory_limit_bytes: " << limits.memory_bytes << " (physical memory)\n";
+  if (out_of_core) {
+    out << "scratch_free_bytes: " << limits.scratch_free_bytes << " (in " << limits.scratch_directory
+        << ")\n";
+  }
+  out << "output_free_bytes: " << limits.output_free_bytes << " (in "
+      << (limits.output_directory.empty() ? "." : limits.output_directory) << ")\n";
   return kExitSuccess;
 }
 
@@ -386,7 +411,11 @@ int run_command(const std::vector<std::string>& arguments, std::ostream& out, st
     out << format_config(config);
     return kExitSuccess;
   }
-  if (parsed.dry_run) return dry_run(config, input, out);
+  // The run's sizes against the machine, before anything of their size is allocated or created.
+  const MachineLimits limits = machine_limits(config);
+  const RunPrediction prediction = predict_run(config, input.text.size() + format_config(config).size());
+  check_run_limits(config, prediction, limits, KeySources(input, parsed.keys));
+  if (parsed.dry_run) return dry_run(config, input, limits, prediction, out);
   std::vector<std::string> full{"run"};
   full.insert(full.end(), arguments.begin(), arguments.end());
   return execute_run(config, input, full, parsed.quiet, out, err, environment);

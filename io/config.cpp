@@ -43,6 +43,61 @@ std::string_view trim(std::string_view s) {
   return s.substr(first, last - first + 1);
 }
 
+/// The length of the valid, visible UTF-8 sequence of 2 to 4 bytes at text[i], or 0 when there is
+/// none.
+std::size_t utf8_sequence(const std::string& text, std::size_t i) {
+  const auto lead = static_cast<unsigned char>(text[i]);
+  const std::size_t length = lead >= 0xC2 && lead <= 0xDF   ? 2
+                             : lead >= 0xE0 && lead <= 0xEF ? 3
+                             : lead >= 0xF0 && lead <= 0xF4 ? 4
+                                                            : 0;
+  if (length == 0 || i + length > text.size()) return 0;
+  for (std::size_t k = 1; k < length; ++k) {
+    if ((static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) return 0;
+  }
+  // Invisible ones are escaped too: the C1 controls U+0080 .. U+009F and the byte-order mark U+FEFF.
+  const auto second = static_cast<unsigned char>(text[i + 1]);
+  if (lead == 0xC2 && second < 0xA0) return 0;
+  if (lead == 0xEF && second == 0xBB && static_cast<unsigned char>(text[i + 2]) == 0xBF) return 0;
+  return length;
+}
+
+/// Values are shown as written, with three exceptions that keep the message one readable line: an
+/// empty value is shown as "", control characters and bytes that are not UTF-8 are escaped (\n,
+/// \r, \t, \xNN), and a value longer than kShownValueBytes bytes is cut there and followed by
+/// "... (N bytes)".
+constexpr std::size_t kShownValueBytes = 60;
+
+std::string shown(const std::string& value) {
+  if (value.empty()) return "\"\"";
+  std::string out;
+  std::size_t i = 0;
+  while (i < value.size() && i < kShownValueBytes) {
+    const auto c = static_cast<unsigned char>(value[i]);
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c >= 0x20 && c < 0x7F) {
+      out += static_cast<char>(c);
+    } else if (const std::size_t length = c >= 0x80 ? utf8_sequence(value, i) : 0; length > 0) {
+      out.append(value, i, length);
+      i += length;
+      continue;
+    } else {
+      static constexpr char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 0xF];
+    }
+    ++i;
+  }
+  if (i < value.size()) out += "... (" + std::to_string(value.size()) + " bytes)";
+  return out;
+}
+
 // ----------------------------------------------------------------------------------------------
 // Values: how one kind of value is read, checked and written back.
 
@@ -57,14 +112,44 @@ std::optional<double> read_real(std::string_view text) {
   return value;
 }
 
-std::optional<std::int64_t> read_integer(std::string_view text) {
+/// An integer read from text: its value, or why there is none. A run of digits beyond the range
+/// of int64 is `too_large` / `too_small` (not "not an integer").
+struct IntegerText {
+  std::optional<std::int64_t> value;
+  bool too_large = false;
+  bool too_small = false;
+};
+
+IntegerText read_integer_text(std::string_view text) {
   const bool plus = !text.empty() && text.front() == '+';
   if (plus) text.remove_prefix(1);
-  if (text.empty() || (plus && text.front() == '-')) return std::nullopt;
+  if (text.empty() || (plus && text.front() == '-')) return {};
   std::int64_t value = 0;
   const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (error != std::errc{} || end != text.data() + text.size()) return std::nullopt;
-  return value;
+  if (end != text.data() + text.size()) return {};
+  if (error == std::errc::result_out_of_range) {
+    IntegerText out;
+    (text.front() == '-' ? out.too_small : out.too_large) = true;
+    return out;
+  }
+  if (error != std::errc{}) return {};
+  return {value};
+}
+
+std::optional<std::int64_t> read_integer(std::string_view text) {
+  return read_integer_text(text).value;
+}
+
+/// Why an integer text is refused against [minimum, maximum], or "" when it is accepted;
+/// `words` is the allowed range in words.
+std::string integer_refusal(const IntegerText& read, std::int64_t minimum, std::int64_t maximum,
+                            const std::string& words) {
+  if (read.too_large || (read.value && *read.value > maximum)) {
+    return "too large: at most " + std::to_string(maximum) + "; expected " + words;
+  }
+  if (read.too_small || (read.value && *read.value < minimum)) return "out of range; expected " + words;
+  if (!read.value) return "not an integer; expected " + words;
+  return "";
 }
 
 /// An interval of the reals; infinite ends are open.
@@ -133,15 +218,11 @@ Codec<Int> integer(std::int64_t minimum, std::int64_t maximum = std::numeric_lim
               : "an integer >= " + std::to_string(minimum);
   return {words,
           [minimum, maximum, words](std::string_view text, Int& out) -> std::string {
-            const auto value = read_integer(text);
-            if (!value) return "not an integer; expected " + words;
-            if (*value < minimum || *value > maximum) {
-              return "out of range; expected " + words +
-                     (*value > maximum && !std::is_same_v<Int, std::int64_t>
-                          ? " (and <= " + std::to_string(maximum) + ")"
-                          : "");
+            const IntegerText read = read_integer_text(text);
+            if (std::string refusal = integer_refusal(read, minimum, maximum, words); !refusal.empty()) {
+              return refusal;
             }
-            out = static_cast<Int>(*value);
+            out = static_cast<Int>(*read.value);
             return "";
           },
           [](const Int& value) { return std::to_string(value); }};
@@ -216,28 +297,28 @@ Codec<std::vector<double>> real_list(Range range) {
   const std::string bound = range.describe();
   const std::string allowed =
       "a comma-separated list of real numbers" + (bound.empty() ? "" : " " + bound) + " (may be empty)";
-  return {
-      allowed,
-      [range, allowed](std::string_view value, std::vector<double>& out) -> std::string {
-        std::vector<double> list;
-        const std::string message =
-            for_each_list_item(value, [&](std::string_view item, const std::string& position) -> std::string {
-              const auto number = read_real(item);
-              if (!number)
-                return position + " '" + std::string(item) + "' is not a real number; expected " + allowed;
-              if (!range.contains(*number)) return position + " is out of range; expected " + allowed;
-              list.push_back(*number);
-              return "";
-            });
-        if (!message.empty()) return message;
-        out = std::move(list);
-        return "";
-      },
-      [](const std::vector<double>& list) {
-        std::string joined;
-        for (const double x : list) joined += (joined.empty() ? "" : ", ") + format_real(x);
-        return joined;
-      }};
+  return {allowed,
+          [range, allowed](std::string_view value, std::vector<double>& out) -> std::string {
+            std::vector<double> list;
+            const std::string message = for_each_list_item(
+                value, [&](std::string_view item, const std::string& position) -> std::string {
+                  const auto number = read_real(item);
+                  if (!number)
+                    return position + " '" + shown(std::string(item)) + "' is not a real number; expected " +
+                           allowed;
+                  if (!range.contains(*number)) return position + " is out of range; expected " + allowed;
+                  list.push_back(*number);
+                  return "";
+                });
+            if (!message.empty()) return message;
+            out = std::move(list);
+            return "";
+          },
+          [](const std::vector<double>& list) {
+            std::string joined;
+            for (const double x : list) joined += (joined.empty() ? "" : ", ") + format_real(x);
+            return joined;
+          }};
 }
 
 /// A comma-separated list of integers >= minimum; empty is allowed and means `empty_means`.
@@ -249,12 +330,15 @@ Codec<std::vector<int>> integer_list(int minimum, const std::string& empty_means
             std::vector<int> list;
             const std::string message = for_each_list_item(
                 value, [&](std::string_view item, const std::string& position) -> std::string {
-                  const auto number = read_integer(item);
-                  if (!number)
-                    return position + " '" + std::string(item) + "' is not an integer; expected " + allowed;
-                  if (*number < minimum || *number > std::numeric_limits<int>::max())
-                    return position + " is out of range; expected " + allowed;
-                  list.push_back(static_cast<int>(*number));
+                  const IntegerText read = read_integer_text(item);
+                  if (!read.value && !read.too_large && !read.too_small)
+                    return position + " '" + shown(std::string(item)) + "' is not an integer; expected " +
+                           allowed;
+                  if (const std::string refusal =
+                          integer_refusal(read, minimum, std::numeric_limits<int>::max(), allowed);
+                      !refusal.empty())
+                    return position + " is " + refusal;
+                  list.push_back(static_cast<int>(*read.value));
                   return "";
                 });
             if (!message.empty()) return message;
@@ -314,10 +398,13 @@ Codec<std::optional<std::int64_t>> optional_integer(std::int64_t minimum) {
               out.reset();
               return "";
             }
-            const auto value = read_integer(text);
-            if (!value) return "not an integer; expected " + allowed;
-            if (*value < minimum) return "out of range; expected " + allowed;
-            out = *value;
+            const IntegerText read = read_integer_text(text);
+            if (const std::string refusal =
+                    integer_refusal(read, minimum, std::numeric_limits<std::int64_t>::max(), allowed);
+                !refusal.empty()) {
+              return refusal;
+            }
+            out = *read.value;
             return "";
           },
           [](const std::optional<std::int64_t>& value) {
@@ -913,27 +1000,9 @@ std::string unknown_key_reason(const std::string& name) {
   return reason + "; the sections are " + sections;
 }
 
-/// Values are shown as written; an empty value as "" so that the message stays readable, and
-/// control characters escaped so that it stays on one line.
-std::string shown(const std::string& value) {
-  if (value.empty()) return "\"\"";
-  std::string out;
-  for (const char c : value) {
-    if (c == '\n')
-      out += "\\n";
-    else if (c == '\r')
-      out += "\\r";
-    else if (c == '\t')
-      out += "\\t";
-    else
-      out += c;
-  }
-  return out;
-}
-
 [[noreturn]] void refuse(const std::string& origin, const std::string& name, const std::string& value,
                          const std::string& reason) {
-  throw ConfigError(origin + ": " + name + " = " + shown(value) + ": " + reason);
+  throw ConfigError(origin + ": " + shown(name) + " = " + shown(value) + ": " + reason);
 }
 
 // ----------------------------------------------------------------------------------------------
@@ -961,7 +1030,7 @@ std::vector<ScannedLine> scan_ini(const InputSource& source) {
     if (line.front() == '[' && line.back() == ']') {
       const std::string section(line.substr(1, line.size() - 2));
       if (section.empty() || section != trim(section) || section.find_first_of(" \t=") != std::string::npos) {
-        throw ConfigError(origin + ": [" + section +
+        throw ConfigError(origin + ": [" + shown(section) +
                           "]: malformed section header; expected [name] without blanks");
       }
       prefix = section.back() == '.' ? section : section + ".";
@@ -969,7 +1038,7 @@ std::vector<ScannedLine> scan_ini(const InputSource& source) {
     }
     const auto equals = line.find('=');
     if (equals == std::string_view::npos) {
-      throw ConfigError(origin + ": " + std::string(line) +
+      throw ConfigError(origin + ": " + shown(std::string(line)) +
                         ": not an INI line; expected 'key = value' or '[section]'");
     }
     lines.push_back({prefix + std::string(trim(line.substr(0, equals))),
@@ -1016,6 +1085,57 @@ class Origins {
   const std::map<std::string, Assignment>& given_;
   std::string input_name_;
 };
+
+/// A length computed from the keys ((sleepers - 1) * sleeper_spacing): 10 significant digits, so
+/// that 83 * 0.55 shows as 45.65, not 45.650000000000006.
+std::string format_length(double metres) {
+  std::ostringstream text;
+  text << std::setprecision(10) << metres;
+  return text.str();
+}
+
+/// A count (of DOFs, steps, sleepers) computed in double: an integer below 1e15, else 1.2e+20.
+std::string format_count(double count) {
+  if (count < 1e15) return std::to_string(static_cast<std::int64_t>(count));
+  std::ostringstream text;
+  text << std::setprecision(3) << count;
+  return text.str();
+}
+
+/// The time steps of a dynamic run, floor(duration / step) as solver/dynamic_analysis.cpp counts
+/// them: at least one, and few enough that every step's number and time are exact in double (2^53).
+void check_steps(const Config& c, const model::TrainMotion& motion, const Origins& where) {
+  if (c.analysis.type != model::AnalysisType::Dynamic) return;
+  const bool automatic = c.time.duration == 0.0;
+  if (automatic && !(c.vehicle.speed > 0.0)) {
+    where.refuse("vehicle.speed", format_real(c.vehicle.speed),
+                 "the train stands still, so the automatic time.duration = 0 (until the last wheel is two "
+                 "sleeper spacings past the middle sleeper) has no end; expected > 0 (m/s), or set "
+                 "time.duration");
+  }
+  const double steps = std::floor(motion.duration / c.time.step + 1e-9);
+  if (!(steps >= 1.0)) {
+    if (automatic) {
+      where.refuse("vehicle.start_position", field_text(c, "vehicle.start_position"),
+                   "the last wheel starts at or past x = " +
+                       format_real(static_cast<double>((c.track.sleepers - 1) / 2) * c.track.sleeper_spacing +
+                                   2.0 * c.track.sleeper_spacing) +
+                       " m (two spacings past the middle sleeper), where the automatic time.duration ends: "
+                       "0 time steps; expected a start before it, or set time.duration");
+    }
+    where.refuse("time.duration", format_real(c.time.duration),
+                 "shorter than one time.step = " + format_real(c.time.step) +
+                     " s: 0 time steps; expected >= time.step");
+  }
+  constexpr double kMaxSteps = 0x1p53;
+  if (steps > kMaxSteps) {
+    where.refuse("time.step", format_real(c.time.step),
+                 "time.duration / time.step = " + format_real(motion.duration) + " s / " +
+                     format_real(c.time.step) + " s = " + format_count(steps) +
+                     " time steps: too many; at most 2^53 = 9007199254740992 (step numbers and times "
+                     "exact in double)");
+  }
+}
 
 void check_cross_keys(const Config& c, const Origins& where) {
   // Newmark: unconditional stability of the average-acceleration family (gamma >= 1/2 is a key rule).
@@ -1092,11 +1212,47 @@ void check_cross_keys(const Config& c, const Origins& where) {
   // What model/ checks itself (its messages start with "<section.key> = <value>: "): each
   // irregularity section (types it adds later included) and the track (e.g. sleeper.model = beam
   // before the flexible sleeper exists).
+  const double track_end = static_cast<double>(c.track.sleepers - 1) * c.track.sleeper_spacing;
   for (const auto& section : c.irregularities) {
+    std::unique_ptr<model::Irregularity> irregularity;
     try {
-      (void)model::make_irregularity(section);
+      irregularity = model::make_irregularity(section);
     } catch (const std::invalid_argument& e) {
       throw ConfigError(where.origin_of_message(e.what(), section.name + ".type") + ": " + e.what());
+    }
+    // An irregularity that lies wholly off the track would change nothing: a mistake in its place
+    // or in the track's length.
+    const double begin = irregularity->support_begin();
+    const double end = irregularity->support_end();
+    if (!(end > 0.0 && begin < track_end)) {
+      const bool measured = section.type == "measured";
+      where.refuse(measured ? section.name + ".file" : section.name + ".start",
+                   measured ? section.file : format_real(section.start),
+                   std::string(measured ? "the profile" : "the irregularity") +
+                       " spans x = " + format_real(begin) + " .. " + format_real(end) +
+                       " m, wholly off the track, which spans x = 0 .. " + format_length(track_end) +
+                       " m ((sleepers - 1) * sleeper_spacing); expected a profile that reaches the track");
+    }
+  }
+
+  // The track's counts, in double, before anything of their size exists: the frontal solver's
+  // factor records index DOFs with int32.
+  model::TrackCounts counts;
+  try {
+    counts = model::track_counts(c);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(where.origin_of_message(e.what(), "") + ": " + e.what());
+  }
+  if (c.solver.type == model::SolverType::Frontal) {
+    constexpr double kFrontalDofs = static_cast<double>(std::numeric_limits<std::int32_t>::max());
+    if (counts.dofs > kFrontalDofs) {
+      const double most = std::floor((kFrontalDofs - counts.support_dofs) / counts.stride) + 1.0;
+      where.refuse("track.sleepers", field_text(c, "track.sleepers"),
+                   "the track would have " + format_count(counts.dofs) +
+                       " DOFs; the frontal solver indexes DOFs with int32: at most 2147483647 DOFs, "
+                       "track.sleepers <= " +
+                       format_count(most) + " with track.elements_per_bay = " +
+                       std::to_string(c.track.elements_per_bay) + " and this sleeper.model");
     }
   }
   std::optional<model::Track> track;
@@ -1106,7 +1262,20 @@ void check_cross_keys(const Config& c, const Origins& where) {
     throw ConfigError(where.origin_of_message(e.what(), "") + ": " + e.what());
   }
 
-  // Every wheel stays on the modelled track for the whole run (model/train).
+  // Every wheel stays on the modelled track for the whole run (model/train). A train longer than
+  // the track is refused before its wheels are listed (vehicle.count can be 2^31 - 1).
+  if (v.model == model::VehicleModel::HalfCar) {
+    const double train_length = static_cast<double>(v.count - 1) * v.length + v.bogie_spacing + v.wheelbase;
+    if (train_length > track_end) {
+      where.refuse("track.sleepers", field_text(c, "track.sleepers"),
+                   "the train leaves the modelled track (vehicle.count = " + std::to_string(v.count) +
+                       " vehicles are " + format_real(train_length) + " m long, the track spans 0 to " +
+                       format_length(track_end) + " m); use track.sleepers >= " +
+                       format_count(std::ceil(train_length / c.track.sleeper_spacing) + 1.0) +
+                       " or fewer vehicles");
+    }
+  }
+  model::TrainMotion motion;
   try {
     const auto wheels = model::train_wheels(v);
     const double last_offset = wheels.empty() ? 0.0 : wheels.back().offset;
@@ -1116,12 +1285,13 @@ void check_cross_keys(const Config& c, const Origins& where) {
                        " m, behind the track (x >= 0); expected >= " + format_real(last_offset) +
                        " (the train's length, m) or auto");
     }
-    (void)model::train_motion(c, wheels);
+    motion = model::train_motion(c, wheels);
   } catch (const model::TrackTooShort& e) {
     throw ConfigError(where.origin("track.sleepers") + ": " + e.what());
   } catch (const std::invalid_argument& e) {
     throw ConfigError(where.origin("vehicle.model") + ": " + e.what());
   }
+  check_steps(c, motion, where);
 
   // The contact patch (given, or auto from the Hertz contact) must fit in one rail element
   // (solver/dynamic_analysis.hpp): refused here, before anything runs. The origin is the key's line,
@@ -1240,7 +1410,12 @@ po::options_description config_options(const std::vector<std::string>& numbered_
   return options;
 }
 
-std::vector<Assignment> read_ini(const InputSource& source) {
+std::vector<Assignment> read_ini(const InputSource& input) {
+  // A UTF-8 byte-order mark (as some Windows editors write) is not part of the first line.
+  constexpr std::string_view kByteOrderMark = "\xEF\xBB\xBF";
+  InputSource source{input.name, std::string()};
+  const std::string_view text = input.text;
+  source.text = text.substr(text.rfind(kByteOrderMark, 0) == 0 ? kByteOrderMark.size() : 0);
   const std::vector<ScannedLine> lines = scan_ini(source);
   // Names and duplicates, with line numbers (Boost reports neither).
   std::map<std::string, int> first_line;
@@ -1319,6 +1494,18 @@ Config parse_config(const InputSource& source, const std::vector<Assignment>& co
   return build_config(read_ini(source), command_line, source.name);
 }
 
+KeySources::KeySources(const InputSource& source, const std::vector<Assignment>& command_line)
+    : input_name_(source.name), given_(read_ini(source)) {
+  given_.insert(given_.end(), command_line.begin(), command_line.end());
+}
+
+void KeySources::refuse(const Config& config, const std::string& key, const std::string& reason) const {
+  for (auto it = given_.rbegin(); it != given_.rend(); ++it) {
+    if (it->name == key) io::refuse(it->origin, key, it->value, reason);
+  }
+  io::refuse(input_name_, key, field_text(config, key), reason);
+}
+
 std::string format_config(const Config& config) {
   const auto& schema = config_schema();
   std::ostringstream out;
@@ -1393,7 +1580,13 @@ std::string format_keys_markdown() {
       << "Errors (unknown key, malformed or out-of-range value, inconsistent keys, a train that would leave "
          "the "
          "track) end the run before any output file is created, with exit status 2 and one line on stderr: "
-         "`<file>:<line>: <section.key> = <value>: <what is allowed>` (`command line` for arguments).\n";
+         "`<file>:<line>: <section.key> = <value>: <what is allowed>` (`command line` for arguments). "
+         "What the values imply is checked too, before anything is allocated or written: the DOFs against "
+         "the solver's integer type (the frontal solver's int32), the time steps (at least 1, at most "
+         "2^53), the memory the run would hold (the in-core factor, or `solver.memory_budget`, and the "
+         "run's vectors) against the physical memory, the scratch file against the free space of "
+         "`solver.scratch_dir`, and the result file against the free space of its directory; "
+         "`dati run --dry-run` prints these figures and the limits.\n";
   for (const auto& section : section_order(schema)) {
     out << "\n## [" << section << "]\n\n";
     if (const Family* f = family_like(section)) {

@@ -77,9 +77,9 @@ std::vector<std::string> numbered_sections_of(const std::vector<std::string>& na
 boost::program_options::options_description config_options(const std::vector<std::string>& numbered_sections);
 
 /// The assignments of an INI text, in file order, with line numbers, parsed by
-/// Boost.Program_options after a pre-scan (for the line numbers and the checks Boost does not make:
-/// unknown keys and sections with a "did you mean", duplicates, lines that are not INI).
-/// Throws ConfigError.
+/// Boost.Program_options after a pre-scan (a leading UTF-8 byte-order mark is skipped) (for the line numbers
+/// and the checks Boost does not make: unknown keys and sections with a "did you mean", duplicates, lines
+/// that are not INI). Throws ConfigError.
 std::vector<Assignment> read_ini(const InputSource& source);
 
 /// Defaults (model/parameters.hpp), then the file's assignments, then the command line's (they win);
@@ -95,6 +95,22 @@ model::Config build_config(const std::vector<Assignment>& file, const std::vecto
 
 /// read_ini + build_config.
 model::Config parse_config(const InputSource& source, const std::vector<Assignment>& command_line = {});
+
+/// Where each key in force was set, for messages about a Config that parse_config accepted (the
+/// check of the run's sizes against the machine, io/run_limits.hpp): the command line's assignment,
+/// else the file's, else the input's name (a default).
+class KeySources {
+ public:
+  /// Reads `source` again (read_ini); throws ConfigError as read_ini does.
+  KeySources(const InputSource& source, const std::vector<Assignment>& command_line);
+  /// Throws ConfigError "<origin>: <key> = <value as written, or config's value>: <reason>".
+  [[noreturn]] void refuse(const model::Config& config, const std::string& key,
+                           const std::string& reason) const;
+
+ private:
+  std::string input_name_;
+  std::vector<Assignment> given_;  ///< the file's, then the command line's (the last one wins)
+};
 
 /// The configuration as a loadable INI, every key with its value and a `# unit, allowed` comment;
 /// parse_config of the result gives back `config` exactly (doubles in shortest round-trip form).

@@ -42,17 +42,31 @@ std::string shortest(double value) {
   return std::string(buffer, result.ptr);
 }
 
-/// The line as quoted in messages: blanks trimmed, at most 80 characters.
+/// Text as echoed in messages: at most kShownBytes bytes (then "... (N bytes)"), control characters
+/// and bytes >= 0x80 escaped as \xNN, so that the message stays one short line.
+constexpr std::size_t kShownBytes = 60;
+std::string escaped(std::string_view text) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (std::size_t i = 0; i < text.size() && i < kShownBytes; ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7F) {
+      out.push_back(static_cast<char>(c));
+    } else {
+      out.append("\\x");
+      out.push_back(kHex[c >> 4]);
+      out.push_back(kHex[c & 0xF]);
+    }
+  }
+  if (text.size() > kShownBytes) out.append("... (" + std::to_string(text.size()) + " bytes)");
+  return out;
+}
+
+/// The line as quoted in messages: blanks trimmed, then escaped().
 std::string quoted(std::string_view line) {
-  const std::string_view text = trim(line);
   // Appended piece by piece: g++ 12 reports a false -Wrestrict for "'" + std::string(...) + "'".
   std::string result(1, '\'');
-  if (text.size() <= 80) {
-    result.append(text);
-  } else {
-    result.append(text.substr(0, 77));
-    result.append("...");
-  }
+  result.append(escaped(trim(line)));
   result.push_back('\'');
   return result;
 }
@@ -73,6 +87,7 @@ ProfileTable parse_profile_csv(std::istream& in, std::string source_name) {
   while (std::getline(in, line)) {
     ++line_number;
     std::string_view content = line;
+    if (line_number == 1 && content.rfind("\xEF\xBB\xBF", 0) == 0) content.remove_prefix(3);  // UTF-8 BOM
     if (!content.empty() && content.back() == '\r') content.remove_suffix(1);
     const std::string_view full_line = content;
     if (const auto hash = content.find('#'); hash != std::string_view::npos)
@@ -94,12 +109,12 @@ ProfileTable parse_profile_csv(std::istream& in, std::string source_name) {
     const bool first_content = !seen_content;
     seen_content = true;
     if (!x && !r && first_content) continue;  // the optional header line
-    if (!x) fail(quoted(full_line), "x = '" + std::string(x_text) + "' is not a number; " + kExpected);
-    if (!r) fail(quoted(full_line), "r = '" + std::string(r_text) + "' is not a number; " + kExpected);
+    if (!x) fail(quoted(full_line), "x = '" + escaped(x_text) + "' is not a number; " + kExpected);
+    if (!r) fail(quoted(full_line), "r = '" + escaped(r_text) + "' is not a number; " + kExpected);
     if (!std::isfinite(*x))
-      fail(quoted(full_line), "x = " + std::string(x_text) + " is not finite; " + kExpected);
+      fail(quoted(full_line), "x = " + escaped(x_text) + " is not finite; " + kExpected);
     if (!std::isfinite(*r))
-      fail(quoted(full_line), "r = " + std::string(r_text) + " is not finite; " + kExpected);
+      fail(quoted(full_line), "r = " + escaped(r_text) + " is not finite; " + kExpected);
     if (!table.x.empty() && !(*x > table.x.back())) {
       fail(quoted(full_line), "x = " + shortest(*x) + " is not greater than x = " + shortest(table.x.back()) +
                                   " on line " + std::to_string(previous_line) + " (" +

@@ -4,6 +4,7 @@
 //
 // Format, one point per line:
 //   x,r          x along the track (m), r the irregularity (m; r > 0 lowers the rail surface, a dip)
+// - a leading UTF-8 byte-order mark is skipped;
 // - fields separated by one comma, blanks around them ignored; numbers in C-locale syntax
 //   ("1.5", "-2e-4", "+3"); CRLF line ends accepted;
 // - `#` starts a comment anywhere on a line; blank and comment-only lines are skipped;
@@ -12,6 +13,7 @@
 // - at least 2 rows; x strictly increasing; every value finite.
 // Errors are io::ConfigError (input error, exit status 2) with a one-line message
 //   <source>:<line>: '<the line's text>': <what was expected>
+// (the text cut after 60 bytes and its control and non-ASCII bytes escaped as \xNN)
 // e.g. "track.csv:7: '1.25,abc': r = 'abc' is not a number; expected x,r as two real numbers (m)".
 
 #include <istream>

@@ -22,6 +22,18 @@ void require_non_negative(const char* key, double value) {
   require(value >= 0.0 && std::isfinite(value), key, value, "must be a finite value >= 0");
 }
 
+/// The DOF count must fit DofIndex (int64) with room to spare: computed in double first.
+void require_countable(const Config& config) {
+  const TrackCounts counts = track_counts(config);
+  constexpr double kLimit = 0x1p62;  // DofIndex arithmetic (first + offsets) stays far from overflow
+  if (!(counts.dofs < kLimit)) {
+    std::ostringstream message;
+    message << "track.sleepers = " << config.track.sleepers << ": the track would have " << counts.dofs
+            << " DOFs; at most 2^62 (DofIndex is int64)";
+    throw std::invalid_argument(message.str());
+  }
+}
+
 /// Checks what the Track itself relies on (io/ validates ranges first; this is the model's guard
 /// against a Config built in code). Returns its argument so that it can run before the members'
 /// initialisation.
@@ -42,10 +54,27 @@ const Config& validated(const Config& config) {
   require_non_negative("ballast.shear_damping", config.ballast.shear_damping);
   require_non_negative("formation.stiffness", config.formation.stiffness);
   require_non_negative("formation.damping", config.formation.damping);
+  require_countable(config);
   return config;
 }
 
 }  // namespace
+
+TrackCounts track_counts(const Config& config) {
+  TrackCounts counts;
+  counts.sleepers = static_cast<double>(config.track.sleepers);
+  counts.sleeper_dofs =
+      config.sleeper.model == SleeperModel::Beam
+          ? static_cast<double>(sleeper_beam_layout(sleeper_beam_mesh(config.sleeper, config.ballast)).dofs)
+          : 1.0;
+  counts.support_dofs = 3.0 + counts.sleeper_dofs;
+  const double elements_per_bay = static_cast<double>(config.track.elements_per_bay);
+  counts.stride = counts.support_dofs + 2.0 * (elements_per_bay - 1.0);
+  counts.rail_nodes = (counts.sleepers - 1.0) * elements_per_bay + 1.0;
+  counts.dofs = (counts.sleepers - 1.0) * counts.stride + counts.support_dofs;
+  counts.length = (counts.sleepers - 1.0) * config.track.sleeper_spacing;
+  return counts;
+}
 
 RayleighCoefficients rayleigh_from_ratios(double zeta1, double f1_hz, double zeta2, double f2_hz) {
   require_non_negative("rail.damping_ratio_1", zeta1);

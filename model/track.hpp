@@ -79,6 +79,22 @@ ElementMatrices support_element(const PadParams& pad, const SleeperParams& sleep
 /// ballast masses. kind = BallastShear, size = 2.
 ElementMatrices ballast_shear_element(const BallastParams& ballast);
 
+/// The sizes a Config implies, computed in double (exact up to 2^53) before any DofMap or Track of
+/// that size exists, so that io/ can check them against the integer types and the machine. The
+/// formulas are DofMap's: per support 2 rail DOFs, the sleeper's DOFs (1 rigid, the beam layout's
+/// otherwise), 1 ballast DOF; per bay 2 (elements_per_bay - 1) more.
+struct TrackCounts {
+  double sleepers = 0.0;
+  double sleeper_dofs = 0.0;  ///< DOFs of one sleeper
+  double support_dofs = 0.0;  ///< DOFs of one support (rail node over it, sleeper, ballast)
+  double stride = 0.0;        ///< DOFs per support and its bay
+  double rail_nodes = 0.0;
+  double dofs = 0.0;
+  double length = 0.0;  ///< m, (sleepers - 1) * sleeper_spacing
+};
+/// Throws std::invalid_argument (naming the sleeper.* key) for a beam sleeper whose mesh is invalid.
+TrackCounts track_counts(const Config& config);
+
 class Track {
  public:
   explicit Track(const Config& config);

@@ -201,7 +201,7 @@ TEST(IoConfig, PrintedConfigurationReadsBackExactly) {
       "start_position = 20.125\n"
       "[contact]\nmodel = linear\nhertz_coefficient = 8.7e10\nwheel_radius = 0.43\nlinear_stiffness = 1.5e9\n"
       "patch_length = 0.0125\n"
-      "[irregularity.3]\ntype = cosine-dip\nstart = -1\nlength = 0.3\ndepth = -1e-4\n"
+      "[irregularity.3]\ntype = cosine-dip\nstart = -0.1\nlength = 0.3\ndepth = -1e-4\n"
       "[irregularity.1]\nstart = 30\n"
       "[defect.4]\ntype = hanging-sleeper\nsleeper = 12\ngap = 1e-3\n"
       "[defect.1]\ntype = ballast\nstart = 5\nend = 7.5\nstiffness_factor = 0.25\ndamping_factor = 0.5\n"
@@ -328,10 +328,88 @@ TEST(IoConfigErrors, OutOfRangeValues) {
             "case.ini:2: rail.damping_ratio_1 = 1: out of range; expected a real number in [0, 1)");
   EXPECT_EQ(error_of("[vehicle]\ncount = 0\n"),
             "case.ini:2: vehicle.count = 0: out of range; expected an integer >= 1");
-  EXPECT_THAT(error_of("[vehicle]\ncount = 99999999999\n"),
-              HasSubstr("vehicle.count = 99999999999: out of range"));
+  EXPECT_EQ(
+      error_of("[vehicle]\ncount = 99999999999\n"),
+      "case.ini:2: vehicle.count = 99999999999: too large: at most 2147483647; expected an integer >= 1");
   EXPECT_EQ(error_of("[time]\nnewmark_gamma = 0.4\n"),
             "case.ini:2: time.newmark_gamma = 0.4: out of range; expected a real number >= 0.5");
+}
+
+TEST(IoConfigErrors, IntegersBeyondTheirTypeAreTooLargeNotMalformed) {
+  EXPECT_EQ(error_of("[track]\nsleepers = 99999999999999999999\n"),
+            "case.ini:2: track.sleepers = 99999999999999999999: too large: at most 9223372036854775807; "
+            "expected an integer >= 3");
+  EXPECT_EQ(error_of("[track]\nelements_per_bay = 3000000000\n"),
+            "case.ini:2: track.elements_per_bay = 3000000000: too large: at most 2147483647; expected an "
+            "integer >= 1");
+  EXPECT_EQ(error_of("[irregularity.1]\ntype = random\nharmonics = 1000001\n"),
+            "case.ini:3: irregularity.1.harmonics = 1000001: too large: at most 1000000; expected an integer "
+            "in [1, 1000000]");
+  EXPECT_THAT(error_of("[defect.1]\ntype = fastening\nsleeper = 99999999999999999999\n"),
+              HasSubstr("defect.1.sleeper = 99999999999999999999: too large: at most 9223372036854775807"));
+  EXPECT_THAT(error_of("[wheel_defect.1]\ntype = flat\nwheels = 1, 99999999999\n"),
+              HasSubstr("wheel_defect.1.wheels = 1, 99999999999: item 2 is too large: at most 2147483647"));
+  EXPECT_EQ(error_of("[track]\nsleepers = -99999999999999999999\n"),
+            "case.ini:2: track.sleepers = -99999999999999999999: out of range; expected an integer >= 3");
+  EXPECT_EQ(error_of("[track]\nsleepers = 1e3\n"),
+            "case.ini:2: track.sleepers = 1e3: not an integer; expected an integer >= 3");
+}
+
+TEST(IoConfigErrors, LongAndBinaryValuesAreCutAndEscapedInTheMessage) {
+  const std::string long_value(1 << 20, '7');
+  const std::string message = error_of("[track]\nsleeper_spacing = " + long_value + "x\n");
+  EXPECT_EQ(message, "case.ini:2: track.sleeper_spacing = " + std::string(60, '7') +
+                         "... (1048577 bytes): not a real number; expected a real number > 0 (m)");
+  EXPECT_EQ(error_of("", {argument("track.sleeper_spacing", std::string("0.5\x00\x01\xff", 6))}),
+            "command line: track.sleeper_spacing = 0.5\\x00\\x01\\xff: not a real number; expected a real "
+            "number > 0 (m)");
+  // UTF-8 text stays as written.
+  EXPECT_THAT(error_of("[contact]\nmodel = h\xc3\xa9rtz\n"),
+              HasSubstr("contact.model = h\xc3\xa9rtz: unknown word"));
+  // A line of raw bytes that is not INI.
+  const std::string binary(
+      "\x7f"
+      "ELF\x02\x01\x01\x00\x00",
+      9);
+  EXPECT_EQ(error_of(binary + std::string(100, 'A') + "\n"),
+            "case.ini:1: \\x7fELF\\x02\\x01\\x01\\x00\\x00" + std::string(51, 'A') +
+                "... (109 bytes): not an INI line; expected 'key = value' or '[section]'");
+}
+
+TEST(IoConfig, AByteOrderMarkBeforeTheFirstLineIsSkipped) {
+  const model::Config c = parse("\xEF\xBB\xBF[track]\nsleepers = 120\n");
+  EXPECT_EQ(c.track.sleepers, 120);
+  EXPECT_EQ(parse("\xEF\xBB\xBF# comment\r\n[time]\r\nstep = 2e-4\r\n").time.step, 2e-4);
+  // Elsewhere it is not blank space.
+  EXPECT_THAT(error_of("[track]\n\xEF\xBB\xBFsleepers = 120\n"), HasSubstr("\\xef\\xbb\\xbf"));
+}
+
+TEST(IoConfigErrors, AnIrregularityWhollyOffTheTrackIsRefused) {
+  // The default track spans x = 0 .. 54.45 m.
+  EXPECT_EQ(error_of("[irregularity.1]\ntype = v-shape\nstart = 60\nlength = 1\ndepth = 1e-3\n"),
+            "case.ini:3: irregularity.1.start = 60: the irregularity spans x = 60 .. 61 m, wholly off the "
+            "track, which spans x = 0 .. 54.45 m ((sleepers - 1) * sleeper_spacing); expected a profile that "
+            "reaches the track");
+  EXPECT_THAT(error_of("[irregularity.2]\ntype = bad-weld\nstart = -3\nlength = 0.5\ndepth = 1e-4\n"),
+              HasSubstr("case.ini:3: irregularity.2.start = -3: the irregularity spans x = -3 .. -2.5 m"));
+  EXPECT_THAT(error_of("[irregularity.1]\ntype = corrugation\nstart = -10\nend = -1\nwavelength = 0.05\n"
+                       "amplitude = 1e-5\n"),
+              HasSubstr("irregularity.1.start = -10: the irregularity spans x = -10 .. -1 m, wholly off"));
+  // Partly on the track is fine.
+  EXPECT_NO_THROW(parse("[irregularity.1]\ntype = v-shape\nstart = 54\nlength = 1\ndepth = 1e-3\n"));
+  // A measured profile: named by its file.
+  testing::TempDir dir;
+  testing::write_file(dir.file("far.csv"), "x,r\n100,0\n101,1e-4\n102,0\n");
+  try {
+    parse_config({dir.file("case.ini"), "[irregularity.3]\ntype = measured\nfile = far.csv\n"});
+    ADD_FAILURE() << "a profile off the track was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              dir.file("case.ini") +
+                  ":3: irregularity.3.file = far.csv: the profile spans x = "
+                  "100 .. 102 m, wholly off the track, which spans x = 0 .. 54.45 m ((sleepers "
+                  "- 1) * sleeper_spacing); expected a profile that reaches the track");
+  }
 }
 
 TEST(IoConfigErrors, ContactPatchLengthMustBeNonNegativeAndFitInARailElement) {

@@ -44,6 +44,22 @@ TEST(ProfileCsv, ReadsPointsWithHeaderCommentsAndBlanks) {
   EXPECT_EQ(t.r, (std::vector<double>{0.0, 1.5e-4, -2e-4, 0.0}));
 }
 
+TEST(ProfileCsv, AByteOrderMarkIsSkipped) {
+  const ProfileTable t = parse(
+      "\xEF\xBB\xBF"
+      "1,2\n3,4\n");
+  EXPECT_EQ(t.x, (std::vector<double>{1.0, 3.0}));
+  EXPECT_EQ(parse("\xEF\xBB\xBFx,r\r\n1,2\r\n3,4\r\n").r, (std::vector<double>{2.0, 4.0}));
+}
+
+TEST(ProfileCsv, LongAndBinaryTextIsCutAndEscapedInMessages) {
+  expect_error("0,0\n1," + std::string(100000, '9') + "z\n",
+               {"track.csv:2: '1," + std::string(58, '9') + "... (100003 bytes)': r = '" +
+                std::string(60, '9') + "... (100001 bytes)' is not a number"});
+  expect_error(std::string("0,0\n1,\x00\x01\xff\n", 10),
+               {"track.csv:2: '1,\\x00\\x01\\xff': r = '\\x00\\x01\\xff'"});
+}
+
 TEST(ProfileCsv, HeaderIsOptional) {
   const ProfileTable t = parse("1,2\n3,4\n");
   EXPECT_EQ(t.x, (std::vector<double>{1.0, 3.0}));
