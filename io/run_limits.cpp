@@ -37,13 +37,15 @@ std::uint64_t free_bytes(const std::string& directory) {
 /// The solver's figures for the track of `config` shortened to `sleepers` sleepers, without the
 /// features that change values only (defects, irregularities, wheel defects).
 struct Probe {
+  double dofs = 0.0;
   double factor_bytes = 0.0;
   double chunks = 0.0;  ///< frontal: records of the factor
 };
 
-Probe probe_solver(const model::Config& config, std::int64_t sleepers) {
+Probe probe_solver(const model::Config& config, std::int64_t sleepers, int elements_per_bay) {
   model::Config shortened = config;
   shortened.track.sleepers = sleepers;
+  shortened.track.elements_per_bay = elements_per_bay;
   shortened.defects.clear();
   shortened.irregularities.clear();
   shortened.wheel_defects.clear();
@@ -53,6 +55,7 @@ Probe probe_solver(const model::Config& config, std::int64_t sleepers) {
   const std::unique_ptr<solver::LinearSolver> linear = solver::make_linear_solver(shortened.solver);
   linear->analyze(stream);
   Probe probe;
+  probe.dofs = static_cast<double>(track.dofs().size());
   probe.factor_bytes = static_cast<double>(linear->statistics().predicted_factor_bytes);
   if (const auto* frontal = dynamic_cast<const solver::FrontalSolver*>(linear.get())) {
     probe.chunks = static_cast<double>(frontal->predicted_chunks());
@@ -150,20 +153,20 @@ RunPrediction predict_run(const model::Config& config, std::uint64_t text_bytes)
   }
   p.out_of_core = config.solver.type == model::SolverType::Frontal && config.solver.memory_budget > 0;
 
-  // The factor: analyzed whole on a short track, else extrapolated from two short ones.
+  // The factor: analyzed whole on a short track, else extrapolated in DOFs from two short tracks
+  // (with at most kProbeElementsPerBay rail elements per bay).
   const std::size_t block_bytes = solver::FrontalOptions{}.block_bytes;
   double chunks = 0.0;
-  if (config.track.sleepers <= kProbeSleepers) {
-    const Probe whole = probe_solver(config, config.track.sleepers);
+  const int probe_elements = std::min(config.track.elements_per_bay, kProbeElementsPerBay);
+  if (config.track.sleepers <= kProbeSleepers && probe_elements == config.track.elements_per_bay) {
+    const Probe whole = probe_solver(config, config.track.sleepers, probe_elements);
     p.factor_bytes = whole.factor_bytes;
     chunks = whole.chunks;
   } else {
-    const std::int64_t half = kProbeSleepers / 2;
-    const Probe small = probe_solver(config, half);
-    const Probe large = probe_solver(config, kProbeSleepers);
-    const double per_sleeper = (large.factor_bytes - small.factor_bytes) / static_cast<double>(half);
-    p.factor_bytes =
-        large.factor_bytes + per_sleeper * (counts.sleepers - static_cast<double>(kProbeSleepers));
+    const Probe small = probe_solver(config, kProbeSleepers / 2, probe_elements);
+    const Probe large = probe_solver(config, kProbeSleepers, probe_elements);
+    const double per_dof = (large.factor_bytes - small.factor_bytes) / (large.dofs - small.dofs);
+    p.factor_bytes = large.factor_bytes + per_dof * (counts.dofs - large.dofs);
     chunks = std::ceil(p.factor_bytes / record_capacity(block_bytes)) + 1.0;
   }
   if (p.out_of_core) p.scratch_bytes = chunks * static_cast<double>(block_bytes);

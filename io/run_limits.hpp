@@ -7,8 +7,8 @@
 // Predictions (doubles, so that no count overflows on the way):
 // - the factor's bytes: the solver's own analyze on two short tracks of the same cross-section (no
 //   defects, irregularities or wheel defects: they change values, not the structure), extrapolated
-//   linearly in the number of sleepers (the exact analyze when the track has at most
-//   kProbeSleepers sleepers);
+//   linearly in the number of DOFs (the exact analyze when the track has at most kProbeSleepers
+//   sleepers and kProbeElementsPerBay rail elements per bay);
 // - the scratch file (frontal out of core): the factor's records packed into blocks of 1 MiB;
 // - the run's vectors: kStateVectorsPerDof vectors of every DOF, kTrackFields fields along the track
 //   (envelopes, snapshot, coordinates), the wheels' contact compliance matrix; an estimate (a dynamic
@@ -41,8 +41,11 @@ struct MachineLimits {
 /// does not exist: refused later as an I/O failure) counts as unlimited.
 MachineLimits machine_limits(const model::Config& config);
 
-/// Sleepers up to which the factor is predicted by analyzing the whole track.
+/// Sleepers (and rail elements per bay) up to which the factor is predicted by analyzing the whole
+/// track; a larger track is extrapolated in DOFs from tracks of kProbeSleepers / 2 and kProbeSleepers
+/// sleepers with at most kProbeElementsPerBay elements per bay.
 inline constexpr std::int64_t kProbeSleepers = 256;
+inline constexpr int kProbeElementsPerBay = 16;
 inline constexpr double kStateVectorsPerDof = 10.0;
 inline constexpr double kTrackFields = 4.0;
 

@@ -327,10 +327,10 @@ TEST(IoConfigErrors, OutOfRangeValues) {
   EXPECT_EQ(error_of("[rail]\ndamping_ratio_1 = 1\n"),
             "case.ini:2: rail.damping_ratio_1 = 1: out of range; expected a real number in [0, 1)");
   EXPECT_EQ(error_of("[vehicle]\ncount = 0\n"),
-            "case.ini:2: vehicle.count = 0: out of range; expected an integer >= 1");
+            "case.ini:2: vehicle.count = 0: out of range; expected an integer in [1, 10000]");
   EXPECT_EQ(
       error_of("[vehicle]\ncount = 99999999999\n"),
-      "case.ini:2: vehicle.count = 99999999999: too large: at most 2147483647; expected an integer >= 1");
+      "case.ini:2: vehicle.count = 99999999999: too large: at most 10000; expected an integer in [1, 10000]");
   EXPECT_EQ(error_of("[time]\nnewmark_gamma = 0.4\n"),
             "case.ini:2: time.newmark_gamma = 0.4: out of range; expected a real number >= 0.5");
 }

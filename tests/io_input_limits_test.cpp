@@ -106,9 +106,22 @@ TEST(IoInputLimits, ZeroStepsAndTooManyStepsAreRefused) {
 }
 
 TEST(IoInputLimits, ATrainLongerThanTheTrackIsRefusedBeforeItsWheelsAreListed) {
-  expect_refused({"--vehicle.count=2000000000", "--dry-run"},
-                 {"track.sleepers = 100: the train leaves the modelled track (vehicle.count = 2000000000 "
+  expect_refused({"--vehicle.count=10000", "--dry-run"},
+                 {"track.sleepers = 100: the train leaves the modelled track (vehicle.count = 10000 "
                   "vehicles are"});
+}
+
+TEST(IoInputLimits, HugeCountsOfOtherKeysAreRefusedBeforeTheyAreBuilt) {
+  // Rail elements: the band solver has no int32 limit; the memory check refuses (the prediction's
+  // short tracks keep at most 16 elements per bay).
+  if (physical_memory() < (std::uint64_t{1} << 50)) {
+    expect_refused({"--track.elements_per_bay=2147483647", "--solver.type=band", "--contact.patch_length=0",
+                    "--dry-run"},
+                   {"track.sleepers = 100: the in-core factor would need ", "use solver.type = frontal"});
+  }
+  expect_refused({"--track.elements_per_bay=2147483647", "--dry-run"},
+                 {"track.sleepers = 100: the track would have ", "at most 2147483647 DOFs"});
+  expect_refused({"--vehicle.count=10001"}, {"vehicle.count = 10001: too large: at most 10000"});
 }
 
 TEST(IoInputLimits, DryRunPrintsTheLimitsItCheckedAgainst) {
@@ -163,6 +176,16 @@ TEST(IoInputLimits, PredictedFactorMatchesTheSolversAnalyze) {
                                    {"defect.1.stiffness_factor", "0.5", "command line"}});
   EXPECT_NEAR(predict_run(beam, 0).factor_bytes, analyzed_factor_bytes(beam),
               0.01 * analyzed_factor_bytes(beam));
+  // More rail elements per bay than the probes have: extrapolated in DOFs.
+  for (const char* sleepers : {"100", "2001"}) {
+    const model::Config fine = with({{"track.sleepers", sleepers, "command line"},
+                                     {"track.elements_per_bay", "40", "command line"},
+                                     {"contact.patch_length", "0", "command line"},
+                                     {"solver.type", "band", "command line"}});
+    EXPECT_NEAR(predict_run(fine, 0).factor_bytes, analyzed_factor_bytes(fine),
+                0.02 * analyzed_factor_bytes(fine))
+        << sleepers;
+  }
 }
 
 TEST(IoInputLimits, PredictedCountsAndResultBytesAreTheRunsOwn) {
