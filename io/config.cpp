@@ -1067,6 +1067,11 @@ class Origins {
     const auto it = given_.find(name);
     return it == given_.end() ? input_name_ : it->second.origin;
   }
+  /// 2 for a key set on the command line, 1 in a file, 0 for a default.
+  int rank(const std::string& name) const {
+    const auto it = given_.find(name);
+    return it == given_.end() ? 0 : it->second.origin == "command line" ? 2 : 1;
+  }
   /// The origin of the key a model/ message starts with ("sleeper.model = beam ..."), else of
   /// `fallback` (the input's name when that is empty or unset).
   std::string origin_of_message(const std::string& message, const std::string& fallback) const {
@@ -1085,6 +1090,12 @@ class Origins {
   const std::map<std::string, Assignment>& given_;
   std::string input_name_;
 };
+
+/// The key named for a track too large, from where each was set (2 the command line, 1 a file, 0 a
+/// default): track.elements_per_bay when it was set by a more senior source than track.sleepers.
+std::string size_key(int sleepers_rank, int elements_rank) {
+  return elements_rank > sleepers_rank ? "track.elements_per_bay" : "track.sleepers";
+}
 
 /// A length computed from the keys ((sleepers - 1) * sleeper_spacing): 10 significant digits, so
 /// that 83 * 0.55 shows as 45.65, not 45.650000000000006.
@@ -1246,13 +1257,22 @@ void check_cross_keys(const Config& c, const Origins& where) {
   if (c.solver.type == model::SolverType::Frontal) {
     constexpr double kFrontalDofs = static_cast<double>(std::numeric_limits<std::int32_t>::max());
     if (counts.dofs > kFrontalDofs) {
-      const double most = std::floor((kFrontalDofs - counts.support_dofs) / counts.stride) + 1.0;
-      where.refuse("track.sleepers", field_text(c, "track.sleepers"),
+      const std::string key = size_key(where.rank("track.sleepers"), where.rank("track.elements_per_bay"));
+      const double most_sleepers = std::floor((kFrontalDofs - counts.support_dofs) / counts.stride) + 1.0;
+      const double most_elements =
+          std::floor(((kFrontalDofs - counts.support_dofs) / (counts.sleepers - 1.0) - counts.support_dofs) /
+                     2.0) +
+          1.0;
+      const std::string bound =
+          most_sleepers >= 3.0
+              ? "track.sleepers <= " + format_count(most_sleepers) +
+                    " with track.elements_per_bay = " + std::to_string(c.track.elements_per_bay)
+              : "track.elements_per_bay <= " + format_count(std::max(most_elements, 0.0)) +
+                    " with track.sleepers = " + std::to_string(c.track.sleepers);
+      where.refuse(key, field_text(c, key),
                    "the track would have " + format_count(counts.dofs) +
-                       " DOFs; the frontal solver indexes DOFs with int32: at most 2147483647 DOFs, "
-                       "track.sleepers <= " +
-                       format_count(most) + " with track.elements_per_bay = " +
-                       std::to_string(c.track.elements_per_bay) + " and this sleeper.model");
+                       " DOFs; the frontal solver indexes DOFs with int32: at most 2147483647 DOFs, " +
+                       bound + " and this sleeper.model");
     }
   }
   std::optional<model::Track> track;
@@ -1497,6 +1517,17 @@ Config parse_config(const InputSource& source, const std::vector<Assignment>& co
 KeySources::KeySources(const InputSource& source, const std::vector<Assignment>& command_line)
     : input_name_(source.name), given_(read_ini(source)) {
   given_.insert(given_.end(), command_line.begin(), command_line.end());
+}
+
+int KeySources::rank(const std::string& key) const {
+  for (auto it = given_.rbegin(); it != given_.rend(); ++it) {
+    if (it->name == key) return it->origin == "command line" ? 2 : 1;
+  }
+  return 0;
+}
+
+std::string KeySources::size_key() const {
+  return io::size_key(rank("track.sleepers"), rank("track.elements_per_bay"));
 }
 
 void KeySources::refuse(const Config& config, const std::string& key, const std::string& reason) const {

@@ -106,6 +106,11 @@ class KeySources {
   /// Throws ConfigError "<origin>: <key> = <value as written, or config's value>: <reason>".
   [[noreturn]] void refuse(const model::Config& config, const std::string& key,
                            const std::string& reason) const;
+  /// 2 for a key set on the command line, 1 in the file, 0 for a default.
+  int rank(const std::string& key) const;
+  /// The key to name for a track too large: track.elements_per_bay when a more senior source set it
+  /// than track.sleepers, else track.sleepers.
+  std::string size_key() const;
 
  private:
   std::string input_name_;

@@ -208,10 +208,10 @@ void check_run_limits(const model::Config& config, const RunPrediction& p, const
                  ? " (use solver.memory_budget to keep the factor out of core)"
                  : " (use solver.type = frontal with solver.memory_budget to keep the factor out of core)";
     }
-    sources.refuse(config, "track.sleepers", need + "; " + machine + hint);
+    sources.refuse(config, sources.size_key(), need + "; " + machine + hint);
   }
   if (p.out_of_core && p.scratch_bytes > static_cast<double>(limits.scratch_free_bytes)) {
-    sources.refuse(config, "track.sleepers",
+    sources.refuse(config, sources.size_key(),
                    "the out-of-core factor would need " + format_bytes(p.scratch_bytes) + " of scratch in " +
                        limits.scratch_directory + "; it has " +
                        format_bytes(static_cast<double>(limits.scratch_free_bytes)) +

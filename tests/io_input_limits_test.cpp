@@ -113,14 +113,20 @@ TEST(IoInputLimits, ATrainLongerThanTheTrackIsRefusedBeforeItsWheelsAreListed) {
 
 TEST(IoInputLimits, HugeCountsOfOtherKeysAreRefusedBeforeTheyAreBuilt) {
   // Rail elements: the band solver has no int32 limit; the memory check refuses (the prediction's
-  // short tracks keep at most 16 elements per bay).
+  // short tracks keep at most 16 elements per bay). Only elements_per_bay was given: it is named.
   if (physical_memory() < (std::uint64_t{1} << 50)) {
     expect_refused({"--track.elements_per_bay=2147483647", "--solver.type=band", "--contact.patch_length=0",
                     "--dry-run"},
-                   {"track.sleepers = 100: the in-core factor would need ", "use solver.type = frontal"});
+                   {"command line: track.elements_per_bay = 2147483647: the in-core factor would need ",
+                    "use solver.type = frontal"});
   }
   expect_refused({"--track.elements_per_bay=2147483647", "--dry-run"},
-                 {"track.sleepers = 100: the track would have ", "at most 2147483647 DOFs"});
+                 {"command line: track.elements_per_bay = 2147483647: the track would have ",
+                  "at most 2147483647 DOFs, track.elements_per_bay <= 10845875 with track.sleepers = 100"});
+  // Both given: the number of sleepers is named.
+  expect_refused({"--track.elements_per_bay=100000", "--track.sleepers=30000", "--dry-run"},
+                 {"command line: track.sleepers = 30000: the track would have ",
+                  "track.sleepers <= 10738 with track.elements_per_bay = 100000"});
   expect_refused({"--vehicle.count=10001"}, {"vehicle.count = 10001: too large: at most 10000"});
 }
 
