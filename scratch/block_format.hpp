@@ -9,6 +9,9 @@
 // Every record starts 8-byte aligned, so a payload of doubles can be read in place. Records are
 // chained backwards (RecordHeader::previous) so that a block can be walked in both directions
 // without an index.
+//
+// No format version is recorded: a scratch file is written and read by one process (the store
+// that created it) and unlinked by it, so no block ever meets a reader of another format.
 
 #include <cstddef>
 #include <cstdint>
@@ -24,7 +27,7 @@ struct BlockHeader {
   std::uint32_t used_bytes = 0;    ///< header + records, a multiple of 8; the checksum covers [0, used)
   std::uint32_t last_record = 0;   ///< offset of the last RecordHeader; 0 = none
   std::uint64_t block_index = 0;   ///< position of the block in the store (detects misplaced blocks)
-  std::uint64_t checksum = 0;      ///< block_checksum over [0, used) with this field taken as zero
+  std::uint64_t checksum = 0;      ///< block_checksum: XXH3 of [0, used) without this field; 0 in memory mode
 };
 static_assert(sizeof(BlockHeader) == 32);
 inline constexpr std::size_t kBlockHeaderBytes = sizeof(BlockHeader);
@@ -55,13 +58,10 @@ inline RecordHeader load_record_header(const std::byte* at) {
   return header;
 }
 
-/// A 64-bit hash of bytes [data, data + bytes), bytes a multiple of 8: four independent
-/// multiply-rotate lanes over 8-byte words (xxHash64-style structure, not byte-compatible with
-/// xxHash), a final avalanche. Several GB/s per core, so it never dominates a solve reading ~1 GB/s.
-std::uint64_t hash_words(const std::byte* data, std::size_t bytes, std::uint64_t seed);
-
-/// The checksum of a block whose header says used_bytes: the hash of [0, used) with the checksum
-/// field taken as zero. Does not modify the block.
+/// The checksum of a block whose header says used_bytes (in [32, block_bytes]): XXH3_64bits with
+/// seed 0 (xxHash 0.8, libxxhash) of the 24 header bytes before the checksum field followed by the
+/// records [32, used), i.e. of [0, used) without [24, 32). Reads the block, never modifies it;
+/// allocates nothing; safe to call from any thread on a block no other thread writes.
 std::uint64_t block_checksum(const std::byte* block, std::uint32_t used_bytes);
 
 }  // namespace dati::scratch::detail

@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string>
 
-#include "scratch/record_store.hpp"
+#include "scratch/store_types.hpp"
 
 namespace dati::scratch::detail {
 

@@ -11,8 +11,8 @@
 #include <cstring>
 #include <system_error>
 
-#include "scratch/record_store.hpp"
 #include "scratch/scratch_file.hpp"
+#include "scratch/store_types.hpp"
 
 namespace dati::scratch {
 namespace detail {
