@@ -1,8 +1,10 @@
 // The record store's face: validates the options, composes the layers and walks records with the
 // cursors. See record_store.hpp for the contract and docs/scratch.md for the design. The layers,
-// each in its own file, lowest first (a file includes only files below it):
+// each in its own file, lowest first (a file includes only files listed before it):
+//   store_types.hpp                   the public value types (options, errors, statistics)
 //   block_format.hpp, checksum.cpp    the bytes of a block and its XXH3 checksum
-//   block_arena, scratch_file         memory for blocks; the scratch file and its registry
+//   block_arena                       memory for blocks
+//   scratch_file, scratch_location    the scratch file and its registry, where it goes (one layer)
 //   memory_blocks.hpp                 memory mode: every block in memory
 //   block_file                        file mode: whole blocks to/from the file, checksummed, verified
 //   io_worker                         the I/O thread, its job queue, error hand-back
