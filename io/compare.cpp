@@ -114,17 +114,8 @@ Kind kind_of(hid_t type) {
   }
 }
 
-std::vector<hsize_t> dims_of(hid_t space) {
-  const int rank = H5Sget_simple_extent_ndims(space);
-  std::vector<hsize_t> dims(static_cast<std::size_t>(std::max(rank, 0)));
-  if (rank > 0) H5Sget_simple_extent_dims(space, dims.data(), nullptr);
-  return dims;
-}
-
 std::uint64_t count_of(const std::vector<hsize_t>& dims) {
-  std::uint64_t count = 1;
-  for (const hsize_t d : dims) count *= d;
-  return count;
+  return h5::element_count(dims);
 }
 
 std::string shape_text(const std::vector<hsize_t>& dims) {
@@ -156,38 +147,6 @@ std::string brief(double value) {
   char text[40];
   std::snprintf(text, sizeof text, "%.3g", value);
   return text;
-}
-
-/// The strings of an attribute or dataset (variable-length or fixed-length), row-major.
-std::vector<std::string> read_strings(hid_t object, bool attribute, hid_t file_type, hid_t space,
-                                      const std::string& what) {
-  const std::uint64_t count = count_of(dims_of(space));
-  std::vector<std::string> values;
-  values.reserve(count);
-  if (H5Tis_variable_str(file_type) > 0) {
-    Handle type(H5Tcopy(H5T_C_S1), "copy the string type");
-    h5::check(H5Tset_size(type.get(), H5T_VARIABLE), "make a string type");
-    h5::check(H5Tset_cset(type.get(), H5Tget_cset(file_type)), "set a string type's character set");
-    std::vector<char*> pointers(count, nullptr);
-    const herr_t status = attribute
-                              ? H5Aread(object, type.get(), pointers.data())
-                              : H5Dread(object, type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data());
-    h5::check(status, "read " + what);
-    for (char* pointer : pointers) values.emplace_back(pointer ? pointer : "");
-    H5Dvlen_reclaim(type.get(), space, H5P_DEFAULT, pointers.data());
-  } else {
-    const std::size_t size = H5Tget_size(file_type);
-    std::vector<char> buffer(size * count + 1, '\0');
-    const herr_t status = attribute
-                              ? H5Aread(object, file_type, buffer.data())
-                              : H5Dread(object, file_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data());
-    h5::check(status, "read " + what);
-    for (std::uint64_t i = 0; i < count; ++i) {
-      const char* begin = buffer.data() + i * size;
-      values.emplace_back(begin, strnlen(begin, size));
-    }
-  }
-  return values;
 }
 
 /// Accumulates the value-by-value comparison of one object.
@@ -301,7 +260,6 @@ class Comparison {
   /// trusted) is refused, after check_result_file said whether it is readable at all. Other HDF5
   /// files (no /run) are compared as they are.
   static void refuse_unfinished(hid_t file, const std::string& path) {
-    if (!h5::exists(file, "/run")) return;
     const ResultFileState state = check_result_file(file, path);
     if (!state.ended) {
       throw IoError(path + ": the run did not end (status running: killed, or still going); readable up to " +
@@ -358,7 +316,8 @@ class Comparison {
     Handle type_b(attribute ? H5Aget_type(b) : H5Dget_type(b), "read the type of " + label);
     Handle space_a(attribute ? H5Aget_space(a) : H5Dget_space(a), "read the shape of " + label);
     Handle space_b(attribute ? H5Aget_space(b) : H5Dget_space(b), "read the shape of " + label);
-    const std::vector<hsize_t> dims_a = dims_of(space_a.get()), dims_b = dims_of(space_b.get());
+    const std::vector<hsize_t> dims_a = h5::dimensions(space_a.get(), label + " in " + name_a_);
+    const std::vector<hsize_t> dims_b = h5::dimensions(space_b.get(), label + " in " + name_b_);
     if (dims_a != dims_b) {
       structural(label, "shape " + shape_text(dims_a) + " in " + name_a_ + ", " + shape_text(dims_b) +
                             " in " + name_b_);
@@ -368,9 +327,9 @@ class Comparison {
     const bool numeric_a = kind_a == Kind::Float || kind_a == Kind::Integer;
     const bool numeric_b = kind_b == Kind::Float || kind_b == Kind::Integer;
     if (kind_a == Kind::String && kind_b == Kind::String) {
-      const auto text_a = read_strings(a, attribute, type_a.get(), space_a.get(), label + " in " + name_a_);
-      const auto text_b = read_strings(b, attribute, type_b.get(), space_b.get(), label + " in " + name_b_);
-      for (std::size_t i = 0; i < text_a.size(); ++i) {
+      const auto text_a = h5::read_strings(a, attribute, label + " in " + name_a_);
+      const auto text_b = h5::read_strings(b, attribute, label + " in " + name_b_);
+      for (std::size_t i = 0; i < text_a.size() && i < text_b.size(); ++i) {
         if (text_a[i] != text_b[i]) {
           structural(label,
                      "text differs" + index_text(i, dims_a) + ": \"" + excerpt(text_a[i], text_b[i]) + "\"");
@@ -382,6 +341,14 @@ class Comparison {
     if (!numeric_a || !numeric_b) {
       if (kind_a != kind_b) structural(label, "a number in one file, a string or other type in the other");
       return;  // another type (references, compounds): not compared
+    }
+    // The stored sizes vouch for the shapes before anything is allocated or read.
+    if (attribute) {
+      h5::check_attribute_size(a, label + " in " + name_a_);
+      h5::check_attribute_size(b, label + " in " + name_b_);
+    } else {
+      h5::check_dataset_size(a, label + " in " + name_a_);
+      h5::check_dataset_size(b, label + " in " + name_b_);
     }
     NumberTally tally(options_);
     const bool integers = kind_a == Kind::Integer && kind_b == Kind::Integer;

@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdio>
 #include <cstring>
+#include <limits>
+#include <memory>
 #include <utility>
 
 namespace dati::io::h5 {
@@ -186,13 +189,88 @@ std::string library_version() {
 
 Handle create_file(const std::string& path) {
   silence_library();
-  return Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create file " + path);
+  Handle access(H5Pcreate(H5P_FILE_ACCESS), "create a file access property list");
+  check(H5Pset_libver_bounds(access.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST),
+        "ask for checksummed metadata (HDF5 1.8 format or later)");
+  return Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()), "create file " + path);
+}
+
+void check_global_heaps(const std::string& path) {
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (!file) return;  // H5Fopen names the failure
+  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> closer(file, std::fclose);
+  std::fseek(file, 0, SEEK_END);
+  const long end_of_file = std::ftell(file);
+  if (end_of_file <= 0) return;
+  const auto file_size = static_cast<std::uint64_t>(end_of_file);
+  auto damaged = [&path](std::uint64_t at, const std::string& why) {
+    throw IoError("HDF5: cannot open file " + path +
+                  ": damaged global heap (variable-length strings) at byte " + std::to_string(at) + ": " +
+                  why);
+  };
+  auto read_at = [file](std::uint64_t offset, unsigned char* buffer, std::size_t size) {
+    return std::fseek(file, static_cast<long>(offset), SEEK_SET) == 0 &&
+           std::fread(buffer, 1, size, file) == size;
+  };
+  auto little = [](const unsigned char* p, int bytes) {
+    std::uint64_t value = 0;
+    for (int i = bytes - 1; i >= 0; --i) value = (value << 8) | p[i];
+    return value;
+  };
+  // Scans for the signature "GCOL", version 1, three zero bytes, in overlapping blocks.
+  constexpr std::size_t kBlock = std::size_t{1} << 20;
+  constexpr std::size_t kHeader = 16;  // signature, version, reserved, collection size (8 bytes)
+  std::vector<unsigned char> block(kBlock + kHeader);
+  std::vector<unsigned char> heap;
+  for (std::uint64_t base = 0; base < file_size; base += kBlock) {
+    const std::size_t size =
+        static_cast<std::size_t>(std::min<std::uint64_t>(kBlock + kHeader, file_size - base));
+    if (!read_at(base, block.data(), size)) return;
+    for (std::size_t i = 0; i + 8 <= size && i < kBlock; ++i) {
+      if (std::memcmp(block.data() + i, "GCOL\1\0\0\0", 8) != 0) continue;
+      const std::uint64_t at = base + i;
+      unsigned char header[kHeader];
+      if (!read_at(at, header, kHeader)) damaged(at, "cut short");
+      const std::uint64_t collection = little(header + 8, 8);
+      if (collection < kHeader + 16 || collection > file_size - at)
+        damaged(at, "collection size " + std::to_string(collection) + " beyond the file");
+      heap.resize(static_cast<std::size_t>(collection));
+      if (!read_at(at, heap.data(), heap.size())) damaged(at, "cut short");
+      // The objects tile the collection (HDF5 compacts it on every removal), indices increasing,
+      // the free space (index 0) last and to the end.
+      std::uint64_t q = kHeader;
+      std::uint64_t last_index = 0;
+      while (q + 16 <= collection) {
+        const std::uint64_t index = little(heap.data() + q, 2);
+        const std::uint64_t object = little(heap.data() + q + 8, 8);
+        if (index == 0) {
+          if (object != collection - q) damaged(at, "free space of " + std::to_string(object) + " bytes");
+          q = collection;
+          break;
+        }
+        if (index <= last_index) damaged(at, "object index " + std::to_string(index) + " out of order");
+        if (object > collection - q - 16 || (object + 7) / 8 * 8 > collection - q - 16)
+          damaged(at, "object " + std::to_string(index) + " of " + std::to_string(object) + " bytes");
+        last_index = index;
+        q += 16 + (object + 7) / 8 * 8;
+      }
+      if (q > collection) damaged(at, "objects beyond the collection");
+    }
+  }
 }
 
 Handle open_file(const std::string& path, bool writable) {
   silence_library();
+  if (!writable) check_global_heaps(path);
   return Handle(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, H5P_DEFAULT),
                 "open file " + path);
+}
+
+bool is_hdf5(const std::string& path) {
+  silence_library();
+  const htri_t found = H5Fis_hdf5(path.c_str());
+  if (found < 0) throw IoError("HDF5: cannot read file " + path + ": " + last_error());
+  return found > 0;
 }
 
 void flush(hid_t object) {
@@ -223,6 +301,7 @@ Handle open_dataset(hid_t parent, const std::string& name) {
 
 bool exists(hid_t parent, const std::string& path) {
   // Checks each component, as H5Lexists requires for nested paths.
+  if (path.empty()) return false;
   std::size_t begin = path.front() == '/' ? 1 : 0;
   std::string prefix = path.front() == '/' ? "/" : "";
   while (begin <= path.size()) {
@@ -232,7 +311,8 @@ bool exists(hid_t parent, const std::string& path) {
     if (component.empty()) break;
     prefix += component;
     const htri_t found = H5Lexists(parent, prefix.c_str(), H5P_DEFAULT);
-    if (found <= 0) return false;
+    check(found, "look up " + where(parent, prefix));
+    if (found == 0) return false;
     if (slash == std::string::npos) break;
     prefix += "/";
     begin = slash + 1;
@@ -286,35 +366,201 @@ bool has_attribute(hid_t object, const std::string& name) {
   return found > 0;
 }
 
-std::string string_attribute(hid_t object, const std::string& name) {
-  Handle attribute(H5Aopen(object, name.c_str(), H5P_DEFAULT), "open attribute " + where(object, name));
-  Handle stored(H5Aget_type(attribute.get()), "read the type of attribute " + name);
-  if (H5Tget_class(stored.get()) != H5T_STRING)
-    throw IoError("HDF5: attribute " + where(object, name) + " is not a string");
-  if (H5Tis_variable_str(stored.get()) > 0) {
+namespace {
+
+std::string class_text(H5T_class_t type_class) {
+  switch (type_class) {
+    case H5T_INTEGER:
+      return "an integer";
+    case H5T_FLOAT:
+      return "a float";
+    case H5T_STRING:
+      return "a string";
+    case H5T_COMPOUND:
+      return "a compound";
+    case H5T_REFERENCE:
+      return "a reference";
+    case H5T_ENUM:
+      return "an enum";
+    case H5T_VLEN:
+      return "a variable-length sequence";
+    case H5T_ARRAY:
+      return "an array type";
+    case H5T_OPAQUE:
+      return "opaque";
+    case H5T_BITFIELD:
+      return "a bitfield";
+    case H5T_TIME:
+      return "a time";
+    default:
+      return "of no known type class";
+  }
+}
+
+/// Throws unless `type` is of class `wanted` (and a sane size).
+void expect_class(hid_t type, H5T_class_t wanted, const std::string& what) {
+  const H5T_class_t found = H5Tget_class(type);
+  if (found != wanted)
+    throw IoError("HDF5: " + what + " is " + class_text(found) + ", expected " + class_text(wanted));
+  const std::size_t size = H5Tget_size(type);
+  if (size == 0) throw IoError("HDF5: " + what + ": unreadable type size");
+  if (wanted != H5T_STRING && size > 16)
+    throw IoError("HDF5: " + what + ": a " + std::to_string(size) + "-byte number");
+}
+
+/// Opens an attribute, checking its type class, that it holds one element, and its stored size.
+Handle open_single_attribute(hid_t object, const std::string& name, H5T_class_t wanted, Handle* type_out) {
+  const std::string what = "attribute " + where(object, name);
+  Handle attribute(H5Aopen(object, name.c_str(), H5P_DEFAULT), "open " + what);
+  Handle type(H5Aget_type(attribute.get()), "read the type of " + what);
+  expect_class(type.get(), wanted, what);
+  Handle space(H5Aget_space(attribute.get()), "read the shape of " + what);
+  const std::uint64_t count = element_count(dimensions(space.get(), what));
+  if (count != 1)
+    throw IoError("HDF5: " + what + " holds " + std::to_string(count) + " values, expected one");
+  check_attribute_size(attribute.get(), what);
+  if (type_out) *type_out = std::move(type);
+  return attribute;
+}
+
+/// Reads a one-element string attribute or dataset of file type `stored`.
+std::string read_one_string(hid_t object, bool attribute, hid_t stored, const std::string& what) {
+  if (H5Tis_variable_str(stored) > 0) {
     Handle type = string_type();
     char* value = nullptr;
-    check(H5Aread(attribute.get(), type.get(), &value), "read attribute " + where(object, name));
+    check(attribute ? H5Aread(object, type.get(), &value)
+                    : H5Dread(object, type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &value),
+          "read " + what);
     std::string text = value ? value : "";
     H5free_memory(value);
     return text;
   }
-  const std::size_t size = H5Tget_size(stored.get());
-  std::string text(size, '\0');
-  check(H5Aread(attribute.get(), stored.get(), text.data()), "read attribute " + where(object, name));
-  text.resize(std::strlen(text.c_str()));
+  const std::size_t size = H5Tget_size(stored);
+  std::string text(size + 1, '\0');
+  check(attribute ? H5Aread(object, stored, text.data())
+                  : H5Dread(object, stored, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data()),
+        "read " + what);
+  text.resize(strnlen(text.c_str(), size));
   return text;
 }
 
+}  // namespace
+
+std::vector<hsize_t> dimensions(hid_t space, const std::string& what) {
+  const H5S_class_t kind = H5Sget_simple_extent_type(space);
+  if (kind == H5S_SCALAR) return {};
+  if (kind == H5S_NULL) throw IoError("HDF5: " + what + " has an empty (null) dataspace");
+  if (kind != H5S_SIMPLE) throw IoError("HDF5: " + what + ": unreadable dataspace: " + last_error());
+  const int rank = H5Sget_simple_extent_ndims(space);
+  if (rank < 0 || rank > H5S_MAX_RANK) throw IoError("HDF5: " + what + ": unreadable rank");
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  if (rank > 0) check(H5Sget_simple_extent_dims(space, dims.data(), nullptr), "read the shape of " + what);
+  std::uint64_t count = 1;
+  for (const hsize_t d : dims) {
+    if (d != 0 && count > std::numeric_limits<std::uint64_t>::max() / d)
+      throw IoError("HDF5: " + what + ": its dimensions overflow 64 bits");
+    count *= d;
+  }
+  return dims;
+}
+
+std::uint64_t element_count(const std::vector<hsize_t>& dims) {
+  std::uint64_t count = 1;
+  for (const hsize_t d : dims) count *= d;
+  return count;
+}
+
+void check_attribute_size(hid_t attribute, const std::string& what) {
+  Handle type(H5Aget_type(attribute), "read the type of " + what);
+  Handle space(H5Aget_space(attribute), "read the shape of " + what);
+  const std::uint64_t count = element_count(dimensions(space.get(), what));
+  const std::size_t size = H5Tget_size(type.get());
+  if (size == 0) throw IoError("HDF5: " + what + ": unreadable type size");
+  if (count > std::numeric_limits<std::uint64_t>::max() / size)
+    throw IoError("HDF5: " + what + ": its size overflows 64 bits");
+  const hsize_t stored = H5Aget_storage_size(attribute);
+  // A variable-length element is a global heap reference in the file (16 bytes with 8-byte
+  // addresses), whatever the memory type's size says.
+  const bool variable = H5Tis_variable_str(type.get()) > 0 || H5Tget_class(type.get()) == H5T_VLEN;
+  if (variable ? (stored < count || stored / 64 > count) : stored != count * size) {
+    throw IoError("HDF5: " + what + ": stores " + std::to_string(stored) + " bytes for " +
+                  std::to_string(count) + " values of " + std::to_string(size) + " bytes");
+  }
+}
+
+void check_dataset_size(hid_t dataset, const std::string& what) {
+  Handle type(H5Dget_type(dataset), "read the type of " + what);
+  Handle space(H5Dget_space(dataset), "read the shape of " + what);
+  const std::uint64_t count = element_count(dimensions(space.get(), what));
+  const std::size_t size = H5Tget_size(type.get());
+  if (size == 0) throw IoError("HDF5: " + what + ": unreadable type size");
+  if (count > std::numeric_limits<std::uint64_t>::max() / size)
+    throw IoError("HDF5: " + what + ": its size overflows 64 bits");
+  const std::uint64_t logical = count * size;
+  const hsize_t stored = H5Dget_storage_size(dataset);
+  hsize_t file_size = 0;
+  Handle file(H5Iget_file_id(dataset), "find the file of " + what);
+  check(H5Fget_filesize(file.get(), &file_size), "read the size of the file of " + what);
+  if (stored > file_size) {
+    throw IoError("HDF5: " + what + ": stores " + std::to_string(stored) + " bytes, more than its file (" +
+                  std::to_string(file_size) + ")");
+  }
+  if (logical > kUnstoredBytes && (logical - kUnstoredBytes) / kMaxCompression > stored) {
+    throw IoError("HDF5: " + what + ": " + std::to_string(count) + " values of " + std::to_string(size) +
+                  " bytes in " + std::to_string(stored) + " stored bytes (damaged dimensions?)");
+  }
+}
+
+std::vector<std::string> read_strings(hid_t object, bool attribute, const std::string& what) {
+  Handle stored(attribute ? H5Aget_type(object) : H5Dget_type(object), "read the type of " + what);
+  expect_class(stored.get(), H5T_STRING, what);
+  Handle space(attribute ? H5Aget_space(object) : H5Dget_space(object), "read the shape of " + what);
+  const std::uint64_t count = element_count(dimensions(space.get(), what));
+  if (attribute) {
+    check_attribute_size(object, what);
+  } else {
+    check_dataset_size(object, what);
+  }
+  std::vector<std::string> values;
+  if (count == 0) return values;
+  values.reserve(count);
+  if (H5Tis_variable_str(stored.get()) > 0) {
+    Handle type = string_type();
+    std::vector<char*> pointers(count, nullptr);
+    check(attribute ? H5Aread(object, type.get(), pointers.data())
+                    : H5Dread(object, type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()),
+          "read " + what);
+    for (char* pointer : pointers) values.emplace_back(pointer ? pointer : "");
+    H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, pointers.data());
+    return values;
+  }
+  const std::size_t size = H5Tget_size(stored.get());
+  std::vector<char> buffer(size * count + 1, '\0');
+  check(attribute ? H5Aread(object, stored.get(), buffer.data())
+                  : H5Dread(object, stored.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()),
+        "read " + what);
+  for (std::uint64_t i = 0; i < count; ++i) {
+    const char* begin = buffer.data() + i * size;
+    values.emplace_back(begin, strnlen(begin, size));
+  }
+  return values;
+}
+
+std::string string_attribute(hid_t object, const std::string& name) {
+  Handle type;
+  Handle attribute = open_single_attribute(object, name, H5T_STRING, &type);
+  return read_one_string(attribute.get(), true, type.get(), "attribute " + where(object, name));
+}
+
 double double_attribute(hid_t object, const std::string& name) {
-  Handle attribute(H5Aopen(object, name.c_str(), H5P_DEFAULT), "open attribute " + where(object, name));
+  Handle attribute = open_single_attribute(object, name, H5T_FLOAT, nullptr);
   double value = 0.0;
   check(H5Aread(attribute.get(), H5T_NATIVE_DOUBLE, &value), "read attribute " + where(object, name));
   return value;
 }
 
 std::int64_t int_attribute(hid_t object, const std::string& name) {
-  Handle attribute(H5Aopen(object, name.c_str(), H5P_DEFAULT), "open attribute " + where(object, name));
+  Handle attribute = open_single_attribute(object, name, H5T_INTEGER, nullptr);
   std::int64_t value = 0;
   check(H5Aread(attribute.get(), H5T_NATIVE_INT64, &value), "read attribute " + where(object, name));
   return value;
@@ -332,14 +578,15 @@ void write_text(hid_t parent, const std::string& name, const std::string& text) 
 }
 
 std::string read_text(hid_t parent, const std::string& name) {
+  const std::string what = "dataset " + where(parent, name);
   Handle dataset = open_dataset(parent, name);
-  Handle type = string_type();
-  char* value = nullptr;
-  check(H5Dread(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &value),
-        "read dataset " + where(parent, name));
-  std::string text = value ? value : "";
-  H5free_memory(value);
-  return text;
+  Handle stored(H5Dget_type(dataset.get()), "read the type of " + what);
+  expect_class(stored.get(), H5T_STRING, what);
+  Handle space(H5Dget_space(dataset.get()), "read the shape of " + what);
+  const std::uint64_t count = element_count(dimensions(space.get(), what));
+  if (count != 1) throw IoError("HDF5: " + what + " holds " + std::to_string(count) + " texts, expected one");
+  check_dataset_size(dataset.get(), what);
+  return read_one_string(dataset.get(), false, stored.get(), what);
 }
 
 Handle write_vector(hid_t parent, const std::string& name, std::span<const double> values,
@@ -364,19 +611,25 @@ Handle write_vector(hid_t parent, const std::string& name, std::span<const doubl
 
 namespace {
 template <class T>
-std::vector<T> read_all(hid_t parent, const std::string& name, hid_t type, std::vector<hsize_t>* shape) {
+std::vector<T> read_all(hid_t parent, const std::string& name, hid_t type, H5T_class_t wanted, int min_rank,
+                        int max_rank, std::vector<hsize_t>* shape) {
+  const std::string what = "dataset " + where(parent, name);
   Handle dataset = open_dataset(parent, name);
-  Handle space(H5Dget_space(dataset.get()), "read the shape of " + name);
-  const int rank = H5Sget_simple_extent_ndims(space.get());
-  check(rank, "read the rank of " + name);
-  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
-  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
-  std::size_t count = 1;
-  for (const hsize_t d : dims) count *= d;
+  Handle stored(H5Dget_type(dataset.get()), "read the type of " + what);
+  expect_class(stored.get(), wanted, what);
+  Handle space(H5Dget_space(dataset.get()), "read the shape of " + what);
+  const std::vector<hsize_t> dims = dimensions(space.get(), what);
+  const int rank = static_cast<int>(dims.size());
+  if (rank < min_rank || rank > max_rank) {
+    throw IoError("HDF5: " + what + " has rank " + std::to_string(rank) + ", expected " +
+                  (min_rank == max_rank ? std::to_string(min_rank)
+                                        : std::to_string(min_rank) + " to " + std::to_string(max_rank)));
+  }
+  check_dataset_size(dataset.get(), what);
+  const std::uint64_t count = element_count(dims);
   std::vector<T> values(count);
   if (count > 0) {
-    check(H5Dread(dataset.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
-          "read dataset " + where(parent, name));
+    check(H5Dread(dataset.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), "read " + what);
   }
   if (shape) *shape = dims;
   return values;
@@ -384,11 +637,15 @@ std::vector<T> read_all(hid_t parent, const std::string& name, hid_t type, std::
 }  // namespace
 
 std::vector<double> read_doubles(hid_t parent, const std::string& name, std::vector<hsize_t>* shape) {
-  return read_all<double>(parent, name, H5T_NATIVE_DOUBLE, shape);
+  return read_all<double>(parent, name, H5T_NATIVE_DOUBLE, H5T_FLOAT, 1, 2, shape);
+}
+
+std::vector<double> read_vector(hid_t parent, const std::string& name) {
+  return read_all<double>(parent, name, H5T_NATIVE_DOUBLE, H5T_FLOAT, 1, 1, nullptr);
 }
 
 std::vector<std::int64_t> read_int64s(hid_t parent, const std::string& name) {
-  return read_all<std::int64_t>(parent, name, H5T_NATIVE_INT64, nullptr);
+  return read_all<std::int64_t>(parent, name, H5T_NATIVE_INT64, H5T_INTEGER, 1, 2, nullptr);
 }
 
 void attach_scale(hid_t scale, const std::string& name, std::span<const hid_t> datasets, unsigned dim) {

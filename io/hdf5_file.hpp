@@ -6,6 +6,14 @@
 //
 // Strings are written as variable-length UTF-8 (h5py reads attributes as str, datasets as bytes:
 // use .asstr()). Numeric datasets are native double or int64.
+//
+// Reading never trusts the file: every reader below checks, before it copies anything, the type
+// class (a string, a float, an integer as asked; no silent conversion between them), the dataspace
+// (scalar or simple, the rank asked for, an element count that fits in 64 bits), the number of
+// elements (one for a single value) and the stored size (an attribute holds count x type size
+// bytes; a dataset stores at least its logical size / kMaxCompression, and no more than the file
+// holds), and throws IoError "HDF5: <object> in <file>: <what is wrong>" otherwise. So a damaged or
+// foreign file is one IoError, never an overrun buffer or a huge allocation.
 
 #include <hdf5.h>
 
@@ -40,6 +48,12 @@ class Handle {
   hid_t id_ = H5I_INVALID_HID;
 };
 
+/// The largest ratio of logical to stored bytes a dataset may have (deflate's limit is about 1032:1,
+/// fletcher32 and the chunk index add bytes); a dataset beyond it (plus kUnstoredBytes, for
+/// datasets never written, read as fill values) is refused as damaged.
+inline constexpr std::uint64_t kMaxCompression = 2048;
+inline constexpr std::uint64_t kUnstoredBytes = std::uint64_t{16} << 20;
+
 /// HDF5's most specific message for the last failed call (empty if none).
 std::string last_error();
 /// Throws IoError("cannot <what>: <last_error()>") when status < 0.
@@ -48,9 +62,22 @@ void check(herr_t status, const std::string& what);
 /// The HDF5 library version, "1.10.8".
 std::string library_version();
 
-/// Creates (truncating) or opens a file.
+/// Creates (truncating) or opens a file. Files are created with the HDF5 1.8 format as the lowest
+/// bound (H5Pset_libver_bounds(V18, LATEST)): superblock version 2 and version 2 object headers,
+/// both carrying checksums that HDF5 verifies when it reads them, so that damaged metadata is an
+/// error ("incorrect metadata checksum") rather than garbage handed to the decoder.
 Handle create_file(const std::string& path);
+/// A read-only open first checks the file's global heap collections (check_global_heaps).
 Handle open_file(const std::string& path, bool writable = false);
+/// HDF5 1.10 keeps variable-length strings in global heap collections, which carry no checksum and
+/// whose object sizes its decoder trusts (a damaged size overruns a buffer inside the library).
+/// This finds every collection (signature "GCOL", version 1) by scanning the file and checks that
+/// it lies within the file and that its objects tile it in increasing index order, the free space
+/// last; throws IoError naming the path and the byte offset otherwise. Cost: one read of the file.
+void check_global_heaps(const std::string& path);
+/// Whether `path` starts with an HDF5 signature (at 0, 512, 1024, ...): false for an empty or a text
+/// file; throws IoError naming the path when it cannot be read.
+bool is_hdf5(const std::string& path);
 /// Writes every buffer of the file to disk (H5Fflush, global scope).
 void flush(hid_t object);
 /// The name of the file an object lives in, for messages.
@@ -59,6 +86,7 @@ std::string file_name(hid_t object);
 Handle create_group(hid_t parent, const std::string& name);
 Handle open_group(hid_t parent, const std::string& name);
 Handle open_dataset(hid_t parent, const std::string& name);
+/// Whether every component of `path` exists; throws IoError when HDF5 cannot tell (damaged file).
 bool exists(hid_t parent, const std::string& path);
 /// A second name for an object (H5MD shares step and time between observables this way).
 void hard_link(hid_t object, hid_t new_parent, const std::string& new_name);
@@ -70,22 +98,42 @@ void set_attribute(hid_t object, const std::string& name, double value);
 void set_attribute(hid_t object, const std::string& name, std::int64_t value);
 void set_attribute(hid_t object, const std::string& name, std::span<const std::int64_t> values);
 void set_attribute(hid_t object, const std::string& name, const std::vector<std::string>& values);
+/// A single value: a scalar attribute or one of one element, of class string, float (converted to
+/// double) or integer (converted to int64) respectively; anything else is an IoError.
 std::string string_attribute(hid_t object, const std::string& name);
 double double_attribute(hid_t object, const std::string& name);
 std::int64_t int_attribute(hid_t object, const std::string& name);
 bool has_attribute(hid_t object, const std::string& name);
 
-/// A scalar text dataset (long texts belong in datasets, not attributes).
+/// A scalar text dataset (long texts belong in datasets, not attributes). read_text accepts a string
+/// dataset of one element, fixed or variable length.
 void write_text(hid_t parent, const std::string& name, const std::string& text);
 std::string read_text(hid_t parent, const std::string& name);
+
+/// The dimensions of a dataspace (empty for a scalar one). Throws IoError "<what>: ..." for a null
+/// dataspace, an unreadable one, or one whose element count does not fit in 64 bits.
+std::vector<hsize_t> dimensions(hid_t space, const std::string& what);
+/// The number of elements of checked dimensions (1 for a scalar).
+std::uint64_t element_count(const std::vector<hsize_t>& dims);
+/// Throws IoError unless the attribute's stored bytes are its element count times its type's size.
+void check_attribute_size(hid_t attribute, const std::string& what);
+/// Throws IoError unless the dataset's stored bytes (H5Dget_storage_size) are at most the file's
+/// size and at least its logical size less kUnstoredBytes, over kMaxCompression.
+void check_dataset_size(hid_t dataset, const std::string& what);
+/// Every string of a string attribute (attribute = true) or dataset, fixed or variable length,
+/// row-major, after the checks above; IoError when it is not of class string.
+std::vector<std::string> read_strings(hid_t object, bool attribute, const std::string& what);
 
 /// A 1-D double dataset written at once (chunked, shuffle + deflate + fletcher32 when not empty),
 /// with a `unit` attribute when unit is not empty. Returns the open dataset.
 Handle write_vector(hid_t parent, const std::string& name, std::span<const double> values,
                     const std::string& unit);
-/// The whole of a 1-D or 2-D double dataset, row-major; `shape` receives its dimensions.
+/// The whole of a 1-D or 2-D float dataset as doubles, row-major; `shape` receives its dimensions.
 std::vector<double> read_doubles(hid_t parent, const std::string& name,
                                  std::vector<hsize_t>* shape = nullptr);
+/// The whole of a 1-D float dataset (IoError for any other rank).
+std::vector<double> read_vector(hid_t parent, const std::string& name);
+/// The whole of a 1-D or 2-D integer dataset as int64, row-major.
 std::vector<std::int64_t> read_int64s(hid_t parent, const std::string& name);
 
 /// Makes `scale` a dimension scale named `name` and attaches it to dimension `dim` of each dataset.

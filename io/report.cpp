@@ -1,7 +1,9 @@
 #include "io/report.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "io/errors.hpp"
@@ -49,11 +51,9 @@ std::int64_t length_of(hid_t file, const std::string& path) {
   if (!h5::exists(file, path)) return -1;
   h5::Handle dataset = h5::open_dataset(file, path);
   h5::Handle space(H5Dget_space(dataset.get()), "read the shape of " + path);
-  hsize_t dims[2] = {0, 0};
-  const int rank = H5Sget_simple_extent_ndims(space.get());
-  if (rank < 1 || rank > 2) return -1;
-  H5Sget_simple_extent_dims(space.get(), dims, nullptr);
-  return static_cast<std::int64_t>(dims[0]);
+  const std::vector<hsize_t> dims = h5::dimensions(space.get(), path);
+  if (dims.empty() || dims.size() > 2) return -1;
+  return static_cast<std::int64_t>(std::min<hsize_t>(dims[0], std::numeric_limits<std::int64_t>::max()));
 }
 
 }  // namespace
@@ -103,12 +103,12 @@ RunReport read_run_report(const std::string& path) {
   report.layout.static_wheel_load = maxima.real("static_wheel_load_N", run.real("static_wheel_load"));
 
   if (h5::exists(f, "/static/rail")) {
-    report.layout.rail_node_x = h5::read_doubles(f, "/track/x_rail");
-    report.layout.sleeper_x = h5::read_doubles(f, "/track/x_sleeper");
+    report.layout.rail_node_x = h5::read_vector(f, "/track/x_rail");
+    report.layout.sleeper_x = h5::read_vector(f, "/track/x_sleeper");
     solver::TrackField field;
-    field.rail = h5::read_doubles(f, "/static/rail");
-    field.sleeper = h5::read_doubles(f, "/static/sleeper");
-    field.ballast = h5::read_doubles(f, "/static/ballast");
+    field.rail = h5::read_vector(f, "/static/rail");
+    field.sleeper = h5::read_vector(f, "/static/sleeper");
+    field.ballast = h5::read_vector(f, "/static/ballast");
     report.static_peaks = static_peaks(field, report.layout);
   }
   return report;

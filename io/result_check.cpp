@@ -38,10 +38,11 @@ class RowChecker {
     if (!h5::exists(parent, name)) throw IoError(name + ": missing");
     h5::Handle dataset = h5::open_dataset(parent, name);
     h5::Handle space(H5Dget_space(dataset.get()), "read the shape of " + name);
-    const int rank = H5Sget_simple_extent_ndims(space.get());
+    const std::vector<hsize_t> shape = h5::dimensions(space.get(), name);
+    const int rank = static_cast<int>(shape.size());
     if (rank < 1 || rank > 2) throw IoError(name + ": rank " + std::to_string(rank) + ", expected 1 or 2");
-    hsize_t dims[2] = {0, 1};
-    h5::check(H5Sget_simple_extent_dims(space.get(), dims, nullptr), "read the shape of " + name);
+    h5::check_dataset_size(dataset.get(), name);
+    const hsize_t dims[2] = {shape[0], rank == 2 ? shape[1] : 1};
     const auto wanted = static_cast<hsize_t>(rows);
     if (dims[0] < wanted) {
       throw IoError(name + ": " + std::to_string(dims[0]) + " rows, /run says " + std::to_string(rows) +
@@ -112,25 +113,66 @@ std::int64_t integer_or(hid_t object, const std::string& name, std::int64_t miss
 
 }  // namespace
 
+namespace {
+
+/// Throws ConfigError when the open file is HDF5 but no dati result (no /h5md/creator of name
+/// "dati"); IoError when that cannot be read.
+void check_creator(hid_t file, const std::string& path) {
+  const std::string not_dati = path + ": not a dati result file: ";
+  if (!h5::exists(file, "/h5md/creator")) throw ConfigError(not_dati + "an HDF5 file without /h5md/creator");
+  h5::Handle creator = h5::open_group(file, "/h5md/creator");
+  if (!h5::has_attribute(creator.get(), "name"))
+    throw ConfigError(not_dati + "an HDF5 file whose /h5md/creator has no name");
+  const std::string name = h5::string_attribute(creator.get(), "name");
+  if (name != "dati") {
+    std::string shown = name.substr(0, 40);
+    for (char& c : shown)
+      if (static_cast<unsigned char>(c) < 0x20) c = ' ';
+    throw ConfigError(not_dati + "an HDF5 file written by \"" + shown +
+                      "\" (/h5md/creator name), expected \"dati\"");
+  }
+}
+
+}  // namespace
+
 h5::Handle open_result_file(const std::string& path) {
+  std::error_code error;
+  const bool regular = std::filesystem::is_regular_file(path, error);
+  if (regular && !h5::is_hdf5(path)) {
+    throw ConfigError(
+        path + ": not a dati result file: not an HDF5 file (no HDF5 signature" +
+        (std::filesystem::file_size(path, error) == 0 ? std::string(": empty") : std::string()) + ")");
+  }
+  h5::Handle file;
   try {
-    return h5::open_file(path);
+    file = h5::open_file(path);
   } catch (const IoError& e) {
-    std::error_code error;
-    if (!std::filesystem::is_regular_file(path, error)) throw;  // missing, a directory: as HDF5 says
+    if (!regular) throw;  // missing, a directory: as HDF5 says
     const std::string message = e.what();
     if (message.find("unable to lock file") != std::string::npos) {
       throw IoError(message + " (another process has it open for writing: a run still going?)");
     }
     throw IoError(message +
-                  " (the file exists: not an HDF5 file, or damaged or left incomplete, e.g. by a run killed "
-                  "while it wrote)");
+                  " (the file exists and is HDF5: damaged or left incomplete, e.g. by a run killed while it "
+                  "wrote)");
   }
+  try {
+    check_creator(file.get(), path);
+  } catch (const IoError& e) {
+    throw IoError(path + ": damaged result file: " + e.what());
+  }
+  return file;
 }
 
 ResultFileState check_result_file(hid_t file, const std::string& path) {
   ResultFileState state;
-  if (!h5::exists(file, "/run")) throw IoError(path + ": not a dati result file (no /run group)");
+  bool has_run = false;
+  try {
+    has_run = h5::exists(file, "/run");
+  } catch (const IoError& e) {
+    throw IoError(path + ": damaged result file: " + e.what());
+  }
+  if (!has_run) throw IoError(path + ": damaged result file (no /run group)");
   const std::string incomplete =
       path + ": incomplete result file (status running: the run was killed or is still being written): ";
   try {
@@ -142,7 +184,7 @@ ResultFileState check_result_file(hid_t file, const std::string& path) {
     throw IoError(path + ": unreadable /run group: " + e.what());
   }
   state.ended = state.status != "running";
-  if (state.status.empty()) throw IoError(path + ": not a dati result file (/run has no status)");
+  if (state.status.empty()) throw IoError(path + ": damaged result file (/run has no status)");
   if (state.ended) return state;
 
   try {
