@@ -21,30 +21,39 @@ add_executable(dati ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 target_link_libraries(dati PRIVATE dati_io dati_warnings)
 set_target_properties(dati PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
-# The libFuzzer target of the INI parser (io/fuzz_ini.cpp), clang only. `--target fuzz` builds it and
-# runs it for DATI_FUZZ_SECONDS on a copy of the corpus tests/fuzz/ini (new inputs go to the copy,
-# crashes to the build directory); a crash fails the target.
-option(DATI_BUILD_FUZZ "Build the libFuzzer target of the INI parser (clang only)" OFF)
-set(DATI_FUZZ_SECONDS 60 CACHE STRING "Seconds the fuzz target runs")
+# The libFuzzer targets, clang only: the INI parser (io/fuzz_ini.cpp, corpus tests/fuzz/ini) and the
+# result readers (io/fuzz_results.cpp, corpus tests/fuzz/results: a small real result file, the
+# pristine seed its mutations are compared against, and damaged files that once crashed a reader).
+# `--target fuzz` builds both and runs each for DATI_FUZZ_SECONDS on a copy of its corpus (new
+# inputs go to the copy, crashes to the build directory's fuzz-work/); a crash fails the target.
+option(DATI_BUILD_FUZZ "Build the libFuzzer targets of the INI parser and the result readers (clang only)" OFF)
+set(DATI_FUZZ_SECONDS 60 CACHE STRING "Seconds each fuzz target runs")
 if(DATI_BUILD_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "DATI_BUILD_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++ (found ${CMAKE_CXX_COMPILER_ID})")
   endif()
   target_compile_options(dati_io PRIVATE -fsanitize=fuzzer-no-link,address -fno-omit-frame-pointer)
-  add_executable(dati_fuzz_ini ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_ini.cpp)
-  target_compile_options(dati_fuzz_ini PRIVATE -fsanitize=fuzzer,address -fno-omit-frame-pointer)
-  target_link_options(dati_fuzz_ini PRIVATE -fsanitize=fuzzer,address)
-  target_link_libraries(dati_fuzz_ini PRIVATE dati_io dati_warnings)
+  foreach(fuzzer ini results)
+    add_executable(dati_fuzz_${fuzzer} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${fuzzer}.cpp)
+    target_compile_options(dati_fuzz_${fuzzer} PRIVATE -fsanitize=fuzzer,address -fno-omit-frame-pointer)
+    target_link_options(dati_fuzz_${fuzzer} PRIVATE -fsanitize=fuzzer,address)
+    target_link_libraries(dati_fuzz_${fuzzer} PRIVATE dati_io dati_warnings)
+  endforeach()
+  set(DATI_FUZZ_RESULT_SEED ${PROJECT_SOURCE_DIR}/tests/fuzz/results/run.h5)
+  target_compile_definitions(dati_fuzz_results PRIVATE DATI_FUZZ_RESULT_SEED="${DATI_FUZZ_RESULT_SEED}")
   set(DATI_FUZZ_WORK ${PROJECT_BINARY_DIR}/fuzz-work)
   add_custom_target(fuzz
     COMMAND ${CMAKE_COMMAND} -E rm -rf ${DATI_FUZZ_WORK}
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${DATI_FUZZ_WORK}/corpus
-    COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/tests/fuzz/ini ${DATI_FUZZ_WORK}/corpus
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${DATI_FUZZ_WORK}/ini ${DATI_FUZZ_WORK}/results
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/tests/fuzz/ini ${DATI_FUZZ_WORK}/ini
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/tests/fuzz/results ${DATI_FUZZ_WORK}/results
     COMMAND $<TARGET_FILE:dati_fuzz_ini> -max_total_time=${DATI_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
-            -max_len=4096 -dict=${PROJECT_SOURCE_DIR}/tests/fuzz/ini.dict -artifact_prefix=${DATI_FUZZ_WORK}/
-            -print_final_stats=1 ${DATI_FUZZ_WORK}/corpus
-    DEPENDS dati_fuzz_ini
+            -max_len=4096 -dict=${PROJECT_SOURCE_DIR}/tests/fuzz/ini.dict -artifact_prefix=${DATI_FUZZ_WORK}/ini-
+            -print_final_stats=1 ${DATI_FUZZ_WORK}/ini
+    COMMAND $<TARGET_FILE:dati_fuzz_results> -max_total_time=${DATI_FUZZ_SECONDS} -timeout=20 -rss_limit_mb=2048
+            -artifact_prefix=${DATI_FUZZ_WORK}/results- -print_final_stats=1 ${DATI_FUZZ_WORK}/results
+    DEPENDS dati_fuzz_ini dati_fuzz_results
     WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
-    COMMENT "Fuzzing the INI parser for ${DATI_FUZZ_SECONDS} s"
+    COMMENT "Fuzzing the INI parser, then the result readers, for ${DATI_FUZZ_SECONDS} s each"
     VERBATIM)
 endif()

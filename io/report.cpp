@@ -109,6 +109,17 @@ RunReport read_run_report(const std::string& path) {
     field.rail = h5::read_vector(f, "/static/rail");
     field.sleeper = h5::read_vector(f, "/static/sleeper");
     field.ballast = h5::read_vector(f, "/static/ballast");
+    auto expect_length = [&path](const char* name, std::size_t size, const char* along, std::size_t nodes) {
+      if (size != nodes) {
+        throw IoError(path + ": damaged result file: " + name + " has " + std::to_string(size) + " values, " +
+                      along + " " + std::to_string(nodes));
+      }
+    };
+    expect_length("/static/rail", field.rail.size(), "/track/x_rail", report.layout.rail_node_x.size());
+    expect_length("/static/sleeper", field.sleeper.size(), "/track/x_sleeper",
+                  report.layout.sleeper_x.size());
+    expect_length("/static/ballast", field.ballast.size(), "/track/x_sleeper",
+                  report.layout.sleeper_x.size());
     report.static_peaks = static_peaks(field, report.layout);
   }
   return report;
