@@ -22,6 +22,16 @@ Handle string_type() {
   return type;
 }
 
+/// Links and attributes stay in the object header (compact storage) up to this many: the header's
+/// checksum then covers them, where dense storage would put them in fractal heap blocks that HDF5
+/// 1.10 does not checksum (and whose damage crashes it).
+constexpr unsigned kMaxCompact = 4096;
+
+/// Keeps attributes compact on an object creation property list (group, dataset or file).
+void keep_attributes_compact(hid_t plist) {
+  check(H5Pset_attr_phase_change(plist, kMaxCompact, kMaxCompact - 1), "keep attributes compact");
+}
+
 herr_t first_message(unsigned /*n*/, const H5E_error2_t* error, void* data) {
   auto* message = static_cast<std::string*>(data);
   if (message->empty() && error && error->desc) *message = error->desc;
@@ -77,6 +87,7 @@ Handle create_filtered_plist(int rank, const hsize_t* chunk) {
   // deflate is most of the cost of writing (measured: docs/results-format.md).
   check(H5Pset_deflate(plist.get(), 1), "set the deflate filter");
   check(H5Pset_fletcher32(plist.get()), "set the fletcher32 checksum");
+  keep_attributes_compact(plist.get());
   return plist;
 }
 
@@ -193,7 +204,10 @@ Handle create_file(const std::string& path) {
   Handle access(H5Pcreate(H5P_FILE_ACCESS), "create a file access property list");
   check(H5Pset_libver_bounds(access.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST),
         "ask for checksummed metadata (HDF5 1.8 format or later)");
-  return Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()), "create file " + path);
+  Handle creation(H5Pcreate(H5P_FILE_CREATE), "create a file creation property list");
+  keep_attributes_compact(creation.get());
+  check(H5Pset_link_phase_change(creation.get(), kMaxCompact, kMaxCompact - 1), "keep links compact");
+  return Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, creation.get(), access.get()), "create file " + path);
 }
 
 namespace {
@@ -355,7 +369,10 @@ std::string file_name(hid_t object) {
 }
 
 Handle create_group(hid_t parent, const std::string& name) {
-  return Handle(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+  Handle plist(H5Pcreate(H5P_GROUP_CREATE), "create a group creation property list");
+  keep_attributes_compact(plist.get());
+  check(H5Pset_link_phase_change(plist.get(), kMaxCompact, kMaxCompact - 1), "keep links compact");
+  return Handle(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
                 "create group " + where(parent, name));
 }
 
@@ -639,8 +656,10 @@ std::int64_t int_attribute(hid_t object, const std::string& name) {
 void write_text(hid_t parent, const std::string& name, const std::string& text) {
   Handle type = string_type();
   Handle space(H5Screate(H5S_SCALAR), "create a dataspace");
+  Handle plist(H5Pcreate(H5P_DATASET_CREATE), "create a dataset property list");
+  keep_attributes_compact(plist.get());
   Handle dataset(
-      H5Dcreate2(parent, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      H5Dcreate2(parent, name.c_str(), type.get(), space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
       "create dataset " + where(parent, name));
   const char* value = text.c_str();
   check(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &value),
@@ -667,10 +686,13 @@ Handle write_vector(hid_t parent, const std::string& name, std::span<const doubl
   if (count > 0) {
     const hsize_t chunk = std::min<hsize_t>(count, 65536);
     plist = create_filtered_plist(1, &chunk);
+  } else {
+    plist = Handle(H5Pcreate(H5P_DATASET_CREATE), "create a dataset property list");
+    keep_attributes_compact(plist.get());
   }
-  Handle dataset(H5Dcreate2(parent, name.c_str(), H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT,
-                            plist.valid() ? plist.get() : H5P_DEFAULT, H5P_DEFAULT),
-                 "create dataset " + where(parent, name));
+  Handle dataset(
+      H5Dcreate2(parent, name.c_str(), H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+      "create dataset " + where(parent, name));
   if (count > 0) {
     check(H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
           "write dataset " + where(parent, name));

@@ -65,7 +65,9 @@ std::string library_version();
 /// Creates (truncating) or opens a file. Files are created with the HDF5 1.8 format as the lowest
 /// bound (H5Pset_libver_bounds(V18, LATEST)): superblock version 2 and version 2 object headers,
 /// both carrying checksums that HDF5 verifies when it reads them, so that damaged metadata is an
-/// error ("incorrect metadata checksum") rather than garbage handed to the decoder.
+/// error ("incorrect metadata checksum") rather than garbage handed to the decoder. Groups, datasets
+/// and the file keep their links and attributes in the object header (compact storage, up to 4096),
+/// under that checksum, instead of fractal heaps whose blocks HDF5 1.10 does not checksum.
 Handle create_file(const std::string& path);
 /// A read-only open first checks the file's global heap collections (check_global_heaps).
 Handle open_file(const std::string& path, bool writable = false);

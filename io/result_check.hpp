@@ -36,14 +36,18 @@ struct ResultFileState {
   std::int64_t snapshots_written = 0;  ///< rows of /snapshots that are on disk
 };
 
-/// Opens a result file for reading. Throws IoError naming the file; when it exists but HDF5 cannot
-/// open it, the message says why that may be: locked by a writer (a run still going), or damaged or
-/// incomplete (a run killed during a flush can leave it so).
+/// Opens a result file for reading. Throws ConfigError "<path>: not a dati result file: ..." for a
+/// regular file without an HDF5 signature, or an HDF5 file without /h5md/creator name "dati";
+/// IoError naming the file otherwise; when it exists and is HDF5 but HDF5 cannot open it, the
+/// message says why that may be: locked by a writer (a run still going), or damaged or incomplete
+/// (a run killed during a flush can leave it so). (docs/results-format.md, "Reading damaged or
+/// foreign files".)
 h5::Handle open_result_file(const std::string& path);
 
 /// Checks the open result file `file` (named `path` in messages) as described above. Throws
-/// IoError "<path>: not a dati result file (no /run group)" or "<path>: incomplete result file
-/// (status running: the run was killed or is still being written): <dataset>: <what is wrong>".
+/// IoError "<path>: damaged result file ..." (no /run, no status, /run unreadable) or "<path>:
+/// incomplete result file (status running: the run was killed or is still being written):
+/// <dataset>: <what is wrong>".
 ResultFileState check_result_file(hid_t file, const std::string& path);
 
 }  // namespace dati::io
