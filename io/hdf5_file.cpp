@@ -215,8 +215,8 @@ namespace {
 /// Reads global heap collections (HDF5 file format 1.x, "GCOL" version 1) straight from the file.
 class HeapReader {
  public:
-  explicit HeapReader(const std::string& path)
-      : path_(path), file_(std::fopen(path.c_str(), "rb"), std::fclose) {
+  HeapReader(const std::string& path, std::string prefix)
+      : prefix_(std::move(prefix)), file_(std::fopen(path.c_str(), "rb"), std::fclose) {
     if (!file_) return;
     std::fseek(file_.get(), 0, SEEK_END);
     const long end = std::ftell(file_.get());
@@ -232,8 +232,8 @@ class HeapReader {
   }
 
   [[noreturn]] void damaged(std::uint64_t at, const std::string& why) const {
-    throw IoError("HDF5: " + path_ + ": damaged global heap (variable-length strings) at byte " +
-                  std::to_string(at) + ": " + why);
+    throw IoError(prefix_ + "damaged global heap (variable-length strings) at byte " + std::to_string(at) +
+                  ": " + why);
   }
 
   static std::uint64_t little(const unsigned char* p, int bytes) {
@@ -280,7 +280,7 @@ class HeapReader {
   }
 
  private:
-  std::string path_;
+  std::string prefix_;  ///< of every message: "HDF5: cannot open file <path>: " or "HDF5: <path>: "
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_;
   std::uint64_t size_ = 0;
   std::map<std::uint64_t, std::map<std::uint64_t, std::uint64_t>> collections_;
@@ -298,7 +298,8 @@ void check_string_references(hid_t dataset, std::uint64_t count, const std::stri
     throw IoError("HDF5: " + what + ": variable-length strings in chunks: not read");
   const haddr_t address = H5Dget_offset(dataset);
   if (address == HADDR_UNDEF) return;  // never written: reads as empty strings
-  HeapReader heaps(file_name(dataset));
+  const std::string path = file_name(dataset);
+  HeapReader heaps(path, "HDF5: " + path + ": ");
   if (!heaps.open()) throw IoError("HDF5: cannot read " + what);
   constexpr std::size_t kReference = 16;
   if (count > heaps.size() / kReference)
@@ -326,7 +327,7 @@ void check_string_references(hid_t dataset, std::uint64_t count, const std::stri
 }  // namespace
 
 void check_global_heaps(const std::string& path) {
-  HeapReader heaps(path);
+  HeapReader heaps(path, "HDF5: cannot open file " + path + ": ");
   if (!heaps.open() || heaps.size() == 0) return;  // H5Fopen names the failure
   // Scans for the signature "GCOL", version 1, three zero bytes, in overlapping blocks.
   constexpr std::size_t kBlock = std::size_t{1} << 20;
