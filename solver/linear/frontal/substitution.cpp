@@ -1,0 +1,139 @@
+#include "solver/linear/frontal/substitution.hpp"
+
+#include <span>
+
+#include "solver/linear/frontal/substitution_kernels.hpp"
+
+namespace dati::solver::frontal {
+namespace {
+
+/// The run-time-k kernels' work array (k > 8), or nullptr.
+double* column_work(SolveWorkspace& workspace, Eigen::Index k) {
+  if (k > 8 && workspace.columns.size() < static_cast<std::size_t>(k))
+    workspace.columns.resize(static_cast<std::size_t>(k));
+  return k > 8 ? workspace.columns.data() : nullptr;
+}
+
+template <int K>
+void solve_passes(scratch::RecordStore& store, double* b, Eigen::Index stride, Eigen::Index k, double* work,
+                  std::span<std::uint32_t> offsets) {
+  {
+    auto cursor = store.read_forward();
+    for (auto chunk = cursor.next(); chunk.data() != nullptr; chunk = cursor.next()) {
+      forward_chunk<K>(chunk, b, stride, k, work, 0);
+    }
+  }
+  auto cursor = store.read_backward();
+  for (auto chunk = cursor.next(); chunk.data() != nullptr; chunk = cursor.next()) {
+    backward_chunk<K>(chunk, b, stride, k, work, offsets, 0);
+  }
+}
+
+// The windowed passes over the groups [g0, g_end) that may hold a pivot in W = [first, high). A group
+// without a pivot in W is skipped unread; one whose every referenced DOF lies in W goes through the
+// fast kernels, the others through the checked ones. A chunk is read when a pass reaches its first
+// needed group; the chunk where the passes meet is read once.
+struct WindowPass {
+  scratch::RecordStore& store;
+  const WindowIndex& index;
+  double* b;
+  Eigen::Index stride;
+  Eigen::Index k;
+  double* work;
+  std::span<std::uint32_t> offsets;
+  DofIndex first;
+  DofIndex high;
+  std::uint64_t& records_read;
+  std::size_t c = 0;       ///< the chunk of the group at hand
+  std::size_t loaded = 0;  ///< the chunk in `chunk`; chunk_count() = none
+  std::span<const std::byte> chunk;
+
+  std::uint64_t size() const { return static_cast<std::uint64_t>(high - first); }
+  bool needed(const WindowIndex::Group& group) const {
+    return group.pivot_high >= first && group.pivot_low < high;
+  }
+  bool interior(const WindowIndex::Group& group) const {
+    return group.reference_low >= first && group.reference_high < high;
+  }
+  /// Group g's bytes, reading chunk c first if it is not the one loaded.
+  std::span<const std::byte> bytes_of(std::size_t g) {
+    if (loaded != c) {
+      const WindowIndex::Chunk& entry = index.chunk(c);
+      chunk = store.read_at(scratch::RecordLocation{entry.block, entry.offset});
+      loaded = c;
+      ++records_read;
+    }
+    const WindowIndex::Group& group = index.group(g);
+    return chunk.subspan(group.offset, index.group_end(g, c, chunk.size()) - group.offset);
+  }
+
+  template <int K>
+  void forward(std::size_t g0, std::size_t g_end) {
+    const std::size_t chunk_count = index.chunk_count();
+    for (std::size_t g = g0; g < g_end; ++g) {
+      while (c + 1 < chunk_count && index.chunk(c + 1).first_group <= g) ++c;
+      const WindowIndex::Group& group = index.group(g);
+      if (!needed(group)) continue;
+      const std::span<const std::byte> bytes = bytes_of(g);
+      if (interior(group)) {
+        forward_chunk<K>(bytes, b, stride, k, work, first);
+      } else {
+        forward_checked<K>(bytes, b, stride, k, work, first, size());
+      }
+    }
+  }
+
+  template <int K>
+  void backward(std::size_t g0, std::size_t g_end) {
+    for (std::size_t g = g_end; g-- > g0;) {
+      while (index.chunk(c).first_group > g) --c;
+      const WindowIndex::Group& group = index.group(g);
+      if (!needed(group)) continue;
+      const std::span<const std::byte> bytes = bytes_of(g);
+      if (interior(group)) {
+        backward_chunk<K>(bytes, b, stride, k, work, offsets, first);
+      } else {
+        backward_checked<K>(bytes, b, stride, k, work, offsets, first, size());
+      }
+    }
+  }
+};
+
+}  // namespace
+
+void substitute(scratch::RecordStore& store, double* b, Eigen::Index stride, Eigen::Index k,
+                SolveWorkspace& workspace) {
+  const std::span<std::uint32_t> offsets(workspace.batch_offsets);
+  double* const work = column_work(workspace, k);
+  dispatch_columns(
+      k, [&](auto columns) { solve_passes<decltype(columns)::value>(store, b, stride, k, work, offsets); });
+}
+
+void substitute_window(scratch::RecordStore& store, const WindowIndex& index, double* b, Eigen::Index stride,
+                       Eigen::Index k, DofIndex first, DofIndex high, SolveWorkspace& workspace,
+                       std::uint64_t& records_read) {
+  const std::size_t g0 = index.first_group_reaching(first);
+  const std::size_t g_end = index.end_group_below(high);
+  if (k <= 0 || high <= first || g0 >= g_end) return;
+  double* const work = column_work(workspace, k);
+  WindowPass pass{store,
+                  index,
+                  b,
+                  stride,
+                  k,
+                  work,
+                  std::span<std::uint32_t>(workspace.batch_offsets),
+                  first,
+                  high,
+                  records_read,
+                  index.chunk_of(g0),
+                  index.chunk_count(),  // none loaded
+                  {}};
+  dispatch_columns(k, [&](auto columns) {
+    constexpr int K = decltype(columns)::value;
+    pass.forward<K>(g0, g_end);
+    pass.backward<K>(g0, g_end);
+  });
+}
+
+}  // namespace dati::solver::frontal
