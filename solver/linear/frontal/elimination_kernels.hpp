@@ -73,8 +73,9 @@ void assemble_kernel(double* __restrict const a, const std::size_t capacity,
   }
 }
 
-inline void assemble_element(double* a, std::size_t capacity, const int* slots, const double* values,
-                             int size) {
+/// Dispatches on the element size; always inlined into the elimination loop (its one caller).
+[[gnu::always_inline]] inline void assemble_element(double* a, std::size_t capacity, const int* slots,
+                                                    const double* values, int size) {
   switch (size) {
     case 2:
       return assemble_kernel<2>(a, capacity, slots, values, size);
@@ -91,9 +92,11 @@ inline void assemble_element(double* a, std::size_t capacity, const int* slots, 
   }
 }
 
-/// pivot_kernel with the count fixed at compile time for later <= 7 (fronts up to 8 wide).
-inline double* eliminate_pivot(double* a, std::size_t capacity, std::size_t p, const int* rest,
-                               std::size_t later, double inverse_pivot, double* v, double* work) {
+/// pivot_kernel with the count fixed at compile time for later <= 7 (fronts up to 8 wide). Always
+/// inlined into the elimination loop (its one caller): a call per pivot costs ~2% of a factorization.
+[[gnu::always_inline]] inline double* eliminate_pivot(double* a, std::size_t capacity, std::size_t p,
+                                                      const int* rest, std::size_t later,
+                                                      double inverse_pivot, double* v, double* work) {
   switch (later) {
     case 0:
       a[p + p * capacity] = 0.0;

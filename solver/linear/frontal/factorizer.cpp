@@ -154,9 +154,10 @@ void retire_pivots(Front& f, std::size_t m, std::size_t total) {
 }
 
 /// Assembles the element, then eliminates the DOFs whose last appearance it is (bits: its
-/// last-appearance bits) into the current record, batch by batch (plan_batches).
-void eliminate_after_element(Front& f, const MatrixStream& matrix, const StreamElement& element,
-                             const std::uint8_t* bits) {
+/// last-appearance bits) into the current record, batch by batch (plan_batches). Kept out of line,
+/// called from the stream's callback: inlined there, it crowds out the inlining of eliminate_pivot.
+[[gnu::noinline]] void eliminate_after_element(Front& f, const MatrixStream& matrix,
+                                               const StreamElement& element, const std::uint8_t* bits) {
   const std::size_t capacity = f.capacity;
   double* __restrict const a = f.matrix.data();  // a[row + column * capacity]
   int* const order = f.order.data();             // the fully summed slots (element DOF order), then the rest
