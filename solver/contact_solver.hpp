@@ -87,6 +87,15 @@ class ContactSolver {
 
  private:
   double merit(const double* delta_free, const double* delta);  ///< E(delta), needs the Cholesky factor
+  /// cholesky_ := the factor of (A + A^T) / 2; throws when it is not positive definite.
+  void factor_symmetric_part(const double* compliance);
+  /// step_ := the Newton direction at delta for the residual in residual_.
+  void newton_direction(const double* compliance, const double* delta);
+  /// grad E . step_ (needs residual_, step_ and the Cholesky factor).
+  double merit_slope();
+  /// Backtracks along step_ from delta; true with the accepted point in trial_ and its residual in
+  /// force_, false when no step of 60 halvings lowers ||F|| or E.
+  bool line_search(const double* compliance, const double* delta_free, const double* delta);
   double scale(const double* compliance, const double* delta_free, const double* delta) const;
 
   int n_;

@@ -1,0 +1,54 @@
+#pragma once
+// A wheel's load on the track in the windowed step, and the mean rail deflection over a patch.
+
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "model/track.hpp"
+#include "solver/dynamic_system.hpp"
+
+namespace dati::solver {
+
+/// A wheel's load column in the windowed step: per rail node it touches, the coefficients of the
+/// four cached unit responses (UnitResponseCache: e_w, e_theta, M e_w, C e_w) and their window.
+struct WheelLoad {
+  static constexpr int kMaxNodes = 6;
+  int nodes = 0;
+  std::array<std::int64_t, kMaxNodes> node{};
+  std::array<std::array<double, 4>, kMaxNodes> coefficient{};
+  std::array<UnitResponseCache::Window, kMaxNodes> window{};
+  std::array<double, 4>& at(std::int64_t n) {
+    for (int k = 0; k < nodes; ++k) {
+      if (node[static_cast<std::size_t>(k)] == n) return coefficient[static_cast<std::size_t>(k)];
+    }
+    node[static_cast<std::size_t>(nodes)] = n;
+    coefficient[static_cast<std::size_t>(nodes)] = {0.0, 0.0, 0.0, 0.0};
+    return coefficient[static_cast<std::size_t>(nodes++)];
+  }
+  /// Its response at DOF d (m/N).
+  double response(DofIndex d) const {
+    double value = 0.0;
+    for (int k = 0; k < nodes; ++k) {
+      const UnitResponseCache::Window& w = window[static_cast<std::size_t>(k)];
+      const DofIndex r = d - w.first;
+      if (r < 0 || r >= w.size) continue;
+      const double* row = w.values + r * 4;
+      const std::array<double, 4>& c = coefficient[static_cast<std::size_t>(k)];
+      value += c[0] * row[0] + c[1] * row[1] + c[2] * row[2] + c[3] * row[3];
+    }
+    return value;
+  }
+};
+
+/// Mean rail deflection over a patch: sum_k weights[k] u[dofs[k]] (the interior term is the caller's).
+inline double patch_mean(const model::RailPatch& patch, std::span<const double> u) {
+  double w = 0.0;
+  for (int k = 0; k < patch.terms; ++k) {
+    w += patch.weights[static_cast<std::size_t>(k)] *
+         u[static_cast<std::size_t>(patch.dofs[static_cast<std::size_t>(k)])];
+  }
+  return w;
+}
+
+}  // namespace dati::solver
