@@ -97,6 +97,7 @@ constexpr Range kRatio{0.0, true, 1.0, false};             // a damping ratio, [
 constexpr Range kShearCoefficient{0.0, false, 1.0, true};  // kappa, (0, 1]
 constexpr Range kUnitInterval{0.0, false, 1.0, true};      // a reducing factor, (0, 1]
 constexpr Range kNewmarkGamma{0.5, true, kInf, false};     // unconditional stability needs gamma >= 1/2
+constexpr Range kRhoInfinity{0.0, true, 1.0, true};         // generalized-alpha's spectral radius
 
 std::string real_words(const Range& range) {
   const std::string bound = range.describe();
@@ -651,6 +652,14 @@ std::vector<KeySpec> make_schema() {
           "Newmark beta; unconditionally stable for beta >= (1/2 + gamma)^2 / 4"),
       key("time", "newmark_gamma", "", field(&Config::time, &TimeParams::newmark_gamma), real(kNewmarkGamma),
           "Newmark gamma; 1/2 (with beta = 1/4: average acceleration, no numerical damping)"),
+      key("time", "integrator", "", field(&Config::time, &TimeParams::integrator),
+          words<TimeIntegratorType>({{"newmark", TimeIntegratorType::Newmark},
+                                     {"generalized-alpha", TimeIntegratorType::GeneralizedAlpha}}),
+          "newmark (newmark_beta, newmark_gamma) or generalized-alpha (Chung-Hulbert, from rho_infinity; "
+          "the Newmark keys are then not used)"),
+      key("time", "rho_infinity", "", field(&Config::time, &TimeParams::rho_infinity), real(kRhoInfinity),
+          "generalized-alpha: spectral radius at infinite frequency; 1: no numerical damping (average "
+          "acceleration), 0: the high modes annihilated in one step"),
 
       key("solver", "type", "", field(&Config::solver, &SolverParams::type),
           words<SolverType>({{"frontal", SolverType::Frontal},

@@ -190,11 +190,17 @@ struct WheelDefectParams {
   std::vector<int> wheels;              ///< wheel numbers from 1, train order (leading first); empty = all
 };
 
+/// The time integrator: Newmark's family (newmark_beta, newmark_gamma) or generalized-alpha
+/// (Chung & Hulbert 1993, its parameters from rho_infinity).
+enum class TimeIntegratorType { Newmark, GeneralizedAlpha };
+
 struct TimeParams {
   double step = 1e-4;     ///< s
   double duration = 0.0;  ///< s; 0 = until the last wheel is two spacings past the middle sleeper
   double newmark_beta = 0.25;
   double newmark_gamma = 0.5;
+  TimeIntegratorType integrator = TimeIntegratorType::Newmark;
+  double rho_infinity = 0.9;  ///< generalized-alpha: spectral radius as omega dt -> infinity, in [0, 1]
 };
 
 enum class SolverType { Frontal, Band, Cholmod };

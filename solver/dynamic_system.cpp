@@ -14,11 +14,21 @@ namespace dati::solver {
 
 TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, const Newmark& newmark,
                            int load_columns, std::vector<double> initial_displacement)
-    : track_(track), solver_(solver), newmark_(newmark), n_(track.dofs().size()), columns_(load_columns) {
+    : TrackStepper(track, solver, NewmarkIntegrator(newmark), load_columns, std::move(initial_displacement)) {
+}
+
+TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, const TimeIntegrator& integrator,
+                           int load_columns, std::vector<double> initial_displacement)
+    : track_(track),
+      solver_(solver),
+      newmark_(integrator.relations()),
+      coefficients_(integrator.coefficients()),
+      n_(track.dofs().size()),
+      columns_(load_columns) {
   if (load_columns < 0) throw std::invalid_argument("TrackStepper: negative load column count");
   const MatrixCoefficients mass_and_damping[2] = {{0.0, 0.0, 1.0}, {0.0, 1.0, 0.0}};
   operators_ = SymmetricSparse::from_track(track, mass_and_damping);
-  const TrackMatrixStream effective(track, 1.0, newmark.a1(), newmark.a0());
+  const TrackMatrixStream effective(track, 1.0, coefficients_.damping, coefficients_.mass);
   solver_.factorize(effective);
   const auto n = static_cast<std::size_t>(n_);
   if (initial_displacement.empty()) {
@@ -47,8 +57,8 @@ void TrackStepper::prepare() {
   // M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a), predictors formed on the fly, and the whole
   // right-hand side zeroed in the same pass.
   const double* state[3] = {u_.data(), v_.data(), a_.data()};
-  const double coefficients[6] = {newmark_.a0(), newmark_.a2(), newmark_.a3(),
-                                  newmark_.a1(), newmark_.a4(), newmark_.a5()};
+  const StepCoefficients& c = coefficients_;
+  const double coefficients[6] = {c.m_u, c.m_v, c.m_a, c.c_u, c.c_v, c.c_a};
   const auto stride = static_cast<std::size_t>(1 + columns_);
   operators_.multiply_combination(state, 3, coefficients, rhs_.data(), stride, stride);
 }
@@ -62,8 +72,9 @@ namespace {
 /// Everything the fused advance pass reads and writes.
 struct AdvanceArguments {
   std::size_t n, columns, bandwidth, ring_mask;
-  std::size_t first, end;  ///< the rows of the pass, [first, end) within [0, n)
-  double a0, a1, a2, a3, a4, a5, a6, a7;
+  std::size_t first, end;               ///< the rows of the pass, [first, end) within [0, n)
+  double a0, a2, a3, a6, a7;            ///< Newmark's update
+  double m_u, m_v, m_a, c_u, c_v, c_a;  ///< the next step's predictors (StepCoefficients)
   // The solution, n x (1 + columns) row-major (u_free | G_1 .. G_columns), and the next right-hand
   // side, same shape: they may be the same buffer. Row r is read by update(r) before update(r)
   // zeroes it, and product(i) writes rows i .. i + bandwidth only after update(i + bandwidth).
@@ -85,7 +96,8 @@ template <int kColumns>
 bool advance_kernel(const AdvanceArguments& p) {
   const std::size_t columns = kColumns >= 0 ? static_cast<std::size_t>(kColumns) : p.columns;
   const std::size_t stride = 1 + columns;
-  const double a0 = p.a0, a1 = p.a1, a2 = p.a2, a3 = p.a3, a4 = p.a4, a5 = p.a5, a6 = p.a6, a7 = p.a7;
+  const double a0 = p.a0, a2 = p.a2, a3 = p.a3, a6 = p.a6, a7 = p.a7;
+  const double m_u = p.m_u, m_v = p.m_v, m_a = p.m_a, c_u = p.c_u, c_v = p.c_v, c_a = p.c_a;
   const double* solved = p.solved;
   double* next = p.next;
   double* u = p.u;
@@ -111,8 +123,8 @@ bool advance_kernel(const AdvanceArguments& p) {
     std::uint64_t bits;
     std::memcpy(&bits, &a_new, sizeof bits);
     bad |= (bits & kExponent) == kExponent ? 1u : 0u;
-    mass_ring[r & ring_mask] = a0 * u_new + a2 * v_new + a3 * a_new;
-    damping_ring[r & ring_mask] = a1 * u_new + a4 * v_new + a5 * a_new;
+    mass_ring[r & ring_mask] = m_u * u_new + m_v * v_new + m_a * a_new;
+    damping_ring[r & ring_mask] = c_u * u_new + c_v * v_new + c_a * a_new;
     double* out = next + r * stride;
     if constexpr (kColumns >= 0) {
       for (int k = 0; k <= kColumns; ++k) out[k] = 0.0;
@@ -187,13 +199,16 @@ bool TrackStepper::advance_range(const double* column_loads, DofIndex first, Dof
   p.bandwidth = static_cast<std::size_t>(operators_.bandwidth());
   p.ring_mask = ring_mask_;
   p.a0 = newmark_.a0();
-  p.a1 = newmark_.a1();
   p.a2 = newmark_.a2();
   p.a3 = newmark_.a3();
-  p.a4 = newmark_.a4();
-  p.a5 = newmark_.a5();
   p.a6 = newmark_.a6();
   p.a7 = newmark_.a7();
+  p.m_u = coefficients_.m_u;
+  p.m_v = coefficients_.m_v;
+  p.m_a = coefficients_.m_a;
+  p.c_u = coefficients_.c_u;
+  p.c_v = coefficients_.c_v;
+  p.c_a = coefficients_.c_a;
   p.solved = rhs_.data();
   p.next = rhs_.data();  // in place: see AdvanceArguments
   p.column_loads = column_loads;
@@ -235,6 +250,34 @@ void TrackStepper::add_mass_damping_column(DofIndex dof, double mass_coefficient
   });
 }
 
+void TrackStepper::subtract_internal_forces(double weight, DofIndex first, DofIndex end) {
+  if (stiffness_and_damping_.size() == 0) {
+    const MatrixCoefficients stiffness_and_damping[2] = {{1.0, 0.0, 0.0}, {0.0, 1.0, 0.0}};
+    stiffness_and_damping_ = SymmetricSparse::from_track(track_, stiffness_and_damping);
+  }
+  const SymmetricSparse& a = stiffness_and_damping_;
+  const std::uint32_t* row_pattern = a.row_pattern();
+  const std::uint32_t* start = a.pattern_start();
+  const std::int32_t* offsets = a.offsets();
+  const double* values = a.values();
+  const auto stride = static_cast<std::size_t>(1 + columns_);
+  double* out = rhs_.data();
+  // Rows from bandwidth before `first`: their entries reach into [first, end) (upper storage).
+  const auto begin = static_cast<std::size_t>(std::max<DofIndex>(0, first - a.bandwidth()));
+  for (std::size_t i = begin; i < static_cast<std::size_t>(std::min(end, n_)); ++i) {
+    const std::uint32_t pattern = row_pattern[i];
+    const std::size_t e0 = start[pattern], e1 = start[pattern + 1];
+    double sum = values[2 * e0] * u_[i] + values[2 * e0 + 1] * v_[i];
+    for (std::size_t e = e0 + 1; e < e1; ++e) {
+      const std::size_t j = i + static_cast<std::size_t>(offsets[e]);
+      const double k = values[2 * e], c = values[2 * e + 1];
+      sum += k * u_[j] + c * v_[j];
+      out[j * stride] -= weight * (k * u_[i] + c * v_[i]);
+    }
+    out[i * stride] -= weight * sum;
+  }
+}
+
 DofIndex TrackStepper::first_non_finite() const {
   for (std::size_t i = 0; i < u_.size(); ++i) {
     if (!std::isfinite(u_[i]) || !std::isfinite(v_[i]) || !std::isfinite(a_[i]))
@@ -244,8 +287,12 @@ DofIndex TrackStepper::first_non_finite() const {
 }
 
 VehicleStepper::VehicleStepper(const model::TrainModel& train, const Newmark& newmark)
-    : train_(train), newmark_(newmark) {
+    : VehicleStepper(train, NewmarkIntegrator(newmark)) {}
+
+VehicleStepper::VehicleStepper(const model::TrainModel& train, const TimeIntegrator& integrator)
+    : train_(train), newmark_(integrator.relations()), coefficients_(integrator.coefficients()) {
   const auto n = static_cast<std::size_t>(train.dofs());
+  contact_force_.assign(train.wheels.size(), 0.0);
   q_.assign(n, 0.0);
   qv_.assign(n, 0.0);
   qa_.assign(n, 0.0);
@@ -253,7 +300,8 @@ VehicleStepper::VehicleStepper(const model::TrainModel& train, const Newmark& ne
   q_new_.assign(n, 0.0);
   if (train.vehicles == 0) return;
   const model::HalfCar& car = train.car;
-  const model::HalfCarMatrix effective = car.stiffness + newmark.a0() * car.mass + newmark.a1() * car.damping;
+  const model::HalfCarMatrix effective =
+      car.stiffness + coefficients_.mass * car.mass + coefficients_.damping * car.damping;
   const Eigen::LLT<model::HalfCarMatrix> factor(effective);
   if (factor.info() != Eigen::Success) {
     throw std::runtime_error("VehicleStepper: the half car's effective stiffness is not positive definite");
@@ -268,11 +316,24 @@ void VehicleStepper::prepare() {
   for (int v = 0; v < train_.vehicles; ++v) {
     const std::size_t first = static_cast<std::size_t>(model::kHalfCarDofs * v);
     const Eigen::Map<const Vector> q(q_.data() + first), qv(qv_.data() + first), qa(qa_.data() + first);
-    const Vector mass_predictor = newmark_.a0() * q + newmark_.a2() * qv + newmark_.a3() * qa;
-    const Vector damping_predictor = newmark_.a1() * q + newmark_.a4() * qv + newmark_.a5() * qa;
-    const Vector rhs = car.gravity_load + car.mass * mass_predictor + car.damping * damping_predictor;
+    const StepCoefficients& c = coefficients_;
+    const Vector mass_predictor = c.m_u * q + c.m_v * qv + c.m_a * qa;
+    const Vector damping_predictor = c.c_u * q + c.c_v * qv + c.c_a * qa;
+    Vector rhs = car.gravity_load + car.mass * mass_predictor + car.damping * damping_predictor;
+    if (c.previous != 0.0) {
+      Vector balance = car.gravity_load - car.stiffness * q - car.damping * qv;
+      for (std::size_t w = 0; w < train_.wheels.size(); ++w) {
+        if (train_.wheels[w].vehicle != v) continue;
+        balance(model::half_car::wheelset(train_.wheels[w].axle)) -= contact_force_[w];
+      }
+      rhs += c.previous * balance;
+    }
     Eigen::Map<Vector>(q_free_.data() + first) = effective_inverse_ * rhs;
   }
+}
+
+void VehicleStepper::set_contact_forces(const double* contact_forces) {
+  std::copy(contact_forces, contact_forces + contact_force_.size(), contact_force_.begin());
 }
 
 double VehicleStepper::wheel_compliance(int wheel_i, int wheel_j) const {
@@ -295,6 +356,7 @@ bool VehicleStepper::advance(const double* contact_forces) {
       q_new_[first + static_cast<std::size_t>(k)] -= effective_inverse_(k, column) * f;
   }
   newmark_.update(n, q_new_.data(), q_.data(), qv_.data(), qa_.data());
+  set_contact_forces(contact_forces);
   double check = 0.0;
   for (std::size_t i = 0; i < n; ++i) check += q_[i] + qv_[i] + qa_[i];
   return std::isfinite(check);

@@ -25,6 +25,7 @@
 #include "solver/linear_solver.hpp"
 #include "solver/newmark.hpp"
 #include "solver/sparse_ops.hpp"
+#include "solver/time_integrator.hpp"
 
 namespace dati::solver {
 
@@ -44,11 +45,16 @@ class TrackStepper {
   /// empty = zero).
   TrackStepper(const model::Track& track, LinearSolver& solver, const Newmark& newmark, int load_columns,
                std::vector<double> initial_displacement = {});
+  /// The same with any time integrator (solver/time_integrator.hpp): K + mass M + damping C is
+  /// factorized, the predictors are the integrator's.
+  TrackStepper(const model::Track& track, LinearSolver& solver, const TimeIntegrator& integrator,
+               int load_columns, std::vector<double> initial_displacement = {});
 
   DofIndex size() const { return n_; }
   int load_columns() const { return columns_; }
   const model::Track& track() const { return track_; }
   const Newmark& newmark() const { return newmark_; }
+  const StepCoefficients& coefficients() const { return coefficients_; }
   const SymmetricSparse& mass_and_damping() const { return operators_; }
 
   /// Displacement (m, rad), velocity, acceleration at the current time; writable to set a state.
@@ -59,7 +65,8 @@ class TrackStepper {
   std::span<const double> velocity() const { return v_; }
   std::span<const double> acceleration() const { return a_; }
 
-  /// rhs column 0 := M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a); load columns := 0. External
+  /// rhs column 0 := M (m_u u + m_v v + m_a a) + C (c_u u + c_v v + c_a a) (StepCoefficients;
+  /// Newmark: M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a)); load columns := 0. External
   /// loads at t_{n+1} are then added by the caller (column 0 for known loads, columns 1.. for unit
   /// loads).
   void prepare();
@@ -78,6 +85,10 @@ class TrackStepper {
   /// the mass and damping columns of one DOF (the inertia and damping of the massless rail kink,
   /// docs/dynamics.md section 5). O(bandwidth), no allocation.
   void add_mass_damping_column(DofIndex dof, double mass_coefficient, double damping_coefficient, int column);
+  /// rhs column 0 -= weight (K u + C v) for the state on rows [first, end) (zero outside: the
+  /// product reaches bandwidth() beyond). The generalized-alpha step's out-of-balance term of t_n
+  /// (solver/time_integrator.hpp); K is assembled on first use. No allocation after that.
+  void subtract_internal_forces(double weight, DofIndex first, DofIndex end);
 
   // ---- The active-window step (solver.window_tolerance > 0, docs/dynamics.md section 10). The
   // caller keeps the invariants: the state is zero outside the window of the last step, W, and the
@@ -100,9 +111,11 @@ class TrackStepper {
   const model::Track& track_;
   LinearSolver& solver_;
   Newmark newmark_;
+  StepCoefficients coefficients_;
   DofIndex n_;
   int columns_;
   SymmetricSparse operators_;
+  SymmetricSparse stiffness_and_damping_;  ///< K, C: generalized-alpha only
   std::vector<double> u_, v_, a_;
   RhsMatrix rhs_;  ///< this step's right-hand side, then its solution, then the next right-hand side
   std::vector<double> mass_ring_, damping_ring_;  ///< predictors of the last rows advanced
@@ -114,6 +127,7 @@ class TrackStepper {
 class VehicleStepper {
  public:
   VehicleStepper(const model::TrainModel& train, const Newmark& newmark);
+  VehicleStepper(const model::TrainModel& train, const TimeIntegrator& integrator);
 
   int dofs() const { return train_.dofs(); }
   const model::TrainModel& train() const { return train_; }
@@ -124,8 +138,13 @@ class VehicleStepper {
   std::span<const double> velocity() const { return qv_; }
   std::span<const double> acceleration() const { return qa_; }
 
-  /// q_free = (K + a0 M + a1 C)^-1 (F_gravity + M (a0 q + a2 qv + a3 qa) + C (a1 q + a4 qv + a5 qa)).
+  /// q_free = (K + a0 M + a1 C)^-1 (F_gravity + M (a0 q + a2 qv + a3 qa) + C (a1 q + a4 qv + a5 qa))
+  /// (Newmark; with a TimeIntegrator its StepCoefficients, and previous (F_n - K q - C qv) with
+  /// F_n = gravity and the contact forces of the last advance()).
   void prepare();
+  /// The contact forces of t_n (N, upward on the wheels) for the next prepare(): the initial
+  /// state's (advance() keeps them from then on).
+  void set_contact_forces(const double* contact_forces);
   /// The free displacement of wheel j's wheelset (m, down) after prepare().
   double free_wheel_displacement(int wheel) const {
     return q_free_[static_cast<std::size_t>(train_.wheel_dof(wheel))];
@@ -142,8 +161,10 @@ class VehicleStepper {
  private:
   model::TrainModel train_;
   Newmark newmark_;
+  StepCoefficients coefficients_;
   model::HalfCarMatrix effective_inverse_ = model::HalfCarMatrix::Zero();
   std::vector<double> q_, qv_, qa_, q_free_, q_new_;
+  std::vector<double> contact_force_;  ///< N, at t_n
 };
 
 /// The effective stiffness's responses to unit loads at rail nodes, for the windowed step

@@ -32,8 +32,8 @@ DynamicPlan::DynamicPlan(const model::Config& config_, const model::Track& track
       wheel_defects(model::make_wheel_defect_profile(config_.wheel_defects, train.wheels.size(),
                                                      config_.contact.wheel_radius)),
       half_patch(contact_patch_half_length(config_, track_)),
-      newmark(config_.time.step, config_.time.newmark_beta, config_.time.newmark_gamma),
-      dt(newmark.time_step()),
+      integrator(make_time_integrator(config_.time)),
+      dt(integrator->time_step()),
       steps(static_cast<std::int64_t>(std::floor(motion.duration / dt + 1e-9))),
       links(track_.unilateral_supports()),
       half_car(train.vehicles > 0),
@@ -57,12 +57,13 @@ DynamicRun::DynamicRun(const DynamicPlan& plan, LinearSolver& solver, ResultSink
       static_state_(static_state()),
       track_(make_track_stepper()),
       reach_(measure_reach()),
-      vehicles_(plan.train, plan.newmark),
+      vehicles_(plan.train, *plan.integrator),
       unilateral_(plan.unknowns),
       kink_shape_(plan.track.element_length(),
                   plan.track.rail_section().shear_flexibility / plan.track.rail_section().bending_stiffness,
                   plan.half_patch),
-      kink_load_{plan.newmark.a0(), plan.newmark.a1() - 1.0 / plan.dt, plan.motion.speed} {
+      kink_load_{track_.coefficients().mass, plan.integrator->relations().a1() - 1.0 / plan.dt,
+                 plan.motion.speed} {
   timings_.window_reach = reach_;
   if (plan_.windowed && plan_.unknowns > 0) {
     responses_.emplace(plan_.track, solver_, track_.mass_and_damping(), plan_.config.solver.window_tolerance,
@@ -113,7 +114,7 @@ TrackStepper DynamicRun::make_track_stepper() {
   // The windowed step solves the free column alone (the unknowns' responses are cached); the full
   // step 1 + unknowns columns. A static start's displacement becomes the stepper's (moved).
   const Clock::time_point start = Clock::now();
-  TrackStepper stepper(plan_.track, solver_, plan_.newmark,
+  TrackStepper stepper(plan_.track, solver_, *plan_.integrator,
                        plan_.windowed ? 0 : static_cast<int>(plan_.unknowns),
                        std::move(static_state_.displacement));
   timings_.factorize_seconds += seconds_since(start);
@@ -183,6 +184,7 @@ void DynamicRun::start() {
   apply_kinks(-1.0);
   track_.prepare();  // the first right-hand side from the massive state
   apply_kinks(1.0);
+  add_previous_loads();
   track_solve_->begin();
   last_lap_ = Clock::now();
 }
@@ -344,7 +346,7 @@ void DynamicRun::set_link_laws() {
   // velocity of the opening, f = K o + C o' = (K + a1 C) o - C (a1 o_n + a4 o'_n + a5 o''_n),
   // clipped at zero); a link that was open closes as a spring (its dashpot acts from the next step).
   const auto u = track_.displacement(), v = track_.velocity(), a = track_.acceleration();
-  const Newmark& newmark = plan_.newmark;
+  const Newmark& newmark = plan_.integrator->relations();
   const double a1 = newmark.a1(), a4 = newmark.a4(), a5 = newmark.a5();
   for (std::size_t l = 0; l < plan_.links.size(); ++l) {
     const model::UnilateralSupport& link = plan_.links[l];
@@ -408,7 +410,29 @@ void DynamicRun::correct() {
     fail("non-finite state at " + describe_time() + ": " +
          plan_.track.dofs().describe(dof, plan_.track.sleeper_spacing()));
   }
+  add_previous_loads();
   update_rail_at_wheels();
+}
+
+void DynamicRun::add_previous_loads() {
+  // Generalized-alpha: the next right-hand side += previous (F_n - K u_n - C v_n) with the total
+  // state and the loads of t_n (wheel forces on their patches, link forces); Newmark: nothing.
+  const double w = track_.coefficients().previous;
+  if (w == 0.0) return;
+  const DofRange live = track_solve_->live();
+  track_.subtract_internal_forces(w, live.first, live.end);
+  RhsMatrix& rhs = track_.rhs();
+  for (std::size_t j = 0; j < plan_.wheels; ++j) {
+    const model::RailPatch& p = wheels_.patches[j];
+    const double f = w * wheels_.force[j];
+    for (int k = 0; k < p.terms; ++k)
+      rhs(p.dofs[static_cast<std::size_t>(k)], 0) += p.weights[static_cast<std::size_t>(k)] * f;
+  }
+  for (std::size_t l = 0; l < plan_.links.size(); ++l) {
+    const double g = w * unilateral_.force[plan_.wheel_unknowns + l];
+    rhs(plan_.links[l].sleeper_dof, 0) -= g;
+    rhs(plan_.links[l].ballast_dof, 0) += g;
+  }
 }
 
 void DynamicRun::record() {

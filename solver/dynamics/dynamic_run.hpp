@@ -35,6 +35,7 @@
 #include "solver/dynamics/rail_kink.hpp"
 #include "solver/dynamics/wheel_loads.hpp"
 #include "solver/newmark.hpp"
+#include "solver/time_integrator.hpp"
 
 namespace dati::solver {
 
@@ -49,9 +50,9 @@ struct DynamicPlan {
   model::ContactLaw law;
   model::IrregularityProfile profile;
   model::WheelDefectProfile wheel_defects;
-  double half_patch;  ///< m, half the contact patch
-  Newmark newmark;
-  double dt;  ///< s
+  double half_patch;                           ///< m, half the contact patch
+  std::unique_ptr<TimeIntegrator> integrator;  ///< [time] integrator
+  double dt;                                   ///< s
   std::int64_t steps;
   std::vector<model::UnilateralSupport> links;   ///< the hanging sleepers' ballast links
   bool half_car;                                 ///< the wheels are contact unknowns
@@ -197,6 +198,7 @@ class DynamicRun {
   [[noreturn]] void contact_failure(const ContactSolution& solution);
   void correct();
   void record();
+  void add_previous_loads();
   void lap(double& counter);  ///< adds the time since the last lap to `counter`
 
   void gather_wheel_forces();

@@ -71,6 +71,7 @@ class HalfCars final : public TrainSide {
     } else {
       set_rest_start(plan.train, plan.profile, plan.wheel_defects, wheels.x, run.vehicles());
     }
+    run.vehicles().set_contact_forces(run.unilateral().force.data());
   }
   void add_wheel_load(std::size_t j, std::int64_t step) override {
     run_.track_solve().add_unknown_wheel(j, step);
