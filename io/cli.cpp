@@ -8,8 +8,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <optional>
 #include <sstream>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <boost/program_options.hpp>
 
@@ -537,6 +541,43 @@ int compare_command(const std::vector<std::string>& arguments, std::ostream& out
   return result.same() ? kExitSuccess : kExitDifferent;
 }
 
+/// Runs a result reader in a child process, so that a file that makes the HDF5 library itself crash
+/// (it trusts some metadata no checksum covers) is one line and exit 4, never a crash of dati. The
+/// child writes to the same stdout and stderr (`out` and `err` must be the process's own streams)
+/// and reports failures like the parent would.
+int run_isolated(const std::function<int()>& read, const std::vector<std::string>& files, std::ostream& out,
+                 std::ostream& err) {
+  out.flush();
+  err.flush();
+  const pid_t child = ::fork();
+  if (child < 0) return read();  // no process to spare: read here
+  if (child == 0) {
+    int status = kExitInternalError;
+    try {
+      status = read();
+    } catch (...) {
+      status = report_failure(std::current_exception(), err);
+    }
+    out.flush();
+    err.flush();
+    ::_exit(status);
+  }
+  int raw = 0;
+  while (::waitpid(child, &raw, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(raw)) return WEXITSTATUS(raw);
+  std::string names;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    if (files[i] == "--rtol" || files[i] == "--atol")
+      ++i;  // and its value
+    else if (files[i].rfind("--", 0) != 0)
+      names += (names.empty() ? "" : ", ") + files[i];
+  }
+  err << "dati: I/O failure: " << names << ": damaged: the HDF5 library failed reading it ("
+      << (WIFSIGNALED(raw) ? strsignal(WTERMSIG(raw)) : "ended abnormally") << ")\n";
+  return kExitIoFailure;
+}
+
 }  // namespace
 
 int run_cli(const std::vector<std::string>& arguments, std::ostream& out, std::ostream& err) {
@@ -564,15 +605,15 @@ int run_cli(const std::vector<std::string>& arguments, std::ostream& out, std::o
     return kExitSuccess;
   }
   if (command == "run") return run_command(rest, out, err, environment);
-  if (command == "report") {
-    out << report_text(single_file_argument(command, rest));
-    return kExitSuccess;
+  if (command == "report" || command == "info" || command == "compare") {
+    const auto read = [&]() -> int {
+      if (command == "compare") return compare_command(rest, out);
+      const std::string file = single_file_argument(command, rest);
+      out << (command == "report" ? report_text(file) : info_text(file));
+      return kExitSuccess;
+    };
+    return environment.isolate_readers ? run_isolated(read, rest, out, err) : read();
   }
-  if (command == "info") {
-    out << info_text(single_file_argument(command, rest));
-    return kExitSuccess;
-  }
-  if (command == "compare") return compare_command(rest, out);
   throw ConfigError("command line: " + command +
                     ": unknown command; expected run, report, info, compare, --help or --version");
 }

@@ -48,6 +48,9 @@ enum ExitStatus : int {
 struct CliEnvironment {
   bool stderr_is_terminal = false;  ///< progress as a bar (true) or as plain lines
   bool handle_signals = false;  ///< install the SIGINT / SIGTERM / SIGHUP handlers during a run (main does)
+  /// Run `report`, `info` and `compare` in a child process (main does): a file that crashes the
+  /// HDF5 library is then exit 4 with one line. Needs `out` / `err` to be the process's streams.
+  bool isolate_readers = false;
   /// Called with every progress report of a dynamic run (step done, steps planned), after the
   /// meter. An exception it throws fails the run like any other failure: how the tests fail a run
   /// midway. Empty in main.

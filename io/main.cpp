@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
     dati::io::CliEnvironment environment;
     environment.stderr_is_terminal = isatty(STDERR_FILENO) == 1;
     environment.handle_signals = true;
+    environment.isolate_readers = true;
     return dati::io::run_cli(arguments, std::cout, std::cerr, environment);
   } catch (...) {
     return dati::io::report_failure(std::current_exception(), std::cerr);

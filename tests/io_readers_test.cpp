@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -246,6 +247,26 @@ TEST(IoReaders, ResultFilesCarryMetadataChecksums) {
   TempDir dir;
   write_result(dir, "r.h5");
   EXPECT_NE(testing::read_file(dir.file("r.h5")).find("OHDR"), std::string::npos);
+}
+
+TEST(IoReaders, AReaderThatDiesInsideTheLibraryIsOneLineExit4) {
+  // The readers run in a child process; whatever kills it (here a SIGSEGV sent while it waits to open
+  // a FIFO, as a crash inside libhdf5 would) is one line naming the file and exit 4, never a crash.
+  TempDir dir;
+  const std::string fifo = dir.file("r.h5");
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0644), 0);
+  const std::string command =
+      "cd " + testing::shell_quoted(dir.path().string()) + " && (" + testing::shell_quoted(DATI_EXE) +
+      " info r.h5 > out.txt 2> err.txt & p=$!; "
+      "for i in $(seq 200); do c=$(pgrep -P $p); [ -n \"$c\" ] && break; sleep 0.05; done; "
+      "sleep 0.2; kill -SEGV $(pgrep -P $p); wait $p; echo $? > status.txt)";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  EXPECT_EQ(testing::read_file(dir.file("status.txt")), "4\n");
+  const std::string err = testing::read_file(dir.file("err.txt"));
+  EXPECT_EQ(line_count(err), 1u) << err;
+  EXPECT_THAT(
+      err,
+      HasSubstr("dati: I/O failure: r.h5: damaged: the HDF5 library failed reading it (Segmentation fault)"));
 }
 
 }  // namespace

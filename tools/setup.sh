@@ -16,7 +16,7 @@ jobs="${DATI_JOBS:-$(nproc)}"
 packages=(
   cmake g++ make pkg-config git
   libeigen3-dev libboost-program-options-dev libhdf5-dev libsuitesparse-dev liblapack-dev libopenblas-dev
-  nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev libxxhash-dev
+  nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev libxxhash-dev procps
   python3 python3-h5py python3-matplotlib python3-numpy
   clang libclang-rt-14-dev
 )
