@@ -28,13 +28,13 @@
 #include "io/hdf5_file.hpp"
 #include "io_testing.hpp"
 
-extern char** environ;
-
 namespace dati::io {
 namespace {
 
+using testing::BackgroundDati;
 using testing::CommandResult;
 using ::testing::HasSubstr;
+using testing::line_count;
 using testing::run_dati;
 using testing::TempDir;
 
@@ -44,10 +44,6 @@ const std::vector<std::string> kShortRun = {"run", "--time.duration=0.05", "--qu
 std::vector<std::string> with(std::vector<std::string> arguments, const std::vector<std::string>& more) {
   arguments.insert(arguments.end(), more.begin(), more.end());
   return arguments;
-}
-
-std::size_t line_count(const std::string& text) {
-  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
 }
 
 std::string status_of(const std::string& path) {
@@ -220,53 +216,6 @@ TEST(IoCommands, DryRunFiguresMatchAnActualRunAndNothingIsWritten) {
   h5::Handle file = h5::open_file(dir.file("r.h5"));
   EXPECT_EQ(h5::read_int64s(file.get(), "/snapshots/step").size(), 6u);
 }
-
-/// A dati process started in the background with its output in files of `dir`.
-class BackgroundDati {
- public:
-  BackgroundDati(const std::vector<std::string>& arguments, const TempDir& dir) : dir_(dir) {
-    std::vector<std::string> all{DATI_EXE};
-    all.insert(all.end(), arguments.begin(), arguments.end());
-    std::vector<char*> argv;
-    for (auto& argument : all) argv.push_back(argument.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, dir.file("bg.out").c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, dir.file("bg.err").c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    // The working directory stays the test's: arguments use absolute paths.
-    if (posix_spawn(&pid_, DATI_EXE, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  ~BackgroundDati() {
-    if (pid_ > 0 && !waited_) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-  pid_t pid() const { return pid_; }
-  /// Waits (at most `seconds`) for the process; its exit status, or -1 for a timeout or a signal.
-  int wait(double seconds) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (std::chrono::steady_clock::now() < deadline) {
-      int raw = 0;
-      if (waitpid(pid_, &raw, WNOHANG) == pid_) {
-        waited_ = true;
-        return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    return -1;
-  }
-  std::string err() const { return testing::read_file(dir_.file("bg.err")); }
-
- private:
-  const TempDir& dir_;
-  pid_t pid_ = -1;
-  bool waited_ = false;
-};
 
 /// A run long enough to be stopped: the train stands still (speed 0) for 1000 s of 0.1 ms steps,
 /// the factor out of core in `dir` (so a scratch file exists).

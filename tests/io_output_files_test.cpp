@@ -26,14 +26,14 @@
 #include "io/output_files.hpp"
 #include "io_testing.hpp"
 
-extern char** environ;
-
 namespace dati::io {
 namespace {
 
+using testing::BackgroundDati;
 using testing::CommandResult;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
+using testing::line_count;
 using testing::run_dati;
 using testing::TempDir;
 
@@ -60,10 +60,6 @@ std::vector<std::string> results_in(const TempDir& dir) {
   for (const auto& name : dir.entries())
     if (name.rfind(".bg-", 0) != 0) names.push_back(name);
   return names;
-}
-
-std::size_t line_count(const std::string& text) {
-  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
 }
 
 TEST(IoOutputFiles, AnOutputThatIsTheInputIsAnInputErrorAndTheInputStaysAsItWas) {
@@ -175,57 +171,6 @@ TEST(IoOutputFiles, AFailedRunKeepsItsFilesAsFailedAndLeavesTheEarlierResultsWho
   EXPECT_THAT(dir.entries(), ElementsAre("a.h5", "a.json"));
 }
 
-/// A dati process in the background, stdout/stderr in files of `dir`, working directory `dir`.
-class Background {
- public:
-  Background(std::vector<std::string> arguments, const TempDir& dir) : dir_(dir) {
-    arguments.insert(arguments.begin(), DATI_EXE);
-    std::vector<char*> argv;
-    for (auto& argument : arguments) argv.push_back(argument.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, dir.file(".bg-out").c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, dir.file(".bg-err").c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const std::string cwd = std::filesystem::current_path();
-    std::filesystem::current_path(dir.path());
-    if (posix_spawn(&pid_, DATI_EXE, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    std::filesystem::current_path(cwd);
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  ~Background() {
-    if (pid_ > 0 && !waited_) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-    std::error_code ignored;
-    std::filesystem::remove(dir_.file(".bg-out"), ignored);
-    std::filesystem::remove(dir_.file(".bg-err"), ignored);
-  }
-  pid_t pid() const { return pid_; }
-  /// The exit status within `seconds`; -1 for a timeout or a death by signal.
-  int wait(double seconds) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    while (std::chrono::steady_clock::now() < deadline) {
-      int raw = 0;
-      if (waitpid(pid_, &raw, WNOHANG) == pid_) {
-        waited_ = true;
-        return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    return -1;
-  }
-  std::string err() const { return testing::read_file(dir_.file(".bg-err")); }
-
- private:
-  const TempDir& dir_;
-  pid_t pid_ = -1;
-  bool waited_ = false;
-};
-
 /// A run that goes on until stopped: the train stands still for 1000 s of 0.1 ms steps.
 std::vector<std::string> endless_run(const std::string& name) {
   return {"run", "--vehicle.speed=0", "--time.duration=1000", "--output.file=" + name + ".h5",
@@ -245,7 +190,7 @@ TEST(IoOutputFiles, ASecondRunOnTheSameOutputsIsRefusedBeforeItTouchesAnything) 
   TempDir dir;
   ASSERT_EQ(run_dati(short_run("a"), dir).status, 0);
   const std::string good_h5 = testing::read_file(dir.file("a.h5"));
-  Background first(endless_run("a"), dir);
+  BackgroundDati first(endless_run("a"), dir, true);
   ASSERT_GT(first.pid(), 0);
   ASSERT_TRUE(wait_for(dir.file("a.h5.partial"))) << first.err();
   // Same result file; then only the summary shared.
@@ -269,7 +214,7 @@ TEST(IoOutputFiles, ASecondRunOnTheSameOutputsIsRefusedBeforeItTouchesAnything) 
 
 TEST(IoOutputFiles, SighupIsHandledAsSigterm) {
   TempDir dir;
-  Background run(endless_run("h"), dir);
+  BackgroundDati run(endless_run("h"), dir, true);
   ASSERT_TRUE(wait_for(dir.file("h.h5.partial"))) << run.err();
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   kill(run.pid(), SIGHUP);
@@ -286,7 +231,7 @@ TEST(IoOutputFiles, AKilledRunLeavesItsPartialFileAndTheEarlierResultsWhole) {
   const std::string good_h5 = testing::read_file(dir.file("a.h5"));
   const std::string good_json = testing::read_file(dir.file("a.json"));
   {
-    Background run(endless_run("a"), dir);
+    BackgroundDati run(endless_run("a"), dir, true);
     ASSERT_TRUE(wait_for(dir.file("a.h5.partial"))) << run.err();
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     kill(run.pid(), SIGKILL);

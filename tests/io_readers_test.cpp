@@ -23,12 +23,9 @@ namespace {
 
 using testing::CommandResult;
 using ::testing::HasSubstr;
+using testing::line_count;
 using testing::run_dati;
 using testing::TempDir;
-
-std::size_t line_count(const std::string& text) {
-  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
-}
 
 /// A small finished dynamic run (50 recorded steps), written by dati in `dir` as `name`.
 void write_result(const TempDir& dir, const std::string& name, bool static_analysis = false) {

@@ -2,19 +2,27 @@
 // Helpers shared by the io_ tests: a temporary directory, running the real `dati` executable
 // (DATI_EXE) and capturing its exit status and output, and a field-by-field Config comparison.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "model/parameters.hpp"
+
+extern char** environ;
 
 namespace dati::io::testing {
 
@@ -90,6 +98,66 @@ inline CommandResult run_dati(const std::vector<std::string>& arguments, const T
   std::filesystem::remove(err);
   return result;
 }
+
+inline std::size_t line_count(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
+/// A dati process started in the background, its stdout and stderr in `.bg-out` / `.bg-err` of
+/// `dir` (removed with the object). Its working directory is `dir` when `in_directory`, else the
+/// test's. Killed (SIGKILL) at destruction if it still runs.
+class BackgroundDati {
+ public:
+  BackgroundDati(std::vector<std::string> arguments, const TempDir& dir, bool in_directory = false)
+      : dir_(dir) {
+    arguments.insert(arguments.begin(), DATI_EXE);
+    std::vector<char*> argv;
+    for (auto& argument : arguments) argv.push_back(argument.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, dir.file(".bg-out").c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, dir.file(".bg-err").c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const std::filesystem::path cwd = std::filesystem::current_path();
+    if (in_directory) std::filesystem::current_path(dir.path());
+    if (posix_spawn(&pid_, DATI_EXE, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    if (in_directory) std::filesystem::current_path(cwd);
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~BackgroundDati() {
+    if (pid_ > 0 && !waited_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+    std::error_code ignored;
+    std::filesystem::remove(dir_.file(".bg-out"), ignored);
+    std::filesystem::remove(dir_.file(".bg-err"), ignored);
+  }
+  BackgroundDati(const BackgroundDati&) = delete;
+  BackgroundDati& operator=(const BackgroundDati&) = delete;
+  pid_t pid() const { return pid_; }
+  /// Waits (at most `seconds`) for the process: its exit status, or -1 for a timeout or a signal.
+  int wait(double seconds) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < deadline) {
+      int raw = 0;
+      if (waitpid(pid_, &raw, WNOHANG) == pid_) {
+        waited_ = true;
+        return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return -1;
+  }
+  std::string err() const { return read_file(dir_.file(".bg-err")); }
+
+ private:
+  const TempDir& dir_;
+  pid_t pid_ = -1;
+  bool waited_ = false;
+};
 
 /// Every field of two configurations, compared exactly (doubles bit for bit via ==).
 inline void expect_same_config(const model::Config& a, const model::Config& b) {
