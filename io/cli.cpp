@@ -37,7 +37,6 @@
 #include "scratch/record_store.hpp"
 #include "scratch/scratch_location.hpp"
 #include "solver/analysis.hpp"
-#include "solver/frontal_solver.hpp"
 #include "solver/linear_solver.hpp"
 #include "solver/track_matrix.hpp"
 
@@ -287,14 +286,11 @@ int dry_run(const model::Config& config, const InputSource& input, const Machine
   const solver::SolverStatistics statistics = prepared.linear_solver->statistics();
   std::uint64_t scratch_bytes = 0;
   std::filesystem::path scratch_dir;
-  const bool out_of_core =
-      config.solver.type == model::SolverType::Frontal && config.solver.memory_budget > 0;
+  const solver::FactorStorage storage = prepared.linear_solver->factor_storage();
+  const bool out_of_core = storage.out_of_core;
   if (out_of_core) {
-    const auto* frontal = dynamic_cast<const solver::FrontalSolver*>(prepared.linear_solver.get());
-    if (frontal != nullptr) {
-      scratch_bytes = frontal->predicted_chunks() * frontal->options().block_bytes;
-      scratch_dir = frontal->scratch_location().path;
-    }
+    scratch_bytes = storage.predicted_scratch_bytes;
+    scratch_dir = storage.directory;
   }
   const std::int64_t interval = config.output.snapshot_interval;
   const std::int64_t snapshots = dynamic && interval > 0 ? steps / interval + 1 : 0;
@@ -405,9 +401,8 @@ int execute_run(const model::Config& config, const InputSource& input,
   PreparedRun prepared = prepare_run(config, input);
   const model::Track* track = &*prepared.track;
   std::unique_ptr<solver::LinearSolver>& linear_solver = prepared.linear_solver;
-  if (const auto* frontal = dynamic_cast<const solver::FrontalSolver*>(linear_solver.get()))
-    if (!frontal->scratch_location().note.empty())
-      err << "note: " << frontal->scratch_location().note << '\n';
+  if (const std::string note = linear_solver->factor_storage().note; !note.empty())
+    err << "note: " << note << '\n';
 
   // Checked and locked before anything is created; written under temporary names, published at
   // the end (io/output_files.hpp).

@@ -16,7 +16,6 @@
 #include "model/train.hpp"
 #include "model/vehicle.hpp"
 #include "scratch/record_store.hpp"
-#include "solver/frontal_solver.hpp"
 #include "solver/linear_solver.hpp"
 #include "solver/results.hpp"
 #include "solver/track_matrix.hpp"
@@ -57,9 +56,7 @@ Probe probe_solver(const model::Config& config, std::int64_t sleepers, int eleme
   Probe probe;
   probe.dofs = static_cast<double>(track.dofs().size());
   probe.factor_bytes = static_cast<double>(linear->statistics().predicted_factor_bytes);
-  if (const auto* frontal = dynamic_cast<const solver::FrontalSolver*>(linear.get())) {
-    probe.chunks = static_cast<double>(frontal->predicted_chunks());
-  }
+  probe.chunks = static_cast<double>(linear->factor_storage().predicted_records);
   return probe;
 }
 
@@ -155,7 +152,10 @@ RunPrediction predict_run(const model::Config& config, std::uint64_t text_bytes)
 
   // The factor: analyzed whole on a short track, else extrapolated in DOFs from two short tracks
   // (with at most kProbeElementsPerBay rail elements per bay).
-  const std::size_t block_bytes = solver::FrontalOptions{}.block_bytes;
+  model::SolverParams frontal;
+  frontal.type = model::SolverType::Frontal;
+  const auto block_bytes =
+      static_cast<std::size_t>(solver::make_linear_solver(frontal)->factor_storage().record_bytes);
   double chunks = 0.0;
   const int probe_elements = std::min(config.track.elements_per_bay, kProbeElementsPerBay);
   if (config.track.sleepers <= kProbeSleepers && probe_elements == config.track.elements_per_bay) {

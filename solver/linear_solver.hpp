@@ -84,6 +84,17 @@ class NonPositivePivot : public std::runtime_error {
   std::int64_t element_ = -1;
 };
 
+/// Where a solver keeps its factor when the factor goes out of core (the frontal solver with a memory
+/// budget); all zero / empty for a factor in memory.
+struct FactorStorage {
+  bool out_of_core = false;
+  std::uint64_t record_bytes = 0;             ///< bytes of one stored record (a scratch block)
+  std::uint64_t predicted_records = 0;        ///< records (chunks) of the factor, after analyze()
+  std::uint64_t predicted_scratch_bytes = 0;  ///< bytes the scratch file will hold, after analyze()
+  std::string directory;                      ///< where the scratch file goes
+  std::string note;  ///< one line when the directory was chosen for the user (tmpfs fallback), else empty
+};
+
 class LinearSolver {
  public:
   virtual ~LinearSolver() = default;
@@ -106,6 +117,8 @@ class LinearSolver {
   /// True when solve_window costs O(window) (frontal, band); false when it is a full solve.
   virtual bool windowed_solves() const { return false; }
   virtual SolverStatistics statistics() const = 0;
+  /// Where the factor is kept; the default: in memory.
+  virtual FactorStorage factor_storage() const { return {}; }
 };
 
 /// For the solvers' solve_window (allocates nothing unless it throws): throws std::invalid_argument "<who>:

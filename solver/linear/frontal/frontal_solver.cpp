@@ -167,4 +167,16 @@ SolverStatistics FrontalSolver::statistics() const {
   return result;
 }
 
+FactorStorage FrontalSolver::factor_storage() const {
+  FactorStorage storage;
+  storage.record_bytes = options_.block_bytes;
+  storage.predicted_records = predicted_chunks();
+  if (options_.memory_budget == 0) return storage;
+  storage.out_of_core = true;
+  storage.predicted_scratch_bytes = predicted_chunks() * options_.block_bytes;
+  storage.directory = scratch_location_.path.string();
+  storage.note = scratch_location_.note;
+  return storage;
+}
+
 }  // namespace dati::solver

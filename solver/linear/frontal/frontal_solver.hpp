@@ -124,6 +124,8 @@ class FrontalSolver : public LinearSolver {
   const FrontalOptions& options() const { return options_; }
   /// Records (chunks) and batches of the factor, known after analyze.
   std::uint64_t predicted_chunks() const { return plan_.records.chunks; }
+  /// Out of core (memory_budget > 0): the predicted records and scratch bytes and the directory.
+  FactorStorage factor_storage() const override;
   std::uint64_t predicted_batches() const { return plan_.records.batches; }
   /// Groups of the window index (see "Windowed solves"), known after factorize.
   std::uint64_t window_groups() const { return window_index_.group_count(); }
