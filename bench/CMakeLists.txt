@@ -1,4 +1,4 @@
-# bench/: the linear-solver benchmark of issue 3 (configure with -DDATI_BUILD_BENCH=ON, or the
+# bench/: the linear-solver benchmark (configure with -DDATI_BUILD_BENCH=ON, or the
 # `bench` preset). One executable, solver_bench: run without --child it is the driver that starts one
 # child process (itself, exec'ed with --child ...) per (n, solver, right-hand sides) configuration,
 # reads each child's figures from a pipe and its peak RSS from wait4(), and prints a markdown table.
@@ -6,7 +6,7 @@
 add_executable(solver_bench solver_bench.cpp bench_child.cpp lapack_band.cpp process.cpp)
 target_link_libraries(solver_bench PRIVATE dati_solver dati_model LAPACK::LAPACK dati_warnings)
 
-# The long-track benchmark of issue 7 (docs/performance.md, "Long tracks (issue 7)"): one dynamic run
+# The long-track benchmark (docs/performance.md, "Long tracks"): one dynamic run
 # per process on the embedded default input with a track of --length-km, one JSON line on stdout;
 # bench/run_long_track_bench.sh runs the table.
 add_executable(long_track_bench long_track_bench.cpp)

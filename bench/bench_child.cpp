@@ -403,7 +403,7 @@ int run_configuration(const ChildOptions& options) {
   }
   if (options.repeats < 1)
     throw std::invalid_argument("--repeats=" + std::to_string(options.repeats) + ": expected >= 1");
-  model::Config config;  // shared/INPUT.md defaults
+  model::Config config;  // docs/input.md defaults
   config.track.sleepers = options.sleepers;
   const model::Track track(config);
   const solver::Newmark newmark(config.time.step, config.time.newmark_beta, config.time.newmark_gamma);

@@ -2,7 +2,7 @@
 // One benchmark configuration, run inside its own child process (solver_bench --child ...).
 //
 // The matrix is the effective stiffness of the paper's default track (model::Config defaults, i.e.
-// shared/INPUT.md), A = K + a1 C + a0 M with Newmark's a0 = 1/(beta dt^2), a1 = gamma/(beta dt) for
+// docs/input.md), A = K + a1 C + a0 M with Newmark's a0 = 1/(beta dt^2), a1 = gamma/(beta dt) for
 // dt = time.step = 1e-4 s, beta = 1/4, gamma = 1/2, streamed by solver::TrackMatrixStream; only
 // track.sleepers changes with the size.
 //

@@ -2,7 +2,7 @@
 // The LAPACK reference of the benchmark: the matrix of a MatrixStream in LAPACK's symmetric band
 // storage (lower triangle, kd = the matrix's half bandwidth), Cholesky-factored by dpbtrf and solved
 // by dpbtrs (one call for all right-hand sides). This is the "same matrix" the frontal solver is
-// compared with in issue 3: same stream, same DOF order, no reordering.
+// compared with in the benchmark: same stream, same DOF order, no reordering.
 //
 // Storage: ab is (kd + 1) x n, column-major, leading dimension kd + 1; entry A(i, j), j <= i <= j + kd
 // (0-based), lives at ab[(i - j) + j (kd + 1)]. After factorize() it holds L of A = L L^T.

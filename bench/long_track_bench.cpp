@@ -1,4 +1,4 @@
-// long_track_bench: the long-track benchmark of issue 7 (docs/performance.md, "Long tracks (issue 7)").
+// long_track_bench: the long-track benchmark (docs/performance.md, "Long tracks").
 //
 // One case per process (so that its peak RSS is its own):
 //   long_track_bench --length-km=L [--irregularity=none|fra4] [--solver=frontal|band]
@@ -119,7 +119,7 @@ struct Options {
 };
 
 void print_help(std::ostream& out) {
-  out << R"(long_track_bench: one case of the long-track benchmark (issue 7), one JSON line on stdout.
+  out << R"(long_track_bench: one case of the long-track benchmark, one JSON line on stdout.
 
   --length-km=L            track length, km (> 0): track.sleepers = round(1000 L / 0.55) + 1
   --irregularity=WORD      none | fra4 (a random profile, FRA class 4, default band 1.524-304.8 m,
@@ -514,7 +514,7 @@ json statistics_json(const solver::SolverStatistics& s) {
           {"factor_records_read", s.factor_records_read}};
 }
 
-/// Every field of DynamicTimings (add new fields here when the lead adds them to the struct).
+/// Every field of DynamicTimings (a field added to the struct is added here too).
 json timings_json(const solver::DynamicTimings& t) {
   return {{"setup_seconds", t.setup_seconds},
           {"factorize_seconds", t.factorize_seconds},

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# The long-track benchmark of issue 7, end to end: configure and build long_track_bench with the
+# The long-track benchmark, end to end: configure and build long_track_bench with the
 # `bench` CMake preset, run every case in its own process, one after the other (nice -n 10: the
 # machine has 2 cores shared with other work), collect the JSON lines in
 # bench/results/long_track-<date>.jsonl and print a markdown table on stdout (progress on stderr).
-# docs/performance.md, "Long tracks (issue 7)", was made with it.
+# docs/performance.md, "Long tracks", was made with it.
 #
 # usage: bench/run_long_track_bench.sh [--quick] [--build-dir=DIR] [--scratch-dir=DIR]
 #                                      [--passage-max-steps=N] [--full-max-steps=N] [--results=FILE]

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The linear-solver benchmark of issue 3, end to end: configure and build solver_bench with the
+# The linear-solver benchmark, end to end: configure and build solver_bench with the
 # `bench` CMake preset, describe the machine, run every configuration, print markdown on stdout
 # (progress on stderr). docs/performance.md was made with it.
 #

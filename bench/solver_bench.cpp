@@ -1,17 +1,16 @@
-// solver_bench: the linear-solver benchmark of issue 3 (see docs/performance.md).
+// solver_bench: the linear-solver benchmark (see docs/performance.md, "Linear solvers").
 //
 //   solver_bench [--sizes=1e4,1e5,1e6,1e7] [--repeats=3] [--scratch-dir=/tmp] [--budget=32M]
 //                [--solvers=lapack,frontal,frontal-ooc,frontal-ooc-cold,band,cholmod]
 //
 // The driver runs every (n, solver, right-hand sides) configuration in its own child process (this
 // executable, exec'ed with --child ...), one after the other, and prints to stdout a markdown report:
-// the table (rows n x solver) and the target ratios of issue 3 computed from the same run. Progress
-// goes to stderr. For each n the LAPACK 5-RHS child runs first and writes the reference solution
-// (n x 5 doubles) to the scratch directory; every other child checks its solution against it
-// (relative 1e-10) and the file is removed when n is done. Children run with OPENBLAS_NUM_THREADS=1:
-// every solver is single-threaded, as is the MUMPS build the issue compares with.
-// Exit status: 0 all configurations ran and agree with LAPACK; 2 a solution check failed;
-// 1 a child failed or bad arguments.
+// the table (rows n x solver) and the target ratios (docs/performance.md) computed from the same run.
+// Progress goes to stderr. For each n the LAPACK 5-RHS child runs first and writes the reference solution (n
+// x 5 doubles) to the scratch directory; every other child checks its solution against it (relative 1e-10)
+// and the file is removed when n is done. Children run with OPENBLAS_NUM_THREADS=1: every solver is
+// single-threaded, as is the MUMPS build the targets compare with. Exit status: 0 all configurations ran and
+// agree with LAPACK; 2 a solution check failed; 1 a child failed or bad arguments.
 
 #include <sys/statfs.h>
 #include <unistd.h>
@@ -40,12 +39,13 @@ namespace dati::bench {
 namespace {
 
 /// Every solver must agree with LAPACK's solution to this relative 2-norm per column
-/// (shared/DESIGN.md: solvers agree to round-off, 1e-10 or better; these matrices are well
+/// (the solvers' contract, docs/solvers.md: they agree to round-off, 1e-10 or better; these matrices are well
 /// conditioned, the a0 M term dominates K, so round-off differences are ~1e-16).
 constexpr double kAgreement = 1e-10;
 constexpr double kMiB = 1024.0 * 1024.0;
 
-// The comparison figures quoted by issue 3 (MUMPS 5.5 sequential, out of core, band kd = 7, n = 1e7).
+// The MUMPS reference figures of the performance targets (MUMPS 5.5 sequential, out of core, band kd = 7, n =
+// 1e7).
 constexpr double kMumpsOocFactorizeSeconds = 25.0;
 constexpr double kMumpsOocSolveSeconds = 19.4;
 constexpr double kMumpsOocPeakRssBytes = 3.6e9;  // "3.6 GB", read as 10^9 bytes
@@ -395,7 +395,7 @@ class Driver {
 
   void print_ratios() const {
     std::printf(
-        "| target (issue 3) | n | measured (wall) | same with CPU times | required | met |\n"
+        "| target | n | measured (wall) | same with CPU times | required | met |\n"
         "|---|---:|---:|---:|---|---|\n");
     for (const std::int64_t n : options_.sizes) {
       if (has("frontal") && has("lapack")) {

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The paper's single-irregularity study (issue 5, docs/validation.md): examples/paper-vshape.ini run
+"""The paper's single-irregularity study (docs/validation.md): examples/paper-vshape.ini run
 against the smooth rail (the same input with depth 0), then the sensitivity to the V's depth, length,
 placement and the time step. Prints the Markdown tables of docs/validation.md.
 

@@ -1,5 +1,5 @@
 #pragma once
-// The input vocabulary of dati (shared/INPUT.md) as ONE table, the schema: every key with its
+// The input vocabulary of dati (docs/input.md) as ONE table, the schema: every key with its
 // section, unit, allowed values and help text, and how it is parsed into and printed from
 // model::Config. The same table drives parsing, validation, --help, --print-config and
 // docs/input.md, so they cannot drift apart.
@@ -65,7 +65,7 @@ struct KeySpec {
   std::string name() const { return section + "." + key; }
 };
 
-/// Every key, in the order of shared/INPUT.md (sections analysis ... output, then the numbered ones).
+/// Every key, in the order of docs/input.md (sections analysis ... output, then the numbered ones).
 const std::vector<KeySpec>& config_schema();
 
 /// The numbered sections ("irregularity.2", "defect.1") that the full key names `names` use, each

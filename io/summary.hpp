@@ -1,5 +1,5 @@
 #pragma once
-// The end-of-run report: the JSON summary of shared/INPUT.md ([output] summary) and the maxima
+// The end-of-run report: the JSON summary ([output] summary; docs/results-format.md) and the maxima
 // table printed to stdout, in the paper's units and laid out like its Table 2.
 
 #include <cstdint>
@@ -42,7 +42,7 @@ struct RunReport {
 /// (Linux reports KiB). Page cache is not counted.
 std::uint64_t peak_rss_bytes();
 
-/// The summary: the required keys of shared/INPUT.md (status, analysis, dofs, steps, solver,
+/// The summary: the required keys (docs/conventions.md: status, analysis, dofs, steps, solver,
 /// static_wheel_load_N, max{...}, run{...}) and a few more (vehicle_dofs, wheels, time_step_s,
 /// input, output_file, dati_version, git_commit, error; static_field{...} for static runs).
 nlohmann::json summary_json(const model::Config& config, const RunReport& report);

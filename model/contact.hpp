@@ -13,7 +13,7 @@ namespace dati::model {
 
 /// Zhai's empirical contact constant G = a R^b * 1e-8 (m/N^(2/3)) turned into the Hertz coefficient
 /// C_H = G^-1.5 (N/m^1.5). R: wheel radius, m. The defaults are the conical (new) tread, a = 4.57,
-/// b = -0.149; Zhai's worn-tread variant is a = 3.86, b = -0.115 (shared/VALIDATION.md §5).
+/// b = -0.149; Zhai's worn-tread variant is a = 3.86, b = -0.115 (Zhai's C_H formula).
 /// Throws std::invalid_argument when R <= 0.
 double zhai_hertz_coefficient(double wheel_radius, double a = 4.57, double b = -0.149);
 

@@ -1,5 +1,5 @@
 #pragma once
-// Parameter structs, one per concern, with the defaults of shared/INPUT.md (the paper's Table 1:
+// Parameter structs, one per concern, with the defaults of docs/input.md (the paper's Table 1:
 // ICE2 on UIC60 at 160 km/h). io/ fills them from the INI file and the command line; model/ and
 // solver/ never see a file format. Units and signs: model/conventions.hpp.
 
@@ -139,7 +139,7 @@ struct IrregularityParams {
   double start = 14.0;  ///< m
   double length = 0.6;  ///< m
   double depth = 2e-3;  ///< m
-  // The issue 5 types (model/rail_irregularities.hpp, model/random_profile.hpp; docs/irregularities.md).
+  // The other types (model/rail_irregularities.hpp, model/random_profile.hpp; docs/irregularities.md).
   double angle = 0.01;                   ///< rad, dipped-joint: the total angle 2 alpha at the joint
   std::string shape = "linear";          ///< dipped-joint (linear = a V), rail-joint-step: linear | cosine
   std::optional<double> end;             ///< m, corrugation, random: where it ends; io/: empty = track end

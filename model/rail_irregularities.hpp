@@ -1,5 +1,5 @@
 #pragma once
-// Rail-surface irregularities beyond the v-shape and cosine dip of model/irregularity.hpp (issue 5):
+// Rail-surface irregularities beyond the v-shape and cosine dip of model/irregularity.hpp:
 // the dipped joint given by its angle, the bad weld, the rail-joint step, corrugation and the
 // tabulated (measured) profile. The random profile from a spectrum is in model/random_profile.hpp.
 //
@@ -31,7 +31,7 @@ std::vector<std::string> ramp_shape_names();
 RampShape parse_ramp_shape(const std::string& word, const std::string& name);
 
 /// dipped-joint: a dip over [start, start + length] whose depth follows from the TOTAL angle 2 alpha
-/// (rad) between the two rail ends at the joint (Jenkins et al. 1974, shared/VALIDATION.md §7). Each
+/// (rad) between the two rail ends at the joint (Jenkins et al. 1974; docs/validation.md). Each
 /// arm has the maximum slope tan(alpha):
 ///   Linear (a V with its bottom at the joint, start + length/2):  depth = (length / 2) tan(alpha)
 ///   Cosine (r = depth/2 (1 - cos 2 pi s), s = (x - start)/length; max slope pi depth / length at the

@@ -16,7 +16,7 @@ using detail::throw_bad_value;
 
 constexpr double kTwoPi = 6.283185307179586476925286766559;  // 2 pi, rounded to binary64
 
-// FRA (shared/VALIDATION.md §6): A_v in cm^2 rad/m for classes 1..6.
+// FRA (docs/irregularities.md, "Random profile from a spectrum"): A_v in cm^2 rad/m for classes 1..6.
 constexpr double kFraAv[6] = {1.2107, 1.0181, 0.6816, 0.5376, 0.2095, 0.0339};
 constexpr double kFraK = 0.25;
 constexpr double kFraOmegaC = 0.8245;        // rad/m

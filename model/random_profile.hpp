@@ -1,5 +1,5 @@
 #pragma once
-// Random rail-surface profiles from a track irregularity spectrum (shared/VALIDATION.md §6), the
+// Random rail-surface profiles from a track irregularity spectrum (docs/irregularities.md), the
 // seeded generator behind them and the portable sine/cosine that makes them reproducible.
 //
 // Spectra S(Omega), ONE-SIDED in the spatial angular frequency (wavenumber) Omega = 2 pi / lambda,

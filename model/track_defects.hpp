@@ -1,5 +1,5 @@
 #pragma once
-// Track defects (issue 5 item 3, `[defect.N]` sections, parameters.hpp TrackDefectParams): changes of
+// Track defects (`[defect.N]` sections, parameters.hpp TrackDefectParams): changes of
 // the support at given sleepers and of the rail's bending stiffness at a node. The Track applies
 // them when it builds its elements (model/track.hpp); this file turns the sections into per-support
 // and per-rail-node factors, checks them, and holds the unilateral support of a hanging sleeper.

@@ -1,7 +1,7 @@
 #pragma once
 // The train's wheels as seen by the single-rail model: where each wheel is relative to the leading
 // wheel and what static load it puts on its rail. Also the run's default start position and duration
-// (shared/INPUT.md), and the check that every wheel stays on the modelled track.
+// (docs/conventions.md), and the check that every wheel stays on the modelled track.
 
 #include <cstdint>
 #include <stdexcept>

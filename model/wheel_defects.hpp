@@ -1,5 +1,5 @@
 #pragma once
-// Wheel-surface defects (issue 5 item 2): wheel flats, new (chord) or rounded (haversine), and wheel
+// Wheel-surface defects (docs/irregularities.md): wheel flats, new (chord) or rounded (haversine), and wheel
 // out-of-roundness as one harmonic of order n, each a function of the wheel's ROLLED DISTANCE s (m).
 //
 // Sign: r_w(s) > 0 LOWERS the wheel's running surface toward the wheel centre (material missing, as

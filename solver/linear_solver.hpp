@@ -93,7 +93,7 @@ class LinearSolver {
   virtual void factorize(const MatrixStream& matrix) = 0;
   /// Overwrites rhs (n x k) with the solution. No allocation after the first call with this k.
   virtual void solve(Eigen::Ref<RhsMatrix> rhs) = 0;
-  /// The windowed solve (issue 7, docs/solvers.md "Windowed solves"): rhs row r is DOF first + r,
+  /// The windowed solve (docs/solvers.md "Windowed solves"): rhs row r is DOF first + r,
   /// for the window W = [first, first + rhs.rows()) inside [0, n). Solves L_W D_W L_W^T x_W = b_W,
   /// where L_W is the factor's principal submatrix on W (in the solver's elimination order): the
   /// substitutions run over W only, b outside W is taken as zero and x outside W is not computed.

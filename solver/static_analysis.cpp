@@ -115,7 +115,7 @@ RunSummary run_static_analysis(const model::Config& config, const model::Track& 
   }
   sink.static_field(field);
 
-  // The four probes (shared/INPUT.md) and the forces at the probe sleeper; a static state has no
+  // The four probes (docs/conventions.md) and the forces at the probe sleeper; a static state has no
   // velocity or acceleration.
   const std::int64_t probe = layout.probe_sleeper;
   const std::vector<double> velocity(static_cast<std::size_t>(n), 0.0);

@@ -280,7 +280,7 @@ TEST(IoCli, StaticRunWritesSummaryTableAndHdf5) {
   EXPECT_THAT(result.out, HasSubstr("Static wheel load (kN)"));
   EXPECT_THAT(result.out, HasSubstr("97.85"));
 
-  // The JSON summary: every required key of shared/INPUT.md.
+  // The JSON summary: every required key (docs/conventions.md, docs/results-format.md).
   const auto summary = nlohmann::json::parse(testing::read_file(dir.file("s.json")));
   EXPECT_EQ(summary["status"], "completed");
   EXPECT_EQ(summary["analysis"], "static");

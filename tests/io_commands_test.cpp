@@ -1,4 +1,4 @@
-// The commands and robustness paths of issue 6 (items 2, 5, 7), on the real `dati` executable:
+// The commands and robustness paths, on the real `dati` executable:
 // report and info, compare's exit codes on equal, perturbed and reshaped files, --dry-run's figures
 // against an actual run, SIGINT / SIGTERM (once and twice) sent to a running dati, SIGKILL mid-run
 // and what the file holds afterwards (readable up to its last flush, C API and h5py, or refused on

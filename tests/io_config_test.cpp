@@ -51,7 +51,7 @@ TEST(IoConfig, EmbeddedDefaultIsTheExampleFileAndThePapersCase) {
   EXPECT_EQ(std::string(kDefaultInputText), example);  // byte for byte: embedded at build time
   const model::Config embedded = parse_config({kDefaultInputName, std::string(kDefaultInputText)});
   expect_same_config(embedded, parse_config({"examples/paper-ice2.ini", example}));
-  // The paper's case is also what model/parameters.hpp defaults to (shared/INPUT.md).
+  // The paper's case is also what model/parameters.hpp defaults to (docs/input.md).
   expect_same_config(embedded, model::Config{});
 }
 
@@ -565,11 +565,11 @@ TEST(IoConfigErrors, EveryMessageIsOneLineWithKeyAndValue) {
   }
 }
 
-// ---- Issue 5: every irregularity type, wheel defects and their errors (docs/irregularities.md). ----
+// ---- Every irregularity type, wheel defects and their errors (docs/irregularities.md). ----
 
-/// The issue 5 fields of two configurations' irregularity and wheel-defect sections, exactly
-/// (io_testing.hpp's expect_same_config compares the older fields).
-void expect_same_issue5_sections(const model::Config& a, const model::Config& b) {
+/// The irregularity-type and wheel-defect fields of two configurations' irregularity and wheel-defect
+/// sections, exactly (io_testing.hpp's expect_same_config compares the older fields).
+void expect_same_defect_sections(const model::Config& a, const model::Config& b) {
   ASSERT_EQ(a.irregularities.size(), b.irregularities.size());
   for (std::size_t i = 0; i < a.irregularities.size(); ++i) {
     const auto &x = a.irregularities[i], &y = b.irregularities[i];
@@ -674,7 +674,7 @@ TEST(IoIrregularities, PrintedConfigurationWithEveryTypeReadsBackExactly) {
   // Printed elsewhere (another directory): the measured file is named by its absolute path.
   const model::Config reread = parse_config({"elsewhere/printed.ini", printed});
   expect_same_config(reread, original);
-  expect_same_issue5_sections(reread, original);
+  expect_same_defect_sections(reread, original);
   EXPECT_THAT(printed, HasSubstr("[wheel_defect.1]"));
   EXPECT_THAT(printed, HasSubstr("wheels = 1, 6"));
   ASSERT_EQ(original.wheel_defects.size(), 2u);

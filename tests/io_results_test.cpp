@@ -1,4 +1,4 @@
-// The result archive of issue 6 items 1, 3 and 4: snapshots, dimension scales on every dimension,
+// The result archive (docs/results-format.md): snapshots, dimension scales on every dimension,
 // the filters of every chunked dataset, provenance, the XDMF file beside the HDF5 file (well-formed,
 // every reference present with the shape it announces), the progress meter, and the h5py example of
 // docs/results-format.md run as written on real result files.

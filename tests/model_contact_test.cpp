@@ -1,4 +1,4 @@
-// The Hertz and linear wheel-rail contact laws (paper eq. 8, shared/VALIDATION.md §5).
+// The Hertz and linear wheel-rail contact laws (paper eq. 8; Zhai's C_H formula).
 #include "model/contact.hpp"
 
 #include <gtest/gtest.h>

@@ -158,7 +158,7 @@ TEST(ElementStream, CoversEveryDofInTrackOrderWithANarrowFront) {
           EXPECT_TRUE(sleeper_before_rail || ballast_after_bay || free_end)
               << track.dofs().describe(dof, track.sleeper_spacing());
         }
-        // The brief's bound for the default track: at most 10 DOFs in the front. Measured: 4 (5 with
+        // The bound for the default track: at most 10 DOFs in the front. Measured: 4 (5 with
         // ballast shear) whatever the elements per bay and the ends.
         EXPECT_LE(s.max_front, 10) << "ends " << static_cast<int>(ends) << ", shear " << shear << ", "
                                    << per_bay << " per bay";

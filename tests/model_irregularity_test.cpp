@@ -112,8 +112,8 @@ std::string factory_error(const IrregularityParams& p) {
   return "";
 }
 
-// Each issue 5 row of the factory builds its class from the section's fields: the same values as the
-// class built directly, bit for bit (the same constructor with the same arguments).
+// Each row of the factory beyond the v-shape and the cosine dip builds its class from the section's fields:
+// the same values as the class built directly, bit for bit (the same constructor with the same arguments).
 TEST(Factory, EveryTypeBuildsItsClassFromTheSectionFields) {
   IrregularityParams p = section("irregularity.1", "dipped-joint", 3.0, 1.2, 0.0);
   p.angle = 0.01;

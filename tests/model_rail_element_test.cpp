@@ -1,4 +1,5 @@
-// The Timoshenko / Euler-Bernoulli rail element (VALIDATION.md §3) and the rail's Rayleigh damping.
+// The Timoshenko / Euler-Bernoulli rail element (docs/model.md, "Rail element") and the rail's Rayleigh
+// damping.
 
 #include <gtest/gtest.h>
 
@@ -30,7 +31,7 @@ Eigen::Matrix4d mass(const ElementMatrices& e) {
   return m;
 }
 
-/// UIC60 of VALIDATION.md §3: E 210 GPa, G 81 GPa, kappa 0.40, A 76.9 cm^2, I 3055 cm^4, rho 7850.
+/// UIC60: E 210 GPa, G 81 GPa, kappa 0.40, A 76.9 cm^2, I 3055 cm^4, rho 7850.
 RailParams uic60(BeamTheory theory) {
   RailParams rail;
   rail.beam = theory;
@@ -194,7 +195,7 @@ TEST(RailElement, InteriorComplianceEqualsTheCondensationOfTheSplitElement) {
   }
 }
 
-/// Lower root omega (rad/s) of the Timoshenko dispersion quartic of VALIDATION.md §3 at wavenumber q
+/// Lower root omega (rad/s) of the Timoshenko dispersion quartic (Timoshenko beam theory) at wavenumber q
 /// (rad/m): (rho^2 I / kappa G) w^4 - [rho A + (rho I + E I rho / kappa G) q^2] w^2 + E I q^4 = 0.
 double timoshenko_frequency(const RailParams& r, double q) {
   const double rho = r.mass_per_length / r.area;
@@ -249,13 +250,13 @@ std::vector<double> rail_on_rigid_supports(const RailParams& rail, double a, int
 TEST(RailElement, PinnedPinnedFrequencyOfUic60) {
   const RailParams timoshenko = uic60(BeamTheory::Timoshenko);
   const RailParams bernoulli = uic60(BeamTheory::EulerBernoulli);
-  // The analytic roots against VALIDATION.md §3, which quotes them rounded to 1 Hz (tolerance 0.5 Hz).
+  // The analytic roots against the reference frequencies, quoted rounded to 1 Hz (tolerance 0.5 Hz).
   EXPECT_NEAR(timoshenko_frequency(timoshenko, kPi / 0.6) / (2 * kPi), 1069.0, 0.5);
   EXPECT_NEAR(timoshenko_frequency(timoshenko, kPi / 0.65) / (2 * kPi), 941.0, 0.5);
   EXPECT_NEAR(euler_bernoulli_frequency(bernoulli, kPi / 0.6) / (2 * kPi), 1422.0, 0.5);
 
   // A multi-bay rail on rigid supports: its lowest mode is the pinned-pinned mode (wavelength 2a).
-  // VALIDATION.md asks for 1 % with >= 4 elements per bay. Measured: +0.998 % (a = 0.6 m) and
+  // The requirement: 1 % with >= 4 elements per bay. Measured: +0.998 % (a = 0.6 m) and
   // +0.91 % (0.65 m) at 4 elements per bay, falling as h^2 (see the convergence test below) to
   // 0.25 % at 8 and 0.063 % at 16 elements per bay; we assert 1 % at 4 and 8 / 4^k % beyond.
   for (const double a : {0.6, 0.65}) {
@@ -281,7 +282,7 @@ TEST(RailElement, SimplySupportedFrequenciesConvergeToTheAnalyticValues) {
   // Timoshenko element is exact for statics, but once the element is short against the shear length
   // sqrt(EI / kappa G A) = 0.16 m (Phi = 12 EI / (kappa G A L^2) >> 1) its rotation field is in effect
   // linear and the frequency error falls as h^2 (measured ratio 4.0-4.1 per halving; 0.998 % for the
-  // pinned-pinned mode at 4 elements per 0.6 m bay, which is VALIDATION.md's "within 1 %").
+  // pinned-pinned mode at 4 elements per 0.6 m bay, within the required 1 %).
   // We require observed orders >= 1.9 (Timoshenko) and >= 3.9 (EB) per halving, once the mesh has
   // >= 4 elements per half wave of the mode, while the error is above 1e-7 (the dense generalized
   // eigensolver's round-off floor grows as h^-4 with the conditioning and reaches ~1e-8 at 64 EB

@@ -1,4 +1,4 @@
-// Rail-surface shapes of issue 5 (model/rail_irregularities.hpp): dipped joint by angle, bad weld,
+// Rail-surface shapes (model/rail_irregularities.hpp): dipped joint by angle, bad weld,
 // rail-joint step, corrugation, tabulated profile. Each shape: its elevation at chosen points against
 // the closed form, slope() against a central difference of elevation(), continuity of r (and r' where
 // the shape promises it), the support interval, and every constructor error naming key and value.
@@ -295,7 +295,7 @@ TEST(Tabulated, ErrorsNameThePointAndTheValues) {
 }
 
 // --------------------------------------------------------------------------------------------------
-// The dipped joint in Jenkins' own P2 model (Jenkins et al. 1974, shared/VALIDATION.md §7): an
+// The dipped joint in Jenkins' own P2 model (Jenkins et al. 1974; docs/validation.md): an
 // unsprung mass m_u carrying the static load P0, on a Hertz contact, on a track mass m_t with spring
 // k_t and damper C_t to ground, running at v over the V of angle 2 alpha. Jenkins' closed form for the
 // low-frequency force peak after the joint is

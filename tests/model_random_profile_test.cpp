@@ -1,4 +1,4 @@
-// Random rail profiles from a spectrum (model/random_profile.hpp, shared/VALIDATION.md §6): the
+// Random rail profiles from a spectrum (model/random_profile.hpp, docs/irregularities.md): the
 // generator and the portable sine/cosine it relies on, the spectra and their band integrals, the
 // generated profile's PSD (by a Welch estimate written here) and variance against the target,
 // reproducibility (same seed -> the same bits, another seed -> another profile), the sampling and
@@ -77,7 +77,7 @@ TEST(PortableSinCos, AgreesWithTheLibraryWithinAFewUlps) {
 }
 
 // --------------------------------------------------------------------------------------------------
-// S(Omega) in SI from VALIDATION.md §6, evaluated by hand (Python, double precision) from the formulas
+// S(Omega) in SI from docs/irregularities.md, evaluated by hand (Python, double precision) from the formulas
 // with their stated units: FRA class 4 at Omega = 1 rad/m,
 //   0.25 * 0.5376 cm^2 rad/m * 0.8245^2 / (1 * (1 + 0.8245^2)) = 0.054390 cm^2/(rad/m) = 5.4390e-6
 //   m^2/(rad/m);

@@ -1,4 +1,4 @@
-// The semi-infinite end elements (VALIDATION.md §2), the clamped and free ends they are compared with.
+// The semi-infinite end elements (docs/model.md, "Ends"), the clamped and free ends they are compared with.
 
 #include <gtest/gtest.h>
 
@@ -41,7 +41,7 @@ TEST(SemiInfiniteEnd, NodeBetweenTwoEndsCarriesTheInfiniteBeamDeflection) {
                             stiffness(semi_infinite_end(kBeam, EndSide::Right));
   const Eigen::Vector2d u = k.ldlt().solve(Eigen::Vector2d(kLoad, 0.0));
   const double beta = foundation_wavenumber(kBeam);
-  EXPECT_NEAR(beta, 1.11736, 0.000005);  // VALIDATION.md §1
+  EXPECT_NEAR(beta, 1.11736, 0.000005);  // the Hetényi reference of model_track_test.cpp
   EXPECT_NEAR(u(0), kLoad * beta / (2.0 * kBeam.foundation_modulus), 1e-15 * u(0));
   EXPECT_EQ(u(1), 0.0);
   EXPECT_NEAR(u(0), 1.3967e-3, 0.00005e-3);
@@ -255,7 +255,7 @@ Eigen::MatrixXd pulse_response(const Track& track, double pulse, bool undamped_e
   return out;
 }
 
-// A pulse travelling to the ends (VALIDATION.md §2, dynamic): the track's supports made undamped so
+// A pulse travelling to the ends (docs/model.md, "Ends", dynamic): the track's supports made undamped so
 // that nothing but the ends can remove the energy, 21 sleepers (11 m) against 401 (220 m; no
 // reflection from its ends returns within the 40 ms window). Difference = relative L2 norm of the
 // rail deflection over the short track and the window. Measured (pulse 0.5 ms / 2 ms):

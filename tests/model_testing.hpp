@@ -49,7 +49,7 @@ inline Eigen::VectorXd solve_static(const Track& track, const Eigen::VectorXd& l
   return ldlt.solve(load);
 }
 
-/// The rail of VALIDATION.md §1 (EI = 2.1e11 x 3.055e-5 N m^2; shear data of UIC60 for Timoshenko)
+/// The rail of the Hetényi references (EI = 2.1e11 x 3.055e-5 N m^2; shear data of UIC60 for Timoshenko)
 /// on discrete supports at spacing a whose support chain has series stiffness k a: three equal springs
 /// of 3 k a each (pad, ballast, formation), so that the discrete supports approximate the continuous
 /// Winkler foundation k (N/m^2). The rail's mass and the support masses are irrelevant to statics.

@@ -1,4 +1,4 @@
-// Track defects (issue 5 item 3): a damaged or missing fastening, a softer ballast or formation
+// Track defects (model/track_defects.hpp): a damaged or missing fastening, a softer ballast or formation
 // stretch, a rail joint, a hanging sleeper with its unilateral support, and the input checks.
 
 #include <gtest/gtest.h>

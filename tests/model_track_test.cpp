@@ -1,4 +1,4 @@
-// The track's statics against beam-on-elastic-foundation theory (VALIDATION.md §1), the rail
+// The track's statics against beam-on-elastic-foundation theory (Hetényi; docs/validation.md), the rail
 // interpolation at any x, the support elements and the forces in them, and input checks.
 
 #include <gtest/gtest.h>
@@ -19,7 +19,7 @@ using testing::solve_static;
 using testing::winkler_config;
 
 constexpr double kPi = std::numbers::pi;
-constexpr double kLoad = 100e3;  // N, VALIDATION.md §1
+constexpr double kLoad = 100e3;  // N, the reference load
 
 /// Static deflection of the track under kLoad at rail node `node`.
 Eigen::VectorXd deflection_under_node_load(const Track& track, std::int64_t node) {
@@ -92,7 +92,7 @@ TEST(Hetenyi, ContinuousFoundationDeflectionMomentZeroCrossingAndUplift) {
   const double beta = exact.beta();
   const double ba2 = beta * a * beta * a;
 
-  // The quoted figures themselves (VALIDATION.md, 5 significant digits: half a unit of the last).
+  // The reference figures themselves (5 significant digits: half a unit of the last).
   EXPECT_NEAR(beta, 1.11736, 0.000005);
   EXPECT_NEAR(exact.w(0.0), 1.3967e-3, 0.00005e-3);
   EXPECT_NEAR(exact.moment(0.0), 22.374e3, 0.0005e3);
@@ -124,7 +124,7 @@ TEST(Hetenyi, ContinuousFoundationDeflectionMomentZeroCrossingAndUplift) {
   EXPECT_NEAR(-std::exp(-kPi), -0.0432, 0.00005);
 }
 
-// Discrete supports: VALIDATION.md §1 gives, for the EB rail on supports K = 60 MN/m every 0.6 m,
+// Discrete supports: the reference gives, for the EB rail on supports K = 60 MN/m every 0.6 m,
 // 0.6991 mm over a support and 0.7087 mm at mid-span (Winkler: 0.7025 mm). The elements are exact for
 // statics, so the only model error is the ends (semi-infinite, 12 m = 17 / beta from the load):
 // negligible. Measured 0.699087 and 0.708737 mm. Tolerance: half a unit of the quoted 4th digit,
@@ -206,7 +206,7 @@ TEST(RailPoint, NodesElementsAndRange) {
 }
 
 // Timoshenko shear raises the deflection under the load: ratio to EB 1.048 / 1.075 / 1.105 at
-// k = 40 / 100 / 200 MN/m^2 (VALIDATION.md §1). The continuous Timoshenko beam on a Winkler foundation
+// k = 40 / 100 / 200 MN/m^2 (the Hetényi reference). The continuous Timoshenko beam on a Winkler foundation
 // (EI w'''' - (EI k / kappa G A) w'' + k w = P delta - (EI / kappa G A) P delta'') gives, with
 // g = EI / kappa G A and by Fourier transform,
 //   w(0) = (P / 2) (1 / sqrt(k) + g / sqrt(EI)) / sqrt(2 sqrt(EI k) + g k),

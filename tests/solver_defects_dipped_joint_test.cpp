@@ -1,6 +1,6 @@
-// A dipped rail joint on the full track (issue 5 item 6): the ICE2 half car of the paper runs over a
+// A dipped rail joint on the full track: the ICE2 half car of the paper runs over a
 // V-shaped joint of total angle 2 alpha; the peak contact force after the joint against the P2 trend of
-// Jenkins et al. (1974; shared/VALIDATION.md §7):
+// Jenkins et al. (1974; docs/validation.md):
 //   P2 - P0 = 2 alpha v sqrt(m_u/(m_u+m_t)) [1 - C_t pi / (4 sqrt(k_t (m_u+m_t)))] sqrt(k_t m_u),
 // linear in 2 alpha v. m_u is the unsprung mass per wheel (half the wheelset, 1100 kg); the track's
 // k_t, m_t, C_t per wheel are fitted to this track's own point dynamic stiffness at the joint below
@@ -92,7 +92,7 @@ struct JointRun {
   double residual_at_joint = 0.0;  ///< max |F - F_smooth| over the 0.1 m before the joint, N
 };
 
-// The paper's track and ICE2 car (INPUT.md defaults), 60 sleepers; the V (dipped-joint, linear arms) is
+// The paper's track and ICE2 car (docs/input.md defaults), 60 sleepers; the V (dipped-joint, linear arms) is
 // 2 m long, its bottom (the joint) at mid-bay 6.5 bays ahead of the leading wheel's start. The run ends
 // when the leading wheel is 1 m past the joint, before the second wheel (2.5 m behind) reaches the V.
 // Time step 2e-5 s: halving it changes no increase by more than 0.1 kN (measured).

@@ -1,4 +1,4 @@
-// A missing (or damaged) fastening in a static run (issue 5 item 6): `[defect.N] type = fastening` with
+// A missing (or damaged) fastening in a static run: `[defect.N] type = fastening` with
 // stiffness_factor = damping_factor = 0 removes the pad at one sleeper; the rail over it deflects more
 // and the neighbouring sleepers take the load. Reference: the intact track's own solves and the
 // Sherman-Morrison formula for the rank-one change of K, an exact identity independent of the defect
@@ -21,7 +21,7 @@ using testing::RecordingSink;
 constexpr std::int64_t kDefectSleeper = 20;
 constexpr double kLoad = 100e3;  // N
 
-/// The paper's track (INPUT.md defaults), 41 sleepers, one 100 kN moving-force wheel standing over
+/// The paper's track (docs/input.md defaults), 41 sleepers, one 100 kN moving-force wheel standing over
 /// sleeper 20 (static analysis: the load at its start position).
 model::Config one_load_over_sleeper(double pad_factor) {
   model::Config config;

@@ -1,4 +1,4 @@
-// A hanging (unsupported) sleeper in a dynamic run (issue 5 item 6): `[defect.N] type =
+// A hanging (unsupported) sleeper in a dynamic run: `[defect.N] type =
 // hanging-sleeper` with a gap between the sleeper and the ballast. The sleeper carries no ballast
 // force until the gap closes; then it carries less than an intact sleeper does, and its neighbours
 // carry more. (A sleeper left hanging freely, the link never acting, would fail the first test: the

@@ -1,4 +1,4 @@
-// A wheel flat on the full track (issue 5 item 6): `[wheel_defect.N] type = flat` on the leading wheel
+// A wheel flat on the full track: `[wheel_defect.N] type = flat` on the leading wheel
 // of the ICE2 car; the impact (the peak contact force as the flat passes) grows with speed in the
 // low-speed range, as in the lumped model of tests/model_wheel_defects_test.cpp
 // (docs/irregularities.md: 120 -> 287 kN from 3.6 to 28.8 km/h for a 50 mm new flat), and the wheel
@@ -26,7 +26,7 @@ struct FlatRun {
   double flat_position = 0.0;   ///< m, x of the flat's leading edge under the wheel
 };
 
-/// The paper's track and car (INPUT.md defaults), 60 sleepers, time step 2e-5 s; a flat of chord
+/// The paper's track and car (docs/input.md defaults), 60 sleepers, time step 2e-5 s; a flat of chord
 /// 50 mm (depth 0.68 mm on R = 0.46 m) on wheel 1 with its leading edge under the wheel 0.3 m ahead of
 /// the wheel's start, so the run can end 0.3 m after it (one impact; the next is 2 pi R = 2.89 m on).
 FlatRun run_flat(model::WheelFlatShape shape, double speed, bool with_flat = true) {

@@ -258,7 +258,7 @@ TEST(DynamicRun, NonFiniteStateNamesTheDof) {
 
 // The three linear solvers factor the same matrix in different orders of arithmetic; the histories
 // of a run with a dip (non-linear contact, loss of contact) agree to round-off. Tolerance 1e-9
-// relative (forces to the static load, displacements to their maxima), the brief's.
+// relative (forces to the static load, displacements to their maxima).
 TEST(DynamicRun, BandCholmodAndFrontalGiveTheSameHistories) {
   model::Config config = testing::compact_config(40);
   config.time.duration = 0.03;

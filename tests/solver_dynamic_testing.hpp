@@ -95,7 +95,7 @@ class NullSink : public ResultSink {
 
 /// A short track and a compact half car (bogie spacing 3 m, wheelbase 1.5 m: 4.5 m over the
 /// axles) so that a whole car passes a 40-sleeper track in a few thousand steps. Everything else
-/// at the INPUT.md defaults.
+/// at the docs/input.md defaults.
 inline model::Config compact_config(std::int64_t sleepers = 40) {
   model::Config config;
   config.track.sleepers = sleepers;

@@ -216,12 +216,12 @@ ForceSignal wheel_force_signal(const RecordingSink& sink, std::size_t first, dou
   return signal;
 }
 
-// No element-passing artefact (issue 4 item 4): on a smooth rail at 160 km/h the leading wheel's
-// force over the steady window (50 to 200 ms) must not depend on the rail mesh. Without the loaded
+// No element-passing artefact (docs/dynamics.md section 5.1): on a smooth rail at 160 km/h the leading
+// wheel's force over the steady window (50 to 200 ms) must not depend on the rail mesh. Without the loaded
 // element's interior compliance in the contact, this model swings 11.8 kN peak to peak with 2
 // elements per bay and peaks at v/dx = 162 Hz (measured, docs/dynamics.md); with it: 7.08 kN at 2,
 // 7.07 kN at 6 elements per bay (0.2 %), both peaking at the sleeper-passing frequency v/a = 80.8 Hz.
-// Bounds: peak-to-peak within 5 % (the brief's); the peak within one frequency bin (1/T = 6.7 Hz)
+// Bounds: peak-to-peak within 5 %; the peak within one frequency bin (1/T = 6.7 Hz)
 // of v/a; the second harmonic 2 v/a (= v/dx for 2 elements per bay, where the artefact would sit)
 // within 5 % of the same relative amplitude for both meshes (measured 0.437 vs 0.434).
 TEST(MovingLoad, NoElementPassingArtefact) {

@@ -1,11 +1,12 @@
-// The active-window time step (issue 7, docs/dynamics.md section 10): with solver.window_tolerance
+// The active-window time step (docs/dynamics.md section 10): with solver.window_tolerance
 // > 0 each step solves and updates only the DOF window around the train and its wake; the state
 // outside is exactly zero. These tests hold it to the full solve (window_tolerance = 0) on the cases
-// the issue lists, and check that the window follows the train and leaves the far ends untouched.
+// below (docs/dynamics.md section 10), and check that the window follows the train and leaves the far ends
+// untouched.
 //
 // Accuracy measure: for every quantity (each probe's displacement, velocity and acceleration, each
 // wheel's contact force, each envelope entry) the largest difference over the run divided by that
-// quantity's largest magnitude over the run. Bound 1e-9 (the issue's). The floor is not the window:
+// quantity's largest magnitude over the run. Bound 1e-9. The floor is not the window:
 // two full solves with different solvers (band vs frontal, other summation orders) already differ by
 // ~1e-10 on these measures (the contact Newton stops at a residual of ~1e-13 and the 4e8 of a0 lifts
 // the rounding of u into the accelerations), and the windowed runs stay at that level.
@@ -48,7 +49,7 @@ struct Deviation {
   }
 };
 
-/// The issue's measure over probes, contact forces and envelopes.
+/// The accuracy measure above, over probes, contact forces and envelopes.
 Deviation compare_runs(const RecordingSink& full, const RecordingSink& windowed) {
   Deviation d;
   EXPECT_EQ(full.steps.size(), windowed.steps.size());
@@ -109,7 +110,7 @@ WindowedRun run(model::Config config, double tolerance, bool frontal = false) {
   return result;
 }
 
-/// Runs `config` with the full solve and windowed at 1e-12, checks the issue's bound, and that the
+/// Runs `config` with the full solve and windowed at 1e-12, checks the 1e-9 bound, and that the
 /// window was a small part of the track; returns the deviation.
 double expect_windowed_equals_full(const model::Config& config, const std::string& label,
                                    bool frontal = false) {

@@ -1,5 +1,5 @@
 // Newmark's integrator on single-DOF oscillators: the period error and the absence of amplitude decay
-// of the average-acceleration rule (shared/VALIDATION.md §4), second-order convergence, and the
+// of the average-acceleration rule (docs/dynamics.md), second-order convergence, and the
 // numerical damping of gamma > 1/2.
 #include "solver/newmark.hpp"
 

@@ -1,5 +1,5 @@
 // The static analysis (solver/static_analysis.cpp): the train's static wheel loads at their start
-// positions, K u = F, against the discrete-support reference of shared/VALIDATION.md §1, static
+// positions, K u = F, against the discrete-support reference of docs/validation.md (Hetényi), static
 // equilibrium, the interior compliance of a loaded element, and the three solvers against each other.
 #include <gtest/gtest.h>
 
@@ -51,8 +51,9 @@ StaticResult run_static(const model::Config& config) {
   return result;
 }
 
-/// shared/VALIDATION.md §1, discrete case: Euler-Bernoulli rail EI = 2.1e11 x 3.055e-5 N m^2 on
-/// supports of series stiffness K = 60 MN/m every a = 0.6 m, one load P = 100 kN at x_load.
+/// The discrete-support reference (docs/validation.md, "Static deflection vs Hetényi"):
+/// Euler-Bernoulli rail EI = 2.1e11 x 3.055e-5 N m^2 on supports of series stiffness K = 60 MN/m
+/// every a = 0.6 m, one load P = 100 kN at x_load.
 model::Config discrete_support_case(double x_load) {
   model::Config c;
   c.analysis.type = model::AnalysisType::Static;

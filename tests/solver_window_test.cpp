@@ -1,4 +1,4 @@
-// Windowed solves (LinearSolver::solve_window, issue 7; docs/solvers.md "Windowed solves") of the
+// Windowed solves (LinearSolver::solve_window; docs/solvers.md "Windowed solves") of the
 // frontal and band solvers: the window [0, n) is the full solve bit for bit; a window solves
 // L_W D_W L_W^T x_W = b_W with L_W the factor's principal submatrix on W in the solver's
 // elimination order (checked against a dense reference built from that definition); on the paper's

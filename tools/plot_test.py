@@ -43,7 +43,7 @@ FIGURE_WIDTH_IN = 9.0
 # A floor of 1.3 x the empty frame fails an empty figure and passes every real one.
 MIN_PNG_BYTES = {1: 15000, 2: 20000}  # by number of panels
 TWO_PANELS = ("wheel_rail_force", "rail_acceleration_velocity")
-# docs/images must stay small (brief: <= 150 kB each at dpi ~100).
+# docs/images must stay small: <= 150 kB each at dpi ~100.
 MAX_PNG_BYTES = 150000
 
 PROBES = ("rail_midspan", "rail_support", "sleeper", "ballast")

@@ -1,5 +1,5 @@
 #pragma once
-// FrontalSolver: the out-of-core frontal LDL^T solver of the design card. This is its face
+// FrontalSolver: the out-of-core frontal LDL^T solver (docs/solvers.md). This is its face
 // (analyze / factorize / solve / solve_window / statistics), composing the layers beside it:
 //   factor_format.hpp        what a batch of a factor record holds, and reading it
 //   batch_plan.hpp           how eliminations are split into batches and packed into records
