@@ -4,13 +4,11 @@
 // I/O failure whose message names a fix that exists.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-#include <sys/statfs.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,36 +20,12 @@
 namespace dati::io {
 namespace {
 
+using test_support::on_tmpfs;
+using test_support::ScopedEnvironment;
 using testing::CommandResult;
 using ::testing::HasSubstr;
 using testing::run_dati;
 using testing::TempDir;
-
-bool on_tmpfs(const char* path) {
-  struct statfs info {};
-  return ::statfs(path, &info) == 0 && static_cast<unsigned long>(info.f_type) == 0x01021994ul;
-}
-
-/// Sets TMPDIR (inherited by the dati child processes) for the test's lifetime.
-class TmpdirOverride {
- public:
-  explicit TmpdirOverride(const std::string& value) {
-    if (const char* old = std::getenv("TMPDIR")) previous_ = old;
-    ::setenv("TMPDIR", value.c_str(), 1);
-  }
-  ~TmpdirOverride() {
-    if (previous_) {
-      ::setenv("TMPDIR", previous_->c_str(), 1);
-    } else {
-      ::unsetenv("TMPDIR");
-    }
-  }
-  TmpdirOverride(const TmpdirOverride&) = delete;
-  TmpdirOverride& operator=(const TmpdirOverride&) = delete;
-
- private:
-  std::optional<std::string> previous_;
-};
 
 /// The frontal solver's scratch files (named dati-frontal-XXXXXX) in `directory`, sorted.
 std::vector<std::string> scratch_files(const char* directory) {
@@ -89,7 +63,7 @@ TEST_F(IoScratchLocation, TmpfsTempDirectoryRunsOutOfCoreInVarTmpWithOneNote) {
   CommandResult run;
   CommandResult quiet;
   {
-    TmpdirOverride tmpdir("/dev/shm");
+    ScopedEnvironment tmpdir("TMPDIR", "/dev/shm");
     run = run_dati({"run", "--solver.memory_budget=1M", "--output.summary=s.json"}, dir);
     quiet = run_dati({"run", "--quiet", "--solver.memory_budget=1M", "--output.file=q.h5"}, dir);
   }
@@ -114,7 +88,7 @@ TEST_F(IoScratchLocation, TmpfsTempDirectoryRunsOutOfCoreInVarTmpWithOneNote) {
 
 TEST_F(IoScratchLocation, DryRunShowsTheResolvedDirectory) {
   TempDir dir;
-  TmpdirOverride tmpdir("/dev/shm");
+  ScopedEnvironment tmpdir("TMPDIR", "/dev/shm");
   const CommandResult dry = run_dati({"run", "--dry-run", "--solver.memory_budget=1M"}, dir);
   EXPECT_EQ(dry.status, kExitSuccess) << dry.err;
   EXPECT_THAT(dry.out, HasSubstr("\nscratch_bytes: "));

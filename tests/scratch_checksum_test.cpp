@@ -18,9 +18,12 @@
 
 #include "scratch/block_format.hpp"
 #include "scratch/record_store.hpp"
+#include "testing_support.hpp"
 
 namespace dati::scratch {
 namespace {
+
+using test_support::TempDir;
 
 /// xxHash's sanity buffer (tests/sanity_test_vectors.h of xxHash): byte i is the top byte of
 /// 2654435761 * 11400714785074694797^i (mod 2^64).
@@ -65,26 +68,6 @@ TEST(ScratchChecksum, IsXxh3OfTheHeaderWithoutItsChecksumThenTheRecords) {
     EXPECT_EQ(block, before) << "block_checksum modified the block";
   }
 }
-
-/// A directory under the system temp directory, removed with its contents at the end.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "dati-checksum-test-XXXXXX").string();
-    if (!::mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed for " + pattern);
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 constexpr std::size_t kBlock = 8192;
 

@@ -3,7 +3,6 @@
 // replaced by /var/tmp (or the given fallback) with a one-line note, or refused with a clear error
 // when the fallback is unusable. A store's budget is a ceiling: its buffers never exceed its blocks.
 #include <gtest/gtest.h>
-#include <sys/statfs.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
 
@@ -11,78 +10,32 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include "scratch/record_store.hpp"
 #include "scratch/scratch_location.hpp"
+#include "testing_support.hpp"
 
 namespace dati::scratch {
 namespace {
 
 namespace fs = std::filesystem;
 
-constexpr unsigned long kTmpfsMagic = 0x01021994ul;
-constexpr std::size_t kBlock = 16384;
+using test_support::on_tmpfs;
+using test_support::ScopedEnvironment;
+using test_support::TempDir;
 
-bool on_tmpfs(const char* path) {
-  struct statfs info {};
-  return ::statfs(path, &info) == 0 && static_cast<unsigned long>(info.f_type) == kTmpfsMagic;
-}
+constexpr std::size_t kBlock = 16384;
 
 /// /var/tmp as the store's fallback can be used here: a writable directory that is not tmpfs.
 bool var_tmp_usable() {
-  struct statfs info {};
-  return ::statfs(kDiskTemporaryDirectory, &info) == 0 &&
-         static_cast<unsigned long>(info.f_type) != kTmpfsMagic &&
-         ::access(kDiskTemporaryDirectory, W_OK | X_OK) == 0;
+  return !on_tmpfs(kDiskTemporaryDirectory) && ::access(kDiskTemporaryDirectory, W_OK | X_OK) == 0;
 }
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
-
-/// Sets TMPDIR for the test's lifetime, restoring the previous value afterwards.
-class TmpdirOverride {
- public:
-  explicit TmpdirOverride(const std::string& value) {
-    if (const char* old = std::getenv("TMPDIR")) previous_ = old;
-    ::setenv("TMPDIR", value.c_str(), 1);
-  }
-  ~TmpdirOverride() {
-    if (previous_) {
-      ::setenv("TMPDIR", previous_->c_str(), 1);
-    } else {
-      ::unsetenv("TMPDIR");
-    }
-  }
-  TmpdirOverride(const TmpdirOverride&) = delete;
-  TmpdirOverride& operator=(const TmpdirOverride&) = delete;
-
- private:
-  std::optional<std::string> previous_;
-};
-
-/// A fresh directory under the system temp directory (as it is when the test starts).
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "dati-location-test-XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed for " + pattern);
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 /// Names of the entries of `directory` that begin with `prefix`.
 std::vector<std::string> entries_with_prefix(const fs::path& directory, const std::string& prefix) {
@@ -118,11 +71,11 @@ void expect_fix_named(const std::string& what, const std::string& directory) {
 
 TEST(ScratchLocation, DiskDirectoryIsUsedAsIs) {
   TempDir disk;
-  if (on_tmpfs(disk.path().c_str())) GTEST_SKIP() << "the system temp directory is a tmpfs here";
+  if (on_tmpfs(disk.path())) GTEST_SKIP() << "the system temp directory is a tmpfs here";
   const ScratchLocation requested = resolve_scratch_directory(disk.path());
   EXPECT_EQ(requested.path, disk.path());
   EXPECT_EQ(requested.note, "");
-  TmpdirOverride tmpdir(disk.path().string());
+  ScopedEnvironment tmpdir("TMPDIR", disk.path().string());
   const ScratchLocation system = resolve_scratch_directory({});
   EXPECT_EQ(system.path, disk.path());
   EXPECT_EQ(system.note, "");
@@ -144,8 +97,8 @@ TEST(ScratchLocation, MissingRequestedDirectoryIsAnError) {
 TEST(ScratchLocation, SystemTempDirectoryOnTmpfsFallsBackWithANote) {
   if (!on_tmpfs("/dev/shm")) GTEST_SKIP() << "/dev/shm is not a tmpfs here";
   TempDir disk;
-  if (on_tmpfs(disk.path().c_str())) GTEST_SKIP() << "the system temp directory is a tmpfs here";
-  TmpdirOverride tmpdir("/dev/shm");
+  if (on_tmpfs(disk.path())) GTEST_SKIP() << "the system temp directory is a tmpfs here";
+  ScopedEnvironment tmpdir("TMPDIR", "/dev/shm");
   const ScratchLocation location = resolve_scratch_directory({}, disk.path());
   EXPECT_EQ(location.path, disk.path());
   SCOPED_TRACE(location.note);
@@ -163,7 +116,7 @@ TEST(ScratchLocation, SystemTempDirectoryOnTmpfsFallsBackWithANote) {
 TEST(ScratchLocation, StoreWithoutDirectoryAvoidsATmpfsTempDirectory) {
   if (!on_tmpfs("/dev/shm")) GTEST_SKIP() << "/dev/shm is not a tmpfs here";
   if (!var_tmp_usable()) GTEST_SKIP() << "/var/tmp is not a writable disk directory here";
-  TmpdirOverride tmpdir("/dev/shm");
+  ScopedEnvironment tmpdir("TMPDIR", "/dev/shm");
   StoreOptions options;
   options.block_bytes = kBlock;
   options.memory_budget = 2 * kBlock;
@@ -210,7 +163,7 @@ TEST(ScratchLocation, UnusableFallbackIsAClearError) {
   TempDir disk;
   const fs::path plain_file = disk.path() / "plain-file";
   std::ofstream(plain_file) << "x";
-  TmpdirOverride tmpdir("/dev/shm");
+  ScopedEnvironment tmpdir("TMPDIR", "/dev/shm");
   {
     const fs::path missing = disk.path() / "no-such-dir";
     const std::string what = resolve_error({}, missing);

@@ -16,37 +16,12 @@
 #include <vector>
 
 #include "scratch/record_store.hpp"
+#include "testing_support.hpp"
 
 namespace dati::scratch {
 namespace {
 
-/// A fresh directory under the system temp directory, removed with its contents at the end.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "dati-scratch-test-XXXXXX").string();
-    std::vector<char> buffer(pattern.begin(), pattern.end());
-    buffer.push_back('\0');
-    if (!::mkdtemp(buffer.data())) throw std::runtime_error("mkdtemp failed for " + pattern);
-    path_ = buffer.data();
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-  /// Number of directory entries (scratch files left behind).
-  std::size_t entries() const {
-    std::size_t count = 0;
-    for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(path_)) ++count;
-    return count;
-  }
-
- private:
-  std::filesystem::path path_;
-};
+using test_support::TempDir;
 
 using Record = std::vector<std::byte>;
 
@@ -145,7 +120,7 @@ TEST_P(ScratchRoundTrip, ForwardBackwardAndByLocationAreBitwiseIdentical) {
       ASSERT_TRUE(same_bytes(store.read_at(locations[i]), records[i])) << "read_at record " << i;
     }
   }
-  EXPECT_EQ(dir.entries(), 0u) << "the scratch file must be removed by the destructor";
+  EXPECT_EQ(dir.entries().size(), 0u) << "the scratch file must be removed by the destructor";
 }
 
 TEST_P(ScratchRoundTrip, ReadAtInsideAForwardScanKeepsTheCursorValid) {
@@ -346,7 +321,7 @@ TEST_P(ScratchRoundTrip, ClearedStoreRefillsLikeANewStore) {
   EXPECT_GT(store.block_count(), large_blocks);
   if (file_mode()) {
     EXPECT_EQ(std::filesystem::file_size(path), store.block_count() * kBlock);
-    EXPECT_EQ(dir.entries(), 1u);
+    EXPECT_EQ(dir.entries().size(), 1u);
   }
 }
 
@@ -392,9 +367,9 @@ TEST(ScratchFileLifeCycle, HonoursTmpdirAndTheRegistry) {
     EXPECT_EQ(store.path().parent_path(), dir.path());
     EXPECT_EQ(store.path().filename().string().rfind("honour-", 0), 0u);
     EXPECT_EQ(live_scratch_file_count(), live_before + 1);
-    EXPECT_EQ(dir.entries(), 1u);
+    EXPECT_EQ(dir.entries().size(), 1u);
     remove_all_scratch_files();  // what a SIGINT handler does
-    EXPECT_EQ(dir.entries(), 0u);
+    EXPECT_EQ(dir.entries().size(), 0u);
   }
   if (previous) {
     ::setenv("TMPDIR", saved.c_str(), 1);
@@ -427,12 +402,12 @@ TEST(ScratchFileLifeCycle, SigtermHandlerRemovesLiveScratchFiles) {
           synchronous.append(r.data(), r.size());
           threaded.append(r.data(), r.size());
         }
-        if (dir.entries() != 2) ::_exit(4);
+        if (dir.entries().size() != 2) ::_exit(4);
         ::raise(SIGTERM);
         ::_exit(5);
       },
       ::testing::ExitedWithCode(3), "");
-  EXPECT_EQ(dir.entries(), 0u) << "an interrupted run left scratch files behind";
+  EXPECT_EQ(dir.entries().size(), 0u) << "an interrupted run left scratch files behind";
 }
 
 }  // namespace

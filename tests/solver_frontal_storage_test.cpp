@@ -4,7 +4,6 @@
 // directory), and the budget is a ceiling (a budget above the factor allocates no more than it).
 #include <gtest/gtest.h>
 #include <malloc.h>
-#include <sys/statfs.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -22,6 +21,7 @@
 #include "scratch/record_store.hpp"
 #include "solver/dense_reference.hpp"
 #include "solver/frontal_solver.hpp"
+#include "testing_support.hpp"
 
 // Heap bytes held by C++ allocations in this test executable, and their peak (reset by tests):
 // the global allocation functions are replaced (new and delete both go to malloc/free; sizes from
@@ -71,29 +71,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
+using test_support::on_tmpfs;
+using test_support::ScopedEnvironment;
+using test_support::TempDir;
+
 constexpr std::size_t kBlock = 4096;  // the smallest block: many blocks even for small factors
-
-/// A fresh, empty directory under the system temp directory, removed at the end of the test.
-class ScratchDirectory {
- public:
-  explicit ScratchDirectory(const std::string& tag) {
-    path_ = fs::temp_directory_path() / ("dati-solver-test-" + tag + "-" + std::to_string(::getpid()));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~ScratchDirectory() {
-    std::error_code ignored;
-    fs::permissions(path_, fs::perms::owner_all, ignored);
-    fs::remove_all(path_, ignored);
-  }
-  const fs::path& path() const { return path_; }
-  std::size_t file_count() const {
-    return static_cast<std::size_t>(std::distance(fs::directory_iterator(path_), fs::directory_iterator{}));
-  }
-
- private:
-  fs::path path_;
-};
 
 RhsMatrix random_rhs(DofIndex n, Eigen::Index k, unsigned seed) {
   std::mt19937 random(seed);
@@ -143,16 +125,16 @@ void expect_identical(const MatrixStream& stream, const FrontalOptions& options,
 }
 
 TEST(FrontalStorage, InCoreAndOutOfCoreAreBitwiseIdentical) {
-  ScratchDirectory directory("identical");
+  TempDir directory("dati-solver-test-identical");
   const ElementListStream mesh = make_random_mesh_stream(3000, 8, 17);
   const ElementListStream chain = make_chain_stream(1500, 4, 17);
   expect_identical(mesh, out_of_core(directory.path(), 4 * kBlock), "random mesh, 4 buffers");
   expect_identical(chain, out_of_core(directory.path(), 4 * kBlock), "chain, 4 buffers");
-  EXPECT_EQ(directory.file_count(), 0u);
+  EXPECT_EQ(directory.entries().size(), 0u);
 }
 
 TEST(FrontalStorage, BudgetOfExactlyOneBlockWorks) {
-  ScratchDirectory directory("one-block");
+  TempDir directory("dati-solver-test-one-block");
   const ElementListStream mesh = make_random_mesh_stream(2000, 8, 5);
   expect_identical(mesh, out_of_core(directory.path(), kBlock), "one block of buffers");
 }
@@ -160,7 +142,7 @@ TEST(FrontalStorage, BudgetOfExactlyOneBlockWorks) {
 TEST(FrontalStorage, WindowedAnalysisGivesTheSameFactor) {
   // Out of core, analyze finds last appearances one window of DOFs per stream pass; a window of 100
   // DOFs (30 passes) must plan exactly the factor of a single pass.
-  ScratchDirectory directory("windows");
+  TempDir directory("dati-solver-test-windows");
   const ElementListStream mesh = make_random_mesh_stream(3000, 8, 23);
   FrontalOptions options = out_of_core(directory.path(), 8 * kBlock);
   options.analysis_memory_bytes = 800;
@@ -198,7 +180,7 @@ TEST(FrontalStorage, BatchesLargerThanARecordAreSplit) {
   }
   ElementListStream stream(n);
   stream.add(dofs, permuted);
-  ScratchDirectory directory("split");
+  TempDir directory("dati-solver-test-split");
   FrontalOptions in_memory;
   in_memory.block_bytes = kBlock;
   FrontalSolver in_core(in_memory);
@@ -235,7 +217,7 @@ ElementListStream rescaled(const ElementListStream& stream, double scale, double
 }
 
 TEST(FrontalStorage, RefactorizationReusesTheStoreAndMatchesAFreshSolver) {
-  ScratchDirectory directory("refactorize");
+  TempDir directory("dati-solver-test-refactorize");
   const ElementListStream first = make_random_mesh_stream(3000, 8, 23);
   const ElementListStream second = rescaled(first, 0.5, 3.0);
   for (const std::uint64_t budget : {std::uint64_t{0}, std::uint64_t{4 * kBlock}}) {
@@ -248,7 +230,7 @@ TEST(FrontalStorage, RefactorizationReusesTheStoreAndMatchesAFreshSolver) {
     for (const ElementListStream* stream : {&second, &first}) {
       reused.factorize(*stream);  // same structure, new values: the store is cleared and refilled
       EXPECT_EQ(reused.scratch_path(), path);
-      EXPECT_EQ(directory.file_count(), budget == 0 ? 0u : 1u);
+      EXPECT_EQ(directory.entries().size(), budget == 0 ? 0u : 1u);
       FrontalSolver fresh(options);
       fresh.factorize(*stream);
       EXPECT_EQ(reused.statistics().factor_bytes, fresh.statistics().factor_bytes);
@@ -265,19 +247,19 @@ TEST(FrontalStorage, RefactorizationReusesTheStoreAndMatchesAFreshSolver) {
       }
     }
   }
-  EXPECT_EQ(directory.file_count(), 0u);
+  EXPECT_EQ(directory.entries().size(), 0u);
 }
 
 TEST(FrontalStorage, FailedRefactorizationDropsTheStoreAndTheNextOneStartsAfresh) {
-  ScratchDirectory directory("refactorize-failure");
+  TempDir directory("dati-solver-test-refactorize-failure");
   const ElementListStream good = make_chain_stream(800, 4, 3);
   const ElementListStream indefinite = rescaled(good, -1.0, 0.0);  // same structure, -A
   FrontalSolver solver(out_of_core(directory.path(), 2 * kBlock));
   solver.factorize(good);
-  EXPECT_EQ(directory.file_count(), 1u);
+  EXPECT_EQ(directory.entries().size(), 1u);
   EXPECT_THROW(solver.factorize(indefinite), NonPositivePivot);
   EXPECT_TRUE(solver.scratch_path().empty());
-  EXPECT_EQ(directory.file_count(), 0u);  // the failed factor's file is gone at once
+  EXPECT_EQ(directory.entries().size(), 0u);  // the failed factor's file is gone at once
   RhsMatrix x = random_rhs(good.dof_count(), 1, 5);
   EXPECT_THROW(solver.solve(x), std::logic_error);  // no factor
   solver.factorize(good);
@@ -290,7 +272,7 @@ TEST(FrontalStorage, FailedRefactorizationDropsTheStoreAndTheNextOneStartsAfresh
 }
 
 TEST(FrontalStorage, ScratchFileLivesAsLongAsTheFactor) {
-  ScratchDirectory directory("lifecycle");
+  TempDir directory("dati-solver-test-lifecycle");
   const ElementListStream chain = make_chain_stream(500, 4, 1);
   {
     FrontalSolver solver(out_of_core(directory.path(), 2 * kBlock));
@@ -298,15 +280,15 @@ TEST(FrontalStorage, ScratchFileLivesAsLongAsTheFactor) {
     ASSERT_FALSE(solver.scratch_path().empty());
     EXPECT_TRUE(fs::exists(solver.scratch_path()));
     EXPECT_EQ(solver.scratch_path().parent_path(), directory.path());
-    EXPECT_EQ(directory.file_count(), 1u);
+    EXPECT_EQ(directory.entries().size(), 1u);
     solver.factorize(chain);  // a new factor replaces the old file
-    EXPECT_EQ(directory.file_count(), 1u);
+    EXPECT_EQ(directory.entries().size(), 1u);
   }
-  EXPECT_EQ(directory.file_count(), 0u);
+  EXPECT_EQ(directory.entries().size(), 0u);
 }
 
 TEST(FrontalStorage, UnwritableScratchDirectoryThrowsAndLeavesNoFile) {
-  ScratchDirectory directory("unwritable");
+  TempDir directory("dati-solver-test-unwritable");
   const ElementListStream chain = make_chain_stream(200, 4, 1);
   // A "directory" that is a regular file cannot hold files for anybody, root included.
   const fs::path not_a_directory = directory.path() / "plain-file";
@@ -326,12 +308,12 @@ TEST(FrontalStorage, UnwritableScratchDirectoryThrowsAndLeavesNoFile) {
     EXPECT_THROW(solver.solve(x), std::logic_error);  // no factor
   }
   // Nothing was created next to the plain file or in the read-only directory.
-  EXPECT_EQ(directory.file_count(), 2u);  // plain-file and read-only themselves
+  EXPECT_EQ(directory.entries().size(), 2u);  // plain-file and read-only themselves
   EXPECT_EQ(std::distance(fs::directory_iterator(read_only), fs::directory_iterator{}), 0);
 }
 
 TEST(FrontalStorage, WriteFailureDuringFactorizeLeavesNoFile) {
-  ScratchDirectory directory("write-failure");
+  TempDir directory("dati-solver-test-write-failure");
   const ElementListStream chain = make_chain_stream(800, 4, 1);
   FrontalOptions options = out_of_core(directory.path(), 2 * kBlock);
   options.faults.fail_write_at_block = 3;
@@ -344,13 +326,13 @@ TEST(FrontalStorage, WriteFailureDuringFactorizeLeavesNoFile) {
     EXPECT_EQ(error.error_number(), ENOSPC);
     EXPECT_NE(std::string(error.what()).find(directory.path().string()), std::string::npos) << error.what();
   }
-  EXPECT_EQ(directory.file_count(), 0u);
+  EXPECT_EQ(directory.entries().size(), 0u);
   RhsMatrix x(chain.dof_count(), 1);
   EXPECT_THROW(solver.solve(x), std::logic_error);
 }
 
 TEST(FrontalStorage, ReadFailureDuringSolveIsReported) {
-  ScratchDirectory directory("read-failure");
+  TempDir directory("dati-solver-test-read-failure");
   const ElementListStream chain = make_chain_stream(800, 4, 1);
   FrontalOptions options = out_of_core(directory.path(), 2 * kBlock);
   options.faults.fail_read_at_block = 2;
@@ -360,11 +342,11 @@ TEST(FrontalStorage, ReadFailureDuringSolveIsReported) {
     RhsMatrix x = random_rhs(chain.dof_count(), 1, 1);
     EXPECT_THROW(solver.solve(x), scratch::ScratchError);
   }
-  EXPECT_EQ(directory.file_count(), 0u);
+  EXPECT_EQ(directory.entries().size(), 0u);
 }
 
 TEST(FrontalStorage, NonPositivePivotOutOfCoreLeavesNoFile) {
-  ScratchDirectory directory("pivot");
+  TempDir directory("dati-solver-test-pivot");
   ElementListStream chain = make_chain_stream(800, 4, 1);
   chain.add({3001}, Eigen::MatrixXd::Constant(1, 1, -1e3));
   FrontalSolver solver(out_of_core(directory.path(), 2 * kBlock));
@@ -374,7 +356,7 @@ TEST(FrontalStorage, NonPositivePivotOutOfCoreLeavesNoFile) {
   } catch (const NonPositivePivot& error) {
     EXPECT_EQ(error.dof(), 3001);
   }
-  EXPECT_EQ(directory.file_count(), 0u);
+  EXPECT_EQ(directory.entries().size(), 0u);
 }
 
 /// Peak heap bytes above the level at the start of `work`.
@@ -386,7 +368,7 @@ long long peak_heap_bytes_during(const std::function<void()>& work) {
 }
 
 TEST(FrontalStorage, BudgetAboveTheFactorAllocatesNoMoreThanTheFactorNeeds) {
-  ScratchDirectory directory("huge-budget");
+  TempDir directory("dati-solver-test-huge-budget");
   const ElementListStream mesh = make_random_mesh_stream(3000, 8, 29);
   FrontalSolver probe(out_of_core(directory.path(), kBlock));
   probe.analyze(mesh);
@@ -423,33 +405,7 @@ TEST(FrontalStorage, BudgetAboveTheFactorAllocatesNoMoreThanTheFactorNeeds) {
   EXPECT_EQ(memory_bytes[1], memory_bytes[0]);
   EXPECT_LE(peak[1], peak[0] + 4096) << "heap peak " << peak[1] << " vs " << peak[0] << " bytes";
   EXPECT_LT(peak[1], 16ll << 20);
-  EXPECT_EQ(directory.file_count(), 0u);
-}
-
-/// Sets TMPDIR for the test's lifetime, restoring the previous value afterwards.
-class TmpdirOverride {
- public:
-  explicit TmpdirOverride(const std::string& value) {
-    if (const char* old = std::getenv("TMPDIR")) previous_ = old;
-    ::setenv("TMPDIR", value.c_str(), 1);
-  }
-  ~TmpdirOverride() {
-    if (previous_) {
-      ::setenv("TMPDIR", previous_->c_str(), 1);
-    } else {
-      ::unsetenv("TMPDIR");
-    }
-  }
-  TmpdirOverride(const TmpdirOverride&) = delete;
-  TmpdirOverride& operator=(const TmpdirOverride&) = delete;
-
- private:
-  std::optional<std::string> previous_;
-};
-
-bool on_tmpfs(const char* path) {
-  struct statfs info {};
-  return ::statfs(path, &info) == 0 && static_cast<unsigned long>(info.f_type) == 0x01021994ul;
+  EXPECT_EQ(directory.entries().size(), 0u);
 }
 
 TEST(FrontalStorage, TmpfsSystemTempDirectoryGivesWayToVarTmpWithANote) {
@@ -457,7 +413,7 @@ TEST(FrontalStorage, TmpfsSystemTempDirectoryGivesWayToVarTmpWithANote) {
   if (on_tmpfs("/var/tmp") || ::access("/var/tmp", W_OK | X_OK) != 0)
     GTEST_SKIP() << "/var/tmp unusable here";
   const ElementListStream chain = make_chain_stream(500, 4, 1);
-  TmpdirOverride tmpdir("/dev/shm");
+  ScopedEnvironment tmpdir("TMPDIR", "/dev/shm");
   FrontalSolver in_core{FrontalOptions{}};
   EXPECT_EQ(in_core.scratch_location().path, fs::path());
   EXPECT_EQ(in_core.scratch_location().note, "");  // nothing goes to a scratch file
