@@ -3,32 +3,28 @@
 // what was expected.
 #include "io/profile_csv.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "testing_support.hpp"
+
 namespace dati::io {
 namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using ::testing::Not;
+using ::testing::ThrowsMessage;
 
 ProfileTable parse(const std::string& text) {
   std::istringstream in(text);
   return parse_profile_csv(in, "track.csv");
-}
-
-void expect_error(const std::string& text, const std::vector<std::string>& pieces) {
-  try {
-    parse(text);
-    ADD_FAILURE() << "expected ConfigError for:\n" << text;
-  } catch (const ConfigError& e) {
-    const std::string what = e.what();
-    for (const std::string& piece : pieces) EXPECT_NE(what.find(piece), std::string::npos) << what;
-    EXPECT_EQ(what.find('\n'), std::string::npos) << "one line: " << what;
-  }
 }
 
 TEST(ProfileCsv, ReadsPointsWithHeaderCommentsAndBlanks) {
@@ -53,11 +49,15 @@ TEST(ProfileCsv, AByteOrderMarkIsSkipped) {
 }
 
 TEST(ProfileCsv, LongAndBinaryTextIsCutAndEscapedInMessages) {
-  expect_error("0,0\n1," + std::string(100000, '9') + "z\n",
-               {"track.csv:2: '1," + std::string(58, '9') + "... (100003 bytes)': r = '" +
-                std::string(60, '9') + "... (100001 bytes)' is not a number"});
-  expect_error(std::string("0,0\n1,\x00\x01\xff\n", 10),
-               {"track.csv:2: '1,\\x00\\x01\\xff': r = '\\x00\\x01\\xff'"});
+  EXPECT_THAT([&] { parse("0,0\n1," + std::string(100000, '9') + "z\n"); },
+              ThrowsMessage<ConfigError>(
+                  AllOf(HasSubstr("track.csv:2: '1," + std::string(58, '9') + "... (100003 bytes)': r = '" +
+                                  std::string(60, '9') + "... (100001 bytes)' is not a number"),
+                        Not(HasSubstr("\n")))));
+  EXPECT_THAT(
+      [&] { parse(std::string("0,0\n1,\x00\x01\xff\n", 10)); },
+      ThrowsMessage<ConfigError>(
+          AllOf(HasSubstr("track.csv:2: '1,\\x00\\x01\\xff': r = '\\x00\\x01\\xff'"), Not(HasSubstr("\n")))));
 }
 
 TEST(ProfileCsv, HeaderIsOptional) {
@@ -68,47 +68,66 @@ TEST(ProfileCsv, HeaderIsOptional) {
 
 TEST(ProfileCsv, ErrorsNameLineTextAndExpectation) {
   // A non-numeric field (one numeric, one not: not a header).
-  expect_error("x,r\n0,0\n1.25,abc\n",
-               {"track.csv:3: '1.25,abc': r = 'abc' is not a number", "expected x,r"});
-  expect_error("O.5,1e-3\n1,0\n", {"track.csv:1: 'O.5,1e-3': x = 'O.5' is not a number"});
+  EXPECT_THAT(
+      [&] { parse("x,r\n0,0\n1.25,abc\n"); },
+      ThrowsMessage<ConfigError>(AllOf(HasSubstr("track.csv:3: '1.25,abc': r = 'abc' is not a number"),
+                                       HasSubstr("expected x,r"), Not(HasSubstr("\n")))));
+  EXPECT_THAT([&] { parse("O.5,1e-3\n1,0\n"); },
+              ThrowsMessage<ConfigError>(AllOf(
+                  HasSubstr("track.csv:1: 'O.5,1e-3': x = 'O.5' is not a number"), Not(HasSubstr("\n")))));
   // A second header-like line is no longer a header.
-  expect_error("x,r\nx,r\n", {"track.csv:2: 'x,r': x = 'x' is not a number"});
+  EXPECT_THAT([&] { parse("x,r\nx,r\n"); },
+              ThrowsMessage<ConfigError>(
+                  AllOf(HasSubstr("track.csv:2: 'x,r': x = 'x' is not a number"), Not(HasSubstr("\n")))));
   // Column count.
-  expect_error("0,0\n1,0,5\n", {"track.csv:2: '1,0,5': 3 columns", "x,r"});
-  expect_error("0,0\n1 0\n", {"track.csv:2: '1 0': 1 column"});
+  EXPECT_THAT([&] { parse("0,0\n1,0,5\n"); },
+              ThrowsMessage<ConfigError>(AllOf(HasSubstr("track.csv:2: '1,0,5': 3 columns"), HasSubstr("x,r"),
+                                               Not(HasSubstr("\n")))));
+  EXPECT_THAT(
+      [&] { parse("0,0\n1 0\n"); },
+      ThrowsMessage<ConfigError>(AllOf(HasSubstr("track.csv:2: '1 0': 1 column"), Not(HasSubstr("\n")))));
   // Unsorted and duplicate x, naming both lines.
-  expect_error("0,0\n2,0\n1,0\n",
-               {"track.csv:3: '1,0': x = 1 is not greater than x = 2 on line 2", "unsorted"});
-  expect_error("0,0\n# c\n2,0\n2,1e-4\n", {"track.csv:4: '2,1e-4'", "x = 2", "on line 3", "duplicate"});
+  EXPECT_THAT([&] { parse("0,0\n2,0\n1,0\n"); },
+              ThrowsMessage<ConfigError>(
+                  AllOf(HasSubstr("track.csv:3: '1,0': x = 1 is not greater than x = 2 on line 2"),
+                        HasSubstr("unsorted"), Not(HasSubstr("\n")))));
+  EXPECT_THAT([&] { parse("0,0\n# c\n2,0\n2,1e-4\n"); },
+              ThrowsMessage<ConfigError>(AllOf(HasSubstr("track.csv:4: '2,1e-4'"), HasSubstr("x = 2"),
+                                               HasSubstr("on line 3"), HasSubstr("duplicate"),
+                                               Not(HasSubstr("\n")))));
   // Non-finite values.
-  expect_error("0,0\n1,inf\n", {"track.csv:2: '1,inf': r = inf is not finite"});
-  expect_error("0,0\nnan,0\n", {"track.csv:2: 'nan,0': x = nan is not finite"});
-  expect_error("0,0\n1,+-2\n", {"r = '+-2' is not a number"});
+  EXPECT_THAT([&] { parse("0,0\n1,inf\n"); },
+              ThrowsMessage<ConfigError>(
+                  AllOf(HasSubstr("track.csv:2: '1,inf': r = inf is not finite"), Not(HasSubstr("\n")))));
+  EXPECT_THAT([&] { parse("0,0\nnan,0\n"); },
+              ThrowsMessage<ConfigError>(
+                  AllOf(HasSubstr("track.csv:2: 'nan,0': x = nan is not finite"), Not(HasSubstr("\n")))));
+  EXPECT_THAT(
+      [&] { parse("0,0\n1,+-2\n"); },
+      ThrowsMessage<ConfigError>(AllOf(HasSubstr("r = '+-2' is not a number"), Not(HasSubstr("\n")))));
   // Too few rows, with the line reached.
-  expect_error("x,r\n0.5,1e-4\n", {"track.csv:2: end of file after 1 data row", "at least 2"});
-  expect_error("# nothing\n", {"track.csv:1: end of file after 0 data rows"});
-  expect_error("", {"track.csv: empty", "at least 2"});
+  EXPECT_THAT([&] { parse("x,r\n0.5,1e-4\n"); },
+              ThrowsMessage<ConfigError>(AllOf(HasSubstr("track.csv:2: end of file after 1 data row"),
+                                               HasSubstr("at least 2"), Not(HasSubstr("\n")))));
+  EXPECT_THAT([&] { parse("# nothing\n"); },
+              ThrowsMessage<ConfigError>(
+                  AllOf(HasSubstr("track.csv:1: end of file after 0 data rows"), Not(HasSubstr("\n")))));
+  EXPECT_THAT([&] { parse(""); },
+              ThrowsMessage<ConfigError>(
+                  AllOf(HasSubstr("track.csv: empty"), HasSubstr("at least 2"), Not(HasSubstr("\n")))));
 }
 
 TEST(ProfileCsv, ReadsAFileAndNamesAMissingOne) {
-  const std::filesystem::path path = std::filesystem::temp_directory_path() / "dati_io_profile_csv_test.csv";
-  {
-    std::ofstream out(path);
-    out << "x,r\n0,0\n0.1,2e-5\n0.2,0\n";
-  }
+  const test_support::TempDir dir("dati-io-profile-csv-test");
+  const std::filesystem::path path = dir.path() / "profile.csv";
+  test_support::write_file(path.string(), "x,r\n0,0\n0.1,2e-5\n0.2,0\n");
   const ProfileTable t = read_profile_csv(path.string());
   EXPECT_EQ(t.x.size(), 3u);
   EXPECT_EQ(t.r[1], 2e-5);
   std::filesystem::remove(path);
-  try {
-    read_profile_csv(path.string());
-    ADD_FAILURE() << "expected ConfigError";
-  } catch (const ConfigError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find(path.string()), std::string::npos) << what;
-    EXPECT_NE(what.find("cannot open"), std::string::npos) << what;
-    EXPECT_NE(what.find("No such file"), std::string::npos) << what;
-  }
+  EXPECT_THAT([&] { read_profile_csv(path.string()); },
+              ThrowsMessage<ConfigError>(
+                  AllOf(HasSubstr(path.string()), HasSubstr("cannot open"), HasSubstr("No such file"))));
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // factory's error messages.
 #include "model/irregularity.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -14,6 +15,11 @@
 
 namespace dati::model {
 namespace {
+
+using ::testing::AllOfArray;
+using ::testing::HasSubstr;
+using ::testing::Matcher;
+using ::testing::ThrowsMessage;
 
 IrregularityParams section(const std::string& name, const std::string& type, double start, double length,
                            double depth) {
@@ -76,15 +82,10 @@ TEST(Profile, SectionsAddUp) {
 }
 
 TEST(Factory, UnknownTypeNamesSectionValueAndAllowedWords) {
-  try {
-    make_irregularity(section("irregularity.3", "sine-wave", 0.0, 1.0, 1e-3));
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("irregularity.3.type = sine-wave"), std::string::npos) << what;
-    for (const std::string& word : irregularity_types())
-      EXPECT_NE(what.find(word), std::string::npos) << what;
-  }
+  std::vector<Matcher<std::string>> pieces{HasSubstr("irregularity.3.type = sine-wave")};
+  for (const std::string& word : irregularity_types()) pieces.push_back(HasSubstr(word));
+  EXPECT_THAT([] { make_irregularity(section("irregularity.3", "sine-wave", 0.0, 1.0, 1e-3)); },
+              ThrowsMessage<std::invalid_argument>(AllOfArray(pieces)));
   EXPECT_EQ(irregularity_types(),
             (std::vector<std::string>{"v-shape", "cosine-dip", "dipped-joint", "bad-weld", "rail-joint-step",
                                       "corrugation", "random", "measured"}));

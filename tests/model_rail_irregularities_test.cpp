@@ -6,6 +6,7 @@
 
 #include "model/contact.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <array>
@@ -19,18 +20,11 @@
 namespace dati::model {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
 
-/// Runs `make`, expects std::invalid_argument and that its message contains every piece.
-void expect_error(const std::function<void()>& make, const std::vector<std::string>& pieces) {
-  try {
-    make();
-    ADD_FAILURE() << "expected std::invalid_argument containing '" << pieces.front() << "'";
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    for (const std::string& piece : pieces) EXPECT_NE(what.find(piece), std::string::npos) << what;
-  }
-}
+constexpr double kPi = std::numbers::pi;
 
 /// slope() against the central difference (r(x+h) - r(x-h)) / 2h at n points of [a, b] that avoid the
 /// listed kinks by more than h. The difference's error is h^2/6 max|r'''| (truncation) plus
@@ -104,14 +98,17 @@ TEST(DippedJoint, CosineDepthGivesTheMaximumSlopeTanAlpha) {
 }
 
 TEST(DippedJoint, ErrorsNameKeyAndValue) {
-  expect_error([] { DippedJointIrregularity(0.0, 1.0, 0.0, RampShape::Linear, "irregularity.4"); },
-               {"irregularity.4.angle = 0", "(0, pi)"});
-  expect_error([] { DippedJointIrregularity(0.0, 1.0, 4.0, RampShape::Linear, "irregularity.4"); },
-               {"irregularity.4.angle = 4"});
-  expect_error([] { DippedJointIrregularity(0.0, -1.0, 0.01, RampShape::Cosine, "irregularity.4"); },
-               {"irregularity.4.length = -1", "> 0"});
-  expect_error([] { DippedJointIrregularity(std::numeric_limits<double>::quiet_NaN(), 1.0, 0.01); },
-               {"dipped-joint.start = nan", "finite"});
+  EXPECT_THAT([] { DippedJointIrregularity(0.0, 1.0, 0.0, RampShape::Linear, "irregularity.4"); },
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("irregularity.4.angle = 0"), HasSubstr("(0, pi)"))));
+  EXPECT_THAT([] { DippedJointIrregularity(0.0, 1.0, 4.0, RampShape::Linear, "irregularity.4"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("irregularity.4.angle = 4")));
+  EXPECT_THAT(
+      [] { DippedJointIrregularity(0.0, -1.0, 0.01, RampShape::Cosine, "irregularity.4"); },
+      ThrowsMessage<std::invalid_argument>(AllOf(HasSubstr("irregularity.4.length = -1"), HasSubstr("> 0"))));
+  EXPECT_THAT([] { DippedJointIrregularity(std::numeric_limits<double>::quiet_NaN(), 1.0, 0.01); },
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("dipped-joint.start = nan"), HasSubstr("finite"))));
 }
 
 // --------------------------------------------------------------------------------------------------
@@ -134,10 +131,12 @@ TEST(BadWeld, NegativeDepthIsABumpPositiveADip) {
 }
 
 TEST(BadWeld, ErrorsNameKeyAndValue) {
-  expect_error([] { BadWeldIrregularity(1.0, 0.0, 1e-4, "irregularity.7"); }, {"irregularity.7.length = 0"});
-  expect_error(
+  EXPECT_THAT([] { BadWeldIrregularity(1.0, 0.0, 1e-4, "irregularity.7"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("irregularity.7.length = 0")));
+  EXPECT_THAT(
       [] { BadWeldIrregularity(1.0, 0.2, std::numeric_limits<double>::infinity(), "irregularity.7"); },
-      {"irregularity.7.depth = inf", "finite"});
+      ThrowsMessage<std::invalid_argument>(
+          AllOf(HasSubstr("irregularity.7.depth = inf"), HasSubstr("finite"))));
 }
 
 // --------------------------------------------------------------------------------------------------
@@ -173,16 +172,18 @@ TEST(RailJointStep, CosineRampIsSlopeContinuousAndStepsUpForNegativeHeight) {
 }
 
 TEST(RailJointStep, ErrorsNameKeyAndValue) {
-  expect_error([] { RailJointStepIrregularity(0.0, 0.0, 1e-3, RampShape::Linear, "irregularity.5"); },
-               {"irregularity.5.length = 0", "ramp"});
-  expect_error(
+  EXPECT_THAT(
+      [] { RailJointStepIrregularity(0.0, 0.0, 1e-3, RampShape::Linear, "irregularity.5"); },
+      ThrowsMessage<std::invalid_argument>(AllOf(HasSubstr("irregularity.5.length = 0"), HasSubstr("ramp"))));
+  EXPECT_THAT(
       [] {
         RailJointStepIrregularity(0.0, 0.1, std::numeric_limits<double>::quiet_NaN(), RampShape::Linear,
                                   "irregularity.5");
       },
-      {"irregularity.5.depth = nan"});
-  expect_error([] { parse_ramp_shape("smooth", "irregularity.5"); },
-               {"irregularity.5.shape = smooth", "linear | cosine"});
+      ThrowsMessage<std::invalid_argument>(HasSubstr("irregularity.5.depth = nan")));
+  EXPECT_THAT([] { parse_ramp_shape("smooth", "irregularity.5"); },
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("irregularity.5.shape = smooth"), HasSubstr("linear | cosine"))));
   EXPECT_EQ(parse_ramp_shape("cosine", "x"), RampShape::Cosine);
 }
 
@@ -222,22 +223,25 @@ TEST(Corrugation, ElevationAndSlopeAreContinuous) {
 }
 
 TEST(Corrugation, ErrorsNameKeyAndValue) {
-  expect_error([] { CorrugationIrregularity(0.0, std::nullopt, 0.05, 1e-5, std::nullopt, "irregularity.8"); },
-               {"irregularity.8.end", "not given"});
-  expect_error([] { CorrugationIrregularity(2.0, 1.0, 0.05, 1e-5, std::nullopt, "irregularity.8"); },
-               {"irregularity.8.end = 1", "> start = 2"});
-  expect_error([] { CorrugationIrregularity(0.0, 1.0, -0.05, 1e-5, std::nullopt, "irregularity.8"); },
-               {"irregularity.8.wavelength = -0.05"});
-  expect_error([] { CorrugationIrregularity(0.0, 1.0, 0.05, 1e-5, 0.6, "irregularity.8"); },
-               {"irregularity.8.taper = 0.6", "(end - start)/2 = 0.5"});
-  expect_error([] { CorrugationIrregularity(0.0, 1.0, 0.05, 1e-5, 0.0, "irregularity.8"); },
-               {"irregularity.8.taper = 0"});
-  expect_error(
+  EXPECT_THAT(
+      [] { CorrugationIrregularity(0.0, std::nullopt, 0.05, 1e-5, std::nullopt, "irregularity.8"); },
+      ThrowsMessage<std::invalid_argument>(AllOf(HasSubstr("irregularity.8.end"), HasSubstr("not given"))));
+  EXPECT_THAT([] { CorrugationIrregularity(2.0, 1.0, 0.05, 1e-5, std::nullopt, "irregularity.8"); },
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("irregularity.8.end = 1"), HasSubstr("> start = 2"))));
+  EXPECT_THAT([] { CorrugationIrregularity(0.0, 1.0, -0.05, 1e-5, std::nullopt, "irregularity.8"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("irregularity.8.wavelength = -0.05")));
+  EXPECT_THAT([] { CorrugationIrregularity(0.0, 1.0, 0.05, 1e-5, 0.6, "irregularity.8"); },
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("irregularity.8.taper = 0.6"), HasSubstr("(end - start)/2 = 0.5"))));
+  EXPECT_THAT([] { CorrugationIrregularity(0.0, 1.0, 0.05, 1e-5, 0.0, "irregularity.8"); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("irregularity.8.taper = 0")));
+  EXPECT_THAT(
       [] {
         CorrugationIrregularity(0.0, 1.0, 0.05, std::numeric_limits<double>::infinity(), 0.1,
                                 "irregularity.8");
       },
-      {"irregularity.8.amplitude = inf"});
+      ThrowsMessage<std::invalid_argument>(HasSubstr("irregularity.8.amplitude = inf")));
   // A default taper longer than half the stretch is shortened to it, not an error.
   EXPECT_EQ(CorrugationIrregularity(0.0, 0.08, 0.05, 1e-5).taper(), 0.04);
 }
@@ -265,33 +269,38 @@ TEST(Tabulated, InterpolatesLinearlyAndIsZeroOutside) {
 }
 
 TEST(Tabulated, ErrorsNameThePointAndTheValues) {
-  expect_error([] { TabulatedIrregularity({1.0}, {0.0}, "irregularity.9"); },
-               {"irregularity.9", "1 point", "at least 2"});
-  expect_error(
+  EXPECT_THAT([] { TabulatedIrregularity({1.0}, {0.0}, "irregularity.9"); },
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("irregularity.9"), HasSubstr("1 point"), HasSubstr("at least 2"))));
+  EXPECT_THAT(
       [] {
         TabulatedIrregularity({1.0, 2.0}, {0.0}, "irregularity.9");
       },
-      {"2 x values but 1 r values"});
-  expect_error(
+      ThrowsMessage<std::invalid_argument>(HasSubstr("2 x values but 1 r values")));
+  EXPECT_THAT(
       [] {
         TabulatedIrregularity({1.0, 2.0, 1.5}, {0.0, 0.0, 0.0}, "irregularity.9");
       },
-      {"irregularity.9: point 2", "x = 1.5 is not greater than x = 2 of point 1", "unsorted"});
-  expect_error(
+      ThrowsMessage<std::invalid_argument>(AllOf(HasSubstr("irregularity.9: point 2"),
+                                                 HasSubstr("x = 1.5 is not greater than x = 2 of point 1"),
+                                                 HasSubstr("unsorted"))));
+  EXPECT_THAT(
       [] {
         TabulatedIrregularity({1.0, 2.0, 2.0}, {0.0, 0.0, 0.0}, "irregularity.9");
       },
-      {"point 2", "x = 2", "duplicate"});
-  expect_error(
+      ThrowsMessage<std::invalid_argument>(
+          AllOf(HasSubstr("point 2"), HasSubstr("x = 2"), HasSubstr("duplicate"))));
+  EXPECT_THAT(
       [] {
         TabulatedIrregularity({1.0, std::numeric_limits<double>::quiet_NaN()}, {0.0, 0.0});
       },
-      {"measured: point 1", "x = nan", "not finite"});
-  expect_error(
+      ThrowsMessage<std::invalid_argument>(
+          AllOf(HasSubstr("measured: point 1"), HasSubstr("x = nan"), HasSubstr("not finite"))));
+  EXPECT_THAT(
       [] {
         TabulatedIrregularity({1.0, 2.0}, {0.0, std::numeric_limits<double>::infinity()});
       },
-      {"point 1", "r = inf"});
+      ThrowsMessage<std::invalid_argument>(AllOf(HasSubstr("point 1"), HasSubstr("r = inf"))));
 }
 
 // --------------------------------------------------------------------------------------------------

@@ -5,13 +5,13 @@
 // interpolation against the direct harmonic sum, the tapers, and every constructor error.
 #include "model/random_profile.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <bit>
 #include <cmath>
 #include <complex>
 #include <cstring>
-#include <functional>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -19,17 +19,11 @@
 namespace dati::model {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
 
-void expect_error(const std::function<void()>& make, const std::vector<std::string>& pieces) {
-  try {
-    make();
-    ADD_FAILURE() << "expected std::invalid_argument containing '" << pieces.front() << "'";
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    for (const std::string& piece : pieces) EXPECT_NE(what.find(piece), std::string::npos) << what;
-  }
-}
+constexpr double kPi = std::numbers::pi;
 
 // --------------------------------------------------------------------------------------------------
 // Known-answer values of the reference splitmix64.c (Vigna), seed 1234567, computed independently
@@ -387,22 +381,32 @@ TEST(RandomProfile, ErrorsNameKeyAndValue) {
     return make_random_profile("irregularity.5", spectrum, start, end, shortest, longest, harmonics, 1,
                                taper);
   };
-  expect_error([&] { make("fra-7", 0, 100.0, {}, {}, 1000, {}); },
-               {"irregularity.5.spectrum = fra-7", "fra-1 | fra-2", "german-high"});
-  expect_error([&] { make("fra-4", 0, std::nullopt, {}, {}, 1000, {}); },
-               {"irregularity.5.end", "not given"});
-  expect_error([&] { make("fra-4", 50, 10.0, {}, {}, 1000, {}); },
-               {"irregularity.5.end = 10", "> start = 50"});
-  expect_error([&] { make("fra-4", 0, 100.0, 0.0, {}, 1000, {}); }, {"irregularity.5.wavelength_min = 0"});
-  expect_error([&] { make("fra-4", 0, 100.0, 2.0, 1.0, 1000, {}); },
-               {"irregularity.5.wavelength_max = 1", "> wavelength_min = 2"});
-  expect_error([&] { make("fra-4", 0, 100.0, {}, {}, 0, {}); },
-               {"irregularity.5.harmonics = 0", "1 .. 1000000"});
-  expect_error([&] { make("fra-4", 0, 100.0, {}, {}, 1000, 60.0); },
-               {"irregularity.5.taper = 60", "(end - start)/2 = 50"});
-  expect_error([&] { make("fra-4", 0, 100.0, {}, {}, 1000, 0.0); }, {"irregularity.5.taper = 0"});
-  expect_error([&] { make("german-low", 0, 2e5, 1.0, {}, 10, {}); },
-               {"irregularity.5.end = 2e+05", "too long"});
+  EXPECT_THAT(
+      [&] { make("fra-7", 0, 100.0, {}, {}, 1000, {}); },
+      ThrowsMessage<std::invalid_argument>(AllOf(HasSubstr("irregularity.5.spectrum = fra-7"),
+                                                 HasSubstr("fra-1 | fra-2"), HasSubstr("german-high"))));
+  EXPECT_THAT(
+      [&] { make("fra-4", 0, std::nullopt, {}, {}, 1000, {}); },
+      ThrowsMessage<std::invalid_argument>(AllOf(HasSubstr("irregularity.5.end"), HasSubstr("not given"))));
+  EXPECT_THAT([&] { make("fra-4", 50, 10.0, {}, {}, 1000, {}); },
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("irregularity.5.end = 10"), HasSubstr("> start = 50"))));
+  EXPECT_THAT([&] { make("fra-4", 0, 100.0, 0.0, {}, 1000, {}); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("irregularity.5.wavelength_min = 0")));
+  EXPECT_THAT([&] { make("fra-4", 0, 100.0, 2.0, 1.0, 1000, {}); },
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("irregularity.5.wavelength_max = 1"), HasSubstr("> wavelength_min = 2"))));
+  EXPECT_THAT([&] { make("fra-4", 0, 100.0, {}, {}, 0, {}); },
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("irregularity.5.harmonics = 0"), HasSubstr("1 .. 1000000"))));
+  EXPECT_THAT([&] { make("fra-4", 0, 100.0, {}, {}, 1000, 60.0); },
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("irregularity.5.taper = 60"), HasSubstr("(end - start)/2 = 50"))));
+  EXPECT_THAT([&] { make("fra-4", 0, 100.0, {}, {}, 1000, 0.0); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("irregularity.5.taper = 0")));
+  EXPECT_THAT([&] { make("german-low", 0, 2e5, 1.0, {}, 10, {}); },
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("irregularity.5.end = 2e+05"), HasSubstr("too long"))));
   // Defaults: the spectrum's band, and a taper of 5 m or a quarter of a shorter stretch.
   const auto p = make("german-low", 0, 12.0, {}, {}, 50, {});
   EXPECT_EQ(p->spec().band.shortest, 1.0);

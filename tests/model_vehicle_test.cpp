@@ -2,6 +2,7 @@
 // half cars.
 #include "model/vehicle.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -11,6 +12,9 @@
 
 namespace dati::model {
 namespace {
+
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
 
 using namespace half_car;
 
@@ -162,12 +166,8 @@ TEST(HalfCar, UnstrainedStateHasNoSpringForce) {
 TEST(HalfCar, InvalidParametersNameTheKey) {
   VehicleParams params;
   params.bogie_pitch_inertia = 0.0;
-  try {
-    make_half_car(params);
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("vehicle.bogie_pitch_inertia = 0"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT([&] { make_half_car(params); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("vehicle.bogie_pitch_inertia = 0")));
   params = VehicleParams{};
   params.primary_damping = -1.0;
   EXPECT_THROW(make_half_car(params), std::invalid_argument);

@@ -5,6 +5,7 @@
 
 #include "model/contact.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <array>
@@ -17,18 +18,12 @@
 namespace dati::model {
 namespace {
 
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
 constexpr double kPi = std::numbers::pi;
 constexpr double kRadius = 0.46;  // m, the paper's ICE2 wheel
-
-void expect_error(const std::function<void()>& make, const std::vector<std::string>& pieces) {
-  try {
-    make();
-    ADD_FAILURE() << "expected std::invalid_argument containing '" << pieces.front() << "'";
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    for (const std::string& piece : pieces) EXPECT_NE(what.find(piece), std::string::npos) << what;
-  }
-}
 
 // d = R - sqrt(R^2 - L^2/4) for a 50 mm flat on R = 0.46 m: 0.6795 mm (~ L^2/8R = 0.6793 mm).
 // The plain formula loses digits to cancellation (R / d ~ 700 times eps: relative 1.5e-13); 1e-12
@@ -152,28 +147,40 @@ TEST(WheelDefectFactory, ErrorsNameKeyAndValue) {
     change(q);
     return [q] { make_wheel_defect(q, kRadius); };
   };
-  expect_error(with([](auto& q) { q.type = "crack"; }),
-               {"wheel_defect.3.type = crack", "flat | out-of-round"});
-  expect_error(with([](auto& q) { q.shape = "square"; }), {"wheel_defect.3.shape = square", "new | rounded"});
-  expect_error(with([](auto& q) { q.length = 0.0; }), {"wheel_defect.3.length = 0", "2 R = 0.92"});
-  expect_error(with([](auto& q) { q.length = 1.0; }), {"wheel_defect.3.length = 1"});
-  expect_error(with([](auto& q) { q.wheel_radius = -0.46; }), {"wheel_defect.3.wheel_radius = -0.46"});
-  expect_error(with([](auto& q) { q.depth = 1e-3; }), {"wheel_defect.3.depth = 0.001", "shape = rounded"});
-  expect_error(with([](auto& q) {
-                 q.shape = "rounded";
-                 q.depth = -1e-3;
-               }),
-               {"wheel_defect.3.depth = -0.001", "> 0"});
-  expect_error(with([](auto& q) {
-                 q.type = "out-of-round";
-                 q.order = 0;
-               }),
-               {"wheel_defect.3.order = 0", ">= 1"});
-  expect_error(with([](auto& q) {
-                 q.type = "out-of-round";
-                 q.amplitude = -1e-4;
-               }),
-               {"wheel_defect.3.amplitude = -1e-04", ">= 0"});
+  EXPECT_THAT(with([](auto& q) { q.type = "crack"; }),
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("wheel_defect.3.type = crack"), HasSubstr("flat | out-of-round"))));
+  EXPECT_THAT(with([](auto& q) { q.shape = "square"; }),
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("wheel_defect.3.shape = square"), HasSubstr("new | rounded"))));
+  EXPECT_THAT(with([](auto& q) { q.length = 0.0; }),
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("wheel_defect.3.length = 0"), HasSubstr("2 R = 0.92"))));
+  EXPECT_THAT(with([](auto& q) { q.length = 1.0; }),
+              ThrowsMessage<std::invalid_argument>(HasSubstr("wheel_defect.3.length = 1")));
+  EXPECT_THAT(with([](auto& q) { q.wheel_radius = -0.46; }),
+              ThrowsMessage<std::invalid_argument>(HasSubstr("wheel_defect.3.wheel_radius = -0.46")));
+  EXPECT_THAT(with([](auto& q) { q.depth = 1e-3; }),
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("wheel_defect.3.depth = 0.001"), HasSubstr("shape = rounded"))));
+  EXPECT_THAT(with([](auto& q) {
+                q.shape = "rounded";
+                q.depth = -1e-3;
+              }),
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("wheel_defect.3.depth = -0.001"), HasSubstr("> 0"))));
+  EXPECT_THAT(
+      with([](auto& q) {
+        q.type = "out-of-round";
+        q.order = 0;
+      }),
+      ThrowsMessage<std::invalid_argument>(AllOf(HasSubstr("wheel_defect.3.order = 0"), HasSubstr(">= 1"))));
+  EXPECT_THAT(with([](auto& q) {
+                q.type = "out-of-round";
+                q.amplitude = -1e-4;
+              }),
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("wheel_defect.3.amplitude = -1e-04"), HasSubstr(">= 0"))));
 }
 
 // A train of 8 wheels; a flat on wheels 1 and 6 (numbers from 1) with its leading edge under the wheel
@@ -206,14 +213,17 @@ TEST(WheelDefectProfile, DefectsOnChosenWheelsAtTheirPositions) {
   EXPECT_TRUE(WheelDefectProfile(4).empty());
 
   flat.wheels = {9};
-  expect_error([&] { make_wheel_defect_profile({flat}, 8, kRadius); },
-               {"wheel_defect.1.wheels", "wheel 9", "1 .. 8"});
+  EXPECT_THAT([&] { make_wheel_defect_profile({flat}, 8, kRadius); },
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("wheel_defect.1.wheels"), HasSubstr("wheel 9"), HasSubstr("1 .. 8"))));
   flat.wheels = {2, 2};
-  expect_error([&] { make_wheel_defect_profile({flat}, 8, kRadius); },
-               {"wheel_defect.1.wheels", "wheel 2", "twice"});
+  EXPECT_THAT([&] { make_wheel_defect_profile({flat}, 8, kRadius); },
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("wheel_defect.1.wheels"), HasSubstr("wheel 2"), HasSubstr("twice"))));
   flat.wheels = {};
   flat.position = std::nan("");
-  expect_error([&] { make_wheel_defect_profile({flat}, 8, kRadius); }, {"wheel_defect.1.position = nan"});
+  EXPECT_THAT([&] { make_wheel_defect_profile({flat}, 8, kRadius); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("wheel_defect.1.position = nan")));
 }
 
 // --------------------------------------------------------------------------------------------------

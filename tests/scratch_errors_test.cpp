@@ -3,10 +3,10 @@
 // file behind. Covers missing/unwritable directories, tmpfs refusal, ENOSPC/EFBIG, short writes and
 // reads, checksum corruption, and a store destroyed while an exception unwinds.
 #include <fcntl.h>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/resource.h>
-#include <sys/statfs.h>
 #include <sys/statvfs.h>
 #include <unistd.h>
 
@@ -24,37 +24,15 @@
 #include <vector>
 
 #include "scratch/record_store.hpp"
+#include "testing_support.hpp"
 
 namespace dati::scratch {
 namespace {
 
-/// A fresh directory under the system temp directory, removed with its contents at the end.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "dati-scratch-test-XXXXXX").string();
-    std::vector<char> buffer(pattern.begin(), pattern.end());
-    buffer.push_back('\0');
-    if (!::mkdtemp(buffer.data())) throw std::runtime_error("mkdtemp failed for " + pattern);
-    path_ = buffer.data();
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-  /// Number of directory entries (scratch files left behind).
-  std::size_t entries() const {
-    std::size_t count = 0;
-    for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(path_)) ++count;
-    return count;
-  }
-
- private:
-  std::filesystem::path path_;
-};
+using test_support::TempDir;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
 
 using Record = std::vector<std::byte>;
 
@@ -149,7 +127,7 @@ TEST(ScratchDirectoryErrors, MissingDirectory) {
     EXPECT_EQ(error.error_number(), ENOENT);
     EXPECT_FALSE(contains(what, "\n"));
   }
-  EXPECT_EQ(dir.entries(), 0u);
+  EXPECT_EQ(dir.entries().size(), 0u);
 }
 
 TEST(ScratchDirectoryErrors, UnwritableDirectoryUnderARegularFile) {
@@ -171,14 +149,10 @@ TEST(ScratchDirectoryErrors, UnwritableDirectoryUnderARegularFile) {
   }
   // The regular file itself as the directory: statfs works, creating a file in it does not.
   options.directory = dir.path() / "plain-file";
-  try {
-    RecordStore store(options);
-    FAIL() << "a regular file was accepted as directory";
-  } catch (const ScratchError& error) {
-    EXPECT_TRUE(contains(error.what(), options.directory.string())) << error.what();
-    EXPECT_TRUE(contains(error.what(), std::strerror(ENOTDIR))) << error.what();
-  }
-  EXPECT_EQ(dir.entries(), 1u);  // only plain-file
+  EXPECT_THAT([&] { RecordStore store(options); },
+              ThrowsMessage<ScratchError>(
+                  AllOf(HasSubstr(options.directory.string()), HasSubstr(std::strerror(ENOTDIR)))));
+  EXPECT_EQ(dir.entries().size(), 1u);  // only plain-file
 }
 
 TEST(ScratchDirectoryErrors, ReadOnlyFilesystem) {
@@ -198,10 +172,7 @@ TEST(ScratchDirectoryErrors, ReadOnlyFilesystem) {
 }
 
 TEST(ScratchDirectoryErrors, TmpfsIsRefusedUnlessAllowed) {
-  struct statfs info {};
-  if (::statfs("/dev/shm", &info) != 0 || static_cast<unsigned long>(info.f_type) != 0x01021994ul) {
-    GTEST_SKIP() << "/dev/shm is not tmpfs here";
-  }
+  if (!test_support::on_tmpfs("/dev/shm")) GTEST_SKIP() << "/dev/shm is not tmpfs here";
   StoreOptions options;
   options.directory = "/dev/shm";
   options.memory_budget = 1 << 20;
@@ -213,15 +184,9 @@ TEST(ScratchDirectoryErrors, TmpfsIsRefusedUnlessAllowed) {
     }
     return count;
   };
-  try {
-    RecordStore store(options);
-    FAIL() << "tmpfs accepted";
-  } catch (const ScratchError& error) {
-    const std::string what = error.what();
-    EXPECT_TRUE(contains(what, "/dev/shm")) << what;
-    EXPECT_TRUE(contains(what, "tmpfs")) << what;
-    EXPECT_TRUE(contains(what, "memory, not disk")) << what;
-  }
+  EXPECT_THAT([&] { RecordStore store(options); },
+              ThrowsMessage<ScratchError>(
+                  AllOf(HasSubstr("/dev/shm"), HasSubstr("tmpfs"), HasSubstr("memory, not disk"))));
   EXPECT_EQ(leftovers(), 0u);
   options.allow_tmpfs = true;
   {
@@ -248,7 +213,7 @@ TEST_P(ScratchFailures, InjectedWriteFailureNamesPathOffsetAndErrno) {
       expect_names(error, path, 2 * kBlock, error_number);
       EXPECT_TRUE(contains(error.what(), "write of " + std::to_string(kBlock) + " bytes")) << error.what();
     }
-    EXPECT_EQ(dir.entries(), 0u);
+    EXPECT_EQ(dir.entries().size(), 0u);
   }
 }
 
@@ -266,7 +231,7 @@ TEST_P(ScratchFailures, InjectedShortWrite) {
     expect_names(error, path, kBlock, ENOSPC);
     EXPECT_TRUE(contains(error.what(), "short write")) << error.what();
   }
-  EXPECT_EQ(dir.entries(), 0u);
+  EXPECT_EQ(dir.entries().size(), 0u);
 }
 
 TEST_P(ScratchFailures, RealFileSizeLimitGivesEfbig) {
@@ -290,7 +255,7 @@ TEST_P(ScratchFailures, RealFileSizeLimitGivesEfbig) {
   ::setrlimit(RLIMIT_FSIZE, &saved);
   ::signal(SIGXFSZ, previous_handler);
   EXPECT_TRUE(thrown) << "writing past RLIMIT_FSIZE was not reported";
-  EXPECT_EQ(dir.entries(), 0u);
+  EXPECT_EQ(dir.entries().size(), 0u);
 }
 
 TEST_P(ScratchFailures, InjectedReadFailureForwardAndBackward) {
@@ -308,7 +273,7 @@ TEST_P(ScratchFailures, InjectedReadFailureForwardAndBackward) {
       expect_names(error, path, 3 * kBlock, EIO);
       EXPECT_TRUE(contains(error.what(), "read of " + std::to_string(kBlock) + " bytes")) << error.what();
     }
-    EXPECT_EQ(dir.entries(), 0u);
+    EXPECT_EQ(dir.entries().size(), 0u);
   }
 }
 
@@ -326,7 +291,7 @@ TEST_P(ScratchFailures, InjectedShortRead) {
     expect_names(error, path, 2 * kBlock, EIO);
     EXPECT_TRUE(contains(error.what(), "short read")) << error.what();
   }
-  EXPECT_EQ(dir.entries(), 0u);
+  EXPECT_EQ(dir.entries().size(), 0u);
 }
 
 TEST_P(ScratchFailures, TruncatedFileGivesShortRead) {
@@ -343,7 +308,7 @@ TEST_P(ScratchFailures, TruncatedFileGivesShortRead) {
     expect_names(error, path, 5 * kBlock, EIO);
     EXPECT_TRUE(contains(error.what(), "short read")) << error.what();
   }
-  EXPECT_EQ(dir.entries(), 0u);
+  EXPECT_EQ(dir.entries().size(), 0u);
 }
 
 TEST_P(ScratchFailures, FlippedByteInTheFileGivesChecksumMismatch) {
@@ -374,7 +339,7 @@ TEST_P(ScratchFailures, FlippedByteInTheFileGivesChecksumMismatch) {
       EXPECT_TRUE(contains(error.what(), "checksum mismatch in block 1 at offset " + std::to_string(kBlock)))
           << error.what();
     }
-    EXPECT_EQ(dir.entries(), 0u);
+    EXPECT_EQ(dir.entries().size(), 0u);
   }
 }
 
@@ -430,7 +395,7 @@ TEST_P(ScratchFailures, ClearedAndRefilledStoreStillVerifiesChecksums) {
     expect_names(error, path, 2 * kBlock, EIO);
     EXPECT_TRUE(contains(error.what(), "checksum mismatch in block 2")) << error.what();
   }
-  EXPECT_EQ(dir.entries(), 0u);
+  EXPECT_EQ(dir.entries().size(), 0u);
 }
 
 TEST_P(ScratchFailures, StoreDestroyedDuringAnExceptionLeavesNoFile) {
@@ -446,7 +411,7 @@ TEST_P(ScratchFailures, StoreDestroyedDuringAnExceptionLeavesNoFile) {
     EXPECT_STREQ(error.what(), "solver failed half way");
   }
   EXPECT_FALSE(std::filesystem::exists(path));
-  EXPECT_EQ(dir.entries(), 0u);
+  EXPECT_EQ(dir.entries().size(), 0u);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // length of rail. Its consistent nodal loads and mean interior compliance (Track::rail_patch,
 // model::beam_patch_compliance) must give the exact static mean deflection under the patch whatever
 // the rail mesh, and the default patch length is the Hertz chord 2 sqrt(R delta).
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,6 +17,10 @@
 
 namespace dati::solver {
 namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
 
 constexpr double kLoad = 1e5;  // N
 
@@ -127,22 +132,14 @@ TEST(ContactPatch, DefaultIsTheHertzChordAndErrorsNameTheKey) {
   config.contact.patch_length = 0.0;
   EXPECT_EQ(contact_patch_half_length(config, track), 0.0);
   config.contact.patch_length = -0.01;
-  try {
-    model::contact_patch_length(config.contact, load);
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("contact.patch_length = -0.01"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT([&] { model::contact_patch_length(config.contact, load); },
+              ThrowsMessage<std::invalid_argument>(HasSubstr("contact.patch_length = -0.01")));
   config.contact.patch_length.reset();
   config.track.elements_per_bay = 40;  // 13.75 mm elements, shorter than the 14.2 mm patch
   const model::Track fine(config);
-  try {
-    contact_patch_half_length(config, fine);
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("contact.patch_length"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("exceeds the rail element length"), std::string::npos) << e.what();
-  }
+  EXPECT_THAT([&] { contact_patch_half_length(config, fine); },
+              ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("contact.patch_length"), HasSubstr("exceeds the rail element length"))));
 }
 
 }  // namespace
