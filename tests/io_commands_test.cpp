@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <random>
 #include <string>
 #include <thread>
@@ -324,23 +325,32 @@ bool wait_for_size(const std::string& path, std::uintmax_t bytes) {
 }
 
 TEST(IoCommands, SigkillLeavesAFileReadableUpToItsLastFlushOrDetectablyIncomplete) {
-  TempDir dir;
-  BackgroundDati dati(long_run(dir), dir);
-  ASSERT_TRUE(wait_for_scratch(dir)) << dati.err();
-  // 1 MiB of results: about 7 flushes of 1024 steps (~140 KiB each) are on disk, whatever the
-  // machine's load. Then a kill at a time that varies from run to run within a flush interval
-  // (~17 ms unloaded), so that it lands in the step loop or, now and then, in a flush.
-  ASSERT_TRUE(wait_for_size(dir.file("long.h5.partial"), std::uintmax_t{1} << 20)) << dati.err();
-  std::this_thread::sleep_for(std::chrono::microseconds(std::random_device{}() % 20000));
-  kill(dati.pid(), SIGKILL);
-  EXPECT_EQ(dati.wait(20.0), -1);  // killed: no exit status
-
-  // HDF5 1.10 without SWMR promises nothing after a kill: the file is either readable up to its
-  // last flush or detectably incomplete (a kill during a flush). dati info decides which.
+  // A kill lands in a flush about once in 200 (docs/results-format.md): such a file must be refused
+  // on one line by every reader (checked), and the run is killed again in a fresh directory until a
+  // readable file, whose contents are checked below, comes out (5 tries: a spurious failure once in
+  // 200^5).
+  std::unique_ptr<TempDir> kept;
+  for (int attempt = 0; attempt < 5 && !kept; ++attempt) {
+    auto candidate = std::make_unique<TempDir>();
+    const TempDir& dir = *candidate;
+    BackgroundDati dati(long_run(dir), dir);
+    ASSERT_TRUE(wait_for_scratch(dir)) << dati.err();
+    // 1 MiB of results: about 7 flushes of 1024 steps (~140 KiB each) are on disk, whatever the
+    // machine's load. Then a kill at a time that varies from run to run within a flush interval
+    // (~17 ms unloaded), so that it lands in the step loop or, now and then, in a flush.
+    ASSERT_TRUE(wait_for_size(dir.file("long.h5.partial"), std::uintmax_t{1} << 20)) << dati.err();
+    std::this_thread::sleep_for(std::chrono::microseconds(std::random_device{}() % 20000));
+    kill(dati.pid(), SIGKILL);
+    EXPECT_EQ(dati.wait(20.0), -1);  // killed: no exit status
+    // HDF5 1.10 without SWMR promises nothing after a kill: the file is either readable up to its
+    // last flush or detectably incomplete (a kill during a flush). dati info decides which.
+    const KilledFile outcome = expect_readers_agree(dir.file("long.h5.partial"), dir);
+    std::printf("[  KILLED  ] the file is %s\n", outcome == KilledFile::Readable ? "readable" : "incomplete");
+    if (outcome == KilledFile::Readable) kept = std::move(candidate);
+  }
+  ASSERT_TRUE(kept) << "five kills in a row left an incomplete file";
+  const TempDir& dir = *kept;
   const std::string path = dir.file("long.h5.partial");
-  const KilledFile outcome = expect_readers_agree(path, dir);
-  std::printf("[  KILLED  ] the file is %s\n", outcome == KilledFile::Readable ? "readable" : "incomplete");
-  if (outcome == KilledFile::Incomplete) return;  // the three readers refused it on one line: checked
 
   // Readable: what the C API reads. Status "running" (the run never ended), steps_written a whole
   // number of flushes, and every series readable (fletcher32 checked) for at least those rows.
