@@ -182,7 +182,7 @@ constexpr Range kRatio{0.0, true, 1.0, false};             // a damping ratio, [
 constexpr Range kShearCoefficient{0.0, false, 1.0, true};  // kappa, (0, 1]
 constexpr Range kUnitInterval{0.0, false, 1.0, true};      // a reducing factor, (0, 1]
 constexpr Range kNewmarkGamma{0.5, true, kInf, false};     // unconditional stability needs gamma >= 1/2
-constexpr Range kRhoInfinity{0.0, true, 1.0, true};         // generalized-alpha's spectral radius
+constexpr Range kRhoInfinity{0.0, true, 1.0, true};        // generalized-alpha's spectral radius
 
 std::string real_words(const Range& range) {
   const std::string bound = range.describe();
