@@ -261,18 +261,18 @@ const std::vector<std::string>& RunOutputs::stale_partials() const {
 void RunOutputs::publish(bool failed) {
   Impl& m = *impl_;
   if (m.published) return;
-  const OutputPaths destination = published_paths(failed);
-  const std::vector<NamedOutput> from = named(m.temporary_paths);
-  const std::vector<NamedOutput> to = named(destination);
-  for (std::size_t i = 0; i < from.size(); ++i) {
-    if (exists(from[i].path)) {
-      move_into_place(from[i].path, to[i].path);
-    } else if (!failed && i == 1) {
-      // This run drew no snapshots: an XDMF file of an earlier run would describe a file that is
-      // no longer there.
-      remove_if_present(to[i].path);
-    }
+  const OutputPaths& from = m.temporary_paths;
+  const OutputPaths to = published_paths(failed);
+  // The result first, the summary last (a script waiting for the summary finds the result in place).
+  if (exists(from.result)) move_into_place(from.result, to.result);
+  if (exists(from.xdmf)) {
+    move_into_place(from.xdmf, to.xdmf);
+  } else if (!failed) {
+    // This run drew no snapshots: an XDMF file of an earlier run would describe a file that is no
+    // longer there.
+    remove_if_present(to.xdmf);
   }
+  if (exists(from.summary)) move_into_place(from.summary, to.summary);
   if (!failed) {
     for (const NamedOutput& old : named(with_suffix(m.final_paths, kFailedSuffix)))
       remove_if_present(old.path);
