@@ -27,6 +27,7 @@
 #include "io/report.hpp"
 #include "io/result_writer.hpp"
 #include "io/run_limits.hpp"
+#include "io/run_validation.hpp"
 #include "io/signals.hpp"
 #include "io/summary.hpp"
 #include "io/version.hpp"
@@ -38,6 +39,7 @@
 #include "scratch/scratch_location.hpp"
 #include "solver/analysis.hpp"
 #include "solver/linear_solver.hpp"
+#include "solver/run_plan.hpp"
 #include "solver/track_matrix.hpp"
 
 namespace dati::io {
@@ -230,19 +232,12 @@ class RecordingSink : public solver::ResultSink {
   std::optional<StaticPeaks> static_peaks_;
 };
 
-/// The track and the solver of a run, built once everything that can refuse the input was checked.
-struct PreparedRun {
-  std::optional<model::Track> track;
+/// The solver of a run, built once everything that can refuse the input was checked and the run
+/// planned; the outputs' paths are checked here, before the first file is created.
+std::unique_ptr<solver::LinearSolver> prepare_run(const model::Config& config, const InputSource& input) {
   std::unique_ptr<solver::LinearSolver> linear_solver;
-};
-
-/// Everything that can refuse the input happens here, before the first file is created
-/// (parse_config has already built a Track once to check it).
-PreparedRun prepare_run(const model::Config& config, const InputSource& input) {
-  PreparedRun prepared;
   try {
-    prepared.track.emplace(config);
-    prepared.linear_solver = solver::make_linear_solver(config.solver);
+    linear_solver = solver::make_linear_solver(config.solver);
   } catch (const std::invalid_argument& e) {
     throw ConfigError(input.name + ": " + e.what());
   }
@@ -256,52 +251,31 @@ PreparedRun prepare_run(const model::Config& config, const InputSource& input) {
     // A tmpfs directory is refused here, before any file exists (ScratchError naming the fix).
     (void)scratch::resolve_scratch_directory(config.solver.scratch_dir);
   }
-  return prepared;
-}
-
-/// Time steps of a dynamic run: the integrator's count, floor(duration / dt) (solver/dynamic_analysis.cpp),
-/// computed in double; parse_config has refused counts outside [1, 2^53].
-std::int64_t planned_steps(const model::Config& config, const model::TrainModel& train) {
-  if (config.analysis.type == model::AnalysisType::Static) return 0;
-  const model::TrainMotion motion = model::train_motion(config, train.wheels);
-  const double steps = std::floor(motion.duration / config.time.step + 1e-9);
-  if (!(steps >= 0.0 && steps <= 0x1p53)) {
-    throw std::logic_error("planned_steps: " + format_real(steps) + " steps passed the input checks");
-  }
-  return static_cast<std::int64_t>(steps);
+  return linear_solver;
 }
 
 /// `dati run --dry-run`: the figures of the run, nothing written. "name: value" lines. `limits`: what
 /// check_run_limits checked the run against (run_command, before this).
-int dry_run(const model::Config& config, const InputSource& input, const MachineLimits& limits,
+int dry_run(const solver::RunPlan& plan, const InputSource& input, const MachineLimits& limits,
             const RunPrediction& prediction, std::ostream& out) {
-  PreparedRun prepared = prepare_run(config, input);
-  const model::Track& track = *prepared.track;
-  const model::TrainModel train = model::make_train(config.vehicle);
-  const bool dynamic = config.analysis.type == model::AnalysisType::Dynamic;
-  const std::int64_t steps = planned_steps(config, train);
+  const model::Config& config = plan.config;
+  const std::unique_ptr<solver::LinearSolver> linear_solver = prepare_run(config, input);
+  const bool dynamic = plan.dynamic();
+  const std::int64_t steps = plan.steps;
   // The structure of K and of the effective stiffness is the same: analyze K's stream.
-  const solver::TrackMatrixStream stream(track, 1.0, 0.0, 0.0);
-  prepared.linear_solver->analyze(stream);
-  const solver::SolverStatistics statistics = prepared.linear_solver->statistics();
+  const solver::TrackMatrixStream stream(plan.track, 1.0, 0.0, 0.0);
+  linear_solver->analyze(stream);
+  const solver::SolverStatistics statistics = linear_solver->statistics();
   std::uint64_t scratch_bytes = 0;
   std::filesystem::path scratch_dir;
-  const solver::FactorStorage storage = prepared.linear_solver->factor_storage();
+  const solver::FactorStorage storage = linear_solver->factor_storage();
   const bool out_of_core = storage.out_of_core;
   if (out_of_core) {
     scratch_bytes = storage.predicted_scratch_bytes;
     scratch_dir = storage.directory;
   }
-  const std::int64_t interval = config.output.snapshot_interval;
-  const std::int64_t snapshots = dynamic && interval > 0 ? steps / interval + 1 : 0;
-  solver::RunLayout layout;
-  layout.analysis = config.analysis.type;
-  layout.dofs = track.dofs().size();
-  layout.rail_node_x.assign(static_cast<std::size_t>(track.dofs().rail_nodes()), 0.0);
-  layout.sleeper_x.assign(static_cast<std::size_t>(track.dofs().sleepers()), 0.0);
-  layout.wheels = static_cast<int>(train.wheels.size());
-  layout.vehicle_dofs = train.dofs();
-  layout.steps = steps;
+  const std::int64_t snapshots = plan.snapshots();
+  const solver::RunLayout layout = plan.layout();
   const std::string effective = format_config(config);
   const std::uint64_t output_bytes = estimate_result_bytes(
       layout, snapshots, input.text.size() + effective.size(), config.output.record_interval);
@@ -390,7 +364,7 @@ std::string keep_failed_run(const model::Config& config, const std::string& reas
   }
 }
 
-int execute_run(const model::Config& config, const InputSource& input,
+int execute_run(const solver::RunPlan& plan, const InputSource& input,
                 const std::vector<std::string>& arguments, bool quiet, std::ostream& out, std::ostream& err,
                 const CliEnvironment& environment) {
   const auto started = std::chrono::steady_clock::now();
@@ -398,9 +372,8 @@ int execute_run(const model::Config& config, const InputSource& input,
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   };
 
-  PreparedRun prepared = prepare_run(config, input);
-  const model::Track* track = &*prepared.track;
-  std::unique_ptr<solver::LinearSolver>& linear_solver = prepared.linear_solver;
+  const model::Config& config = plan.config;
+  const std::unique_ptr<solver::LinearSolver> linear_solver = prepare_run(config, input);
   if (const std::string note = linear_solver->factor_storage().note; !note.empty())
     err << "note: " << note << '\n';
 
@@ -430,12 +403,8 @@ int execute_run(const model::Config& config, const InputSource& input,
   report.input_name = input.name;
   report.output_file = config.output.file;
   try {
-    if (config.analysis.type == model::AnalysisType::Static) {
-      report.summary = solver::run_static_analysis(config, *track, *linear_solver, sink);
-    } else {
-      report.summary = solver::run_dynamic_analysis(config, *track, *linear_solver, sink, control);
-      progress.finish();
-    }
+    report.summary = solver::run_analysis(plan, *linear_solver, sink, control);
+    progress.finish();
     writer.close();
     writer.write_xdmf(temporary.xdmf, std::filesystem::path(config.output.file).filename().string());
     report.layout = sink.layout();
@@ -468,19 +437,22 @@ int run_command(const std::vector<std::string>& arguments, std::ostream& out, st
     return kExitSuccess;
   }
   const InputSource input = read_input(parsed.input_file);
+  // The keys, then the run plan: every rule that can refuse the input (io/run_validation.hpp).
   const model::Config config = parse_config(input, parsed.keys);
+  const KeySources sources(input, parsed.keys);
+  const std::unique_ptr<const solver::RunPlan> plan = plan_run(config, sources);
   if (parsed.print_config) {
     out << format_config(config);
     return kExitSuccess;
   }
   // The run's sizes against the machine, before anything of their size is allocated or created.
   const MachineLimits limits = machine_limits(config);
-  const RunPrediction prediction = predict_run(config, input.text.size() + format_config(config).size());
-  check_run_limits(config, prediction, limits, KeySources(input, parsed.keys));
-  if (parsed.dry_run) return dry_run(config, input, limits, prediction, out);
+  const RunPrediction prediction = predict_run(*plan, input.text.size() + format_config(config).size());
+  check_run_limits(config, prediction, limits, sources);
+  if (parsed.dry_run) return dry_run(*plan, input, limits, prediction, out);
   std::vector<std::string> full{"run"};
   full.insert(full.end(), arguments.begin(), arguments.end());
-  return execute_run(config, input, full, parsed.quiet, out, err, environment);
+  return execute_run(*plan, input, full, parsed.quiet, out, err, environment);
 }
 
 /// `dati report FILE.h5` / `dati info FILE.h5`: exactly one file.

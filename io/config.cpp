@@ -1546,6 +1546,14 @@ void KeySources::refuse(const Config& config, const std::string& key, const std:
   io::refuse(input_name_, key, field_text(config, key), reason);
 }
 
+void KeySources::refuse(const model::InputError& error) const {
+  if (error.key().empty()) throw ConfigError(input_name_ + ": " + error.what());
+  for (auto it = given_.rbegin(); it != given_.rend(); ++it) {
+    if (it->name == error.key()) io::refuse(it->origin, error.key(), it->value, error.allowed());
+  }
+  io::refuse(input_name_, error.key(), error.value(), error.allowed());
+}
+
 std::string format_config(const Config& config) {
   const auto& schema = config_schema();
   std::ostringstream out;

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "io/errors.hpp"
+#include "model/input_error.hpp"
 #include "model/parameters.hpp"
 
 namespace boost::program_options {
@@ -106,6 +107,9 @@ class KeySources {
   /// Throws ConfigError "<origin>: <key> = <value as written, or config's value>: <reason>".
   [[noreturn]] void refuse(const model::Config& config, const std::string& key,
                            const std::string& reason) const;
+  /// A refusal of the model as a ConfigError: "<origin>: <key> = <value as written, or
+  /// error.value()>: <error.allowed()>"; "<input name>: <what>" when it names no key.
+  [[noreturn]] void refuse(const model::InputError& error) const;
   /// 2 for a key set on the command line, 1 in the file, 0 for a default.
   int rank(const std::string& key) const;
   /// The key to name for a track too large: track.elements_per_bay when a more senior source set it

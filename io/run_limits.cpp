@@ -18,6 +18,7 @@
 #include "scratch/record_store.hpp"
 #include "solver/linear_solver.hpp"
 #include "solver/results.hpp"
+#include "solver/run_plan.hpp"
 #include "solver/track_matrix.hpp"
 
 namespace dati::io {
@@ -135,19 +136,17 @@ MachineLimits machine_limits(const model::Config& config) {
   return limits;
 }
 
-RunPrediction predict_run(const model::Config& config, std::uint64_t text_bytes) {
+RunPrediction predict_run(const solver::RunPlan& plan, std::uint64_t text_bytes) {
+  const model::Config& config = plan.config;
   RunPrediction p;
   const model::TrackCounts counts = model::track_counts(config);
   p.sleepers = counts.sleepers;
   p.rail_nodes = counts.rail_nodes;
   p.dofs = counts.dofs;
-  const bool dynamic = config.analysis.type == model::AnalysisType::Dynamic;
-  const model::TrainModel train = model::make_train(config.vehicle);
+  const bool dynamic = plan.dynamic();
+  const model::TrainModel& train = plan.train;
   p.wheels = static_cast<double>(train.wheels.size());
-  if (dynamic) {
-    const model::TrainMotion motion = model::train_motion(config, train.wheels);
-    p.steps = std::floor(motion.duration / config.time.step + 1e-9);
-  }
+  p.steps = static_cast<double>(plan.steps);
   p.out_of_core = config.solver.type == model::SolverType::Frontal && config.solver.memory_budget > 0;
 
   // The factor: analyzed whole on a short track, else extrapolated in DOFs from two short tracks

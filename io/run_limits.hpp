@@ -2,7 +2,8 @@
 // What a run will need, predicted from its Config before anything of that size is allocated or any
 // file is created, and the check of those figures against the machine: physical memory, and the free
 // space of the directories that get the scratch file and the result file. `dati run` makes the check
-// right after parsing, before both the run and `--dry-run` (which prints the figures and the limits).
+// right after the run is planned, before both the run and `--dry-run` (which prints the figures and the
+// limits).
 //
 // Predictions (doubles, so that no count overflows on the way):
 // - the factor's bytes: the solver's own analyze on two short tracks of the same cross-section (no
@@ -23,6 +24,7 @@
 
 #include "io/config.hpp"
 #include "model/parameters.hpp"
+#include "solver/run_plan.hpp"
 
 namespace dati::io {
 
@@ -49,7 +51,7 @@ inline constexpr int kProbeElementsPerBay = 16;
 inline constexpr double kStateVectorsPerDof = 10.0;
 inline constexpr double kTrackFields = 4.0;
 
-/// The figures of a run, predicted from its Config (which parse_config accepted).
+/// The figures of a run, predicted from its plan (solver/run_plan.hpp).
 struct RunPrediction {
   double sleepers = 0.0;
   double rail_nodes = 0.0;
@@ -65,8 +67,7 @@ struct RunPrediction {
 };
 
 /// `text_bytes`: the input's text and the effective configuration, which the result file keeps.
-/// Throws std::invalid_argument for a Config the model refuses (parse_config refuses it first).
-RunPrediction predict_run(const model::Config& config, std::uint64_t text_bytes);
+RunPrediction predict_run(const solver::RunPlan& plan, std::uint64_t text_bytes);
 
 /// Refuses the run (ConfigError, naming the key through `sources`) when solver.memory_budget
 /// exceeds the physical memory (frontal solver), when the memory it would hold does, when the

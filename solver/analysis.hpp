@@ -36,14 +36,24 @@ struct RunControl {
   std::function<void(std::int64_t, std::int64_t)> progress;
 };
 
+class RunPlan;  // solver/run_plan.hpp
+
+/// The analysis `plan` asks for (config.analysis.type), run with `solver` (built from
+/// plan.config.solver): run_static_analysis or run_dynamic_analysis.
+RunSummary run_analysis(const RunPlan& plan, LinearSolver& solver, ResultSink& sink,
+                        const RunControl& control = {});
+RunSummary run_static_analysis(const RunPlan& plan, LinearSolver& solver, ResultSink& sink);
+RunSummary run_dynamic_analysis(const RunPlan& plan, LinearSolver& solver, ResultSink& sink,
+                                const RunControl& control = {});
+
 /// Static analysis: the train's static wheel loads at their start positions on the track,
 /// K u = F, solved with `solver`. Hands layout, the deflected track (static_field) and the summary to
 /// `sink`; returns the summary.
 RunSummary run_static_analysis(const model::Config& config, const model::Track& track, LinearSolver& solver,
                                ResultSink& sink);
 
-/// Dynamic analysis: the train running over the track, Newmark in time, exact non-linear contact
-/// per step, the track's effective stiffness factorized once.
+/// Dynamic analysis: the train running over the track, Newmark (or generalized-alpha) in time, exact
+/// non-linear contact per step, the track's effective stiffness factorized once.
 RunSummary run_dynamic_analysis(const model::Config& config, const model::Track& track, LinearSolver& solver,
                                 ResultSink& sink, const RunControl& control = {});
 

@@ -9,6 +9,7 @@
 #include "model/contact.hpp"
 #include "model/train.hpp"
 #include "solver/dynamics/dynamic_run.hpp"
+#include "solver/run_plan.hpp"
 
 namespace dati::solver {
 
@@ -37,8 +38,19 @@ RunSummary run_dynamic_analysis(const model::Config& config, const model::Track&
 
 RunSummary run_dynamic_analysis(const model::Config& config, const model::Track& track, LinearSolver& solver,
                                 ResultSink& sink, const RunControl& control, DynamicTimings& timings) {
+  const RunPlan plan(config, track);
+  return run_dynamic_analysis(plan, solver, sink, control, timings);
+}
+
+RunSummary run_dynamic_analysis(const RunPlan& plan, LinearSolver& solver, ResultSink& sink,
+                                const RunControl& control) {
+  DynamicTimings timings;
+  return run_dynamic_analysis(plan, solver, sink, control, timings);
+}
+
+RunSummary run_dynamic_analysis(const RunPlan& plan, LinearSolver& solver, ResultSink& sink,
+                                const RunControl& control, DynamicTimings& timings) {
   timings = DynamicTimings{};
-  const DynamicPlan plan(config, track);
   DynamicRun run(plan, solver, sink, control, timings);
   run.start();
   while (run.step()) {

@@ -59,5 +59,7 @@ double contact_patch_half_length(const model::Config& config, const model::Track
 /// run_dynamic_analysis, filling `timings`.
 RunSummary run_dynamic_analysis(const model::Config& config, const model::Track& track, LinearSolver& solver,
                                 ResultSink& sink, const RunControl& control, DynamicTimings& timings);
+RunSummary run_dynamic_analysis(const RunPlan& plan, LinearSolver& solver, ResultSink& sink,
+                                const RunControl& control, DynamicTimings& timings);
 
 }  // namespace dati::solver

@@ -10,6 +10,7 @@
 #include "solver/analysis.hpp"
 #include "solver/dynamic_analysis.hpp"
 #include "solver/dynamic_system.hpp"
+#include "solver/run_plan.hpp"
 
 namespace dati::solver {
 namespace {
@@ -52,47 +53,35 @@ double rail_deflection_at(const model::Track& track, const double* u, double x,
 
 RunSummary run_static_analysis(const model::Config& config, const model::Track& track, LinearSolver& solver,
                                ResultSink& sink) {
+  const RunPlan plan(config, track);
+  return run_static_analysis(plan, solver, sink);
+}
+
+RunSummary run_static_analysis(const RunPlan& plan, LinearSolver& solver, ResultSink& sink) {
   const auto started = std::chrono::steady_clock::now();
+  const model::Track& track = plan.track;
   const model::DofMap& dofs = track.dofs();
   const DofIndex n = dofs.size();
 
-  // The train at its start position (train_motion throws TrackTooShort if a wheel is off the track).
-  const std::vector<model::Wheel> wheels = model::train_wheels(config.vehicle);
-  const model::TrainMotion motion = model::train_motion(config, wheels);
+  // The train at its start position.
   std::vector<StandingLoad> loads;
-  loads.reserve(wheels.size());
-  for (const auto& wheel : wheels) loads.push_back({motion.leading_start - wheel.offset, wheel.static_load});
+  loads.reserve(plan.wheels);
+  for (const auto& wheel : plan.train.wheels)
+    loads.push_back({plan.motion.leading_start - wheel.offset, wheel.static_load});
 
-  RunLayout layout;
-  layout.analysis = model::AnalysisType::Static;
-  layout.dofs = n;
-  layout.rail_node_x.resize(static_cast<std::size_t>(dofs.rail_nodes()));
-  for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node) {
-    layout.rail_node_x[static_cast<std::size_t>(node)] = track.rail_node_x(node);
-  }
-  layout.sleeper_x.resize(static_cast<std::size_t>(dofs.sleepers()));
-  for (std::int64_t i = 0; i < dofs.sleepers(); ++i)
-    layout.sleeper_x[static_cast<std::size_t>(i)] = track.sleeper_x(i);
-  layout.wheels = static_cast<int>(wheels.size());
-  layout.vehicle_dofs = 0;  // a static run records no vehicle states
-  layout.probe_sleeper = track.middle_sleeper();
-  layout.probe_midspan_x = track.sleeper_x(layout.probe_sleeper) + 0.5 * track.sleeper_spacing();
-  double total_load = 0.0;
-  for (const auto& load : loads) total_load += load.load;
-  layout.static_wheel_load = loads.empty() ? 0.0 : total_load / static_cast<double>(loads.size());
+  const RunLayout layout = plan.layout();
   sink.begin(layout);
 
   // Each wheel's load over its contact patch (consistent nodal loads), the links' forces by the
   // active set on the factor of K (solver/dynamic_system.hpp).
-  const double half_patch = contact_patch_half_length(config, track);
+  const double half_patch = plan.half_patch;
   std::vector<model::RailPatch> patches;
   std::vector<double> wheel_loads;
   for (const auto& load : loads) {
     patches.push_back(track.rail_patch(load.x, half_patch));
     wheel_loads.push_back(load.load);
   }
-  const std::vector<model::UnilateralSupport> links = track.unilateral_supports();
-  const StaticTrackState state = static_track_state(track, solver, patches, wheel_loads, links);
+  const StaticTrackState state = static_track_state(track, solver, patches, wheel_loads, plan.links);
   const double* u = state.displacement.data();
   for (DofIndex dof = 0; dof < n; ++dof) {
     if (!std::isfinite(u[dof])) {

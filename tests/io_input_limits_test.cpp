@@ -165,7 +165,7 @@ TEST(IoInputLimits, PredictedFactorMatchesTheSolversAnalyze) {
     for (const char* sleepers : {"100", "1000", "4001"}) {
       const model::Config config =
           with({{"track.sleepers", sleepers, "command line"}, {"solver.type", solver, "command line"}});
-      const double predicted = predict_run(config, 0).factor_bytes;
+      const double predicted = predict_run(solver::RunPlan(config), 0).factor_bytes;
       const double analyzed = analyzed_factor_bytes(config);
       EXPECT_NEAR(predicted, analyzed, 0.01 * analyzed) << solver << " " << sleepers;
       if (config.track.sleepers <= kProbeSleepers) {
@@ -180,7 +180,7 @@ TEST(IoInputLimits, PredictedFactorMatchesTheSolversAnalyze) {
                                    {"defect.1.type", "fastening", "command line"},
                                    {"defect.1.sleeper", "700", "command line"},
                                    {"defect.1.stiffness_factor", "0.5", "command line"}});
-  EXPECT_NEAR(predict_run(beam, 0).factor_bytes, analyzed_factor_bytes(beam),
+  EXPECT_NEAR(predict_run(solver::RunPlan(beam), 0).factor_bytes, analyzed_factor_bytes(beam),
               0.01 * analyzed_factor_bytes(beam));
   // More rail elements per bay than the probes have: extrapolated in DOFs.
   for (const char* sleepers : {"100", "2001"}) {
@@ -188,7 +188,7 @@ TEST(IoInputLimits, PredictedFactorMatchesTheSolversAnalyze) {
                                      {"track.elements_per_bay", "40", "command line"},
                                      {"contact.patch_length", "0", "command line"},
                                      {"solver.type", "band", "command line"}});
-    EXPECT_NEAR(predict_run(fine, 0).factor_bytes, analyzed_factor_bytes(fine),
+    EXPECT_NEAR(predict_run(solver::RunPlan(fine), 0).factor_bytes, analyzed_factor_bytes(fine),
                 0.02 * analyzed_factor_bytes(fine))
         << sleepers;
   }
@@ -198,7 +198,7 @@ TEST(IoInputLimits, PredictedCountsAndResultBytesAreTheRunsOwn) {
   const model::Config config = with(
       {{"output.snapshot_interval", "100", "command line"}, {"output.record_interval", "7", "command line"}});
   const std::uint64_t text_bytes = 12345;
-  const RunPrediction p = predict_run(config, text_bytes);
+  const RunPrediction p = predict_run(solver::RunPlan(config), text_bytes);
   const model::Track track(config);
   EXPECT_EQ(p.dofs, static_cast<double>(track.dofs().size()));
   EXPECT_EQ(p.rail_nodes, static_cast<double>(track.dofs().rail_nodes()));
@@ -219,7 +219,7 @@ TEST(IoInputLimits, PredictedCountsAndResultBytesAreTheRunsOwn) {
             static_cast<double>(estimate_result_bytes(layout, 6063 / 100 + 1, text_bytes, 7)));
 
   const model::Config out_of_core = with({{"solver.memory_budget", "1M", "command line"}});
-  const RunPrediction q = predict_run(out_of_core, 0);
+  const RunPrediction q = predict_run(solver::RunPlan(out_of_core), 0);
   EXPECT_TRUE(q.out_of_core);
   EXPECT_GE(q.scratch_bytes, q.factor_bytes);
   EXPECT_EQ(q.memory_bytes, 1048576.0 + q.state_bytes);
@@ -243,7 +243,8 @@ std::string refusal(const std::string& ini, const std::vector<Assignment>& comma
   const InputSource source{"case.ini", ini};
   const model::Config config = parse_config(source, command_line);
   try {
-    check_run_limits(config, predict_run(config, ini.size()), limits, KeySources(source, command_line));
+    check_run_limits(config, predict_run(solver::RunPlan(config), ini.size()), limits,
+                     KeySources(source, command_line));
   } catch (const ConfigError& e) {
     const std::string message = e.what();
     EXPECT_EQ(message.find('\n'), std::string::npos) << message;

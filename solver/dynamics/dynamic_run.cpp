@@ -22,31 +22,11 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-DynamicPlan::DynamicPlan(const model::Config& config_, const model::Track& track_)
-    : config(config_),
-      track(track_),
-      train(model::make_train(config_.vehicle)),
-      motion(model::train_motion(config_, train.wheels)),
-      law(model::make_contact_law(config_.contact)),
-      profile(model::make_irregularity_profile(config_.irregularities)),
-      wheel_defects(model::make_wheel_defect_profile(config_.wheel_defects, train.wheels.size(),
-                                                     config_.contact.wheel_radius)),
-      half_patch(contact_patch_half_length(config_, track_)),
-      integrator(make_time_integrator(config_.time)),
-      dt(integrator->time_step()),
-      steps(static_cast<std::int64_t>(std::floor(motion.duration / dt + 1e-9))),
-      links(track_.unilateral_supports()),
-      half_car(train.vehicles > 0),
-      windowed(config_.solver.window_tolerance > 0.0),
-      wheels(train.wheels.size()),
-      wheel_unknowns(half_car ? wheels : 0),
-      unknowns(wheel_unknowns + links.size()) {}
-
 // ---- Construction: the wheels at t = 0, the static state, the two linear halves (the track's
 // effective stiffness factorized here, once), the unit responses, the record, the strategies.
 
-DynamicRun::DynamicRun(const DynamicPlan& plan, LinearSolver& solver, ResultSink& sink,
-                       const RunControl& control, DynamicTimings& timings)
+DynamicRun::DynamicRun(const RunPlan& plan, LinearSolver& solver, ResultSink& sink, const RunControl& control,
+                       DynamicTimings& timings)
     : plan_(plan),
       solver_(solver),
       sink_(sink),
@@ -133,7 +113,7 @@ DofIndex DynamicRun::measure_reach() {
 void DynamicRun::make_record() {
   const model::Track& track = plan_.track;
   const model::DofMap& dofs = track.dofs();
-  out_.layout = make_layout(track, plan_.train, plan_.dt, plan_.steps);
+  out_.layout = plan_.layout();
   out_.probes = make_probes(track, out_.layout);
   for (std::size_t l = 0; l < plan_.links.size(); ++l) {
     if (plan_.links[l].sleeper == out_.layout.probe_sleeper) out_.probe_link = static_cast<std::ptrdiff_t>(l);

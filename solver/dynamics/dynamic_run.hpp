@@ -1,7 +1,7 @@
 #pragma once
 // The dynamic run as the algorithm reads (docs/dynamics.md):
 //
-//   DynamicPlan plan(config, track);               // train, motion, contact law, profiles, steps
+//   RunPlan plan(config);                           // solver/run_plan.hpp: track, train, profiles, steps
 //   DynamicRun run(plan, solver, sink, control, timings);
 //   run.start();                                    // static equilibrium or rest, step 0 recorded
 //   while (run.step()) {}                           // one time step each
@@ -35,30 +35,10 @@
 #include "solver/dynamics/rail_kink.hpp"
 #include "solver/dynamics/wheel_loads.hpp"
 #include "solver/newmark.hpp"
+#include "solver/run_plan.hpp"
 #include "solver/time_integrator.hpp"
 
 namespace dati::solver {
-
-/// What a dynamic run is made of, derived from the configuration once.
-struct DynamicPlan {
-  DynamicPlan(const model::Config& config, const model::Track& track);
-
-  const model::Config& config;
-  const model::Track& track;
-  model::TrainModel train;
-  model::TrainMotion motion;
-  model::ContactLaw law;
-  model::IrregularityProfile profile;
-  model::WheelDefectProfile wheel_defects;
-  double half_patch;                           ///< m, half the contact patch
-  std::unique_ptr<TimeIntegrator> integrator;  ///< [time] integrator
-  double dt;                                   ///< s
-  std::int64_t steps;
-  std::vector<model::UnilateralSupport> links;   ///< the hanging sleepers' ballast links
-  bool half_car;                                 ///< the wheels are contact unknowns
-  bool windowed;                                 ///< solver.window_tolerance > 0
-  std::size_t wheels, wheel_unknowns, unknowns;  ///< unknowns: the wheels (half cars), then the links
-};
 
 /// The wheels: positions, forces and what they load on the rail.
 struct WheelState {
@@ -157,7 +137,7 @@ class TrainSide {
 
 class DynamicRun {
  public:
-  DynamicRun(const DynamicPlan& plan, LinearSolver& solver, ResultSink& sink, const RunControl& control,
+  DynamicRun(const RunPlan& plan, LinearSolver& solver, ResultSink& sink, const RunControl& control,
              DynamicTimings& timings);
   DynamicRun(const DynamicRun&) = delete;
   DynamicRun& operator=(const DynamicRun&) = delete;
@@ -171,7 +151,7 @@ class DynamicRun {
   RunSummary finish();
 
   // The parts the strategies share.
-  const DynamicPlan& plan() const { return plan_; }
+  const RunPlan& plan() const { return plan_; }
   TrackStepper& track_stepper() { return track_; }
   VehicleStepper& vehicles() { return vehicles_; }
   WheelState& wheels() { return wheels_; }
@@ -213,7 +193,7 @@ class DynamicRun {
   std::string describe_time() const;
 
   using Clock = std::chrono::steady_clock;
-  const DynamicPlan& plan_;
+  const RunPlan& plan_;
   LinearSolver& solver_;
   ResultSink& sink_;
   const RunControl& control_;

@@ -1,23 +1,29 @@
 #include "solver/dynamics/run_record.hpp"
 
+#include "solver/run_plan.hpp"
+
 namespace dati::solver {
 
-RunLayout make_layout(const model::Track& track, const model::TrainModel& train, double dt,
-                      std::int64_t steps) {
+RunLayout make_layout(const RunPlan& plan) {
+  const model::Track& track = plan.track;
+  const model::TrainModel& train = plan.train;
   const model::DofMap& dofs = track.dofs();
+  const bool dynamic = plan.dynamic();
   RunLayout layout;
-  layout.analysis = model::AnalysisType::Dynamic;
+  layout.analysis = plan.config.analysis.type;
   layout.dofs = dofs.size();
   for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node)
     layout.rail_node_x.push_back(track.rail_node_x(node));
   for (std::int64_t i = 0; i < dofs.sleepers(); ++i) layout.sleeper_x.push_back(track.sleeper_x(i));
   layout.wheels = static_cast<int>(train.wheels.size());
-  layout.vehicle_dofs = train.dofs();
-  layout.vehicle_dof_names = train.dof_names();
+  if (dynamic) {  // a static run records no vehicle states
+    layout.vehicle_dofs = train.dofs();
+    layout.vehicle_dof_names = train.dof_names();
+    layout.time_step = plan.dt;
+    layout.steps = plan.steps;
+  }
   layout.probe_sleeper = track.middle_sleeper();
   layout.probe_midspan_x = track.sleeper_x(layout.probe_sleeper) + 0.5 * track.sleeper_spacing();
-  layout.time_step = dt;
-  layout.steps = steps;
   double load_sum = 0.0;
   for (const model::Wheel& wheel : train.wheels) load_sum += wheel.static_load;
   layout.static_wheel_load = train.wheels.empty() ? 0.0 : load_sum / static_cast<double>(train.wheels.size());

@@ -1,5 +1,5 @@
 #pragma once
-// The layout a dynamic run hands to its sink, and the paper's four probes.
+// The layout a run hands to its sink, and the paper's four probes.
 
 #include <array>
 #include <cstdint>
@@ -12,8 +12,10 @@
 
 namespace dati::solver {
 
-RunLayout make_layout(const model::Track& track, const model::TrainModel& train, double dt,
-                      std::int64_t steps);
+class RunPlan;
+
+/// The layout of `plan`'s run (RunPlan::layout): a static run records no vehicle states and no steps.
+RunLayout make_layout(const RunPlan& plan);
 
 /// The paper's four probes (results.hpp order): rail at mid-bay after the middle sleeper
 /// (interpolated), rail over it, the sleeper, its ballast.

@@ -17,7 +17,7 @@ class FullTrackSolve final : public TrackSolve {
   }
   void add_link_loads() override {
     RhsMatrix& rhs = track_.rhs();
-    const DynamicPlan& plan = run_.plan();
+    const RunPlan& plan = run_.plan();
     for (std::size_t l = 0; l < plan.links.size(); ++l) {
       const auto column = static_cast<Eigen::Index>(1 + plan.wheel_unknowns + l);
       rhs(plan.links[l].sleeper_dof, column) -= 1.0;

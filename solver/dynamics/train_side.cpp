@@ -60,7 +60,7 @@ class HalfCars final : public TrainSide {
  public:
   explicit HalfCars(DynamicRun& run) : run_(run) {}
   void start(DynamicRun& run) override {
-    const DynamicPlan& plan = run.plan();
+    const RunPlan& plan = run.plan();
     WheelState& wheels = run.wheels();
     if (plan.config.analysis.start == model::StartState::Static) {
       UnilateralState& unknowns = run.unilateral();
