@@ -6,12 +6,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "solver/wall_clock.hpp"
+
 namespace dati::solver {
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 void check_dof(const StreamElement& element, DofIndex dof, DofIndex n) {
   if (dof < 0 || dof >= n) {

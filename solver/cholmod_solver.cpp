@@ -8,14 +8,12 @@
 
 #include <cholmod.h>
 
+#include "solver/wall_clock.hpp"
+
 namespace dati::solver {
 namespace {
 
 using Index = SuiteSparse_long;
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 void check_dof(const StreamElement& element, DofIndex dof, DofIndex n) {
   if (dof < 0 || dof >= n) {

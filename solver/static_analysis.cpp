@@ -11,6 +11,7 @@
 #include "solver/dynamic_analysis.hpp"
 #include "solver/dynamic_system.hpp"
 #include "solver/run_plan.hpp"
+#include "solver/wall_clock.hpp"
 
 namespace dati::solver {
 namespace {
@@ -126,7 +127,7 @@ RunSummary run_static_analysis(const RunPlan& plan, LinearSolver& solver, Result
   maxima.wheel_rail_force_max = loads.empty() ? 0.0 : heaviest->load;
   maxima.wheel_rail_force_min = loads.empty() ? 0.0 : lightest->load;
   summary.solver = solver.statistics();
-  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  summary.wall_seconds = seconds_since(started);
   sink.end(summary);
   return summary;
 }

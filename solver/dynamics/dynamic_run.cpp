@@ -2,6 +2,7 @@
 // factorized once, the wheel-rail contacts and the unilateral ballast links of hanging sleepers
 // solved exactly at every step on their unknowns. docs/dynamics.md derives the step.
 #include "solver/dynamics/dynamic_run.hpp"
+#include "solver/wall_clock.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,14 +14,6 @@
 #include "solver/dynamics/train_side.hpp"
 
 namespace dati::solver {
-
-namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-}  // namespace
 
 // ---- Construction: the wheels at t = 0, the static state, the two linear halves (the track's
 // effective stiffness factorized here, once), the unit responses, the record, the strategies.

@@ -8,16 +8,9 @@
 #include <system_error>
 
 #include "solver/linear/frontal/factorizer.hpp"
+#include "solver/wall_clock.hpp"
 
 namespace dati::solver {
-namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-}  // namespace
-
 FrontalSolver::FrontalSolver(FrontalOptions options) : options_(std::move(options)) {
   if (options_.memory_budget == 0) return;
   if (!options_.scratch_dir.empty()) {
