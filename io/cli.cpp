@@ -40,7 +40,6 @@
 #include "solver/analysis.hpp"
 #include "solver/linear_solver.hpp"
 #include "solver/run_plan.hpp"
-#include "solver/track_matrix.hpp"
 
 namespace dati::io {
 namespace {
@@ -262,9 +261,7 @@ int dry_run(const solver::RunPlan& plan, const InputSource& input, const Machine
   const std::unique_ptr<solver::LinearSolver> linear_solver = prepare_run(config, input);
   const bool dynamic = plan.dynamic();
   const std::int64_t steps = plan.steps;
-  // The structure of K and of the effective stiffness is the same: analyze K's stream.
-  const solver::TrackMatrixStream stream(plan.track, 1.0, 0.0, 0.0);
-  linear_solver->analyze(stream);
+  solver::analyze_track(plan.track, *linear_solver);
   const solver::SolverStatistics statistics = linear_solver->statistics();
   std::uint64_t scratch_bytes = 0;
   std::filesystem::path scratch_dir;

@@ -15,11 +15,9 @@
 #include "model/track.hpp"
 #include "model/train.hpp"
 #include "model/vehicle.hpp"
-#include "scratch/record_store.hpp"
 #include "solver/linear_solver.hpp"
 #include "solver/results.hpp"
 #include "solver/run_plan.hpp"
-#include "solver/track_matrix.hpp"
 
 namespace dati::io {
 namespace {
@@ -39,7 +37,8 @@ std::uint64_t free_bytes(const std::string& directory) {
 struct Probe {
   double dofs = 0.0;
   double factor_bytes = 0.0;
-  double chunks = 0.0;  ///< frontal: records of the factor
+  double chunks = 0.0;           ///< frontal: records of the factor
+  double record_capacity = 0.0;  ///< frontal: bytes of factor one record holds
 };
 
 Probe probe_solver(const model::Config& config, std::int64_t sleepers, int elements_per_bay) {
@@ -51,22 +50,15 @@ Probe probe_solver(const model::Config& config, std::int64_t sleepers, int eleme
   shortened.wheel_defects.clear();
   shortened.solver.memory_budget = 0;  // analyze in core; the factor's layout is the same
   const model::Track track(shortened);
-  const solver::TrackMatrixStream stream(track, 1.0, 0.0, 0.0);
   const std::unique_ptr<solver::LinearSolver> linear = solver::make_linear_solver(shortened.solver);
-  linear->analyze(stream);
+  solver::analyze_track(track, *linear);
   Probe probe;
   probe.dofs = static_cast<double>(track.dofs().size());
   probe.factor_bytes = static_cast<double>(linear->statistics().predicted_factor_bytes);
-  probe.chunks = static_cast<double>(linear->factor_storage().predicted_records);
+  const solver::FactorStorage storage = linear->factor_storage();
+  probe.chunks = static_cast<double>(storage.predicted_records);
+  probe.record_capacity = static_cast<double>(storage.record_capacity);
   return probe;
-}
-
-/// Bytes of one record (chunk) of the frontal factor, as the store lays them out.
-double record_capacity(std::size_t block_bytes) {
-  scratch::StoreOptions options;
-  options.block_bytes = block_bytes;
-  options.memory_budget = 0;
-  return static_cast<double>(scratch::RecordStore(options).max_record_bytes());
 }
 
 /// io::estimate_result_bytes in double (the same terms), for sizes whose RunLayout is not built.
@@ -166,7 +158,7 @@ RunPrediction predict_run(const solver::RunPlan& plan, std::uint64_t text_bytes)
     const Probe large = probe_solver(config, kProbeSleepers, probe_elements);
     const double per_dof = (large.factor_bytes - small.factor_bytes) / (large.dofs - small.dofs);
     p.factor_bytes = large.factor_bytes + per_dof * (counts.dofs - large.dofs);
-    chunks = std::ceil(p.factor_bytes / record_capacity(block_bytes)) + 1.0;
+    chunks = large.record_capacity > 0.0 ? std::ceil(p.factor_bytes / large.record_capacity) + 1.0 : 0.0;
   }
   if (p.out_of_core) p.scratch_bytes = chunks * static_cast<double>(block_bytes);
 

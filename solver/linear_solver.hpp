@@ -89,6 +89,7 @@ class NonPositivePivot : public std::runtime_error {
 struct FactorStorage {
   bool out_of_core = false;
   std::uint64_t record_bytes = 0;             ///< bytes of one stored record (a scratch block)
+  std::uint64_t record_capacity = 0;          ///< bytes of factor one record holds, after analyze()
   std::uint64_t predicted_records = 0;        ///< records (chunks) of the factor, after analyze()
   std::uint64_t predicted_scratch_bytes = 0;  ///< bytes the scratch file will hold, after analyze()
   std::string directory;                      ///< where the scratch file goes

@@ -6,6 +6,7 @@
 #include "solver/analysis.hpp"
 #include "solver/dynamic_analysis.hpp"
 #include "solver/dynamics/run_record.hpp"
+#include "solver/track_matrix.hpp"
 
 namespace dati::solver {
 
@@ -44,6 +45,10 @@ RunLayout RunPlan::layout() const {
 std::int64_t RunPlan::snapshots() const {
   const std::int64_t interval = config.output.snapshot_interval;
   return dynamic() && interval > 0 ? steps / interval + 1 : 0;
+}
+
+void analyze_track(const model::Track& track, LinearSolver& solver) {
+  solver.analyze(TrackMatrixStream(track, 1.0, 0.0, 0.0));
 }
 
 RunSummary run_analysis(const RunPlan& plan, LinearSolver& solver, ResultSink& sink,

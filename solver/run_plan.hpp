@@ -22,6 +22,7 @@
 #include "model/train.hpp"
 #include "model/vehicle.hpp"
 #include "model/wheel_defects.hpp"
+#include "solver/linear_solver.hpp"
 #include "solver/results.hpp"
 #include "solver/time_integrator.hpp"
 
@@ -64,5 +65,10 @@ class RunPlan {
   bool windowed;                                 ///< solver.window_tolerance > 0
   std::size_t wheels, wheel_unknowns, unknowns;  ///< unknowns: the wheels (half cars), then the links
 };
+
+/// Analyzes the structure of `track`'s matrices with `solver` (that of K is that of the effective
+/// stiffness): the solver's statistics and factor storage then give the factor's predicted size,
+/// before any factor exists (`dati run --dry-run`, the run limits' predictions).
+void analyze_track(const model::Track& track, LinearSolver& solver);
 
 }  // namespace dati::solver

@@ -164,6 +164,7 @@ FactorStorage FrontalSolver::factor_storage() const {
   FactorStorage storage;
   storage.record_bytes = options_.block_bytes;
   storage.predicted_records = predicted_chunks();
+  storage.record_capacity = chunk_capacity_;
   if (options_.memory_budget == 0) return storage;
   storage.out_of_core = true;
   storage.predicted_scratch_bytes = predicted_chunks() * options_.block_bytes;
