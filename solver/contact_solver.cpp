@@ -1,13 +1,18 @@
 #include "solver/contact_solver.hpp"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace dati::solver {
 
 namespace {
+
+using RowMajorMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+using VectorMap = Eigen::Map<Eigen::VectorXd>;
 
 double max_abs(const double* x, int n) {
   double m = 0.0;
@@ -54,9 +59,8 @@ ContactSolver::ContactSolver(int contacts, ContactSolverOptions options) : n_(co
   if (contacts < 0) throw std::invalid_argument("ContactSolver: negative contact count");
   const auto n = static_cast<std::size_t>(contacts);
   laws_.assign(n, UnilateralLaw{});
-  cholesky_.resize(n * n);
-  jacobian_.resize(n * n);
-  pivots_.resize(n);
+  cholesky_.setZero(contacts, contacts);
+  jacobian_.setZero(contacts, contacts);
   force_.resize(n);
   residual_.resize(n);
   step_.resize(n);
@@ -85,102 +89,108 @@ double ContactSolver::scale(const double* compliance, const double* delta_free, 
   return s;
 }
 
+void ContactSolver::lower_solve(double* z) const {
+  // Column axpys: entry i receives its updates in the order k = 0 .. i-1, then the division, as in
+  // the row form z_i = (z_i - sum_k L_ik z_k) / L_ii summed left to right. (Eigen's
+  // triangularView<Lower>().solve switches to a gemv beyond its 8-wide panels, which adds a summed
+  // block product instead.)
+  VectorMap x(z, n_);
+  for (int k = 0; k < n_; ++k) {
+    x(k) /= cholesky_(k, k);
+    const int rest = n_ - k - 1;
+    if (rest > 0) x.tail(rest) -= x(k) * cholesky_.col(k).tail(rest);
+  }
+}
+
 double ContactSolver::merit(const double* delta_free, const double* delta) {
   // 1/2 y^T A^-1 y = 1/2 |L^-1 y|^2 with the Cholesky factor A = L L^T.
+  double* z = work_.data();
+  for (int i = 0; i < n_; ++i) z[i] = delta[i] - delta_free[i];
+  lower_solve(z);
   double quadratic = 0.0, potential = 0.0;
   for (int i = 0; i < n_; ++i) {
-    double z = delta[i] - delta_free[i];
-    const double* row = cholesky_.data() + static_cast<std::ptrdiff_t>(i) * n_;
-    for (int k = 0; k < i; ++k) z -= row[k] * work_[static_cast<std::size_t>(k)];
-    z /= row[i];
-    work_[static_cast<std::size_t>(i)] = z;
-    quadratic += z * z;
+    quadratic += z[i] * z[i];
     potential += laws_[static_cast<std::size_t>(i)].energy(delta[i]);
   }
   return 0.5 * quadratic + potential;
 }
 
 void ContactSolver::factor_symmetric_part(const double* compliance) {
-  // Cholesky of the symmetric part of A (for the merit function and its gradient).
+  // Right-looking Cholesky of S = (A + A^T) / 2: each entry receives the rank-1 updates of the
+  // pivots before it in pivot order, then one division, which is entry for entry the arithmetic of
+  // the dot-product form. Eigen's LLT is not used: its unblocked kernel subtracts a summed
+  // squaredNorm and a gemv, which rounds differently (results would not be bitwise reproducible).
   const int n = n_;
-  const auto at = [n](int i, int j) {
-    return static_cast<std::size_t>(i) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j);
-  };
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j <= i; ++j) {
-      double sum = 0.5 * (compliance[at(i, j)] + compliance[at(j, i)]);
-      for (int k = 0; k < j; ++k) sum -= cholesky_[at(i, k)] * cholesky_[at(j, k)];
-      if (i == j) {
-        if (!(sum > 0.0)) {
-          throw std::runtime_error("ContactSolver: contact compliance not positive definite at contact " +
-                                   std::to_string(i) + " (pivot " + std::to_string(sum) + " m/N)");
-        }
-        cholesky_[at(i, i)] = std::sqrt(sum);
-      } else {
-        cholesky_[at(i, j)] = sum / cholesky_[at(j, j)];
-      }
+  const RowMajorMap a(compliance, n, n);
+  cholesky_.triangularView<Eigen::Lower>() = 0.5 * (a + a.transpose());
+  for (int k = 0; k < n; ++k) {
+    const double pivot = cholesky_(k, k);
+    if (!(pivot > 0.0)) {
+      throw std::runtime_error("ContactSolver: contact compliance not positive definite at contact " +
+                               std::to_string(k) + " (pivot " + std::to_string(pivot) + " m/N)");
     }
+    const double diagonal = std::sqrt(pivot);
+    cholesky_(k, k) = diagonal;
+    const int rest = n - k - 1;
+    if (rest == 0) break;
+    cholesky_.col(k).tail(rest) /= diagonal;
+    cholesky_.bottomRightCorner(rest, rest)
+        .selfadjointView<Eigen::Lower>()
+        .rankUpdate(cholesky_.col(k).tail(rest), -1.0);
   }
 }
 
 void ContactSolver::newton_direction(const double* compliance, const double* delta) {
-  // Newton step: (I + A D) p = -r, D = diag(phi'(delta)). Gaussian elimination, partial pivoting.
+  // Newton step: (I + A D) p = -r, D = diag(phi'(delta)). Right-looking LU with partial pivoting
+  // (first largest |entry| of the column; one division per multiplier and one rank-1 update per
+  // pivot, the arithmetic of Eigen's unblocked PartialPivLU kernel), the row swaps and the forward
+  // substitution applied to p as they happen. Eigen::PartialPivLU itself is not used: above 16
+  // unknowns it factors in blocks (a gemm on the trailing matrix) and its solve() works in 8-wide
+  // panels with gemv and back-substitutes bottom-up, which all sum in another order (results would
+  // not be bitwise reproducible).
   const int n = n_;
-  const auto at = [n](int i, int j) {
-    return static_cast<std::size_t>(i) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j);
-  };
-  const double* r = residual_.data();
-  double* p = step_.data();
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j)
-      jacobian_[at(i, j)] = compliance[at(i, j)] * laws_[static_cast<std::size_t>(j)].stiffness(delta[j]) +
-                            (i == j ? 1.0 : 0.0);
-    p[i] = -r[i];
-  }
+  VectorMap stiffness(work_.data(), n);
+  for (int j = 0; j < n; ++j) stiffness(j) = laws_[static_cast<std::size_t>(j)].stiffness(delta[j]);
+  jacobian_ = RowMajorMap(compliance, n, n) * stiffness.asDiagonal() + Eigen::MatrixXd::Identity(n, n);
+  VectorMap p(step_.data(), n);
+  p = -VectorMap(residual_.data(), n);
   for (int k = 0; k < n; ++k) {
-    int pivot = k;
-    for (int i = k + 1; i < n; ++i) {
-      if (std::abs(jacobian_[at(i, k)]) > std::abs(jacobian_[at(pivot, k)])) pivot = i;
-    }
+    Eigen::Index pivot = 0;
+    jacobian_.col(k).tail(n - k).cwiseAbs().maxCoeff(&pivot);
+    pivot += k;
     if (pivot != k) {
-      for (int j = 0; j < n; ++j) std::swap(jacobian_[at(k, j)], jacobian_[at(pivot, j)]);
-      std::swap(p[k], p[pivot]);
+      jacobian_.row(k).swap(jacobian_.row(pivot));
+      std::swap(p(k), p(pivot));
     }
-    const double diagonal = jacobian_[at(k, k)];
-    for (int i = k + 1; i < n; ++i) {
-      const double factor = jacobian_[at(i, k)] / diagonal;
-      if (factor == 0.0) continue;
-      for (int j = k + 1; j < n; ++j) jacobian_[at(i, j)] -= factor * jacobian_[at(k, j)];
-      p[i] -= factor * p[k];
-    }
+    const int rest = n - k - 1;
+    if (rest == 0) break;
+    auto multipliers = jacobian_.col(k).tail(rest);
+    multipliers /= jacobian_(k, k);
+    jacobian_.bottomRightCorner(rest, rest).noalias() -= multipliers * jacobian_.row(k).tail(rest);
+    p.tail(rest) -= p(k) * multipliers;
   }
+  // Back substitution in row form, summed left to right (Eigen's upper-triangular solves subtract
+  // bottom-up, column-major, or a summed dot product, row-major).
   for (int i = n - 1; i >= 0; --i) {
-    double sum = p[i];
-    for (int j = i + 1; j < n; ++j) sum -= jacobian_[at(i, j)] * p[j];
-    p[i] = sum / jacobian_[at(i, i)];
+    double sum = p(i);
+    for (int j = i + 1; j < n; ++j) sum -= jacobian_(i, j) * p(j);
+    p(i) = sum / jacobian_(i, i);
   }
 }
 
 double ContactSolver::merit_slope() {
-  // Directional derivative grad E . p with grad E = A^-1 r (two triangular solves into work_).
+  // Directional derivative grad E . p with grad E = A^-1 r (L then L^T, into work_).
   const int n = n_;
-  const auto at = [n](int i, int j) {
-    return static_cast<std::size_t>(i) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j);
-  };
-  const double* r = residual_.data();
-  for (int i = 0; i < n; ++i) {
-    double z = r[i];
-    for (int k = 0; k < i; ++k) z -= cholesky_[at(i, k)] * work_[static_cast<std::size_t>(k)];
-    work_[static_cast<std::size_t>(i)] = z / cholesky_[at(i, i)];
-  }
+  double* z = work_.data();
+  for (int i = 0; i < n; ++i) z[i] = residual_[static_cast<std::size_t>(i)];
+  lower_solve(z);
   for (int i = n - 1; i >= 0; --i) {
-    double z = work_[static_cast<std::size_t>(i)];
-    for (int k = i + 1; k < n; ++k) z -= cholesky_[at(k, i)] * work_[static_cast<std::size_t>(k)];
-    work_[static_cast<std::size_t>(i)] = z / cholesky_[at(i, i)];
+    double sum = z[i];
+    for (int k = i + 1; k < n; ++k) sum -= cholesky_(k, i) * z[k];
+    z[i] = sum / cholesky_(i, i);
   }
   double slope = 0.0;
-  for (int i = 0; i < n; ++i)
-    slope += work_[static_cast<std::size_t>(i)] * step_[static_cast<std::size_t>(i)];
+  for (int i = 0; i < n; ++i) slope += z[i] * step_[static_cast<std::size_t>(i)];
   return slope;
 }
 

@@ -20,7 +20,14 @@
 // the symmetric part of A) satisfies Armijo's condition. From the previous step's solution it
 // converges in a few iterations. Convergence: ||F||_inf <= target * scale,
 // scale = max(||delta||, ||delta_free||, ||A f||)_inf. Nothing is allocated after construction.
+//
+// The dense kernels are Eigen expressions over buffers sized in the constructor, arranged so that
+// every entry sees the same floating-point operations in the same order as the textbook loops
+// (the results are bitwise reproducible across this choice, for every n): the LU with partial
+// pivoting and the Cholesky factor are right-looking (one rank-1 update per pivot, as Eigen's own
+// unblocked kernels), forward substitutions are column axpys, back substitutions row sums.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
@@ -97,13 +104,14 @@ class ContactSolver {
   /// force_, false when no step of 60 halvings lowers ||F|| or E.
   bool line_search(const double* compliance, const double* delta_free, const double* delta);
   double scale(const double* compliance, const double* delta_free, const double* delta) const;
+  /// z := L^-1 z with the Cholesky factor (z: n entries).
+  void lower_solve(double* z) const;
 
   int n_;
   ContactSolverOptions options_;
   std::vector<UnilateralLaw> laws_;
-  std::vector<double> cholesky_;  ///< lower Cholesky factor of (A + A^T) / 2, row-major n x n
-  std::vector<double> jacobian_;  ///< I + A D, row-major, LU in place
-  std::vector<int> pivots_;
+  Eigen::MatrixXd cholesky_;  ///< lower Cholesky factor of (A + A^T) / 2 (upper triangle unused)
+  Eigen::MatrixXd jacobian_;  ///< I + A D, LU in place (unit lower L below the diagonal, U above)
   std::vector<double> force_, residual_, step_, trial_, work_;
 };
 
