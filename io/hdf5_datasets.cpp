@@ -1,0 +1,162 @@
+// Datasets: text, whole vectors, dimension scales and the appendable (chunked, compressed) series.
+#include "io/hdf5_file.hpp"
+
+#include <hdf5_hl.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <map>
+#include <memory>
+#include <utility>
+
+#include "io/hdf5_detail.hpp"
+
+namespace dati::io::h5 {
+
+using namespace detail;
+
+namespace {
+
+Handle create_filtered_plist(int rank, const hsize_t* chunk) {
+  Handle plist(H5Pcreate(H5P_DATASET_CREATE), "create a dataset property list");
+  check(H5Pset_chunk(plist.get(), rank, chunk), "set the chunk size");
+  check(H5Pset_shuffle(plist.get()), "set the shuffle filter");
+  // Level 1: on dati's time series level 4 saves about 1 % more space for ~20 % more time, and
+  // deflate is most of the cost of writing (measured: docs/results-format.md).
+  check(H5Pset_deflate(plist.get(), 1), "set the deflate filter");
+  check(H5Pset_fletcher32(plist.get()), "set the fletcher32 checksum");
+  keep_attributes_compact(plist.get());
+  return plist;
+}
+
+}  // namespace
+
+void write_text(hid_t parent, const std::string& name, const std::string& text) {
+  Handle type = string_type();
+  Handle space(H5Screate(H5S_SCALAR), "create a dataspace");
+  Handle plist(H5Pcreate(H5P_DATASET_CREATE), "create a dataset property list");
+  keep_attributes_compact(plist.get());
+  Handle dataset(
+      H5Dcreate2(parent, name.c_str(), type.get(), space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+      "create dataset " + where(parent, name));
+  const char* value = text.c_str();
+  check(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &value),
+        "write dataset " + where(parent, name));
+}
+
+std::string read_text(hid_t parent, const std::string& name) {
+  const std::string what = "dataset " + where(parent, name);
+  Handle dataset = open_dataset(parent, name);
+  Handle stored(H5Dget_type(dataset.get()), "read the type of " + what);
+  expect_class(stored.get(), H5T_STRING, what);
+  Handle space(H5Dget_space(dataset.get()), "read the shape of " + what);
+  const std::uint64_t count = element_count(dimensions(space.get(), what));
+  if (count != 1) throw IoError("HDF5: " + what + " holds " + std::to_string(count) + " texts, expected one");
+  check_dataset_size(dataset.get(), what);
+  return read_one_string(dataset.get(), false, stored.get(), what);
+}
+
+Handle write_vector(hid_t parent, const std::string& name, std::span<const double> values,
+                    const std::string& unit) {
+  const hsize_t count = values.size();
+  Handle space(H5Screate_simple(1, &count, nullptr), "create a dataspace");
+  Handle plist;
+  if (count > 0) {
+    const hsize_t chunk = std::min<hsize_t>(count, 65536);
+    plist = create_filtered_plist(1, &chunk);
+  } else {
+    plist = Handle(H5Pcreate(H5P_DATASET_CREATE), "create a dataset property list");
+    keep_attributes_compact(plist.get());
+  }
+  Handle dataset(
+      H5Dcreate2(parent, name.c_str(), H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+      "create dataset " + where(parent, name));
+  if (count > 0) {
+    check(H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+          "write dataset " + where(parent, name));
+  }
+  if (!unit.empty()) set_attribute(dataset.get(), "unit", unit);
+  return dataset;
+}
+
+namespace {
+template <class T>
+std::vector<T> read_all(hid_t parent, const std::string& name, hid_t type, H5T_class_t wanted, int min_rank,
+                        int max_rank, std::vector<hsize_t>* shape) {
+  const std::string what = "dataset " + where(parent, name);
+  Handle dataset = open_dataset(parent, name);
+  Handle stored(H5Dget_type(dataset.get()), "read the type of " + what);
+  expect_class(stored.get(), wanted, what);
+  Handle space(H5Dget_space(dataset.get()), "read the shape of " + what);
+  const std::vector<hsize_t> dims = dimensions(space.get(), what);
+  const int rank = static_cast<int>(dims.size());
+  if (rank < min_rank || rank > max_rank) {
+    throw IoError("HDF5: " + what + " has rank " + std::to_string(rank) + ", expected " +
+                  (min_rank == max_rank ? std::to_string(min_rank)
+                                        : std::to_string(min_rank) + " to " + std::to_string(max_rank)));
+  }
+  check_dataset_size(dataset.get(), what);
+  const std::uint64_t count = element_count(dims);
+  std::vector<T> values(count);
+  if (count > 0) {
+    check(H5Dread(dataset.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), "read " + what);
+  }
+  if (shape) *shape = dims;
+  return values;
+}
+}  // namespace
+
+std::vector<double> read_doubles(hid_t parent, const std::string& name, std::vector<hsize_t>* shape) {
+  return read_all<double>(parent, name, H5T_NATIVE_DOUBLE, H5T_FLOAT, 1, 2, shape);
+}
+
+std::vector<double> read_vector(hid_t parent, const std::string& name) {
+  return read_all<double>(parent, name, H5T_NATIVE_DOUBLE, H5T_FLOAT, 1, 1, nullptr);
+}
+
+std::vector<std::int64_t> read_int64s(hid_t parent, const std::string& name) {
+  return read_all<std::int64_t>(parent, name, H5T_NATIVE_INT64, H5T_INTEGER, 1, 2, nullptr);
+}
+
+void attach_scale(hid_t scale, const std::string& name, std::span<const hid_t> datasets, unsigned dim) {
+  check(H5DSset_scale(scale, name.c_str()), "make " + name + " a dimension scale");
+  for (const hid_t dataset : datasets)
+    check(H5DSattach_scale(dataset, scale, dim), "attach dimension scale " + name);
+}
+
+AppendableDataset::AppendableDataset(hid_t parent, const std::string& name, Type type, std::size_t width,
+                                     std::size_t chunk_rows, Shape shape)
+    : type_(type), width_(width), rank_(shape == Shape::Table || width != 1 ? 2 : 1), name_(name) {
+  const int rank = rank_;
+  const std::array<hsize_t, 2> initial{0, width};
+  const std::array<hsize_t, 2> maximum{H5S_UNLIMITED, width};
+  const std::array<hsize_t, 2> chunk{std::max<std::size_t>(chunk_rows, 1), std::max<std::size_t>(width, 1)};
+  Handle space(H5Screate_simple(rank, initial.data(), maximum.data()), "create a dataspace for " + name);
+  Handle plist = create_filtered_plist(rank, chunk.data());
+  const hid_t file_type = type == Type::Double ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT64;
+  dataset_ =
+      Handle(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+             "create dataset " + where(parent, name));
+}
+
+void AppendableDataset::append(const void* data, std::size_t rows) {
+  if (rows == 0) return;
+  const int rank = rank_;
+  const std::array<hsize_t, 2> extent{rows_ + rows, width_};
+  check(H5Dset_extent(dataset_.get(), extent.data()), "extend dataset " + where(dataset_.get(), name_));
+  Handle file_space(H5Dget_space(dataset_.get()), "read the shape of " + name_);
+  const std::array<hsize_t, 2> start{rows_, 0};
+  const std::array<hsize_t, 2> count{rows, width_};
+  check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+        "select rows of " + name_);
+  Handle memory_space(H5Screate_simple(rank, count.data(), nullptr), "create a dataspace for " + name_);
+  const hid_t memory_type = type_ == Type::Double ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT64;
+  check(H5Dwrite(dataset_.get(), memory_type, memory_space.get(), file_space.get(), H5P_DEFAULT, data),
+        "write rows of dataset " + where(dataset_.get(), name_));
+  rows_ += rows;
+}
+
+}  // namespace dati::io::h5
