@@ -9,5 +9,5 @@ target_link_libraries(solver_bench PRIVATE dati_solver dati_model LAPACK::LAPACK
 # The long-track benchmark (docs/performance.md, "Long tracks"): one dynamic run
 # per process on the embedded default input with a track of --length-km, one JSON line on stdout;
 # bench/run_long_track_bench.sh runs the table.
-add_executable(long_track_bench long_track_bench.cpp)
+add_executable(long_track_bench long_track_bench.cpp long_track_options.cpp long_track_case.cpp long_track_compare.cpp)
 target_link_libraries(long_track_bench PRIVATE dati_io dati_solver dati_model dati_warnings)
