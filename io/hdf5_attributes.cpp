@@ -1,16 +1,10 @@
 // Attribute writers and single-value attribute readers.
 #include "io/hdf5_file.hpp"
 
-#include <hdf5_hl.h>
-
-#include <algorithm>
-#include <array>
-#include <cstdio>
-#include <cstring>
-#include <limits>
-#include <map>
-#include <memory>
-#include <utility>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
 
 #include "io/hdf5_detail.hpp"
 

@@ -5,12 +5,10 @@
 
 #include <algorithm>
 #include <array>
-#include <cstdio>
-#include <cstring>
-#include <limits>
-#include <map>
-#include <memory>
-#include <utility>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
 
 #include "io/hdf5_detail.hpp"
 

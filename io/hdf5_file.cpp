@@ -1,14 +1,8 @@
+// Handles and errors, files, groups and links (the shared pieces of io/hdf5_detail.hpp too).
 #include "io/hdf5_file.hpp"
 
-#include <hdf5_hl.h>
-
 #include <algorithm>
-#include <array>
-#include <cstdio>
-#include <cstring>
-#include <limits>
-#include <map>
-#include <memory>
+#include <string>
 #include <utility>
 
 #include "io/hdf5_detail.hpp"

@@ -2,16 +2,15 @@
 // reference check), read straight from the file before HDF5 follows any reference.
 #include "io/hdf5_file.hpp"
 
-#include <hdf5_hl.h>
-
 #include <algorithm>
-#include <array>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <limits>
 #include <map>
 #include <memory>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "io/hdf5_detail.hpp"
 

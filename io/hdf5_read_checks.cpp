@@ -2,16 +2,12 @@
 // stored size) and the string readers built on them.
 #include "io/hdf5_file.hpp"
 
-#include <hdf5_hl.h>
-
-#include <algorithm>
-#include <array>
-#include <cstdio>
+#include <cstdint>
 #include <cstring>
 #include <limits>
-#include <map>
-#include <memory>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "io/hdf5_detail.hpp"
 
