@@ -4,9 +4,10 @@
 // model::Config. The same table drives parsing, validation, --help, --print-config and
 // docs/input.md, so they cannot drift apart.
 //
-// Syntax: Boost.Program_options config files (`[section]`, `key = value`, `#` starts a comment
-// anywhere on a line, values are taken literally: no quotes, no escapes) and `--section.key=value`
-// on the command line, which overrides the file. Numbered sections `[irregularity.N]`,
+// Syntax: INI files (`[section]`, `key = value`, `#` starts a comment anywhere on a line, values are
+// taken literally: no quotes, no escapes; the whole grammar is stated in io/config/ini_reader.cpp,
+// which is the only reader of INI text) and `--section.key=value` on the command line, which
+// overrides the file. Numbered sections `[irregularity.N]`,
 // `[defect.N]` and `[wheel_defect.N]` (N an integer >= 1, any number of them) each become one element
 // of Config::irregularities / Config::defects / Config::wheel_defects, ordered by N, named
 // "irregularity.N" / "defect.N" / "wheel_defect.N".
@@ -73,13 +74,13 @@ const std::vector<KeySpec>& config_schema();
 std::vector<std::string> numbered_sections_of(const std::vector<std::string>& names);
 
 /// The Boost option descriptions of every key (values as strings), with the numbered keys
-/// instantiated for each of `numbered_sections` ("irregularity.1", "defect.3", ...).
+/// instantiated for each of `numbered_sections` ("irregularity.1", "defect.3", ...), for the command
+/// line (io/cli.cpp); INI text is read by read_ini alone.
 boost::program_options::options_description config_options(const std::vector<std::string>& numbered_sections);
 
-/// The assignments of an INI text, in file order, with line numbers, parsed by
-/// Boost.Program_options after a pre-scan (a leading UTF-8 byte-order mark is skipped) (for the line numbers
-/// and the checks Boost does not make: unknown keys and sections with a "did you mean", duplicates, lines
-/// that are not INI). Throws ConfigError.
+/// The assignments of an INI text, in file order, each with its origin "<name>:<line>" (the grammar:
+/// io/config/ini_reader.cpp; a leading UTF-8 byte-order mark is skipped). Refuses lines that are not
+/// INI, unknown keys and sections (with a "did you mean"), and a key given twice. Throws ConfigError.
 std::vector<Assignment> read_ini(const InputSource& source);
 
 /// Defaults (model/parameters.hpp), then the file's assignments, then the command line's (they win);

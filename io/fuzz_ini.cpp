@@ -1,6 +1,8 @@
-// libFuzzer target for the INI reader and the configuration builder (io/config.hpp): any bytes
-// must either give a Config or a ConfigError; anything else (another exception, a crash, a leak,
-// an out-of-bounds access under AddressSanitizer) is a bug. Built only with clang and
+// libFuzzer target for the INI reader (io/config/ini_reader.cpp, the only reader of INI text) and
+// the configuration builder (io/config.hpp): any bytes must either give a Config or a ConfigError;
+// anything else (another exception, a crash, a leak, an out-of-bounds access under
+// AddressSanitizer) is a bug. A Config accepted must print (format_config) as an INI that reads
+// back to the same Config, which prints as the same text. Built only with clang and
 // -DDATI_BUILD_FUZZ=ON (io/CMakeLists.txt); `cmake --build <dir> --target fuzz` runs it for
 // DATI_FUZZ_SECONDS on the corpus in tests/fuzz/ini (see .ci/run).
 #include <cstddef>

@@ -123,6 +123,93 @@ TEST(IoConfig, InlineCommentsBlanksAndCrlfLineEnds) {
   EXPECT_EQ(c.track.ends, model::TrackEnds::Free);
 }
 
+// The INI grammar (io/config/ini_reader.cpp), case by case.
+
+TEST(IoIniGrammar, AssignmentsCarryTheirFullKeyTrimmedValueAndLine) {
+  const std::vector<Assignment> read = read_ini(
+      {"case.ini", "# head\n[track]\n\n  sleepers=120 \r\n\tends\t=\tfree\t# x\n[output]\nsummary =\n"});
+  ASSERT_EQ(read.size(), 3u);
+  EXPECT_EQ(read[0].name, "track.sleepers");
+  EXPECT_EQ(read[0].value, "120");
+  EXPECT_EQ(read[0].origin, "case.ini:4");
+  EXPECT_EQ(read[1].name, "track.ends");
+  EXPECT_EQ(read[1].value, "free");
+  EXPECT_EQ(read[1].origin, "case.ini:5");
+  EXPECT_EQ(read[2].name, "output.summary");
+  EXPECT_EQ(read[2].value, "");
+  EXPECT_EQ(read[2].origin, "case.ini:7");
+}
+
+TEST(IoIniGrammar, KeyEqualsValueWithoutBlanks) {
+  const model::Config c = parse("[time]\nstep=2e-4\n[solver]\nmemory_budget=64M\n");
+  EXPECT_EQ(c.time.step, 2e-4);
+  EXPECT_EQ(c.solver.memory_budget, std::uint64_t{64} << 20);
+}
+
+TEST(IoIniGrammar, AHashAlwaysStartsAComment) {
+  // No quotes or escapes: what follows '#' is never part of the value, blank before it or not.
+  EXPECT_EQ(parse("[output]\nfile = run#2.h5\n").output.file, "run");
+  EXPECT_EQ(parse("[output]\nsummary = # none\n").output.summary, "");
+  EXPECT_EQ(error_of("[output]\nfile = #result.h5\n"),
+            "case.ini:2: output.file = \"\": empty; expected any non-empty text");
+  // A header followed by a comment is still a header.
+  EXPECT_EQ(parse("[track]  # the track\nsleepers = 120\n").track.sleepers, 120);
+}
+
+TEST(IoIniGrammar, BlanksAroundLinesKeysAndValuesDoNotCountButBlanksInsideAValueDo) {
+  const model::Config c = parse("  \t[solver]\t \n\t scratch_dir \t=  my scratch dir \t\n   \n\t\n");
+  EXPECT_EQ(c.solver.scratch_dir, "my scratch dir");
+}
+
+TEST(IoIniGrammar, AnEmptyValueIsTheEmptyText) {
+  EXPECT_EQ(parse("[output]\nsummary = run.json\n", {}).output.summary, "run.json");
+  EXPECT_EQ(parse("[output]\nsummary =\n").output.summary, "");
+  EXPECT_EQ(parse("[output]\nsummary=   \r\n").output.summary, "");
+  // Whether empty is allowed is the key's rule.
+  EXPECT_EQ(error_of("[track]\nsleepers =\n"),
+            "case.ini:2: track.sleepers = \"\": not an integer; expected an integer >= 3");
+}
+
+TEST(IoIniGrammar, TheFirstEqualsSignSplitsTheLine) {
+  EXPECT_EQ(parse("[output]\nfile = a=b.h5\n").output.file, "a=b.h5");
+  EXPECT_EQ(parse("[output]\nfile == b.h5\n").output.file, "= b.h5");
+  EXPECT_THAT(error_of("[track]\n= 120\n"), HasSubstr("case.ini:2: track. = 120: unknown key"));
+}
+
+TEST(IoIniGrammar, CrlfLineEndsAndALastLineWithoutEnd) {
+  const model::Config c = parse("[track]\r\nsleepers = 120\r\n\r\nends = free");
+  EXPECT_EQ(c.track.sleepers, 120);
+  EXPECT_EQ(c.track.ends, model::TrackEnds::Free);
+  // A CR alone does not end a line: the two keys are one value.
+  EXPECT_THAT(error_of("[track]\nsleepers = 120\rends = free\n"),
+              HasSubstr("case.ini:2: track.sleepers = 120\\rends = free: not an integer"));
+}
+
+TEST(IoIniGrammar, SectionsAndFullNames) {
+  // A section may come back; its keys may not.
+  const model::Config c = parse("[track]\nsleepers = 100\n[rail]\narea = 1e-3\n[track]\nends = free\n");
+  EXPECT_EQ(c.track.sleepers, 100);
+  EXPECT_EQ(c.track.ends, model::TrackEnds::Free);
+  EXPECT_EQ(c.rail.area, 1e-3);
+  // A header ending in '.' gets no second dot; before any header a key is taken as its full name.
+  EXPECT_EQ(parse("[track.]\nsleepers = 120\n").track.sleepers, 120);
+  EXPECT_EQ(parse("track.sleepers = 120\n[rail]\narea = 1e-3\n").track.sleepers, 120);
+  EXPECT_EQ(error_of("track.sleepers = 100\n[track]\nsleepers = 120\n"),
+            "case.ini:3: track.sleepers = 120: given twice; expected each key once (first at line 1)");
+  // Headers: no blank, no '=', not empty.
+  EXPECT_THAT(error_of("[]\n"), HasSubstr("case.ini:1: [\"\"]: malformed section header"));
+  EXPECT_THAT(error_of("[track\tx]\n"), HasSubstr("case.ini:1: [track\\tx]: malformed section header"));
+  EXPECT_THAT(error_of("[a=b]\n"), HasSubstr("case.ini:1: [a=b]: malformed section header"));
+  // An unclosed header is a line without '='.
+  EXPECT_EQ(error_of("[track\n"),
+            "case.ini:1: [track: not an INI line; expected 'key = value' or '[section]'");
+}
+
+TEST(IoIniGrammar, TheSyntaxOfTheWholeTextIsCheckedBeforeItsKeys) {
+  EXPECT_EQ(error_of("[track]\nsleeprs = 100\nnot a line\n"),
+            "case.ini:3: not a line: not an INI line; expected 'key = value' or '[section]'");
+}
+
 TEST(IoConfig, CommandLineOverridesTheFile) {
   const std::string ini = "[track]\nsleepers = 120\nsleeper_spacing = 0.6\n";
   const model::Config c =

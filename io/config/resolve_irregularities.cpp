@@ -1,0 +1,64 @@
+// The defaults of [irregularity.N] that need the track or a file (internal.hpp
+// resolve_irregularities): the track's end, and a measured profile's CSV file read.
+#include <filesystem>
+#include <system_error>
+#include <utility>
+
+#include "io/config/internal.hpp"
+#include "io/profile_csv.hpp"
+
+namespace dati::io::config_detail {
+namespace {
+
+/// line", "embedded:paper-ice2.ini:3") is taken: the INI file's, or the working directory's ("").
+std::filesystem::path directory_of_origin(const std::string& origin) {
+  if (origin == "command line" || origin.rfind("embedded:", 0) == 0) return {};
+  const auto colon = origin.rfind(':');
+  const std::string file = colon == std::string::npos ? origin : origin.substr(0, colon);
+  return std::filesystem::path(file).parent_path();
+}
+
+}  // namespace
+
+/// The defaults of [irregularity.N] that need the track or a file, before the model checks them:
+///  - corrugation and random without `end`: the track's end, (sleepers - 1) * sleeper_spacing;
+///  - measured: `file` read (io/profile_csv) into profile_x, profile_r; a relative path is taken from
+///    the directory of the INI file that set it (the working directory for the command line), and
+///    `file` becomes the absolute path read, so that a printed configuration loads from anywhere.
+void resolve_irregularities(Config& c, const std::map<std::string, Assignment>& given, const Origins& where) {
+  const double track_end = static_cast<double>(c.track.sleepers - 1) * c.track.sleeper_spacing;
+  for (auto& section : c.irregularities) {
+    if ((section.type == "corrugation" || section.type == "random") && !section.end) {
+      if (!(section.start < track_end)) {
+        where.refuse(
+            section.name + ".start", format_real(section.start),
+            "expected < the track's end (sleepers - 1) * sleeper_spacing = " + format_real(track_end) +
+                " (m), where " + section.name + ".end defaults; or set " + section.name + ".end");
+      }
+      section.end = track_end;
+    }
+    if (section.type != "measured") continue;
+    const std::string key = section.name + ".file";
+    if (section.file.empty()) {
+      where.refuse(key, "",
+                   "empty; type = measured needs a CSV file of x,r rows (m), relative to the INI file's "
+                   "directory");
+    }
+    const auto it = given.find(key);
+    std::filesystem::path path(section.file);
+    if (path.is_relative() && it != given.end()) path = directory_of_origin(it->second.origin) / path;
+    std::error_code error;
+    const std::filesystem::path absolute = std::filesystem::absolute(path, error);
+    if (!error) path = absolute.lexically_normal();
+    try {
+      ProfileTable table = read_profile_csv(path.string());
+      section.profile_x = std::move(table.x);
+      section.profile_r = std::move(table.r);
+    } catch (const ConfigError& e) {
+      where.refuse(key, section.file, e.what());
+    }
+    section.file = path.string();
+  }
+}
+
+}  // namespace dati::io::config_detail
