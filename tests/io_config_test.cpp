@@ -349,6 +349,15 @@ TEST(IoConfigErrors, UnknownSection) {
   EXPECT_THAT(error_of("[irregularity.a]\ntype = v-shape\n"), HasSubstr("unknown section [irregularity.a]"));
 }
 
+TEST(IoConfigErrors, TheFamilyPlaceholderIsNoSection) {
+  // The docs write the numbered sections as [defect.N]; N must be a number in the input.
+  EXPECT_EQ(error_of("[defect.N]\ntype = fastening\n"),
+            "case.ini:2: defect.N.type = fastening: unknown section [defect.N]; defect sections are "
+            "[defect.N], N an integer >= 1");
+  EXPECT_THAT(error_of("", {argument("irregularity.N.type", "v-shape")}),
+              HasSubstr("command line: irregularity.N.type = v-shape: unknown section [irregularity.N]"));
+}
+
 TEST(IoConfigErrors, UnknownKeyInAnIrregularitySection) {
   EXPECT_EQ(error_of("[irregularity.3]\ntype = v-shape\ndeph = 1e-3\n"),
             "case.ini:3: irregularity.3.deph = 1e-3: unknown key; did you mean irregularity.3.depth?");

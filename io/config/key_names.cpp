@@ -51,7 +51,10 @@ const KeySpec* find_key(const std::string& name) {
   const Numbered numbered = numbered_section(parts.section);
   const std::string section = numbered.family ? numbered.family->name + ".N" : parts.section;
   for (const auto& spec : config_schema()) {
-    if (spec.key == parts.key && spec.section == section) return &spec;
+    // A numbered key only in a numbered section: "defect.N.type" names no section of the input.
+    if (spec.key == parts.key && spec.section == section && spec.numbered() == (numbered.family != nullptr)) {
+      return &spec;
+    }
   }
   return nullptr;
 }
