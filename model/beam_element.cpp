@@ -1,5 +1,7 @@
 #include "model/beam_element.hpp"
 
+#include "model/input_error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -12,9 +14,7 @@ namespace {
 
 void require_positive(const char* key, double value) {
   if (!(value > 0.0) || !std::isfinite(value)) {
-    std::ostringstream message;
-    message << key << " = " << value << ": must be a finite value > 0";
-    throw std::invalid_argument(message.str());
+    throw InputError(key, shown_default(value), "must be a finite value > 0");
   }
 }
 

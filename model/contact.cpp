@@ -1,5 +1,7 @@
 #include "model/contact.hpp"
 
+#include "model/input_error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -9,9 +11,7 @@ namespace dati::model {
 
 double zhai_hertz_coefficient(double wheel_radius, double a, double b) {
   if (!(wheel_radius > 0.0)) {
-    std::ostringstream message;
-    message << "contact.wheel_radius = " << wheel_radius << ": must be > 0 (m)";
-    throw std::invalid_argument(message.str());
+    throw InputError("contact.wheel_radius", shown_default(wheel_radius), "must be > 0 (m)");
   }
   const double g = a * std::pow(wheel_radius, b) * 1e-8;  // m / N^(2/3)
   return std::pow(g, -1.5);
@@ -19,10 +19,8 @@ double zhai_hertz_coefficient(double wheel_radius, double a, double b) {
 
 ContactLaw::ContactLaw(ContactModel model, double coefficient) : model_(model), coefficient_(coefficient) {
   if (!(coefficient > 0.0) || !std::isfinite(coefficient)) {
-    std::ostringstream message;
-    message << (model == ContactModel::Hertz ? "contact.hertz_coefficient = " : "contact.linear_stiffness = ")
-            << coefficient << ": must be finite and > 0";
-    throw std::invalid_argument(message.str());
+    throw InputError(model == ContactModel::Hertz ? "contact.hertz_coefficient" : "contact.linear_stiffness",
+                     shown_default(coefficient), "must be finite and > 0");
   }
 }
 
@@ -35,10 +33,8 @@ double ContactLaw::compression(double force) const {
 ContactLaw make_contact_law(const ContactParams& params) {
   if (params.model == ContactModel::Linear) return ContactLaw(ContactModel::Linear, params.linear_stiffness);
   if (params.hertz_coefficient < 0.0) {
-    std::ostringstream message;
-    message << "contact.hertz_coefficient = " << params.hertz_coefficient
-            << ": must be > 0 (N/m^1.5), or 0 to derive it from contact.wheel_radius";
-    throw std::invalid_argument(message.str());
+    throw InputError("contact.hertz_coefficient", shown_default(params.hertz_coefficient),
+                     "must be > 0 (N/m^1.5), or 0 to derive it from contact.wheel_radius");
   }
   const double c_h =
       params.hertz_coefficient > 0.0 ? params.hertz_coefficient : zhai_hertz_coefficient(params.wheel_radius);
@@ -49,9 +45,8 @@ double contact_patch_length(const ContactParams& params, double wheel_load) {
   if (params.patch_length) {
     const double length = *params.patch_length;
     if (!(length >= 0.0) || !std::isfinite(length)) {
-      std::ostringstream message;
-      message << "contact.patch_length = " << length << ": must be a finite value >= 0 (m; 0 = point load)";
-      throw std::invalid_argument(message.str());
+      throw InputError("contact.patch_length", shown_default(length),
+                       "must be a finite value >= 0 (m; 0 = point load)");
     }
     return length;
   }

@@ -5,17 +5,17 @@
 #include <stdexcept>
 #include <utility>
 
+#include "model/input_error.hpp"
+
 namespace dati::model {
 
 DofMap::DofMap(std::int64_t sleepers, int elements_per_bay, int sleeper_dofs)
     : sleepers_(sleepers), elements_per_bay_(elements_per_bay), sleeper_dofs_(sleeper_dofs) {
   if (sleepers < 2) {
-    throw std::invalid_argument("track.sleepers = " + std::to_string(sleepers) +
-                                ": the DOF map needs at least 2 sleepers");
+    throw InputError("track.sleepers", std::to_string(sleepers), "the DOF map needs at least 2 sleepers");
   }
   if (elements_per_bay < 1) {
-    throw std::invalid_argument("track.elements_per_bay = " + std::to_string(elements_per_bay) +
-                                ": must be at least 1");
+    throw InputError("track.elements_per_bay", std::to_string(elements_per_bay), "must be at least 1");
   }
   if (sleeper_dofs < 1) {
     throw std::invalid_argument("sleeper DOFs = " + std::to_string(sleeper_dofs) + ": must be at least 1");

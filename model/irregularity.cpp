@@ -70,9 +70,7 @@ namespace {
 /// Checks shared by the compact shapes: finite start and depth, positive finite length.
 void check_compact_shape(const IrregularityParams& params) {
   const auto fail = [&](const char* key, double value, const char* allowed) {
-    std::ostringstream message;
-    message << params.name << "." << key << " = " << value << ": " << allowed;
-    throw std::invalid_argument(message.str());
+    throw InputError(params.name + "." + key, shown_default(value), allowed);
   };
   if (!std::isfinite(params.start)) fail("start", params.start, "must be finite (m)");
   if (!(params.length > 0.0) || !std::isfinite(params.length))
@@ -121,8 +119,8 @@ constexpr FactoryEntry kFactories[] = {
     {"random",
      [](const IrregularityParams& p) -> std::unique_ptr<Irregularity> {
        if (p.seed < 0) {
-         throw std::invalid_argument(p.name + ".seed = " + std::to_string(p.seed) +
-                                     ": must be an integer >= 0 (the SplitMix64 seed)");
+         throw InputError(p.name + ".seed", std::to_string(p.seed),
+                          "must be an integer >= 0 (the SplitMix64 seed)");
        }
        return make_random_profile(p.name, p.spectrum, p.start, p.end, p.wavelength_min, p.wavelength_max,
                                   p.harmonics, static_cast<std::uint64_t>(p.seed), p.taper);
@@ -130,9 +128,9 @@ constexpr FactoryEntry kFactories[] = {
     {"measured",
      [](const IrregularityParams& p) -> std::unique_ptr<Irregularity> {
        if (p.profile_x.empty() && p.profile_r.empty()) {
-         throw std::invalid_argument(p.name + ".file = " + (p.file.empty() ? std::string("\"\"") : p.file) +
-                                     ": no points read; type measured needs a CSV file of x,r rows (m), "
-                                     "read by io/ into profile_x, profile_r");
+         throw InputError(p.name + ".file", p.file.empty() ? std::string("\"\"") : p.file,
+                          "no points read; type measured needs a CSV file of x,r rows (m), read by io/ into "
+                          "profile_x, profile_r");
        }
        return std::make_unique<TabulatedIrregularity>(p.profile_x, p.profile_r, p.name + ".file = " + p.file);
      }},
@@ -150,14 +148,13 @@ std::unique_ptr<Irregularity> make_irregularity(const IrregularityParams& params
   for (const FactoryEntry& entry : kFactories) {
     if (params.type == entry.type) return entry.make(params);
   }
-  std::ostringstream message;
-  message << params.name << ".type = " << params.type << ": unknown irregularity type; allowed: ";
+  std::string allowed = "unknown irregularity type; allowed: ";
   bool first = true;
   for (const FactoryEntry& entry : kFactories) {
-    message << (first ? "" : ", ") << entry.type;
+    allowed += (first ? "" : ", ") + std::string(entry.type);
     first = false;
   }
-  throw std::invalid_argument(message.str());
+  throw InputError(params.name + ".type", params.type, allowed);
 }
 
 IrregularityProfile make_irregularity_profile(const std::vector<IrregularityParams>& sections) {

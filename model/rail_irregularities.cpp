@@ -19,14 +19,14 @@ std::string format_double(double value) {
 }
 
 void throw_bad_value(const std::string& name, const char* key, double value, const std::string& allowed) {
-  throw std::invalid_argument(name + "." + key + " = " + format_double(value) + ": " + allowed);
+  throw InputError(name + "." + key, format_double(value), allowed);
 }
 
 void throw_bad_word(const std::string& name, const char* key, const std::string& value,
                     const std::vector<std::string>& allowed) {
   std::string words;
   for (const std::string& word : allowed) words += (words.empty() ? "" : " | ") + word;
-  throw std::invalid_argument(name + "." + key + " = " + value + ": unknown word; allowed: " + words);
+  throw InputError(name + "." + key, value, "unknown word; allowed: " + words);
 }
 
 }  // namespace detail
@@ -147,7 +147,8 @@ CorrugationIrregularity::CorrugationIrregularity(double start, std::optional<dou
     : start_(start), end_(0.0), wavelength_(wavelength), amplitude_(amplitude), taper_(0.0) {
   require_finite(name, "start", start, "m");
   if (!end)
-    throw std::invalid_argument(name + ".end: not given; corrugation needs the x where it ends (m, > start)");
+    throw InputError(name + ".end", "", "not given; corrugation needs the x where it ends (m, > start)",
+                     name + ".end: not given; corrugation needs the x where it ends (m, > start)");
   end_ = *end;
   if (!std::isfinite(end_) || !(end_ > start)) {
     throw_bad_value(name, "end", end_,
@@ -189,26 +190,26 @@ TabulatedIrregularity::TabulatedIrregularity(std::vector<double> x, std::vector<
                                              const std::string& name)
     : x_(std::move(x)), r_(std::move(r)) {
   if (x_.size() != r_.size()) {
-    throw std::invalid_argument(name + ": " + std::to_string(x_.size()) + " x values but " +
-                                std::to_string(r_.size()) +
-                                " r values; a tabulated profile needs one r per x");
+    throw InputError("", "",
+                     name + ": " + std::to_string(x_.size()) + " x values but " + std::to_string(r_.size()) +
+                         " r values; a tabulated profile needs one r per x");
   }
   if (x_.size() < 2) {
-    throw std::invalid_argument(name + ": " + std::to_string(x_.size()) +
-                                " point(s); a tabulated profile needs at least 2 points (x, r)");
+    throw InputError("", "",
+                     name + ": " + std::to_string(x_.size()) +
+                         " point(s); a tabulated profile needs at least 2 points (x, r)");
   }
   for (std::size_t i = 0; i < x_.size(); ++i) {
     const std::string point = name + ": point " + std::to_string(i) + " (from 0): ";
     if (!std::isfinite(x_[i]))
-      throw std::invalid_argument(point + "x = " + detail::format_double(x_[i]) + " is not finite");
+      throw InputError("", "", point + "x = " + detail::format_double(x_[i]) + " is not finite");
     if (!std::isfinite(r_[i]))
-      throw std::invalid_argument(point + "r = " + detail::format_double(r_[i]) + " is not finite");
+      throw InputError("", "", point + "r = " + detail::format_double(r_[i]) + " is not finite");
     if (i > 0 && !(x_[i] > x_[i - 1])) {
-      throw std::invalid_argument(point + "x = " + detail::format_double(x_[i]) +
-                                  " is not greater than x = " + detail::format_double(x_[i - 1]) +
-                                  " of point " + std::to_string(i - 1) + " (" +
-                                  (x_[i] == x_[i - 1] ? "duplicate" : "unsorted") +
-                                  "; x must increase strictly)");
+      throw InputError("", "",
+                       point + "x = " + detail::format_double(x_[i]) + " is not greater than x = " +
+                           detail::format_double(x_[i - 1]) + " of point " + std::to_string(i - 1) + " (" +
+                           (x_[i] == x_[i - 1] ? "duplicate" : "unsorted") + "; x must increase strictly)");
     }
   }
 }

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "model/input_error.hpp"
 #include "model/irregularity.hpp"
 
 namespace dati::model {

@@ -309,8 +309,8 @@ std::unique_ptr<RandomProfileIrregularity> make_random_profile(
   spec.spectrum = parse_track_spectrum(spectrum, name);
   spec.start = start;
   if (!end)
-    throw std::invalid_argument(name +
-                                ".end: not given; a random profile needs the x where it ends (m, > start)");
+    throw InputError(name + ".end", "", "not given; a random profile needs the x where it ends (m, > start)",
+                     name + ".end: not given; a random profile needs the x where it ends (m, > start)");
   spec.end = *end;
   const WavelengthBand band = default_band(spec.spectrum);
   spec.band.shortest = wavelength_min.value_or(band.shortest);

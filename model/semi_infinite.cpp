@@ -1,5 +1,7 @@
 #include "model/semi_infinite.hpp"
 
+#include "model/input_error.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -16,7 +18,7 @@ ElementMatrices semi_infinite_end(const EquivalentBeam& beam, EndSide side) {
     message << "semi-infinite end: EI = " << beam.bending_stiffness
             << " N m^2, k = " << beam.foundation_modulus << " N/m^2, m = " << beam.mass_per_length
             << " kg/m; needs EI > 0 and k > 0 (every support stiffness > 0) and m >= 0";
-    throw std::invalid_argument(message.str());
+    throw InputError("", "", message.str());
   }
   ElementMatrices e;
   e.kind = ElementKind::SemiInfiniteEnd;

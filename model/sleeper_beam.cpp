@@ -1,5 +1,7 @@
 #include "model/sleeper_beam.hpp"
 
+#include "model/input_error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -9,9 +11,7 @@ namespace dati::model {
 namespace {
 
 void fail(const std::string& key, double value, const std::string& allowed) {
-  std::ostringstream message;
-  message << key << " = " << value << ": " << allowed;
-  throw std::invalid_argument(message.str());
+  throw InputError(key, shown_default(value), allowed);
 }
 
 void require_positive(const std::string& key, double value) {
@@ -147,7 +147,10 @@ SleeperBeamMesh sleeper_beam_mesh(const SleeperParams& sleeper, const BallastPar
       std::ostringstream message;
       message << key << " has " << list->size()
               << " values: give none or one per element (sleeper.elements = " << sleeper.elements << ")";
-      throw std::invalid_argument(message.str());
+      throw InputError(
+          key, std::to_string(list->size()) + " values",
+          "give none or one per element (sleeper.elements = " + std::to_string(sleeper.elements) + ")",
+          message.str());
     }
     for (std::size_t e = 0; e < list->size(); ++e)
       require_positive(key + "[" + std::to_string(e) + "]", (*list)[e]);
@@ -177,7 +180,10 @@ SleeperBeamMesh sleeper_beam_mesh(const SleeperParams& sleeper, const BallastPar
               << " with sleeper.centre_length = " << sleeper.centre_length
               << " m = sleeper.length leaves no foundation length to spread " << ballast_key
               << " over; give sleeper.foundation_stiffness and sleeper.foundation_damping";
-      throw std::invalid_argument(message.str());
+      throw InputError("sleeper.centre_factor", shown_default(sleeper.centre_factor),
+                       "leaves no foundation length; give sleeper.foundation_stiffness and "
+                       "sleeper.foundation_damping",
+                       message.str());
     }
     return total / foundation_length;
   };

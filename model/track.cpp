@@ -7,14 +7,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "model/input_rules.hpp"
+
 namespace dati::model {
 namespace {
 
 void require(bool ok, const char* key, double value, const char* allowed) {
   if (!ok) {
-    std::ostringstream message;
-    message << key << " = " << value << ": " << allowed;
-    throw std::invalid_argument(message.str());
+    throw InputError(key, shown_default(value), allowed);
   }
 }
 
@@ -27,10 +27,9 @@ void require_countable(const Config& config) {
   const TrackCounts counts = track_counts(config);
   constexpr double kLimit = 0x1p62;  // DofIndex arithmetic (first + offsets) stays far from overflow
   if (!(counts.dofs < kLimit)) {
-    std::ostringstream message;
-    message << "track.sleepers = " << config.track.sleepers << ": the track would have " << counts.dofs
-            << " DOFs; at most 2^62 (DofIndex is int64)";
-    throw std::invalid_argument(message.str());
+    throw InputError(
+        "track.sleepers", std::to_string(config.track.sleepers),
+        "the track would have " + shown_default(counts.dofs) + " DOFs; at most 2^62 (DofIndex is int64)");
   }
 }
 
@@ -38,8 +37,7 @@ void require_countable(const Config& config) {
 /// against a Config built in code). Returns its argument so that it can run before the members'
 /// initialisation.
 const Config& validated(const Config& config) {
-  require(config.track.sleepers >= 2, "track.sleepers", static_cast<double>(config.track.sleepers),
-          "must be at least 2");
+  check_sleepers(config.track.sleepers);
   require(config.track.elements_per_bay >= 1, "track.elements_per_bay", config.track.elements_per_bay,
           "must be at least 1");
   require(config.track.sleeper_spacing > 0.0 && std::isfinite(config.track.sleeper_spacing),
@@ -84,23 +82,13 @@ RayleighCoefficients rayleigh_from_ratios(double zeta1, double f1_hz, double zet
           "must be a finite value > 0 Hz");
   require(f2_hz > 0.0 && std::isfinite(f2_hz), "rail.damping_frequency_2", f2_hz,
           "must be a finite value > 0 Hz");
-  require(f1_hz != f2_hz, "rail.damping_frequency_2", f2_hz,
-          "must differ from rail.damping_frequency_1 (two modal ratios need two frequencies)");
+  check_rail_damping(zeta1, f1_hz, zeta2, f2_hz);
   // Paper eq. (4): (1/2) [[1/w1, w1], [1/w2, w2]] (alpha, beta) = (zeta1, zeta2).
   const double w1 = 2.0 * std::numbers::pi * f1_hz;
   const double w2 = 2.0 * std::numbers::pi * f2_hz;
   RayleighCoefficients r;
   r.alpha = 2.0 * w1 * w2 * (zeta1 * w2 - zeta2 * w1) / (w2 * w2 - w1 * w1);
   r.beta = 2.0 * (zeta2 * w2 - zeta1 * w1) / (w2 * w2 - w1 * w1);
-  if (r.alpha < 0.0 || r.beta < 0.0) {
-    std::ostringstream message;
-    message << "rail.damping_ratio_1 = " << zeta1 << " at rail.damping_frequency_1 = " << f1_hz
-            << " Hz and rail.damping_ratio_2 = " << zeta2 << " at rail.damping_frequency_2 = " << f2_hz
-            << " Hz give Rayleigh alpha = " << r.alpha << " 1/s, beta = " << r.beta
-            << " s; a negative coefficient means negative damping of some modes (the ratio must not fall "
-               "faster than 1/f nor rise faster than f between the two frequencies)";
-    throw std::invalid_argument(message.str());
-  }
   return r;
 }
 
@@ -145,9 +133,9 @@ std::optional<SleeperBeamMesh> sleeper_mesh_of(const Config& config) {
     const TrackDefectParams& d = config.defects[index];
     if (d.type == TrackDefectType::HangingSleeper) {
       const std::string section = d.name.empty() ? "defect." + std::to_string(index + 1) : d.name;
-      throw std::invalid_argument(section +
-                                  ".type = hanging-sleeper: not available with sleeper.model = beam (the "
-                                  "beam's foundation is distributed; use sleeper.model = rigid)");
+      throw InputError(section + ".type", "hanging-sleeper",
+                       "not available with sleeper.model = beam (the beam's foundation is distributed; use "
+                       "sleeper.model = rigid)");
     }
   }
   return sleeper_beam_mesh(config.sleeper, config.ballast);
@@ -208,7 +196,9 @@ Track::Track(const Config& config)
         message << "track.ends = semi-infinite needs a support chain of positive stiffness; pad.stiffness = "
                 << config.pad.stiffness << ", ballast.stiffness = " << config.ballast.stiffness
                 << ", formation.stiffness = " << config.formation.stiffness << " N/m give none";
-        throw std::invalid_argument(message.str());
+        throw InputError("track.ends", "semi-infinite",
+                         "needs a support chain of positive stiffness (pad, ballast, formation)",
+                         message.str());
       }
       end_prototypes_[0] = add_prototype(semi_infinite_end(beam, EndSide::Left));
       end_prototypes_[1] = add_prototype(semi_infinite_end(beam, EndSide::Right));
@@ -246,7 +236,7 @@ Track::Track(const Config& config)
                 << " without stiffness (pad " << variant.pad_stiffness << " N/m, sleeper-ballast "
                 << (variant.gap ? "link open (hanging sleeper)" : std::to_string(link) + " N/m")
                 << ", formation " << formation << " N/m): the static track would be singular";
-        throw std::invalid_argument(message.str());
+        throw InputError("", "", message.str());
       }
       variants_.push_back(std::move(variant));
       id = static_cast<std::int32_t>(variants_.size() - 1);
@@ -508,7 +498,9 @@ RailPatch Track::rail_patch(double x, double half) const {
     message << "contact patch of length " << 2.0 * half
             << " m: must be >= 0 and no longer than a rail element (" << le
             << " m); use a shorter patch or fewer elements per bay";
-    throw std::invalid_argument(message.str());
+    throw InputError("contact.patch_length", shown_default(2.0 * half),
+                     "must be >= 0 and no longer than a rail element (" + shown_default(le) + " m)",
+                     message.str());
   }
   const RailPoint centre = rail_point(x);  // checks the range
   RailPatch patch;

@@ -65,9 +65,9 @@ struct RayleighCoefficients {
   double alpha = 0.0;  ///< 1/s
   double beta = 0.0;   ///< s
 };
-/// Both ratios 0 gives alpha = beta = 0 whatever the frequencies. Throws std::invalid_argument
-/// (naming rail.damping_*) for a negative ratio, a non-positive or equal pair of frequencies, or
-/// ratios that would need a negative alpha or beta (negative damping of some modes).
+/// Both ratios 0 gives alpha = beta = 0 whatever the frequencies. Throws InputError (naming
+/// rail.damping_*) for a negative ratio, a non-positive frequency, or what model::check_rail_damping
+/// refuses (f2 <= f1, ratios that would need a negative alpha or beta).
 RayleighCoefficients rayleigh_from_ratios(double zeta1, double f1_hz, double zeta2, double f2_hz);
 
 /// The support element on (w_rail over the sleeper, z_s, z_b): pad spring + dashpot rail -> sleeper,
@@ -92,11 +92,14 @@ struct TrackCounts {
   double dofs = 0.0;
   double length = 0.0;  ///< m, (sleepers - 1) * sleeper_spacing
 };
-/// Throws std::invalid_argument (naming the sleeper.* key) for a beam sleeper whose mesh is invalid.
+/// Throws InputError (naming the sleeper.* key) for a beam sleeper whose mesh is invalid.
 TrackCounts track_counts(const Config& config);
 
 class Track {
  public:
+  /// Throws InputError naming the key for what the track cannot be built from: fewer than
+  /// model::kMinimumSleepers sleepers, a non-positive spacing, negative support values, rail damping
+  /// that model::check_rail_damping refuses, a track too large to index.
   explicit Track(const Config& config);
 
   const DofMap& dofs() const { return dofs_; }
@@ -146,7 +149,7 @@ class Track {
   /// The rail at x, 0 <= x <= length(); throws std::out_of_range outside.
   RailPoint rail_point(double x) const;
   /// A load spread uniformly over [x - half, x + half] clipped to [0, length()] (RailPatch); x as
-  /// rail_point. Throws std::invalid_argument when 2 half (m) exceeds element_length() or is negative.
+  /// rail_point. Throws InputError when 2 half (m) exceeds element_length() or is negative.
   RailPatch rail_patch(double x, double half) const;
 
   /// Rail-sleeper (pad) force at support i, N, positive when the pad is compressed (rail pushes down):

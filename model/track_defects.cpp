@@ -1,5 +1,7 @@
 #include "model/track_defects.hpp"
 
+#include "model/input_error.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -17,9 +19,7 @@ std::string key_of(const TrackDefectParams& defect, std::size_t index, const cha
 
 template <typename T>
 [[noreturn]] void fail(const std::string& key, T value, const std::string& allowed) {
-  std::ostringstream message;
-  message << key << " = " << value << ": " << allowed;
-  throw std::invalid_argument(message.str());
+  throw InputError(key, shown_default(value), allowed);
 }
 
 void require_factor(const std::string& key, double value) {
@@ -52,9 +52,9 @@ std::pair<std::int64_t, std::int64_t> sleepers_of(const TrackDefectParams& d, st
   }
   if (!range) {
     std::ostringstream message;
-    message << key_of(d, index, "type") << " = " << type << ": give " << key_of(d, index, "sleeper") << " or "
-            << key_of(d, index, "start") << " and " << key_of(d, index, "end") << " (m)";
-    throw std::invalid_argument(message.str());
+    message << "give " << key_of(d, index, "sleeper") << " or " << key_of(d, index, "start") << " and "
+            << key_of(d, index, "end") << " (m)";
+    throw InputError(key_of(d, index, "type"), shown_default(type), message.str());
   }
   if (!d.start || !d.end) {
     const char* missing = d.start ? "end" : "start";
@@ -134,9 +134,8 @@ ResolvedTrackDefects resolve_track_defects(const std::vector<TrackDefectParams>&
         node = *d.sleeper * elements_per_bay;
       } else {
         std::ostringstream message;
-        message << key_of(d, index, "type") << " = rail-joint: give " << key_of(d, index, "x") << " (m) or "
-                << key_of(d, index, "sleeper");
-        throw std::invalid_argument(message.str());
+        message << "give " << key_of(d, index, "x") << " (m) or " << key_of(d, index, "sleeper");
+        throw InputError(key_of(d, index, "type"), "rail-joint", message.str());
       }
       if (!(d.bending_factor > 0.0 && d.bending_factor <= 1.0)) {
         fail(key_of(d, index, "bending_factor"), d.bending_factor, "must lie in (0, 1]");

@@ -5,21 +5,14 @@
 #include <sstream>
 
 #include "model/conventions.hpp"
+#include "model/input_rules.hpp"
 
 namespace dati::model {
 
 std::vector<Wheel> train_wheels(const VehicleParams& vehicle) {
+  check_wheel_lists(vehicle);
   std::vector<Wheel> wheels;
   if (vehicle.model == VehicleModel::MovingForce) {
-    if (vehicle.wheel_loads.empty()) {
-      throw std::invalid_argument("vehicle.wheel_loads: empty; moving-force needs at least one load (N)");
-    }
-    if (vehicle.wheel_offsets.size() != vehicle.wheel_loads.size()) {
-      std::ostringstream message;
-      message << "vehicle.wheel_offsets: " << vehicle.wheel_offsets.size() << " values for "
-              << vehicle.wheel_loads.size() << " vehicle.wheel_loads; give one offset (m) per load";
-      throw std::invalid_argument(message.str());
-    }
     for (std::size_t i = 0; i < vehicle.wheel_loads.size(); ++i) {
       wheels.push_back({vehicle.wheel_offsets[i], vehicle.wheel_loads[i], 0, static_cast<int>(i)});
     }
@@ -48,6 +41,8 @@ TrainMotion train_motion(const Config& config, const std::vector<Wheel>& wheels)
   const double spacing = config.track.sleeper_spacing;
   const double track_length = static_cast<double>(config.track.sleepers - 1) * spacing;
   const double last_offset = wheels.empty() ? 0.0 : wheels.back().offset;
+  check_train_fits_track(config);
+  check_start_position(config.vehicle, last_offset);
   TrainMotion motion;
   motion.speed = config.vehicle.speed;
   motion.leading_start = config.vehicle.start_position.value_or(2.0 * spacing + last_offset);
@@ -72,7 +67,7 @@ TrainMotion train_motion(const Config& config, const std::vector<Wheel>& wheels)
     const double span = highest - std::min(lowest, 0.0);
     const auto needed = static_cast<std::int64_t>(std::ceil(span / spacing - 1e-9)) + 1;
     std::ostringstream message;
-    message << "track.sleepers = " << config.track.sleepers << ": the train leaves the modelled track ("
+    message << "the train leaves the modelled track ("
             << "wheels reach x = " << (lowest < 0.0 ? lowest : highest) << " m, track spans 0 to "
             << track_length << " m); ";
     if (lowest < 0.0) {
@@ -80,7 +75,7 @@ TrainMotion train_motion(const Config& config, const std::vector<Wheel>& wheels)
     } else {
       message << "use track.sleepers >= " << needed << " or a shorter time.duration";
     }
-    throw TrackTooShort(message.str(), needed);
+    throw TrackTooShort(std::to_string(config.track.sleepers), message.str(), needed);
   }
   return motion;
 }

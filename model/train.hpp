@@ -6,8 +6,10 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "model/input_error.hpp"
 #include "model/parameters.hpp"
 
 namespace dati::model {
@@ -21,7 +23,7 @@ struct Wheel {
 
 /// Wheels of the train, leading wheel first. Half-car: four per vehicle, loads from the halved
 /// whole-vehicle masses (lever rule, symmetric vehicle); moving-force: wheel_loads / wheel_offsets.
-/// Throws std::invalid_argument naming the key for inconsistent moving-force lists.
+/// Throws InputError naming the key for inconsistent wheel lists (model::check_wheel_lists).
 std::vector<Wheel> train_wheels(const VehicleParams& vehicle);
 
 /// The train's wheels at time t for a leading wheel that starts at x0 and runs at speed v.
@@ -33,14 +35,18 @@ struct TrainMotion {
 
 /// Effective start position and duration: [vehicle] start_position (auto: the last wheel two
 /// spacings into the track) and [time] duration (0: until the last wheel is two spacings past the
-/// middle sleeper). Throws TrackTooShort when a wheel would leave [0, track length] during the run.
+/// middle sleeper). Throws InputError for a half-car train longer than the track
+/// (model::check_train_fits_track) or a given start that puts the last wheel behind x = 0
+/// (model::check_start_position), and TrackTooShort when a wheel would leave [0, track length]
+/// during the run.
 TrainMotion train_motion(const Config& config, const std::vector<Wheel>& wheels);
 
-/// A train or duration that would take a wheel off the modelled track.
-class TrackTooShort : public std::invalid_argument {
+/// A train or duration that would take a wheel off the modelled track: key track.sleepers.
+class TrackTooShort : public InputError {
  public:
-  TrackTooShort(const std::string& what, std::int64_t sleepers_needed)
-      : std::invalid_argument(what), sleepers_needed_(sleepers_needed) {}
+  TrackTooShort(std::string value, std::string allowed, std::int64_t sleepers_needed)
+      : InputError("track.sleepers", std::move(value), std::move(allowed)),
+        sleepers_needed_(sleepers_needed) {}
   std::int64_t sleepers_needed() const { return sleepers_needed_; }
 
  private:

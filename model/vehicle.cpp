@@ -6,6 +6,7 @@
 #include <Eigen/Cholesky>
 
 #include "model/conventions.hpp"
+#include "model/input_rules.hpp"
 
 namespace dati::model {
 
@@ -22,17 +23,13 @@ namespace {
 
 void require_positive(const char* key, double value) {
   if (!(value > 0.0)) {
-    std::ostringstream message;
-    message << "vehicle." << key << " = " << value << ": must be > 0";
-    throw std::invalid_argument(message.str());
+    throw InputError(std::string("vehicle.") + key, shown_default(value), "must be > 0");
   }
 }
 
 void require_non_negative(const char* key, double value) {
   if (!(value >= 0.0)) {
-    std::ostringstream message;
-    message << "vehicle." << key << " = " << value << ": must be >= 0";
-    throw std::invalid_argument(message.str());
+    throw InputError(std::string("vehicle.") + key, shown_default(value), "must be >= 0");
   }
 }
 
@@ -176,14 +173,9 @@ TrainModel make_train(const VehicleParams& vehicle) {
   train.model = vehicle.model;
   if (vehicle.model == VehicleModel::HalfCar) {
     if (vehicle.count < 1) {
-      throw std::invalid_argument("vehicle.count = " + std::to_string(vehicle.count) + ": must be >= 1");
+      throw InputError("vehicle.count", std::to_string(vehicle.count), "must be >= 1");
     }
-    if (vehicle.count > 1 && !(vehicle.length >= vehicle.bogie_spacing + vehicle.wheelbase)) {
-      std::ostringstream message;
-      message << "vehicle.length = " << vehicle.length << ": consecutive vehicles overlap; must be >= "
-              << "bogie_spacing + wheelbase = " << vehicle.bogie_spacing + vehicle.wheelbase << " m";
-      throw std::invalid_argument(message.str());
-    }
+    check_vehicle_geometry(vehicle);
     train.car = make_half_car(vehicle);
     train.vehicles = vehicle.count;
   }

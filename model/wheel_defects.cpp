@@ -203,14 +203,14 @@ WheelDefectProfile make_wheel_defect_profile(const std::vector<WheelDefectParams
     for (const int number : params.wheels) listed += (listed.empty() ? "" : ", ") + std::to_string(number);
     for (const int number : params.wheels) {
       if (number < 1 || static_cast<std::size_t>(number) > wheel_count) {
-        throw std::invalid_argument(params.name + ".wheels = " + listed + ": wheel " +
-                                    std::to_string(number) + " does not exist; the train has wheels 1 .. " +
-                                    std::to_string(wheel_count) + " (from the leading wheel)");
+        throw InputError(params.name + ".wheels", listed,
+                         "wheel " + std::to_string(number) + " does not exist; the train has wheels 1 .. " +
+                             std::to_string(wheel_count) + " (from the leading wheel)");
       }
       if (chosen[static_cast<std::size_t>(number - 1)]) {
-        throw std::invalid_argument(params.name + ".wheels = " + listed + ": wheel " +
-                                    std::to_string(number) +
-                                    " is listed twice; expected each wheel number once");
+        throw InputError(
+            params.name + ".wheels", listed,
+            "wheel " + std::to_string(number) + " is listed twice; expected each wheel number once");
       }
       chosen[static_cast<std::size_t>(number - 1)] = true;
     }

@@ -26,6 +26,7 @@
 
 #include <cstdint>
 
+#include "model/input_rules.hpp"
 #include "solver/analysis.hpp"
 
 namespace dati::solver {
@@ -51,10 +52,8 @@ struct DynamicTimings {
   double mean_step_window = 0.0;         ///< windowed step: mean DOFs of W over the steps
 };
 
-/// Half the wheel-rail contact patch (m): model::contact_patch_length of config.contact for the
-/// train's mean static wheel load, halved. Throws std::invalid_argument naming contact.patch_length
-/// when the patch is longer than a rail element (track.sleeper_spacing / track.elements_per_bay).
-double contact_patch_half_length(const model::Config& config, const model::Track& track);
+/// model::contact_patch_half_length (model/input_rules.hpp), for the callers not yet moved to it.
+using model::contact_patch_half_length;
 
 /// run_dynamic_analysis, filling `timings`.
 RunSummary run_dynamic_analysis(const model::Config& config, const model::Track& track, LinearSolver& solver,

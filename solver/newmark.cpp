@@ -1,16 +1,15 @@
 #include "solver/newmark.hpp"
 
 #include <cmath>
-#include <sstream>
-#include <stdexcept>
+
+#include "model/input_error.hpp"
+#include "model/input_rules.hpp"
 
 namespace dati::solver {
 
 namespace {
 void fail(const char* key, double value, const char* allowed) {
-  std::ostringstream message;
-  message << key << " = " << value << ": " << allowed;
-  throw std::invalid_argument(message.str());
+  throw model::InputError(key, model::shown_default(value), allowed);
 }
 }  // namespace
 
@@ -18,6 +17,7 @@ Newmark::Newmark(double time_step, double beta, double gamma) : dt_(time_step), 
   if (!(time_step > 0.0) || !std::isfinite(time_step)) fail("time.step", time_step, "must be > 0 (s)");
   if (!(beta > 0.0) || !std::isfinite(beta)) fail("time.newmark_beta", beta, "must be > 0");
   if (!(gamma >= 0.0) || !std::isfinite(gamma)) fail("time.newmark_gamma", gamma, "must be >= 0");
+  model::check_newmark_stability(beta, gamma);
   a0_ = 1.0 / (beta * dt_ * dt_);
   a1_ = gamma / (beta * dt_);
   a2_ = 1.0 / (beta * dt_);

@@ -20,17 +20,17 @@ namespace dati::solver {
 
 class Newmark {
  public:
-  /// dt > 0 (s), beta > 0, gamma >= 0; throws std::invalid_argument naming time.step,
-  /// time.newmark_beta or time.newmark_gamma otherwise.
+  /// dt > 0 (s), beta > 0, gamma >= 0, and the unconditional stability of
+  /// model::check_newmark_stability (gamma >= 1/2, beta >= (1/2 + gamma)^2 / 4); throws
+  /// model::InputError naming time.step, time.newmark_beta or time.newmark_gamma otherwise. (The
+  /// conditionally stable members of the family, linear acceleration beta = 1/6 among them, are
+  /// refused: the track's highest modes are far beyond their stability limit at any usable dt.)
   Newmark(double time_step, double beta = 0.25, double gamma = 0.5);
   static Newmark average_acceleration(double time_step) { return Newmark(time_step, 0.25, 0.5); }
-  static Newmark linear_acceleration(double time_step) { return Newmark(time_step, 1.0 / 6.0, 0.5); }
 
   double time_step() const { return dt_; }
   double beta() const { return beta_; }
   double gamma() const { return gamma_; }
-  /// True for gamma >= 1/2 and beta >= gamma/2 (stable for every dt on linear systems).
-  bool unconditionally_stable() const { return gamma_ >= 0.5 && beta_ >= 0.5 * gamma_; }
 
   // The constants a0 .. a7 of the header comment.
   double a0() const { return a0_; }

@@ -1,19 +1,15 @@
 #include "solver/time_integrator.hpp"
 
 #include <cmath>
-#include <sstream>
-#include <stdexcept>
+
+#include "model/input_rules.hpp"
 
 namespace dati::solver {
 
 namespace {
 
 double checked_rho(double rho) {
-  if (!(rho >= 0.0 && rho <= 1.0)) {
-    std::ostringstream message;
-    message << "time.rho_infinity = " << rho << ": must be in [0, 1]";
-    throw std::invalid_argument(message.str());
-  }
+  model::check_rho_infinity(rho);
   return rho;
 }
 

@@ -62,7 +62,9 @@ class NewmarkIntegrator final : public TimeIntegrator {
 /// as omega dt -> infinity; rho = 1 is the average-acceleration rule.
 class GeneralizedAlpha final : public TimeIntegrator {
  public:
-  /// dt > 0 (s); throws std::invalid_argument naming time.rho_infinity outside [0, 1].
+  /// dt > 0 (s); throws model::InputError naming time.rho_infinity outside [0, 1]
+  /// (model::check_rho_infinity). Its beta and gamma satisfy beta = (1/2 + gamma)^2 / 4, the bound of
+  /// model::check_newmark_stability, which its Newmark relations check.
   GeneralizedAlpha(double time_step, double rho_infinity);
   const Newmark& relations() const override { return newmark_; }
   StepCoefficients coefficients() const override;

@@ -8,6 +8,7 @@
 #include <limits>
 #include <sstream>
 
+#include "model/input_rules.hpp"
 #include "solver/dynamics/run_record.hpp"
 #include "solver/dynamics/track_solve.hpp"
 #include "solver/dynamics/train_side.hpp"
@@ -31,10 +32,10 @@ DynamicPlan::DynamicPlan(const model::Config& config_, const model::Track& track
       profile(model::make_irregularity_profile(config_.irregularities)),
       wheel_defects(model::make_wheel_defect_profile(config_.wheel_defects, train.wheels.size(),
                                                      config_.contact.wheel_radius)),
-      half_patch(contact_patch_half_length(config_, track_)),
+      half_patch(model::contact_patch_half_length(config_, track_)),
       integrator(make_time_integrator(config_.time)),
       dt(integrator->time_step()),
-      steps(static_cast<std::int64_t>(std::floor(motion.duration / dt + 1e-9))),
+      steps(model::time_step_count(config_, motion)),
       links(track_.unilateral_supports()),
       half_car(train.vehicles > 0),
       windowed(config_.solver.window_tolerance > 0.0),
