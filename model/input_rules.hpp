@@ -56,10 +56,11 @@ void check_rail_damping(double zeta1, double f1_hz, double zeta2, double f2_hz);
 // ---- The track -------------------------------------------------------------------------------------
 
 /// The fewest sleepers of a track. Two supports make one bay, enough for the DOF map (model::DofMap
-/// accepts 2), but then both supports are end supports carrying the semi-infinite end elements and
-/// the "middle sleeper" (sleepers - 1) / 2 = 0 is an end: the probe, the automatic start position and
-/// duration (two spacings past the middle sleeper, beyond the end of a 1-bay track) all rely on a
-/// middle support with a bay on each side, which needs 3.
+/// accepts 2), but then both supports are end supports (the semi-infinite end elements sit on them)
+/// and the middle sleeper (sleepers - 1) / 2 = 0 is an end too: the probe over the middle sleeper
+/// and the automatic start and duration (relative to the middle sleeper) need a support with a bay on
+/// each side, which takes 3. Whether a given train and duration fit is model::train_motion's check
+/// (the automatic duration, two spacings past the middle sleeper, needs at least 4).
 inline constexpr std::int64_t kMinimumSleepers = 3;
 
 /// sleepers >= kMinimumSleepers; throws InputError naming track.sleepers.

@@ -5,8 +5,10 @@
 
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <optional>
 
+#include "model/input_error.hpp"
 #include "model/train.hpp"
 #include "solver/band_solver.hpp"
 #include "solver/cholmod_solver.hpp"
@@ -204,13 +206,22 @@ TEST(DynamicRun, InterruptFinishesTheStepAndReportsInterrupted) {
   EXPECT_EQ(sink.summary_.status, RunStatus::Interrupted);
 }
 
-// Newmark with beta = 0.01 is only conditionally stable (Omega < 2.04) and the rail's highest modes
-// at dt = 1e-4 s are far beyond: the state blows up and the run must stop with NumericalFailure
-// naming the step and time, after closing the sink with status Failed.
-TEST(DynamicRun, UnstableIntegrationStopsWithNumericalFailure) {
+// A bump 1e300 m high ahead of the train: when the leading wheel reaches it the Hertz force
+// overflows and the state stops being finite; the run must stop with NumericalFailure naming the
+// step and time, after closing the sink with status Failed. (An unstable integrator cannot be asked
+// for: Newmark with beta = 0.01, only conditionally stable, is refused before the run.)
+TEST(DynamicRun, OverflowAtABumpStopsWithNumericalFailure) {
   model::Config config = testing::compact_config(40);
   config.time.duration = 0.05;
-  config.time.newmark_beta = 0.01;
+  {
+    model::Config unstable = config;
+    unstable.time.newmark_beta = 0.01;
+    const model::Track track(unstable);
+    BandSolver band;
+    RecordingSink sink;
+    EXPECT_THROW(run_dynamic_analysis(unstable, track, band, sink), model::InputError);
+  }
+  testing::add_v_shape_ahead(config, 0.2, 0.6, -1e300);
   const model::Track track(config);
   BandSolver band;
   RecordingSink sink;
@@ -229,15 +240,17 @@ TEST(DynamicRun, UnstableIntegrationStopsWithNumericalFailure) {
   }
 }
 
-// Without contact (moving forces) nothing stops the blow-up before the state overflows: the run
+// Without contact (moving forces) nothing stops a non-finite load from entering the track: an
+// infinite wheel load, from a load at rest, makes the state non-finite at the first step and the run
 // must name the first non-finite DOF of the track.
 TEST(DynamicRun, NonFiniteStateNamesTheDof) {
   model::Config config = testing::compact_config(40);
   config.vehicle.model = model::VehicleModel::MovingForce;
-  config.vehicle.wheel_loads = {1e5};
+  config.vehicle.wheel_loads = {std::numeric_limits<double>::infinity()};
   config.vehicle.wheel_offsets = {0.0};
+  config.contact.patch_length = 0.0;  // a point load: the automatic patch of an infinite load is refused
+  config.analysis.start = model::StartState::Rest;
   config.time.duration = 0.2;
-  config.time.newmark_beta = 0.01;
   const model::Track track(config);
   BandSolver band;
   RecordingSink sink;

@@ -10,6 +10,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "model/input_error.hpp"
+#include "model/input_rules.hpp"
 #include "solver/band_solver.hpp"
 #include "solver/dynamic_analysis.hpp"
 #include "solver/time_integrator.hpp"
@@ -68,6 +70,37 @@ TEST(GeneralizedAlpha, ParametersOfChungHulbert) {
   EXPECT_NEAR(integrator.relations().beta(), 0.25 * std::pow(1.0 - 0.8 / 1.9 + 0.9 / 1.9, 2), 1e-15);
   EXPECT_THROW(GeneralizedAlpha(1e-4, 1.5), std::invalid_argument);
   EXPECT_THROW(GeneralizedAlpha(1e-4, -0.1), std::invalid_argument);
+}
+
+// Its beta = (1 - am + af)^2 / 4 and gamma = 1/2 - am + af satisfy the stability bound
+// beta >= (1/2 + gamma)^2 / 4 with equality in exact arithmetic; in double the deficit is a few ulp,
+// far inside the rule's relative slack of 1e-12: every rho_infinity in [0, 1] constructs.
+TEST(GeneralizedAlpha, RoundingStaysInsideTheStabilitySlack) {
+  double worst = 0.0;  // the largest relative deficit 1 - beta / beta_min
+  for (int i = 0; i <= 10000; ++i) {
+    const double rho = i / 10000.0;
+    const GeneralizedAlpha integrator(1e-4, rho);
+    const double beta = integrator.relations().beta(), gamma = integrator.relations().gamma();
+    const double beta_min = 0.25 * (0.5 + gamma) * (0.5 + gamma);
+    worst = std::max(worst, 1.0 - beta / beta_min);
+  }
+  EXPECT_LT(worst, 1e-14);
+  std::printf("largest relative deficit of beta below (1/2 + gamma)^2 / 4: %.3g\n", worst);
+}
+
+// The constructor refuses what model::check_rho_infinity refuses, with its key.
+TEST(GeneralizedAlpha, RefusesRhoOutsideTheUnitInterval) {
+  for (const double rho : {std::nextafter(0.0, -1.0), std::nextafter(1.0, 2.0), -0.1, 1.5}) {
+    EXPECT_THROW(model::check_rho_infinity(rho), model::InputError) << rho;
+    try {
+      GeneralizedAlpha(1e-4, rho);
+      ADD_FAILURE() << "rho_infinity = " << rho << " accepted";
+    } catch (const model::InputError& e) {
+      EXPECT_EQ(e.key(), "time.rho_infinity");
+    }
+  }
+  EXPECT_NO_THROW(GeneralizedAlpha(1e-4, 0.0));
+  EXPECT_NO_THROW(GeneralizedAlpha(1e-4, 1.0));
 }
 
 // Halving the step divides the error (largest over two periods) by 4 (second order): the ratio

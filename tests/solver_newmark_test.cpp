@@ -3,13 +3,19 @@
 // numerical damping of gamma > 1/2.
 #include "solver/newmark.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <complex>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
+
+#include "model/input_error.hpp"
+#include "model/input_rules.hpp"
 
 namespace dati::solver {
 namespace {
@@ -116,7 +122,6 @@ TEST(Newmark, SecondOrderConvergence) {
 TEST(Newmark, GammaAboveHalfDampsNumerically) {
   const double gamma = 0.6, beta = 0.25 * (gamma + 0.5) * (gamma + 0.5);
   const Newmark nm(0.01, beta, gamma);
-  EXPECT_TRUE(nm.unconditionally_stable());
   const Eigen::EigenSolver<Eigen::Matrix2d> eigen(one_step_map(nm, 100.0));
   EXPECT_LT(std::abs(eigen.eigenvalues()[0]), 0.99);
 }
@@ -131,7 +136,8 @@ TEST(Newmark, ConstantsAndValidation) {
   EXPECT_DOUBLE_EQ(nm.a5(), 0.0);
   EXPECT_DOUBLE_EQ(nm.a6(), 0.5e-4);
   EXPECT_DOUBLE_EQ(nm.a7(), 0.5e-4);
-  EXPECT_FALSE(Newmark(1e-3, 1.0 / 6.0, 0.5).unconditionally_stable());
+  // Linear acceleration (beta = 1/6) is only conditionally stable: refused, naming the bound.
+  EXPECT_THROW(Newmark(1e-3, 1.0 / 6.0, 0.5), model::InputError);
   try {
     Newmark(0.0);
     FAIL();
@@ -140,6 +146,39 @@ TEST(Newmark, ConstantsAndValidation) {
   }
   EXPECT_THROW(Newmark(1e-4, 0.0, 0.5), std::invalid_argument);
   EXPECT_THROW(Newmark(1e-4, 0.25, -0.1), std::invalid_argument);
+}
+
+// The constructor refuses exactly what model::check_newmark_stability refuses, with its key: pairs
+// on both sides of gamma = 1/2 and of beta = (1/2 + gamma)^2 / 4 (relative slack 1e-12), and
+// beta = gamma / 2, stable but below the bound for gamma > 1/2.
+TEST(Newmark, RefusesWhatTheStabilityRuleRefuses) {
+  struct Pair {
+    double beta, gamma;
+  };
+  std::vector<Pair> pairs = {{0.25, 0.5}, {0.25, std::nextafter(0.5, 0.0)}, {0.3, 0.6}, {1.0 / 6.0, 0.5}};
+  for (const double gamma : {0.5, 0.6, 0.75, 1.0}) {
+    const double beta_min = 0.25 * (0.5 + gamma) * (0.5 + gamma);
+    for (const double factor : {1.0, 1.0 - 0.5e-12, 1.0 - 2e-12, 1.0 + 1e-12})
+      pairs.push_back({beta_min * factor, gamma});
+  }
+  for (const Pair& p : pairs) {
+    std::string rule, constructor;
+    try {
+      model::check_newmark_stability(p.beta, p.gamma);
+    } catch (const model::InputError& e) {
+      rule = e.key();
+    }
+    try {
+      Newmark(1e-4, p.beta, p.gamma);
+    } catch (const model::InputError& e) {
+      constructor = e.key();
+    }
+    EXPECT_EQ(constructor, rule) << "beta = " << p.beta << ", gamma = " << p.gamma;
+  }
+  EXPECT_THAT([] { Newmark(1e-4, 0.3, 0.6); },
+              ::testing::ThrowsMessage<model::InputError>(::testing::StartsWith(
+                  "time.newmark_beta = 0.3: expected >= (1/2 + newmark_gamma)^2 / 4 = ")));
+  EXPECT_THROW(Newmark(1e-4, 0.25, std::nextafter(0.5, 0.0)), model::InputError);
 }
 
 }  // namespace
