@@ -87,8 +87,10 @@ RayleighCoefficients rayleigh_from_ratios(double zeta1, double f1_hz, double zet
   const double w1 = 2.0 * std::numbers::pi * f1_hz;
   const double w2 = 2.0 * std::numbers::pi * f2_hz;
   RayleighCoefficients r;
-  r.alpha = 2.0 * w1 * w2 * (zeta1 * w2 - zeta2 * w1) / (w2 * w2 - w1 * w1);
-  r.beta = 2.0 * (zeta2 * w2 - zeta1 * w1) / (w2 * w2 - w1 * w1);
+  // At the rule's bounds (zeta2 f2 = zeta1 f1, zeta1 f2 = zeta2 f1) the coefficient is 0; the
+  // rounding of 2 pi f may leave it a few ulp below: no negative damping.
+  r.alpha = std::max(0.0, 2.0 * w1 * w2 * (zeta1 * w2 - zeta2 * w1) / (w2 * w2 - w1 * w1));
+  r.beta = std::max(0.0, 2.0 * (zeta2 * w2 - zeta1 * w1) / (w2 * w2 - w1 * w1));
   return r;
 }
 

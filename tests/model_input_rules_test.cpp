@@ -153,6 +153,17 @@ TEST(RailDamping, RayleighFromRatiosAppliesTheRule) {
   const RayleighCoefficients r = rayleigh_from_ratios(0.25, 100.0, 0.25, 400.0);
   EXPECT_GT(r.alpha, 0.0);
   EXPECT_GT(r.beta, 0.0);
+  // At the bounds the coefficients are 0, never negative (2 pi f rounds).
+  for (const double f1 : {100.0, 110.0, 123.4, 700.0}) {
+    const double f2 = 3.3 * f1;
+    double lowest = 0.03 * f1 / f2, highest = 0.03 * f2 / f1;  // the bounds, to the ulp the rule accepts
+    while (lowest * f2 < 0.03 * f1) lowest = above(lowest);
+    while (0.03 * f2 < highest * f1) highest = below(highest);
+    const RayleighCoefficients low = rayleigh_from_ratios(0.03, f1, lowest, f2);
+    const RayleighCoefficients high = rayleigh_from_ratios(0.03, f1, highest, f2);
+    EXPECT_GE(low.beta, 0.0) << f1;
+    EXPECT_GE(high.alpha, 0.0) << f1;
+  }
   Config config;
   config.rail.damping_ratio_1 = 0.02;
   config.rail.damping_ratio_2 = 0.5;  // rises faster than f from 100 to 2000 Hz: alpha < 0
