@@ -3,6 +3,7 @@
 #include <cmath>
 #include <utility>
 
+#include "model/input_rules.hpp"
 #include "solver/analysis.hpp"
 #include "solver/dynamic_analysis.hpp"
 #include "solver/dynamics/run_record.hpp"
@@ -27,10 +28,10 @@ RunPlan::RunPlan(const model::Config& config_, std::unique_ptr<const model::Trac
       profile(model::make_irregularity_profile(config.irregularities)),
       wheel_defects(model::make_wheel_defect_profile(config.wheel_defects, train.wheels.size(),
                                                      config.contact.wheel_radius)),
-      half_patch(contact_patch_half_length(config, track)),
+      half_patch(model::contact_patch_half_length(config, track)),
       integrator(make_time_integrator(config.time)),
       dt(integrator->time_step()),
-      steps(dynamic() ? static_cast<std::int64_t>(std::floor(motion.duration / dt + 1e-9)) : 0),
+      steps(dynamic() ? model::time_step_count(config, motion) : 0),
       links(track.unilateral_supports()),
       half_car(train.vehicles > 0),
       windowed(config.solver.window_tolerance > 0.0),
