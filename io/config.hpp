@@ -88,9 +88,11 @@ std::vector<Assignment> read_ini(const InputSource& source);
 /// each value checked against its key's rule, then the defaults that need the track or a file
 /// ([irregularity.N] end = the track's end for corrugation and random; a measured profile's CSV read,
 /// a relative `file` taken from the directory of the INI file that names it, `file` replaced by the
-/// absolute path read), then the cross-key checks (Newmark stability, moving-force lists, vehicle
-/// geometry, Rayleigh damping, every irregularity, track defect and wheel defect as model/ checks it,
-/// wheel numbers within the train, the train stays on the track).
+/// absolute path read), then the checks that need no model object (output.summary differs from
+/// output.file; the track's DOFs within the frontal solver's int32 index). The rules of the physics
+/// (integrator stability, damping, the train's geometry and place on the track, the time steps, the
+/// contact patch, every irregularity, track defect and wheel defect) apply when the run is planned:
+/// io/run_validation.hpp (validate_input = parse_config + plan_run).
 /// `input_name` names the input in messages that concern no single assignment. Throws ConfigError.
 model::Config build_config(const std::vector<Assignment>& file, const std::vector<Assignment>& command_line,
                            const std::string& input_name);

@@ -28,16 +28,20 @@ class InputError : public std::invalid_argument {
       : std::invalid_argument(message),
         key_(std::move(key)),
         value_(std::move(value)),
-        allowed_(std::move(allowed)) {}
+        allowed_(std::move(allowed)),
+        own_words_(true) {}
 
   const std::string& key() const noexcept { return key_; }
   const std::string& value() const noexcept { return value_; }
   const std::string& allowed() const noexcept { return allowed_; }
+  /// True when what() is a message of its own (the four-argument form), not "key = value: allowed".
+  bool in_own_words() const noexcept { return own_words_; }
 
  private:
   std::string key_;
   std::string value_;
   std::string allowed_;
+  bool own_words_ = false;
 };
 
 /// A real as the input files print it: the shortest text that reads back to the same double

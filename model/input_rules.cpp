@@ -200,4 +200,21 @@ double contact_patch_half_length(const Config& config, const Track& track) {
   return 0.5 * length;
 }
 
+void check_irregularities_reach_track(const Config& config, const IrregularityProfile& profile) {
+  const double track_end = static_cast<double>(config.track.sleepers - 1) * config.track.sleeper_spacing;
+  for (std::size_t i = 0; i < profile.size() && i < config.irregularities.size(); ++i) {
+    const IrregularityParams& section = config.irregularities[i];
+    const double begin = profile.section(i).support_begin();
+    const double end = profile.section(i).support_end();
+    if (end > 0.0 && begin < track_end) continue;
+    const bool measured = section.type == "measured";
+    throw InputError(measured ? section.name + ".file" : section.name + ".start",
+                     measured ? section.file : shown_real(section.start),
+                     std::string(measured ? "the profile" : "the irregularity") +
+                         " spans x = " + shown_real(begin) + " .. " + shown_real(end) +
+                         " m, wholly off the track, which spans x = 0 .. " + shown_length(track_end) +
+                         " m ((sleepers - 1) * sleeper_spacing); expected a profile that reaches the track");
+  }
+}
+
 }  // namespace dati::model

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "model/input_error.hpp"
+#include "model/irregularity.hpp"
 #include "model/parameters.hpp"
 #include "model/train.hpp"
 
@@ -98,5 +99,13 @@ void check_start_position(const VehicleParams& vehicle, double last_offset);
 /// track.elements_per_bay). Throws InputError naming contact.patch_length when the patch was given,
 /// track.elements_per_bay when it is automatic (the Hertz chord is not a key the user set).
 double contact_patch_half_length(const Config& config, const Track& track);
+
+// ---- Irregularities ----------------------------------------------------------------------------
+
+/// Every [irregularity.N] reaches the track, x = 0 .. (sleepers - 1) sleeper_spacing: one that lies
+/// wholly off it would change nothing, a mistake in its place or in the track's length. `profile` is
+/// make_irregularity_profile(config.irregularities) (section i of the profile is config's i). Throws
+/// InputError naming irregularity.N.start, or irregularity.N.file for a measured profile.
+void check_irregularities_reach_track(const Config& config, const IrregularityProfile& profile);
 
 }  // namespace dati::model

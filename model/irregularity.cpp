@@ -132,7 +132,7 @@ constexpr FactoryEntry kFactories[] = {
                           "no points read; type measured needs a CSV file of x,r rows (m), read by io/ into "
                           "profile_x, profile_r");
        }
-       return std::make_unique<TabulatedIrregularity>(p.profile_x, p.profile_r, p.name + ".file = " + p.file);
+       return std::make_unique<TabulatedIrregularity>(p.profile_x, p.profile_r, p.name + ".file", p.file);
      }},
 };
 

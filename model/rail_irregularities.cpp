@@ -187,29 +187,29 @@ std::optional<double> CorrugationIrregularity::slope(double x) const {
 
 // ---------------------------------------------------------------------------------------------------
 TabulatedIrregularity::TabulatedIrregularity(std::vector<double> x, std::vector<double> r,
-                                             const std::string& name)
+                                             const std::string& key, const std::string& value)
     : x_(std::move(x)), r_(std::move(r)) {
+  // Messages "<key> = <value>: <detail>" (or "measured: <detail>" without a key), naming the key
+  // that gave the table (irregularity.N.file for a measured profile).
+  const std::string name = key.empty() ? std::string("measured") : key + " = " + value;
+  const auto refuse = [&](const std::string& detail) {
+    throw InputError(key, value, detail, name + ": " + detail);
+  };
   if (x_.size() != r_.size()) {
-    throw InputError("", "",
-                     name + ": " + std::to_string(x_.size()) + " x values but " + std::to_string(r_.size()) +
-                         " r values; a tabulated profile needs one r per x");
+    refuse(std::to_string(x_.size()) + " x values but " + std::to_string(r_.size()) +
+           " r values; a tabulated profile needs one r per x");
   }
   if (x_.size() < 2) {
-    throw InputError("", "",
-                     name + ": " + std::to_string(x_.size()) +
-                         " point(s); a tabulated profile needs at least 2 points (x, r)");
+    refuse(std::to_string(x_.size()) + " point(s); a tabulated profile needs at least 2 points (x, r)");
   }
   for (std::size_t i = 0; i < x_.size(); ++i) {
-    const std::string point = name + ": point " + std::to_string(i) + " (from 0): ";
-    if (!std::isfinite(x_[i]))
-      throw InputError("", "", point + "x = " + detail::format_double(x_[i]) + " is not finite");
-    if (!std::isfinite(r_[i]))
-      throw InputError("", "", point + "r = " + detail::format_double(r_[i]) + " is not finite");
+    const std::string point = "point " + std::to_string(i) + " (from 0): ";
+    if (!std::isfinite(x_[i])) refuse(point + "x = " + detail::format_double(x_[i]) + " is not finite");
+    if (!std::isfinite(r_[i])) refuse(point + "r = " + detail::format_double(r_[i]) + " is not finite");
     if (i > 0 && !(x_[i] > x_[i - 1])) {
-      throw InputError("", "",
-                       point + "x = " + detail::format_double(x_[i]) + " is not greater than x = " +
-                           detail::format_double(x_[i - 1]) + " of point " + std::to_string(i - 1) + " (" +
-                           (x_[i] == x_[i - 1] ? "duplicate" : "unsorted") + "; x must increase strictly)");
+      refuse(point + "x = " + detail::format_double(x_[i]) + " is not greater than x = " +
+             detail::format_double(x_[i - 1]) + " of point " + std::to_string(i - 1) + " (" +
+             (x_[i] == x_[i - 1] ? "duplicate" : "unsorted") + "; x must increase strictly)");
     }
   }
 }

@@ -122,7 +122,8 @@ class CorrugationIrregularity final : public Irregularity {
 /// (unsorted or duplicate). Reading the points from a CSV file is io/'s job (io/profile_csv.hpp).
 class TabulatedIrregularity final : public Irregularity {
  public:
-  TabulatedIrregularity(std::vector<double> x, std::vector<double> r, const std::string& name = "measured");
+  TabulatedIrregularity(std::vector<double> x, std::vector<double> r, const std::string& key = "",
+                        const std::string& value = "");
   double elevation(double x) const override;
   std::optional<double> slope(double x) const override;
   double support_begin() const override { return x_.front(); }

@@ -52,9 +52,6 @@ struct DynamicTimings {
   double mean_step_window = 0.0;         ///< windowed step: mean DOFs of W over the steps
 };
 
-/// model::contact_patch_half_length (model/input_rules.hpp), for the callers not yet moved to it.
-using model::contact_patch_half_length;
-
 /// run_dynamic_analysis, filling `timings`.
 RunSummary run_dynamic_analysis(const model::Config& config, const model::Track& track, LinearSolver& solver,
                                 ResultSink& sink, const RunControl& control, DynamicTimings& timings);

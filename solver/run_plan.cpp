@@ -37,7 +37,9 @@ RunPlan::RunPlan(const model::Config& config_, std::unique_ptr<const model::Trac
       windowed(config.solver.window_tolerance > 0.0),
       wheels(train.wheels.size()),
       wheel_unknowns(half_car ? wheels : 0),
-      unknowns(wheel_unknowns + links.size()) {}
+      unknowns(wheel_unknowns + links.size()) {
+  model::check_irregularities_reach_track(config, profile);
+}
 
 RunLayout RunPlan::layout() const {
   return make_layout(*this);

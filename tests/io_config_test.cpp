@@ -1,4 +1,5 @@
-// The input: INI + command line -> model::Config (io/config.hpp). Every error path names the key,
+// The input: INI + command line -> model::Config (io/config.hpp), validated as a run validates it
+// (io/run_validation.hpp). Every error path names the key,
 // the value, what is allowed and where (file:line or "command line"), on one line.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 
 #include "io/config.hpp"
 #include "io/default_input.hpp"
+#include "io/run_validation.hpp"
 #include "io_testing.hpp"
 #include "model/irregularity.hpp"
 
@@ -19,8 +21,9 @@ using testing::expect_same_config;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
+/// The input as a run validates it: its keys (parse_config), then its plan (the model's rules).
 model::Config parse(const std::string& ini, const std::vector<Assignment>& command_line = {}) {
-  return parse_config({"case.ini", ini}, command_line);
+  return validate_input({"case.ini", ini}, command_line).config;
 }
 
 Assignment argument(const std::string& name, const std::string& value) {
@@ -49,8 +52,8 @@ TEST(IoConfig, EmbeddedDefaultIsTheExampleFileAndThePapersCase) {
   const std::string example = testing::read_file(DATI_SOURCE_DIR "/examples/paper-ice2.ini");
   ASSERT_FALSE(example.empty());
   EXPECT_EQ(std::string(kDefaultInputText), example);  // byte for byte: embedded at build time
-  const model::Config embedded = parse_config({kDefaultInputName, std::string(kDefaultInputText)});
-  expect_same_config(embedded, parse_config({"examples/paper-ice2.ini", example}));
+  const model::Config embedded = validate_input({kDefaultInputName, std::string(kDefaultInputText)}).config;
+  expect_same_config(embedded, validate_input({"examples/paper-ice2.ini", example}).config);
   // The paper's case is also what model/parameters.hpp defaults to (docs/input.md).
   expect_same_config(embedded, model::Config{});
 }
@@ -297,7 +300,7 @@ TEST(IoConfig, PrintedConfigurationReadsBackExactly) {
       "[output]\nfile = a b.h5\nsummary = s.json\nsnapshot_interval = 50\nrecord_interval = 3\n";
   const model::Config original = parse(ini);
   const std::string printed = format_config(original);
-  expect_same_config(parse_config({"printed.ini", printed}), original);
+  expect_same_config(validate_input({"printed.ini", printed}).config, original);
   // Every key of the schema is printed, with its unit comment.
   for (const auto& spec : config_schema()) {
     if (!spec.numbered()) {
@@ -312,7 +315,7 @@ TEST(IoConfig, PrintedConfigurationReadsBackExactly) {
   EXPECT_THAT(printed, HasSubstr("memory_budget = 1536K"));
   EXPECT_THAT(printed, HasSubstr("# m, a real number > 0"));
   // And the defaults too.
-  expect_same_config(parse_config({"printed.ini", format_config(model::Config{})}), model::Config{});
+  expect_same_config(validate_input({"printed.ini", format_config(model::Config{})}).config, model::Config{});
 }
 
 TEST(IoConfig, ShortestRoundTripNumbers) {
@@ -497,7 +500,7 @@ TEST(IoConfigErrors, AnIrregularityWhollyOffTheTrackIsRefused) {
   testing::TempDir dir;
   testing::write_file(dir.file("far.csv"), "x,r\n100,0\n101,1e-4\n102,0\n");
   try {
-    parse_config({dir.file("case.ini"), "[irregularity.3]\ntype = measured\nfile = far.csv\n"});
+    validate_input({dir.file("case.ini"), "[irregularity.3]\ntype = measured\nfile = far.csv\n"}).config;
     ADD_FAILURE() << "a profile off the track was accepted";
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()),
@@ -717,7 +720,7 @@ TEST(IoIrregularities, EveryTypeIsSelectableWithItsKeys) {
   testing::TempDir dir;
   std::filesystem::create_directory(dir.path() / "profiles");
   testing::write_file(dir.file("profiles/rail.csv"), "x,r\n30,0\n30.5,1e-3\n31,0\n");
-  const model::Config c = parse_config({dir.file("case.ini"), kEveryIrregularity});
+  const model::Config c = validate_input({dir.file("case.ini"), kEveryIrregularity}).config;
   ASSERT_EQ(c.irregularities.size(), 8u);
   const auto& irr = c.irregularities;
   EXPECT_EQ(irr[2].type, "dipped-joint");
@@ -751,7 +754,7 @@ TEST(IoIrregularities, EveryTypeIsSelectableWithItsKeys) {
   EXPECT_EQ(profile.section(5).support_end(), 99.0 * 0.55);
   // Reading the same input again gives the same random profile bit for bit (same keys and seed).
   const model::IrregularityProfile again = model::make_irregularity_profile(
-      parse_config({dir.file("case.ini"), kEveryIrregularity}).irregularities);
+      validate_input({dir.file("case.ini"), kEveryIrregularity}).config.irregularities);
   for (double x : {0.5, 7.25, 33.3, 49.0}) EXPECT_EQ(again.elevation(x), profile.elevation(x)) << x;
 }
 
@@ -765,10 +768,10 @@ TEST(IoIrregularities, PrintedConfigurationWithEveryTypeReadsBackExactly) {
                           "wheel_radius = 0.45\n"
                           "[wheel_defect.1]\ntype = flat\nshape = rounded\nlength = 0.06\ndepth = 0.5e-3\n"
                           "position = 1.25\nwheels = 1, 6\n";
-  const model::Config original = parse_config({dir.file("case.ini"), ini});
+  const model::Config original = validate_input({dir.file("case.ini"), ini}).config;
   const std::string printed = format_config(original);
   // Printed elsewhere (another directory): the measured file is named by its absolute path.
-  const model::Config reread = parse_config({"elsewhere/printed.ini", printed});
+  const model::Config reread = validate_input({"elsewhere/printed.ini", printed}).config;
   expect_same_config(reread, original);
   expect_same_defect_sections(reread, original);
   EXPECT_THAT(printed, HasSubstr("[wheel_defect.1]"));
@@ -786,7 +789,7 @@ TEST(IoIrregularities, TheVShapeExampleIsThePapersCasePlusOneV) {
   // examples/paper-vshape.ini (docs/validation.md, the V-shape study): the paper's case, the V with its
   // bottom over the middle sleeper, and the finer time step; nothing else differs.
   const std::string path = DATI_SOURCE_DIR "/examples/paper-vshape.ini";
-  const model::Config v = parse_config({path, testing::read_file(path)});
+  const model::Config v = validate_input({path, testing::read_file(path)}).config;
   ASSERT_EQ(v.irregularities.size(), 1u);
   const model::IrregularityParams& dip = v.irregularities[0];
   EXPECT_EQ(dip.type, "v-shape");
@@ -805,7 +808,7 @@ TEST(IoConfig, TheLongLineExampleIsThePapersCaseOnTenKilometres) {
   // examples/long-line.ini (README, "Long tracks"; docs/dynamics.md section 10): the paper's case on
   // 10 km with the dissipative Newmark rule, out of core, every 10th step recorded; nothing else.
   const std::string path = DATI_SOURCE_DIR "/examples/long-line.ini";
-  const model::Config line = parse_config({path, testing::read_file(path)});
+  const model::Config line = validate_input({path, testing::read_file(path)}).config;
   EXPECT_EQ(line.track.sleepers, 18183);
   EXPECT_EQ(line.time.newmark_gamma, 0.505);
   EXPECT_EQ(line.time.newmark_beta, 0.25250625);  // (1/2 + gamma)^2 / 4
@@ -826,12 +829,13 @@ TEST(IoIrregularities, CommandLineFileIsTakenFromTheWorkingDirectory) {
   testing::TempDir dir;
   testing::write_file(dir.file("rail.csv"), "30,0\n31,1e-4\n");
   // An absolute path on the command line (a relative one would be the working directory's).
-  const model::Config c = parse_config({dir.file("case.ini"), "[irregularity.1]\ntype = measured\n"},
-                                       {argument("irregularity.1.file", dir.file("rail.csv"))});
+  const model::Config c = validate_input({dir.file("case.ini"), "[irregularity.1]\ntype = measured\n"},
+                                         {argument("irregularity.1.file", dir.file("rail.csv"))})
+                              .config;
   EXPECT_EQ(c.irregularities[0].profile_r, (std::vector<double>{0.0, 1e-4}));
 }
 
-// Each type's input errors through parse_config: one line naming where, the key, the value and
+// Each type's input errors through validate_input: one line naming where, the key, the value and
 // what is allowed.
 TEST(IoIrregularityErrors, EachTypesValuesAreChecked) {
   EXPECT_THAT(error_of("[irregularity.1]\ntype = sine\n"),
@@ -875,7 +879,7 @@ TEST(IoIrregularityErrors, MeasuredProfileFileErrorsNameTheFileAndLine) {
   const auto measured_error = [&](const std::string& csv) {
     testing::write_file(dir.file("rail.csv"), csv);
     try {
-      parse_config({ini_path, "[irregularity.4]\ntype = measured\nfile = rail.csv\n"});
+      validate_input({ini_path, "[irregularity.4]\ntype = measured\nfile = rail.csv\n"}).config;
     } catch (const ConfigError& e) {
       const std::string message = e.what();
       EXPECT_EQ(message.find('\n'), std::string::npos) << message;
@@ -899,7 +903,7 @@ TEST(IoIrregularityErrors, MeasuredProfileFileErrorsNameTheFileAndLine) {
   // A file that does not exist: its path and the system's reason.
   std::filesystem::remove(dir.file("rail.csv"));
   try {
-    parse_config({ini_path, "[irregularity.4]\ntype = measured\nfile = rail.csv\n"});
+    validate_input({ini_path, "[irregularity.4]\ntype = measured\nfile = rail.csv\n"}).config;
     ADD_FAILURE() << "a missing file was accepted";
   } catch (const ConfigError& e) {
     EXPECT_THAT(std::string(e.what()),
@@ -930,7 +934,7 @@ TEST(IoWheelDefectErrors, EachValueAndTheWheelNumbersAreChecked) {
   EXPECT_THAT(error_of("[wheel_defect.2]\nlength = 1\n"),
               HasSubstr("0.92"));  // 2 R, R = contact.wheel_radius
   EXPECT_THAT(error_of("[wheel_defect.1]\nshape = new\ndepth = 1e-3\n"),
-              HasSubstr("case.ini:3: wheel_defect.1.depth = 0.001: "));
+              HasSubstr("case.ini:3: wheel_defect.1.depth = 1e-3: "));  // the value as written
   // Wheel numbers within the train: one half car has wheels 1 .. 4, two have 1 .. 8.
   EXPECT_EQ(error_of("[wheel_defect.3]\nwheels = 2, 5\n"),
             "case.ini:2: wheel_defect.3.wheels = 2, 5: wheel 5 does not exist; the train has wheels 1 .. 4 "
@@ -946,9 +950,10 @@ TEST(IoTrackDefectErrors, LocationsAndValuesAreChecked) {
   // A sleeper outside the track (100 sleepers: 0 .. 99), a range with no sleeper, no location.
   EXPECT_EQ(error_of("[defect.2]\ntype = hanging-sleeper\nsleeper = 100\ngap = 1e-3\n"),
             "case.ini:3: defect.2.sleeper = 100: must lie in [0, 99] (track.sleepers = 100)");
-  EXPECT_EQ(error_of("[defect.1]\ntype = ballast\nstart = 1.0\nend = 1.05\nstiffness_factor = 0.5\n"),
-            "case.ini:3: defect.1.start = 1: the range [1, 1.05] m contains no sleeper (sleeper i at x = i * "
-            "0.55 m, i = 0 .. 99)");
+  EXPECT_EQ(
+      error_of("[defect.1]\ntype = ballast\nstart = 1.0\nend = 1.05\nstiffness_factor = 0.5\n"),
+      "case.ini:3: defect.1.start = 1.0: the range [1, 1.05] m contains no sleeper (sleeper i at x = i * "
+      "0.55 m, i = 0 .. 99)");
   EXPECT_EQ(error_of("[defect.1]\ntype = fastening\nstiffness_factor = 0\n"),
             "case.ini:2: defect.1.type = fastening: give defect.1.sleeper or defect.1.start and defect.1.end "
             "(m)");

@@ -5,6 +5,7 @@
 #include "model/rail_irregularities.hpp"
 
 #include "model/contact.hpp"
+#include "model/input_error.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -248,7 +249,8 @@ TEST(Corrugation, ErrorsNameKeyAndValue) {
 
 // --------------------------------------------------------------------------------------------------
 TEST(Tabulated, InterpolatesLinearlyAndIsZeroOutside) {
-  const TabulatedIrregularity t({1.0, 1.5, 2.5, 3.0}, {0.0, 1e-3, -1e-3, 0.0}, "irregularity.9");
+  const TabulatedIrregularity t({1.0, 1.5, 2.5, 3.0}, {0.0, 1e-3, -1e-3, 0.0}, "irregularity.9.file",
+                                "far.csv");
   EXPECT_EQ(t.size(), 4u);
   EXPECT_EQ(t.support_begin(), 1.0);
   EXPECT_EQ(t.support_end(), 3.0);
@@ -269,24 +271,24 @@ TEST(Tabulated, InterpolatesLinearlyAndIsZeroOutside) {
 }
 
 TEST(Tabulated, ErrorsNameThePointAndTheValues) {
-  EXPECT_THAT([] { TabulatedIrregularity({1.0}, {0.0}, "irregularity.9"); },
+  EXPECT_THAT([] { TabulatedIrregularity({1.0}, {0.0}, "irregularity.9.file", "far.csv"); },
               ThrowsMessage<std::invalid_argument>(
                   AllOf(HasSubstr("irregularity.9"), HasSubstr("1 point"), HasSubstr("at least 2"))));
   EXPECT_THAT(
       [] {
-        TabulatedIrregularity({1.0, 2.0}, {0.0}, "irregularity.9");
+        TabulatedIrregularity({1.0, 2.0}, {0.0}, "irregularity.9.file", "far.csv");
       },
       ThrowsMessage<std::invalid_argument>(HasSubstr("2 x values but 1 r values")));
   EXPECT_THAT(
       [] {
-        TabulatedIrregularity({1.0, 2.0, 1.5}, {0.0, 0.0, 0.0}, "irregularity.9");
+        TabulatedIrregularity({1.0, 2.0, 1.5}, {0.0, 0.0, 0.0}, "irregularity.9.file", "far.csv");
       },
-      ThrowsMessage<std::invalid_argument>(AllOf(HasSubstr("irregularity.9: point 2"),
+      ThrowsMessage<std::invalid_argument>(AllOf(HasSubstr("irregularity.9.file = far.csv: point 2"),
                                                  HasSubstr("x = 1.5 is not greater than x = 2 of point 1"),
                                                  HasSubstr("unsorted"))));
   EXPECT_THAT(
       [] {
-        TabulatedIrregularity({1.0, 2.0, 2.0}, {0.0, 0.0, 0.0}, "irregularity.9");
+        TabulatedIrregularity({1.0, 2.0, 2.0}, {0.0, 0.0, 0.0}, "irregularity.9.file", "far.csv");
       },
       ThrowsMessage<std::invalid_argument>(
           AllOf(HasSubstr("point 2"), HasSubstr("x = 2"), HasSubstr("duplicate"))));
@@ -301,6 +303,15 @@ TEST(Tabulated, ErrorsNameThePointAndTheValues) {
         TabulatedIrregularity({1.0, 2.0}, {0.0, std::numeric_limits<double>::infinity()});
       },
       ThrowsMessage<std::invalid_argument>(AllOf(HasSubstr("point 1"), HasSubstr("r = inf"))));
+  // The error names the key that gave the table, for io/ to report against its line.
+  try {
+    TabulatedIrregularity({1.0}, {0.0}, "irregularity.9.file", "far.csv");
+    ADD_FAILURE() << "a one-point table was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "irregularity.9.file");
+    EXPECT_EQ(e.value(), "far.csv");
+    EXPECT_THAT(e.allowed(), HasSubstr("at least 2 points"));
+  }
 }
 
 // --------------------------------------------------------------------------------------------------

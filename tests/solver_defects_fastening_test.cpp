@@ -68,7 +68,7 @@ std::vector<double> sherman_morrison_rail(double pad_factor) {
   // The same load vector as the static run: the wheel's load spread over its contact patch.
   const model::RailPatch p =
       track.rail_patch(static_cast<double>(kDefectSleeper) * config.track.sleeper_spacing,
-                       contact_patch_half_length(config, track));
+                       model::contact_patch_half_length(config, track));
   for (int k = 0; k < p.terms; ++k)
     rhs(p.dofs[static_cast<std::size_t>(k)], 0) += p.weights[static_cast<std::size_t>(k)] * kLoad;
   const DofIndex rail = dofs.rail_deflection(dofs.rail_node_of_sleeper(kDefectSleeper));

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "model/contact.hpp"
+#include "model/input_rules.hpp"
 #include "model/irregularity.hpp"
 #include "model/train.hpp"
 #include "model/vehicle.hpp"
@@ -164,7 +165,7 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
   const model::TrainMotion motion = model::train_motion(config, train.wheels);
   const model::ContactLaw law = model::make_contact_law(config.contact);
   const model::IrregularityProfile profile = model::make_irregularity_profile(config.irregularities);
-  const double half = contact_patch_half_length(config, track);
+  const double half = model::contact_patch_half_length(config, track);
   const ReferenceKink kink{track.element_length(),
                            track.rail_section().shear_flexibility / track.rail_section().bending_stiffness,
                            half};

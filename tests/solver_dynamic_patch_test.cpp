@@ -9,6 +9,7 @@
 
 #include "model/beam_element.hpp"
 #include "model/contact.hpp"
+#include "model/input_rules.hpp"
 #include "model/track.hpp"
 #include "solver/band_solver.hpp"
 #include "solver/dynamic_analysis.hpp"
@@ -128,16 +129,16 @@ TEST(ContactPatch, DefaultIsTheHertzChordAndErrorsNameTheKey) {
   EXPECT_NEAR(model::contact_patch_length(config.contact, load), chord, 1e-12 * chord);
   EXPECT_NEAR(chord, 0.0142, 0.0001);
   const model::Track track(config);
-  EXPECT_NEAR(contact_patch_half_length(config, track), 0.5 * chord, 1e-9 * chord);
+  EXPECT_NEAR(model::contact_patch_half_length(config, track), 0.5 * chord, 1e-9 * chord);
   config.contact.patch_length = 0.0;
-  EXPECT_EQ(contact_patch_half_length(config, track), 0.0);
+  EXPECT_EQ(model::contact_patch_half_length(config, track), 0.0);
   config.contact.patch_length = -0.01;
   EXPECT_THAT([&] { model::contact_patch_length(config.contact, load); },
               ThrowsMessage<std::invalid_argument>(HasSubstr("contact.patch_length = -0.01")));
   config.contact.patch_length.reset();
   config.track.elements_per_bay = 40;  // 13.75 mm elements, shorter than the 14.2 mm patch
   const model::Track fine(config);
-  EXPECT_THAT([&] { contact_patch_half_length(config, fine); },
+  EXPECT_THAT([&] { model::contact_patch_half_length(config, fine); },
               ThrowsMessage<std::invalid_argument>(
                   AllOf(HasSubstr("contact.patch_length"), HasSubstr("exceeds the rail element length"))));
 }

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 
+#include "model/input_rules.hpp"
 #include "model/train.hpp"
 #include "solver/band_solver.hpp"
 #include "solver/dynamic_analysis.hpp"
@@ -272,7 +273,7 @@ TEST(MovingLoad, ContactForceAndRailDeflectionAreContinuousAcrossElementBoundari
   BandSolver band;
   RecordingSink sink;
   run_dynamic_analysis(config, track, band, sink);
-  const double le = track.element_length(), half = contact_patch_half_length(config, track);
+  const double le = track.element_length(), half = model::contact_patch_half_length(config, track);
   const double advance = config.vehicle.speed * config.time.step;
   const int per_bay = config.track.elements_per_bay;
   double worst_force = 0.0, worst_deflection = 0.0;

@@ -95,12 +95,12 @@ class Origins {
     const auto it = given_.find(name);
     return it == given_.end() ? 0 : it->second.origin == "command line" ? 2 : 1;
   }
-  /// The origin of the key a model/ message starts with ("sleeper.model = beam ..."), else of
-  /// `fallback` (the input's name when that is empty or unset).
-  std::string origin_of_message(const std::string& message, const std::string& fallback) const {
-    const std::string name = message.substr(0, message.find(" = "));
-    if (name != message && find_key(name)) return origin(name);
-    return fallback.empty() ? input_name_ : origin(fallback);
+  /// Refuses what the model refused: "<origin of its key>: <key> = <value as written, else the
+  /// model's>: <allowed>", or the model's own words after the key's origin (the input's name when
+  /// it names no key).
+  [[noreturn]] void refuse(const model::InputError& error) const {
+    if (!error.in_own_words() && !error.key().empty()) refuse(error.key(), error.value(), error.allowed());
+    throw ConfigError((error.key().empty() ? input_name_ : origin(error.key())) + ": " + error.what());
   }
   /// Refuses a key: its value as written when it was given, else `value` (the default, printed).
   [[noreturn]] void refuse(const std::string& name, const std::string& value,

@@ -5,6 +5,7 @@
 
 #include "io/config/codecs.hpp"
 #include "io/config/internal.hpp"
+#include "model/input_rules.hpp"
 #include "model/irregularity.hpp"
 #include "model/rail_irregularities.hpp"
 #include "model/random_profile.hpp"
@@ -87,7 +88,8 @@ std::vector<KeySpec> make_schema() {
           "dynamic runs: start from static equilibrium under the train's weight, or at rest with the load "
           "dropped on"),
 
-      key("track", "sleepers", "", field(&Config::track, &TrackParams::sleepers), integer<std::int64_t>(3),
+      key("track", "sleepers", "", field(&Config::track, &TrackParams::sleepers),
+          integer<std::int64_t>(model::kMinimumSleepers),
           "number of supports (sleepers) in the finite track; sleeper i is at x = i * sleeper_spacing"),
       key("track", "sleeper_spacing", "m", field(&Config::track, &TrackParams::sleeper_spacing),
           real(kPositive), "distance between consecutive sleepers"),
