@@ -1,0 +1,415 @@
+#include "io/run_command.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <sstream>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <boost/program_options.hpp>
+
+#include "io/compare.hpp"
+#include "io/config.hpp"
+#include "io/default_input.hpp"
+#include "io/errors.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/output_files.hpp"
+#include "io/progress.hpp"
+#include "io/report.hpp"
+#include "io/result_writer.hpp"
+#include "io/run_limits.hpp"
+#include "io/run_validation.hpp"
+#include "io/signals.hpp"
+#include "io/summary.hpp"
+#include "io/version.hpp"
+#include "io/xdmf.hpp"
+#include "model/track.hpp"
+#include "model/train.hpp"
+#include "model/vehicle.hpp"
+#include "scratch/record_store.hpp"
+#include "scratch/scratch_location.hpp"
+#include "solver/analysis.hpp"
+#include "solver/linear_solver.hpp"
+#include "solver/run_plan.hpp"
+
+namespace dati::io {
+namespace {
+
+namespace po = boost::program_options;
+
+std::string run_help() {
+  return std::string("dati run: run one analysis.\n\n") + kUsage +
+         "\nWithout FILE the embedded default input is used (examples/paper-ice2.ini). Any key can be set on "
+         "the\n"
+         "command line as --section.key=value; the command line overrides the file.\n"
+         "\nOptions:\n"
+         "  --print-config   print the effective configuration as a loadable INI and exit without running\n"
+         "  --dry-run        validate, print DOFs, steps, predicted factor, scratch and output bytes; write "
+         "nothing\n"
+         "  --quiet          print neither progress (stderr) nor the maxima table\n"
+         "  --help           this text\n"
+         "\nInput keys (--section.key=default [unit]):\n" +
+         format_keys_help();
+}
+
+/// The arguments of `dati run` after parsing.
+struct RunArguments {
+  std::optional<std::string> input_file;
+  std::vector<Assignment> keys;  ///< from --section.key=value, origin "command line"
+  bool help = false;
+  bool print_config = false;
+  bool dry_run = false;
+  bool quiet = false;
+};
+
+/// The numbered sections ([irregularity.N], [defect.N]) named on the command line, so that Boost
+/// knows their keys.
+std::vector<std::string> numbered_sections_in(const std::vector<std::string>& arguments) {
+  std::vector<std::string> names;
+  for (const auto& argument : arguments) {
+    if (argument.rfind("--", 0) == 0) names.push_back(argument.substr(2, argument.find('=') - 2));
+  }
+  return numbered_sections_of(names);
+}
+
+RunArguments parse_run_arguments(const std::vector<std::string>& arguments) {
+  po::options_description flags;
+  flags.add_options()("help,h", po::bool_switch(), "")("print-config", po::bool_switch(), "")(
+      "dry-run", po::bool_switch(), "")("quiet", po::bool_switch(), "")(
+      "input-file", po::value<std::vector<std::string>>(), "");
+  po::options_description all;
+  all.add(flags).add(config_options(numbered_sections_in(arguments)));
+  po::positional_options_description positional;
+  positional.add("input-file", -1);
+
+  po::parsed_options parsed(&all);
+  try {
+    parsed = po::command_line_parser(arguments)
+                 .options(all)
+                 .positional(positional)
+                 .style(po::command_line_style::default_style & ~po::command_line_style::allow_guessing)
+                 .allow_unregistered()
+                 .run();
+  } catch (const po::error& e) {
+    throw ConfigError(std::string("command line: ") + e.what());
+  }
+
+  RunArguments result;
+  for (const auto& option : parsed.options) {
+    const std::string value = option.value.empty() ? "" : option.value.front();
+    if (option.string_key == "input-file") {
+      if (result.input_file) {
+        throw ConfigError("command line: " + value + ": a second input file (the first is " +
+                          *result.input_file + "); expected at most one FILE.ini");
+      }
+      result.input_file = value;
+    } else if (option.string_key == "help") {
+      result.help = true;
+    } else if (option.string_key == "print-config") {
+      result.print_config = true;
+    } else if (option.string_key == "dry-run") {
+      result.dry_run = true;
+    } else if (option.string_key == "quiet") {
+      result.quiet = true;
+    } else if (option.unregistered && option.string_key.find('.') == std::string::npos) {
+      const std::string shown =
+          option.original_tokens.empty() ? option.string_key : option.original_tokens.front();
+      throw ConfigError("command line: " + shown +
+                        ": unknown option; expected FILE.ini, --print-config, --dry-run, --quiet, --help or "
+                        "--section.key=value");
+    } else {
+      // An input key; unknown ones (unregistered) are refused by build_config with a suggestion.
+      result.keys.push_back({option.string_key, value, "command line"});
+    }
+  }
+  return result;
+}
+
+InputSource read_input(const std::optional<std::string>& path) {
+  if (!path) return {kDefaultInputName, std::string(kDefaultInputText)};
+  std::error_code error;
+  if (std::filesystem::is_directory(*path, error)) {
+    throw ConfigError(*path + ": a directory, not an input file; expected FILE.ini");
+  }
+  std::ifstream in(*path, std::ios::binary);
+  if (!in) throw ConfigError(*path + ": cannot read the input file: " + std::strerror(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ConfigError(*path + ": cannot read the input file: " + std::strerror(errno));
+  return {*path, text.str()};
+}
+
+std::string quoted_command_line(const std::vector<std::string>& arguments) {
+  std::string line = "dati";
+  for (const auto& argument : arguments) {
+    const bool plain = !argument.empty() && argument.find_first_of(" \t\"'\\$") == std::string::npos;
+    line += " " + (plain ? argument : "'" + argument + "'");
+  }
+  return line;
+}
+
+/// The run's outputs under their final names.
+OutputPaths output_paths(const model::Config& config) {
+  return {config.output.file, config.output.summary, xdmf_path_for(config.output.file)};
+}
+
+/// The files the run reads, which no output may overwrite.
+std::vector<InputPath> input_paths(const model::Config& config, const InputSource& input) {
+  std::vector<InputPath> inputs;
+  if (input.name != kDefaultInputName) inputs.push_back({input.name, "the input file"});
+  for (const auto& section : config.irregularities) {
+    if (!section.file.empty()) inputs.push_back({section.file, section.name + ".file"});
+  }
+  return inputs;
+}
+
+/// Passes everything to the HDF5 writer and remembers the layout and the steps, for the report.
+class RecordingSink : public solver::ResultSink {
+ public:
+  explicit RecordingSink(solver::ResultSink& target) : target_(target) {}
+  void begin(const solver::RunLayout& layout) override {
+    layout_ = layout;
+    target_.begin(layout);
+  }
+  void static_field(const solver::TrackField& field) override {
+    static_peaks_ = io::static_peaks(field, layout_);
+    target_.static_field(field);
+  }
+  void step(const solver::StepRecord& record) override {
+    target_.step(record);
+    ++steps_;
+  }
+  void snapshot(std::int64_t step, double time, const solver::TrackField& field) override {
+    target_.snapshot(step, time, field);
+  }
+  void envelopes(const solver::Envelopes& envelopes) override { target_.envelopes(envelopes); }
+  void end(const solver::RunSummary& summary) override { target_.end(summary); }
+  const solver::RunLayout& layout() const { return layout_; }
+  std::int64_t steps() const { return steps_; }
+  const std::optional<StaticPeaks>& static_peaks() const { return static_peaks_; }
+
+ private:
+  solver::ResultSink& target_;
+  solver::RunLayout layout_;
+  std::int64_t steps_ = 0;
+  std::optional<StaticPeaks> static_peaks_;
+};
+
+/// The solver of a run, built once everything that can refuse the input was checked and the run
+/// planned; the outputs' paths are checked here, before the first file is created.
+std::unique_ptr<solver::LinearSolver> prepare_run(const model::Config& config, const InputSource& input) {
+  std::unique_ptr<solver::LinearSolver> linear_solver;
+  try {
+    linear_solver = solver::make_linear_solver(config.solver);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(input.name + ": " + e.what());
+  }
+  check_output_paths(output_paths(config), input_paths(config, input));
+  if (config.solver.type == model::SolverType::Frontal && config.solver.memory_budget > 0 &&
+      !config.solver.scratch_dir.empty()) {
+    std::error_code error;
+    if (!std::filesystem::is_directory(config.solver.scratch_dir, error)) {
+      throw IoError("solver.scratch_dir = " + config.solver.scratch_dir + ": not a directory");
+    }
+    // A tmpfs directory is refused here, before any file exists (ScratchError naming the fix).
+    (void)scratch::resolve_scratch_directory(config.solver.scratch_dir);
+  }
+  return linear_solver;
+}
+
+/// `dati run --dry-run`: the figures of the run, nothing written. "name: value" lines. `limits`: what
+/// check_run_limits checked the run against (run_command, before this).
+int dry_run(const solver::RunPlan& plan, const InputSource& input, const MachineLimits& limits,
+            const RunPrediction& prediction, std::ostream& out) {
+  const model::Config& config = plan.config;
+  const std::unique_ptr<solver::LinearSolver> linear_solver = prepare_run(config, input);
+  const bool dynamic = plan.dynamic();
+  const std::int64_t steps = plan.steps;
+  solver::analyze_track(plan.track, *linear_solver);
+  const solver::SolverStatistics statistics = linear_solver->statistics();
+  std::uint64_t scratch_bytes = 0;
+  std::filesystem::path scratch_dir;
+  const solver::FactorStorage storage = linear_solver->factor_storage();
+  const bool out_of_core = storage.out_of_core;
+  if (out_of_core) {
+    scratch_bytes = storage.predicted_scratch_bytes;
+    scratch_dir = storage.directory;
+  }
+  const std::int64_t snapshots = plan.snapshots();
+  const solver::RunLayout layout = plan.layout();
+  const std::string effective = format_config(config);
+  const std::uint64_t output_bytes = estimate_result_bytes(
+      layout, snapshots, input.text.size() + effective.size(), config.output.record_interval);
+
+  out << "dati run --dry-run: " << input.name << " is valid; nothing was written\n";
+  out << "analysis: " << (dynamic ? "dynamic" : "static") << "\n";
+  out << "dofs: " << layout.dofs << "\n";
+  out << "steps: " << steps << "\n";
+  if (dynamic) out << "time_step_s: " << format_real(config.time.step) << "\n";
+  out << "solver: " << statistics.name << (out_of_core ? " (out of core)" : " (in core)") << "\n";
+  out << "max_front: " << statistics.max_front << "\n";
+  out << "predicted_factor_bytes: " << statistics.predicted_factor_bytes << "\n";
+  out << "scratch_bytes: " << scratch_bytes;
+  if (out_of_core) {
+    out << " (in " << scratch_dir.string() << ")";
+  }
+  out << "\n";
+  out << "snapshots: " << snapshots << "\n";
+  out << "output_file: " << config.output.file << "\n";
+  out << "output_bytes: " << output_bytes << " (at most; deflate makes the file smaller)\n";
+  // What check_run_limits compared (io/run_limits.hpp); memory_needed is an estimate.
+  out << "memory_needed_bytes: " << static_cast<std::uint64_t>(prediction.memory_bytes)
+      << (out_of_core ? " (solver.memory_budget + the run's vectors)"
+                      : " (the in-core factor + the run's vectors)")
+      << "\n";
+  out << "memory_limit_bytes: " << limits.memory_bytes << " (physical memory)\n";
+  if (out_of_core) {
+    out << "scratch_free_bytes: " << limits.scratch_free_bytes << " (in " << limits.scratch_directory
+        << ")\n";
+  }
+  out << "output_free_bytes: " << limits.output_free_bytes << " (in "
+      << (limits.output_directory.empty() ? "." : limits.output_directory) << ")\n";
+  return kExitSuccess;
+}
+
+/// The failure path of a run: marks the result failed, writes the failed summary, and publishes
+/// this run's files under their `.failed` names (earlier results stay). Returns the line that says
+/// where they are. Never throws.
+std::string keep_failed_run(const model::Config& config, const std::string& reason, Hdf5ResultWriter& writer,
+                            RunOutputs& outputs, RunReport& report) noexcept {
+  try {
+    writer.fail(reason);
+    writer.close();
+  } catch (const std::exception&) {
+    // The original failure is the one to report.
+  }
+  const OutputPaths& temporary = outputs.temporary_paths();
+  const OutputPaths kept = outputs.published_paths(true);
+  try {
+    writer.write_xdmf(temporary.xdmf, std::filesystem::path(kept.result).filename().string());
+  } catch (const std::exception&) {
+    // The snapshots in the HDF5 file remain usable without it.
+  }
+  if (!config.output.summary.empty()) {
+    report.status = "failed";
+    report.error = reason;
+    report.output_file = kept.result;
+    try {
+      write_summary(temporary.summary, summary_json(config, report));
+    } catch (const std::exception&) {
+      // As above.
+    }
+  }
+  try {
+    outputs.publish(true);
+    return "this run's files are kept as " + kept.result +
+           (config.output.summary.empty() ? "" : " and " + kept.summary) +
+           "; earlier results under the final names are untouched";
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
+int execute_run(const solver::RunPlan& plan, const InputSource& input,
+                const std::vector<std::string>& arguments, bool quiet, std::ostream& out, std::ostream& err,
+                const CliEnvironment& environment) {
+  const auto started = std::chrono::steady_clock::now();
+  auto elapsed = [&started] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
+
+  const model::Config& config = plan.config;
+  const std::unique_ptr<solver::LinearSolver> linear_solver = prepare_run(config, input);
+  if (const std::string note = linear_solver->factor_storage().note; !note.empty())
+    err << "note: " << note << '\n';
+
+  // Checked and locked before anything is created; written under temporary names, published at
+  // the end (io/output_files.hpp).
+  RunOutputs outputs(output_paths(config), input_paths(config, input));
+  for (const std::string& stale : outputs.stale_partials())
+    err << "dati: replaced " << stale << ", left by an earlier run on these outputs that did not end\n";
+  const OutputPaths& temporary = outputs.temporary_paths();
+
+  // SIGINT / SIGTERM / SIGHUP from here on: finish the step, write everything, exit 130.
+  std::optional<InterruptGuard> interrupts;
+  if (environment.handle_signals) interrupts.emplace();
+  ProgressMeter progress(err, ProgressMeter::style_for(environment.stderr_is_terminal, quiet));
+  solver::RunControl control;
+  if (interrupts) control.stop_requested = interrupts->stop_flag();
+  control.progress = [&progress, &environment](std::int64_t step, std::int64_t steps) {
+    progress.update(step, steps);
+    if (environment.on_progress) environment.on_progress(step, steps);
+  };
+
+  ResultProvenance provenance{input.name, input.text, format_config(config), quoted_command_line(arguments)};
+  Hdf5ResultWriter writer(temporary.result, provenance, kChunkSteps, config.output.record_interval);
+  RecordingSink sink(writer);
+
+  RunReport report;
+  report.input_name = input.name;
+  report.output_file = config.output.file;
+  try {
+    report.summary = solver::run_analysis(plan, *linear_solver, sink, control);
+    progress.finish();
+    writer.close();
+    writer.write_xdmf(temporary.xdmf, std::filesystem::path(config.output.file).filename().string());
+    report.layout = sink.layout();
+    report.static_peaks = sink.static_peaks();
+    report.status = status_word(report.summary.status);
+    report.wall_seconds = elapsed();
+    report.peak_rss_bytes = peak_rss_bytes();
+    if (!config.output.summary.empty()) write_summary(temporary.summary, summary_json(config, report));
+    outputs.publish(false);
+  } catch (const std::exception& e) {
+    progress.finish();
+    report.layout = sink.layout();
+    report.summary.steps = sink.steps();
+    report.summary.solver = linear_solver->statistics();
+    report.wall_seconds = elapsed();
+    report.peak_rss_bytes = peak_rss_bytes();
+    throw RunFailed(std::current_exception(), keep_failed_run(config, e.what(), writer, outputs, report));
+  }
+  if (!quiet) out << format_maxima_table(report);
+  if (const std::string note = window_note(report.summary, report.layout.dofs); !note.empty() && !quiet)
+    err << note << '\n';
+  return report.summary.status == solver::RunStatus::Interrupted ? kExitInterrupted : kExitSuccess;
+}
+
+}  // namespace
+
+int run_command(const std::vector<std::string>& arguments, std::ostream& out, std::ostream& err,
+                const CliEnvironment& environment) {
+  const RunArguments parsed = parse_run_arguments(arguments);
+  if (parsed.help) {
+    out << run_help();
+    return kExitSuccess;
+  }
+  const InputSource input = read_input(parsed.input_file);
+  // The keys, then the run plan: every rule that can refuse the input (io/run_validation.hpp).
+  const model::Config config = parse_config(input, parsed.keys);
+  const KeySources sources(input, parsed.keys);
+  const std::unique_ptr<const solver::RunPlan> plan = plan_run(config, sources);
+  if (parsed.print_config) {
+    out << format_config(config);
+    return kExitSuccess;
+  }
+  // The run's sizes against the machine, before anything of their size is allocated or created.
+  const MachineLimits limits = machine_limits(config);
+  const RunPrediction prediction = predict_run(*plan, input.text.size() + format_config(config).size());
+  check_run_limits(config, prediction, limits, sources);
+  if (parsed.dry_run) return dry_run(*plan, input, limits, prediction, out);
+  std::vector<std::string> full{"run"};
+  full.insert(full.end(), arguments.begin(), arguments.end());
+  return execute_run(*plan, input, full, parsed.quiet, out, err, environment);
+}
+
+}  // namespace dati::io
