@@ -76,7 +76,7 @@ std::vector<std::string> numbered_sections_of(const std::vector<std::string>& na
 
 /// The Boost option descriptions of every key (values as strings), with the numbered keys
 /// instantiated for each of `numbered_sections` ("irregularity.1", "defect.3", ...), for the command
-/// line (io/cli.cpp); INI text is read by read_ini alone.
+/// line (io/run_command.cpp); INI text is read by read_ini alone.
 boost::program_options::options_description config_options(const std::vector<std::string>& numbered_sections);
 
 /// The assignments of an INI text, in file order, each with its origin "<name>:<line>" (the grammar:

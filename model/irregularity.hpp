@@ -4,7 +4,7 @@
 // is one Irregularity; a run's profile is the sum of its sections.
 //
 // Adding a type means one class deriving from Irregularity, one row in the factory table of
-// irregularity.cpp and its keys in io/config.cpp; the solver only sees IrregularityProfile and never
+// irregularity.cpp and its keys in io/config/schema.cpp; the solver only sees IrregularityProfile and never
 // changes. The shapes beyond v-shape and cosine-dip live in model/rail_irregularities.hpp and
 // model/random_profile.hpp.
 

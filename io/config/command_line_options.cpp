@@ -1,5 +1,5 @@
 // The Boost.Program_options descriptions of every key (io/config.hpp config_options), for the
-// command line (io/cli.cpp). INI files are not read with them: ini_reader.cpp reads INI text.
+// command line (io/run_command.cpp). INI files are not read with them: ini_reader.cpp reads INI text.
 #include <boost/program_options.hpp>
 
 #include "io/config/internal.hpp"

@@ -8,7 +8,7 @@
 //   schema.cpp                  the table of every key, the numbered families
 //   key_names.cpp               full names -> schema entries, "did you mean", refuse()
 //   ini_reader.cpp              INI text -> assignments with "file:line" (the INI grammar)
-//   command_line_options.cpp    the Boost option descriptions of the keys, for io/cli.cpp
+//   command_line_options.cpp    the Boost option descriptions of the keys, for io/run_command.cpp
 //   build_config.cpp            assignments -> Config; KeySources
 //   resolve_irregularities.cpp  the defaults of [irregularity.N] that need the track or a CSV file
 //   cross_checks.cpp            the checks that involve several keys
