@@ -60,7 +60,7 @@ cpu_seconds_per_step (CPU time of the process, all threads, over the time loop: 
 closer to the cost than the wall time), segment_seconds_per_step (the loop's wall time per step in
 each tenth of the steps: is the cost flat along the passage?), factorize_seconds and solve_seconds
 (DynamicTimings: factorize_seconds covers the static start's solve and the stepper's set-up too),
-parse_seconds (io::parse_config, which builds a Track and the irregularities to check them),
+parse_seconds (io::parse_config: the keys and the checks that need no model object),
 track_seconds, cpu_user/system_seconds, load_average_start/end, peak_rss_bytes (getrusage
 ru_maxrss at the end), peak_rss_after_setup_bytes (at step 0), the solver statistics
 (scratch_bytes_read, factor_records_read, lowest/highest_dof_solved, ...), every DynamicTimings field

@@ -395,9 +395,9 @@ int run_command(const std::vector<std::string>& arguments, std::ostream& out, st
   }
   const InputSource input = read_input(parsed.input_file);
   // The keys, then the run plan: every rule that can refuse the input (io/run_validation.hpp).
-  const model::Config config = parse_config(input, parsed.keys);
   const KeySources sources(input, parsed.keys);
-  const std::unique_ptr<const solver::RunPlan> plan = plan_run(config, sources);
+  const std::unique_ptr<const solver::RunPlan> plan = plan_run(parse_config(input, parsed.keys), sources);
+  const model::Config& config = plan->config;
   if (parsed.print_config) {
     out << format_config(config);
     return kExitSuccess;

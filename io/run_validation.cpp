@@ -1,15 +1,16 @@
 #include "io/run_validation.hpp"
 
 #include <stdexcept>
+#include <utility>
 
 #include "io/errors.hpp"
 #include "model/input_error.hpp"
 
 namespace dati::io {
 
-std::unique_ptr<const solver::RunPlan> plan_run(const model::Config& config, const KeySources& sources) {
+std::unique_ptr<const solver::RunPlan> plan_run(model::Config config, const KeySources& sources) {
   try {
-    return std::make_unique<const solver::RunPlan>(config);
+    return std::make_unique<const solver::RunPlan>(std::move(config));
   } catch (const model::InputError& e) {
     sources.refuse(e);
   } catch (const std::invalid_argument& e) {  // a model refusal not yet typed: the input as a whole
@@ -17,11 +18,9 @@ std::unique_ptr<const solver::RunPlan> plan_run(const model::Config& config, con
   }
 }
 
-ValidInput validate_input(const InputSource& source, const std::vector<Assignment>& command_line) {
-  ValidInput valid;
-  valid.config = parse_config(source, command_line);
-  valid.plan = plan_run(valid.config, KeySources(source, command_line));
-  return valid;
+std::unique_ptr<const solver::RunPlan> validate_input(const InputSource& source,
+                                                      const std::vector<Assignment>& command_line) {
+  return plan_run(parse_config(source, command_line), KeySources(source, command_line));
 }
 
 }  // namespace dati::io

@@ -14,14 +14,12 @@
 
 namespace dati::io {
 
-/// The plan of `config` (which parse_config accepted), refusals named through `sources`.
-std::unique_ptr<const solver::RunPlan> plan_run(const model::Config& config, const KeySources& sources);
+/// The plan of `config` (which parse_config accepted; moved into the plan, whose `config` it then
+/// is), refusals named through `sources`.
+std::unique_ptr<const solver::RunPlan> plan_run(model::Config config, const KeySources& sources);
 
-/// parse_config, then plan_run: the configuration of a valid input and its plan.
-struct ValidInput {
-  model::Config config;
-  std::unique_ptr<const solver::RunPlan> plan;
-};
-ValidInput validate_input(const InputSource& source, const std::vector<Assignment>& command_line = {});
+/// parse_config, then plan_run: the plan of a valid input (its configuration: plan->config).
+std::unique_ptr<const solver::RunPlan> validate_input(const InputSource& source,
+                                                      const std::vector<Assignment>& command_line = {});
 
 }  // namespace dati::io

@@ -11,16 +11,16 @@
 
 namespace dati::solver {
 
-RunPlan::RunPlan(const model::Config& config_)
-    : RunPlan(config_, std::make_unique<const model::Track>(config_), nullptr) {}
+RunPlan::RunPlan(model::Config config_) : RunPlan(std::move(config_), nullptr) {}
 
 RunPlan::RunPlan(const model::Config& config_, const model::Track& track_)
-    : RunPlan(config_, nullptr, &track_) {}
+    : RunPlan(model::Config(config_), &track_) {}
 
-RunPlan::RunPlan(const model::Config& config_, std::unique_ptr<const model::Track> own,
-                 const model::Track* given)
-    : own_track_(std::move(own)),
-      config(config_),
+// The own track is built from the argument before it is moved into `config` (members are
+// initialized in declaration order).
+RunPlan::RunPlan(model::Config&& config_, const model::Track* given)
+    : own_track_(given ? nullptr : std::make_unique<const model::Track>(config_)),
+      config(std::move(config_)),
       track(own_track_ ? *own_track_ : *given),
       train(model::make_train(config.vehicle)),
       motion(model::train_motion(config, train.wheels)),

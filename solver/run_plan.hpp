@@ -30,8 +30,9 @@ namespace dati::solver {
 
 class RunPlan {
  public:
-  /// The plan of `config` with a Track of its own.
-  explicit RunPlan(const model::Config& config);
+  /// The plan of `config` with a Track of its own; pass an rvalue to move a large Config (a
+  /// measured profile's table) into the plan instead of copying it.
+  explicit RunPlan(model::Config config);
   /// The plan of `config` on `track` (built from the same config), which must outlive the plan.
   RunPlan(const model::Config& config, const model::Track& track);
   RunPlan(const RunPlan&) = delete;
@@ -45,11 +46,11 @@ class RunPlan {
   std::int64_t snapshots() const;
 
  private:
-  RunPlan(const model::Config& config, std::unique_ptr<const model::Track> own, const model::Track* given);
+  RunPlan(model::Config&& config, const model::Track* given);
   std::unique_ptr<const model::Track> own_track_;  ///< declared first: `track` may refer to it
 
  public:
-  const model::Config config;  ///< a copy: the plan stands alone
+  const model::Config config;  ///< the plan's own: it stands alone
   const model::Track& track;
   model::TrainModel train;
   model::TrainMotion motion;  ///< start positions, speed, the automatic duration

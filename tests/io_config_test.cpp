@@ -23,7 +23,7 @@ using ::testing::Not;
 
 /// The input as a run validates it: its keys (parse_config), then its plan (the model's rules).
 model::Config parse(const std::string& ini, const std::vector<Assignment>& command_line = {}) {
-  return validate_input({"case.ini", ini}, command_line).config;
+  return validate_input({"case.ini", ini}, command_line)->config;
 }
 
 Assignment argument(const std::string& name, const std::string& value) {
@@ -52,8 +52,8 @@ TEST(IoConfig, EmbeddedDefaultIsTheExampleFileAndThePapersCase) {
   const std::string example = testing::read_file(DATI_SOURCE_DIR "/examples/paper-ice2.ini");
   ASSERT_FALSE(example.empty());
   EXPECT_EQ(std::string(kDefaultInputText), example);  // byte for byte: embedded at build time
-  const model::Config embedded = validate_input({kDefaultInputName, std::string(kDefaultInputText)}).config;
-  expect_same_config(embedded, validate_input({"examples/paper-ice2.ini", example}).config);
+  const model::Config embedded = validate_input({kDefaultInputName, std::string(kDefaultInputText)})->config;
+  expect_same_config(embedded, validate_input({"examples/paper-ice2.ini", example})->config);
   // The paper's case is also what model/parameters.hpp defaults to (docs/input.md).
   expect_same_config(embedded, model::Config{});
 }
@@ -300,7 +300,7 @@ TEST(IoConfig, PrintedConfigurationReadsBackExactly) {
       "[output]\nfile = a b.h5\nsummary = s.json\nsnapshot_interval = 50\nrecord_interval = 3\n";
   const model::Config original = parse(ini);
   const std::string printed = format_config(original);
-  expect_same_config(validate_input({"printed.ini", printed}).config, original);
+  expect_same_config(validate_input({"printed.ini", printed})->config, original);
   // Every key of the schema is printed, with its unit comment.
   for (const auto& spec : config_schema()) {
     if (!spec.numbered()) {
@@ -315,7 +315,8 @@ TEST(IoConfig, PrintedConfigurationReadsBackExactly) {
   EXPECT_THAT(printed, HasSubstr("memory_budget = 1536K"));
   EXPECT_THAT(printed, HasSubstr("# m, a real number > 0"));
   // And the defaults too.
-  expect_same_config(validate_input({"printed.ini", format_config(model::Config{})}).config, model::Config{});
+  expect_same_config(validate_input({"printed.ini", format_config(model::Config{})})->config,
+                     model::Config{});
 }
 
 TEST(IoConfig, ShortestRoundTripNumbers) {
@@ -500,7 +501,7 @@ TEST(IoConfigErrors, AnIrregularityWhollyOffTheTrackIsRefused) {
   testing::TempDir dir;
   testing::write_file(dir.file("far.csv"), "x,r\n100,0\n101,1e-4\n102,0\n");
   try {
-    validate_input({dir.file("case.ini"), "[irregularity.3]\ntype = measured\nfile = far.csv\n"}).config;
+    validate_input({dir.file("case.ini"), "[irregularity.3]\ntype = measured\nfile = far.csv\n"})->config;
     ADD_FAILURE() << "a profile off the track was accepted";
   } catch (const ConfigError& e) {
     EXPECT_EQ(std::string(e.what()),
@@ -720,7 +721,7 @@ TEST(IoIrregularities, EveryTypeIsSelectableWithItsKeys) {
   testing::TempDir dir;
   std::filesystem::create_directory(dir.path() / "profiles");
   testing::write_file(dir.file("profiles/rail.csv"), "x,r\n30,0\n30.5,1e-3\n31,0\n");
-  const model::Config c = validate_input({dir.file("case.ini"), kEveryIrregularity}).config;
+  const model::Config c = validate_input({dir.file("case.ini"), kEveryIrregularity})->config;
   ASSERT_EQ(c.irregularities.size(), 8u);
   const auto& irr = c.irregularities;
   EXPECT_EQ(irr[2].type, "dipped-joint");
@@ -754,7 +755,7 @@ TEST(IoIrregularities, EveryTypeIsSelectableWithItsKeys) {
   EXPECT_EQ(profile.section(5).support_end(), 99.0 * 0.55);
   // Reading the same input again gives the same random profile bit for bit (same keys and seed).
   const model::IrregularityProfile again = model::make_irregularity_profile(
-      validate_input({dir.file("case.ini"), kEveryIrregularity}).config.irregularities);
+      validate_input({dir.file("case.ini"), kEveryIrregularity})->config.irregularities);
   for (double x : {0.5, 7.25, 33.3, 49.0}) EXPECT_EQ(again.elevation(x), profile.elevation(x)) << x;
 }
 
@@ -768,10 +769,10 @@ TEST(IoIrregularities, PrintedConfigurationWithEveryTypeReadsBackExactly) {
                           "wheel_radius = 0.45\n"
                           "[wheel_defect.1]\ntype = flat\nshape = rounded\nlength = 0.06\ndepth = 0.5e-3\n"
                           "position = 1.25\nwheels = 1, 6\n";
-  const model::Config original = validate_input({dir.file("case.ini"), ini}).config;
+  const model::Config original = validate_input({dir.file("case.ini"), ini})->config;
   const std::string printed = format_config(original);
   // Printed elsewhere (another directory): the measured file is named by its absolute path.
-  const model::Config reread = validate_input({"elsewhere/printed.ini", printed}).config;
+  const model::Config reread = validate_input({"elsewhere/printed.ini", printed})->config;
   expect_same_config(reread, original);
   expect_same_defect_sections(reread, original);
   EXPECT_THAT(printed, HasSubstr("[wheel_defect.1]"));
@@ -789,7 +790,7 @@ TEST(IoIrregularities, TheVShapeExampleIsThePapersCasePlusOneV) {
   // examples/paper-vshape.ini (docs/validation.md, the V-shape study): the paper's case, the V with its
   // bottom over the middle sleeper, and the finer time step; nothing else differs.
   const std::string path = DATI_SOURCE_DIR "/examples/paper-vshape.ini";
-  const model::Config v = validate_input({path, testing::read_file(path)}).config;
+  const model::Config v = validate_input({path, testing::read_file(path)})->config;
   ASSERT_EQ(v.irregularities.size(), 1u);
   const model::IrregularityParams& dip = v.irregularities[0];
   EXPECT_EQ(dip.type, "v-shape");
@@ -808,7 +809,7 @@ TEST(IoConfig, TheLongLineExampleIsThePapersCaseOnTenKilometres) {
   // examples/long-line.ini (README, "Long tracks"; docs/dynamics.md section 10): the paper's case on
   // 10 km with the dissipative Newmark rule, out of core, every 10th step recorded; nothing else.
   const std::string path = DATI_SOURCE_DIR "/examples/long-line.ini";
-  const model::Config line = validate_input({path, testing::read_file(path)}).config;
+  const model::Config line = validate_input({path, testing::read_file(path)})->config;
   EXPECT_EQ(line.track.sleepers, 18183);
   EXPECT_EQ(line.time.newmark_gamma, 0.505);
   EXPECT_EQ(line.time.newmark_beta, 0.25250625);  // (1/2 + gamma)^2 / 4
@@ -831,7 +832,7 @@ TEST(IoIrregularities, CommandLineFileIsTakenFromTheWorkingDirectory) {
   // An absolute path on the command line (a relative one would be the working directory's).
   const model::Config c = validate_input({dir.file("case.ini"), "[irregularity.1]\ntype = measured\n"},
                                          {argument("irregularity.1.file", dir.file("rail.csv"))})
-                              .config;
+                              ->config;
   EXPECT_EQ(c.irregularities[0].profile_r, (std::vector<double>{0.0, 1e-4}));
 }
 
@@ -879,7 +880,7 @@ TEST(IoIrregularityErrors, MeasuredProfileFileErrorsNameTheFileAndLine) {
   const auto measured_error = [&](const std::string& csv) {
     testing::write_file(dir.file("rail.csv"), csv);
     try {
-      validate_input({ini_path, "[irregularity.4]\ntype = measured\nfile = rail.csv\n"}).config;
+      validate_input({ini_path, "[irregularity.4]\ntype = measured\nfile = rail.csv\n"})->config;
     } catch (const ConfigError& e) {
       const std::string message = e.what();
       EXPECT_EQ(message.find('\n'), std::string::npos) << message;
@@ -903,7 +904,7 @@ TEST(IoIrregularityErrors, MeasuredProfileFileErrorsNameTheFileAndLine) {
   // A file that does not exist: its path and the system's reason.
   std::filesystem::remove(dir.file("rail.csv"));
   try {
-    validate_input({ini_path, "[irregularity.4]\ntype = measured\nfile = rail.csv\n"}).config;
+    validate_input({ini_path, "[irregularity.4]\ntype = measured\nfile = rail.csv\n"})->config;
     ADD_FAILURE() << "a missing file was accepted";
   } catch (const ConfigError& e) {
     EXPECT_THAT(std::string(e.what()),

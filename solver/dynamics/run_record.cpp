@@ -12,9 +12,12 @@ RunLayout make_layout(const RunPlan& plan) {
   RunLayout layout;
   layout.analysis = plan.config.analysis.type;
   layout.dofs = dofs.size();
+  layout.rail_node_x.resize(static_cast<std::size_t>(dofs.rail_nodes()));
   for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node)
-    layout.rail_node_x.push_back(track.rail_node_x(node));
-  for (std::int64_t i = 0; i < dofs.sleepers(); ++i) layout.sleeper_x.push_back(track.sleeper_x(i));
+    layout.rail_node_x[static_cast<std::size_t>(node)] = track.rail_node_x(node);
+  layout.sleeper_x.resize(static_cast<std::size_t>(dofs.sleepers()));
+  for (std::int64_t i = 0; i < dofs.sleepers(); ++i)
+    layout.sleeper_x[static_cast<std::size_t>(i)] = track.sleeper_x(i);
   layout.wheels = static_cast<int>(train.wheels.size());
   if (dynamic) {  // a static run records no vehicle states
     layout.vehicle_dofs = train.dofs();
