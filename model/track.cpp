@@ -33,6 +33,26 @@ void require_countable(const Config& config) {
   }
 }
 
+/// The part of a Config a Track keeps: all but the rail irregularities and the wheel defects, which
+/// the track does not model (a measured profile's table can be large).
+Config track_part(const Config& config) {
+  Config part;
+  part.analysis = config.analysis;
+  part.track = config.track;
+  part.rail = config.rail;
+  part.pad = config.pad;
+  part.sleeper = config.sleeper;
+  part.ballast = config.ballast;
+  part.formation = config.formation;
+  part.vehicle = config.vehicle;
+  part.contact = config.contact;
+  part.defects = config.defects;
+  part.time = config.time;
+  part.solver = config.solver;
+  part.output = config.output;
+  return part;
+}
+
 /// Checks what the Track itself relies on (io/ validates ranges first; this is the model's guard
 /// against a Config built in code). Returns its argument so that it can run before the members'
 /// initialisation.
@@ -166,7 +186,7 @@ bool same_modification(const SupportModification& a, const SupportModification& 
 }  // namespace
 
 Track::Track(const Config& config)
-    : config_(validated(config)),
+    : config_(track_part(validated(config))),
       sleeper_mesh_(sleeper_mesh_of(config)),
       sleeper_layout_(sleeper_mesh_ ? sleeper_beam_layout(*sleeper_mesh_) : SleeperBeamLayout{}),
       dofs_(dof_map_of(config, sleeper_mesh_, sleeper_layout_)),
