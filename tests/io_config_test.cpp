@@ -549,6 +549,11 @@ TEST(IoConfigErrors, NewmarkStabilityNamesBothParameters) {
               HasSubstr("command line: time.newmark_beta = 0.2:"));
   // At the bound exactly it is accepted (0.3025 is not exactly representable: tolerance 1e-12).
   EXPECT_EQ(parse("[time]\nnewmark_gamma = 0.6\nnewmark_beta = 0.3025\n").time.newmark_beta, 0.3025);
+  // Generalized-alpha takes its beta and gamma from rho_infinity: the Newmark keys are not used, so
+  // they are not held to the Newmark rule.
+  EXPECT_NO_THROW(parse("[time]\nintegrator = generalized-alpha\nnewmark_beta = 0.1\n"));
+  EXPECT_THAT(error_of("[time]\nintegrator = newmark\nnewmark_beta = 0.1\n"),
+              HasSubstr("case.ini:3: time.newmark_beta = 0.1: expected >= (1/2 + newmark_gamma)^2 / 4"));
 }
 
 TEST(IoConfigErrors, UnknownEnumWord) {
