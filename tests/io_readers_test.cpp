@@ -249,11 +249,14 @@ TEST(IoReaders, ResultFilesCarryMetadataChecksums) {
 TEST(IoReaders, AReaderThatDiesInsideTheLibraryIsOneLineExit4) {
   // The readers run in a child process; whatever kills it (here a SIGSEGV sent while it waits to open
   // a FIFO, as a crash inside libhdf5 would) is one line naming the file and exit 4, never a crash.
+  // (In a sanitizer build the sanitizer would catch the signal and exit itself: handle_segv=0 lets
+  // the signal kill the child as it does in the product.)
   TempDir dir;
   const std::string fifo = dir.file("r.h5");
   ASSERT_EQ(mkfifo(fifo.c_str(), 0644), 0);
   const std::string command =
-      "cd " + testing::shell_quoted(dir.path().string()) + " && (" + testing::shell_quoted(DATI_EXE) +
+      "cd " + testing::shell_quoted(dir.path().string()) + " && (ASAN_OPTIONS=handle_segv=0 " +
+      testing::shell_quoted(DATI_EXE) +
       " info r.h5 > out.txt 2> err.txt & p=$!; "
       "for i in $(seq 200); do c=$(pgrep -P $p); [ -n \"$c\" ] && break; sleep 0.05; done; "
       "sleep 0.2; kill -SEGV $(pgrep -P $p); wait $p; echo $? > status.txt)";

@@ -8,7 +8,6 @@
 #include <hdf5_hl.h>
 
 #include <filesystem>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <tuple>
@@ -217,17 +216,55 @@ TEST(IoResults, ProvenanceHasVersionsTimesAndTexts) {
   EXPECT_EQ(h5::read_text(file.get(), "/input/text"), "[time]\nstep = 1e-4\n");
 }
 
+/// The elements <tag ...>inner</tag> (or <tag .../>) of an XML text, in order, nested ones
+/// included: the attributes' text of each (between the tag's name and '>') and its inner text. A
+/// plain search: std::regex trips GCC 12's -Wmaybe-uninitialized in the sanitizer preset's build.
+struct XmlElement {
+  std::string attributes, inner;
+};
+std::vector<XmlElement> xml_elements(const std::string& xml, const std::string& tag) {
+  std::vector<XmlElement> found;
+  const std::string open = "<" + tag + " ", close = "</" + tag + ">";
+  for (std::size_t at = xml.find(open); at != std::string::npos; at = xml.find(open, at + 1)) {
+    const std::size_t end = xml.find('>', at);
+    if (end == std::string::npos) break;
+    const bool empty = xml[end - 1] == '/';
+    XmlElement element;
+    element.attributes = xml.substr(at + open.size(), end - (empty ? 1 : 0) - at - open.size());
+    if (!empty) {
+      const std::size_t closing = xml.find(close, end);
+      if (closing == std::string::npos) break;
+      element.inner = xml.substr(end + 1, closing - end - 1);
+    }
+    found.push_back(element);
+  }
+  return found;
+}
+
+/// The value of attribute `name` in an XmlElement's attributes ("" when absent).
+std::string xml_attribute(const std::string& attributes, const std::string& name) {
+  const std::string key = name + "=\"";
+  std::size_t at = attributes.find(key);
+  while (at != std::string::npos && at > 0 && attributes[at - 1] != ' ') at = attributes.find(key, at + 1);
+  if (at == std::string::npos) return "";
+  const std::size_t start = at + key.size();
+  return attributes.substr(start, attributes.find('"', start) - start);
+}
+
 /// Every "<file>:<dataset>" reference of an XDMF text with the Dimensions its DataItem announces.
 struct Reference {
   std::string file, dataset;
   std::vector<hsize_t> dims;
 };
 std::vector<Reference> references_of(const std::string& xml) {
-  const std::regex item("<DataItem Dimensions=\"([0-9 ]+)\"[^>]*Format=\"HDF\">([^:<]+):([^<]+)</DataItem>");
   std::vector<Reference> references;
-  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), item); it != std::sregex_iterator(); ++it) {
-    Reference reference{(*it)[2], (*it)[3], {}};
-    std::istringstream dims((*it)[1]);
+  for (const XmlElement& item : xml_elements(xml, "DataItem")) {
+    const std::size_t colon = item.inner.find(':');
+    if (xml_attribute(item.attributes, "Format") != "HDF" || item.inner.find('<') != std::string::npos ||
+        colon == std::string::npos)
+      continue;
+    Reference reference{item.inner.substr(0, colon), item.inner.substr(colon + 1), {}};
+    std::istringstream dims(xml_attribute(item.attributes, "Dimensions"));
     for (hsize_t d = 0; dims >> d;) reference.dims.push_back(d);
     references.push_back(reference);
   }
@@ -245,10 +282,9 @@ TEST(IoResults, XdmfIsWellFormedAndEveryReferenceExistsWithItsShape) {
   EXPECT_THAT(xml, HasSubstr("TopologyType=\"Polyline\""));
   EXPECT_THAT(xml, HasSubstr("TopologyType=\"Polyvertex\""));
   // One time per snapshot, in order.
-  const std::regex time("<Time Value=\"([^\"]+)\"/>");
   std::vector<double> times;
-  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), time); it != std::sregex_iterator(); ++it)
-    times.push_back(std::stod((*it)[1]));
+  for (const XmlElement& time : xml_elements(xml, "Time"))
+    times.push_back(std::stod(xml_attribute(time.attributes, "Value")));
   EXPECT_EQ(times, (std::vector<double>{0.0, 1e-2, 2e-2, 1e-4 * 300}));
   // References: 4 snapshots x 3 grids x (connectivity, geometry, values).
   const std::vector<Reference> references = references_of(xml);
@@ -442,15 +478,14 @@ TEST(IoResults, XdmfTextNamesTheGivenFileInPlainTypedHdfItemsOnly) {
   EXPECT_THAT(xml, Not(HasSubstr("HyperSlab")));
   EXPECT_THAT(xml, Not(HasSubstr("Function")));
   EXPECT_THAT(xml, Not(HasSubstr("ItemType")));
-  const std::regex item("<DataItem ([^>]*)>([^<]*)</DataItem>");
   int items = 0;
-  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), item); it != std::sregex_iterator(); ++it) {
+  for (const XmlElement& item : xml_elements(xml, "DataItem")) {
     ++items;
-    const std::string attributes = (*it)[1];
+    const std::string& attributes = item.attributes;
     EXPECT_THAT(attributes,
                 ::testing::MatchesRegex("Dimensions=\"[0-9 ]+\" NumberType=\"(Int|Float)\" Precision=\"8\" "
                                         "Format=\"HDF\""));
-    EXPECT_EQ(std::string((*it)[2]).rfind("final &amp; co--1.h5:/snapshots/", 0), 0u) << (*it)[2];
+    EXPECT_EQ(item.inner.rfind("final &amp; co--1.h5:/snapshots/", 0), 0u) << item.inner;
   }
   EXPECT_EQ(items, 3 * 3);
   EXPECT_THAT(xml, HasSubstr(">final &amp; co--1.h5:/snapshots/mesh/rail/0<"));
@@ -458,8 +493,7 @@ TEST(IoResults, XdmfTextNamesTheGivenFileInPlainTypedHdfItemsOnly) {
   EXPECT_THAT(xml, HasSubstr(">final &amp; co--1.h5:/snapshots/mesh/ballast/0<"));
   EXPECT_THAT(xml, HasSubstr("<DataItem Dimensions=\"1 1\" NumberType=\"Int\""));  // one sleeper
   EXPECT_THAT(xml, HasSubstr("<DataItem Dimensions=\"1\" NumberType=\"Float\""));
-  const std::regex time("<Time Value=\"([^\"]+)\"/>");
-  EXPECT_EQ(std::distance(std::sregex_iterator(xml.begin(), xml.end(), time), std::sregex_iterator()), 1);
+  EXPECT_EQ(xml_elements(xml, "Time").size(), 1u);
 }
 
 TEST(IoProgress, PlainLinesEveryTenPercentWithRateAndEta) {
