@@ -13,7 +13,7 @@ std::unique_ptr<const solver::RunPlan> plan_run(model::Config config, const KeyS
     return std::make_unique<const solver::RunPlan>(std::move(config));
   } catch (const model::InputError& e) {
     sources.refuse(e);
-  } catch (const std::invalid_argument& e) {  // a model refusal not yet typed: the input as a whole
+  } catch (const std::invalid_argument& e) {  // a refusal that names no key: the input as a whole
     sources.refuse(model::InputError("", "", e.what()));
   }
 }
