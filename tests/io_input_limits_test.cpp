@@ -1,6 +1,7 @@
 // Input errors before work: values whose counts (DOFs, steps) overflow their integer types, and
 // runs whose predicted memory, scratch or result file exceed the machine, are exit 2 with one line
-// naming the key, before any allocation of their size or any file (io/run_limits.hpp, io/config/cross_checks.cpp).
+// naming the key, before any allocation of their size or any file (io/run_limits.hpp,
+// io/config/cross_checks.cpp).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
