@@ -72,9 +72,9 @@ namespace {
 /// Everything the fused advance pass reads and writes.
 struct AdvanceArguments {
   std::size_t n, columns, bandwidth, ring_mask;
-  std::size_t first, end;               ///< the rows of the pass, [first, end) within [0, n)
-  double a0, a2, a3, a6, a7;            ///< Newmark's update
-  double m_u, m_v, m_a, c_u, c_v, c_a;  ///< the next step's predictors (StepCoefficients)
+  std::size_t first, end;     ///< the rows of the pass, [first, end) within [0, n)
+  double a0, a2, a3, a6, a7;  ///< Newmark's update
+  StepCoefficients step;      ///< the next step's predictors (m_u .. c_a)
   // The solution, n x (1 + columns) row-major (u_free | G_1 .. G_columns), and the next right-hand
   // side, same shape: they may be the same buffer. Row r is read by update(r) before update(r)
   // zeroes it, and product(i) writes rows i .. i + bandwidth only after update(i + bandwidth).
@@ -97,7 +97,8 @@ bool advance_kernel(const AdvanceArguments& p) {
   const std::size_t columns = kColumns >= 0 ? static_cast<std::size_t>(kColumns) : p.columns;
   const std::size_t stride = 1 + columns;
   const double a0 = p.a0, a2 = p.a2, a3 = p.a3, a6 = p.a6, a7 = p.a7;
-  const double m_u = p.m_u, m_v = p.m_v, m_a = p.m_a, c_u = p.c_u, c_v = p.c_v, c_a = p.c_a;
+  const double m_u = p.step.m_u, m_v = p.step.m_v, m_a = p.step.m_a;
+  const double c_u = p.step.c_u, c_v = p.step.c_v, c_a = p.step.c_a;
   const double* solved = p.solved;
   double* next = p.next;
   double* u = p.u;
@@ -203,12 +204,7 @@ bool TrackStepper::advance_range(const double* column_loads, DofIndex first, Dof
   p.a3 = newmark_.a3();
   p.a6 = newmark_.a6();
   p.a7 = newmark_.a7();
-  p.m_u = coefficients_.m_u;
-  p.m_v = coefficients_.m_v;
-  p.m_a = coefficients_.m_a;
-  p.c_u = coefficients_.c_u;
-  p.c_v = coefficients_.c_v;
-  p.c_a = coefficients_.c_a;
+  p.step = coefficients_;
   p.solved = rhs_.data();
   p.next = rhs_.data();  // in place: see AdvanceArguments
   p.column_loads = column_loads;

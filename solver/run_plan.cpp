@@ -5,7 +5,6 @@
 
 #include "model/input_rules.hpp"
 #include "solver/analysis.hpp"
-#include "solver/dynamic_analysis.hpp"
 #include "solver/dynamics/run_record.hpp"
 #include "solver/track_matrix.hpp"
 

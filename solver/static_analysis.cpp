@@ -8,7 +8,6 @@
 
 #include "model/train.hpp"
 #include "solver/analysis.hpp"
-#include "solver/dynamic_analysis.hpp"
 #include "solver/dynamic_system.hpp"
 #include "solver/run_plan.hpp"
 #include "solver/wall_clock.hpp"

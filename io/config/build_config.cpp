@@ -82,17 +82,10 @@ void KeySources::refuse(const Config& config, const std::string& key, const std:
 }
 
 void KeySources::refuse(const model::InputError& error) const {
-  if (error.key().empty()) throw ConfigError(input_name_ + ": " + error.what());
-  // "<key> = <value>: <allowed>" is shown with the value as written; a message in the model's own
-  // words (InputError's four-argument form) as it is, after the key's origin.
-  const bool standard = !error.in_own_words();
   for (auto it = given_.rbegin(); it != given_.rend(); ++it) {
-    if (it->name != error.key()) continue;
-    if (!standard) throw ConfigError(it->origin + ": " + error.what());
-    config_detail::refuse(it->origin, error.key(), it->value, error.allowed());
+    if (it->name == error.key()) config_detail::refuse(it->origin, error, &it->value);
   }
-  if (!standard) throw ConfigError(input_name_ + ": " + error.what());
-  config_detail::refuse(input_name_, error.key(), error.value(), error.allowed());
+  config_detail::refuse(input_name_, error, nullptr);
 }
 
 }  // namespace dati::io

@@ -80,6 +80,13 @@ std::string unknown_key_reason(const std::string& name);
 [[noreturn]] void refuse(const std::string& origin, const std::string& name, const std::string& value,
                          const std::string& reason);
 
+/// Throws the ConfigError for a refusal of the model, at `origin` (where its key was set, else the
+/// input's name): "<origin>: <key> = <value as written, else error.value()>: <allowed>", or the
+/// model's own words after the origin when it names no key or speaks in its own words. `written`:
+/// the key's value as written, nullptr when it was not given.
+[[noreturn]] void refuse(const std::string& origin, const model::InputError& error,
+                         const std::string* written);
+
 /// Where each key in force was set, for the checks after parsing.
 class Origins {
  public:
@@ -99,8 +106,8 @@ class Origins {
   /// model's>: <allowed>", or the model's own words after the key's origin (the input's name when
   /// it names no key).
   [[noreturn]] void refuse(const model::InputError& error) const {
-    if (!error.in_own_words() && !error.key().empty()) refuse(error.key(), error.value(), error.allowed());
-    throw ConfigError((error.key().empty() ? input_name_ : origin(error.key())) + ": " + error.what());
+    const auto it = given_.find(error.key());
+    config_detail::refuse(origin(error.key()), error, it == given_.end() ? nullptr : &it->second.value);
   }
   /// Refuses a key: its value as written when it was given, else `value` (the default, printed).
   [[noreturn]] void refuse(const std::string& name, const std::string& value,

@@ -120,6 +120,11 @@ std::string unknown_key_reason(const std::string& name) {
   throw ConfigError(origin + ": " + shown(name) + " = " + shown(value) + ": " + reason);
 }
 
+void refuse(const std::string& origin, const model::InputError& error, const std::string* written) {
+  if (error.key().empty() || error.in_own_words()) throw ConfigError(origin + ": " + error.what());
+  refuse(origin, error.key(), written ? *written : error.value(), error.allowed());
+}
+
 }  // namespace dati::io::config_detail
 
 namespace dati::io {
