@@ -1,7 +1,9 @@
 # io/: input parsing, the command line, HDF5 results and the JSON summary. The only room that knows
 # file formats.
 # io/config/ holds the input (io/config.hpp): codecs, schema, INI reader, checks, formatters.
-file(GLOB DATI_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/config/*.cpp)
+# io/study/ holds the studies (dati study): the study file, the plan, the case runners, the gatherer.
+file(GLOB DATI_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/config/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/study/*.cpp)
 list(REMOVE_ITEM DATI_IO_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 list(FILTER DATI_IO_SOURCES EXCLUDE REGEX "/fuzz_[^/]*\\.cpp$")  # fuzz targets: below
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/io/version.hpp @ONLY)

@@ -21,6 +21,7 @@
 #include "io/hdf5_file.hpp"
 #include "io/report.hpp"
 #include "io/run_command.hpp"
+#include "io/study/study_command.hpp"
 #include "io/version.hpp"
 #include "scratch/record_store.hpp"
 #include "solver/analysis.hpp"
@@ -39,6 +40,7 @@ std::string general_help() {
          "\nCommands:\n"
          "  run        run the analysis of FILE.ini, or of the embedded default input (the paper's case:\n"
          "             ICE2 on UIC60 at 160 km/h, examples/paper-ice2.ini) when FILE is omitted\n"
+         "  study      plan, run and gather a parameter sweep or Monte Carlo study (dati study --help)\n"
          "  report     print the maxima table of a result file, as at the end of its run\n"
          "  info       print the metadata of a result file: status, dates, version, solver, sizes\n"
          "  compare    compare two result files dataset by dataset; exit 1 if they differ beyond\n"
@@ -48,7 +50,7 @@ std::string general_help() {
          "  --version        dati's version and git commit\n"
          "  --help-markdown  the input reference as Markdown (docs/input.md)\n"
          "\nExit status: 0 success, 1 compare: the files differ, 2 input error, 3 numerical failure,\n"
-         "4 I/O failure, 130 interrupted (SIGINT/SIGTERM; a second signal stops at once).\n";
+         "4 I/O failure, 5 study run: cases failed, 130 interrupted (SIGINT/SIGTERM; a second signal stops at once).\n";
 }
 
 /// `dati report FILE.h5` / `dati info FILE.h5`: exactly one file.
@@ -168,6 +170,7 @@ int run_cli(const std::vector<std::string>& arguments, std::ostream& out, std::o
     return kExitSuccess;
   }
   if (command == "run") return run_command(rest, out, err, environment);
+  if (command == "study") return study_command(rest, out, err, environment);
   if (command == "report" || command == "info" || command == "compare") {
     const auto read = [&]() -> int {
       if (command == "compare") return compare_command(rest, out);
@@ -178,7 +181,7 @@ int run_cli(const std::vector<std::string>& arguments, std::ostream& out, std::o
     return environment.isolate_readers ? run_isolated(read, rest, out, err) : read();
   }
   throw ConfigError("command line: " + command +
-                    ": unknown command; expected run, report, info, compare, --help or --version");
+                    ": unknown command; expected run, study, report, info, compare, --help or --version");
 }
 
 int report_failure(const std::exception_ptr& failure, std::ostream& err) noexcept {

@@ -41,6 +41,7 @@ enum ExitStatus : int {
   kExitInputError = 2,
   kExitNumericalFailure = 3,
   kExitIoFailure = 4,
+  kExitCasesFailed = 5,  ///< dati study run: one or more cases failed (each one's failed.json says why)
   kExitInterrupted = 130,
 };
 

@@ -84,6 +84,17 @@ boost::program_options::options_description config_options(const std::vector<std
 /// INI, unknown keys and sections (with a "did you mean"), and a key given twice. Throws ConfigError.
 std::vector<Assignment> read_ini(const InputSource& source);
 
+/// The `key = value` lines of an INI text by read_ini's grammar (the section's name before each key:
+/// "grid.vehicle.speed"), in file order with their origins, without checking the names against the
+/// schema or for repeats: for INI files of another vocabulary (the study file, io/study/).
+std::vector<Assignment> read_ini_lines(const InputSource& source);
+
+/// The schema's entry of a full key name ("irregularity.2.depth"), or nullptr when it is none.
+const KeySpec* find_input_key(const std::string& name);
+/// "" when `name` is an input key, else why not with a suggestion ("unknown key; did you mean
+/// track.sleepers?").
+std::string input_key_refusal(const std::string& name);
+
 /// Defaults (model/parameters.hpp), then the file's assignments, then the command line's (they win);
 /// each value checked against its key's rule, then the defaults that need the track or a file
 /// ([irregularity.N] end = the track's end for corrugation and random; a measured profile's CSV read,

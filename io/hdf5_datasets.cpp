@@ -57,27 +57,48 @@ std::string read_text(hid_t parent, const std::string& name) {
   return read_one_string(dataset.get(), false, stored.get(), what);
 }
 
-Handle write_vector(hid_t parent, const std::string& name, std::span<const double> values,
-                    const std::string& unit) {
-  const hsize_t count = values.size();
+namespace {
+
+/// A 1-D dataset of `count` elements of `type` from `data`, filtered when not empty and `filtered`
+/// (HDF5 filters no variable-length data).
+Handle write_1d(hid_t parent, const std::string& name, hid_t type, hsize_t count, const void* data,
+                bool filtered = true) {
   Handle space(H5Screate_simple(1, &count, nullptr), "create a dataspace");
   Handle plist;
-  if (count > 0) {
+  if (count > 0 && filtered) {
     const hsize_t chunk = std::min<hsize_t>(count, 65536);
     plist = create_filtered_plist(1, &chunk);
   } else {
     plist = Handle(H5Pcreate(H5P_DATASET_CREATE), "create a dataset property list");
     keep_attributes_compact(plist.get());
   }
-  Handle dataset(
-      H5Dcreate2(parent, name.c_str(), H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
-      "create dataset " + where(parent, name));
+  Handle dataset(H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+                 "create dataset " + where(parent, name));
   if (count > 0) {
-    check(H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
-          "write dataset " + where(parent, name));
+    check(H5Dwrite(dataset.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write dataset " + where(parent, name));
   }
+  return dataset;
+}
+
+}  // namespace
+
+Handle write_vector(hid_t parent, const std::string& name, std::span<const double> values,
+                    const std::string& unit) {
+  Handle dataset = write_1d(parent, name, H5T_NATIVE_DOUBLE, values.size(), values.data());
   if (!unit.empty()) set_attribute(dataset.get(), "unit", unit);
   return dataset;
+}
+
+Handle write_int64_vector(hid_t parent, const std::string& name, std::span<const std::int64_t> values) {
+  return write_1d(parent, name, H5T_NATIVE_INT64, values.size(), values.data());
+}
+
+Handle write_string_vector(hid_t parent, const std::string& name, const std::vector<std::string>& values) {
+  std::vector<const char*> pointers;
+  pointers.reserve(values.size());
+  for (const auto& value : values) pointers.push_back(value.c_str());
+  Handle type = string_type();
+  return write_1d(parent, name, type.get(), values.size(), pointers.data(), false);
 }
 
 namespace {

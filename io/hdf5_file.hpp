@@ -130,6 +130,10 @@ std::vector<std::string> read_strings(hid_t object, bool attribute, const std::s
 /// with a `unit` attribute when unit is not empty. Returns the open dataset.
 Handle write_vector(hid_t parent, const std::string& name, std::span<const double> values,
                     const std::string& unit);
+/// A 1-D int64 dataset, and a 1-D dataset of variable-length UTF-8 strings, written at once (filtered
+/// as write_vector).
+Handle write_int64_vector(hid_t parent, const std::string& name, std::span<const std::int64_t> values);
+Handle write_string_vector(hid_t parent, const std::string& name, const std::vector<std::string>& values);
 /// The whole of a 1-D or 2-D float dataset as doubles, row-major; `shape` receives its dimensions.
 std::vector<double> read_doubles(hid_t parent, const std::string& name,
                                  std::vector<hsize_t>* shape = nullptr);

@@ -72,14 +72,30 @@ std::vector<ScannedLine> scan_ini(const InputSource& source) {
   return lines;
 }
 
+/// `input` without a leading UTF-8 byte-order mark (as some Windows editors write): it is not part
+/// of the first line.
+InputSource without_byte_order_mark(const InputSource& input) {
+  constexpr std::string_view kByteOrderMark = "\xEF\xBB\xBF";
+  const std::string_view text = input.text;
+  return {input.name, std::string(text.substr(text.rfind(kByteOrderMark, 0) == 0 ? kByteOrderMark.size() : 0))};
+}
+
 }  // namespace
 
+std::vector<Assignment> read_ini_lines(const InputSource& input) {
+  std::vector<Assignment> assignments;
+  const InputSource source = without_byte_order_mark(input);
+  for (const auto& line : scan_ini(source))
+    assignments.push_back({line.name, line.value, source.name + ":" + std::to_string(line.line)});
+  return assignments;
+}
+
+const KeySpec* find_input_key(const std::string& name) { return find_key(name); }
+
+std::string input_key_refusal(const std::string& name) { return find_key(name) ? "" : unknown_key_reason(name); }
+
 std::vector<Assignment> read_ini(const InputSource& input) {
-  // A UTF-8 byte-order mark (as some Windows editors write) is not part of the first line.
-  constexpr std::string_view kByteOrderMark = "\xEF\xBB\xBF";
-  InputSource source{input.name, std::string()};
-  const std::string_view text = input.text;
-  source.text = text.substr(text.rfind(kByteOrderMark, 0) == 0 ? kByteOrderMark.size() : 0);
+  const InputSource source = without_byte_order_mark(input);
   std::map<std::string, int> first_line;
   std::vector<Assignment> assignments;
   for (const auto& line : scan_ini(source)) {

@@ -1,0 +1,273 @@
+#include "io/study/case_runner.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <iostream>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <map>
+#include <ostream>
+#include <sstream>
+#include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "io/cli.hpp"
+#include "io/errors.hpp"
+#include "io/output_files.hpp"
+#include "io/study/study_directory.hpp"
+
+namespace dati::io::study {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+std::string host_name() {
+  char name[256] = {};
+  return ::gethostname(name, sizeof name - 1) == 0 ? std::string(name) : std::string("unknown");
+}
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  ::gmtime_r(&now, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return text;
+}
+
+/// The last line that dati wrote about a failure ("dati: ..."), or the last line.
+std::string failure_line(const std::string& output) {
+  std::istringstream lines(output);
+  std::string line, last, failure;
+  while (std::getline(lines, line)) {
+    if (line.empty()) continue;
+    last = line;
+    if (line.rfind("dati: ", 0) == 0 && failure.empty()) failure = line;
+  }
+  return failure.empty() ? last : failure;
+}
+
+void append_log(const fs::path& path, const std::string& text) {
+  std::ofstream log(path, std::ios::binary | std::ios::app);
+  log << text;
+}
+
+}  // namespace
+
+CaseOutcome run_case(const fs::path& directory, std::int64_t number, bool retry_failed, bool handle_signals) {
+  const auto started = Clock::now();
+  const fs::path case_dir = directory / case_directory(number);
+  CaseOutcome outcome;
+  std::error_code error;
+  if (!fs::is_regular_file(case_dir / kCaseInput, error))
+    throw IoError((case_dir / kCaseInput).string() + ": the case's input is missing; the study directory is damaged");
+  const CaseLock lock(case_dir);
+  if (!lock.held()) {
+    outcome.message = "running under another runner";
+    return outcome;
+  }
+  // Under the lock the state is this runner's to change.
+  const CaseState state = case_state(directory, number);
+  if (state == CaseState::Done || (state == CaseState::Failed && !retry_failed)) {
+    outcome.message = state == CaseState::Done ? "done already" : "failed before (--retry-failed runs it again)";
+    return outcome;
+  }
+  const std::vector<std::string> arguments = {"run",
+                                              (case_dir / kCaseInput).string(),
+                                              "--output.file=" + (case_dir / kCaseResult).string(),
+                                              "--output.summary=" + (case_dir / kCaseSummary).string(),
+                                              "--quiet"};
+  std::ostringstream output;
+  CliEnvironment environment;
+  environment.handle_signals = handle_signals;
+  try {
+    outcome.exit_status = run_cli(arguments, output, output, environment);
+  } catch (...) {
+    outcome.exit_status = report_failure(std::current_exception(), output);
+  }
+  outcome.seconds = seconds_since(started);
+  append_log(case_dir / kCaseLog, "== " + utc_now() + " " + host_name() + " pid " + std::to_string(::getpid()) +
+                                      ": exit " + std::to_string(outcome.exit_status) + " after " +
+                                      std::to_string(outcome.seconds) + " s\n" + output.str());
+  const fs::path failed = case_dir / kCaseFailed;
+  if (outcome.exit_status == kExitSuccess) {
+    outcome.kind = CaseOutcome::Kind::Completed;
+    fs::remove(failed, error);
+  } else if (outcome.exit_status == kExitInterrupted) {
+    outcome.kind = CaseOutcome::Kind::Interrupted;
+    outcome.message = "interrupted; left pending";
+  } else {
+    outcome.kind = CaseOutcome::Kind::Failed;
+    outcome.message = failure_line(output.str());
+    const nlohmann::json record = {{"case", number},   {"exit_status", outcome.exit_status},
+                                   {"message", outcome.message}, {"host", host_name()},
+                                   {"pid", ::getpid()}, {"time", utc_now()}};
+    const std::string temporary = failed.string() + ".partial";
+    write_file_durably(temporary, record.dump(1) + "\n", "the case's failure record");
+    fs::rename(temporary, failed, error);
+    if (error) throw IoError(failed.string() + ": cannot write the case's failure record: " + error.message());
+  }
+  return outcome;
+}
+
+namespace {
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void note_stop_signal(int signal) { g_stop_signal = signal; }
+
+/// SIGINT / SIGTERM / SIGHUP set g_stop_signal while it lives (no SA_RESTART: waitpid returns).
+class StopSignals {
+ public:
+  StopSignals() {
+    struct sigaction action {};
+    action.sa_handler = note_stop_signal;
+    sigemptyset(&action.sa_mask);
+    for (std::size_t i = 0; i < kSignals.size(); ++i) ::sigaction(kSignals[i], &action, &previous_[i]);
+  }
+  ~StopSignals() {
+    for (std::size_t i = 0; i < kSignals.size(); ++i) ::sigaction(kSignals[i], &previous_[i], nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  static constexpr std::array<int, 3> kSignals = {SIGINT, SIGTERM, SIGHUP};
+  std::array<struct sigaction, 3> previous_{};
+};
+
+/// The counts the progress line shows.
+struct Tally {
+  std::int64_t total = 0, done = 0, failed = 0, running = 0, to_run = 0, finished_here = 0;
+};
+
+std::string duration_text(double seconds) {
+  const auto s = static_cast<long long>(std::max(0.0, std::round(seconds)));
+  char text[32];
+  std::snprintf(text, sizeof text, "%lld:%02lld:%02lld", s / 3600, s / 60 % 60, s % 60);
+  return text;
+}
+
+std::string progress_line(const Tally& t, double elapsed) {
+  std::string line = "study: " + std::to_string(t.done) + " done, " + std::to_string(t.failed) + " failed, " +
+                     std::to_string(t.running) + " running, of " + std::to_string(t.total);
+  if (t.finished_here > 0 && t.to_run > 0) {
+    const double remaining = static_cast<double>(t.to_run + t.running);
+    line += ", ETA " + duration_text(elapsed / static_cast<double>(t.finished_here) * remaining);
+  }
+  return line;
+}
+
+}  // namespace
+
+int run_cases_locally(const fs::path& directory, const LocalRunOptions& options, std::ostream& err) {
+  const Manifest manifest = read_manifest(directory);
+  Tally tally;
+  tally.total = static_cast<std::int64_t>(manifest.cases.size());
+  std::vector<std::int64_t> queue;
+  for (const auto& c : manifest.cases) {
+    const CaseState state = case_state(directory, c.number);
+    if (state == CaseState::Done) ++tally.done;
+    if (state == CaseState::Failed && !options.retry_failed) ++tally.failed;
+    if (state == CaseState::Pending || (state == CaseState::Failed && options.retry_failed))
+      queue.push_back(c.number);
+  }
+  tally.to_run = static_cast<std::int64_t>(queue.size());
+  const auto started = Clock::now();
+  auto last_line = Clock::now() - std::chrono::hours(1);
+  auto show = [&](bool final) {
+    if (options.terminal) {
+      err << '\r' << progress_line(tally, seconds_since(started)) << "\033[K" << (final ? "\n" : "") << std::flush;
+    } else if (final || Clock::now() - last_line >= std::chrono::seconds(10)) {
+      err << progress_line(tally, seconds_since(started)) << '\n' << std::flush;
+      last_line = Clock::now();
+    }
+  };
+  const StopSignals signals;
+  g_stop_signal = 0;
+  std::map<pid_t, std::int64_t> children;
+  std::size_t next = 0;
+  std::vector<std::string> failures;
+  const int jobs = std::max(1, options.jobs);
+  show(false);
+  while (next < queue.size() || !children.empty()) {
+    while (!g_stop_signal && next < queue.size() && static_cast<int>(children.size()) < jobs) {
+      const std::int64_t number = queue[next++];
+      std::cout.flush();
+      err.flush();
+      const pid_t child = ::fork();
+      if (child < 0) throw IoError("cannot start a process for case " + std::to_string(number) + ": " + std::strerror(errno));
+      if (child == 0) {
+        ::setpgid(0, 0);  // the terminal's Ctrl-C reaches the runner, which asks each case to stop
+        for (const int s : {SIGINT, SIGTERM, SIGHUP}) ::signal(s, SIG_DFL);
+        int status = kExitInternalError;
+        try {
+          const CaseOutcome outcome = run_case(directory, number, options.retry_failed, true);
+          status = outcome.kind == CaseOutcome::Kind::Skipped ? 0 : outcome.exit_status;
+        } catch (...) {
+          std::ostringstream ignored;
+          status = report_failure(std::current_exception(), ignored);
+        }
+        ::_exit(status);
+      }
+      children.emplace(child, number);
+      --tally.to_run;
+      ++tally.running;
+    }
+    if (g_stop_signal) {
+      for (const auto& [pid, number] : children) ::kill(pid, SIGTERM);
+    }
+    int raw = 0;
+    const pid_t ended = ::waitpid(-1, &raw, 0);
+    if (ended < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    const auto it = children.find(ended);
+    if (it == children.end()) continue;
+    const std::int64_t number = it->second;
+    children.erase(it);
+    --tally.running;
+    ++tally.finished_here;
+    const int status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + (WIFSIGNALED(raw) ? WTERMSIG(raw) : 0);
+    const CaseState state = case_state(directory, number);
+    if (state == CaseState::Done) ++tally.done;
+    if (state == CaseState::Failed) {
+      ++tally.failed;
+      failures.push_back("case " + std::to_string(number) + ": exit " + std::to_string(status));
+    }
+    show(false);
+  }
+  show(true);
+  if (g_stop_signal) {
+    err << "dati: study run interrupted: the cases not done are left pending; `dati study run "
+        << directory.string() << "` goes on\n";
+    return kExitInterrupted;
+  }
+  for (std::size_t i = 0; i < failures.size() && i < 5; ++i) err << "dati: " << failures[i] << " (see its failed.json and log.txt)\n";
+  if (tally.failed > 0) {
+    err << "dati: " << tally.failed << " of " << tally.total << " cases failed; `dati study status "
+        << directory.string() << "` lists them, --retry-failed runs them again\n";
+    return kExitCasesFailed;
+  }
+  if (tally.done < tally.total)
+    err << "dati: " << tally.total - tally.done << " cases are running under another runner\n";
+  return kExitSuccess;
+}
+
+}  // namespace dati::io::study
