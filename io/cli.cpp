@@ -50,7 +50,8 @@ std::string general_help() {
          "  --version        dati's version and git commit\n"
          "  --help-markdown  the input reference as Markdown (docs/input.md)\n"
          "\nExit status: 0 success, 1 compare: the files differ, 2 input error, 3 numerical failure,\n"
-         "4 I/O failure, 5 study run: cases failed, 130 interrupted (SIGINT/SIGTERM; a second signal stops at once).\n";
+         "4 I/O failure, 5 study run: cases failed, 130 interrupted (SIGINT/SIGTERM; a second signal stops "
+         "at once).\n";
 }
 
 /// `dati report FILE.h5` / `dati info FILE.h5`: exactly one file.

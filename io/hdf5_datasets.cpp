@@ -40,8 +40,12 @@ void write_text(hid_t parent, const std::string& name, const std::string& text) 
   Handle dataset(
       H5Dcreate2(parent, name.c_str(), type.get(), space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
       "create dataset " + where(parent, name));
+  // One element to convert: a conversion buffer of 4 KiB instead of HDF5's default 1 MiB, which
+  // it allocates and zeroes on every write (measured: a third of creating a result file).
+  Handle transfer(H5Pcreate(H5P_DATASET_XFER), "create a transfer property list");
+  check(H5Pset_buffer(transfer.get(), 4096, nullptr, nullptr), "set the conversion buffer");
   const char* value = text.c_str();
-  check(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &value),
+  check(H5Dwrite(dataset.get(), type.get(), H5S_ALL, H5S_ALL, transfer.get(), &value),
         "write dataset " + where(parent, name));
 }
 
@@ -75,7 +79,8 @@ Handle write_1d(hid_t parent, const std::string& name, hid_t type, hsize_t count
   Handle dataset(H5Dcreate2(parent, name.c_str(), type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
                  "create dataset " + where(parent, name));
   if (count > 0) {
-    check(H5Dwrite(dataset.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write dataset " + where(parent, name));
+    check(H5Dwrite(dataset.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+          "write dataset " + where(parent, name));
   }
   return dataset;
 }

@@ -81,7 +81,23 @@ std::vector<std::string> numbered_sections_in(const std::vector<std::string>& ar
   return numbered_sections_of(names);
 }
 
-RunArguments parse_run_arguments(const std::vector<std::string>& arguments) {
+/// `--section.key=` (an empty value, which Boost refuses in that form) as `--section.key ""`.
+std::vector<std::string> with_empty_values_apart(const std::vector<std::string>& arguments) {
+  std::vector<std::string> tokens;
+  for (const auto& argument : arguments) {
+    if (argument.size() > 3 && argument.rfind("--", 0) == 0 && argument.back() == '=' &&
+        argument.find('=') == argument.size() - 1) {
+      tokens.push_back(argument.substr(0, argument.size() - 1));
+      tokens.emplace_back();
+    } else {
+      tokens.push_back(argument);
+    }
+  }
+  return tokens;
+}
+
+RunArguments parse_run_arguments(const std::vector<std::string>& given) {
+  const std::vector<std::string> arguments = with_empty_values_apart(given);
   po::options_description flags;
   flags.add_options()("help,h", po::bool_switch(), "")("print-config", po::bool_switch(), "")(
       "dry-run", po::bool_switch(), "")("quiet", po::bool_switch(), "")(

@@ -95,6 +95,19 @@ TEST(IoCli, PrintConfigIsLoadableAndRunsNothing) {
   testing::expect_same_config(reparsed, expected);
 }
 
+TEST(IoCli, AnEmptyValueOnTheCommandLineSetsTheKeyEmpty) {
+  TempDir dir;
+  testing::write_file(dir.file("in.ini"), "[solver]\nscratch_dir = /somewhere\n");
+  for (const std::vector<std::string>& form :
+       {std::vector<std::string>{"run", "in.ini", "--print-config", "--solver.scratch_dir="},
+        std::vector<std::string>{"run", "in.ini", "--print-config", "--solver.scratch_dir", ""}}) {
+    const CommandResult printed = run_dati(form, dir);
+    ASSERT_EQ(printed.status, 0) << printed.err;
+    EXPECT_NE(printed.out.find("scratch_dir = "), std::string::npos);
+    EXPECT_EQ(printed.out.find("/somewhere"), std::string::npos) << printed.out;
+  }
+}
+
 /// An input error: exit 2, exactly one line on stderr with the expected parts, nothing created.
 void expect_input_error(const std::vector<std::string>& arguments, const std::string& ini,
                         const std::vector<std::string>& parts) {

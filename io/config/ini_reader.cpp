@@ -77,7 +77,8 @@ std::vector<ScannedLine> scan_ini(const InputSource& source) {
 InputSource without_byte_order_mark(const InputSource& input) {
   constexpr std::string_view kByteOrderMark = "\xEF\xBB\xBF";
   const std::string_view text = input.text;
-  return {input.name, std::string(text.substr(text.rfind(kByteOrderMark, 0) == 0 ? kByteOrderMark.size() : 0))};
+  return {input.name,
+          std::string(text.substr(text.rfind(kByteOrderMark, 0) == 0 ? kByteOrderMark.size() : 0))};
 }
 
 }  // namespace
@@ -90,9 +91,13 @@ std::vector<Assignment> read_ini_lines(const InputSource& input) {
   return assignments;
 }
 
-const KeySpec* find_input_key(const std::string& name) { return find_key(name); }
+const KeySpec* find_input_key(const std::string& name) {
+  return find_key(name);
+}
 
-std::string input_key_refusal(const std::string& name) { return find_key(name) ? "" : unknown_key_reason(name); }
+std::string input_key_refusal(const std::string& name) {
+  return find_key(name) ? "" : unknown_key_reason(name);
+}
 
 std::vector<Assignment> read_ini(const InputSource& input) {
   const InputSource source = without_byte_order_mark(input);

@@ -2,20 +2,21 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
-#include <iostream>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <ostream>
 #include <sstream>
 #include <vector>
 
+#include <hdf5.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -68,6 +69,27 @@ void append_log(const fs::path& path, const std::string& text) {
   log << text;
 }
 
+/// `dati run [DIR/base.ini] --key=value ... --output.file=... --output.summary=... --quiet`: the
+/// base input (the embedded default when the study's base is) and the case's keys (case.json).
+std::vector<std::string> run_arguments(const fs::path& directory, const fs::path& case_dir) {
+  const fs::path keys_path = case_dir / kCaseKeys;
+  std::ifstream in(keys_path, std::ios::binary);
+  if (!in) throw IoError(keys_path.string() + ": cannot read the case's keys: " + std::strerror(errno));
+  std::vector<std::string> arguments{"run"};
+  try {
+    const nlohmann::json record = nlohmann::json::parse(in);
+    if (!record.at("base_embedded").get<bool>()) arguments.push_back((directory / kBaseCopy).string());
+    for (const auto& key : record.at("keys"))
+      arguments.push_back("--" + key.at(0).get<std::string>() + "=" + key.at(1).get<std::string>());
+  } catch (const nlohmann::json::exception& e) {
+    throw IoError(keys_path.string() + ": damaged case keys: " + e.what());
+  }
+  arguments.push_back("--output.file=" + (case_dir / kCaseResult).string());
+  arguments.push_back("--output.summary=" + (case_dir / kCaseSummary).string());
+  arguments.push_back("--quiet");
+  return arguments;
+}
+
 }  // namespace
 
 CaseOutcome run_case(const fs::path& directory, std::int64_t number, bool retry_failed, bool handle_signals) {
@@ -75,24 +97,22 @@ CaseOutcome run_case(const fs::path& directory, std::int64_t number, bool retry_
   const fs::path case_dir = directory / case_directory(number);
   CaseOutcome outcome;
   std::error_code error;
-  if (!fs::is_regular_file(case_dir / kCaseInput, error))
-    throw IoError((case_dir / kCaseInput).string() + ": the case's input is missing; the study directory is damaged");
+  if (!fs::is_regular_file(case_dir / kCaseKeys, error))
+    throw IoError((case_dir / kCaseKeys).string() +
+                  ": the case's keys are missing; the study directory is damaged");
   const CaseLock lock(case_dir);
   if (!lock.held()) {
     outcome.message = "running under another runner";
     return outcome;
   }
   // Under the lock the state is this runner's to change.
-  const CaseState state = case_state(directory, number);
+  const CaseState state = files_state(case_dir);
   if (state == CaseState::Done || (state == CaseState::Failed && !retry_failed)) {
-    outcome.message = state == CaseState::Done ? "done already" : "failed before (--retry-failed runs it again)";
+    outcome.message =
+        state == CaseState::Done ? "done already" : "failed before (--retry-failed runs it again)";
     return outcome;
   }
-  const std::vector<std::string> arguments = {"run",
-                                              (case_dir / kCaseInput).string(),
-                                              "--output.file=" + (case_dir / kCaseResult).string(),
-                                              "--output.summary=" + (case_dir / kCaseSummary).string(),
-                                              "--quiet"};
+  const std::vector<std::string> arguments = run_arguments(directory, case_dir);
   std::ostringstream output;
   CliEnvironment environment;
   environment.handle_signals = handle_signals;
@@ -102,8 +122,9 @@ CaseOutcome run_case(const fs::path& directory, std::int64_t number, bool retry_
     outcome.exit_status = report_failure(std::current_exception(), output);
   }
   outcome.seconds = seconds_since(started);
-  append_log(case_dir / kCaseLog, "== " + utc_now() + " " + host_name() + " pid " + std::to_string(::getpid()) +
-                                      ": exit " + std::to_string(outcome.exit_status) + " after " +
+  append_log(case_dir / kCaseLog, "== " + utc_now() + " " + host_name() + " pid " +
+                                      std::to_string(::getpid()) + ": exit " +
+                                      std::to_string(outcome.exit_status) + " after " +
                                       std::to_string(outcome.seconds) + " s\n" + output.str());
   const fs::path failed = case_dir / kCaseFailed;
   if (outcome.exit_status == kExitSuccess) {
@@ -115,13 +136,17 @@ CaseOutcome run_case(const fs::path& directory, std::int64_t number, bool retry_
   } else {
     outcome.kind = CaseOutcome::Kind::Failed;
     outcome.message = failure_line(output.str());
-    const nlohmann::json record = {{"case", number},   {"exit_status", outcome.exit_status},
-                                   {"message", outcome.message}, {"host", host_name()},
-                                   {"pid", ::getpid()}, {"time", utc_now()}};
+    const nlohmann::json record = {{"case", number},
+                                   {"exit_status", outcome.exit_status},
+                                   {"message", outcome.message},
+                                   {"host", host_name()},
+                                   {"pid", ::getpid()},
+                                   {"time", utc_now()}};
     const std::string temporary = failed.string() + ".partial";
     write_file_durably(temporary, record.dump(1) + "\n", "the case's failure record");
     fs::rename(temporary, failed, error);
-    if (error) throw IoError(failed.string() + ": cannot write the case's failure record: " + error.message());
+    if (error)
+      throw IoError(failed.string() + ": cannot write the case's failure record: " + error.message());
   }
   return outcome;
 }
@@ -129,7 +154,9 @@ CaseOutcome run_case(const fs::path& directory, std::int64_t number, bool retry_
 namespace {
 
 volatile std::sig_atomic_t g_stop_signal = 0;
-extern "C" void note_stop_signal(int signal) { g_stop_signal = signal; }
+extern "C" void note_stop_signal(int signal) {
+  g_stop_signal = signal;
+}
 
 /// SIGINT / SIGTERM / SIGHUP set g_stop_signal while it lives (no SA_RESTART: waitpid returns).
 class StopSignals {
@@ -192,12 +219,15 @@ int run_cases_locally(const fs::path& directory, const LocalRunOptions& options,
   auto last_line = Clock::now() - std::chrono::hours(1);
   auto show = [&](bool final) {
     if (options.terminal) {
-      err << '\r' << progress_line(tally, seconds_since(started)) << "\033[K" << (final ? "\n" : "") << std::flush;
+      err << '\r' << progress_line(tally, seconds_since(started)) << "\033[K" << (final ? "\n" : "")
+          << std::flush;
     } else if (final || Clock::now() - last_line >= std::chrono::seconds(10)) {
       err << progress_line(tally, seconds_since(started)) << '\n' << std::flush;
       last_line = Clock::now();
     }
   };
+  // The HDF5 library initialised once here, not in every child (no file is open across fork).
+  H5open();
   const StopSignals signals;
   g_stop_signal = 0;
   std::map<pid_t, std::int64_t> children;
@@ -211,7 +241,9 @@ int run_cases_locally(const fs::path& directory, const LocalRunOptions& options,
       std::cout.flush();
       err.flush();
       const pid_t child = ::fork();
-      if (child < 0) throw IoError("cannot start a process for case " + std::to_string(number) + ": " + std::strerror(errno));
+      if (child < 0)
+        throw IoError("cannot start a process for case " + std::to_string(number) + ": " +
+                      std::strerror(errno));
       if (child == 0) {
         ::setpgid(0, 0);  // the terminal's Ctrl-C reaches the runner, which asks each case to stop
         for (const int s : {SIGINT, SIGTERM, SIGHUP}) ::signal(s, SIG_DFL);
@@ -259,7 +291,8 @@ int run_cases_locally(const fs::path& directory, const LocalRunOptions& options,
         << directory.string() << "` goes on\n";
     return kExitInterrupted;
   }
-  for (std::size_t i = 0; i < failures.size() && i < 5; ++i) err << "dati: " << failures[i] << " (see its failed.json and log.txt)\n";
+  for (std::size_t i = 0; i < failures.size() && i < 5; ++i)
+    err << "dati: " << failures[i] << " (see its failed.json and log.txt)\n";
   if (tally.failed > 0) {
     err << "dati: " << tally.failed << " of " << tally.total << " cases failed; `dati study status "
         << directory.string() << "` lists them, --retry-failed runs them again\n";

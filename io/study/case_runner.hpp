@@ -5,9 +5,11 @@
 // A case runs when it is pending (io/study/study_directory.hpp), or failed and --retry-failed is
 // given; it is skipped when done, or running under another runner (two Slurm array tasks, or a task
 // and a local runner, never run one case twice: the case's lock decides). Its run is
-// `dati run cases/<case>/input.ini --output.file=cases/<case>/result.h5
-//  --output.summary=cases/<case>/summary.json --quiet`, so its result is that of `dati run` with the
-// same keys, and is written atomically (io/output_files.hpp). What the run prints goes to
+// `dati run DIR/base.ini --key=value ... --output.file=cases/<case>/result.h5
+//  --output.summary=cases/<case>/summary.json --quiet` (no base.ini for the embedded default; the
+// keys from cases/<case>/case.json: [set], the varied ones, each measured profile's absolute path),
+// so its result is that of `dati run` with the same keys, dataset for dataset, and is written
+// atomically (io/output_files.hpp). What the run prints goes to
 // cases/<case>/log.txt (appended, one header line per attempt). A run that fails leaves
 // cases/<case>/failed.json ({"case", "exit_status", "message", "host", "pid", "time"}); a completed
 // run removes it. An interrupted run (exit 130) leaves the case pending. A failed case never stops
@@ -45,6 +47,7 @@ struct LocalRunOptions {
 /// case starts, the running ones are asked to stop (SIGTERM: they end their step and are left
 /// pending), then exit 130. Returns 0 when every case of the study is done, kExitCasesFailed when
 /// one or more failed, 130 when interrupted.
-int run_cases_locally(const std::filesystem::path& directory, const LocalRunOptions& options, std::ostream& err);
+int run_cases_locally(const std::filesystem::path& directory, const LocalRunOptions& options,
+                      std::ostream& err);
 
 }  // namespace dati::io::study

@@ -7,7 +7,9 @@
 
 namespace dati::io::study {
 
-std::uint64_t mix(std::uint64_t x) { return model::SplitMix64(x).next(); }
+std::uint64_t mix(std::uint64_t x) {
+  return model::SplitMix64(x).next();
+}
 
 std::uint64_t case_seed(std::uint64_t study_seed, std::int64_t number) {
   return mix(mix(study_seed) ^ static_cast<std::uint64_t>(number));
@@ -29,14 +31,16 @@ double draw(const RandomAxis& axis, std::size_t key_index, std::uint64_t seed) {
     return std::sqrt(-2.0 * std::log(u0)) * std::cos(2.0 * std::numbers::pi * u1);
   };
   switch (axis.distribution) {
-    case Distribution::Normal: return axis.first + axis.second * standard_normal();
+    case Distribution::Normal:
+      return axis.first + axis.second * standard_normal();
     case Distribution::Lognormal: {
       const double variance = std::log1p(axis.second * axis.second);
       return std::exp(std::log(axis.first) - 0.5 * variance + std::sqrt(variance) * standard_normal());
     }
     case Distribution::Uniform:
       return axis.first + (axis.second - axis.first) * uniform_variate(seed, key_index, 0);
-    case Distribution::Seed: return static_cast<double>(key_bits(seed, key_index, 0) >> 11);
+    case Distribution::Seed:
+      return static_cast<double>(key_bits(seed, key_index, 0) >> 11);
   }
   return 0.0;
 }

@@ -74,7 +74,8 @@ std::string unit_of_maximum(const std::string& name) {
   const std::string last = name.substr(name.rfind('.') == std::string::npos ? 0 : name.rfind('.') + 1);
   const std::string field = (last == "max" || last == "min") ? name.substr(0, name.rfind('.')) : name;
   auto ends = [&field](const std::string& suffix) {
-    return field.size() >= suffix.size() && field.compare(field.size() - suffix.size(), suffix.size(), suffix) == 0;
+    return field.size() >= suffix.size() &&
+           field.compare(field.size() - suffix.size(), suffix.size(), suffix) == 0;
   };
   if (ends("_m_s2")) return "m/s^2";
   if (ends("_m_s")) return "m/s";
@@ -101,7 +102,8 @@ struct Statistics {
 
 Statistics statistics_of(std::vector<double> values) {
   Statistics s;
-  values.erase(std::remove_if(values.begin(), values.end(), [](double v) { return std::isnan(v); }), values.end());
+  values.erase(std::remove_if(values.begin(), values.end(), [](double v) { return std::isnan(v); }),
+               values.end());
   s.count = static_cast<double>(values.size());
   if (values.empty()) return s;
   std::sort(values.begin(), values.end());
@@ -124,7 +126,9 @@ std::string csv_field(const std::string& text) {
   return quoted + "\"";
 }
 
-std::string csv_number(double value) { return std::isnan(value) ? std::string() : format_real(value); }
+std::string csv_number(double value) {
+  return std::isnan(value) ? std::string() : format_real(value);
+}
 
 void write_atomically(const fs::path& path, const std::string& text, const std::string& what) {
   const std::string temporary = path.string() + ".partial";
@@ -138,12 +142,12 @@ void write_atomically(const fs::path& path, const std::string& text, const std::
 struct StudyTable {
   const Manifest& manifest;
   std::vector<CaseRow> rows;
-  std::vector<std::string> outputs;              ///< every maximum's name, sorted
+  std::vector<std::string> outputs;                ///< every maximum's name, sorted
   std::vector<std::vector<double>> output_values;  ///< [output][case]
-  std::vector<std::int64_t> loss_of_contact;     ///< per case, 0/1
-  std::vector<std::vector<Statistics>> stats;    ///< [output][grid point]
-  std::vector<double> loss_fraction;             ///< per grid point
-  std::vector<std::int64_t> completed;           ///< per grid point
+  std::vector<std::int64_t> loss_of_contact;       ///< per case, 0/1
+  std::vector<std::vector<Statistics>> stats;      ///< [output][grid point]
+  std::vector<double> loss_fraction;               ///< per grid point
+  std::vector<std::int64_t> completed;             ///< per grid point
 };
 
 StudyTable build_table(const fs::path& directory, const Manifest& manifest) {
@@ -181,8 +185,9 @@ StudyTable build_table(const fs::path& directory, const Manifest& manifest) {
   for (const auto& column : t.output_values) {
     std::vector<Statistics> per_grid;
     for (std::size_t g = 0; g < points; ++g)
-      per_grid.push_back(statistics_of(std::vector<double>(column.begin() + static_cast<std::ptrdiff_t>(g * per_point),
-                                                           column.begin() + static_cast<std::ptrdiff_t>((g + 1) * per_point))));
+      per_grid.push_back(statistics_of(
+          std::vector<double>(column.begin() + static_cast<std::ptrdiff_t>(g * per_point),
+                              column.begin() + static_cast<std::ptrdiff_t>((g + 1) * per_point))));
     t.stats.push_back(std::move(per_grid));
   }
   return t;
@@ -191,7 +196,9 @@ StudyTable build_table(const fs::path& directory, const Manifest& manifest) {
 /// The values of varied key `k` over `cases` (every case, or the first case of each grid point).
 std::vector<std::string> key_values(const Manifest& m, std::size_t k, bool per_grid_point) {
   std::vector<std::string> values;
-  const std::size_t step = per_grid_point ? m.cases.size() / static_cast<std::size_t>(std::max<std::int64_t>(m.grid_points, 1)) : 1;
+  const std::size_t step =
+      per_grid_point ? m.cases.size() / static_cast<std::size_t>(std::max<std::int64_t>(m.grid_points, 1))
+                     : 1;
   for (std::size_t i = 0; i < m.cases.size(); i += step) values.push_back(m.cases[i].values[k]);
   return values;
 }
@@ -244,7 +251,8 @@ void write_study_h5(const fs::path& path, const StudyTable& t) {
     h5::write_vector(cases.get(), "wall_s", wall, "s");
     h5::write_int64_vector(cases.get(), "loss_of_contact", t.loss_of_contact);
     h5::Handle parameters = h5::create_group(cases.get(), "parameters");
-    for (std::size_t k = 0; k < m.keys.size(); ++k) write_parameter(parameters.get(), m.keys[k], key_values(m, k, false));
+    for (std::size_t k = 0; k < m.keys.size(); ++k)
+      write_parameter(parameters.get(), m.keys[k], key_values(m, k, false));
     h5::Handle maxima = h5::create_group(cases.get(), "max");
     for (std::size_t o = 0; o < t.outputs.size(); ++o)
       h5::write_vector(maxima.get(), t.outputs[o], t.output_values[o], unit_of_maximum(t.outputs[o]));
@@ -311,7 +319,8 @@ std::string statistics_csv(const StudyTable& t) {
       csv << ',' << csv_field(m.keys[k].key);
     }
   csv << ",output,count,mean,sd,min,max,q05,q50,q95,q99\n";
-  const std::size_t per_point = m.cases.size() / static_cast<std::size_t>(std::max<std::int64_t>(m.grid_points, 1));
+  const std::size_t per_point =
+      m.cases.size() / static_cast<std::size_t>(std::max<std::int64_t>(m.grid_points, 1));
   for (std::int64_t g = 0; g < m.grid_points; ++g) {
     const ManifestCase& first = m.cases[static_cast<std::size_t>(g) * per_point];
     std::string head = std::to_string(g);
@@ -322,7 +331,8 @@ std::string statistics_csv(const StudyTable& t) {
     for (std::size_t o = 0; o < t.outputs.size(); ++o) {
       const Statistics& s = t.stats[o][static_cast<std::size_t>(g)];
       csv << head << ',' << csv_field(t.outputs[o]) << ',' << t.completed[static_cast<std::size_t>(g)] << ','
-          << csv_number(s.mean) << ',' << csv_number(s.sd) << ',' << csv_number(s.min) << ',' << csv_number(s.max);
+          << csv_number(s.mean) << ',' << csv_number(s.sd) << ',' << csv_number(s.min) << ','
+          << csv_number(s.max);
       for (const double q : s.quantiles) csv << ',' << csv_number(q);
       csv << '\n';
     }
@@ -337,10 +347,18 @@ StudyCounts counts_of(const std::vector<CaseRow>& rows) {
   counts.total = static_cast<std::int64_t>(rows.size());
   for (const auto& row : rows) {
     switch (row.state) {
-      case CaseState::Done: ++counts.done; break;
-      case CaseState::Running: ++counts.running; break;
-      case CaseState::Failed: ++counts.failed; break;
-      case CaseState::Pending: ++counts.pending; break;
+      case CaseState::Done:
+        ++counts.done;
+        break;
+      case CaseState::Running:
+        ++counts.running;
+        break;
+      case CaseState::Failed:
+        ++counts.failed;
+        break;
+      case CaseState::Pending:
+        ++counts.pending;
+        break;
     }
   }
   return counts;
@@ -364,14 +382,17 @@ StudyCounts gather_study(const fs::path& directory, std::ostream& out) {
   write_study_h5(partial, table);
   std::error_code error;
   fs::rename(partial, h5_path, error);
-  if (error) throw IoError(h5_path.string() + ": cannot rename " + partial.string() + " to it: " + error.message());
+  if (error)
+    throw IoError(h5_path.string() + ": cannot rename " + partial.string() + " to it: " + error.message());
   write_atomically(directory / "study.csv", cases_csv(table), "the study's table");
   write_atomically(directory / "study-statistics.csv", statistics_csv(table), "the study's statistics");
   const StudyCounts counts = counts_of(table.rows);
   out << "dati study gather: " << counts.done << " of " << counts.total << " cases completed";
   if (counts.failed + counts.running + counts.pending > 0)
-    out << " (" << counts.failed << " failed, " << counts.running << " running, " << counts.pending << " pending)";
-  out << "\n" << h5_path.string() << "\n"
+    out << " (" << counts.failed << " failed, " << counts.running << " running, " << counts.pending
+        << " pending)";
+  out << "\n"
+      << h5_path.string() << "\n"
       << (directory / "study.csv").string() << "\n"
       << (directory / "study-statistics.csv").string() << "\n";
   return counts;
@@ -384,10 +405,19 @@ StudyCounts print_study_status(const fs::path& directory, std::ostream& out) {
   std::vector<std::int64_t> failed;
   for (const auto& c : manifest.cases) {
     switch (case_state(directory, c.number)) {
-      case CaseState::Done: ++counts.done; break;
-      case CaseState::Running: ++counts.running; break;
-      case CaseState::Failed: ++counts.failed; failed.push_back(c.number); break;
-      case CaseState::Pending: ++counts.pending; break;
+      case CaseState::Done:
+        ++counts.done;
+        break;
+      case CaseState::Running:
+        ++counts.running;
+        break;
+      case CaseState::Failed:
+        ++counts.failed;
+        failed.push_back(c.number);
+        break;
+      case CaseState::Pending:
+        ++counts.pending;
+        break;
     }
   }
   out << "study " << manifest.name << ": " << counts.total << " cases: " << counts.done << " done, "

@@ -30,25 +30,31 @@ constexpr const char* kStudyUsage =
     "       dati study gather DIR | dati study status DIR | dati study --help\n";
 
 std::string study_help() {
-  return std::string("dati study: parameter sweeps and Monte Carlo studies, on this machine or a Slurm cluster.\n\n") +
+  return std::string(
+             "dati study: parameter sweeps and Monte Carlo studies, on this machine or a Slurm "
+             "cluster.\n\n") +
          kStudyUsage +
          "\nCommands:\n"
          "  plan    validate every case of STUDY.ini and write the study directory DIR: manifest.json, one\n"
          "          effective input per case (cases/<case>/input.ini) and slurm.sbatch, a job-array script;\n"
          "          --dry-run prints the case count, predicted CPU time and disk, and writes nothing\n"
-         "  run     run the cases not done yet on N processes (default: the number of cores), with progress;\n"
+         "  run     run the cases not done yet on N processes (default: the number of cores), with "
+         "progress;\n"
          "          --case I runs case I alone (what each Slurm array task does); a case done, or running\n"
          "          under another runner, is skipped; --retry-failed runs the failed cases again\n"
          "  gather  the table of every case's maxima and the statistics per grid point: DIR/study.h5,\n"
          "          DIR/study.csv, DIR/study-statistics.csv\n"
          "  status  how many cases are done, running, failed and pending; the failed ones with their error\n"
          "\nThe study file (INI; docs/studies.md):\n"
-         "  [study]   base = FILE.ini        the base input, relative to the study file (absent: the embedded\n"
+         "  [study]   base = FILE.ini        the base input, relative to the study file (absent: the "
+         "embedded\n"
          "                                   default input)\n"
          "            seed = 20261218        the study seed: case I's draws come from it and I alone\n"
          "            samples = 200          Monte Carlo samples per grid point (0 or absent: none)\n"
          "            name = WORD            the Slurm job's name (default: the study file's name)\n"
-         "  [grid]    any.input_key = 20:100:5         start:stop:step (stop included), or a list: 30, 40, 55.6\n"
+         "  [set]     any.input_key = value  the same in every case (as dati run --key=value)\n"
+         "  [grid]    any.input_key = 20:100:5         start:stop:step (stop included), or a list: 30, 40, "
+         "55.6\n"
          "                                   (';' separates the values of a key that is itself a list);\n"
          "                                   every combination of the [grid] keys is a grid point\n"
          "  [zip]     any.input_key = a, b, c          lists of one length, varied together\n"
@@ -98,13 +104,16 @@ StudyArguments parse_study_arguments(const std::string& command, const std::vect
     }
     auto take = [&](std::optional<std::string>& into) {
       if (!has_value) {
-        if (i + 1 == arguments.size()) throw ConfigError("command line: dati study " + command + ": " + name + ": expects a value");
+        if (i + 1 == arguments.size())
+          throw ConfigError("command line: dati study " + command + ": " + name + ": expects a value");
         value = arguments[++i];
       }
       into = value;
     };
     auto allowed = [&](bool yes) {
-      if (!yes) throw ConfigError("command line: dati study " + command + ": " + name + ": not an option of " + command);
+      if (!yes)
+        throw ConfigError("command line: dati study " + command + ": " + name + ": not an option of " +
+                          command);
     };
     if (name == "-o" || name == "--output") {
       allowed(command == "plan");
@@ -124,7 +133,8 @@ StudyArguments parse_study_arguments(const std::string& command, const std::vect
     } else if (name == "--help" || name == "-h") {
       parsed.help = true;
     } else if (name.rfind("-", 0) == 0) {
-      throw ConfigError("command line: dati study " + command + ": " + name + ": unknown option; see dati study --help");
+      throw ConfigError("command line: dati study " + command + ": " + name +
+                        ": unknown option; see dati study --help");
     } else {
       parsed.positional.push_back(arguments[i]);
     }
@@ -139,7 +149,8 @@ std::string one_positional(const std::string& command, const StudyArguments& par
   return parsed.positional.front();
 }
 
-std::int64_t integer_option(const std::string& name, const std::string& text, std::int64_t minimum, std::int64_t maximum) {
+std::int64_t integer_option(const std::string& name, const std::string& text, std::int64_t minimum,
+                            std::int64_t maximum) {
   const std::string reason = config_detail::integer_refusal(
       config_detail::read_integer_text(text), minimum, maximum,
       "an integer in [" + std::to_string(minimum) + ", " + std::to_string(maximum) + "]");
@@ -167,16 +178,20 @@ int run_study_command(const StudyArguments& parsed, std::ostream& err, const Cli
   const fs::path directory = one_positional("run", parsed, "study directory DIR");
   const study::Manifest manifest = study::read_manifest(directory);
   if (parsed.case_number) {
-    if (parsed.jobs) throw ConfigError("command line: dati study run: --jobs and --case: expected one of them");
+    if (parsed.jobs)
+      throw ConfigError("command line: dati study run: --jobs and --case: expected one of them");
     const std::int64_t last = static_cast<std::int64_t>(manifest.cases.size()) - 1;
     const std::int64_t number = integer_option("--case", *parsed.case_number, 0, last);
-    const study::CaseOutcome outcome = study::run_case(directory, number, parsed.retry_failed, environment.handle_signals);
+    const study::CaseOutcome outcome =
+        study::run_case(directory, number, parsed.retry_failed, environment.handle_signals);
     using Kind = study::CaseOutcome::Kind;
     err << "dati study: case " << number << ": "
-        << (outcome.kind == Kind::Completed   ? "completed in " + format_real(std::round(outcome.seconds * 1000) / 1000) + " s"
-            : outcome.kind == Kind::Skipped   ? "skipped: " + outcome.message
-            : outcome.kind == Kind::Interrupted ? outcome.message
-                                              : "failed (exit " + std::to_string(outcome.exit_status) + "): " + outcome.message)
+        << (outcome.kind == Kind::Completed
+                ? "completed in " + format_real(std::round(outcome.seconds * 1000) / 1000) + " s"
+            : outcome.kind == Kind::Skipped ? "skipped: " + outcome.message
+            : outcome.kind == Kind::Interrupted
+                ? outcome.message
+                : "failed (exit " + std::to_string(outcome.exit_status) + "): " + outcome.message)
         << "\n";
     return outcome.exit_status;
   }
@@ -193,7 +208,8 @@ int run_study_command(const StudyArguments& parsed, std::ostream& err, const Cli
 
 int study_command(const std::vector<std::string>& arguments, std::ostream& out, std::ostream& err,
                   const CliEnvironment& environment) {
-  if (arguments.empty() || arguments.front() == "--help" || arguments.front() == "-h" || arguments.front() == "help") {
+  if (arguments.empty() || arguments.front() == "--help" || arguments.front() == "-h" ||
+      arguments.front() == "help") {
     if (arguments.empty()) {
       err << kStudyUsage;
       return kExitInputError;
@@ -217,7 +233,8 @@ int study_command(const std::vector<std::string>& arguments, std::ostream& out, 
     study::print_study_status(one_positional("status", parsed, "study directory DIR"), out);
     return kExitSuccess;
   }
-  throw ConfigError("command line: dati study " + command + ": unknown command; expected plan, run, gather, status or --help");
+  throw ConfigError("command line: dati study " + command +
+                    ": unknown command; expected plan, run, gather, status or --help");
 }
 
 }  // namespace dati::io

@@ -40,27 +40,33 @@ Manifest read_manifest(const fs::path& directory) {
   const fs::path path = directory / kManifestName;
   std::error_code error;
   if (!fs::is_directory(directory, error))
-    throw ConfigError("command line: " + directory.string() + ": not a directory; expected a study directory (dati study plan -o DIR)");
+    throw ConfigError("command line: " + directory.string() +
+                      ": not a directory; expected a study directory (dati study plan -o DIR)");
   if (!fs::exists(path, error))
     throw ConfigError("command line: " + directory.string() + ": not a study directory (no " + kManifestName +
                       "); expected a directory written by dati study plan -o DIR");
   try {
     const nlohmann::json json = nlohmann::json::parse(read_whole(path, "the study manifest"));
     if (json.at("format") != kManifestFormat || json.at("format_version") != kManifestVersion)
-      throw IoError(path.string() + ": not a dati study manifest of version " + std::to_string(kManifestVersion));
+      throw IoError(path.string() + ": not a dati study manifest of version " +
+                    std::to_string(kManifestVersion));
     Manifest manifest;
     manifest.name = json.at("name");
     manifest.study_file = json.at("study");
     manifest.base = json.at("base");
+    manifest.base_embedded = json.at("base_embedded");
     manifest.seed = json.at("seed");
     manifest.samples = json.at("samples");
     manifest.grid_points = json.at("grid_points");
-    for (const auto& key : json.at("varied")) manifest.keys.push_back({key.at("key"), key.at("axis"), key.at("unit")});
+    for (const auto& key : json.at("varied"))
+      manifest.keys.push_back({key.at("key"), key.at("axis"), key.at("unit")});
     for (const auto& c : json.at("case_list")) {
       ManifestCase item{c.at("case"), c.at("grid_point"), c.at("sample"), c.at("seed"),
                         c.at("values").get<std::vector<std::string>>()};
-      if (item.number != static_cast<std::int64_t>(manifest.cases.size()) || item.values.size() != manifest.keys.size())
-        throw IoError(path.string() + ": case " + std::to_string(item.number) + " is out of order or incomplete");
+      if (item.number != static_cast<std::int64_t>(manifest.cases.size()) ||
+          item.values.size() != manifest.keys.size())
+        throw IoError(path.string() + ": case " + std::to_string(item.number) +
+                      " is out of order or incomplete");
       manifest.cases.push_back(std::move(item));
     }
     if (static_cast<std::int64_t>(manifest.cases.size()) != json.at("cases").get<std::int64_t>())
@@ -74,10 +80,14 @@ Manifest read_manifest(const fs::path& directory) {
 
 const char* state_word(CaseState state) {
   switch (state) {
-    case CaseState::Pending: return "pending";
-    case CaseState::Running: return "running";
-    case CaseState::Done: return "done";
-    case CaseState::Failed: return "failed";
+    case CaseState::Pending:
+      return "pending";
+    case CaseState::Running:
+      return "running";
+    case CaseState::Done:
+      return "done";
+    case CaseState::Failed:
+      return "failed";
   }
   return "";
 }
@@ -109,7 +119,10 @@ bool completed_summary(const fs::path& path) {
 
 CaseState case_state(const fs::path& directory, std::int64_t number) {
   const fs::path case_dir = directory / case_directory(number);
-  if (locked_elsewhere(case_dir)) return CaseState::Running;
+  return locked_elsewhere(case_dir) ? CaseState::Running : files_state(case_dir);
+}
+
+CaseState files_state(const fs::path& case_dir) {
   if (completed_summary(case_dir / kCaseSummary)) return CaseState::Done;
   std::error_code error;
   if (fs::exists(case_dir / kCaseFailed, error)) return CaseState::Failed;

@@ -24,6 +24,10 @@ inline constexpr const char* kManifestName = "manifest.json";
 inline constexpr const char* kManifestFormat = "dati-study-manifest";
 inline constexpr int kManifestVersion = 1;
 inline constexpr const char* kCaseInput = "input.ini";
+/// The keys a case's run gives `dati run` on top of the base input: {"case", "grid_point",
+/// "sample", "seed", "keys": [[name, value], ...]}.
+inline constexpr const char* kCaseKeys = "case.json";
+inline constexpr const char* kBaseCopy = "base.ini";
 inline constexpr const char* kCaseResult = "result.h5";
 inline constexpr const char* kCaseSummary = "summary.json";
 inline constexpr const char* kCaseLog = "log.txt";
@@ -54,6 +58,7 @@ struct Manifest {
   std::string name;  ///< the study's name (the Slurm job's)
   std::string study_file;
   std::string base;
+  bool base_embedded = false;  ///< the base is the embedded default input (no base.ini is read)
   std::uint64_t seed = 0;
   std::int64_t samples = 0;
   std::int64_t grid_points = 0;
@@ -70,6 +75,9 @@ const char* state_word(CaseState state);  ///< "pending" | "running" | "done" | 
 
 /// The state of case `number` of the study in `directory` (above).
 CaseState case_state(const std::filesystem::path& directory, std::int64_t number);
+/// The state the files of a case directory tell, its lock aside (done, failed or pending): what
+/// the holder of the lock sees.
+CaseState files_state(const std::filesystem::path& case_dir);
 
 /// The exclusive lock of one case, held while it runs (released by the destructor, or by the
 /// kernel when the process dies).

@@ -32,7 +32,8 @@ std::vector<std::string> split(std::string_view text, char separator) {
   std::size_t from = 0;
   while (true) {
     const std::size_t at = text.find(separator, from);
-    parts.emplace_back(trim(text.substr(from, at == std::string_view::npos ? std::string_view::npos : at - from)));
+    parts.emplace_back(
+        trim(text.substr(from, at == std::string_view::npos ? std::string_view::npos : at - from)));
     if (at == std::string_view::npos) return parts;
     from = at + 1;
   }
@@ -51,7 +52,8 @@ std::vector<std::string> range_values(const std::vector<std::string>& parts,
                                       const std::function<void(const std::string&)>& refuse) {
   const auto start = read_real(parts[0]), stop = read_real(parts[1]), step = read_real(parts[2]);
   if (!start || !stop || !step) refuse("a range start:stop:step needs three real numbers");
-  if (*step == 0.0 && *start != *stop) refuse("the step of a range is 0; expected a step of the sign of stop - start");
+  if (*step == 0.0 && *start != *stop)
+    refuse("the step of a range is 0; expected a step of the sign of stop - start");
   if (*step != 0.0 && (*stop - *start) / *step < 0.0)
     refuse("the step has the wrong sign; expected a step of the sign of stop - start");
   const double spans = *step == 0.0 ? 0.0 : (*stop - *start) / *step;
@@ -82,18 +84,19 @@ std::optional<std::pair<double, double>> two_arguments(std::string_view text, st
 RandomAxis random_axis(const Assignment& line, const std::string& key) {
   RandomAxis axis{key, Distribution::Seed, 0.0, 0.0, line.value, line.origin};
   const std::string_view text = line.value;
-  constexpr const char* kAllowed =
-      "expected normal(mean, sd), lognormal(mean, cov), uniform(a, b) or seed";
+  constexpr const char* kAllowed = "expected normal(mean, sd), lognormal(mean, cov), uniform(a, b) or seed";
   if (text == "seed") return axis;
   if (const auto args = two_arguments(text, "normal")) {
-    if (!(args->second >= 0.0)) refuse(line, "the standard deviation is negative; expected normal(mean, sd >= 0)");
+    if (!(args->second >= 0.0))
+      refuse(line, "the standard deviation is negative; expected normal(mean, sd >= 0)");
     axis.distribution = Distribution::Normal;
     std::tie(axis.first, axis.second) = *args;
     return axis;
   }
   if (const auto args = two_arguments(text, "lognormal")) {
     if (!(args->first > 0.0) || !(args->second >= 0.0))
-      refuse(line, "expected lognormal(mean > 0, cov >= 0): the mean and coefficient of variation of the value");
+      refuse(line,
+             "expected lognormal(mean > 0, cov >= 0): the mean and coefficient of variation of the value");
     axis.distribution = Distribution::Lognormal;
     std::tie(axis.first, axis.second) = *args;
     return axis;
@@ -134,7 +137,8 @@ void read_study_key(StudyFile& study, const Assignment& line, const std::filesys
   if (key == "base") {
     if (line.value.empty()) refuse(line, "expected the path of an input file");
     const std::filesystem::path base(line.value);
-    study.base = (base.is_absolute() || directory.empty() ? base : directory / base).lexically_normal().string();
+    study.base =
+        (base.is_absolute() || directory.empty() ? base : directory / base).lexically_normal().string();
   } else if (key == "seed") {
     study.seed = static_cast<std::uint64_t>(integer_value(line, 0, std::numeric_limits<std::int64_t>::max()));
   } else if (key == "samples") {
@@ -176,9 +180,12 @@ void read_slurm_key(SlurmOptions& slurm, const Assignment& line) {
 
 const char* axis_word(AxisKind kind) {
   switch (kind) {
-    case AxisKind::Grid: return "grid";
-    case AxisKind::Zip: return "zip";
-    case AxisKind::Random: return "random";
+    case AxisKind::Grid:
+      return "grid";
+    case AxisKind::Zip:
+      return "zip";
+    case AxisKind::Random:
+      return "random";
   }
   return "";
 }
@@ -191,8 +198,6 @@ std::vector<std::string> axis_values(const std::string& text,
     if (parts.size() == 3) return range_values(parts, refuse);
   }
   std::vector<std::string> values = split(text, text.find(';') == std::string::npos ? ',' : ';');
-  for (const auto& value : values)
-    if (value.empty()) refuse("an empty value in the list; expected values separated by ',' (or ';')");
   if (static_cast<std::int64_t>(values.size()) > kMaxAxisValues)
     refuse("more than " + std::to_string(kMaxAxisValues) + " values");
   return values;
@@ -205,7 +210,9 @@ std::int64_t StudyFile::grid_points() const {
   return points;
 }
 
-std::int64_t StudyFile::cases() const { return grid_points() * std::max<std::int64_t>(samples, 1); }
+std::int64_t StudyFile::cases() const {
+  return grid_points() * std::max<std::int64_t>(samples, 1);
+}
 
 StudyFile read_study_file(const InputSource& source) {
   StudyFile study;
@@ -222,7 +229,7 @@ StudyFile read_study_file(const InputSource& source) {
       refuse(line, "given twice; expected each key once (first at " + it->second + ")");
     auto note_varied = [&](const std::string& key) {
       if (const auto [it, fresh] = seen.emplace(key, line.origin); !fresh)
-        refuse(line, "varied twice (also at " + it->second + "); expected each input key in one section");
+        refuse(line, "given twice (also at " + it->second + "); expected each input key in one section");
     };
     auto values = [&line]() {
       return axis_values(line.value, [&line](const std::string& reason) { refuse(line, reason); });
@@ -231,6 +238,10 @@ StudyFile read_study_file(const InputSource& source) {
       read_study_key(study, line, directory);
     } else if (in_section(line.name, "slurm")) {
       read_slurm_key(study.slurm, line);
+    } else if (in_section(line.name, "set")) {
+      const std::string key = varied_key(line, "set");
+      note_varied(key);
+      study.fixed.push_back({key, line.value, line.origin});
     } else if (in_section(line.name, "grid")) {
       const std::string key = varied_key(line, "grid");
       note_varied(key);
@@ -253,7 +264,7 @@ StudyFile read_study_file(const InputSource& source) {
       note_varied(key);
       study.random.push_back(random_axis(line, key));
     } else {
-      refuse(line, "unknown section; expected a key of [study], [grid], [zip], [random] or [slurm]");
+      refuse(line, "unknown section; expected a key of [study], [set], [grid], [zip], [random] or [slurm]");
     }
   }
   const std::string samples_origin = given.count("study.samples") ? given["study.samples"] : source.name;
@@ -261,7 +272,8 @@ StudyFile read_study_file(const InputSource& source) {
     throw ConfigError(samples_origin + ": study.samples = 0: [random] (" + study.random.front().origin +
                       ") draws per sample; expected study.samples >= 1");
   }
-  if (points * static_cast<double>(std::max<std::int64_t>(study.samples, 1)) > static_cast<double>(kMaxCases)) {
+  if (points * static_cast<double>(std::max<std::int64_t>(study.samples, 1)) >
+      static_cast<double>(kMaxCases)) {
     throw ConfigError(source.name + ": " + format_real(points) + " grid points x " +
                       std::to_string(std::max<std::int64_t>(study.samples, 1)) + " samples: more than " +
                       std::to_string(kMaxCases) + " cases; expected fewer values or samples");

@@ -4,6 +4,7 @@
 //   [study]  base = FILE.ini (relative to the study file; absent: the embedded default input),
 //            seed = integer >= 0 (default 1), samples = Monte Carlo samples per grid point (0: none),
 //            name = a word for the Slurm job (default: the study file's stem)
+//   [set]    <input key> = value         the same for every case (as `dati run --key=value` would)
 //   [grid]   <input key> = values        every combination of the [grid] keys
 //   [zip]    <input key> = values        lists of one length, varied together
 //   [random] <input key> = distribution  drawn anew for every sample
@@ -64,9 +65,11 @@ struct SlurmOptions {
 struct StudyFile {
   std::string name;  ///< the study file's path, for messages
   std::string job_name;
-  std::string base;  ///< the base input's path (relative ones taken from the study file's directory); empty: embedded
+  std::string
+      base;  ///< the base input's path (relative ones taken from the study file's directory); empty: embedded
   std::uint64_t seed = 1;
   std::int64_t samples = 0;
+  std::vector<Assignment> fixed;  ///< [set]: name = the input key
   std::vector<ListAxis> grid;
   std::vector<ListAxis> zip;
   std::vector<RandomAxis> random;
@@ -86,6 +89,7 @@ StudyFile read_study_file(const InputSource& source);
 
 /// The values of a [grid] or [zip] line (the grammar above); `refuse(reason)` is called for a
 /// malformed one and must throw.
-std::vector<std::string> axis_values(const std::string& text, const std::function<void(const std::string&)>& refuse);
+std::vector<std::string> axis_values(const std::string& text,
+                                     const std::function<void(const std::string&)>& refuse);
 
 }  // namespace dati::io::study

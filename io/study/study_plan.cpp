@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/default_input.hpp"
 #include "io/output_files.hpp"
 #include "io/run_limits.hpp"
 #include "io/run_validation.hpp"
@@ -35,8 +36,8 @@ std::string drawn_text(const RandomAxis& axis, std::size_t index, std::uint64_t 
 
 /// The case's input text: a header saying what it is, then the effective configuration.
 std::string case_input_text(const StudyFile& study, const StudyCase& c, const model::Config& config) {
-  std::string text = "# dati study " + study.job_name + ", case " + std::to_string(c.number) + " (grid point " +
-                     std::to_string(c.grid_point) + ", sample " + std::to_string(c.sample) +
+  std::string text = "# dati study " + study.job_name + ", case " + std::to_string(c.number) +
+                     " (grid point " + std::to_string(c.grid_point) + ", sample " + std::to_string(c.sample) +
                      ", seed " + std::to_string(c.seed) + ")\n# varied:";
   for (const auto& o : c.overrides) text += " " + o.name + " = " + o.value + ";";
   text += "\n# `dati run input.ini` in this directory gives result.h5 and summary.json again.\n";
@@ -56,20 +57,23 @@ std::string hours_minutes_seconds(double seconds) {
   return text;
 }
 
-nlohmann::json manifest_json(const StudyFile& study, const InputSource& base, const std::vector<VariedKey>& keys) {
+nlohmann::json manifest_json(const StudyFile& study, const InputSource& base,
+                             const std::vector<VariedKey>& keys) {
   nlohmann::json manifest;
   manifest["format"] = kManifestFormat;
   manifest["format_version"] = kManifestVersion;
   manifest["study"] = study.name;
   manifest["name"] = study.job_name;
   manifest["base"] = base.name;
+  manifest["base_embedded"] = base.name == kDefaultInputName;
   manifest["seed"] = study.seed;
   manifest["samples"] = study.samples;
   manifest["grid_points"] = study.grid_points();
   manifest["cases"] = study.cases();
   manifest["dati_version"] = kVersion;
   nlohmann::json varied = nlohmann::json::array();
-  for (const auto& key : keys) varied.push_back({{"key", key.key}, {"axis", axis_word(key.kind)}, {"unit", key.unit}});
+  for (const auto& key : keys)
+    varied.push_back({{"key", key.key}, {"axis", axis_word(key.kind)}, {"unit", key.unit}});
   for (std::size_t i = 0; i < study.random.size(); ++i)
     varied[study.grid.size() + study.zip.size() + i]["distribution"] = study.random[i].written;
   manifest["varied"] = varied;
@@ -83,11 +87,13 @@ void check_fresh_directory(const fs::path& directory) {
   const auto status = fs::status(directory, error);
   if (!fs::exists(status)) return;
   if (!fs::is_directory(status))
-    throw ConfigError("command line: -o " + directory.string() + ": not a directory; expected a new directory");
-  if (!fs::is_empty(directory, error))
     throw ConfigError("command line: -o " + directory.string() +
-                      ": not empty; expected a new or empty directory (a study directory is planned once: run, "
-                      "gather or status take it as it is)");
+                      ": not a directory; expected a new directory");
+  if (!fs::is_empty(directory, error))
+    throw ConfigError(
+        "command line: -o " + directory.string() +
+        ": not empty; expected a new or empty directory (a study directory is planned once: run, "
+        "gather or status take it as it is)");
 }
 
 }  // namespace
@@ -123,8 +129,10 @@ StudyCase study_case(const StudyFile& study, std::int64_t number) {
     rest /= n;
   }
   for (std::size_t i = 0; i < study.grid.size(); ++i)
-    c.overrides.push_back({study.grid[i].key, study.grid[i].values[grid_index[i]], study.grid[i].origin + tag});
-  for (const auto& axis : study.zip) c.overrides.push_back({axis.key, axis.values[zip_index], axis.origin + tag});
+    c.overrides.push_back(
+        {study.grid[i].key, study.grid[i].values[grid_index[i]], study.grid[i].origin + tag});
+  for (const auto& axis : study.zip)
+    c.overrides.push_back({axis.key, axis.values[zip_index], axis.origin + tag});
   for (std::size_t i = 0; i < study.random.size(); ++i) {
     const RandomAxis& axis = study.random[i];
     c.overrides.push_back({axis.key, drawn_text(axis, i, c.seed), axis.origin + tag});
@@ -140,7 +148,8 @@ std::string slurm_script(const StudyFile& study, const fs::path& directory, cons
   // and a half times its memory plus 200 MiB for the process (at least 500 MiB).
   const double task_seconds =
       std::max(600.0, 10.0 * prediction.largest_seconds * static_cast<double>(slurm.cases_per_task));
-  const double memory_mib = std::max(500.0, std::ceil(1.5 * prediction.largest_memory_bytes / 1048576.0) + 200.0);
+  const double memory_mib =
+      std::max(500.0, std::ceil(1.5 * prediction.largest_memory_bytes / 1048576.0) + 200.0);
   const std::string dir = directory.string();
   std::string s = "#!/bin/bash\n";
   s += "# dati study " + study.job_name + ": " + std::to_string(prediction.cases) + " cases, " +
@@ -154,7 +163,9 @@ std::string slurm_script(const StudyFile& study, const fs::path& directory, cons
        (slurm.max_running > 0 ? "%" + std::to_string(slurm.max_running) : "") + "\n";
   s += "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n";
   s += "#SBATCH --time=" + (slurm.time.empty() ? hours_minutes_seconds(task_seconds) : slurm.time) + "\n";
-  s += "#SBATCH --mem=" + (slurm.memory.empty() ? std::to_string(static_cast<long long>(memory_mib)) + "M" : slurm.memory) + "\n";
+  s += "#SBATCH --mem=" +
+       (slurm.memory.empty() ? std::to_string(static_cast<long long>(memory_mib)) + "M" : slurm.memory) +
+       "\n";
   s += "#SBATCH --output=" + dir + "/slurm/%A_%a.out\n";
   // dati stops at the end of a step on SIGTERM and keeps the case as interrupted (rerun later).
   s += "#SBATCH --signal=TERM@60\n";
@@ -165,7 +176,8 @@ std::string slurm_script(const StudyFile& study, const fs::path& directory, cons
   s += "dati=\"${DATI_EXE:-" + dati_path + "}\"\n";
   s += "first=$(( SLURM_ARRAY_TASK_ID * " + std::to_string(slurm.cases_per_task) + " ))\n";
   s += "last=$(( first + " + std::to_string(slurm.cases_per_task - 1) + " ))\n";
-  s += "(( last < " + std::to_string(prediction.cases) + " )) || last=" + std::to_string(prediction.cases - 1) + "\n";
+  s += "(( last < " + std::to_string(prediction.cases) +
+       " )) || last=" + std::to_string(prediction.cases - 1) + "\n";
   s += "status=0\n";
   s += "for (( i = first; i <= last; i++ )); do\n";
   s += "  \"$dati\" study run '" + dir + "' --case \"$i\" || status=$?\n";
@@ -178,9 +190,19 @@ StudyPrediction plan_study(const StudyFile& study, const InputSource& base, cons
                            const PlanOptions& options, std::ostream& out) {
   const std::vector<VariedKey> keys = varied_keys(study);
   const std::int64_t cases = study.cases();
-  const fs::path directory = fs::absolute(options.directory).lexically_normal();
+  const fs::path directory =
+      options.directory.empty() ? fs::path() : fs::absolute(options.directory).lexically_normal();
   const fs::path partial = directory.string() + ".partial";
+  // A plan that fails (an invalid case, a full disk) leaves nothing behind.
+  struct RemoveOnFailure {
+    const fs::path* path = nullptr;
+    ~RemoveOnFailure() {
+      std::error_code ignored;
+      if (path) fs::remove_all(*path, ignored);
+    }
+  } cleanup;
   if (!options.dry_run) {
+    cleanup.path = &partial;
     check_fresh_directory(directory);
     std::error_code error;
     fs::remove_all(partial, error);  // left by a plan that did not end
@@ -193,10 +215,19 @@ StudyPrediction plan_study(const StudyFile& study, const InputSource& base, cons
   prediction.cases = cases;
   for (std::int64_t number = 0; number < cases; ++number) {
     StudyCase c = study_case(study, number);
-    std::vector<Assignment> assignments = c.overrides;
+    std::vector<Assignment> assignments = study.fixed;
+    assignments.insert(assignments.end(), c.overrides.begin(), c.overrides.end());
     assignments.push_back({"output.file", kCaseResult, "study (the case's result)"});
     assignments.push_back({"output.summary", kCaseSummary, "study (the case's summary)"});
     const auto plan = validate_input(base, assignments);
+    // The keys its run gives dati run: [set], the varied ones, and every measured profile's file
+    // as the absolute path read now (a relative one was taken from the base's directory, or the
+    // planner's working directory, neither of which the runner has).
+    nlohmann::json run_keys = nlohmann::json::array();
+    for (std::size_t i = 0; i + 2 < assignments.size(); ++i)
+      run_keys.push_back({assignments[i].name, assignments[i].value});
+    for (const auto& irregularity : plan->config.irregularities)
+      if (!irregularity.file.empty()) run_keys.push_back({irregularity.name + ".file", irregularity.file});
     const std::string text = case_input_text(study, c, plan->config);
     const RunPrediction run = predict_run(*plan, base.text.size() + text.size());
     const double seconds = predicted_seconds(run);
@@ -211,36 +242,48 @@ StudyPrediction plan_study(const StudyFile& study, const InputSource& base, cons
     prediction.largest_memory_bytes = std::max(prediction.largest_memory_bytes, run.memory_bytes);
     nlohmann::json values = nlohmann::json::array();
     for (const auto& o : c.overrides) values.push_back(o.value);
-    manifest["case_list"].push_back(
-        {{"case", number}, {"grid_point", c.grid_point}, {"sample", c.sample}, {"seed", c.seed}, {"values", values}});
+    manifest["case_list"].push_back({{"case", number},
+                                     {"grid_point", c.grid_point},
+                                     {"sample", c.sample},
+                                     {"seed", c.seed},
+                                     {"values", values}});
     if (!options.dry_run) {
       const fs::path case_dir = partial / case_directory(number);
       std::error_code error;
       fs::create_directories(case_dir, error);
       if (error) throw IoError(case_dir.string() + ": cannot create the case directory: " + error.message());
       write_file_durably((case_dir / kCaseInput).string(), text, "the case's input");
+      const nlohmann::json record = {{"case", number},
+                                     {"grid_point", c.grid_point},
+                                     {"sample", c.sample},
+                                     {"seed", c.seed},
+                                     {"base_embedded", base.name == kDefaultInputName},
+                                     {"keys", run_keys}};
+      write_file_durably((case_dir / kCaseKeys).string(), record.dump(1) + "\n", "the case's keys");
     }
   }
   out << "dati study plan" << (options.dry_run ? " --dry-run: " : ": ") << study.name << " is valid\n";
-  out << "cases: " << cases << " (" << study.grid_points() << " grid points x " << std::max<std::int64_t>(study.samples, 1)
-      << (study.samples > 0 ? " samples" : " case each") << ")\n";
+  out << "cases: " << cases << " (" << study.grid_points() << " grid points x "
+      << std::max<std::int64_t>(study.samples, 1) << (study.samples > 0 ? " samples" : " case each") << ")\n";
   out << "predicted_cpu_s: " << format_real(std::round(prediction.cpu_seconds * 10.0) / 10.0) << " ("
       << hours_minutes_seconds(prediction.cpu_seconds) << " on one core)\n";
   out << "predicted_disk_bytes: " << static_cast<std::uint64_t>(prediction.disk_bytes) << " ("
       << format_bytes(prediction.disk_bytes) << " at most; deflate makes the files smaller)\n";
-  out << "largest_case: " << prediction.largest_case << " (" << format_real(prediction.largest_dofs) << " DOFs, "
-      << format_real(prediction.largest_steps) << " steps, " << format_bytes(prediction.largest_memory_bytes)
-      << ")\n";
+  out << "largest_case: " << prediction.largest_case << " (" << format_real(prediction.largest_dofs)
+      << " DOFs, " << format_real(prediction.largest_steps) << " steps, "
+      << format_bytes(prediction.largest_memory_bytes) << ")\n";
   if (options.dry_run) return prediction;
 
   write_file_durably((partial / kManifestName).string(), manifest.dump(1) + "\n", "the study manifest");
   write_file_durably((partial / "study.ini").string(), study_text.text, "the study file's copy");
-  write_file_durably((partial / "base.ini").string(), base.text, "the base input's copy");
+  write_file_durably((partial / kBaseCopy).string(), base.text, "the base input's copy");
   write_file_durably((partial / "slurm.sbatch").string(),
                      slurm_script(study, directory, prediction, options.dati_path), "the job-array script");
   std::error_code error;
   fs::rename(partial, directory, error);
-  if (error) throw IoError(directory.string() + ": cannot rename " + partial.string() + " to it: " + error.message());
+  if (error)
+    throw IoError(directory.string() + ": cannot rename " + partial.string() + " to it: " + error.message());
+  cleanup.path = nullptr;
   out << "directory: " << directory.string() << "\n";
   out << "next: dati study run " << options.directory.string() << " [--jobs N], or sbatch "
       << options.directory.string() << "/slurm.sbatch\n";

@@ -51,8 +51,8 @@ StudyCase study_case(const StudyFile& study, std::int64_t number);
 /// docs/studies.md: seconds = kSecondsPerCase + kSecondsPerDofStep x DOFs x steps).
 struct StudyPrediction {
   std::int64_t cases = 0;
-  double cpu_seconds = 0.0;   ///< all cases
-  double disk_bytes = 0.0;    ///< all cases' result files, at most (before deflate), and scratch
+  double cpu_seconds = 0.0;  ///< all cases
+  double disk_bytes = 0.0;   ///< all cases' result files, at most (before deflate), and scratch
   std::int64_t largest_case = 0;
   double largest_seconds = 0.0;
   double largest_memory_bytes = 0.0;
