@@ -27,6 +27,8 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr const char* kLowestForce = "wheel_rail_force_N.min";
+constexpr const char* kLargestForce = "wheel_rail_force_N.max";
+constexpr const char* kAmplification = "dynamic_amplification";
 
 /// One row of the table.
 struct CaseRow {
@@ -61,6 +63,14 @@ CaseRow read_case(const fs::path& directory, std::int64_t number) {
       if (json.value("status", "") == "interrupted") row.status = "interrupted";
       if (row.state != CaseState::Done) return row;
       if (json.contains("max")) flatten(json.at("max"), "", row.maxima);
+      // The dynamic amplification: the largest wheel–rail force over the static wheel load.
+      const auto largest = row.maxima.find(kLargestForce);
+      if (json.contains("static_wheel_load_N") && json.at("static_wheel_load_N").is_number() &&
+          largest != row.maxima.end()) {
+        const double load = json.at("static_wheel_load_N").get<double>();
+        row.maxima["static_wheel_load_N"] = load;
+        if (load > 0.0) row.maxima[kAmplification] = largest->second / load;
+      }
       if (json.contains("run") && json.at("run").contains("wall_s")) row.wall_s = json.at("run").at("wall_s");
     } catch (const nlohmann::json::exception& e) {
       throw IoError(summary.string() + ": damaged case summary: " + e.what());

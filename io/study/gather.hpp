@@ -5,7 +5,9 @@
 // docs/studies.md: /cases one row per case with its varied values, status and every maximum of the
 // summary; /grid one row per grid point; /statistics per output and grid point: mean, sd, min, max,
 // q05, q50, q95, q99 over the completed cases, and the fraction with loss of contact) and
-// DIR/study.csv (the /cases table) and DIR/study-statistics.csv. Both files are written under
+// DIR/study.csv (the /cases table) and DIR/study-statistics.csv. Besides the summary's maxima the
+// table has static_wheel_load_N and dynamic_amplification = max.wheel_rail_force_N.max / the
+// static wheel load. Both files are written under
 // temporary names and renamed. A case that is not done has NaN maxima and its state as status.
 //
 // Statistics: sd is the sample standard deviation (n - 1; 0 for one case); the q-quantile is the
