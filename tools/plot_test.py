@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Test driver of tools/plot.
 
-    /usr/bin/python3 tools/plot_test.py          (DATI_EXE=/path/to/dati: also plots real runs)
+    /usr/bin/python3 tools/plot_test.py [WORD]   (DATI_EXE=/path/to/dati: also plots real runs)
 
 Builds synthetic dati result files with h5py, following docs/results-format.md (the layout
 io/result_writer.cpp writes), runs tools/plot on them as a user would (the executable, through its
@@ -205,13 +205,198 @@ def write_dynamic(f, case, field, drop):
 
 
 # ----------------------------------------------------------------------------------------------
+# Synthetic study files (DIR/study.h5 of `dati study gather`, format "dati-study" version 1)
+
+# Every maximum of the run summary, flattened with '.', and its SI unit.
+STUDY_MAXIMA = [("%s.%s" % (probe, quantity), unit) for probe in PROBES
+                for quantity, unit in (("displacement_m", "m"), ("velocity_m_s", "m/s"),
+                                       ("acceleration_m_s2", "m/s^2"))]
+STUDY_MAXIMA += [("wheel_rail_force_N.max", "N"), ("wheel_rail_force_N.min", "N"),
+                 ("rail_sleeper_force_N", "N"), ("sleeper_ballast_force_N", "N")]
+PARAMETER_UNITS = {"vehicle.speed": "m/s", "pad.stiffness": "N/m", "pad.damping": "N s/m",
+                   "irregularity.1.amplitude": "m", "irregularity.1.seed": ""}
+
+
+def synthetic_maxima(speed, stiffness, amplitude):
+    """SI maxima of one case: smooth in the parameters, the wheel unloads at high speed and
+    amplitude (the smallest force reaches 0 N: loss of contact)."""
+    static = Case.static_wheel_load
+    soft = np.sqrt(120e6 / stiffness)
+    dynamic = 0.004 * speed * (1.0 + amplitude / 2e-4)
+    maxima = {}
+    for probe, scale in zip(PROBES, (1.0, 1.05, 0.85, 0.35)):
+        w = 4.8e-5 * scale * soft * (1.0 + 0.3 * dynamic)
+        maxima[probe + ".displacement_m"] = w
+        maxima[probe + ".velocity_m_s"] = w * speed / 0.55 * 1.5
+        maxima[probe + ".acceleration_m_s2"] = w * (speed / 0.55) ** 2 * 2.0
+    maxima["wheel_rail_force_N.max"] = static * (1.0 + dynamic)
+    maxima["wheel_rail_force_N.min"] = max(static * (1.0 - 1.6 * dynamic), 0.0)
+    maxima["rail_sleeper_force_N"] = 0.36 * static * (1.0 + 0.5 * dynamic)
+    maxima["sleeper_ballast_force_N"] = 0.37 * static * (1.0 + 0.5 * dynamic)
+    return maxima
+
+
+def write_study(path, grid=None, zipped=None, samples=0, seed=7, failed=(), drop=(),
+                amplitude=5e-5, ordered=True):
+    """Writes DIR/study.h5 as `dati study gather` does. grid: {key: values} (the grid points are
+    the product, the first key slowest); zipped: {key: values} varied together with the grid's
+    first key (one value per value of it); samples: Monte Carlo samples per grid point (random
+    irregularity.1.amplitude around `amplitude` and irregularity.1.seed); failed: cases that did
+    not complete; drop: dataset paths not to write; ordered: the parameter groups track the
+    creation order (the keys' order in the study's INI), else HDF5 lists them by name. Returns
+    the number of cases."""
+    grid = dict(grid or {})
+    zipped = dict(zipped or {})
+    keys = list(grid)
+    shape = [len(grid[key]) for key in keys]
+    grid_points = int(np.prod(shape)) if keys else 1
+    index = np.array(list(np.ndindex(*shape))) if keys else np.zeros((1, 0), dtype=int)
+    grid_values = {key: np.asarray(grid[key], dtype=float)[index[:, i]] for i, key in enumerate(keys)}
+    for key, values in zipped.items():
+        grid_values[key] = np.asarray(values, dtype=float)[index[:, 0]]
+    per_point = max(samples, 1)
+    cases = grid_points * per_point
+    grid_point = np.repeat(np.arange(grid_points), per_point)
+    sample = np.tile(np.arange(per_point), grid_points) if samples else np.zeros(cases, dtype=int)
+    rng = np.random.default_rng(seed)
+    random_values = {}
+    if samples:
+        random_values["irregularity.1.amplitude"] = amplitude * rng.lognormal(0.0, 0.5, cases)
+        random_values["irregularity.1.seed"] = rng.integers(1, 2 ** 31, cases).astype(float)
+    status = np.array(["failed" if c in failed else "completed" for c in range(cases)], dtype=object)
+    completed = status == "completed"
+
+    def case_parameter(key):
+        if key in random_values:
+            return random_values[key]
+        if key in grid_values:
+            return grid_values[key][grid_point]
+        return np.full(cases, {"vehicle.speed": 44.444, "pad.stiffness": 120e6}.get(key, amplitude))
+
+    rows = [synthetic_maxima(s, k, a) for s, k, a in zip(case_parameter("vehicle.speed"),
+                                                        case_parameter("pad.stiffness"),
+                                                        case_parameter("irregularity.1.amplitude"))]
+    maxima = {name: np.where(completed, [row[name] for row in rows], np.nan)
+              for name, _ in STUDY_MAXIMA}
+    loss = np.array([row["wheel_rail_force_N.min"] <= 0.0 for row in rows], dtype=np.int8)
+    loss[~completed] = 0
+
+    def put(group, name, data, **attributes):
+        full = (group.name.rstrip("/") + "/" + name).lstrip("/")
+        if full in drop:
+            return
+        dataset = group.create_dataset(name, data=data)
+        dataset.attrs.update(attributes)
+
+    strings = h5py.string_dtype("utf-8")
+    with h5py.File(path, "w") as f:
+        f.attrs.update({"format": "dati-study", "format_version": np.int64(1),
+                        "cases": np.int64(cases), "grid_points": np.int64(grid_points),
+                        "samples": np.int64(samples), "seed": np.int64(seed),
+                        "dati_version": "0.1.0"})
+        group = f.create_group("cases")
+        put(group, "case", np.arange(cases, dtype=np.int64))
+        put(group, "grid_point", grid_point.astype(np.int64))
+        put(group, "sample", sample.astype(np.int64))
+        if "cases/status" not in drop:
+            group.create_dataset("status", data=status, dtype=strings)
+        group.create_dataset("result", data=np.array(["cases/%06d/result.h5" % c
+                                                      for c in range(cases)], dtype=object),
+                             dtype=strings)
+        put(group, "wall_s", np.where(completed, 0.4 + 0.01 * np.arange(cases), np.nan))
+        parameters = group.create_group("parameters", track_order=ordered)
+        for key in list(grid_values) + list(random_values):
+            axis = "grid" if key in grid else "zip" if key in zipped else "random"
+            put(parameters, key, case_parameter(key), axis=axis, unit=PARAMETER_UNITS[key])
+        group_max = group.create_group("max")
+        for name, unit in STUDY_MAXIMA:
+            put(group_max, name, maxima[name], unit=unit)
+        put(group, "loss_of_contact", loss)
+
+        group = f.create_group("grid")
+        put(group, "grid_point", np.arange(grid_points, dtype=np.int64))
+        parameters = group.create_group("parameters", track_order=ordered)
+        for key, values in grid_values.items():
+            put(parameters, key, values, axis="grid" if key in grid else "zip",
+                unit=PARAMETER_UNITS[key])
+
+        statistics = f.create_group("statistics")
+        count = np.array([np.count_nonzero(completed & (grid_point == p))
+                          for p in range(grid_points)], dtype=np.int64)
+        put(statistics, "count", count)
+        fraction = np.array([loss[completed & (grid_point == p)].mean() if count[p] else np.nan
+                             for p in range(grid_points)])
+        put(statistics, "loss_of_contact_fraction", fraction)
+        functions = {"mean": np.mean, "min": np.min, "max": np.max,
+                     "sd": lambda v: np.std(v, ddof=1) if len(v) > 1 else np.nan,
+                     "q05": lambda v: np.quantile(v, 0.05), "q50": lambda v: np.quantile(v, 0.5),
+                     "q95": lambda v: np.quantile(v, 0.95), "q99": lambda v: np.quantile(v, 0.99)}
+        for name, _ in STUDY_MAXIMA:
+            group = statistics.create_group(name)
+            for which, function in functions.items():
+                values = [function(maxima[name][completed & (grid_point == p)]) if count[p]
+                          else np.nan for p in range(grid_points)]
+                put(group, which, np.asarray(values, dtype=float))
+    return cases
+
+
+def study_names(kinds, maxima=None, parameter="vehicle_speed"):
+    """Expected figure names: kinds from 'vs', 'histogram', 'exceedance'."""
+    names = []
+    for name, _ in STUDY_MAXIMA:
+        if maxima is not None and name not in maxima:
+            continue
+        base = "study_" + name.replace(".", "_")
+        for kind in kinds:
+            names.append(base + ("_vs_" + parameter if kind == "vs" else "_" + kind))
+    return names
+
+
+def load_plot_module():
+    """tools/plot as a module (it has no .py suffix), for checks of its grouping of the grid."""
+    import importlib.machinery
+    import importlib.util
+    loader = importlib.machinery.SourceFileLoader("dati_plot", PLOT)
+    spec = importlib.util.spec_from_loader("dati_plot", loader)
+    module = importlib.util.module_from_spec(spec)
+    loader.exec_module(module)
+    return module
+
+
+# ----------------------------------------------------------------------------------------------
 # Checks
 
 
-def run_plot(*arguments):
+def run_plot_executable(*arguments):
     """Runs tools/plot (the executable: its #! line chooses the interpreter)."""
     return subprocess.run([PLOT] + [str(a) for a in arguments], capture_output=True, text=True,
                           timeout=300)
+
+
+_PLOT_MODULE = []
+
+
+def plot_module():
+    """tools/plot, loaded once."""
+    if not _PLOT_MODULE:
+        _PLOT_MODULE.append(load_plot_module())
+    return _PLOT_MODULE[0]
+
+
+def run_plot(*arguments):
+    """Runs tools/plot's main() in this process, with the command line, stdout, stderr and exit
+    status the executable has (argparse's exits included), without the half second of imports
+    per run; the tests that run the executable itself say so (run_plot_executable)."""
+    import contextlib
+    import io
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            status = plot_module().main([str(a) for a in arguments])
+        except SystemExit as exit:
+            status = exit.code if isinstance(exit.code, int) else (0 if exit.code is None else 2)
+    return subprocess.CompletedProcess([PLOT] + list(arguments), status, out.getvalue(),
+                                       err.getvalue())
 
 
 def png_size(path):
@@ -239,6 +424,38 @@ def check_pngs(directory, names, dpi=100, max_bytes=None):
             assert size <= max_bytes, "%s: %d bytes > %d" % (name, size, max_bytes)
 
 
+# A study figure draws its curves in colour (tab10); its frame, text and grid are grey, but for
+# the subtitle, red when a case did not complete. Measured at dpi 100 below the title rows: an
+# empty frame has 0 coloured pixels, the sparsest figure (one exceedance curve, 6 cases) ~2500.
+MIN_COLOURED_PIXELS = 1000
+
+
+def coloured_pixels(path, skip_top=0.1):
+    """Pixels whose channels differ by more than 60 of 255, the top `skip_top` rows left out."""
+    from PIL import Image
+    with Image.open(path) as image:
+        rgb = np.asarray(image.convert("RGB"), dtype=int)
+    rgb = rgb[int(skip_top * rgb.shape[0]):]
+    return int(np.count_nonzero(rgb.max(axis=2) - rgb.min(axis=2) > 60))
+
+
+def check_study_pngs(directory, names, dpi=100):
+    """As check_pngs, with 'non-trivial' meaning coloured curves in the figure (a study figure
+    may hold one thin curve, lighter in bytes than the frame's text)."""
+    written = sorted(os.listdir(directory))
+    expected = sorted(name + ".png" for name in names)
+    assert written == expected, "wrote %s, expected %s" % (written, expected)
+    for name in expected:
+        path = os.path.join(directory, name)
+        width, height = png_size(path)
+        assert width == round(FIGURE_WIDTH_IN * dpi), "%s: %d px wide at dpi %d" % (name, width, dpi)
+        assert height >= 0.4 * width, "%s: %d x %d px" % (name, width, height)
+        assert os.path.getsize(path) <= MAX_PNG_BYTES, "%s: %d bytes" % (name, os.path.getsize(path))
+        coloured = coloured_pixels(path)
+        floor = MIN_COLOURED_PIXELS * (dpi / 100.0) ** 2
+        assert coloured >= floor, "%s: %d coloured pixels (floor %d)" % (name, coloured, floor)
+
+
 def check_error(result, *needles):
     assert result.returncode == 2, "exit %d, expected 2; stderr: %s" % (result.returncode, result.stderr)
     lines = result.stderr.strip().splitlines()
@@ -262,7 +479,7 @@ class Tests:
 
     def test_dynamic_figures(self):
         out = self.out("dynamic")
-        result = run_plot(self.dynamic, "-o", out)
+        result = run_plot_executable(self.dynamic, "-o", out)
         assert result.returncode == 0, result.stderr
         check_pngs(out, DYNAMIC_FIGURES, max_bytes=MAX_PNG_BYTES)
         printed = result.stdout.split()
@@ -318,14 +535,14 @@ class Tests:
         assert "interrupted" in result.stdout, result.stdout
 
     def test_help(self):
-        result = run_plot("--help")
+        result = run_plot_executable("--help")
         assert result.returncode == 0, result.stderr
         for word in ("usage", "--dpi", "--format", "--only", "-o"):
             assert word in result.stdout, "--help lacks %r" % word
 
     def test_error_missing_file(self):
         missing = os.path.join(self.work, "nowhere.h5")
-        check_error(run_plot(missing, "-o", self.out("e1")), missing, "no such file")
+        check_error(run_plot_executable(missing, "-o", self.out("e1")), missing, "no such file")
         assert not os.path.exists(self.out("e1"))
 
     def test_error_not_hdf5(self):
@@ -407,12 +624,150 @@ class Tests:
         assert result.returncode == 0, result.stderr
         check_pngs(out, STATIC_FIGURES, max_bytes=MAX_PNG_BYTES)
 
+    # -- studies ---------------------------------------------------------------------------------
+
+    def study(self, name, **arguments):
+        """DIR/study.h5 under the work directory; returns its path."""
+        directory = os.path.join(self.work, name)
+        os.makedirs(directory, exist_ok=True)
+        path = os.path.join(directory, "study.h5")
+        write_study(path, **arguments)
+        return path
+
+    def test_study_speed_grid_without_monte_carlo(self):
+        # At 120 m/s the wheel unloads: the loss-of-contact figure comes with the maxima.
+        path = self.study("speed-grid", grid={"vehicle.speed": [40.0, 80.0, 120.0]},
+                          amplitude=1.5e-4)
+        out = self.out("study-speed")
+        result = run_plot_executable(path, "-o", out)
+        assert result.returncode == 0, result.stderr
+        check_study_pngs(out, study_names(["vs"]) + ["study_loss_of_contact"])
+        assert "no Monte Carlo" in result.stdout, result.stdout
+        printed = result.stdout.split()
+        for name in study_names(["vs"]) + ["study_loss_of_contact"]:
+            assert os.path.join(out, name + ".png") in printed, "%s not printed" % name
+        # The directory stands for its study.h5.
+        out = self.out("study-directory")
+        result = run_plot(os.path.dirname(path), "-o", out, "--only", "rail_sleeper_force_N")
+        assert result.returncode == 0, result.stderr
+        check_study_pngs(out, study_names(["vs"], ["rail_sleeper_force_N"]))
+
+    def test_study_two_dimensional_grid(self):
+        # Case 5 (80 m/s, the stiffest pad) fails; at 120 m/s the wheel unloads, but --only
+        # without loss_of_contact leaves that figure out.
+        path = self.study("grid-2d", grid={"vehicle.speed": [40.0, 80.0, 120.0],
+                                           "pad.stiffness": [60e6, 120e6, 240e6]},
+                          failed=(5,), amplitude=1.5e-4)
+        out = self.out("study-2d")
+        only = ["wheel_rail_force_N.max", "rail_midspan.displacement_m"]
+        result = run_plot(path, "-o", out, "--only", ",".join(only))
+        assert result.returncode == 0, result.stderr
+        check_study_pngs(out, study_names(["vs"], only))
+        assert "8 of 9 cases completed (1 failed)" in result.stdout, result.stdout
+        # The other key on the x axis (and names as in the file names), with the loss figure.
+        out = self.out("study-2d-x")
+        result = run_plot(path, "-o", out, "--only", "rail_midspan_displacement_m,loss_of_contact",
+                          "--x", "pad.stiffness")
+        assert result.returncode == 0, result.stderr
+        check_study_pngs(out, study_names(["vs"], ["rail_midspan.displacement_m"], "pad_stiffness")
+                         + ["study_loss_of_contact"])
+        # --dpi applies as to a result file.
+        out = self.out("study-2d-dpi")
+        result = run_plot(path, "-o", out, "--dpi", "60", "--only", "sleeper_ballast_force_N")
+        assert result.returncode == 0, result.stderr
+        check_study_pngs(out, study_names(["vs"], ["sleeper_ballast_force_N"]), dpi=60)
+
+    def test_study_grid_with_monte_carlo(self):
+        path = self.study("grid-mc", grid={"vehicle.speed": [40.0, 50.0, 60.0]}, samples=40,
+                          amplitude=2e-4, failed=(3, 50))
+        out = self.out("study-mc")
+        only = ["wheel_rail_force_N.max", "rail_support.velocity_m_s"]
+        result = run_plot(path, "-o", out, "--only", ",".join(only + ["loss_of_contact"]))
+        assert result.returncode == 0, result.stderr
+        check_study_pngs(out, study_names(["vs", "histogram", "exceedance"], only)
+                         + ["study_loss_of_contact"])
+        assert "118 of 120 cases completed (2 failed)" in result.stdout, result.stdout
+
+    def test_study_monte_carlo_without_grid_and_more_grid_points_than_lines(self):
+        path = self.study("mc-only", samples=30, amplitude=2e-4)
+        out = self.out("study-mc-only")
+        result = run_plot(path, "-o", out, "--only", "wheel_rail_force_N.max")
+        assert result.returncode == 0, result.stderr
+        check_study_pngs(out, study_names(["histogram", "exceedance"], ["wheel_rail_force_N.max"]))
+        assert "no grid" in result.stdout, result.stdout
+        # Twelve grid points: eight curves drawn, the legend says so; --format as for a result.
+        path = self.study("mc-many", grid={"vehicle.speed": list(range(20, 80, 5))}, samples=6)
+        out = self.out("study-mc-many")
+        result = run_plot(path, "-o", out, "--only", "wheel_rail_force_N.max", "--format", "svg")
+        assert result.returncode == 0, result.stderr
+        written = sorted(os.listdir(out))
+        assert written == sorted(name + ".svg" for name in study_names(
+            ["vs", "histogram", "exceedance"], ["wheel_rail_force_N.max"])), written
+        for name in written:
+            with open(os.path.join(out, name), "rb") as stream:
+                assert b"<svg" in stream.read(4096), name
+
+    def test_study_lines_and_units(self):
+        plot = plot_module()
+        grid = {"pad.stiffness": [60e6, 120e6], "vehicle.speed": [20.0, 40.0, 60.0]}
+        path = self.study("lines", grid=grid, zipped={"pad.damping": [1e4, 2e4]})
+        with h5py.File(path, "r") as f:
+            study = plot.Study(path, f)
+            # Creation order tracked: the study's own order of keys.
+            assert study.grid_keys == ["pad.stiffness", "vehicle.speed", "pad.damping"]
+            # x = speed: one line per stiffness, its zipped damping in the label.
+            lines = plot.study_lines(study, "vehicle.speed")
+            assert len(lines) == 2, lines
+            for label, points in lines:
+                assert label.startswith("pad.stiffness = ") and "MN/m" in label, label
+                assert "pad.damping = " in label and "kN s/m" in label, label
+                assert list(study.parameters["vehicle.speed"][points]) == [20.0, 40.0, 60.0]
+            # x = stiffness: pad.damping is zipped with it, one line per speed.
+            lines = plot.study_lines(study, "pad.stiffness")
+            assert [label for label, _ in lines] == ["vehicle.speed = %d m/s" % v
+                                                     for v in (20, 40, 60)], lines
+        path = self.study("unordered", grid=grid, ordered=False)
+        with h5py.File(path, "r") as f:
+            # Order by name says nothing: the key with the most values goes on the x axis.
+            assert plot.Study(path, f).grid_keys == ["vehicle.speed", "pad.stiffness"]
+        assert plot.spread(list(range(12))) == [0, 2, 3, 5, 6, 8, 9, 11]
+        assert plot.parameter_scale("m/s", np.array([20.0, 60.0])) == (1.0, "m/s")
+        assert plot.parameter_scale("Pa", np.array([2.1e11])) == (1e-9, "GPa")
+        assert plot.parameter_scale("m", np.array([0.55, 0.65])) == (1e3, "mm")
+        assert plot.maximum_scale("m/s2") == (1.0 / 9.80665, "g")
+        assert plot.maximum_scale("N") == (1e-3, "kN")
+
+    def test_study_errors(self):
+        out = self.out("study-errors")
+        path = self.study("err-stats", grid={"vehicle.speed": [40.0, 60.0]}, samples=5,
+                          drop=("statistics/wheel_rail_force_N.max/q95",))
+        check_error(run_plot(path, "-o", out), "/statistics/wheel_rail_force_N.max/q95",
+                    "study_wheel_rail_force_N_max_vs_vehicle_speed")
+        check_error(run_plot(path, "-o", out, "--only", "bogus"), "bogus", "wheel_rail_force_N.max")
+        check_error(run_plot(path, "-o", out, "--x", "track.sleepers"), "track.sleepers",
+                    "vehicle.speed")
+        check_error(run_plot(path, "-o", out, "--time-range", "0,1"), "--time-range", "study")
+        check_error(run_plot(self.dynamic, "-o", out, "--x", "vehicle.speed"), "--x")
+        path = self.study("err-failed", grid={"vehicle.speed": [40.0, 60.0]}, failed=(0, 1))
+        check_error(run_plot(path, "-o", out), "no completed case", "2 failed")
+        path = self.study("err-single")
+        check_error(run_plot(path, "-o", out), "no study figure")
+        path = self.study("err-status", grid={"vehicle.speed": [40.0]}, drop=("cases/status",))
+        check_error(run_plot(path, "-o", out), "/cases/status")
+        path = self.study("err-version", grid={"vehicle.speed": [40.0]})
+        with h5py.File(path, "a") as f:
+            f.attrs["format_version"] = np.int64(2)
+        check_error(run_plot(path, "-o", out), "format_version 2")
+        check_error(run_plot(self.work, "-o", out), "is a directory")
+        assert not os.path.exists(out), "an error must leave OUTDIR untouched"
+
 
 def main():
     passed = failed = 0
     with tempfile.TemporaryDirectory(prefix="dati-plot-test-") as work:
         tests = Tests(work)
-        for name in sorted(n for n in dir(tests) if n.startswith("test_")):
+        pattern = sys.argv[1] if len(sys.argv) > 1 else ""
+        for name in sorted(n for n in dir(tests) if n.startswith("test_") and pattern in n):
             try:
                 getattr(tests, name)()
             except Exception:  # an assertion or anything unexpected: report and go on
