@@ -251,7 +251,8 @@ def write_study(path, grid=None, zipped=None, samples=0, seed=7, failed=(), drop
     shape = [len(grid[key]) for key in keys]
     grid_points = int(np.prod(shape)) if keys else 1
     index = np.array(list(np.ndindex(*shape))) if keys else np.zeros((1, 0), dtype=int)
-    grid_values = {key: np.asarray(grid[key], dtype=float)[index[:, i]] for i, key in enumerate(keys)}
+    grid_values = {key: np.asarray(grid[key], dtype=float)[index[:, i]]
+                   for i, key in enumerate(keys)}
     for key, values in zipped.items():
         grid_values[key] = np.asarray(values, dtype=float)[index[:, 0]]
     per_point = max(samples, 1)
@@ -263,7 +264,8 @@ def write_study(path, grid=None, zipped=None, samples=0, seed=7, failed=(), drop
     if samples:
         random_values["irregularity.1.amplitude"] = amplitude * rng.lognormal(0.0, 0.5, cases)
         random_values["irregularity.1.seed"] = rng.integers(1, 2 ** 31, cases).astype(float)
-    status = np.array(["failed" if c in failed else "completed" for c in range(cases)], dtype=object)
+    status = np.array(["failed" if c in failed else "completed" for c in range(cases)],
+                      dtype=object)
     completed = status == "completed"
 
     def case_parameter(key):
@@ -450,7 +452,8 @@ def check_study_pngs(directory, names, dpi=100):
         width, height = png_size(path)
         assert width == round(FIGURE_WIDTH_IN * dpi), "%s: %d px wide at dpi %d" % (name, width, dpi)
         assert height >= 0.4 * width, "%s: %d x %d px" % (name, width, height)
-        assert os.path.getsize(path) <= MAX_PNG_BYTES, "%s: %d bytes" % (name, os.path.getsize(path))
+        size = os.path.getsize(path)
+        assert size <= MAX_PNG_BYTES, "%s: %d bytes" % (name, size)
         coloured = coloured_pixels(path)
         floor = MIN_COLOURED_PIXELS * (dpi / 100.0) ** 2
         assert coloured >= floor, "%s: %d coloured pixels (floor %d)" % (name, coloured, floor)
