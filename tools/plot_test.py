@@ -8,7 +8,9 @@ io/result_writer.cpp writes), runs tools/plot on them as a user would (the execu
 #!/usr/bin/python3 line) and checks: every expected figure is written and is a valid, non-trivial
 PNG (or PDF / SVG) of the requested size; nothing else is written; the error exits (status 2, one
 line on stderr naming the file, the dataset or the option). When the environment variable DATI_EXE
-names a dati binary, it also runs a short dynamic and a static case and plots the real files.
+names a dati binary, it also runs a short dynamic and a static case and a small study (when the
+binary has `dati study`) and plots the real files. A synthetic study.h5 follows the layout that
+`dati study gather` writes (format "dati-study", version 1).
 
 Prints one line per check and closes with "N passed, M failed"; exit status 0 when none failed.
 """
@@ -626,6 +628,33 @@ class Tests:
         result = run_plot(static, "-o", out)
         assert result.returncode == 0, result.stderr
         check_pngs(out, STATIC_FIGURES, max_bytes=MAX_PNG_BYTES)
+
+    def test_real_dati_study(self):
+        exe = os.environ.get("DATI_EXE")
+        if not exe:
+            print("  (DATI_EXE not set: no real study plotted)")
+            return
+        if subprocess.run([exe, "study", "--help"], capture_output=True).returncode != 0:
+            print("  (%s has no 'study' command: no real study plotted)" % exe)
+            return
+        # A speed grid x 4 Monte Carlo samples of the pad stiffness, 0.05 s each: 12 short runs.
+        study_file = os.path.join(self.work, "real-study.ini")
+        with open(study_file, "w") as stream:
+            stream.write("[study]\nseed = 5\nsamples = 4\n[set]\ntime.duration = 0.05\n"
+                         "[grid]\nvehicle.speed = 20, 40, 60\n"
+                         "[random]\npad.stiffness = lognormal(120e6, 0.3)\n")
+        directory = os.path.join(self.work, "real-study")
+        for arguments in (["plan", study_file, "-o", directory], ["run", directory, "--jobs", "1"],
+                          ["gather", directory]):
+            run = subprocess.run([exe, "study"] + arguments, capture_output=True, text=True,
+                                 timeout=300)
+            assert run.returncode == 0, "dati study %s: exit %d: %s" % (
+                arguments[0], run.returncode, run.stderr.strip())
+        out = self.out("real-study")
+        only = ["wheel_rail_force_N.max", "rail_midspan.displacement_m"]
+        result = run_plot_executable(directory, "-o", out, "--only", ",".join(only))
+        assert result.returncode == 0, result.stderr
+        check_study_pngs(out, study_names(["vs", "histogram", "exceedance"], only))
 
     # -- studies ---------------------------------------------------------------------------------
 
