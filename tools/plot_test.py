@@ -4,15 +4,17 @@
     /usr/bin/python3 tools/plot_test.py [WORD]   (DATI_EXE=/path/to/dati: also plots real runs)
 
 Builds synthetic dati result files with h5py, following docs/results-format.md (the layout
-io/result_writer.cpp writes), runs tools/plot on them as a user would (the executable, through its
-#!/usr/bin/python3 line) and checks: every expected figure is written and is a valid, non-trivial
+io/result_writer.cpp writes), runs tools/plot on them with the command lines a user types (its
+main() in this process, and a few times the executable through its #!/usr/bin/python3 line) and
+checks: every expected figure is written and is a valid, non-trivial
 PNG (or PDF / SVG) of the requested size; nothing else is written; the error exits (status 2, one
 line on stderr naming the file, the dataset or the option). When the environment variable DATI_EXE
 names a dati binary, it also runs a short dynamic and a static case and a small study (when the
 binary has `dati study`) and plots the real files. A synthetic study.h5 follows the layout that
 `dati study gather` writes (format "dati-study", version 1).
 
-Prints one line per check and closes with "N passed, M failed"; exit status 0 when none failed.
+WORD: run only the tests whose name contains it. Prints one line per check and closes with
+"N passed, M failed"; exit status 0 when none failed.
 """
 
 import os
