@@ -49,7 +49,7 @@ TEST(IoCli, UsageVersionAndUnknownCommand) {
   EXPECT_EQ(unknown.status, kExitInputError);
   EXPECT_EQ(
       unknown.err,
-      "dati: command line: rn: unknown command; expected run, report, info, compare, --help or --version\n");
+      "dati: command line: rn: unknown command; expected run, study, report, info, compare, --help or --version\n");
 }
 
 TEST(IoCli, RunHelpListsEveryKeyWithUnitAndDefault) {
