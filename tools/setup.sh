@@ -2,7 +2,7 @@
 # dati's one entry point for a fresh Debian 12 machine (run as root, or with sudo available).
 #
 #   bash tools/setup.sh run    install what is missing, build, run the main job on the embedded default input
-#   bash tools/setup.sh test   install what is missing (also python3-paraview), build, run the whole test suite (ctest)
+#   bash tools/setup.sh test   install what is missing (also python3-paraview, slurm-wlm, munge), build, run ctest
 #   bash tools/setup.sh deps   only install the Debian packages
 #   bash tools/setup.sh build  install and build (build/release)
 #
@@ -22,8 +22,12 @@ packages=(
 )
 # Only for `test`: ParaView's Python modules, for the test that opens the .xmf file in ParaView's
 # XDMF readers (tests/xdmf_paraview_test.py; it reports itself skipped without them).
+# Slurm's daemons, client commands and MUNGE, for the test that runs a study as a job array on a
+# single-node cluster it starts itself in a temporary directory (tests/slurm_study_test.sh; skipped
+# without them).
 test_packages=(
   python3-paraview
+  slurm-wlm munge
 )
 
 # install_deps [PACKAGE...]: the packages above and the ones named, those not installed yet.
@@ -40,7 +44,24 @@ install_deps() {
   local sudo=""
   [ "$(id -u)" -eq 0 ] || sudo="sudo"
   $sudo apt-get update -qq
+  # munge's, slurmctld's and slurmd's maintainer scripts start their daemons through invoke-rc.d
+  # (munged with the key the postinst generates) when the init system lets them. The tests start
+  # their own daemons and nothing may be left running, so during the install a policy-rc.d that
+  # exits 101 (action forbidden) denies every start; it is removed afterwards. A policy-rc.d that is
+  # already there (containers ship one) is left as it is.
+  local policy=/usr/sbin/policy-rc.d own_policy=""
+  if [ ! -e "$policy" ]; then
+    printf '#!/bin/sh\n# tools/setup.sh: no service starts while packages are installed\nexit 101\n' |
+      $sudo tee "$policy" >/dev/null
+    $sudo chmod 755 "$policy"
+    own_policy=1
+    trap "$sudo rm -f $policy" EXIT
+  fi
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  if [ -n "$own_policy" ]; then
+    $sudo rm -f "$policy"
+    trap - EXIT
+  fi
 }
 
 build() {
