@@ -32,3 +32,12 @@ if(EXISTS /usr/bin/python3)
   set_tests_properties(xdmf_paraview PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77
                        ENVIRONMENT "DATI_EXE=$<TARGET_FILE:dati>;OPENBLAS_NUM_THREADS=1")
 endif()
+
+# A study run as a Slurm job array on a real single-node cluster that the test starts in a temporary
+# directory and stops (tests/slurm_cluster.sh; Debian's slurm-wlm and munge, installed by
+# tools/setup.sh test), against the same plan run locally: exits 77 (skipped) without them or when not
+# run as root. RUN_SERIAL: the array's tasks take every core, and timings are printed.
+add_test(NAME slurm_study COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm_study_test.sh $<TARGET_FILE:dati>
+                                  ${PROJECT_SOURCE_DIR})
+set_tests_properties(slurm_study PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+                     ENVIRONMENT "OPENBLAS_NUM_THREADS=1")

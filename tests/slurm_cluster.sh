@@ -188,16 +188,24 @@ EOF
   }
 }
 
-# slurm_cluster_logs: prints the daemons' logs and the files matching SLURM_CLUSTER_EXTRA_LOGS.
+# slurm_cluster_logs: prints each daemon's log (what it printed on stderr when its log file is empty:
+# in the foreground munged logs there alone, slurmctld and slurmd there too) and the last lines of
+# the files matching SLURM_CLUSTER_EXTRA_LOGS.
 slurm_cluster_logs() {
-  local f
+  local f daemon
   [ -n "${SLURM_CLUSTER_DIR:-}" ] || return 0
-  # shellcheck disable=SC2086 # the globs are meant to expand
-  for f in "$SLURM_CLUSTER_DIR"/munged.{stderr,log} "$SLURM_CLUSTER_DIR"/slurmctld.{stderr,log} \
-    "$SLURM_CLUSTER_DIR"/slurmd.{stderr,log} ${SLURM_CLUSTER_EXTRA_LOGS:-}; do
+  for daemon in munged slurmctld slurmd; do
+    f="$SLURM_CLUSTER_DIR/$daemon.log"
+    [ -s "$f" ] || f="$SLURM_CLUSTER_DIR/$daemon.stderr"
     [ -s "$f" ] || continue
     echo "===== $f" >&2
     tail -n 200 "$f" >&2
+  done
+  # shellcheck disable=SC2086 # the globs are meant to expand
+  for f in ${SLURM_CLUSTER_EXTRA_LOGS:-}; do
+    [ -s "$f" ] || continue
+    echo "===== $f" >&2
+    tail -n 50 "$f" >&2
   done
 }
 
