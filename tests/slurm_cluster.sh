@@ -7,10 +7,10 @@
 #   slurm_cluster_missing && exit 77     # prints why and succeeds when something is missing
 #   slurm_cluster_start                  # munged, slurmctld, slurmd; returns once the node is idle
 #   sbatch --wait ...                    # SLURM_CONF is exported: every client uses this cluster
-#   # slurm_cluster_stop runs on EXIT (also on failure, INT, TERM); after a non-zero exit status it
-#   # first prints the daemons' logs and the files named in SLURM_CLUSTER_EXTRA_LOGS (globs).
+#   # slurm_cluster_stop runs on EXIT (also on failure, HUP, INT, PIPE, TERM); after a non-zero
+#   # exit status it first prints the daemons' logs and the files in SLURM_CLUSTER_EXTRA_LOGS.
 # Run:
-#   bash tests/slurm_cluster.sh check    # start, run a 4-task array of `echo`, check its output, stop
+#   bash tests/slurm_cluster.sh check    # start, run a 4-task array of `echo`, check it, stop
 #
 # Everything the cluster writes lives in one directory, SLURM_CLUSTER_DIR (mktemp -d under /tmp,
 # removed by slurm_cluster_stop): the MUNGE key, socket, seed, log and PID file; slurm.conf;
@@ -24,12 +24,17 @@
 # returns 1 when everything is in place.
 slurm_cluster_missing() {
   local c
-  for c in munged mungekey sbatch sinfo squeue scancel scontrol slurmctld slurmd; do
+  for c in munged mungekey munge unmunge slurmctld slurmd sbatch sinfo squeue scancel scontrol sdiag; do
     if ! command -v "$c" >/dev/null 2>&1; then
-      echo "slurm_cluster: $c not installed (Debian packages slurm-wlm and munge; bash tools/setup.sh test installs them)"
+      echo "slurm_cluster: $c not installed (Debian packages slurm-wlm and munge;" \
+        "bash tools/setup.sh test installs them)"
       return 0
     fi
   done
+  if [ ! -x /usr/bin/python3 ]; then
+    echo "slurm_cluster: /usr/bin/python3 not installed (it picks the daemons' free ports)"
+    return 0
+  fi
   if [ "$(id -u)" -ne 0 ]; then
     echo "slurm_cluster: needs root (slurmd starts jobs as their owner; SlurmdUser=root)"
     return 0
@@ -73,21 +78,36 @@ _slurm_cluster_node_idle() {
   [ "$(sinfo --noheader --nodes="$SLURM_CLUSTER_NODE" --format=%t)" = "idle" ]
 }
 
+# slurmctld's main scheduler makes its first pass about 3 s after the start; a job submitted before
+# waits for it. Ready once sdiag counts a cycle.
+_slurm_cluster_scheduler_ran() {
+  sdiag | awk '/Total cycles:/ {found = 1; exit !($3 >= 1)} END {if (!found) exit 1}'
+}
+
 _slurm_cluster_munge_works() {
   munge --socket="$SLURM_CLUSTER_DIR/munge.socket" --no-input |
     unmunge --socket="$SLURM_CLUSTER_DIR/munge.socket" --output=/dev/null
 }
 
-# slurm_cluster_start: starts munged, slurmctld and slurmd in a new temporary directory and
-# returns 0 once the node is idle (about 1–2 s). Exports SLURM_CONF, SLURM_CLUSTER_DIR,
-# SLURM_CLUSTER_NODE, SLURM_CLUSTER_CPUS. Installs the EXIT/INT/TERM traps that stop it. Returns 1
-# (logs printed) when a daemon does not come up within 30 s.
+# slurm_cluster_since T0: seconds (2 decimals) from T0 (`date +%s.%N`) to now.
+slurm_cluster_since() {
+  awk -v t0="$1" -v t1="$(date +%s.%N)" 'BEGIN { printf "%.2f", t1 - t0 }'
+}
+
+# slurm_cluster_start: starts munged, slurmctld and slurmd in a new temporary directory and returns
+# 0 once the node is idle and slurmctld's scheduler has made its first pass (about 3 s). Exports
+# SLURM_CONF, SLURM_CLUSTER_DIR, SLURM_CLUSTER_NODE, SLURM_CLUSTER_CPUS. Installs the traps that
+# stop it (EXIT; HUP, INT, PIPE and TERM exit). Returns 1 when a daemon does not come up within
+# 30 s (the EXIT trap then prints the logs).
 slurm_cluster_start() {
   SLURM_CLUSTER_DIR="$(mktemp -d "${TMPDIR:-/tmp}/dati-slurm.XXXXXX")"
   export SLURM_CLUSTER_DIR
   SLURM_CLUSTER_PIDS=()
+  # A signal that would end the shell ends it through exit, so that the EXIT trap still runs.
   trap 'slurm_cluster_stop' EXIT
+  trap 'exit 129' HUP
   trap 'exit 130' INT
+  trap 'exit 141' PIPE
   trap 'exit 143' TERM
   local d="$SLURM_CLUSTER_DIR"
   chmod 711 "$d"
@@ -102,10 +122,7 @@ slurm_cluster_start() {
     --pid-file="$d/munged.pid" --seed-file="$d/munged.seed" --log-file="$d/munged.log" \
     >"$d/munged.stderr" 2>&1 &
   SLURM_CLUSTER_PIDS+=($!)
-  _slurm_cluster_wait 30 $! "munged" _slurm_cluster_munge_works || {
-    slurm_cluster_logs
-    return 1
-  }
+  _slurm_cluster_wait 30 $! "munged" _slurm_cluster_munge_works || return 1
 
   local host cpus mem_mib ports
   host="$(hostname -s)"
@@ -163,7 +180,9 @@ SchedulerParameters=batch_sched_delay=0
 # is taken as written rather than checked against the detected hardware.
 ReturnToService=2
 SlurmdParameters=config_overrides
-# Job records stay 300 s after the end (scontrol show job reports their start and end times).
+# Finished jobs' records stay 300 s (the default): sbatch --wait takes the array tasks' exit codes
+# from them, polling 2, 10, 42, 74, ... s after the submission (its sleeps grow x4 up to 32 s while
+# below MinJobAge/2).
 MinJobAge=300
 # No mail.
 MailProg=/bin/true
@@ -176,21 +195,17 @@ EOF
   # is open goes to *.stderr); -i: ignore any saved state.
   slurmctld -D -i -f "$d/slurm.conf" >"$d/slurmctld.stderr" 2>&1 &
   SLURM_CLUSTER_PIDS+=($!)
-  _slurm_cluster_wait 30 $! "slurmctld" scontrol ping || {
-    slurm_cluster_logs
-    return 1
-  }
+  _slurm_cluster_wait 30 $! "slurmctld" scontrol ping || return 1
   slurmd -D -N "$host" -f "$d/slurm.conf" >"$d/slurmd.stderr" 2>&1 &
   SLURM_CLUSTER_PIDS+=($!)
-  _slurm_cluster_wait 30 $! "slurmd (node $host idle)" _slurm_cluster_node_idle || {
-    slurm_cluster_logs
-    return 1
-  }
+  _slurm_cluster_wait 30 $! "slurmd (node $host idle)" _slurm_cluster_node_idle || return 1
+  _slurm_cluster_wait 30 "${SLURM_CLUSTER_PIDS[1]}" "slurmctld (first scheduling pass)" \
+    _slurm_cluster_scheduler_ran || return 1
 }
 
-# slurm_cluster_logs: prints each daemon's log (what it printed on stderr when its log file is empty:
-# in the foreground munged logs there alone, slurmctld and slurmd there too) and the last lines of
-# the files matching SLURM_CLUSTER_EXTRA_LOGS.
+# slurm_cluster_logs: prints each daemon's log (what it printed on stderr when its log file is
+# empty: in the foreground munged logs there alone, slurmctld and slurmd there too) and the last
+# lines of the files matching SLURM_CLUSTER_EXTRA_LOGS.
 slurm_cluster_logs() {
   local f daemon
   [ -n "${SLURM_CLUSTER_DIR:-}" ] || return 0
@@ -213,8 +228,11 @@ slurm_cluster_logs() {
 # (TERM, then KILL after 10 s) by PID and removes SLURM_CLUSTER_DIR. Prints the logs first when
 # called on a non-zero exit status. Safe to call twice.
 slurm_cluster_stop() {
-  local status=$? pid i
-  trap - EXIT INT TERM
+  local status=$? pid i t
+  # Ignored while stopping: a closed output pipe (what may have brought us here) or another signal
+  # must not leave the daemons running.
+  trap - EXIT
+  trap '' HUP INT PIPE TERM
   [ -n "${SLURM_CLUSTER_DIR:-}" ] || return "$status"
   if [ "$status" -ne 0 ]; then
     slurm_cluster_logs
@@ -240,6 +258,7 @@ slurm_cluster_stop() {
   SLURM_CLUSTER_PIDS=()
   rm -rf "$SLURM_CLUSTER_DIR"
   unset SLURM_CLUSTER_DIR SLURM_CONF
+  trap - HUP INT PIPE TERM
   return "$status"
 }
 
@@ -254,11 +273,12 @@ if [ "${BASH_SOURCE[0]}" = "$0" ]; then
       started=$(date +%s.%N)
       slurm_cluster_start
       echo "slurm_cluster: node $SLURM_CLUSTER_NODE idle with $SLURM_CLUSTER_CPUS CPUs after" \
-        "$(echo "$(date +%s.%N) - $started" | bc) s ($SLURM_CLUSTER_DIR)"
+        "$(slurm_cluster_since "$started") s ($SLURM_CLUSTER_DIR)"
       out="$SLURM_CLUSTER_DIR/check"
       mkdir "$out"
       SLURM_CLUSTER_EXTRA_LOGS="$out/*.out"
       # --chdir: the array's working directory (the job starts there); %A job id, %a task id.
+      # shellcheck disable=SC2016 # expanded by the job's shell
       sbatch --wait --array=0-3 --chdir="$out" --output="$out/%A_%a.out" \
         --wrap 'echo "task $SLURM_ARRAY_TASK_ID"'
       for i in 0 1 2 3; do

@@ -2,14 +2,16 @@
 # tests/slurm_study_test.sh DATI_EXE SOURCE_DIR: a study run as a Slurm job array on a real
 # single-node cluster (tests/slurm_cluster.sh) gives the same study.h5 as the same plan run locally.
 #
-#   1. the study (base: the embedded default input plus a random irregularity; a grid of two speeds
-#      x two Monte Carlo samples of the irregularity's seed = 4 cases) is planned twice, into A and B;
+#   1. the study (base: the embedded default input plus a random irregularity; a grid of two
+#      speeds x two Monte Carlo samples of the irregularity's seed = 4 cases) is planned twice,
+#      into A and B;
 #   2. A runs locally (`dati study run A --jobs 2`), B's slurm.sbatch goes to `sbatch --wait`;
 #   3. `dati study status B` reports every case completed; both are gathered and every dataset under
 #      /cases, /grid and /statistics of the two study.h5 is equal bit for bit, except /cases/wall_s
 #      (the cases' own run times), as are the datasets' attributes and the root attributes;
-#   4. prints the Slurm path's per-task overhead: (P T - sum of the cases' run.wall_s) / N, T the time
-#      from the submission to the end of `sbatch --wait`, N the tasks, P = min(N, CPUs) the slots.
+#   4. prints the Slurm path's per-task overhead: (P T - W) / N, W the sum of the cases' run.wall_s,
+#      T the time from the submission to the end of `sbatch --wait` (and to the last case's end), N
+#      the tasks, P = min(N, CPUs) the slots.
 #
 # Exit 77 (skipped) when slurm-wlm, munge or h5py is not installed, or when not run as root. On
 # failure the daemons' logs and the array's output files are printed; the cluster is always stopped.
@@ -29,7 +31,7 @@ if why="$(slurm_cluster_missing)"; then
   exit 77
 fi
 if ! /usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null; then
-  echo "slurm_study_test: /usr/bin/python3 cannot import h5py and numpy (Debian python3-h5py); skipped"
+  echo "slurm_study_test: /usr/bin/python3 cannot import h5py and numpy (python3-h5py); skipped"
   exit 77
 fi
 
@@ -41,8 +43,8 @@ fail() {
 export OPENBLAS_NUM_THREADS=1
 started=$(date +%s.%N)
 slurm_cluster_start
-echo "slurm_study_test: cluster up in $(echo "$(date +%s.%N) - $started" | bc) s: node $SLURM_CLUSTER_NODE," \
-  "$SLURM_CLUSTER_CPUS CPUs, $SLURM_CLUSTER_DIR"
+echo "slurm_study_test: cluster up in $(slurm_cluster_since "$started") s:" \
+  "node $SLURM_CLUSTER_NODE, $SLURM_CLUSTER_CPUS CPUs, $SLURM_CLUSTER_DIR"
 
 work="$SLURM_CLUSTER_DIR/study"
 mkdir "$work"
@@ -79,15 +81,19 @@ cases=4
 export DATI_EXE="$dati"
 submitted=$(date +%s.%N)
 # timeout: a stuck array fails here, with the logs, well before ctest's 300 s.
-timeout 200 sbatch --wait B/slurm.sbatch >sbatch.txt 2>&1 || fail "sbatch --wait B/slurm.sbatch: $(cat sbatch.txt)"
+timeout 200 sbatch --wait B/slurm.sbatch >sbatch.txt 2>&1 ||
+  fail "sbatch --wait B/slurm.sbatch: $(cat sbatch.txt)"
+echo "slurm_study_test: $(cat sbatch.txt); sbatch --wait returned after" \
+  "$(slurm_cluster_since "$submitted") s"
 waited=$(date +%s.%N)
-echo "slurm_study_test: $(cat sbatch.txt); the array ended after $(echo "$waited - $submitted" | bc) s"
 
 "$dati" study status B >status_B.txt 2>&1 || fail "dati study status B: $(cat status_B.txt)"
 cat status_B.txt
 # "study NAME: 4 cases: 4 done, 0 running, 0 failed, 0 pending"
-grep -Eq "(^|[^0-9])$cases done" status_B.txt && ! grep -Eq "(^|[^0-9])[1-9][0-9]* (running|failed|pending)" status_B.txt ||
+if ! grep -Eq "(^|[^0-9])$cases done" status_B.txt ||
+  grep -Eq "(^|[^0-9])[1-9][0-9]* (running|failed|pending)" status_B.txt; then
   fail "dati study status B does not say that all $cases cases are done"
+fi
 
 "$dati" study gather A >gather_A.txt 2>&1 || fail "dati study gather A: $(cat gather_A.txt)"
 "$dati" study gather B >gather_B.txt 2>&1 || fail "dati study gather B: $(cat gather_B.txt)"
@@ -131,7 +137,8 @@ with h5py.File(a_path, "r") as a, h5py.File(b_path, "r") as b:
         problems.append(f"root attribute cases = {a.attrs.get('cases')!r}, expected {cases}")
     da, db = datasets(a), datasets(b)
     if set(da) != set(db):
-        problems.append(f"datasets only in A: {sorted(set(da) - set(db))}, only in B: {sorted(set(db) - set(da))}")
+        problems.append(f"datasets only in A: {sorted(set(da) - set(db))}, "
+                        f"only in B: {sorted(set(db) - set(da))}")
     compared = 0
     for name in sorted(set(da) & set(db)):
         if attrs(da[name]).keys() != attrs(db[name]).keys() or any(
@@ -147,8 +154,9 @@ with h5py.File(a_path, "r") as a, h5py.File(b_path, "r") as b:
         if not same_bits(x, y):
             where = ""
             if x.shape == y.shape and x.dtype.kind == "f" and y.dtype.kind == "f":
-                i = next(i for i in range(x.size) if x.ravel()[i:i + 1].tobytes() != y.ravel()[i:i + 1].tobytes())
-                where = f" (first at [{i}]: {float(x.ravel()[i]).hex()} != {float(y.ravel()[i]).hex()})"
+                xs, ys = x.ravel(), y.ravel()
+                i = next(i for i in range(xs.size) if xs[i:i + 1].tobytes() != ys[i:i + 1].tobytes())
+                where = f" (first at [{i}]: {float(xs[i]).hex()} != {float(ys[i]).hex()})"
             problems.append(f"{name}: A {x.dtype}{x.shape} {x!r} != B {y.dtype}{y.shape} {y!r}{where}")
         compared += 1
     for f in (a, b):
@@ -159,7 +167,8 @@ with h5py.File(a_path, "r") as a, h5py.File(b_path, "r") as b:
             problems.append(f"{f.filename}: no maxima under /cases/max")
         if "/cases/parameters/irregularity.1.seed" not in f:
             problems.append(f"{f.filename}: no /cases/parameters/irregularity.1.seed")
-    seeds = a["/cases/parameters/irregularity.1.seed"][()] if "/cases/parameters/irregularity.1.seed" in a else []
+    seed_key = "/cases/parameters/irregularity.1.seed"
+    seeds = a[seed_key][()] if seed_key in a else []
     if len(set(np.asarray(seeds).tolist())) < 2:
         problems.append(f"the samples' seeds do not vary: {seeds}")
 for p in problems:
@@ -171,15 +180,21 @@ print(f"slurm_study_test: {compared} datasets under /cases, /grid, /statistics e
 EOF
 
 # Per-task overhead of the Slurm path: N tasks on P = min(N, CPUs) slots took T from the submission
-# to the end of sbatch --wait; the cases themselves ran sum(run.wall_s). What the slots spent beyond
-# the cases, per task: (P T - sum) / N.
-/usr/bin/python3 - "$work/B" "$cases" "$SLURM_CLUSTER_CPUS" "$(echo "$waited - $submitted" | bc)" <<'EOF'
-import glob, json, sys
-directory, tasks, cpus, elapsed = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), float(sys.argv[4])
-walls = [json.load(open(p))["run"]["wall_s"] for p in sorted(glob.glob(directory + "/cases/*/summary.json"))]
+# to the end of sbatch --wait; the cases themselves ran W = sum(run.wall_s). What the slots spent
+# beyond the cases, per task: (P T - W) / N. sbatch --wait polls slurmctld 2, 10, 42, 74, ... s
+# after the submission, so T is also given up to the last summary.json written (its mtime), T_last.
+/usr/bin/python3 - "$work/B" "$cases" "$SLURM_CLUSTER_CPUS" "$submitted" "$waited" <<'EOF'
+import glob, json, os, sys
+directory, tasks, cpus = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+submitted, waited = float(sys.argv[4]), float(sys.argv[5])
+summaries = sorted(glob.glob(directory + "/cases/*/summary.json"))
+walls = sum(json.load(open(p))["run"]["wall_s"] for p in summaries)
+last = max(os.stat(p).st_mtime for p in summaries)
 slots = min(tasks, cpus)
-print(f"slurm_study_test: per-task overhead {(slots * elapsed - sum(walls)) / tasks:.2f} s "
-      f"({tasks} tasks on {slots} CPUs: submit to end of sbatch --wait {elapsed:.2f} s, "
-      f"cases' own run.wall_s sum {sum(walls):.2f} s over {len(walls)} summaries)")
+t, t_last = waited - submitted, last - submitted
+print(f"slurm_study_test: per-task overhead (P T - W)/N = {(slots * t - walls) / tasks:.2f} s to the end "
+      f"of sbatch --wait, {(slots * t_last - walls) / tasks:.2f} s to the last case's end "
+      f"(N = {tasks} tasks, P = {slots} CPUs, T = {t:.2f} s, T_last = {t_last:.2f} s, "
+      f"W = {walls:.2f} s over {len(summaries)} summaries)")
 EOF
 echo "slurm_study_test: passed"

@@ -55,6 +55,7 @@ install_deps() {
       $sudo tee "$policy" >/dev/null
     $sudo chmod 755 "$policy"
     own_policy=1
+    # shellcheck disable=SC2064 # the paths are fixed now
     trap "$sudo rm -f $policy" EXIT
   fi
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
