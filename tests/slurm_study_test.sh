@@ -131,6 +131,9 @@ def attrs(obj):
 
 with h5py.File(a_path, "r") as a, h5py.File(b_path, "r") as b:
     for k in ("format", "format_version", "cases", "grid_points", "samples", "seed"):
+        if k not in a.attrs:
+            problems.append(f"{a.filename}: no root attribute {k}")
+    for k in sorted(set(a.attrs) | set(b.attrs)):
         if attrs(a).get(k) != attrs(b).get(k):
             problems.append(f"root attribute {k}: {attrs(a).get(k)!r} != {attrs(b).get(k)!r}")
     if int(a.attrs.get("cases", -1)) != cases:
