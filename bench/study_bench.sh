@@ -16,7 +16,7 @@
 # /tmp) is removed at the end unless given.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-dati="${1:-$here/build/release/dati}"
+dati="$(realpath "${1:-$here/build/release/dati}")"
 work="${2:-}"
 if [ -z "$work" ]; then
   work="$(mktemp -d /tmp/dati-study-bench-XXXXXX)"

@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/cli.hpp"
+#include "io/config.hpp"
 #include "io/errors.hpp"
 #include "io/output_files.hpp"
 #include "io/study/study_directory.hpp"
@@ -202,19 +203,51 @@ std::string progress_line(const Tally& t, double elapsed) {
 
 }  // namespace
 
-int run_cases_locally(const fs::path& directory, const LocalRunOptions& options, std::ostream& err) {
-  const Manifest manifest = read_manifest(directory);
-  Tally tally;
-  tally.total = static_cast<std::int64_t>(manifest.cases.size());
+namespace {
+
+/// Runs case `number` in a forked child, which exits with the case's status (0 when skipped).
+pid_t start_case(const fs::path& directory, std::int64_t number, bool retry_failed, std::ostream& err) {
+  std::cout.flush();
+  err.flush();
+  const pid_t child = ::fork();
+  if (child < 0)
+    throw IoError("cannot start a process for case " + std::to_string(number) + ": " + std::strerror(errno));
+  if (child > 0) return child;
+  ::setpgid(0, 0);  // the terminal's Ctrl-C reaches the runner, which asks each case to stop
+  for (const int s : {SIGINT, SIGTERM, SIGHUP}) ::signal(s, SIG_DFL);
+  int status = kExitInternalError;
+  try {
+    const CaseOutcome outcome = run_case(directory, number, retry_failed, true);
+    status = outcome.kind == CaseOutcome::Kind::Skipped ? 0 : outcome.exit_status;
+  } catch (...) {
+    std::ostringstream ignored;
+    status = report_failure(std::current_exception(), ignored);
+  }
+  ::_exit(status);
+}
+
+/// The cases a local run takes (pending, and failed ones with --retry-failed), and the counts.
+std::vector<std::int64_t> cases_to_run(const fs::path& directory, const Manifest& manifest, bool retry_failed,
+                                       Tally& tally) {
   std::vector<std::int64_t> queue;
+  tally.total = static_cast<std::int64_t>(manifest.cases.size());
   for (const auto& c : manifest.cases) {
     const CaseState state = case_state(directory, c.number);
     if (state == CaseState::Done) ++tally.done;
-    if (state == CaseState::Failed && !options.retry_failed) ++tally.failed;
-    if (state == CaseState::Pending || (state == CaseState::Failed && options.retry_failed))
+    if (state == CaseState::Failed && !retry_failed) ++tally.failed;
+    if (state == CaseState::Pending || (state == CaseState::Failed && retry_failed))
       queue.push_back(c.number);
   }
   tally.to_run = static_cast<std::int64_t>(queue.size());
+  return queue;
+}
+
+}  // namespace
+
+int run_cases_locally(const fs::path& directory, const LocalRunOptions& options, std::ostream& err) {
+  const Manifest manifest = read_manifest(directory);
+  Tally tally;
+  const std::vector<std::int64_t> queue = cases_to_run(directory, manifest, options.retry_failed, tally);
   const auto started = Clock::now();
   auto last_line = Clock::now() - std::chrono::hours(1);
   auto show = [&](bool final) {
@@ -226,64 +259,49 @@ int run_cases_locally(const fs::path& directory, const LocalRunOptions& options,
       last_line = Clock::now();
     }
   };
-  // The HDF5 library initialised once here, not in every child (no file is open across fork).
+  // What every child would otherwise set up anew, once here: the HDF5 library and the input's key
+  // table (no file is open across fork).
   H5open();
+  (void)config_schema();
   const StopSignals signals;
   g_stop_signal = 0;
   std::map<pid_t, std::int64_t> children;
-  std::size_t next = 0;
+  std::vector<std::pair<std::int64_t, int>> ended;  // reaped, not yet counted: case, exit status
   std::vector<std::string> failures;
+  std::size_t next = 0;
   const int jobs = std::max(1, options.jobs);
   show(false);
-  while (next < queue.size() || !children.empty()) {
-    while (!g_stop_signal && next < queue.size() && static_cast<int>(children.size()) < jobs) {
-      const std::int64_t number = queue[next++];
-      std::cout.flush();
-      err.flush();
-      const pid_t child = ::fork();
-      if (child < 0)
-        throw IoError("cannot start a process for case " + std::to_string(number) + ": " +
-                      std::strerror(errno));
-      if (child == 0) {
-        ::setpgid(0, 0);  // the terminal's Ctrl-C reaches the runner, which asks each case to stop
-        for (const int s : {SIGINT, SIGTERM, SIGHUP}) ::signal(s, SIG_DFL);
-        int status = kExitInternalError;
-        try {
-          const CaseOutcome outcome = run_case(directory, number, options.retry_failed, true);
-          status = outcome.kind == CaseOutcome::Kind::Skipped ? 0 : outcome.exit_status;
-        } catch (...) {
-          std::ostringstream ignored;
-          status = report_failure(std::current_exception(), ignored);
-        }
-        ::_exit(status);
-      }
-      children.emplace(child, number);
+  while ((!g_stop_signal && next < queue.size()) || !children.empty() || !ended.empty()) {
+    // The next cases first, the bookkeeping of the ended ones while they run.
+    for (; !g_stop_signal && next < queue.size() && static_cast<int>(children.size()) < jobs; ++next) {
+      children.emplace(start_case(directory, queue[next], options.retry_failed, err), queue[next]);
       --tally.to_run;
       ++tally.running;
     }
-    if (g_stop_signal) {
+    for (const auto& [number, status] : ended) {
+      const CaseState state = case_state(directory, number);
+      if (state == CaseState::Done) ++tally.done;
+      if (state == CaseState::Failed) {
+        ++tally.failed;
+        failures.push_back("case " + std::to_string(number) + ": exit " + std::to_string(status));
+      }
+    }
+    if (!ended.empty()) show(false);
+    ended.clear();
+    if (children.empty()) continue;
+    if (g_stop_signal)
       for (const auto& [pid, number] : children) ::kill(pid, SIGTERM);
-    }
     int raw = 0;
-    const pid_t ended = ::waitpid(-1, &raw, 0);
-    if (ended < 0) {
-      if (errno == EINTR) continue;
-      break;
-    }
-    const auto it = children.find(ended);
+    const pid_t pid = ::waitpid(-1, &raw, 0);
+    if (pid < 0 && errno == EINTR) continue;
+    if (pid < 0) break;
+    const auto it = children.find(pid);
     if (it == children.end()) continue;
-    const std::int64_t number = it->second;
+    ended.emplace_back(it->second,
+                       WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + (WIFSIGNALED(raw) ? WTERMSIG(raw) : 0));
     children.erase(it);
     --tally.running;
     ++tally.finished_here;
-    const int status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + (WIFSIGNALED(raw) ? WTERMSIG(raw) : 0);
-    const CaseState state = case_state(directory, number);
-    if (state == CaseState::Done) ++tally.done;
-    if (state == CaseState::Failed) {
-      ++tally.failed;
-      failures.push_back("case " + std::to_string(number) + ": exit " + std::to_string(status));
-    }
-    show(false);
   }
   show(true);
   if (g_stop_signal) {
