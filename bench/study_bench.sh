@@ -34,6 +34,7 @@ pad.stiffness = uniform(239e6, 241e6)
 INI
 rm -rf runner
 "$dati" study plan runner.ini -o runner > /dev/null
+sync  # no write-back of earlier files (a previous run's 10 000 cases) during the measurement
 start=$(date +%s.%N)
 "$dati" study run runner --jobs 2 2> /dev/null
 end=$(date +%s.%N)

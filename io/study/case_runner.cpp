@@ -16,7 +16,9 @@
 #include <sstream>
 #include <vector>
 
+#include <fcntl.h>
 #include <hdf5.h>
+#include <poll.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -205,14 +207,35 @@ std::string progress_line(const Tally& t, double elapsed) {
 
 namespace {
 
-/// Runs case `number` in a forked child, which exits with the case's status (0 when skipped).
-pid_t start_case(const fs::path& directory, std::int64_t number, bool retry_failed, std::ostream& err) {
+/// A case running in a forked child: its pid, and the read end of the pipe on which it sends its
+/// exit status just before it exits (so that the next case starts while the kernel tears the
+/// ended process down, a few milliseconds of a short case).
+struct RunningCase {
+  std::int64_t number = 0;
+  int status_pipe = -1;
+};
+
+/// Runs case `number` in a forked child, which sends and exits with the case's status (0 when
+/// skipped).
+std::pair<pid_t, RunningCase> start_case(const fs::path& directory, std::int64_t number, bool retry_failed,
+                                         std::ostream& err) {
+  int ends[2];
+  if (::pipe2(ends, O_CLOEXEC) != 0)
+    throw IoError("cannot start a process for case " + std::to_string(number) + ": " + std::strerror(errno));
   std::cout.flush();
   err.flush();
   const pid_t child = ::fork();
-  if (child < 0)
-    throw IoError("cannot start a process for case " + std::to_string(number) + ": " + std::strerror(errno));
-  if (child > 0) return child;
+  if (child < 0) {
+    const int error = errno;
+    ::close(ends[0]);
+    ::close(ends[1]);
+    throw IoError("cannot start a process for case " + std::to_string(number) + ": " + std::strerror(error));
+  }
+  if (child > 0) {
+    ::close(ends[1]);
+    return {child, RunningCase{number, ends[0]}};
+  }
+  ::close(ends[0]);
   ::setpgid(0, 0);  // the terminal's Ctrl-C reaches the runner, which asks each case to stop
   for (const int s : {SIGINT, SIGTERM, SIGHUP}) ::signal(s, SIG_DFL);
   int status = kExitInternalError;
@@ -223,7 +246,37 @@ pid_t start_case(const fs::path& directory, std::int64_t number, bool retry_fail
     std::ostringstream ignored;
     status = report_failure(std::current_exception(), ignored);
   }
+  const unsigned char byte = static_cast<unsigned char>(status);
+  (void)!::write(ends[1], &byte, 1);
   ::_exit(status);
+}
+
+/// Waits for one running case to end: its sent status, or (a child that died before sending) the
+/// status waitpid reports. Returns the pid of the ended case, or -1 when interrupted by a signal.
+pid_t wait_for_a_case(std::map<pid_t, RunningCase>& running, int& status) {
+  std::vector<pollfd> watched;
+  std::vector<pid_t> pids;
+  for (const auto& [pid, c] : running) {
+    watched.push_back({c.status_pipe, POLLIN, 0});
+    pids.push_back(pid);
+  }
+  if (::poll(watched.data(), watched.size(), -1) < 0) return -1;  // EINTR: a signal
+  for (std::size_t i = 0; i < watched.size(); ++i) {
+    if (watched[i].revents == 0) continue;
+    unsigned char byte = 0;
+    const ssize_t got = ::read(watched[i].fd, &byte, 1);
+    ::close(watched[i].fd);
+    if (got == 1) {
+      status = byte;
+    } else {
+      int raw = 0;
+      while (::waitpid(pids[i], &raw, 0) < 0 && errno == EINTR) {
+      }
+      status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + (WIFSIGNALED(raw) ? WTERMSIG(raw) : 0);
+    }
+    return pids[i];
+  }
+  return -1;
 }
 
 /// The cases a local run takes (pending, and failed ones with --retry-failed), and the counts.
@@ -265,8 +318,8 @@ int run_cases_locally(const fs::path& directory, const LocalRunOptions& options,
   (void)config_schema();
   const StopSignals signals;
   g_stop_signal = 0;
-  std::map<pid_t, std::int64_t> children;
-  std::vector<std::pair<std::int64_t, int>> ended;  // reaped, not yet counted: case, exit status
+  std::map<pid_t, RunningCase> children;
+  std::vector<std::pair<std::int64_t, int>> ended;  // not yet counted: case, exit status
   std::vector<std::string> failures;
   std::size_t next = 0;
   const int jobs = std::max(1, options.jobs);
@@ -274,7 +327,7 @@ int run_cases_locally(const fs::path& directory, const LocalRunOptions& options,
   while ((!g_stop_signal && next < queue.size()) || !children.empty() || !ended.empty()) {
     // The next cases first, the bookkeeping of the ended ones while they run.
     for (; !g_stop_signal && next < queue.size() && static_cast<int>(children.size()) < jobs; ++next) {
-      children.emplace(start_case(directory, queue[next], options.retry_failed, err), queue[next]);
+      children.insert(start_case(directory, queue[next], options.retry_failed, err));
       --tally.to_run;
       ++tally.running;
     }
@@ -288,20 +341,20 @@ int run_cases_locally(const fs::path& directory, const LocalRunOptions& options,
     }
     if (!ended.empty()) show(false);
     ended.clear();
+    while (::waitpid(-1, nullptr, WNOHANG) > 0) {  // the ended processes, once gone
+    }
     if (children.empty()) continue;
     if (g_stop_signal)
-      for (const auto& [pid, number] : children) ::kill(pid, SIGTERM);
-    int raw = 0;
-    const pid_t pid = ::waitpid(-1, &raw, 0);
-    if (pid < 0 && errno == EINTR) continue;
-    if (pid < 0) break;
-    const auto it = children.find(pid);
-    if (it == children.end()) continue;
-    ended.emplace_back(it->second,
-                       WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + (WIFSIGNALED(raw) ? WTERMSIG(raw) : 0));
-    children.erase(it);
+      for (const auto& [pid, c] : children) ::kill(pid, SIGTERM);
+    int status = 0;
+    const pid_t pid = wait_for_a_case(children, status);
+    if (pid < 0) continue;
+    ended.emplace_back(children.at(pid).number, status);
+    children.erase(pid);
     --tally.running;
     ++tally.finished_here;
+  }
+  while (::waitpid(-1, nullptr, 0) > 0 || errno == EINTR) {
   }
   show(true);
   if (g_stop_signal) {
