@@ -414,7 +414,9 @@ def png_size(path):
     return struct.unpack(">II", head[16:24])
 
 
-def check_pngs(directory, names, dpi=100, max_bytes=None):
+def written_pngs(directory, names, dpi):
+    """The PNGs of `directory`, which must be exactly `names`: (name, path, size) of each, after
+    checking its signature and its size in pixels."""
     written = sorted(os.listdir(directory))
     expected = sorted(name + ".png" for name in names)
     assert written == expected, "wrote %s, expected %s" % (written, expected)
@@ -423,7 +425,11 @@ def check_pngs(directory, names, dpi=100, max_bytes=None):
         width, height = png_size(path)
         assert width == round(FIGURE_WIDTH_IN * dpi), "%s: %d px wide at dpi %d" % (name, width, dpi)
         assert height >= 0.4 * width, "%s: %d x %d px" % (name, width, height)
-        size = os.path.getsize(path)
+        yield name, path, os.path.getsize(path)
+
+
+def check_pngs(directory, names, dpi=100, max_bytes=None):
+    for name, path, size in written_pngs(directory, names, dpi):
         floor = MIN_PNG_BYTES[2 if name[:-4] in TWO_PANELS else 1] * (dpi / 100.0) ** 2
         assert size >= floor, "%s: only %d bytes (floor %d)" % (name, size, floor)
         if max_bytes is not None:
@@ -448,15 +454,7 @@ def coloured_pixels(path, skip_top=0.1):
 def check_study_pngs(directory, names, dpi=100):
     """As check_pngs, with 'non-trivial' meaning coloured curves in the figure (a study figure
     may hold one thin curve, lighter in bytes than the frame's text)."""
-    written = sorted(os.listdir(directory))
-    expected = sorted(name + ".png" for name in names)
-    assert written == expected, "wrote %s, expected %s" % (written, expected)
-    for name in expected:
-        path = os.path.join(directory, name)
-        width, height = png_size(path)
-        assert width == round(FIGURE_WIDTH_IN * dpi), "%s: %d px wide at dpi %d" % (name, width, dpi)
-        assert height >= 0.4 * width, "%s: %d x %d px" % (name, width, height)
-        size = os.path.getsize(path)
+    for name, path, size in written_pngs(directory, names, dpi):
         assert size <= MAX_PNG_BYTES, "%s: %d bytes" % (name, size)
         coloured = coloured_pixels(path)
         floor = MIN_COLOURED_PIXELS * (dpi / 100.0) ** 2

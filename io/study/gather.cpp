@@ -354,27 +354,29 @@ std::string statistics_csv(const StudyTable& t) {
 
 StudyCounts counts_of(const std::vector<CaseRow>& rows) {
   StudyCounts counts;
-  counts.total = static_cast<std::int64_t>(rows.size());
-  for (const auto& row : rows) {
-    switch (row.state) {
-      case CaseState::Done:
-        ++counts.done;
-        break;
-      case CaseState::Running:
-        ++counts.running;
-        break;
-      case CaseState::Failed:
-        ++counts.failed;
-        break;
-      case CaseState::Pending:
-        ++counts.pending;
-        break;
-    }
-  }
+  for (const auto& row : rows) counts.count(row.state);
   return counts;
 }
 
 }  // namespace
+
+void StudyCounts::count(CaseState state) {
+  ++total;
+  switch (state) {
+    case CaseState::Done:
+      ++done;
+      break;
+    case CaseState::Running:
+      ++running;
+      break;
+    case CaseState::Failed:
+      ++failed;
+      break;
+    case CaseState::Pending:
+      ++pending;
+      break;
+  }
+}
 
 double quantile(const std::vector<double>& sorted, double q) {
   const double position = q * static_cast<double>(sorted.size() - 1);
@@ -411,24 +413,11 @@ StudyCounts gather_study(const fs::path& directory, std::ostream& out) {
 StudyCounts print_study_status(const fs::path& directory, std::ostream& out) {
   const Manifest manifest = read_manifest(directory);
   StudyCounts counts;
-  counts.total = static_cast<std::int64_t>(manifest.cases.size());
   std::vector<std::int64_t> failed;
   for (const auto& c : manifest.cases) {
-    switch (case_state(directory, c.number)) {
-      case CaseState::Done:
-        ++counts.done;
-        break;
-      case CaseState::Running:
-        ++counts.running;
-        break;
-      case CaseState::Failed:
-        ++counts.failed;
-        failed.push_back(c.number);
-        break;
-      case CaseState::Pending:
-        ++counts.pending;
-        break;
-    }
+    const CaseState state = case_state(directory, c.number);
+    counts.count(state);
+    if (state == CaseState::Failed) failed.push_back(c.number);
   }
   out << "study " << manifest.name << ": " << counts.total << " cases: " << counts.done << " done, "
       << counts.running << " running, " << counts.failed << " failed, " << counts.pending << " pending\n";

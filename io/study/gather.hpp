@@ -20,6 +20,8 @@
 #include <iosfwd>
 #include <vector>
 
+#include "io/study/study_directory.hpp"
+
 namespace dati::io::study {
 
 /// The quantile levels of /statistics.
@@ -28,6 +30,8 @@ inline constexpr double kQuantiles[] = {0.05, 0.50, 0.95, 0.99};
 /// What gather found.
 struct StudyCounts {
   std::int64_t total = 0, done = 0, running = 0, failed = 0, pending = 0;
+  /// Counts one case in its state (and in the total).
+  void count(CaseState state);
 };
 
 /// Writes DIR/study.h5, DIR/study.csv and DIR/study-statistics.csv; prints one line per file.
