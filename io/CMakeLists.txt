@@ -36,7 +36,7 @@ if(DATI_BUILD_FUZZ)
     message(FATAL_ERROR "DATI_BUILD_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++ (found ${CMAKE_CXX_COMPILER_ID})")
   endif()
   target_compile_options(dati_io PRIVATE -fsanitize=fuzzer-no-link,address -fno-omit-frame-pointer)
-  foreach(fuzzer ini results)
+  foreach(fuzzer ini results study)
     add_executable(dati_fuzz_${fuzzer} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${fuzzer}.cpp)
     target_compile_options(dati_fuzz_${fuzzer} PRIVATE -fsanitize=fuzzer,address -fno-omit-frame-pointer)
     target_link_options(dati_fuzz_${fuzzer} PRIVATE -fsanitize=fuzzer,address)
@@ -47,16 +47,20 @@ if(DATI_BUILD_FUZZ)
   set(DATI_FUZZ_WORK ${PROJECT_BINARY_DIR}/fuzz-work)
   add_custom_target(fuzz
     COMMAND ${CMAKE_COMMAND} -E rm -rf ${DATI_FUZZ_WORK}
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${DATI_FUZZ_WORK}/ini ${DATI_FUZZ_WORK}/results
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${DATI_FUZZ_WORK}/ini ${DATI_FUZZ_WORK}/results ${DATI_FUZZ_WORK}/study
     COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/tests/fuzz/ini ${DATI_FUZZ_WORK}/ini
     COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/tests/fuzz/results ${DATI_FUZZ_WORK}/results
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/tests/fuzz/study ${DATI_FUZZ_WORK}/study
     COMMAND $<TARGET_FILE:dati_fuzz_ini> -max_total_time=${DATI_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
             -max_len=4096 -dict=${PROJECT_SOURCE_DIR}/tests/fuzz/ini.dict -artifact_prefix=${DATI_FUZZ_WORK}/ini-
             -print_final_stats=1 ${DATI_FUZZ_WORK}/ini
     COMMAND $<TARGET_FILE:dati_fuzz_results> -max_total_time=${DATI_FUZZ_SECONDS} -timeout=20 -rss_limit_mb=2048
             -artifact_prefix=${DATI_FUZZ_WORK}/results- -print_final_stats=1 ${DATI_FUZZ_WORK}/results
-    DEPENDS dati_fuzz_ini dati_fuzz_results
+    COMMAND $<TARGET_FILE:dati_fuzz_study> -max_total_time=${DATI_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+            -max_len=4096 -dict=${PROJECT_SOURCE_DIR}/tests/fuzz/study.dict -artifact_prefix=${DATI_FUZZ_WORK}/study-
+            -print_final_stats=1 ${DATI_FUZZ_WORK}/study
+    DEPENDS dati_fuzz_ini dati_fuzz_results dati_fuzz_study
     WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
-    COMMENT "Fuzzing the INI parser, then the result readers, for ${DATI_FUZZ_SECONDS} s each"
+    COMMENT "Fuzzing the INI parser, the result readers and the study file, for ${DATI_FUZZ_SECONDS} s each"
     VERBATIM)
 endif()
