@@ -1,6 +1,9 @@
 // dati: dynamic analysis of train-track interaction. Thin entry point; everything is in io/cli.
+#include <dlfcn.h>
 #include <hdf5.h>
 #include <unistd.h>
+
+#include <cstdlib>
 
 #include <exception>
 #include <iostream>
@@ -9,7 +12,24 @@
 
 #include "io/cli.hpp"
 
+namespace {
+
+/// dati's own kernels do the work of a run; the BLAS (OpenBLAS, under CHOLMOD and LAPACK) runs on one
+/// thread unless the user chose a count (OPENBLAS_NUM_THREADS, GOTO_NUM_THREADS, OMP_NUM_THREADS).
+/// OpenBLAS starts its worker threads when it is loaded, before main, and they spin for a while
+/// waiting for work (measured: +50 % CPU on a default run); they are stopped here. Looked up by
+/// name, so that a reference BLAS, which has neither function, needs nothing.
+void keep_blas_on_one_thread() {
+  for (const char* chosen : {"OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS"})
+    if (std::getenv(chosen)) return;
+  if (void* set = ::dlsym(RTLD_DEFAULT, "openblas_set_num_threads")) reinterpret_cast<void (*)(int)>(set)(1);
+  if (void* stop = ::dlsym(RTLD_DEFAULT, "blas_thread_shutdown_")) reinterpret_cast<int (*)()>(stop)();
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  keep_blas_on_one_thread();
   // No HDF5 clean-up at exit: every file is closed explicitly, and HDF5 1.10 crashes in its exit
   // handler on a file whose close failed (a full disk). Must precede every other HDF5 call.
   H5dont_atexit();

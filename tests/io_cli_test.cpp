@@ -4,8 +4,14 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <string>
+#include <thread>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -47,9 +53,9 @@ TEST(IoCli, UsageVersionAndUnknownCommand) {
 
   const CommandResult unknown = run_dati({"rn"}, dir);
   EXPECT_EQ(unknown.status, kExitInputError);
-  EXPECT_EQ(
-      unknown.err,
-      "dati: command line: rn: unknown command; expected run, study, report, info, compare, --help or --version\n");
+  EXPECT_EQ(unknown.err,
+            "dati: command line: rn: unknown command; expected run, study, report, info, compare, --help or "
+            "--version\n");
 }
 
 TEST(IoCli, RunHelpListsEveryKeyWithUnitAndDefault) {
@@ -93,6 +99,43 @@ TEST(IoCli, PrintConfigIsLoadableAndRunsNothing) {
       {kDefaultInputName, std::string(kDefaultInputText)},
       {{"track.sleepers", "120", "command line"}, {"rail.beam", "euler-bernoulli", "command line"}});
   testing::expect_same_config(reparsed, expected);
+}
+
+/// The "Threads:" count of /proc/PID/status, or -1 when the process is gone.
+int thread_count(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("Threads:", 0) == 0) return std::stoi(line.substr(8));
+  return -1;
+}
+
+TEST(IoCli, ARunKeepsTheBlasOnOneThread) {
+  // OpenBLAS starts a worker thread per core when it is loaded; dati stops them when nobody set
+  // OPENBLAS_NUM_THREADS (which ctest sets: it is taken away for this run).
+  TempDir dir;
+  std::vector<std::pair<std::string, std::string>> saved;
+  for (const char* name : {"OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS"}) {
+    if (const char* value = std::getenv(name)) saved.emplace_back(name, value);
+    ::unsetenv(name);
+  }
+  testing::BackgroundDati run({"run", "--time.step=1e-5", "--solver.type=cholmod", "--output.file=out.h5"},
+                              dir, true);
+  for (const auto& [name, value] : saved) ::setenv(name.c_str(), value.c_str(), 1);
+  // Once the run has created its result file it is well past main: one thread from then on.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!std::filesystem::exists(dir.file("out.h5.partial")) && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ASSERT_TRUE(std::filesystem::exists(dir.file("out.h5.partial"))) << run.err();
+  int reads = 0;
+  for (int i = 0; i < 20; ++i, std::this_thread::sleep_for(std::chrono::milliseconds(5))) {
+    const int threads = thread_count(run.pid());
+    if (threads < 0) break;  // the run ended
+    EXPECT_EQ(threads, 1) << "read " << i;
+    ++reads;
+  }
+  EXPECT_GT(reads, 0);
+  EXPECT_EQ(run.wait(60), 0) << run.err();
 }
 
 TEST(IoCli, AnEmptyValueOnTheCommandLineSetsTheKeyEmpty) {
