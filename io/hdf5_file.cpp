@@ -197,10 +197,13 @@ std::string file_name(hid_t object) {
   return name;
 }
 
-Handle create_group(hid_t parent, const std::string& name) {
+Handle create_group(hid_t parent, const std::string& name, bool track_order) {
   Handle plist(H5Pcreate(H5P_GROUP_CREATE), "create a group creation property list");
   keep_attributes_compact(plist.get());
   check(H5Pset_link_phase_change(plist.get(), kMaxCompact, kMaxCompact - 1), "keep links compact");
+  if (track_order)
+    check(H5Pset_link_creation_order(plist.get(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED),
+          "track the links' creation order");
   return Handle(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
                 "create group " + where(parent, name));
 }

@@ -85,7 +85,8 @@ void flush(hid_t object);
 /// The name of the file an object lives in, for messages.
 std::string file_name(hid_t object);
 
-Handle create_group(hid_t parent, const std::string& name);
+/// `track_order`: the group remembers the order its links were made in (h5py lists them so).
+Handle create_group(hid_t parent, const std::string& name, bool track_order = false);
 Handle open_group(hid_t parent, const std::string& name);
 Handle open_dataset(hid_t parent, const std::string& name);
 /// Whether every component of `path` exists; throws IoError when HDF5 cannot tell (damaged file).

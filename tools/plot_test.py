@@ -637,11 +637,12 @@ class Tests:
         if subprocess.run([exe, "study", "--help"], capture_output=True).returncode != 0:
             print("  (%s has no 'study' command: no real study plotted)" % exe)
             return
-        # A speed grid x 4 Monte Carlo samples of the pad stiffness, 0.05 s each: 12 short runs.
+        # A speed grid x two solvers (a word-valued key: a category) x 4 Monte Carlo samples of
+        # the pad stiffness, 0.05 s each: 24 short runs.
         study_file = os.path.join(self.work, "real-study.ini")
         with open(study_file, "w") as stream:
             stream.write("[study]\nseed = 5\nsamples = 4\n[set]\ntime.duration = 0.05\n"
-                         "[grid]\nvehicle.speed = 20, 40, 60\n"
+                         "[grid]\nvehicle.speed = 20, 40, 60\nsolver.type = frontal, band\n"
                          "[random]\npad.stiffness = lognormal(120e6, 0.3)\n")
         directory = os.path.join(self.work, "real-study")
         for arguments in (["plan", study_file, "-o", directory], ["run", directory, "--jobs", "1"],
@@ -655,6 +656,10 @@ class Tests:
         result = run_plot_executable(directory, "-o", out, "--only", ",".join(only))
         assert result.returncode == 0, result.stderr
         check_study_pngs(out, study_names(["vs", "histogram", "exceedance"], only))
+        by_solver = self.out("real-study-by-solver")
+        result = run_plot_executable(directory, "-o", by_solver, "--only", only[0], "--x", "solver.type")
+        assert result.returncode == 0, result.stderr
+        assert os.path.exists(os.path.join(by_solver, "study_wheel_rail_force_N_max_vs_solver_type.png"))
 
     # -- studies ---------------------------------------------------------------------------------
 

@@ -260,7 +260,7 @@ void write_study_h5(const fs::path& path, const StudyTable& t) {
     h5::write_string_vector(cases.get(), "result", result);
     h5::write_vector(cases.get(), "wall_s", wall, "s");
     h5::write_int64_vector(cases.get(), "loss_of_contact", t.loss_of_contact);
-    h5::Handle parameters = h5::create_group(cases.get(), "parameters");
+    h5::Handle parameters = h5::create_group(cases.get(), "parameters", true);
     for (std::size_t k = 0; k < m.keys.size(); ++k)
       write_parameter(parameters.get(), m.keys[k], key_values(m, k, false));
     h5::Handle maxima = h5::create_group(cases.get(), "max");
@@ -272,7 +272,7 @@ void write_study_h5(const fs::path& path, const StudyTable& t) {
     std::vector<std::int64_t> points;
     for (std::int64_t g = 0; g < m.grid_points; ++g) points.push_back(g);
     h5::write_int64_vector(grid.get(), "grid_point", points);
-    h5::Handle parameters = h5::create_group(grid.get(), "parameters");
+    h5::Handle parameters = h5::create_group(grid.get(), "parameters", true);
     for (std::size_t k = 0; k < m.keys.size(); ++k)
       if (m.keys[k].axis != "random") write_parameter(parameters.get(), m.keys[k], key_values(m, k, true));
   }
