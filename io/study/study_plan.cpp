@@ -266,7 +266,10 @@ StudyPrediction plan_study(const StudyFile& study, const InputSource& base, cons
   const std::int64_t points = study.grid_points();
   out << "cases: " << cases << " (" << points << (points == 1 ? " grid point x " : " grid points x ")
       << std::max<std::int64_t>(study.samples, 1)
-      << (study.samples > 1 ? " samples" : study.samples == 1 ? " sample" : " case each") << ")\n";
+      << (study.samples > 1    ? " samples"
+          : study.samples == 1 ? " sample"
+                               : " case each")
+      << ")\n";
   out << "predicted_cpu_s: " << format_real(std::round(prediction.cpu_seconds * 10.0) / 10.0) << " ("
       << hours_minutes_seconds(prediction.cpu_seconds) << " on one core)\n";
   out << "predicted_disk_bytes: " << static_cast<std::uint64_t>(prediction.disk_bytes) << " ("
