@@ -372,6 +372,26 @@ TEST(StudyCommand, GatherTabulatesEveryMaximumAndItsStatistics) {
               read_text(st / case_directory(n) / "input.ini"));
 }
 
+TEST(StudyCommand, ABaseWithARelativeProfileRunsFromTheStudyDirectory) {
+  // The base input names its measured profile relative to its own directory; the cases run from
+  // the study directory's copy of the base (elsewhere), and must read the same profile.
+  TempDir dir;
+  fs::create_directories(dir.path() / "inputs/profiles");
+  write_file(dir.file("inputs/profiles/dip.csv"), "x,r\n20,0\n20.3,1e-3\n20.6,0\n");
+  write_file(dir.file("inputs/base.ini"),
+             "[irregularity.1]\ntype = measured\nfile = profiles/dip.csv\n[time]\nduration = 0.05\n");
+  write_file(dir.file("inputs/s.ini"), "[study]\nbase = base.ini\n[grid]\nvehicle.speed = 30, 40\n");
+  ASSERT_EQ(run_dati({"study", "plan", "inputs/s.ini", "-o", "st"}, dir).status, 0);
+  TempDir elsewhere;
+  const auto run = run_dati({"study", "run", (dir.path() / "st").string()}, elsewhere);
+  ASSERT_EQ(run.status, 0) << run.err;
+  const auto direct =
+      run_dati({"run", "inputs/base.ini", "--vehicle.speed=40", "--output.file=direct.h5", "--quiet"}, dir);
+  ASSERT_EQ(direct.status, 0) << direct.err;
+  const auto same = run_dati({"compare", "st/cases/000001/result.h5", "direct.h5"}, dir);
+  EXPECT_EQ(same.status, 0) << same.out;
+}
+
 TEST(StudyCommand, CommandLineErrorsAreOneLine) {
   TempDir dir;
   EXPECT_EQ(
