@@ -291,6 +291,12 @@ std::vector<std::int64_t> cases_to_run(const fs::path& directory, const Manifest
     if (state == CaseState::Pending || (state == CaseState::Failed && retry_failed))
       queue.push_back(c.number);
   }
+  // The longest first, so that the last cases to end are short ones and no process waits long
+  // for the others at the end (cases predicted alike keep their order).
+  std::stable_sort(queue.begin(), queue.end(), [&manifest](std::int64_t a, std::int64_t b) {
+    return manifest.cases[static_cast<std::size_t>(a)].predicted_s >
+           manifest.cases[static_cast<std::size_t>(b)].predicted_s;
+  });
   tally.to_run = static_cast<std::int64_t>(queue.size());
   return queue;
 }

@@ -42,7 +42,8 @@ struct LocalRunOptions {
   bool terminal = false;      ///< progress as one line redrawn in place (stderr is a terminal)
 };
 
-/// Runs every case to run of the study in `directory` on options.jobs forked processes, with a
+/// Runs every case to run of the study in `directory` on options.jobs forked processes, the
+/// longest predicted first (manifest.json's predicted_s), with a
 /// progress line on `err` (done / failed / running / total, ETA). SIGINT / SIGTERM / SIGHUP: no new
 /// case starts, the running ones are asked to stop (SIGTERM: they end their step and are left
 /// pending), then exit 130. Returns 0 when every case of the study is done, kExitCasesFailed when

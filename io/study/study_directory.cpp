@@ -61,8 +61,12 @@ Manifest read_manifest(const fs::path& directory) {
     for (const auto& key : json.at("varied"))
       manifest.keys.push_back({key.at("key"), key.at("axis"), key.at("unit")});
     for (const auto& c : json.at("case_list")) {
-      ManifestCase item{c.at("case"), c.at("grid_point"), c.at("sample"), c.at("seed"),
-                        c.at("values").get<std::vector<std::string>>()};
+      ManifestCase item{c.at("case"),
+                        c.at("grid_point"),
+                        c.at("sample"),
+                        c.at("seed"),
+                        c.at("values").get<std::vector<std::string>>(),
+                        c.value("predicted_s", 0.0)};
       if (item.number != static_cast<std::int64_t>(manifest.cases.size()) ||
           item.values.size() != manifest.keys.size())
         throw IoError(path.string() + ": case " + std::to_string(item.number) +

@@ -44,6 +44,7 @@ struct ManifestCase {
   std::int64_t sample = 0;
   std::uint64_t seed = 0;
   std::vector<std::string> values;  ///< the varied keys' values, in the order of Manifest::keys
+  double predicted_s = 0.0;         ///< its predicted run time (study_plan.hpp), for the order of runs
 };
 
 /// One varied key of the manifest.

@@ -246,7 +246,8 @@ StudyPrediction plan_study(const StudyFile& study, const InputSource& base, cons
                                      {"grid_point", c.grid_point},
                                      {"sample", c.sample},
                                      {"seed", c.seed},
-                                     {"values", values}});
+                                     {"values", values},
+                                     {"predicted_s", seconds}});
     if (!options.dry_run) {
       const fs::path case_dir = partial / case_directory(number);
       std::error_code error;
