@@ -365,6 +365,12 @@ TEST(StudyCommand, GatherTabulatesEveryMaximumAndItsStatistics) {
   EXPECT_EQ(testing::line_count(csv), 7u);
   EXPECT_EQ(csv.rfind("case,grid_point,sample,status,vehicle.speed,pad.stiffness,", 0), 0u)
       << csv.substr(0, 200);
+  // A summary damaged by hand is no result: the case is pending, the others are gathered.
+  write_file((st / case_directory(5) / "summary.json").string(), "{\"status\": \"completed\", \"max\": ");
+  const auto damaged = run_dati({"study", "gather", "st"}, dir);
+  EXPECT_EQ(damaged.status, 0) << damaged.err;
+  EXPECT_NE(damaged.out.find("5 of 6 cases completed (0 failed, 0 running, 1 pending)"), std::string::npos)
+      << damaged.out;
   // Planning again gives the same cases, bit for bit.
   ASSERT_EQ(run_dati({"study", "plan", "s.ini", "-o", "again"}, dir).status, 0);
   for (int n = 0; n < 6; ++n)

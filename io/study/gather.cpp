@@ -72,8 +72,13 @@ CaseRow read_case(const fs::path& directory, std::int64_t number) {
         if (load > 0.0) row.maxima[kAmplification] = largest->second / load;
       }
       if (json.contains("run") && json.at("run").contains("wall_s")) row.wall_s = json.at("run").at("wall_s");
-    } catch (const nlohmann::json::exception& e) {
-      throw IoError(summary.string() + ": damaged case summary: " + e.what());
+    } catch (const nlohmann::json::exception&) {
+      // A summary that is not whole JSON (written by something else: dati renames whole files
+      // into place) is no result: the case counts as pending, and its next run replaces it.
+      row.maxima.clear();
+      row.wall_s = kNaN;
+      row.status = state_word(CaseState::Pending);
+      row.state = CaseState::Pending;
     }
   }
   return row;
