@@ -107,7 +107,7 @@ TEST(StudyFile, RefusalsNameTheLineTheKeyTheValueAndWhatIsAllowed) {
   EXPECT_EQ(
       refusal_of("[study]\nbasis = x.ini\n"),
       "study.ini:2: study.basis = x.ini: unknown key; expected one of study.base, study.seed, study.samples, "
-      "study.name");
+      "study.name, study.common_draws");
   EXPECT_EQ(refusal_of("[sweep]\nvehicle.speed = 1\n"),
             "study.ini:2: sweep.vehicle.speed = 1: unknown section; expected a key of [study], [set], "
             "[grid], [zip], "
@@ -139,6 +139,26 @@ TEST(StudyCases, NumberedGridPointTimesSamplesWithTheZipFastest) {
   std::set<std::string> seeds;
   for (std::int64_t n = 0; n < study.cases(); ++n) seeds.insert(study_case(study, n).overrides[3].value);
   EXPECT_EQ(seeds.size(), static_cast<std::size_t>(study.cases()));
+}
+
+TEST(StudyCases, CommonDrawsGiveEveryGridPointTheSameSamples) {
+  const std::string text =
+      "[study]\nseed = 3\nsamples = 5\n[grid]\nvehicle.speed = 30, 50\n[random]\npad.stiffness = "
+      "lognormal(240e6, 0.2)\nirregularity.1.seed = seed\n";
+  const StudyFile own = study_of(text);
+  const StudyFile common = study_of(text + "[study]\ncommon_draws = true\n");
+  for (std::int64_t s = 0; s < 5; ++s) {
+    const StudyCase slow = study_case(common, s), fast = study_case(common, 5 + s);
+    EXPECT_EQ(slow.overrides[0].value, "30");
+    EXPECT_EQ(fast.overrides[0].value, "50");
+    EXPECT_EQ(slow.seed, case_seed(3, s));
+    EXPECT_EQ(slow.overrides[1].value, fast.overrides[1].value) << s;
+    EXPECT_EQ(slow.overrides[2].value, fast.overrides[2].value) << s;
+    // Without: every case draws its own.
+    EXPECT_NE(study_case(own, s).overrides[1].value, study_case(own, 5 + s).overrides[1].value) << s;
+  }
+  EXPECT_EQ(refusal_of("[study]\ncommon_draws = yes\n"),
+            "study.ini:2: study.common_draws = yes: expected true or false");
 }
 
 TEST(StudyDraws, DistributionsHaveTheirMomentsAndBounds) {

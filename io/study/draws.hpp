@@ -1,7 +1,8 @@
 #pragma once
 // The random draws of a Monte Carlo study, reproducible bit for bit from two integers.
 //
-// A case's seed is SplitMix64 of the study's seed and the case number:
+// A case's seed is SplitMix64 of the study's seed and the case number (the sample number with
+// [study] common_draws = true, so that sample s draws alike at every grid point):
 //   case_seed = h(h(study_seed) xor case),   h(x) = the first output of SplitMix64 seeded with x
 // and the n-th uniform variate of the k-th [random] key of that case is
 //   u = (top 53 bits of h(h(case_seed xor k) xor n) + 1/2) x 2^-53,  in (0, 1), never 0 or 1.

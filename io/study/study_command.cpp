@@ -52,6 +52,7 @@ std::string study_help() {
          "            seed = 20261218        the study seed: case I's draws come from it and I alone\n"
          "            samples = 200          Monte Carlo samples per grid point (0 or absent: none)\n"
          "            name = WORD            the Slurm job's name (default: the study file's name)\n"
+         "            common_draws = true    sample s draws the same values at every grid point\n"
          "  [set]     any.input_key = value  the same in every case (as dati run --key=value)\n"
          "  [grid]    any.input_key = 20:100:5         start:stop:step (stop included), or a list: 30, 40, "
          "55.6\n"

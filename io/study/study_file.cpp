@@ -17,7 +17,7 @@ using config_detail::shown;
 using config_detail::trim;
 
 /// The [study] and [slurm] keys, for "unknown key" messages.
-constexpr const char* kStudyKeys = "study.base, study.seed, study.samples, study.name";
+constexpr const char* kStudyKeys = "study.base, study.seed, study.samples, study.name, study.common_draws";
 constexpr const char* kSlurmKeys =
     "slurm.partition, slurm.account, slurm.max_running, slurm.cases_per_task, slurm.time, slurm.memory";
 /// The most values one range may give (a typing error such as 0:1e9:1 is refused, not expanded).
@@ -143,6 +143,9 @@ void read_study_key(StudyFile& study, const Assignment& line, const std::filesys
     study.seed = static_cast<std::uint64_t>(integer_value(line, 0, std::numeric_limits<std::int64_t>::max()));
   } else if (key == "samples") {
     study.samples = integer_value(line, 0, kMaxCases);
+  } else if (key == "common_draws") {
+    if (line.value != "true" && line.value != "false") refuse(line, "expected true or false");
+    study.common_draws = line.value == "true";
   } else if (key == "name") {
     if (line.value.empty() || line.value.find_first_of(" \t'\"\\$`") != std::string::npos)
       refuse(line, "expected a word without blanks or quotes");

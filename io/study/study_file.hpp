@@ -3,7 +3,8 @@
 //
 //   [study]  base = FILE.ini (relative to the study file; absent: the embedded default input),
 //            seed = integer >= 0 (default 1), samples = Monte Carlo samples per grid point (0: none),
-//            name = a word for the Slurm job (default: the study file's stem)
+//            name = a word for the Slurm job (default: the study file's stem),
+//            common_draws = false | true (true: sample s draws the same values at every grid point)
 //   [set]    <input key> = value         the same for every case (as `dati run --key=value` would)
 //   [grid]   <input key> = values        every combination of the [grid] keys
 //   [zip]    <input key> = values        lists of one length, varied together
@@ -69,6 +70,10 @@ struct StudyFile {
       base;  ///< the base input's path (relative ones taken from the study file's directory); empty: embedded
   std::uint64_t seed = 1;
   std::int64_t samples = 0;
+  /// Sample s draws the same values at every grid point (common random numbers: the grid points
+  /// differ only by their [grid] values, which makes their comparison far less noisy); false: each
+  /// case draws its own.
+  bool common_draws = false;
   std::vector<Assignment> fixed;  ///< [set]: name = the input key
   std::vector<ListAxis> grid;
   std::vector<ListAxis> zip;

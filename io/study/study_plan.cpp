@@ -68,6 +68,7 @@ nlohmann::json manifest_json(const StudyFile& study, const InputSource& base,
   manifest["base_embedded"] = base.name == kDefaultInputName;
   manifest["seed"] = study.seed;
   manifest["samples"] = study.samples;
+  manifest["common_draws"] = study.common_draws;
   manifest["grid_points"] = study.grid_points();
   manifest["cases"] = study.cases();
   manifest["dati_version"] = kVersion;
@@ -112,7 +113,7 @@ StudyCase study_case(const StudyFile& study, std::int64_t number) {
   c.number = number;
   c.grid_point = number / samples;
   c.sample = study.samples > 0 ? number % samples : 0;
-  c.seed = case_seed(study.seed, number);
+  c.seed = case_seed(study.seed, study.common_draws ? c.sample : number);
   const std::string tag = ", case " + std::to_string(number);
   // The grid point in mixed radix: the zip lists fastest, then the [grid] lists from the last.
   std::int64_t rest = c.grid_point;

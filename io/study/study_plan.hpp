@@ -36,7 +36,7 @@ struct StudyCase {
   std::int64_t number = 0;
   std::int64_t grid_point = 0;
   std::int64_t sample = 0;  ///< 0 without Monte Carlo
-  std::uint64_t seed = 0;   ///< case_seed(study seed, number), io/study/draws.hpp
+  std::uint64_t seed = 0;   ///< case_seed(study seed, number; sample with common_draws), io/study/draws.hpp
   /// The varied keys' values, in the order of varied_keys(); origin "<study>:<line>, case N".
   std::vector<Assignment> overrides;
 };
