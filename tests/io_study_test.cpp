@@ -247,6 +247,18 @@ TEST(StudyCommand, AnInvalidCaseIsRefusedBeforeAnythingIsWritten) {
   EXPECT_NE(dry.out.find("cases: 1 "), std::string::npos) << dry.out;
   EXPECT_NE(dry.out.find("predicted_cpu_s: "), std::string::npos) << dry.out;
   EXPECT_NE(dry.out.find("predicted_disk_bytes: "), std::string::npos) << dry.out;
+  EXPECT_EQ(dry.out.find("MaxArraySize"), std::string::npos) << dry.out;
+  // An array beyond Slurm's default MaxArraySize is pointed out, with the cases_per_task that fits.
+  write_file(dir.file("many.ini"), std::string(kShort) +
+                                       "[study]\nsamples = 1200\n[random]\npad.stiffness = "
+                                       "uniform(239e6, 241e6)\n");
+  const auto many = run_dati({"study", "plan", "many.ini", "--dry-run"}, dir);
+  EXPECT_EQ(many.status, 0) << many.err;
+  EXPECT_NE(
+      many.out.find("note: slurm.sbatch is an array of 1200 tasks (ids 0-1199); Slurm's default "
+                    "MaxArraySize = 1001 allows ids up to 1000: set [slurm] cases_per_task = 2 or more"),
+      std::string::npos)
+      << many.out;
 }
 
 TEST(StudyCommand, ACaseEqualsDatiRunWithTheSameKeysAndRunsAreResumable) {

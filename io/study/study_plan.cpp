@@ -279,6 +279,14 @@ StudyPrediction plan_study(const StudyFile& study, const InputSource& base, cons
   out << "largest_case: " << prediction.largest_case << " (" << format_real(prediction.largest_dofs)
       << " DOFs, " << format_real(prediction.largest_steps) << " steps, "
       << format_bytes(prediction.largest_memory_bytes) << ")\n";
+  const std::int64_t tasks = (cases + study.slurm.cases_per_task - 1) / study.slurm.cases_per_task;
+  if (tasks > kDefaultMaxArraySize) {
+    out << "note: slurm.sbatch is an array of " << tasks << " tasks (ids 0-" << tasks - 1
+        << "); Slurm's default MaxArraySize = " << kDefaultMaxArraySize << " allows ids up to "
+        << kDefaultMaxArraySize - 1
+        << ": set [slurm] cases_per_task = " << (cases + kDefaultMaxArraySize - 1) / kDefaultMaxArraySize
+        << " or more, unless the cluster allows larger arrays\n";
+  }
   if (options.dry_run) return prediction;
 
   write_file_durably((partial / kManifestName).string(), manifest.dump(1) + "\n", "the study manifest");

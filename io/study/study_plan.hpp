@@ -59,6 +59,8 @@ struct StudyPrediction {
   double largest_dofs = 0.0;
   double largest_steps = 0.0;
 };
+/// Slurm's default MaxArraySize: arrays of at most this many tasks (ids 0 .. 1000).
+inline constexpr std::int64_t kDefaultMaxArraySize = 1001;
 inline constexpr double kSecondsPerCase = 0.05;
 inline constexpr double kSecondsPerDofStep = 6e-8;
 
