@@ -80,4 +80,8 @@ class RunOutputs {
 /// path on any failure. For the summary's temporary.
 void write_file_durably(const std::string& path, const std::string& bytes, const std::string& what);
 
+/// Writes `bytes` to `<path>.partial` durably and renames it to `path` durably (fsync of the
+/// directory after): a reader sees the whole earlier file or the whole new one. Throws IoError.
+void write_file_atomically(const std::string& path, const std::string& bytes, const std::string& what);
+
 }  // namespace dati::io

@@ -89,6 +89,14 @@ void ProgressMeter::finish() {
   drawn_ = false;
 }
 
+std::string format_hours_minutes_seconds(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0.0) return "?";
+  const auto total = static_cast<long long>(std::ceil(seconds));
+  char text[48];
+  std::snprintf(text, sizeof text, "%lld:%02lld:%02lld", total / 3600, total / 60 % 60, total % 60);
+  return text;
+}
+
 std::string format_duration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0.0) return "?";
   const auto total = static_cast<long long>(std::ceil(seconds));

@@ -49,5 +49,7 @@ class ProgressMeter {
 
 /// "0:07", "12:05", "1:02:03" for a number of seconds (rounded up).
 std::string format_duration(double seconds);
+/// "H:MM:SS" always (seconds rounded up), the form Slurm's --time takes; "?" as above.
+std::string format_hours_minutes_seconds(double seconds);
 
 }  // namespace dati::io

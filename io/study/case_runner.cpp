@@ -28,18 +28,17 @@
 #include "io/config.hpp"
 #include "io/errors.hpp"
 #include "io/output_files.hpp"
+#include "io/progress.hpp"
 #include "io/study/study_directory.hpp"
+#include "solver/wall_clock.hpp"
 
 namespace dati::io::study {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
+using Clock = solver::WallClock;
+using solver::seconds_since;
 
 namespace {
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 std::string host_name() {
   char name[256] = {};
@@ -145,11 +144,7 @@ CaseOutcome run_case(const fs::path& directory, std::int64_t number, bool retry_
                                    {"host", host_name()},
                                    {"pid", ::getpid()},
                                    {"time", utc_now()}};
-    const std::string temporary = failed.string() + ".partial";
-    write_file_durably(temporary, record.dump(1) + "\n", "the case's failure record");
-    fs::rename(temporary, failed, error);
-    if (error)
-      throw IoError(failed.string() + ": cannot write the case's failure record: " + error.message());
+    write_file_atomically(failed.string(), record.dump(1) + "\n", "the case's failure record");
   }
   return outcome;
 }
@@ -186,19 +181,13 @@ struct Tally {
   std::int64_t total = 0, done = 0, failed = 0, running = 0, to_run = 0, finished_here = 0;
 };
 
-std::string duration_text(double seconds) {
-  const auto s = static_cast<long long>(std::max(0.0, std::round(seconds)));
-  char text[32];
-  std::snprintf(text, sizeof text, "%lld:%02lld:%02lld", s / 3600, s / 60 % 60, s % 60);
-  return text;
-}
-
 std::string progress_line(const Tally& t, double elapsed) {
   std::string line = "study: " + std::to_string(t.done) + " done, " + std::to_string(t.failed) + " failed, " +
                      std::to_string(t.running) + " running, of " + std::to_string(t.total);
   if (t.finished_here > 0 && t.to_run > 0) {
     const double remaining = static_cast<double>(t.to_run + t.running);
-    line += ", ETA " + duration_text(elapsed / static_cast<double>(t.finished_here) * remaining);
+    line +=
+        ", ETA " + format_hours_minutes_seconds(elapsed / static_cast<double>(t.finished_here) * remaining);
   }
   return line;
 }

@@ -51,36 +51,25 @@ void flatten(const nlohmann::json& object, const std::string& prefix, std::map<s
 
 CaseRow read_case(const fs::path& directory, std::int64_t number) {
   CaseRow row;
-  row.state = case_state(directory, number);
-  row.status = state_word(row.state);
-  const fs::path summary = directory / case_directory(number) / kCaseSummary;
-  if (row.state == CaseState::Done) row.status = "completed";
-  if (row.state == CaseState::Done || row.state == CaseState::Pending) {
-    std::ifstream in(summary, std::ios::binary);
-    if (!in) return row;
-    try {
-      const nlohmann::json json = nlohmann::json::parse(in);
-      if (json.value("status", "") == "interrupted") row.status = "interrupted";
-      if (row.state != CaseState::Done) return row;
-      if (json.contains("max")) flatten(json.at("max"), "", row.maxima);
-      // The dynamic amplification: the largest wheel–rail force over the static wheel load.
-      const auto largest = row.maxima.find(kLargestForce);
-      if (json.contains("static_wheel_load_N") && json.at("static_wheel_load_N").is_number() &&
-          largest != row.maxima.end()) {
-        const double load = json.at("static_wheel_load_N").get<double>();
-        row.maxima["static_wheel_load_N"] = load;
-        if (load > 0.0) row.maxima[kAmplification] = largest->second / load;
-      }
-      if (json.contains("run") && json.at("run").contains("wall_s")) row.wall_s = json.at("run").at("wall_s");
-    } catch (const nlohmann::json::exception&) {
-      // A summary that is not whole JSON (written by something else: dati renames whole files
-      // into place) is no result: the case counts as pending, and its next run replaces it.
-      row.maxima.clear();
-      row.wall_s = kNaN;
-      row.status = state_word(CaseState::Pending);
-      row.state = CaseState::Pending;
-    }
+  nlohmann::json json;  // the summary, read once by case_state
+  row.state = case_state(directory, number, &json);
+  row.status = row.state == CaseState::Done ? "completed" : state_word(row.state);
+  if (!json.is_object()) return row;
+  if (row.state == CaseState::Pending && json.value("status", "") == "interrupted")
+    row.status = "interrupted";
+  if (row.state != CaseState::Done) return row;
+  if (json.contains("max") && json.at("max").is_object()) flatten(json.at("max"), "", row.maxima);
+  // The dynamic amplification: the largest wheel–rail force over the static wheel load.
+  const auto largest = row.maxima.find(kLargestForce);
+  if (json.contains("static_wheel_load_N") && json.at("static_wheel_load_N").is_number() &&
+      largest != row.maxima.end()) {
+    const double load = json.at("static_wheel_load_N").get<double>();
+    row.maxima["static_wheel_load_N"] = load;
+    if (load > 0.0) row.maxima[kAmplification] = largest->second / load;
   }
+  if (json.contains("run") && json.at("run").is_object() && json.at("run").contains("wall_s") &&
+      json.at("run").at("wall_s").is_number())
+    row.wall_s = json.at("run").at("wall_s").get<double>();
   return row;
 }
 
@@ -143,14 +132,6 @@ std::string csv_field(const std::string& text) {
 
 std::string csv_number(double value) {
   return std::isnan(value) ? std::string() : format_real(value);
-}
-
-void write_atomically(const fs::path& path, const std::string& text, const std::string& what) {
-  const std::string temporary = path.string() + ".partial";
-  write_file_durably(temporary, text, what);
-  std::error_code error;
-  fs::rename(temporary, path, error);
-  if (error) throw IoError(path.string() + ": cannot rename " + temporary + " to it: " + error.message());
 }
 
 /// Everything gather writes, computed once.
@@ -401,8 +382,9 @@ StudyCounts gather_study(const fs::path& directory, std::ostream& out) {
   fs::rename(partial, h5_path, error);
   if (error)
     throw IoError(h5_path.string() + ": cannot rename " + partial.string() + " to it: " + error.message());
-  write_atomically(directory / "study.csv", cases_csv(table), "the study's table");
-  write_atomically(directory / "study-statistics.csv", statistics_csv(table), "the study's statistics");
+  write_file_atomically((directory / "study.csv").string(), cases_csv(table), "the study's table");
+  write_file_atomically((directory / "study-statistics.csv").string(), statistics_csv(table),
+                        "the study's statistics");
   const StudyCounts counts = counts_of(table.rows);
   out << "dati study gather: " << counts.done << " of " << counts.total << " cases completed";
   if (counts.failed + counts.running + counts.pending > 0)

@@ -107,27 +107,29 @@ bool locked_elsewhere(const fs::path& case_dir) {
   return held;
 }
 
-/// Whether the summary at `path` says the run completed.
-bool completed_summary(const fs::path& path) {
+/// The summary at `path` as JSON; null when there is none or it is not whole JSON.
+nlohmann::json read_summary(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return false;
+  if (!in) return nullptr;
   try {
-    const nlohmann::json json = nlohmann::json::parse(in);
-    return json.value("status", "") == "completed";
+    return nlohmann::json::parse(in);
   } catch (const nlohmann::json::exception&) {
-    return false;
+    return nullptr;
   }
 }
 
 }  // namespace
 
-CaseState case_state(const fs::path& directory, std::int64_t number) {
+CaseState case_state(const fs::path& directory, std::int64_t number, nlohmann::json* summary) {
   const fs::path case_dir = directory / case_directory(number);
-  return locked_elsewhere(case_dir) ? CaseState::Running : files_state(case_dir);
+  return locked_elsewhere(case_dir) ? CaseState::Running : files_state(case_dir, summary);
 }
 
-CaseState files_state(const fs::path& case_dir) {
-  if (completed_summary(case_dir / kCaseSummary)) return CaseState::Done;
+CaseState files_state(const fs::path& case_dir, nlohmann::json* summary) {
+  const nlohmann::json read = read_summary(case_dir / kCaseSummary);
+  const bool completed = read.is_object() && read.value("status", "") == "completed";
+  if (summary) *summary = read;
+  if (completed) return CaseState::Done;
   std::error_code error;
   if (fs::exists(case_dir / kCaseFailed, error)) return CaseState::Failed;
   return CaseState::Pending;

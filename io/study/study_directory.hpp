@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json_fwd.hpp>
+
 #include "io/study/study_file.hpp"
 
 namespace dati::io::study {
@@ -74,11 +76,14 @@ Manifest read_manifest(const std::filesystem::path& directory);
 enum class CaseState { Pending, Running, Done, Failed };
 const char* state_word(CaseState state);  ///< "pending" | "running" | "done" | "failed"
 
-/// The state of case `number` of the study in `directory` (above).
-CaseState case_state(const std::filesystem::path& directory, std::int64_t number);
+/// The state of case `number` of the study in `directory` (above). `summary`, when given, receives
+/// the case's summary.json as read to tell the state (null when it is absent or not whole JSON; left
+/// untouched for a running case).
+CaseState case_state(const std::filesystem::path& directory, std::int64_t number,
+                     nlohmann::json* summary = nullptr);
 /// The state the files of a case directory tell, its lock aside (done, failed or pending): what
-/// the holder of the lock sees.
-CaseState files_state(const std::filesystem::path& case_dir);
+/// the holder of the lock sees. `summary` as above.
+CaseState files_state(const std::filesystem::path& case_dir, nlohmann::json* summary = nullptr);
 
 /// The exclusive lock of one case, held while it runs (released by the destructor, or by the
 /// kernel when the process dies).

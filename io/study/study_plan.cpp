@@ -11,6 +11,7 @@
 
 #include "io/default_input.hpp"
 #include "io/output_files.hpp"
+#include "io/progress.hpp"
 #include "io/run_limits.hpp"
 #include "io/run_validation.hpp"
 #include "io/study/draws.hpp"
@@ -47,14 +48,6 @@ std::string case_input_text(const StudyFile& study, const StudyCase& c, const mo
 /// Seconds a case is predicted to take on one core (the model of study_plan.hpp).
 double predicted_seconds(const RunPrediction& p) {
   return kSecondsPerCase + kSecondsPerDofStep * p.dofs * std::max(p.steps, 1.0);
-}
-
-std::string hours_minutes_seconds(double seconds) {
-  const auto total = static_cast<std::int64_t>(std::ceil(seconds));
-  char text[48];
-  std::snprintf(text, sizeof text, "%lld:%02lld:%02lld", static_cast<long long>(total / 3600),
-                static_cast<long long>(total / 60 % 60), static_cast<long long>(total % 60));
-  return text;
 }
 
 nlohmann::json manifest_json(const StudyFile& study, const InputSource& base,
@@ -163,7 +156,8 @@ std::string slurm_script(const StudyFile& study, const fs::path& directory, cons
   s += "#SBATCH --array=0-" + std::to_string(tasks - 1) +
        (slurm.max_running > 0 ? "%" + std::to_string(slurm.max_running) : "") + "\n";
   s += "#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n";
-  s += "#SBATCH --time=" + (slurm.time.empty() ? hours_minutes_seconds(task_seconds) : slurm.time) + "\n";
+  s += "#SBATCH --time=" + (slurm.time.empty() ? format_hours_minutes_seconds(task_seconds) : slurm.time) +
+       "\n";
   s += "#SBATCH --mem=" +
        (slurm.memory.empty() ? std::to_string(static_cast<long long>(memory_mib)) + "M" : slurm.memory) +
        "\n";
@@ -273,7 +267,7 @@ StudyPrediction plan_study(const StudyFile& study, const InputSource& base, cons
                                : " case each")
       << ")\n";
   out << "predicted_cpu_s: " << format_real(std::round(prediction.cpu_seconds * 10.0) / 10.0) << " ("
-      << hours_minutes_seconds(prediction.cpu_seconds) << " on one core)\n";
+      << format_hours_minutes_seconds(prediction.cpu_seconds) << " on one core)\n";
   out << "predicted_disk_bytes: " << static_cast<std::uint64_t>(prediction.disk_bytes) << " ("
       << format_bytes(prediction.disk_bytes) << " at most; deflate makes the files smaller)\n";
   out << "largest_case: " << prediction.largest_case << " (" << format_real(prediction.largest_dofs)
