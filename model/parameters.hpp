@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace dati::model {
@@ -220,6 +221,65 @@ struct OutputParams {
   std::int64_t record_interval = 1;
 };
 
+/// The support properties that may vary along the track ([zone.N], [field.N], [track] supports_file;
+/// model/support_profile.hpp, docs/model.md "A track that varies along the line"). Each is a per rail
+/// seat value of the uniform track's keys; SleeperSpacing is the bay length after a sleeper and
+/// varies in zones only.
+enum class SupportKey : std::uint8_t {
+  PadStiffness,
+  PadDamping,
+  SleeperMass,
+  BallastMass,
+  BallastStiffness,
+  BallastDamping,
+  BallastShearStiffness,
+  BallastShearDamping,
+  FormationStiffness,
+  FormationDamping,
+  SleeperSpacing,
+};
+inline constexpr int kSupportKeyCount = 11;
+
+/// One [zone.N] section: between start and end (m, start <= x <= end, x of the sleeper) the listed
+/// keys take the zone's values. A ramp goes linearly from the value outside the zone at start to the
+/// zone's value at start + ramp_in, and back to the outside value over the last ramp_out before end
+/// (0: a step).
+struct ZoneParams {
+  std::string name;  ///< the section name, e.g. "zone.1", for error messages
+  double start = 0.0;
+  double end = 0.0;
+  double ramp_in = 0.0;   ///< m, >= 0
+  double ramp_out = 0.0;  ///< m, >= 0; ramp_in + ramp_out <= end - start
+  std::vector<std::pair<SupportKey, double>> values;  ///< each key once
+};
+
+enum class FieldDistribution { Normal, Lognormal };
+/// One [field.N] section: a stationary Gaussian field over the sleepers (exponential correlation of
+/// length correlation_length), mapped to `distribution` with the given mean and coefficient of
+/// variation. It multiplies the key's zone / table / uniform value by F(x) / mean.
+struct SupportFieldParams {
+  std::string name;  ///< the section name, e.g. "field.1", for error messages
+  SupportKey key = SupportKey::BallastStiffness;
+  FieldDistribution distribution = FieldDistribution::Lognormal;
+  std::optional<double> mean;     ///< empty: the key's uniform value
+  double cov = 0.1;               ///< coefficient of variation, >= 0
+  double correlation_length = 3.0;  ///< m, > 0
+  std::int64_t seed = 1;          ///< SplitMix64 seed, >= 0
+  std::optional<double> start;    ///< m; empty: the track's start
+  std::optional<double> end;      ///< m; empty: the track's end
+};
+
+/// [track] supports_file: measured per-sleeper support values, read by io/ from a CSV file. Rows are
+/// at x (m, increasing; linear interpolation between rows, the key's uniform value outside them) or
+/// at sleeper indices (by_sleeper; each listed sleeper takes its row's values, the others the uniform
+/// value).
+struct SupportTableParams {
+  std::string file;  ///< as given, for messages
+  bool by_sleeper = false;
+  std::vector<double> position;  ///< m, or sleeper index
+  std::vector<std::pair<SupportKey, std::vector<double>>> columns;  ///< each key once, one value per row
+};
+
 /// Everything a run needs, as parsed and validated by io/.
 struct Config {
   AnalysisParams analysis;
@@ -234,6 +294,9 @@ struct Config {
   std::vector<IrregularityParams> irregularities;
   std::vector<WheelDefectParams> wheel_defects;
   std::vector<TrackDefectParams> defects;  ///< [defect.N] sections; none by default
+  std::vector<ZoneParams> zones;            ///< [zone.N] sections; none by default
+  std::vector<SupportFieldParams> fields;   ///< [field.N] sections; none by default
+  std::optional<SupportTableParams> support_table;  ///< [track] supports_file
   TimeParams time;
   SolverParams solver;
   OutputParams output;

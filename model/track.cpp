@@ -187,6 +187,7 @@ bool same_modification(const SupportModification& a, const SupportModification& 
 
 Track::Track(const Config& config)
     : config_(track_part(validated(config))),
+      profile_(config),
       sleeper_mesh_(sleeper_mesh_of(config)),
       sleeper_layout_(sleeper_mesh_ ? sleeper_beam_layout(*sleeper_mesh_) : SleeperBeamLayout{}),
       dofs_(dof_map_of(config, sleeper_mesh_, sleeper_layout_)),

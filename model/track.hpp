@@ -25,6 +25,7 @@
 #include "model/parameters.hpp"
 #include "model/semi_infinite.hpp"
 #include "model/sleeper_beam.hpp"
+#include "model/support_profile.hpp"
 #include "model/track_defects.hpp"
 
 namespace dati::model {
@@ -176,6 +177,10 @@ class Track {
   double pad_stiffness(std::int64_t i) const;
   double pad_damping(std::int64_t i) const;
 
+  /// The support along the line: the per-sleeper values of the keys that vary ([zone.N],
+  /// [field.N], [track] supports_file), before the track defects' factors.
+  const SupportProfile& supports() const { return profile_; }
+
   /// True for sleeper.model = beam.
   bool flexible_sleepers() const { return sleeper_mesh_.has_value(); }
   /// The half-sleeper mesh and DOF layout (sleeper.model = beam only; precondition flexible_sleepers()).
@@ -209,6 +214,7 @@ class Track {
   const SupportVariant& variant_of(std::int64_t i) const;
 
   Config config_;
+  SupportProfile profile_;
   std::optional<SleeperBeamMesh> sleeper_mesh_;  ///< sleeper.model = beam only
   SleeperBeamLayout sleeper_layout_;             ///< empty for a rigid sleeper
   DofMap dofs_;

@@ -12,6 +12,15 @@
 namespace dati::solver {
 
 /// The fixed layout of a run, known before the first step.
+/// The per-sleeper values of one support key that varies along the track (model::SupportProfile,
+/// before the [defect.N] factors): name as the input writes it ("pad.stiffness"), SI unit, one value
+/// per sleeper. The values are the Track's; valid while the RunPlan lives.
+struct SupportColumn {
+  std::string key;
+  std::string unit;
+  std::span<const double> values;
+};
+
 struct RunLayout {
   model::AnalysisType analysis = model::AnalysisType::Static;
   DofIndex dofs = 0;
@@ -25,6 +34,7 @@ struct RunLayout {
   double time_step = 0.0;                      ///< s (dynamic)
   std::int64_t steps = 0;                      ///< planned time steps (dynamic)
   double static_wheel_load = 0.0;              ///< N, per wheel on the single rail (mean over wheels)
+  std::vector<SupportColumn> supports;         ///< the support keys that vary, in SupportKey order
 };
 
 /// Displacement (m), velocity (m/s) and acceleration (m/s^2) of one probe.

@@ -25,6 +25,10 @@ RunLayout make_layout(const RunPlan& plan) {
     layout.time_step = plan.dt;
     layout.steps = plan.steps;
   }
+  for (const model::SupportKey key : track.supports().varied_keys()) {
+    layout.supports.push_back(
+        {model::support_key_name(key), model::support_key_unit(key), track.supports().values(key)});
+  }
   layout.probe_sleeper = track.middle_sleeper();
   layout.probe_midspan_x = track.sleeper_x(layout.probe_sleeper) + 0.5 * track.sleeper_spacing();
   double load_sum = 0.0;
