@@ -2,7 +2,8 @@
 // Track elements as a solver sees them: a few DOFs and dense symmetric stiffness, damping and mass
 // matrices. Identical elements share one *prototype* (the matrices); the element stream hands out
 // lightweight views that name the prototype and the global DOFs, so a stream over millions of
-// elements allocates nothing and copies no matrices.
+// elements allocates nothing and copies no matrices. A support whose values vary along the track
+// has an element of its own, built in the stream's frame as it is visited (prototype = -1).
 
 #include <array>
 #include <cstdint>
@@ -45,7 +46,10 @@ struct ElementView {
   ElementKind kind = ElementKind::Other;
   std::int64_t index = 0;  ///< rail element number, support (sleeper) number, or end (0 left, 1 right)
   int size = 0;
-  std::int32_t prototype = 0;  ///< index into Track::prototype()
+  /// Index into Track::prototype(); -1 for an element of its own (a support whose values vary
+  /// along the track), whose matrices only `matrices` holds.
+  std::int32_t prototype = 0;
+  const ElementMatrices* matrices = nullptr;  ///< the element's matrices (the prototype's, or its own)
   std::array<DofIndex, kMaxElementDofs> dofs{};
 };
 

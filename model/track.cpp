@@ -114,9 +114,14 @@ RayleighCoefficients rayleigh_from_ratios(double zeta1, double f1_hz, double zet
   return r;
 }
 
-ElementMatrices support_element(const PadParams& pad, const SleeperParams& sleeper,
-                                const BallastParams& ballast, const FormationParams& formation) {
-  ElementMatrices e;
+namespace {
+
+/// The support element of support_element into `e` (zeroed first), the sleeper as its mass.
+void fill_support_element(const PadParams& pad, double sleeper_mass, const BallastParams& ballast,
+                          const FormationParams& formation, ElementMatrices& e) {
+  e.stiffness.fill(0.0);
+  e.damping.fill(0.0);
+  e.mass.fill(0.0);
   e.kind = ElementKind::Support;
   e.size = 3;
   constexpr int rail = 0, sleeper_dof = 1, ballast_dof = 2;
@@ -131,8 +136,16 @@ ElementMatrices support_element(const PadParams& pad, const SleeperParams& sleep
   chain([&](int i, int j) -> double& { return e.K(i, j); }, pad.stiffness, ballast.stiffness,
         formation.stiffness);
   chain([&](int i, int j) -> double& { return e.C(i, j); }, pad.damping, ballast.damping, formation.damping);
-  e.M(sleeper_dof, sleeper_dof) = sleeper.mass;
+  e.M(sleeper_dof, sleeper_dof) = sleeper_mass;
   e.M(ballast_dof, ballast_dof) = ballast.mass;
+}
+
+}  // namespace
+
+ElementMatrices support_element(const PadParams& pad, const SleeperParams& sleeper,
+                                const BallastParams& ballast, const FormationParams& formation) {
+  ElementMatrices e;
+  fill_support_element(pad, sleeper.mass, ballast, formation, e);
   return e;
 }
 
@@ -207,24 +220,36 @@ Track::Track(const Config& config)
                                        sleeper_layout_.rotation[node + 1]});
     }
   }
+  for (const SupportKey key : profile_.varied_keys()) {
+    if (key == SupportKey::BallastShearStiffness || key == SupportKey::BallastShearDamping) {
+      varied_shear_ = true;
+    } else {
+      varied_ = true;
+    }
+  }
+  check_varying_supports();
   variants_.push_back(make_variant(SupportModification{}));
-  if (config.ballast.shear_stiffness > 0.0 || config.ballast.shear_damping > 0.0) {
+  if (config.ballast.shear_stiffness > 0.0 || config.ballast.shear_damping > 0.0 || varied_shear_) {
     shear_prototype_ = add_prototype(ballast_shear_element(config.ballast));
   }
   switch (config.track.ends) {
     case TrackEnds::SemiInfinite: {
-      const EquivalentBeam beam = end_beam();
-      if (!(beam.foundation_modulus > 0.0)) {
-        std::ostringstream message;
-        message << "track.ends = semi-infinite needs a support chain of positive stiffness; pad.stiffness = "
-                << config.pad.stiffness << ", ballast.stiffness = " << config.ballast.stiffness
-                << ", formation.stiffness = " << config.formation.stiffness << " N/m give none";
-        throw InputError("track.ends", "semi-infinite",
-                         "needs a support chain of positive stiffness (pad, ballast, formation)",
-                         message.str());
+      for (const EndSide side : {EndSide::Left, EndSide::Right}) {
+        const EquivalentBeam beam = end_beam(side);
+        if (!(beam.foundation_modulus > 0.0)) {
+          const std::int64_t i = side == EndSide::Left ? 0 : dofs_.sleepers() - 1;
+          const LocalSupport end = local_support(i);
+          std::ostringstream message;
+          message << "track.ends = semi-infinite needs a support chain of positive stiffness at the "
+                  << (side == EndSide::Left ? "first" : "last") << " sleeper (" << i
+                  << "); pad.stiffness = " << end.pad.stiffness << ", ballast.stiffness = " << end.ballast.stiffness
+                  << ", formation.stiffness = " << end.formation.stiffness << " N/m give none";
+          throw InputError("track.ends", "semi-infinite",
+                           "needs a support chain of positive stiffness (pad, ballast, formation)",
+                           message.str());
+        }
+        end_prototypes_[static_cast<std::size_t>(side)] = add_prototype(semi_infinite_end(beam, side));
       }
-      end_prototypes_[0] = add_prototype(semi_infinite_end(beam, EndSide::Left));
-      end_prototypes_[1] = add_prototype(semi_infinite_end(beam, EndSide::Right));
       break;
     }
     case TrackEnds::Clamped: {
@@ -251,8 +276,8 @@ Track::Track(const Config& config)
       // sleeper needs its pad or its ballast link, the ballast mass its link, formation or shear.
       const double link = variant.gap ? 0.0 : variant.ballast_stiffness;
       const double formation = config.formation.stiffness * modification.formation_stiffness_factor;
-      if (!(variant.pad_stiffness > 0.0 || link > 0.0) ||
-          !(link > 0.0 || formation > 0.0 || config.ballast.shear_stiffness > 0.0)) {
+      if (!varied_ && (!(variant.pad_stiffness > 0.0 || link > 0.0) ||
+                       !(link > 0.0 || formation > 0.0 || config.ballast.shear_stiffness > 0.0))) {
         std::ostringstream message;
         message << "track defects at sleeper " << sleeper << " leave "
                 << (variant.pad_stiffness > 0.0 || link > 0.0 ? "its ballast mass" : "its sleeper")
@@ -265,6 +290,25 @@ Track::Track(const Config& config)
       id = static_cast<std::int32_t>(variants_.size() - 1);
     }
     if (id != 0) support_variants_.emplace_back(sleeper, id);
+  }
+  if (varied_) {
+    // Each support must still hold (as the defects' check above for a uniform track): the sleeper
+    // needs its pad or its ballast link, the ballast mass its link, formation or shear.
+    for (std::int64_t i = 0; i < dofs_.sleepers(); ++i) {
+      const LocalSupport local = local_support(i);
+      const double link = variant_of(i).gap ? 0.0 : local.ballast.stiffness;
+      const bool shear = profile_.value(SupportKey::BallastShearStiffness, i) > 0.0 ||
+                         (i > 0 && profile_.value(SupportKey::BallastShearStiffness, i - 1) > 0.0);
+      const bool sleeper_held = local.pad.stiffness > 0.0 || link > 0.0;
+      if (!sleeper_held || !(link > 0.0 || local.formation.stiffness > 0.0 || shear)) {
+        std::ostringstream message;
+        message << "the support at sleeper " << i << " (x = " << sleeper_x(i) << " m) leaves "
+                << (sleeper_held ? "its ballast mass" : "its sleeper") << " without stiffness (pad "
+                << local.pad.stiffness << " N/m, sleeper-ballast " << link << " N/m, formation "
+                << local.formation.stiffness << " N/m): the static track would be singular";
+        throw InputError("", "", message.str());
+      }
+    }
   }
   // Rail joints: the elements on both sides of each joint node.
   std::vector<std::pair<std::int64_t, double>> element_factors;
@@ -379,21 +423,77 @@ const Track::SupportVariant& Track::variant_of(std::int64_t i) const {
   return variants_[static_cast<std::size_t>(it->second)];
 }
 
-double Track::support_series_stiffness() const {
-  const double pad = config_.pad.stiffness;
+double Track::support_series_stiffness(std::int64_t i) const {
+  // The profile's values (the track defects' factors are local and left out).
+  const double pad = profile_.value(SupportKey::PadStiffness, i);
   // The sleeper -> ballast stiffness: the rigid sleeper's ballast spring, or the beam's whole
   // foundation (its own flexibility neglected).
-  const double ballast = sleeper_mesh_ ? variants_[0].ballast_stiffness : config_.ballast.stiffness;
-  const double formation = config_.formation.stiffness;
+  const double ballast = sleeper_mesh_ ? variants_[0].ballast_stiffness * foundation_factor(i, false)
+                                       : profile_.value(SupportKey::BallastStiffness, i);
+  const double formation = profile_.value(SupportKey::FormationStiffness, i);
   if (!(pad > 0.0) || !(ballast > 0.0) || !(formation > 0.0)) return 0.0;
   return 1.0 / (1.0 / pad + 1.0 / ballast + 1.0 / formation);
 }
 
-EquivalentBeam Track::end_beam() const {
+EquivalentBeam Track::end_beam(EndSide side) const {
+  const std::int64_t i = side == EndSide::Left ? 0 : dofs_.sleepers() - 1;
   // The mass per length that moves with the rail in the waves the end must absorb: the rail and the
   // sleepers, which ride on the ballast spring (docs/model.md, "Semi-infinite ends").
-  const double sleeper_mass = sleeper_mesh_ ? sleeper_mesh_->mass() : config_.sleeper.mass;
-  return {rail_.bending_stiffness, foundation_modulus(), rail_.mass_per_length + sleeper_mass / spacing_};
+  const double sleeper_mass = sleeper_mesh_ ? sleeper_mesh_->mass() : profile_.value(SupportKey::SleeperMass, i);
+  return {rail_.bending_stiffness, foundation_modulus(i), rail_.mass_per_length + sleeper_mass / spacing_};
+}
+
+Track::LocalSupport Track::local_support(std::int64_t i) const {
+  const SupportModification& m = variant_of(i).modification;
+  LocalSupport s;
+  s.pad.stiffness = profile_.value(SupportKey::PadStiffness, i) * m.pad_stiffness_factor;
+  s.pad.damping = profile_.value(SupportKey::PadDamping, i) * m.pad_damping_factor;
+  s.sleeper_mass = profile_.value(SupportKey::SleeperMass, i);
+  s.ballast.mass = profile_.value(SupportKey::BallastMass, i);
+  s.ballast.stiffness = profile_.value(SupportKey::BallastStiffness, i) * m.ballast_stiffness_factor;
+  s.ballast.damping = profile_.value(SupportKey::BallastDamping, i) * m.ballast_damping_factor;
+  s.ballast.shear_stiffness = profile_.value(SupportKey::BallastShearStiffness, i);
+  s.ballast.shear_damping = profile_.value(SupportKey::BallastShearDamping, i);
+  s.formation.stiffness = profile_.value(SupportKey::FormationStiffness, i) * m.formation_stiffness_factor;
+  s.formation.damping = profile_.value(SupportKey::FormationDamping, i) * m.formation_damping_factor;
+  return s;
+}
+
+double Track::foundation_factor(std::int64_t i, bool damping) const {
+  const SupportKey key = damping ? SupportKey::BallastDamping : SupportKey::BallastStiffness;
+  if (!profile_.varies(key)) return 1.0;
+  return profile_.value(key, i) / profile_.uniform_value(key);
+}
+
+void Track::local_support_element(std::int64_t i, const LocalSupport& s, ElementMatrices& out) const {
+  BallastParams ballast = s.ballast;
+  if (sleeper_mesh_ || variant_of(i).gap) {
+    // Beam sleeper: the link is the sleeper beam elements'; hanging sleeper: the unilateral link's.
+    ballast.stiffness = 0.0;
+    ballast.damping = 0.0;
+  }
+  fill_support_element(s.pad, sleeper_mesh_ ? 0.0 : s.sleeper_mass, ballast, s.formation, out);
+}
+
+void Track::check_varying_supports() const {
+  if (profile_.spaced()) {
+    throw InputError("sleeper_spacing", shown_real(config_.track.sleeper_spacing),
+                     "a sleeper spacing that varies along the track ([zone.N] sleeper_spacing) is not "
+                     "available: the rail mesh has one element length; set track.sleeper_spacing only");
+  }
+  if (!sleeper_mesh_) return;
+  if (profile_.varies(SupportKey::SleeperMass)) {
+    throw InputError("sleeper.mass", shown_real(config_.sleeper.mass),
+                     "varies along the track, but sleeper.model = beam does not read it (the beam's "
+                     "mass is its density and sections)");
+  }
+  for (const SupportKey key : {SupportKey::BallastStiffness, SupportKey::BallastDamping}) {
+    if (profile_.varies(key) && !(profile_.uniform_value(key) > 0.0)) {
+      throw InputError(support_key_name(key), shown_real(profile_.uniform_value(key)),
+                       "varies along the track with sleeper.model = beam, which scales the sleeper's "
+                       "foundation by the ratio to this value: expected > 0");
+    }
+  }
 }
 
 void Track::for_each_element(const std::function<void(const ElementView&)>& visit) const {
@@ -407,6 +507,7 @@ void Track::for_each_element(const std::function<void(const ElementView&)>& visi
     view.index = side;
     view.size = 2;
     view.prototype = end_prototypes_[static_cast<std::size_t>(side)];
+    view.matrices = &prototypes_[static_cast<std::size_t>(view.prototype)];
     view.dofs[0] = dofs_.rail_deflection(node);
     view.dofs[1] = dofs_.rail_rotation(node);
     visit(view);
@@ -414,6 +515,7 @@ void Track::for_each_element(const std::function<void(const ElementView&)>& visi
 
   auto next_variant = support_variants_.begin();
   auto next_rail = rail_overrides_.begin();
+  ElementMatrices own;  // a varying support's own element, rebuilt for each visit
   end_element(0, 0);
   for (std::int64_t i = 0; i < sleepers; ++i) {
     const SupportVariant* variant = &variants_[0];
@@ -425,6 +527,12 @@ void Track::for_each_element(const std::function<void(const ElementView&)>& visi
     view.index = i;
     view.size = 3;
     view.prototype = variant->support_prototype;
+    view.matrices = &prototypes_[static_cast<std::size_t>(view.prototype)];
+    if (varied_) {
+      local_support_element(i, local_support(i), own);
+      view.prototype = -1;
+      view.matrices = &own;
+    }
     view.dofs[0] = dofs_.rail_deflection(dofs_.rail_node_of_sleeper(i));
     view.dofs[1] = dofs_.sleeper(i);
     view.dofs[2] = dofs_.ballast(i);
@@ -437,6 +545,19 @@ void Track::for_each_element(const std::function<void(const ElementView&)>& visi
       view.index = i;
       view.size = element.size;
       view.prototype = variant->sleeper_prototypes[static_cast<std::size_t>(e)];
+      view.matrices = &element;
+      if (varied_) {
+        const SleeperBeamMesh& mesh = *sleeper_mesh_;
+        const auto ue = static_cast<std::size_t>(e);
+        const SupportModification& m = variant->modification;
+        own = sleeper_beam_element(
+            mesh.sections[ue], mesh.element_length(e),
+            mesh.foundation_stiffness[ue] * (foundation_factor(i, false) * m.ballast_stiffness_factor),
+            mesh.foundation_damping[ue] * (foundation_factor(i, true) * m.ballast_damping_factor),
+            e + 1 == mesh.elements());
+        view.prototype = -1;
+        view.matrices = &own;
+      }
       int slot = 0;
       for (const int k : local) {
         if (k >= 0) view.dofs[static_cast<std::size_t>(slot++)] = dofs_.sleeper_dof(i, k);
@@ -449,6 +570,18 @@ void Track::for_each_element(const std::function<void(const ElementView&)>& visi
       view.index = i - 1;
       view.size = 2;
       view.prototype = shear_prototype_;
+      view.matrices = &prototypes_[static_cast<std::size_t>(shear_prototype_)];
+      if (varied_shear_) {
+        // The link between two ballast masses takes the mean of their values.
+        BallastParams link;
+        link.shear_stiffness = 0.5 * (profile_.value(SupportKey::BallastShearStiffness, i - 1) +
+                                      profile_.value(SupportKey::BallastShearStiffness, i));
+        link.shear_damping = 0.5 * (profile_.value(SupportKey::BallastShearDamping, i - 1) +
+                                    profile_.value(SupportKey::BallastShearDamping, i));
+        own = ballast_shear_element(link);
+        view.prototype = -1;
+        view.matrices = &own;
+      }
       view.dofs[0] = dofs_.ballast(i - 1);
       view.dofs[1] = dofs_.ballast(i);
       visit(view);
@@ -463,6 +596,7 @@ void Track::for_each_element(const std::function<void(const ElementView&)>& visi
           view.prototype = next_rail->prototype;
           ++next_rail;
         }
+        view.matrices = &prototypes_[static_cast<std::size_t>(view.prototype)];
         view.index = node;
         view.dofs[0] = dofs_.rail_deflection(node);
         view.dofs[1] = view.dofs[0] + 1;
@@ -575,18 +709,17 @@ RailPatch Track::rail_patch(double x, double half) const {
 }
 
 double Track::pad_stiffness(std::int64_t i) const {
-  return variant_of(i).pad_stiffness;
+  return varied_ ? local_support(i).pad.stiffness : variant_of(i).pad_stiffness;
 }
 double Track::pad_damping(std::int64_t i) const {
-  return variant_of(i).pad_damping;
+  return varied_ ? local_support(i).pad.damping : variant_of(i).pad_damping;
 }
 
 double Track::pad_force(std::int64_t i, const double* u, const double* v) const {
-  const SupportVariant& support = variant_of(i);
   const DofIndex rail = dofs_.rail_deflection(dofs_.rail_node_of_sleeper(i));
   const DofIndex sleeper = dofs_.sleeper(i);
-  double force = support.pad_stiffness * (u[rail] - u[sleeper]);
-  if (v != nullptr) force += support.pad_damping * (v[rail] - v[sleeper]);
+  double force = pad_stiffness(i) * (u[rail] - u[sleeper]);
+  if (v != nullptr) force += pad_damping(i) * (v[rail] - v[sleeper]);
   return force;
 }
 
@@ -594,26 +727,34 @@ double Track::ballast_force(std::int64_t i, const double* u, const double* v) co
   const SupportVariant& support = variant_of(i);
   const DofIndex ballast = dofs_.ballast(i);
   if (sleeper_mesh_) {
-    double force = -support.ballast_stiffness * u[ballast];
+    // The foundation's coupling is linear in its modulus: a varying support scales the variant's.
+    double stiffness = -support.ballast_stiffness * u[ballast];
     for (std::size_t k = 0; k < support.ballast_stiffness_weights.size(); ++k) {
-      force += support.ballast_stiffness_weights[k] * u[dofs_.sleeper_dof(i, static_cast<int>(k))];
+      stiffness += support.ballast_stiffness_weights[k] * u[dofs_.sleeper_dof(i, static_cast<int>(k))];
     }
+    double damping = 0.0;
     if (v != nullptr) {
-      force -= support.ballast_damping * v[ballast];
+      damping -= support.ballast_damping * v[ballast];
       for (std::size_t k = 0; k < support.ballast_damping_weights.size(); ++k) {
-        force += support.ballast_damping_weights[k] * v[dofs_.sleeper_dof(i, static_cast<int>(k))];
+        damping += support.ballast_damping_weights[k] * v[dofs_.sleeper_dof(i, static_cast<int>(k))];
       }
     }
-    return force;
+    if (!varied_) return stiffness + damping;
+    return foundation_factor(i, false) * stiffness + foundation_factor(i, true) * damping;
   }
   const DofIndex sleeper = dofs_.sleeper(i);
+  double stiffness = support.ballast_stiffness, damping = support.ballast_damping;
+  if (varied_) {
+    const LocalSupport local = local_support(i);
+    stiffness = local.ballast.stiffness;
+    damping = local.ballast.damping;
+  }
   if (support.gap) {
-    const UnilateralSupport link{
-        i, sleeper, ballast, *support.gap, support.ballast_stiffness, support.ballast_damping};
+    const UnilateralSupport link{i, sleeper, ballast, *support.gap, stiffness, damping};
     return link.force(u, v);
   }
-  double force = support.ballast_stiffness * (u[sleeper] - u[ballast]);
-  if (v != nullptr) force += support.ballast_damping * (v[sleeper] - v[ballast]);
+  double force = stiffness * (u[sleeper] - u[ballast]);
+  if (v != nullptr) force += damping * (v[sleeper] - v[ballast]);
   return force;
 }
 
@@ -622,8 +763,13 @@ std::vector<UnilateralSupport> Track::unilateral_supports() const {
   for (const auto& [sleeper, id] : support_variants_) {
     const SupportVariant& support = variants_[static_cast<std::size_t>(id)];
     if (!support.gap) continue;
-    links.push_back({sleeper, dofs_.sleeper(sleeper), dofs_.ballast(sleeper), *support.gap,
-                     support.ballast_stiffness, support.ballast_damping});
+    double stiffness = support.ballast_stiffness, damping = support.ballast_damping;
+    if (varied_) {
+      const LocalSupport local = local_support(sleeper);
+      stiffness = local.ballast.stiffness;
+      damping = local.ballast.damping;
+    }
+    links.push_back({sleeper, dofs_.sleeper(sleeper), dofs_.ballast(sleeper), *support.gap, stiffness, damping});
   }
   return links;
 }

@@ -111,17 +111,19 @@ class Track {
   double length() const { return sleeper_x(dofs_.sleepers() - 1); }
   std::int64_t middle_sleeper() const { return (dofs_.sleepers() - 1) / 2; }
 
-  /// Series stiffness of one support chain pad-ballast-formation, N/m, and the equivalent continuous
-  /// foundation modulus k = K_series / spacing, N/m^2, used by the semi-infinite ends.
-  double support_series_stiffness() const;
-  double foundation_modulus() const { return support_series_stiffness() / spacing_; }
+  /// Series stiffness of support i's chain pad-ballast-formation, N/m, and the equivalent continuous
+  /// foundation modulus k = K_series / spacing, N/m^2: the semi-infinite ends take those of the end
+  /// sleepers (the first for the left end, the last for the right).
+  double support_series_stiffness(std::int64_t i) const;
+  double foundation_modulus(std::int64_t i) const { return support_series_stiffness(i) / spacing_; }
   /// The rail's section (EI, shear flexibility, mass and rotary inertia per length).
   const BeamSection& rail_section() const { return rail_; }
   /// The rail's Rayleigh damping coefficients (paper eq. 2-4).
   const RayleighCoefficients& rail_damping() const { return rayleigh_; }
-  /// The equivalent continuous beam of the semi-infinite ends: rail EI, foundation_modulus(), and the
-  /// mass per length of rail plus sleepers (m_rail + M_s / spacing), which sets the ends' dashpot.
-  EquivalentBeam end_beam() const;
+  /// The equivalent continuous beam of the semi-infinite end on `side`: rail EI, the end sleeper's
+  /// foundation_modulus(i), and the mass per length of rail plus sleepers (m_rail + M_s / spacing),
+  /// which sets the ends' dashpot.
+  EquivalentBeam end_beam(EndSide side) const;
 
   const std::vector<ElementMatrices>& prototypes() const { return prototypes_; }
   const ElementMatrices& prototype(std::int32_t id) const {
@@ -173,7 +175,8 @@ class Track {
   const ResolvedTrackDefects& defects() const { return defects_; }
   /// The section of rail element `element` (rail_section() except next to a rail joint).
   const BeamSection& rail_element_section(std::int64_t element) const;
-  /// Pad stiffness and damping of support i (N/m, N s/m), after its defects.
+  /// Pad stiffness and damping of support i (N/m, N s/m): its own values (SupportProfile), after its
+  /// defects.
   double pad_stiffness(std::int64_t i) const;
   double pad_damping(std::int64_t i) const;
 
@@ -208,6 +211,20 @@ class Track {
     std::int32_t prototype = -1;
     BeamSection section;
   };
+  /// Support i's values: the profile's (uniform or varying), times its defects' factors.
+  struct LocalSupport {
+    PadParams pad;
+    double sleeper_mass = 0.0;
+    BallastParams ballast;
+    FormationParams formation;
+  };
+  LocalSupport local_support(std::int64_t i) const;
+  /// Support i's own element (varying supports): the support element into `out`.
+  void local_support_element(std::int64_t i, const LocalSupport& s, ElementMatrices& out) const;
+  /// Beam sleeper, varying supports: the ratio of support i's ballast stiffness (damping) to the
+  /// uniform value, which scales the sleeper's foundation.
+  double foundation_factor(std::int64_t i, bool damping) const;
+  void check_varying_supports() const;
   std::int32_t add_prototype(const ElementMatrices& e);
   std::int32_t add_unique_prototype(const ElementMatrices& e);
   SupportVariant make_variant(const SupportModification& m);
@@ -215,6 +232,10 @@ class Track {
 
   Config config_;
   SupportProfile profile_;
+  /// True when a key of the support element varies along the track (each support then has an
+  /// element of its own, built as the stream visits it); varied_shear_ likewise for the shear links.
+  bool varied_ = false;
+  bool varied_shear_ = false;
   std::optional<SleeperBeamMesh> sleeper_mesh_;  ///< sleeper.model = beam only
   SleeperBeamLayout sleeper_layout_;             ///< empty for a rigid sleeper
   DofMap dofs_;

@@ -30,7 +30,6 @@ SymmetricSparse SymmetricSparse::from_track(const model::Track& track,
   }
   const auto n = static_cast<std::size_t>(s.n_);
   const auto count = static_cast<std::size_t>(s.count_);
-  const auto& prototypes = track.prototypes();
 
   // Pass 1: each DOF's last element (the row closes there: every entry (i, j >= i) comes from an
   // element holding i).
@@ -115,7 +114,7 @@ SymmetricSparse SymmetricSparse::from_track(const model::Track& track,
   };
   ordinal = 0;
   track.for_each_element([&](const model::ElementView& view) {
-    const model::ElementMatrices& element = prototypes[static_cast<std::size_t>(view.prototype)];
+    const model::ElementMatrices& element = *view.matrices;
     for (int a = 0; a < view.size; ++a) {
       const DofIndex i = view.dofs[static_cast<std::size_t>(a)];
       OpenRow& row = row_of(i);

@@ -4,7 +4,8 @@
 // (K alone: (1, 0, 0); Newmark's effective stiffness K + a0 M + a1 C: (1, a1, a0)).
 // Each element prototype is combined once at construction; streaming hands out views of
 // Track::for_each_element pointing at the combined prototypes: no allocation, no matrix copy per
-// element. The Track must outlive the stream.
+// element. An element of its own (a support whose values vary along the track) is combined as it
+// streams, into one buffer of the call. The Track must outlive the stream.
 
 #include <array>
 #include <vector>
@@ -28,7 +29,11 @@ class TrackMatrixStream : public MatrixStream {
   const double* combined(std::int32_t id) const { return combined_[static_cast<std::size_t>(id)].data(); }
 
  private:
+  void combine(const model::ElementMatrices& element,
+               std::array<double, model::kMaxElementDofs * model::kMaxElementDofs>& out) const;
+
   const model::Track& track_;
+  double stiffness_coef_, damping_coef_, mass_coef_;
   std::vector<std::array<double, model::kMaxElementDofs * model::kMaxElementDofs>> combined_;
 };
 

@@ -20,7 +20,7 @@ inline SparseSystem assemble(const Track& track) {
   const auto n = static_cast<Eigen::Index>(track.dofs().size());
   std::vector<Eigen::Triplet<double>> k, c, m;
   track.for_each_element([&](const ElementView& view) {
-    const ElementMatrices& e = track.prototype(view.prototype);
+    const ElementMatrices& e = *view.matrices;
     for (int i = 0; i < view.size; ++i) {
       for (int j = 0; j < view.size; ++j) {
         const auto row = static_cast<Eigen::Index>(view.dofs[static_cast<std::size_t>(i)]);

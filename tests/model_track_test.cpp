@@ -257,8 +257,8 @@ TEST(Supports, ElementMatricesSeriesStiffnessAndForces) {
 
   const Track track(config);
   const double series = 1.0 / (1.0 / 240e6 + 1.0 / 70e6 + 1.0 / 130e6);
-  EXPECT_NEAR(track.support_series_stiffness(), series, 1e-15 * series);
-  EXPECT_NEAR(track.foundation_modulus(), series / 0.55, 1e-15 * series);
+  EXPECT_NEAR(track.support_series_stiffness(0), series, 1e-15 * series);
+  EXPECT_NEAR(track.foundation_modulus(0), series / 0.55, 1e-15 * series);
 
   // Free ends: every newton of the load goes through the pads and the ballast (equilibrium, to the
   // solve's round-off: 1e-9 of the load).

@@ -134,7 +134,7 @@ inline Eigen::MatrixXd dense_track_matrix(const model::Track& track, double k, d
   const auto n = static_cast<Eigen::Index>(track.dofs().size());
   Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
   track.for_each_element([&](const model::ElementView& view) {
-    const model::ElementMatrices& e = track.prototype(view.prototype);
+    const model::ElementMatrices& e = *view.matrices;
     for (int i = 0; i < view.size; ++i) {
       for (int j = 0; j < view.size; ++j) {
         a(view.dofs[static_cast<std::size_t>(i)], view.dofs[static_cast<std::size_t>(j)]) +=

@@ -137,7 +137,7 @@ TEST(MovingLoad, WinklerSteadyStateAmplification) {
     config.vehicle.wheel_offsets = {0.0};
     const model::Track track(config);
     const double ei = config.rail.youngs_modulus * config.rail.second_moment;
-    const double k = track.foundation_modulus();
+    const double k = track.foundation_modulus(0);
     const double m = config.rail.mass_per_length + (config.sleeper.mass + config.ballast.mass) / 0.2;
     const double v_cr = std::pow(4.0 * k * ei / (m * m), 0.25);
     config.vehicle.speed = alpha * v_cr;
