@@ -727,20 +727,27 @@ double Track::ballast_force(std::int64_t i, const double* u, const double* v) co
   const SupportVariant& support = variant_of(i);
   const DofIndex ballast = dofs_.ballast(i);
   if (sleeper_mesh_) {
-    // The foundation's coupling is linear in its modulus: a varying support scales the variant's.
+    // The foundation's coupling is linear in its modulus: a varying support scales the variant's
+    // (kept apart; a uniform track sums in one sequence, as it always has).
+    const double stiffness_factor = varied_ ? foundation_factor(i, false) : 1.0;
+    const double damping_factor = varied_ ? foundation_factor(i, true) : 1.0;
     double stiffness = -support.ballast_stiffness * u[ballast];
     for (std::size_t k = 0; k < support.ballast_stiffness_weights.size(); ++k) {
       stiffness += support.ballast_stiffness_weights[k] * u[dofs_.sleeper_dof(i, static_cast<int>(k))];
     }
-    double damping = 0.0;
-    if (v != nullptr) {
-      damping -= support.ballast_damping * v[ballast];
+    if (v == nullptr) return stiffness_factor * stiffness;
+    if (!varied_) {
+      double force = stiffness - support.ballast_damping * v[ballast];
       for (std::size_t k = 0; k < support.ballast_damping_weights.size(); ++k) {
-        damping += support.ballast_damping_weights[k] * v[dofs_.sleeper_dof(i, static_cast<int>(k))];
+        force += support.ballast_damping_weights[k] * v[dofs_.sleeper_dof(i, static_cast<int>(k))];
       }
+      return force;
     }
-    if (!varied_) return stiffness + damping;
-    return foundation_factor(i, false) * stiffness + foundation_factor(i, true) * damping;
+    double damping = -support.ballast_damping * v[ballast];
+    for (std::size_t k = 0; k < support.ballast_damping_weights.size(); ++k) {
+      damping += support.ballast_damping_weights[k] * v[dofs_.sleeper_dof(i, static_cast<int>(k))];
+    }
+    return stiffness_factor * stiffness + damping_factor * damping;
   }
   const DofIndex sleeper = dofs_.sleeper(i);
   double stiffness = support.ballast_stiffness, damping = support.ballast_damping;
