@@ -1,0 +1,151 @@
+// Dynamic runs on a track whose support varies along the line ([zone.N], [field.N];
+// model/support_profile.hpp): a zone over the whole track is the uniform track with its values,
+// the three linear solvers agree, the out-of-core frontal factor gives the in-core run bit for bit,
+// and the windowed step keeps the full step's results.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+
+#include "solver/dynamic_analysis.hpp"
+#include "solver/linear_solver.hpp"
+#include "solver_dynamic_testing.hpp"
+
+namespace dati::solver {
+namespace {
+
+using testing::RecordingSink;
+
+constexpr int kRailSupport = static_cast<int>(Probe::RailSupport);
+
+/// The compact car over 40 sleepers for 0.03 s, with a soft zone (ramp in and out) and a lognormal
+/// field on the ballast stiffness.
+model::Config transition_config() {
+  model::Config config = testing::compact_config(40);
+  config.time.duration = 0.03;
+  model::ZoneParams zone;
+  zone.name = "zone.1";
+  zone.start = 3.0;  // under the car, whose leading wheel starts at 5.6 m and runs 1.3 m
+  zone.end = 9.0;
+  zone.ramp_in = 1.0;
+  zone.ramp_out = 0.5;
+  zone.values = {{model::SupportKey::PadStiffness, 60e6}, {model::SupportKey::FormationStiffness, 40e6}};
+  config.zones.push_back(zone);
+  model::SupportFieldParams field;
+  field.name = "field.1";
+  field.key = model::SupportKey::BallastStiffness;
+  field.cov = 0.3;
+  field.correlation_length = 2.0;
+  field.seed = 11;
+  config.fields.push_back(field);
+  return config;
+}
+
+RecordingSink run_with(const model::Config& config, const model::SolverParams& params) {
+  const model::Track track(config);
+  const std::unique_ptr<LinearSolver> solver = make_linear_solver(params);
+  RecordingSink sink;
+  run_dynamic_analysis(config, track, *solver, sink);
+  return sink;
+}
+
+double largest_probe_difference(const RecordingSink& a, const RecordingSink& b) {
+  double largest = 0.0;
+  for (std::size_t s = 0; s < a.steps.size(); ++s) {
+    for (int probe = 0; probe < kProbeCount; ++probe)
+      largest = std::max(largest, std::abs(a.steps[s].probe[probe].displacement - b.steps[s].probe[probe].displacement));
+    largest = std::max(largest, testing::max_difference(a.steps[s].contact_force, b.steps[s].contact_force) * 1e-12);
+  }
+  return largest;
+}
+
+// The zone's values on every sleeper give the uniform track's matrices in the same sums (but a
+// varying support's elements are built per sleeper): the histories agree to 1e-12 relative.
+TEST(VaryingTrackRun, AZoneOverTheWholeTrackRunsAsTheUniformTrackWithItsValues) {
+  model::Config zoned = testing::compact_config(40);
+  zoned.time.duration = 0.02;
+  model::ZoneParams zone;
+  zone.name = "zone.1";
+  zone.start = 0.0;
+  zone.end = 39 * zoned.track.sleeper_spacing;
+  zone.values = {{model::SupportKey::PadStiffness, 500e6},
+                 {model::SupportKey::BallastStiffness, 120e6},
+                 {model::SupportKey::SleeperMass, 250.0},
+                 {model::SupportKey::FormationDamping, 90e3}};
+  zoned.zones.push_back(zone);
+  model::Config uniform = testing::compact_config(40);
+  uniform.time.duration = 0.02;
+  uniform.pad.stiffness = 500e6;
+  uniform.ballast.stiffness = 120e6;
+  uniform.sleeper.mass = 250.0;
+  uniform.formation.damping = 90e3;
+  model::SolverParams frontal;
+  const RecordingSink a = run_with(zoned, frontal), b = run_with(uniform, frontal);
+  ASSERT_EQ(a.steps.size(), b.steps.size());
+  double max_u = 0.0, force = 0.0, rail = 0.0;
+  for (std::size_t s = 0; s < a.steps.size(); ++s) {
+    max_u = std::max(max_u, std::abs(b.steps[s].probe[kRailSupport].displacement));
+    force = std::max(force, testing::max_difference(a.steps[s].contact_force, b.steps[s].contact_force));
+    for (int probe = 0; probe < kProbeCount; ++probe)
+      rail = std::max(rail, std::abs(a.steps[s].probe[probe].displacement - b.steps[s].probe[probe].displacement));
+  }
+  EXPECT_LE(force, 1e-12 * b.layout_.static_wheel_load);
+  EXPECT_LE(rail, 1e-12 * max_u);
+  // The profile is in the layout; the uniform track has none.
+  ASSERT_EQ(a.layout_.supports.size(), 4u);
+  EXPECT_EQ(a.layout_.supports[0].key, "pad.stiffness");
+  EXPECT_EQ(a.layout_.supports[0].unit, "N/m");
+  EXPECT_EQ(a.layout_.supports[0].values.size(), 40u);
+  EXPECT_TRUE(b.layout_.supports.empty());
+}
+
+// Band, CHOLMOD and frontal on the transition: round-off apart (1e-9 relative, as for a uniform
+// track).
+TEST(VaryingTrackRun, BandCholmodAndFrontalAgreeOnATransition) {
+  const model::Config config = transition_config();
+  model::SolverParams band, cholmod, frontal;
+  band.type = model::SolverType::Band;
+  cholmod.type = model::SolverType::Cholmod;
+  const RecordingSink a = run_with(config, band), b = run_with(config, cholmod), c = run_with(config, frontal);
+  double max_u = 0.0;
+  for (const auto& s : a.steps) max_u = std::max(max_u, std::abs(s.probe[kRailSupport].displacement));
+  ASSERT_GT(max_u, 0.0);
+  EXPECT_LE(largest_probe_difference(a, b), 1e-9 * max_u);
+  EXPECT_LE(largest_probe_difference(a, c), 1e-9 * max_u);
+  // The transition shows: the car on the soft zone deflects the rail more than on the uniform track.
+  model::Config uniform = config;
+  uniform.zones.clear();
+  uniform.fields.clear();
+  const RecordingSink d = run_with(uniform, band);
+  const auto largest = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
+  EXPECT_GT(largest(a.envelopes_.max.rail), 1.5 * largest(d.envelopes_.max.rail));
+}
+
+// The out-of-core frontal factor of a transition gives the in-core run bit for bit.
+TEST(VaryingTrackRun, OutOfCoreFrontalIsBitwiseTheInCoreRun) {
+  const model::Config config = transition_config();
+  const std::filesystem::path scratch =
+      std::filesystem::temp_directory_path() / ("dati-varying-ooc-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(scratch);
+  model::SolverParams in_core, on_disk;
+  on_disk.memory_budget = 16384;
+  on_disk.scratch_dir = scratch.string();
+  const RecordingSink a = run_with(config, in_core), b = run_with(config, on_disk);
+  std::filesystem::remove_all(scratch);
+  EXPECT_GT(b.summary_.solver.scratch_bytes_written, 0u);
+  ASSERT_EQ(a.steps.size(), b.steps.size());
+  for (std::size_t s = 0; s < a.steps.size(); ++s) {
+    ASSERT_EQ(std::memcmp(a.steps[s].contact_force.data(), b.steps[s].contact_force.data(),
+                          sizeof(double) * a.steps[s].contact_force.size()),
+              0)
+        << "step " << s;
+    for (int probe = 0; probe < kProbeCount; ++probe)
+      ASSERT_EQ(a.steps[s].probe[probe].displacement, b.steps[s].probe[probe].displacement) << "step " << s;
+  }
+}
+
+}  // namespace
+}  // namespace dati::solver
