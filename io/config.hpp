@@ -8,9 +8,10 @@
 // taken literally: no quotes, no escapes; the whole grammar is stated in io/config/ini_reader.cpp,
 // which is the only reader of INI text) and `--section.key=value` on the command line, which
 // overrides the file. Numbered sections `[irregularity.N]`,
-// `[defect.N]` and `[wheel_defect.N]` (N an integer >= 1, any number of them) each become one element
-// of Config::irregularities / Config::defects / Config::wheel_defects, ordered by N, named
-// "irregularity.N" / "defect.N" / "wheel_defect.N".
+// `[defect.N]`, `[wheel_defect.N]`, `[zone.N]` and `[field.N]` (N an integer >= 1, any number of them)
+// each become one element of Config::irregularities / defects / wheel_defects / zones / fields,
+// ordered by N, named "irregularity.N" / "defect.N" / ... The keys of a [zone.N] include the support
+// keys, which hold a dot themselves: "zone.1.pad.stiffness" is the key pad.stiffness of [zone.1].
 //
 // Errors: every failure is a ConfigError with a one-line message
 //   <file>:<line>: <section.key> = <value>: <what is allowed>
@@ -59,6 +60,9 @@ struct KeySpec {
   std::function<std::string(model::Config&, std::size_t index, const std::string& value)> parse;
   /// The field's value as it would be written in an INI file (parse(print(x)) == x exactly).
   std::function<std::string(const model::Config&, std::size_t index)> print;
+  /// Printed by format_config only when its value is not empty (a zone's support keys: only those
+  /// the zone sets).
+  bool printed_when_set = false;
 
   /// A key of a numbered family of sections ([irregularity.N], [defect.N]).
   bool numbered() const { return section.size() > 2 && section.compare(section.size() - 2, 2, ".N") == 0; }

@@ -9,6 +9,9 @@
 #include <string_view>
 #include <system_error>
 #include <utility>
+#include <vector>
+
+#include "model/support_profile.hpp"
 
 namespace dati::io {
 
@@ -142,6 +145,147 @@ ProfileTable read_profile_csv(const std::string& path) {
     throw ConfigError(path + ": cannot open the profile file: " + std::strerror(error));
   }
   return parse_profile_csv(file, path);
+}
+
+namespace {
+
+/// The fields of a line cut at its commas, each trimmed.
+std::vector<std::string_view> fields_of(std::string_view content) {
+  std::vector<std::string_view> fields;
+  for (;;) {
+    const auto comma = content.find(',');
+    fields.push_back(trim(content.substr(0, comma)));
+    if (comma == std::string_view::npos) return fields;
+    content.remove_prefix(comma + 1);
+  }
+}
+
+/// The support keys allowed as columns, in words.
+std::string support_columns() {
+  std::string names;
+  for (int k = 0; k < model::kSupportKeyCount; ++k) {
+    const auto key = static_cast<model::SupportKey>(k);
+    if (key == model::SupportKey::SleeperSpacing) continue;
+    names += (names.empty() ? "" : ", ") + std::string(model::support_key_name(key));
+  }
+  return names;
+}
+
+}  // namespace
+
+model::SupportTableParams parse_support_csv(std::istream& in, std::string source_name,
+                                            std::int64_t sleepers) {
+  model::SupportTableParams table;
+  table.file = source_name;
+  std::string line;
+  std::size_t line_number = 0;
+  std::size_t previous_line = 0;  // line of the previous data row
+  bool header_seen = false;
+  std::vector<std::string> names;  // the header's fields
+  const auto fail = [&](std::string_view text, const std::string& what) {
+    throw ConfigError(source_name + ":" + std::to_string(line_number) + ": " + quoted(text) + ": " + what);
+  };
+  while (std::getline(in, line)) {
+    ++line_number;
+    std::string_view content = line;
+    if (line_number == 1 && content.rfind("\xEF\xBB\xBF", 0) == 0) content.remove_prefix(3);  // UTF-8 BOM
+    if (!content.empty() && content.back() == '\r') content.remove_suffix(1);
+    const std::string_view full_line = content;
+    if (const auto hash = content.find('#'); hash != std::string_view::npos)
+      content = content.substr(0, hash);
+    content = trim(content);
+    if (content.empty()) continue;
+    const std::vector<std::string_view> fields = fields_of(content);
+
+    if (!header_seen) {
+      header_seen = true;
+      if (fields[0] == "sleeper") {
+        table.by_sleeper = true;
+      } else if (fields[0] != "x") {
+        fail(full_line, "the first column is '" + escaped(fields[0]) +
+                            "'; expected a header line: x (m) or sleeper (index from 0), then support keys");
+      }
+      if (fields.size() < 2)
+        fail(full_line, "no support key in the header; expected one or more of " + support_columns());
+      for (std::size_t f = 1; f < fields.size(); ++f) {
+        const std::string name(fields[f]);
+        model::SupportKey key{};
+        if (name == "sleeper_spacing" || name == "track.sleeper_spacing") {
+          fail(full_line, "column " + std::to_string(f + 1) +
+                              " is sleeper_spacing; the spacing varies in [zone.N] only; expected " +
+                              support_columns());
+        }
+        if (!model::support_key_from_name(name, key)) {
+          fail(full_line, "column " + std::to_string(f + 1) + " '" + escaped(name) +
+                              "' is no support key; expected " + support_columns());
+        }
+        for (const auto& [other, column] : table.columns) {
+          if (other == key) fail(full_line, "column " + name + " is given twice; expected each key once");
+        }
+        table.columns.emplace_back(key, std::vector<double>());
+        names.push_back(name);
+      }
+      continue;
+    }
+
+    if (fields.size() != table.columns.size() + 1) {
+      fail(full_line, std::to_string(fields.size()) + (fields.size() == 1 ? " column" : " columns") +
+                          "; expected " + std::to_string(table.columns.size() + 1) +
+                          " (as the header), every value a real number");
+    }
+    const char* first_name = table.by_sleeper ? "sleeper" : "x";
+    const std::optional<double> at = parse_number(fields[0]);
+    if (!at || !std::isfinite(*at)) {
+      fail(full_line, std::string(first_name) + " = '" + escaped(fields[0]) + "' is not a finite number");
+    }
+    if (table.by_sleeper) {
+      if (!(*at == std::floor(*at) && *at >= 0.0 && *at < static_cast<double>(sleepers))) {
+        fail(full_line, "sleeper = " + escaped(fields[0]) + "; expected an integer index in [0, " +
+                            std::to_string(sleepers - 1) + "] (track.sleepers = " + std::to_string(sleepers) +
+                            ")");
+      }
+    }
+    if (!table.position.empty() && !(*at > table.position.back())) {
+      fail(full_line, std::string(first_name) + " = " + shortest(*at) + " is not greater than " + first_name +
+                          " = " + shortest(table.position.back()) + " on line " +
+                          std::to_string(previous_line) + " (" +
+                          (*at == table.position.back() ? "duplicate" : "unsorted") + "); " + first_name +
+                          " must increase strictly down the file");
+    }
+    for (std::size_t f = 1; f < fields.size(); ++f) {
+      const std::optional<double> value = parse_number(fields[f]);
+      const std::string& name = names[f - 1];
+      if (!value)
+        fail(full_line,
+             name + " = '" + escaped(fields[f]) + "' is not a number; expected a real number >= 0");
+      if (!std::isfinite(*value) || *value < 0.0) {
+        fail(full_line, name + " = " + escaped(fields[f]) + "; expected a finite real number >= 0 (" +
+                            model::support_key_unit(table.columns[f - 1].first) + ")");
+      }
+      table.columns[f - 1].second.push_back(*value);
+    }
+    table.position.push_back(*at);
+    previous_line = line_number;
+  }
+  if (in.bad()) throw ConfigError(source_name + ": read error after line " + std::to_string(line_number));
+  if (!header_seen) {
+    throw ConfigError(source_name +
+                      ": empty; expected a header line (x or sleeper, then support keys) and rows");
+  }
+  if (table.position.empty()) {
+    throw ConfigError(source_name + ":" + std::to_string(line_number) +
+                      ": end of file after the header; expected at least one row");
+  }
+  return table;
+}
+
+model::SupportTableParams read_support_csv(const std::string& path, std::int64_t sleepers) {
+  std::ifstream file(path);
+  if (!file) {
+    const int error = errno;
+    throw ConfigError(path + ": cannot open the supports file: " + std::strerror(error));
+  }
+  return parse_support_csv(file, path, sleepers);
 }
 
 }  // namespace dati::io

@@ -32,6 +32,7 @@
 #include "io/summary.hpp"
 #include "io/version.hpp"
 #include "io/xdmf.hpp"
+#include "model/support_profile.hpp"
 #include "model/track.hpp"
 #include "model/train.hpp"
 #include "model/vehicle.hpp"
@@ -242,6 +243,78 @@ std::unique_ptr<solver::LinearSolver> prepare_run(const model::Config& config, c
   return linear_solver;
 }
 
+/// A number as the dry run shows it (6 significant digits: "9.6e+08", "0.5", "100").
+std::string short_number(double value) {
+  std::ostringstream text;
+  text << value;
+  return text.str();
+}
+
+/// The sleepers with lo <= x <= hi (positions within 1e-9 m of a bound count as on it), as
+/// [first, last); first == last when none.
+std::pair<std::size_t, std::size_t> sleepers_within(const std::vector<double>& x, double lo, double hi) {
+  constexpr double kSlack = 1e-9;
+  std::size_t first = 0, last = x.size();
+  while (first < x.size() && x[first] < lo - kSlack) ++first;
+  while (last > first && x[last - 1] > hi + kSlack) --last;
+  return {first, last};
+}
+
+/// One line per [zone.N], [field.N] and the supports file: where each acts, on which sleepers, with
+/// which values.
+std::string support_lines(const model::Config& config, const model::SupportProfile& profile) {
+  std::vector<double> x = profile.positions();
+  if (x.empty()) {
+    x.resize(static_cast<std::size_t>(std::max<std::int64_t>(config.track.sleepers, 0)));
+    for (std::size_t i = 0; i < x.size(); ++i) x[i] = static_cast<double>(i) * config.track.sleeper_spacing;
+  }
+  const double length = x.empty() ? 0.0 : x.back();
+  auto sleepers = [&x](double lo, double hi) {
+    const auto [first, last] = sleepers_within(x, lo, hi);
+    return first == last ? std::string("no sleeper")
+                         : "sleepers " + std::to_string(first) + " to " + std::to_string(last - 1);
+  };
+  std::ostringstream out;
+  for (const model::ZoneParams& zone : config.zones) {
+    out << zone.name << ": " << short_number(zone.start) << " to " << short_number(zone.end) << " m, ramps "
+        << short_number(zone.ramp_in) << " m / " << short_number(zone.ramp_out) << " m, "
+        << sleepers(zone.start, zone.end) << ":";
+    const char* separator = " ";
+    for (const auto& [key, value] : zone.values) {
+      out << separator << model::support_key_name(key) << " = " << short_number(value) << " "
+          << model::support_key_unit(key);
+      separator = ", ";
+    }
+    if (zone.values.empty()) out << " no support key";
+    out << "\n";
+  }
+  for (const model::SupportFieldParams& field : config.fields) {
+    const double mean = field.mean.value_or(model::uniform_support_value(config, field.key));
+    const double lo = field.start.value_or(0.0);
+    const double hi = field.end.value_or(length);
+    const auto [first, last] = sleepers_within(x, lo, hi);
+    out << field.name << ": " << model::support_key_name(field.key) << " "
+        << (field.distribution == model::FieldDistribution::Lognormal ? "lognormal" : "normal") << ", mean "
+        << short_number(mean) << " " << model::support_key_unit(field.key) << ", cov "
+        << short_number(field.cov) << ", correlation length " << short_number(field.correlation_length)
+        << " m, seed " << field.seed << ", " << short_number(lo) << " to " << short_number(hi) << " m ("
+        << (last - first) << (last - first == 1 ? " sleeper" : " sleepers") << ")\n";
+  }
+  if (const auto& table = config.support_table) {
+    out << "supports_file: " << table->file << ": " << table->position.size()
+        << (table->position.size() == 1 ? " row" : " rows") << " at "
+        << (table->by_sleeper ? "sleepers " : "x ") << short_number(table->position.front()) << " to "
+        << short_number(table->position.back()) << (table->by_sleeper ? "" : " m") << ", columns";
+    const char* separator = " ";
+    for (const auto& [key, column] : table->columns) {
+      out << separator << model::support_key_name(key);
+      separator = ", ";
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
 /// `dati run --dry-run`: the figures of the run, nothing written. "name: value" lines. `limits`: what
 /// check_run_limits checked the run against (run_command, before this).
 int dry_run(const solver::RunPlan& plan, const InputSource& input, const MachineLimits& limits,
@@ -294,6 +367,7 @@ int dry_run(const solver::RunPlan& plan, const InputSource& input, const Machine
   }
   out << "output_free_bytes: " << limits.output_free_bytes << " (in "
       << (limits.output_directory.empty() ? "." : limits.output_directory) << ")\n";
+  out << support_lines(config, plan.track.supports());
   return kExitSuccess;
 }
 

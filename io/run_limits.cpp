@@ -33,7 +33,8 @@ std::uint64_t free_bytes(const std::string& directory) {
 }
 
 /// The solver's figures for the track of `config` shortened to `sleepers` sleepers, without the
-/// features that change values only (defects, irregularities, wheel defects).
+/// features that change values only (defects, irregularities, wheel defects, the support that
+/// varies along the line: zones, fields, the supports file).
 struct Probe {
   double dofs = 0.0;
   double factor_bytes = 0.0;
@@ -48,6 +49,9 @@ Probe probe_solver(const model::Config& config, std::int64_t sleepers, int eleme
   shortened.defects.clear();
   shortened.irregularities.clear();
   shortened.wheel_defects.clear();
+  shortened.zones.clear();
+  shortened.fields.clear();
+  shortened.support_table.reset();
   shortened.solver.memory_budget = 0;  // analyze in core; the factor's layout is the same
   const model::Track track(shortened);
   const std::unique_ptr<solver::LinearSolver> linear = solver::make_linear_solver(shortened.solver);

@@ -66,6 +66,8 @@ TEST(IoCli, RunHelpListsEveryKeyWithUnitAndDefault) {
   defaults.irregularities.push_back({});
   defaults.defects.push_back({});
   defaults.wheel_defects.push_back({});
+  defaults.zones.push_back({});
+  defaults.fields.push_back({});
   for (const auto& spec : config_schema()) {
     const std::string shown = "--" + spec.name() + "=" + spec.print(defaults, 0) +
                               (spec.unit.empty() ? "" : " [" + spec.unit + "]");

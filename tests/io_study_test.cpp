@@ -261,6 +261,34 @@ TEST(StudyCommand, AnInvalidCaseIsRefusedBeforeAnythingIsWritten) {
       << many.out;
 }
 
+TEST(StudyCommand, ARandomFieldsSeedIsAStudyKey) {
+  TempDir dir;
+  write_file(dir.file("base.ini"), "[field.1]\nkey = ballast.stiffness\ncov = 0.2\n");
+  write_file(
+      dir.file("s.ini"),
+      "[study]\nbase = base.ini\nsamples = 2\n[set]\ntime.duration = 0.02\n[grid]\nfield.1.seed = 3, 4\n"
+      "[random]\nfield.2.seed = seed\n");
+  const StudyFile study = read_study_file({dir.file("s.ini"), testing::read_file(dir.file("s.ini"))});
+  ASSERT_EQ(study.cases(), 4);
+  const StudyCase c = study_case(study, 3);
+  ASSERT_EQ(c.overrides.size(), 2u);
+  EXPECT_EQ(c.overrides[0].name, "field.1.seed");
+  EXPECT_EQ(c.overrides[0].value, "4");
+  EXPECT_EQ(c.overrides[1].name, "field.2.seed");
+  EXPECT_NE(c.overrides[1].value, study_case(study, 2).overrides[1].value);
+  // Every case is validated as `dati run` validates it.
+  const auto plan = run_dati({"study", "plan", "s.ini", "--dry-run"}, dir);
+  EXPECT_EQ(plan.status, 0) << plan.err;
+  EXPECT_NE(plan.out.find("cases: 4 "), std::string::npos) << plan.out;
+  write_file(dir.file("bad.ini"), "[study]\nbase = base.ini\n[grid]\nfield.1.seed = 3, -4\n");
+  const auto bad = run_dati({"study", "plan", "bad.ini", "--dry-run"}, dir);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("bad.ini:4, case 1: field.1.seed = -4: out of range; expected an integer >= 0"),
+            std::string::npos)
+      << bad.err;
+  EXPECT_EQ(testing::line_count(bad.err), 1u) << bad.err;
+}
+
 TEST(StudyCommand, ACaseEqualsDatiRunWithTheSameKeysAndRunsAreResumable) {
   TempDir dir;
   write_file(dir.file("s.ini"), std::string(kShort) + "[grid]\nvehicle.speed = 30, 50\n");

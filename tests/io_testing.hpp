@@ -227,6 +227,34 @@ inline void expect_same_config(const model::Config& a, const model::Config& b) {
     DATI_EXPECT_SAME(defects[i].bending_factor);
     DATI_EXPECT_SAME(defects[i].gap);
   }
+  ASSERT_EQ(a.zones.size(), b.zones.size());
+  for (std::size_t i = 0; i < a.zones.size(); ++i) {
+    DATI_EXPECT_SAME(zones[i].name);
+    DATI_EXPECT_SAME(zones[i].start);
+    DATI_EXPECT_SAME(zones[i].end);
+    DATI_EXPECT_SAME(zones[i].ramp_in);
+    DATI_EXPECT_SAME(zones[i].ramp_out);
+    DATI_EXPECT_SAME(zones[i].values);
+  }
+  ASSERT_EQ(a.fields.size(), b.fields.size());
+  for (std::size_t i = 0; i < a.fields.size(); ++i) {
+    DATI_EXPECT_SAME(fields[i].name);
+    DATI_EXPECT_SAME(fields[i].key);
+    DATI_EXPECT_SAME(fields[i].distribution);
+    DATI_EXPECT_SAME(fields[i].mean);
+    DATI_EXPECT_SAME(fields[i].cov);
+    DATI_EXPECT_SAME(fields[i].correlation_length);
+    DATI_EXPECT_SAME(fields[i].seed);
+    DATI_EXPECT_SAME(fields[i].start);
+    DATI_EXPECT_SAME(fields[i].end);
+  }
+  ASSERT_EQ(a.support_table.has_value(), b.support_table.has_value());
+  if (a.support_table) {
+    DATI_EXPECT_SAME(support_table->file);
+    DATI_EXPECT_SAME(support_table->by_sleeper);
+    DATI_EXPECT_SAME(support_table->position);
+    DATI_EXPECT_SAME(support_table->columns);
+  }
 #undef DATI_EXPECT_SAME
 }
 

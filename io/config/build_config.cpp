@@ -50,6 +50,7 @@ Config build_config(const std::vector<Assignment>& file, const std::vector<Assig
   }
   const Origins where(given, input_name);
   resolve_irregularities(config, given, where);
+  resolve_support_table(config, given, where);
   check_cross_keys(config, where);
   return config;
 }

@@ -70,6 +70,46 @@ void check_track_size(const Config& c, const Origins& where) {
   }
 }
 
+/// Each [zone.N]: end > start, `ramp` or ramp_in / ramp_out, the ramps within the zone; each
+/// [field.N]: end > start when both are given. (Zones that overlap and set the same key, and zones
+/// and fields beyond the track, are the model's: model::SupportProfile.)
+void check_supports(const Config& c, const Origins& where) {
+  for (const auto& zone : c.zones) {
+    const std::string& n = zone.name;
+    if (!(zone.end > zone.start)) {
+      where.refuse(n + ".end", format_real(zone.end),
+                   "expected > " + n + ".start = " + format_real(zone.start) + " (m)");
+    }
+    const bool ramp = where.rank(n + ".ramp") > 0;
+    for (const char* one : {".ramp_in", ".ramp_out"}) {
+      if (ramp && where.rank(n + one) > 0) {
+        where.refuse(n + ".ramp", "",
+                     std::string("given with ") + n + one + " (at " + where.origin(n + one) +
+                         "); expected ramp (both ends) or ramp_in / ramp_out");
+      }
+    }
+    if (!(zone.ramp_in + zone.ramp_out <= zone.end - zone.start)) {
+      const std::string key = ramp                              ? n + ".ramp"
+                              : where.rank(n + ".ramp_out") > 0 ? n + ".ramp_out"
+                                                                : n + ".ramp_in";
+      where.refuse(key,
+                   format_real(ramp                     ? zone.ramp_in
+                               : key == n + ".ramp_out" ? zone.ramp_out
+                                                        : zone.ramp_in),
+                   "ramp_in + ramp_out = " + format_real(zone.ramp_in + zone.ramp_out) +
+                       " is longer than the zone (" + format_real(zone.end - zone.start) + " m from start " +
+                       format_real(zone.start) + " to end " + format_real(zone.end) +
+                       "); expected ramp_in + ramp_out <= end - start (m)");
+    }
+  }
+  for (const auto& field : c.fields) {
+    if (field.start && field.end && !(*field.end > *field.start)) {
+      where.refuse(field.name + ".end", format_real(*field.end),
+                   "expected > " + field.name + ".start = " + format_real(*field.start) + " (m)");
+    }
+  }
+}
+
 }  // namespace
 
 /// The key named for a track too large, from where each was set (2 the command line, 1 a file, 0 a
@@ -81,6 +121,7 @@ std::string size_key(int sleepers_rank, int elements_rank) {
 void check_cross_keys(const Config& c, const Origins& where) {
   check_outputs(c, where);
   check_track_size(c, where);
+  check_supports(c, where);
 }
 
 }  // namespace dati::io::config_detail

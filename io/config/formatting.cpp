@@ -1,9 +1,13 @@
 // The configuration and the keys as text (io/config.hpp): format_config (--print-config, a
 // loadable INI), format_keys_help (--help) and format_keys_markdown (docs/input.md).
+#include <algorithm>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 #include "io/config/internal.hpp"
 #include "io/version.hpp"
+#include "model/support_profile.hpp"
 
 namespace dati::io {
 namespace {
@@ -15,6 +19,64 @@ Config defaults_with_one_of_each() {
   Config defaults;
   for (const auto& f : families()) f.add(defaults, f.name + ".N");
   return defaults;
+}
+
+/// The words of docs/input.md on a section beyond its keys: the support that varies along the line.
+std::string section_notes(const std::string& section) {
+  if (section == "track") {
+    return "`supports_file` names a CSV file of measured support values (the same hygiene as a measured "
+           "irregularity profile: one comma between fields, blanks around them ignored, `#` comments and "
+           "blank "
+           "lines skipped, CRLF accepted, errors as `file:line`). Its first line is a header: the first "
+           "column "
+           "`x` (m, rows at positions along the track, strictly increasing; values are interpolated linearly "
+           "between rows, the uniform value holds outside them) or `sleeper` (rows at sleeper indices, "
+           "integers "
+           "0 <= i < `sleepers`, strictly increasing; the sleepers not listed keep the uniform value), then "
+           "one "
+           "or more of the support keys `pad.stiffness`, `pad.damping`, `sleeper.mass`, `ballast.mass`, "
+           "`ballast.stiffness`, `ballast.damping`, `ballast.shear_stiffness`, `ballast.shear_damping`, "
+           "`formation.stiffness`, `formation.damping`, each once (not `sleeper_spacing`: the spacing varies "
+           "in [zone.N] only). Every row has every column; values are finite and >= 0, in the key's unit. A "
+           "relative path is taken from the directory of the INI file (the working directory on the command "
+           "line); `--print-config` prints the absolute path read. Example:\n\n"
+           "```\nx, pad.stiffness, ballast.stiffness\n0, 120e6, 70e6\n50, 180e6, 90e6\n```\n\n";
+  }
+  if (section == "zone.N") {
+    return "A zone sets support keys between `start` and `end` (the sleepers with start <= x <= end, x the "
+           "sleeper's position): any of the ten support keys (`pad.stiffness` ... `formation.damping`, in "
+           "their sections' units, >= 0) and `sleeper_spacing` (m, > 0: the bays that start in the zone have "
+           "this length, so the sleepers' positions follow). A key the zone leaves out keeps its value from "
+           "outside the zone. With a ramp, the value goes linearly from the value outside the zone at "
+           "`start` "
+           "to the zone's value at `start + ramp_in`, and back over the last `ramp_out` before `end`; `ramp` "
+           "sets both (giving it with `ramp_in` or `ramp_out` is an error). 0 is a step.\n\n"
+           "The support of each key at each sleeper is composed in this order: the uniform value of its "
+           "section (`[pad]`, `[ballast]`, ...); replaced by the `[track] supports_file` table where the "
+           "table "
+           "covers the sleeper; replaced by each zone that sets the key (ramping from the value so far); "
+           "multiplied by every `[field.N]` on the key, by F(x) / u (u the key's uniform value). The track "
+           "defects (`[defect.N]`) act on "
+           "the result. Zones that touch share the bound, and the zone with the later start wins there; "
+           "zones "
+           "that overlap and set the same key are an error (zones that overlap and set different keys are "
+           "allowed). A zone must start on the track. `dati run --dry-run` prints each zone's sleepers.\n\n";
+  }
+  if (section == "field.N") {
+    return "A field is a random variation of one support key along the track: a stationary Gaussian "
+           "process g (mean 0, variance 1, correlation exp(-|dx| / correlation_length)) sampled at the "
+           "sleepers as an exact AR(1) sequence from `seed`, mapped to F = mean (1 + cov g) (normal) or F = "
+           "exp(mu + sigma g), sigma^2 = ln(1 + cov^2), mu = ln(mean) - sigma^2 / 2 (lognormal: positive "
+           "always, with the mean and cov asked). The key's value (uniform, table and zones composed as in "
+           "[zone.N]) is multiplied by F(x) / u, u the key's uniform value, at the sleepers between `start` "
+           "and `end`: where nothing else changes the key, its values have the field's mean and cov; in a "
+           "zone or a table row they scale with the value there. The key's uniform value must be > 0; a "
+           "normal field "
+           "that makes a value negative is an error. Same keys and seed, same values bit for bit; a study "
+           "varies `seed` for independent realisations. `dati run --dry-run` prints each field's "
+           "sleepers.\n\n";
+  }
+  return "";
 }
 
 }  // namespace
@@ -33,8 +95,26 @@ std::string format_config(const Config& config) {
     if (const Family* f = family_like(section); f && section == f->name + ".N") {
       for (std::size_t i = 0; i < f->size(config); ++i) {
         out << "\n[" << f->section(config, i) << "]\n";
-        for (const auto& spec : schema) {
-          if (spec.section == section) write_key(spec, spec.print(config, i));
+        // A zone's support keys in the order the zone holds them, so that the printed text reads
+        // back to the same ZoneParams::values.
+        std::vector<std::pair<std::size_t, const KeySpec*>> keys;
+        for (std::size_t k = 0; k < schema.size(); ++k) {
+          const KeySpec& spec = schema[k];
+          if (spec.section != section) continue;
+          std::size_t rank = k;
+          if (f->name == "zone") {
+            const auto& values = config.zones[i].values;
+            for (std::size_t v = 0; v < values.size(); ++v) {
+              if (spec.key == model::support_key_name(values[v].first)) rank = schema.size() + v;
+            }
+          }
+          keys.emplace_back(rank, &spec);
+        }
+        std::stable_sort(keys.begin(), keys.end(),
+                         [](const auto& a, const auto& b) { return a.first < b.first; });
+        for (const auto& [rank, spec] : keys) {
+          const std::string value = spec->print(config, i);
+          if (!spec->printed_when_set || !value.empty()) write_key(*spec, value);
         }
       }
       continue;
@@ -105,6 +185,7 @@ std::string format_keys_markdown() {
           << ".2]`, ... (N an integer >= 1)" << (f->name == "irregularity" ? "; their profiles add up" : "")
           << ". None by default. The defaults below apply to a key a section leaves out.\n\n";
     }
+    out << section_notes(section);
     out << "| key | unit | default | allowed | meaning |\n|---|---|---|---|---|\n";
     for (const auto& spec : schema) {
       if (spec.section != section) continue;

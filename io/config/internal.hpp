@@ -132,10 +132,15 @@ std::string size_key(int sleepers_rank, int elements_rank);
 ///    `file` becomes the absolute path read, so that a printed configuration loads from anywhere.
 void resolve_irregularities(Config& c, const std::map<std::string, Assignment>& given, const Origins& where);
 
+/// [track] supports_file read (io/profile_csv read_support_csv) into Config::support_table, its
+/// sleeper indices checked against track.sleepers; a relative path is taken from the directory of
+/// the INI file that set it, and `file` becomes the absolute path read (as for measured profiles).
+void resolve_support_table(Config& c, const std::map<std::string, Assignment>& given, const Origins& where);
+
 /// The checks that involve several keys (cross_checks.cpp), on a Config whose every value passed its
 /// key's rule: Newmark stability, Rayleigh damping, the train, the outputs, each irregularity, the
-/// track's size, the train on the track, the time steps, the contact patch, the wheel defects.
-/// Throws ConfigError at the first failure.
+/// track's size, the train on the track, the time steps, the contact patch, the wheel defects, the
+/// bounds and ramps of each [zone.N] and [field.N]. Throws ConfigError at the first failure.
 void check_cross_keys(const Config& c, const Origins& where);
 
 }  // namespace dati::io::config_detail

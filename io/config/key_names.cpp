@@ -40,6 +40,14 @@ Numbered numbered_section(std::string_view section) {
 }
 
 NameParts split_name(const std::string& name) {
+  // A numbered section's keys may hold a dot themselves ("zone.1.pad.stiffness"): the section is
+  // the family and its number, the key the rest.
+  if (const auto first = name.find('.'); first != std::string::npos) {
+    if (const auto second = name.find('.', first + 1); second != std::string::npos) {
+      const std::string section = name.substr(0, second);
+      if (numbered_section(section).family) return {section, name.substr(second + 1)};
+    }
+  }
   const auto dot = name.rfind('.');
   if (dot == std::string::npos) return {"", name};
   return {name.substr(0, dot), name.substr(dot + 1)};

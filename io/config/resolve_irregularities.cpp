@@ -1,5 +1,6 @@
 // The defaults of [irregularity.N] that need the track or a file (internal.hpp
-// resolve_irregularities): the track's end, and a measured profile's CSV file read.
+// resolve_irregularities): the track's end, and a measured profile's CSV file read; and the CSV
+// file of measured support values (resolve_support_table).
 #include <filesystem>
 #include <system_error>
 #include <utility>
@@ -16,6 +17,17 @@ std::filesystem::path directory_of_origin(const std::string& origin) {
   const auto colon = origin.rfind(':');
   const std::string file = colon == std::string::npos ? origin : origin.substr(0, colon);
   return std::filesystem::path(file).parent_path();
+}
+
+/// `file` as set at `origin`, made absolute: a relative path from the directory of the INI file that
+/// set it.
+std::filesystem::path absolute_path(const std::string& file, const std::string* origin) {
+  std::filesystem::path path(file);
+  if (path.is_relative() && origin) path = directory_of_origin(*origin) / path;
+  std::error_code error;
+  const std::filesystem::path absolute = std::filesystem::absolute(path, error);
+  if (!error) path = absolute.lexically_normal();
+  return path;
 }
 
 }  // namespace
@@ -45,11 +57,8 @@ void resolve_irregularities(Config& c, const std::map<std::string, Assignment>& 
                    "directory");
     }
     const auto it = given.find(key);
-    std::filesystem::path path(section.file);
-    if (path.is_relative() && it != given.end()) path = directory_of_origin(it->second.origin) / path;
-    std::error_code error;
-    const std::filesystem::path absolute = std::filesystem::absolute(path, error);
-    if (!error) path = absolute.lexically_normal();
+    const std::filesystem::path path =
+        absolute_path(section.file, it == given.end() ? nullptr : &it->second.origin);
     try {
       ProfileTable table = read_profile_csv(path.string());
       section.profile_x = std::move(table.x);
@@ -59,6 +68,20 @@ void resolve_irregularities(Config& c, const std::map<std::string, Assignment>& 
     }
     section.file = path.string();
   }
+}
+
+void resolve_support_table(Config& c, const std::map<std::string, Assignment>& given, const Origins& where) {
+  if (!c.support_table) return;
+  const std::string key = "track.supports_file";
+  const std::string file = c.support_table->file;
+  const auto it = given.find(key);
+  const std::filesystem::path path = absolute_path(file, it == given.end() ? nullptr : &it->second.origin);
+  try {
+    c.support_table = read_support_csv(path.string(), c.track.sleepers);
+  } catch (const ConfigError& e) {
+    where.refuse(key, file, e.what());
+  }
+  c.support_table->file = path.string();
 }
 
 }  // namespace dati::io::config_detail

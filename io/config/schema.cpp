@@ -9,6 +9,7 @@
 #include "model/irregularity.hpp"
 #include "model/rail_irregularities.hpp"
 #include "model/random_profile.hpp"
+#include "model/support_profile.hpp"
 #include "model/track_defects.hpp"
 #include "model/wheel_defects.hpp"
 
@@ -72,13 +73,124 @@ KeySpec key(const char* section, const char* name, const char* unit, Binding<T> 
   return spec;
 }
 
+// ----------------------------------------------------------------------------------------------
+// The support that varies along the line: [zone.N], [field.N], [track] supports_file.
+
+/// The support keys a zone sets: `key` of [zone.N] is an optional real (empty: the zone leaves the
+/// key alone), kept in ZoneParams::values in the order the keys were given.
+KeySpec zone_value_key(model::SupportKey support) {
+  const bool spacing = support == model::SupportKey::SleeperSpacing;
+  const Codec<std::optional<double>> codec = optional_real(spacing ? kPositive : kNonNegative);
+  const std::string unit = model::support_key_unit(support);
+  auto find = [support](auto& zone) {
+    return std::find_if(zone.values.begin(), zone.values.end(),
+                        [support](const auto& entry) { return entry.first == support; });
+  };
+  KeySpec spec;
+  spec.section = "zone.N";
+  spec.key = model::support_key_name(support);
+  spec.unit = unit;
+  spec.allowed = codec.allowed;
+  spec.help = spacing ? "the sleeper spacing in the zone (the bays that start in it); empty: "
+                        "track.sleeper_spacing"
+                      : std::string("the zone's ") + model::support_key_name(support) +
+                            "; empty: the value outside the zone";
+  spec.printed_when_set = true;
+  spec.parse = [codec, unit, find, support](Config& c, std::size_t i, const std::string& value) {
+    model::ZoneParams& zone = c.zones.at(i);
+    std::optional<double> parsed;
+    if (const std::string refusal = codec.parse(value, parsed); !refusal.empty()) {
+      return refusal + " (" + unit + ")";
+    }
+    const auto it = find(zone);
+    if (!parsed) {
+      if (it != zone.values.end()) zone.values.erase(it);
+    } else if (it != zone.values.end()) {
+      it->second = *parsed;
+    } else {
+      zone.values.emplace_back(support, *parsed);
+    }
+    return std::string();
+  };
+  spec.print = [find](const Config& c, std::size_t i) {
+    const model::ZoneParams& zone = c.zones.at(i);
+    const auto it = find(zone);
+    return it == zone.values.end() ? std::string() : format_real(it->second);
+  };
+  return spec;
+}
+
+/// `ramp` of [zone.N]: sets ramp_in and ramp_out both. Printed as ramp_in and ramp_out only.
+KeySpec zone_ramp_key() {
+  const Codec<std::optional<double>> codec = optional_real(kNonNegative);
+  KeySpec spec;
+  spec.section = "zone.N";
+  spec.key = "ramp";
+  spec.unit = "m";
+  spec.allowed = codec.allowed;
+  spec.help = "length of the linear ramp at both ends (sets ramp_in and ramp_out; not with them); 0: a step";
+  spec.printed_when_set = true;
+  spec.parse = [codec](Config& c, std::size_t i, const std::string& value) {
+    std::optional<double> parsed;
+    if (const std::string refusal = codec.parse(value, parsed); !refusal.empty()) return refusal + " (m)";
+    if (parsed) c.zones.at(i).ramp_in = c.zones.at(i).ramp_out = *parsed;
+    return std::string();
+  };
+  spec.print = [](const Config&, std::size_t) { return std::string(); };
+  return spec;
+}
+
+/// `key` of [field.N]: one of the support keys but the spacing.
+Codec<model::SupportKey> field_key_codec() {
+  std::vector<std::pair<std::string, model::SupportKey>> table;
+  for (int k = 0; k < model::kSupportKeyCount; ++k) {
+    const auto key = static_cast<model::SupportKey>(k);
+    if (key != model::SupportKey::SleeperSpacing) table.emplace_back(model::support_key_name(key), key);
+  }
+  Codec<model::SupportKey> codec = words<model::SupportKey>(table);
+  codec.parse = [parse = codec.parse, allowed = codec.allowed](std::string_view text,
+                                                               model::SupportKey& out) -> std::string {
+    if (text == "sleeper_spacing" || text == "track.sleeper_spacing") {
+      return "the spacing varies in [zone.N] only; expected one of " + allowed;
+    }
+    return parse(text, out);
+  };
+  return codec;
+}
+
+/// [track] supports_file: the CSV file's name; io reads it after parsing (resolve_support_table).
+KeySpec supports_file_key() {
+  KeySpec spec;
+  spec.section = "track";
+  spec.key = "supports_file";
+  spec.allowed = "empty (none) | a CSV file";
+  spec.help =
+      "CSV file of measured support values: a header line `x` (m) or `sleeper` (index from 0), then any of "
+      "the support keys pad.stiffness ... formation.damping; one row per position; a relative path is "
+      "taken from the directory of the INI file (docs/input.md, [zone.N])";
+  spec.parse = [](Config& c, std::size_t, const std::string& value) {
+    if (value.empty()) {
+      c.support_table.reset();
+    } else {
+      model::SupportTableParams table;
+      table.file = value;
+      c.support_table = std::move(table);
+    }
+    return std::string();
+  };
+  spec.print = [](const Config& c, std::size_t) {
+    return c.support_table ? c.support_table->file : std::string();
+  };
+  return spec;
+}
+
 std::vector<KeySpec> make_schema() {
   using namespace model;
   const char* irr = "irregularity.N";
   const char* defect = "defect.N";
   const char* wheel = "wheel_defect.N";
   // One line per key. The default of every key is the member initialiser in model/parameters.hpp.
-  return {
+  std::vector<KeySpec> schema = {
       key("analysis", "type", "", field(&Config::analysis, &AnalysisParams::type),
           words<AnalysisType>({{"dynamic", AnalysisType::Dynamic}, {"static", AnalysisType::Static}}),
           "dynamic: the train runs over the track (Newmark); static: its static wheel loads at their start "
@@ -90,9 +202,10 @@ std::vector<KeySpec> make_schema() {
 
       key("track", "sleepers", "", field(&Config::track, &TrackParams::sleepers),
           integer<std::int64_t>(model::kMinimumSleepers),
-          "number of supports (sleepers) in the finite track; sleeper i is at x = i * sleeper_spacing"),
+          "number of supports (sleepers) in the finite track; sleeper i is at x = i * sleeper_spacing "
+          "(unless a [zone.N] sets sleeper_spacing)"),
       key("track", "sleeper_spacing", "m", field(&Config::track, &TrackParams::sleeper_spacing),
-          real(kPositive), "distance between consecutive sleepers"),
+          real(kPositive), "distance between consecutive sleepers (a [zone.N] may change it locally)"),
       key("track", "elements_per_bay", "", field(&Config::track, &TrackParams::elements_per_bay),
           integer<int>(1), "rail beam elements between two supports"),
       key("track", "ends", "", field(&Config::track, &TrackParams::ends),
@@ -101,6 +214,7 @@ std::vector<KeySpec> make_schema() {
                             {"free", TrackEnds::Free}}),
           "boundary of the rail at both ends: semi-infinite boundary elements, clamped (w = theta = 0) or "
           "free"),
+      supports_file_key(),
 
       key("rail", "beam", "", field(&Config::rail, &RailParams::beam),
           words<BeamTheory>(
@@ -405,6 +519,44 @@ std::vector<KeySpec> make_schema() {
       key(defect, "gap", "m", numbered_field(&Config::defects, &TrackDefectParams::gap), real(kNonNegative),
           "hanging-sleeper: the gap between sleeper and ballast; the ballast acts once z_s - z_b >= gap"),
   };
+  const char* zone = "zone.N";
+  const char* rf = "field.N";
+  schema.insert(
+      schema.end(),
+      {key(zone, "start", "m", numbered_field(&Config::zones, &ZoneParams::start), real(kNonNegative),
+           "x where the zone begins (the sleepers with start <= x <= end are in it)"),
+       key(zone, "end", "m", numbered_field(&Config::zones, &ZoneParams::end), real(kNonNegative),
+           "x where the zone ends (> start)"),
+       zone_ramp_key(),
+       key(zone, "ramp_in", "m", numbered_field(&Config::zones, &ZoneParams::ramp_in), real(kNonNegative),
+           "length of the linear ramp from the outside value at start to the zone's value; 0: a step"),
+       key(zone, "ramp_out", "m", numbered_field(&Config::zones, &ZoneParams::ramp_out), real(kNonNegative),
+           "length of the linear ramp back to the outside value at end (ramp_in + ramp_out <= end - "
+           "start); 0: a step")});
+  for (int k = 0; k < kSupportKeyCount; ++k) schema.push_back(zone_value_key(static_cast<SupportKey>(k)));
+  schema.insert(
+      schema.end(),
+      {key(rf, "key", "", numbered_field(&Config::fields, &SupportFieldParams::key), field_key_codec(),
+           "the support key the field varies: its value is multiplied by F(x) / (its uniform value)"),
+       key(rf, "distribution", "", numbered_field(&Config::fields, &SupportFieldParams::distribution),
+           words<FieldDistribution>(
+               {{"lognormal", FieldDistribution::Lognormal}, {"normal", FieldDistribution::Normal}}),
+           "the distribution of F at each sleeper: lognormal (positive always) or normal"),
+       key(rf, "mean", "", numbered_field(&Config::fields, &SupportFieldParams::mean),
+           optional_real(kPositive), "mean of F, in the key's unit; empty: the key's uniform value"),
+       key(rf, "cov", "", numbered_field(&Config::fields, &SupportFieldParams::cov), real(kNonNegative),
+           "coefficient of variation of F (standard deviation / mean)"),
+       key(rf, "correlation_length", "m",
+           numbered_field(&Config::fields, &SupportFieldParams::correlation_length), real(kPositive),
+           "correlation length L: the correlation of F at two sleepers dx apart is exp(-|dx| / L)"),
+       key(rf, "seed", "", numbered_field(&Config::fields, &SupportFieldParams::seed),
+           integer<std::int64_t>(0),
+           "seed of the field (SplitMix64); same keys and seed, same values bit for bit"),
+       key(rf, "start", "m", numbered_field(&Config::fields, &SupportFieldParams::start),
+           optional_real(kNonNegative), "x where the field begins; empty: the track's start"),
+       key(rf, "end", "m", numbered_field(&Config::fields, &SupportFieldParams::end),
+           optional_real(kNonNegative), "x where the field ends (> start); empty: the track's end")});
+  return schema;
 }
 
 }  // namespace
@@ -413,7 +565,8 @@ std::vector<KeySpec> make_schema() {
 const std::vector<Family>& families() {
   static const std::vector<Family> all = {family("irregularity", &Config::irregularities),
                                           family("defect", &Config::defects),
-                                          family("wheel_defect", &Config::wheel_defects)};
+                                          family("wheel_defect", &Config::wheel_defects),
+                                          family("zone", &Config::zones), family("field", &Config::fields)};
   return all;
 }
 
