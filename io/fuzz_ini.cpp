@@ -24,6 +24,9 @@ bool small_enough_to_plan(const dati::model::Config& config) {
   if (config.track.sleeper_spacing * static_cast<double>(config.track.sleepers) > 2000.0) return false;
   if (config.irregularities.size() > 8 || config.defects.size() > 8 || config.wheel_defects.size() > 8)
     return false;
+  // A zone with a short sleeper_spacing puts many sleepers in few metres: the track's length is
+  // bounded by the sleepers' count above, whatever the spacing; fields cost one pass per field.
+  if (config.zones.size() > 8 || config.fields.size() > 8) return false;
   // A random profile is sampled at construction on a grid set by its shortest wavelength: its cost
   // is the keys' to choose, not the plan's.
   for (const auto& irregularity : config.irregularities)
