@@ -250,6 +250,7 @@ class Comparison {
       compare_attributes(path, object_a.get(), object_b.get());
       if (a->second.type == H5O_TYPE_DATASET) compare_dataset(path, object_a.get(), object_b.get());
     }
+    name_support_differences(objects_a, objects_b);
     std::sort(result_.differences.begin(), result_.differences.end(),
               [](const Difference& x, const Difference& y) { return x.excess > y.excess; });
     return std::move(result_);
@@ -265,6 +266,30 @@ class Comparison {
       throw IoError(path + ": the run did not end (status running: killed, or still going); readable up to " +
                     std::to_string(state.steps_written) +
                     " rows, but compare needs the file of a run that ended");
+    }
+  }
+
+  /// The key of a per-sleeper support dataset /track/<name> (attribute key), "" for any other object.
+  static std::string support_key(hid_t file, const std::string& path,
+                                 const std::map<std::string, Object>& objects) {
+    const auto found = objects.find(path);
+    if (found == objects.end() || found->second.type != H5O_TYPE_DATASET || path.rfind("/track/", 0) != 0)
+      return "";
+    Handle object(H5Oopen(file, path.c_str(), H5P_DEFAULT), "open " + path);
+    return h5::has_attribute(object.get(), "key") ? h5::string_attribute(object.get(), "key") : "";
+  }
+
+  /// A difference in the per-sleeper support values (or one file having a key the other lacks)
+  /// says so: the two runs were made on different tracks, and every response may differ for it.
+  void name_support_differences(const std::map<std::string, Object>& objects_a,
+                                const std::map<std::string, Object>& objects_b) {
+    for (Difference& difference : result_.differences) {
+      const std::string& object = difference.object;
+      if (object.find('@') != std::string::npos) continue;
+      std::string key = support_key(file_a_.get(), object, objects_a);
+      if (key.empty()) key = support_key(file_b_.get(), object, objects_b);
+      if (key.empty()) continue;
+      difference.what += " (support values of " + key.substr(0, 40) + ": the runs' tracks differ)";
     }
   }
 

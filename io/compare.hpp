@@ -17,6 +17,9 @@
 // and the dimension-scale bookkeeping attributes (DIMENSION_LIST, REFERENCE_LIST, CLASS, NAME),
 // whose values are object addresses.
 //
+// A difference in a per-sleeper support dataset (/track/<key>, attribute key: the support of a
+// track that varies along it) says so in its line: the two runs were made on different tracks.
+//
 // Memory: datasets are read in blocks of rows (at most ~4 Mi values at a time per file).
 
 #include <cstdint>

@@ -168,6 +168,15 @@ std::string info_text(const std::string& path) {
   add("track", rail_nodes < 0
                    ? "-"
                    : std::to_string(rail_nodes) + " rail nodes, " + std::to_string(sleepers) + " sleepers");
+  // The support keys that vary along the track (docs/results-format.md): range and unit of each.
+  for (const TrackSupport& column : read_track_supports(f, path)) {
+    std::string range = "no sleepers";
+    if (!column.values.empty()) {
+      const auto [low, high] = std::minmax_element(column.values.begin(), column.values.end());
+      range = real_text(*low) + " .. " + real_text(*high) + " " + column.unit;
+    }
+    add("support " + column.key, range + " (" + column.dataset + ", per sleeper)");
+  }
   add("train", run.has("wheels") ? std::to_string(run.integer("wheels")) + " wheels, " +
                                        std::to_string(run.integer("vehicle_dofs")) + " vehicle DOFs"
                                  : "-");

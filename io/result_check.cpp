@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <system_error>
 #include <vector>
 
 #include "io/errors.hpp"
 #include "io/hdf5_file.hpp"
+#include "io/result_writer.hpp"
 
 namespace dati::io {
 namespace {
@@ -135,6 +137,49 @@ void check_creator(hid_t file, const std::string& path) {
 
 }  // namespace
 
+std::vector<TrackSupport> read_track_supports(hid_t file, const std::string& path) {
+  std::vector<TrackSupport> supports;
+  std::string where = "/track";
+  try {
+    if (!h5::exists(file, "/track")) return supports;
+    h5::Handle track = h5::open_group(file, "/track");
+    std::int64_t sleepers = -1;  // read when the first column is found
+    for (const std::string& name : members(track.get(), "/track")) {
+      if (name == "x_rail" || name == "x_sleeper") continue;
+      where = "/track/" + name;
+      h5::Handle object(H5Oopen(track.get(), name.c_str(), H5P_DEFAULT), "open " + where);
+      if (!h5::has_attribute(object.get(), "key")) continue;
+      TrackSupport column;
+      column.dataset = where;
+      column.key = h5::string_attribute(object.get(), "key");
+      if (support_dataset_name(column.key) != name) {
+        throw IoError("key \"" + column.key.substr(0, 40) + "\" is not the key of this dataset");
+      }
+      if (!h5::has_attribute(object.get(), "unit")) throw IoError("no unit attribute");
+      column.unit = h5::string_attribute(object.get(), "unit");
+      column.values = h5::read_vector(track.get(), name);
+      if (sleepers < 0) {
+        where = "/track/x_sleeper";
+        if (!h5::exists(track.get(), "x_sleeper")) throw IoError("missing");
+        h5::Handle x(H5Dopen2(track.get(), "x_sleeper", H5P_DEFAULT), "open " + where);
+        h5::Handle space(H5Dget_space(x.get()), "read the shape of " + where);
+        const std::vector<hsize_t> dims = h5::dimensions(space.get(), where);
+        if (dims.size() != 1) throw IoError("rank " + std::to_string(dims.size()) + ", expected 1");
+        sleepers = static_cast<std::int64_t>(std::min<hsize_t>(dims[0], INT64_MAX));
+        where = column.dataset;
+      }
+      if (static_cast<std::int64_t>(column.values.size()) != sleepers) {
+        throw IoError(std::to_string(column.values.size()) + " values, /track/x_sleeper has " +
+                      std::to_string(sleepers) + " sleepers");
+      }
+      supports.push_back(std::move(column));
+    }
+  } catch (const IoError& e) {
+    throw IoError(path + ": damaged result file: " + where + ": " + e.what());
+  }
+  return supports;
+}
+
 h5::Handle open_result_file(const std::string& path) {
   std::error_code error;
   const bool regular = std::filesystem::is_regular_file(path, error);
@@ -216,6 +261,7 @@ ResultFileState check_result_file(hid_t file, const std::string& path) {
   } catch (const IoError& e) {
     throw IoError(incomplete + e.what());
   }
+  (void)read_track_supports(file, path);  // written and flushed with the layout, before any step
   return state;
 }
 

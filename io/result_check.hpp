@@ -13,13 +13,15 @@
 //   - the dataset exists and has at least that many rows;
 //   - every chunk holding those rows is allocated (an unallocated one would read as zeros);
 //   - the rows read back, fletcher32 checked (in blocks of at most kCheckBlockValues values);
-//   - step starts at 0 and increases, time is finite and increases.
+//   - step starts at 0 and increases, time is finite and increases;
+//   - the per-sleeper support values under /track, if any, read as read_track_supports says.
 // Cost: one read of the recorded rows of an unfinished file; nothing for a finished one.
 
 #include <hdf5.h>
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "io/hdf5_file.hpp"
 
@@ -35,6 +37,22 @@ struct ResultFileState {
   std::int64_t steps_written = 0;      ///< rows of every time series that are on disk
   std::int64_t snapshots_written = 0;  ///< rows of /snapshots that are on disk
 };
+
+/// One column of per-sleeper support values in a result file: /track/<name> with attribute `key`
+/// (written when a support key varies along the track; docs/results-format.md).
+struct TrackSupport {
+  std::string dataset;         ///< "/track/pad_stiffness"
+  std::string key;             ///< the input key, "pad.stiffness"
+  std::string unit;            ///< SI unit, "N/m"
+  std::vector<double> values;  ///< one per sleeper
+};
+
+/// Every dataset of /track that has an attribute `key`, in name order, each checked: a 1-D float
+/// dataset of as many values as /track/x_sleeper, its key a string whose dataset name
+/// (support_dataset_name, io/result_writer.hpp) is the dataset's, its unit a string. Empty when the
+/// file has no /track or no such dataset (a uniform track). Throws IoError "<path>: damaged result
+/// file: /track/<name>: <what is wrong>".
+std::vector<TrackSupport> read_track_supports(hid_t file, const std::string& path);
 
 /// Opens a result file for reading. Throws ConfigError "<path>: not a dati result file: ..." for a
 /// regular file without an HDF5 signature, or an HDF5 file without /h5md/creator name "dati";

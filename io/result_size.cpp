@@ -18,6 +18,7 @@ std::uint64_t estimate_result_bytes(const solver::RunLayout& layout, std::int64_
   const auto sleepers = static_cast<std::uint64_t>(layout.sleeper_x.size());
   const std::uint64_t field = rail + 2 * sleepers;  // one TrackField
   std::uint64_t values = rail + sleepers;           // /track coordinates
+  values += layout.supports.size() * sleepers;      // /track per-sleeper support values
   if (layout.analysis == model::AnalysisType::Static) {
     values += field;
   } else {

@@ -139,7 +139,8 @@ void Hdf5ResultWriter::begin(const solver::RunLayout& layout) {
 
   h5::Handle track = h5::create_group(m.file.get(), "track");
   h5::write_vector(track.get(), "x_rail", layout.rail_node_x, "m");
-  h5::write_vector(track.get(), "x_sleeper", layout.sleeper_x, "m");
+  h5::Handle x_sleeper = h5::write_vector(track.get(), "x_sleeper", layout.sleeper_x, "m");
+  m.write_supports(track.get(), x_sleeper.get());
   h5::set_attribute(track.get(), "probe_sleeper", static_cast<std::int64_t>(layout.probe_sleeper));
   h5::set_attribute(track.get(), "probe_midspan_x", layout.probe_midspan_x);
   if (dynamic) m.create_observables();

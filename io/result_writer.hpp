@@ -10,6 +10,9 @@
 //                               versions, start/end time, command_line (dataset)
 //   /input/text                 the input file's text; /input/effective_config: --print-config's INI
 //   /track/x_rail, /x_sleeper   m, node and sleeper coordinates (dimension scales)
+//   /track/<key>                the per-sleeper values of each support key that varies along the
+//                               track (RunLayout::supports), named by support_dataset_name; absent
+//                               when none varies
 //   /train/wheel, /vehicle_dof  indices: the dimension scales of the per-wheel and per-DOF columns
 //   /static/{rail,sleeper,ballast}                 m, static deflections (static runs)
 //   /observables/<quantity>/{step,time,value}      per-step time series (dynamic runs), H5MD style
@@ -93,6 +96,10 @@ class Hdf5ResultWriter : public solver::ResultSink {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// The dataset under /track of the per-sleeper values of support key `key` (the input's name,
+/// "pad.stiffness"): the key with every '.' replaced by '_' ("pad_stiffness").
+std::string support_dataset_name(const std::string& key);
 
 /// Status words of /run/status.
 const char* status_word(solver::RunStatus status);

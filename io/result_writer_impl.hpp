@@ -87,6 +87,9 @@ struct Hdf5ResultWriter::Impl {
   void keep_latest();
   void flush_rows();
   void write_field(hid_t group, const solver::TrackField& field);
+  /// /track/<support_dataset_name(key)> for every column of layout.supports, with attributes unit
+  /// and key, on the sleeper scale `x_sleeper` (nothing when no support key varies).
+  void write_supports(hid_t track, hid_t x_sleeper);
   void write_statistics(const solver::RunSummary& summary);
   void write_maxima(const solver::Maxima& maxima);
   h5::Handle exists_or_create(const std::string& name);

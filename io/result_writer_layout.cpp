@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdlib>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -135,6 +136,8 @@ bool Hdf5ResultWriter::Impl::write_xdmf_file(const std::string& xdmf_path,
   description.rail_nodes = static_cast<std::int64_t>(layout.rail_node_x.size());
   description.sleepers = static_cast<std::int64_t>(layout.sleeper_x.size());
   description.times = snapshot_time_values;
+  for (const solver::SupportColumn& column : layout.supports)
+    description.sleeper_attributes.emplace_back(column.key, "/track/" + support_dataset_name(column.key));
   io::write_xdmf(xdmf_path, description);
   return true;
 }
@@ -227,6 +230,33 @@ void Hdf5ResultWriter::Impl::write_field(hid_t group, const solver::TrackField& 
   const hid_t on_sleepers[] = {sleeper.get(), ballast.get()};
   h5::attach_scale(x_rail.get(), "x_rail", on_rail, 0);
   h5::attach_scale(x_sleeper.get(), "x_sleeper", on_sleepers, 0);
+}
+
+std::string support_dataset_name(const std::string& key) {
+  std::string name = key;
+  std::replace(name.begin(), name.end(), '.', '_');
+  return name;
+}
+
+void Hdf5ResultWriter::Impl::write_supports(hid_t track, hid_t x_sleeper) {
+  if (layout.supports.empty()) return;  // a uniform track: the file as it always was
+  std::vector<h5::Handle> columns;
+  std::vector<hid_t> ids;
+  for (const solver::SupportColumn& column : layout.supports) {
+    if (column.values.size() != layout.sleeper_x.size()) {
+      throw std::logic_error("RunLayout::supports: " + column.key + " has " +
+                             std::to_string(column.values.size()) + " values for " +
+                             std::to_string(layout.sleeper_x.size()) + " sleepers");
+    }
+    h5::Handle dataset =
+        h5::write_vector(track, support_dataset_name(column.key), column.values, column.unit);
+    h5::set_attribute(dataset.get(), "key", column.key);
+    h5::set_attribute(dataset.get(), "description",
+                      "the value of " + column.key + " at every sleeper, before any [defect.N] factor");
+    ids.push_back(dataset.get());
+    columns.push_back(std::move(dataset));
+  }
+  h5::attach_scale(x_sleeper, "x_sleeper", ids, 0);
 }
 
 void Hdf5ResultWriter::Impl::write_statistics(const solver::RunSummary& summary) {

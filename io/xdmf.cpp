@@ -53,10 +53,14 @@ void hdf_item(std::ostringstream& xml, const std::string& indent, const std::str
       << "\" Precision=\"8\" Format=\"HDF\">" << file << ":" << dataset << "</DataItem>\n";
 }
 
-/// One grid of a snapshot: topology, geometry, and `values` (one double per point) as "deflection".
+using NodeAttributes = std::vector<std::pair<std::string, std::string>>;
+
+/// One grid of a snapshot: topology, geometry, `values` (one double per point) as "deflection", and
+/// the `more` node attributes {name, dataset}.
 void grid(std::ostringstream& xml, const std::string& name, const char* topology, std::int64_t elements,
           int nodes_per_element, const std::string& connectivity, std::int64_t points,
-          const std::string& geometry, const std::string& values, const std::string& file) {
+          const std::string& geometry, const std::string& values, const std::string& file,
+          const NodeAttributes& more = {}) {
   const std::string in = "        ";
   xml << "      <Grid Name=\"" << name << "\" GridType=\"Uniform\">\n";
   xml << in << "<Topology TopologyType=\"" << topology << "\" NumberOfElements=\"" << elements
@@ -70,6 +74,12 @@ void grid(std::ostringstream& xml, const std::string& name, const char* topology
   xml << in << "<Attribute Name=\"deflection\" AttributeType=\"Scalar\" Center=\"Node\">\n";
   hdf_item(xml, in + "  ", std::to_string(points), "Float", file, values);
   xml << in << "</Attribute>\n";
+  for (const auto& [attribute, dataset] : more) {
+    xml << in << "<Attribute Name=\"" << xml_escaped(attribute)
+        << "\" AttributeType=\"Scalar\" Center=\"Node\">\n";
+    hdf_item(xml, in + "  ", std::to_string(points), "Float", file, xml_escaped(dataset));
+    xml << in << "</Attribute>\n";
+  }
   xml << "      </Grid>\n";
 }
 
@@ -115,7 +125,8 @@ std::string xdmf_text(const XdmfSnapshots& snapshots) {
     grid(xml, "rail", "Polyline", snapshots.rail_nodes - 1, 2, "/snapshots/mesh/rail_segments",
          snapshots.rail_nodes, "/snapshots/mesh/rail_points", snapshot_row_view("rail", row), file);
     grid(xml, "sleepers", "Polyvertex", snapshots.sleepers, 1, "/snapshots/mesh/point_vertices",
-         snapshots.sleepers, "/snapshots/mesh/sleeper_points", snapshot_row_view("sleeper", row), file);
+         snapshots.sleepers, "/snapshots/mesh/sleeper_points", snapshot_row_view("sleeper", row), file,
+         snapshots.sleeper_attributes);
     grid(xml, "ballast", "Polyvertex", snapshots.sleepers, 1, "/snapshots/mesh/point_vertices",
          snapshots.sleepers, "/snapshots/mesh/ballast_points", snapshot_row_view("ballast", row), file);
     xml << "    </Grid>\n";

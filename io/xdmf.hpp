@@ -7,6 +7,10 @@
 // with the snapshot's row k of /snapshots/{rail,sleeper,ballast} as the node attribute "deflection"
 // (m, positive downward), read from /snapshots/mesh/{rail,sleeper,ballast}/<k>: one-dimensional HDF5
 // virtual datasets, each mapping one row of the snapshot dataset (no copy of the values).
+// When support keys vary along the track (/track/<key>, docs/results-format.md), the sleeper grid
+// of every snapshot also carries each of them as a node attribute named by the input key
+// ("pad.stiffness"), read from its /track dataset: constant in time, so ParaView can colour the
+// sleepers by it or threshold on it.
 //
 // Every DataItem is a plain HDF reference to a whole dataset with its exact shape, NumberType and
 // Precision: ParaView's three readers (XDMFReader, Xdmf3ReaderS, Xdmf3ReaderT) all accept that form,
@@ -20,6 +24,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace dati::io {
@@ -33,6 +38,9 @@ struct XdmfSnapshots {
   std::int64_t rail_nodes = 0;
   std::int64_t sleepers = 0;
   std::vector<double> times;  ///< s, one per snapshot row, in row order
+  /// Node attributes of the sleeper grid beside "deflection": {name, HDF5 dataset of `sleepers`
+  /// doubles}, e.g. {"pad.stiffness", "/track/pad_stiffness"}.
+  std::vector<std::pair<std::string, std::string>> sleeper_attributes;
 };
 
 /// The XDMF document (UTF-8 XML, ends with a newline).

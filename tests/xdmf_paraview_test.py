@@ -133,9 +133,17 @@ def read_and_check(reader_name, file_name, expected):
                     problems.append("%s: %d cells, expected %d" % (name, grid.GetNumberOfCells(), cells))
                 data = grid.GetPointData()
                 names = [data.GetArrayName(i) for i in range(data.GetNumberOfArrays())]
-                if names != ["deflection"]:
-                    problems.append("%s: point arrays %s, expected ['deflection']" % (name, names))
+                # The sleepers also carry each varied support key, constant in time.
+                wanted = ["deflection"] + (sorted(expected["supports"]) if name == "sleepers" else [])
+                if sorted(names) != sorted(wanted):
+                    problems.append("%s: point arrays %s, expected %s" % (name, names, wanted))
                     continue
+                for key in wanted[1:]:
+                    array = data.GetArray(key)
+                    values = np.array([array.GetValue(i) for i in range(array.GetNumberOfTuples())])
+                    if not np.array_equal(values, expected["supports"][key]):
+                        problems.append("sleepers at t = %g: %s differs from its /track dataset"
+                                        % (times[row], key))
                 array = data.GetArray("deflection")
                 values = np.array([array.GetValue(i) for i in range(array.GetNumberOfTuples())])
                 if not np.array_equal(values, expected[field][row]):
@@ -195,6 +203,8 @@ def main():
                 expected = {name: f["snapshots/" + name][...] for name in ("time", "rail", "sleeper", "ballast")}
                 expected["x_rail"] = f["track/x_rail"][...]
                 expected["x_sleeper"] = f["track/x_sleeper"][...]
+                expected["supports"] = {d.attrs["key"]: d[...] for d in f["track"].values()
+                                        if "key" in d.attrs}
             for reader in READERS:
                 for mode in MODES:
                     cwd, name = {"absolute": (home, xmf),

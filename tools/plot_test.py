@@ -98,9 +98,21 @@ def write_text(group, name, text):
     group.create_dataset(name, data=text, dtype=h5py.string_dtype("utf-8"))
 
 
-def write_synthetic(path, analysis="dynamic", status="completed", drop=(), unit_override=None):
+def support_columns(case):
+    """Per-sleeper support values of a track with a stiff zone (pad stiffness x 8 over 30 .. 40 m,
+    ramped over 2 m each side) and a random ballast stiffness: {key: (unit, values)}."""
+    x = case.x_sleeper
+    ramp = np.clip(np.minimum(x - 28.0, 42.0 - x) / 2.0, 0.0, 1.0)
+    pad = 120e6 * (1.0 + 7.0 * ramp)
+    ballast = 70e6 * np.exp(0.2 * np.random.default_rng(7).standard_normal(len(x)) - 0.02)
+    return {"pad.stiffness": ("N/m", pad), "ballast.stiffness": ("N/m", ballast)}
+
+
+def write_synthetic(path, analysis="dynamic", status="completed", drop=(), unit_override=None,
+                    supports=None):
     """Writes a result file. drop: paths (without the leading /) not to write; unit_override:
-    (dataset path, unit) to write a wrong unit."""
+    (dataset path, unit) to write a wrong unit; supports: {key: (unit, values per sleeper)}, the
+    /track/<key with _ for .> datasets of a track whose support varies."""
     case = Case()
     with h5py.File(path, "w") as f:
         h5md = f.create_group("h5md")
@@ -132,6 +144,12 @@ def write_synthetic(path, analysis="dynamic", status="completed", drop=(), unit_
         x_rail.attrs["unit"] = x_sleeper.attrs["unit"] = "m"
         x_rail.make_scale("x_rail")
         x_sleeper.make_scale("x_sleeper")
+        for key, (unit, values) in sorted((supports or {}).items()):
+            column = track.create_dataset(key.replace(".", "_"), data=values, chunks=True,
+                                          shuffle=True, compression="gzip", fletcher32=True)
+            column.attrs["unit"] = unit
+            column.attrs["key"] = key
+            column.dims[0].attach_scale(x_sleeper)
         track.attrs["probe_sleeper"] = np.int64(case.probe_sleeper)
         track.attrs["probe_midspan_x"] = case.probe_midspan_x
 
@@ -605,6 +623,51 @@ class Tests:
         with h5py.File(path, "a") as f:
             del f["run"].attrs["analysis"]
         check_error(run_plot(path, "-o", self.out("e8")), "analysis", "synthetic failure")
+
+    def test_support_panel_under_the_envelope_and_the_static_line(self):
+        # Per-sleeper support datasets: a second panel (7.0 in instead of 4.6 in tall) with one
+        # line per key, in its colour; a file without them keeps the one-panel figure.
+        case = Case()
+        columns = support_columns(case)
+        for analysis, figure in (("dynamic", "envelope"), ("static", "static_deflection")):
+            path = os.path.join(self.work, "supports-%s.h5" % analysis)
+            write_synthetic(path, analysis=analysis, supports=columns)
+            out = self.out("supports-" + analysis)
+            result = run_plot(path, "-o", out, "--only", figure)
+            assert result.returncode == 0, result.stderr
+            check_pngs(out, [figure], max_bytes=MAX_PNG_BYTES)
+            png = os.path.join(out, figure + ".png")
+            width, height = png_size(png)
+            assert width == 900 and abs(height - 700) <= 1, (width, height)
+            plain = self.out("plain-" + analysis)
+            result = run_plot(self.dynamic if analysis == "dynamic" else self.static, "-o", plain,
+                              "--only", figure)
+            assert result.returncode == 0, result.stderr
+            width, height = png_size(os.path.join(plain, figure + ".png"))
+            assert width == 900 and abs(height - 460) <= 1, (width, height)
+            from PIL import Image
+            with Image.open(png) as image:
+                rgb = np.asarray(image.convert("RGB"), dtype=int)
+            lower = rgb[int(0.62 * rgb.shape[0]):]    # the support panel and its legend
+            for colour in ((148, 103, 189), (140, 86, 75)):    # tab:purple, tab:brown
+                near = np.abs(lower - np.array(colour)).max(axis=2) <= 40  # antialiased
+                assert np.count_nonzero(near) > 300, "%s: %d pixels of %s" % (
+                    figure, np.count_nonzero(near), colour)
+        result = plot_module().open_input(os.path.join(self.work, "supports-static.h5"))
+        try:
+            keys = [(key, unit, len(values)) for key, unit, values in result.supports("test")]
+        finally:
+            result.close()
+        assert keys == [("ballast.stiffness", "N/m", 80), ("pad.stiffness", "N/m", 80)], keys
+
+    def test_error_support_column_of_another_length(self):
+        path = os.path.join(self.work, "short-support.h5")
+        write_synthetic(path, supports={"pad.stiffness": ("N/m", np.full(79, 1e8))})
+        check_error(run_plot(path, "-o", self.out("e10"), "--only", "envelope"),
+                    "/track/pad_stiffness", "79 values", "envelope")
+        # The time plots do not need it.
+        result = run_plot(path, "-o", self.out("e10"), "--only", "support_forces")
+        assert result.returncode == 0, result.stderr
 
     def test_real_dati_runs(self):
         exe = os.environ.get("DATI_EXE")
