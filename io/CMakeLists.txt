@@ -26,7 +26,8 @@ set_target_properties(dati PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_
 
 # The libFuzzer targets, clang only: the INI parser (io/fuzz_ini.cpp, corpus tests/fuzz/ini) and the
 # result readers (io/fuzz_results.cpp, corpus tests/fuzz/results: a small real result file, the
-# pristine seed its mutations are compared against, and damaged files that once crashed a reader).
+# pristine seed its mutations are compared against, a small result with per-sleeper support values
+# (supports.h5), and damaged files that once crashed a reader).
 # `--target fuzz` builds both and runs each for DATI_FUZZ_SECONDS on a copy of its corpus (new
 # inputs go to the copy, crashes to the build directory's fuzz-work/); a crash fails the target.
 option(DATI_BUILD_FUZZ "Build the libFuzzer targets of the INI parser and the result readers (clang only)" OFF)

@@ -350,6 +350,34 @@ TEST(IoSupports, DamagedSupportDatasetsAreOneLineNamingThem) {
   EXPECT_THAT(command.err, HasSubstr("/track/pad_damping: 3 values"));
 }
 
+TEST(IoSupports, AnUnfinishedFileIsCheckedForItsSupportsToo) {
+  // Written with the layout, before the first step: a file whose run did not end has them, and
+  // check_result_file reads them (a run killed mid-way: status running).
+  TempDir dir;
+  const Columns columns;
+  for (const bool damaged : {false, true}) {
+    const std::string path = dir.file(damaged ? "damaged.h5" : "running.h5");
+    write_static(path, &columns);
+    {
+      h5::Handle file = h5::open_file(path, true);
+      h5::set_attribute(h5::open_group(file.get(), "/run").get(), "status", "running");
+      if (damaged) {
+        h5::Handle track = h5::open_group(file.get(), "/track");
+        h5::Handle dataset =
+            h5::write_vector(track.get(), "pad_damping", std::vector<double>(2, 1.0), "N s/m");
+        h5::set_attribute(dataset.get(), "key", "pad.damping");
+      }
+    }
+    h5::Handle file = open_result_file(path);
+    if (damaged) {
+      EXPECT_THROW((void)check_result_file(file.get(), path), IoError);
+    } else {
+      EXPECT_FALSE(check_result_file(file.get(), path).ended);
+      EXPECT_THAT(info_text(path), HasSubstr("support pad.stiffness:"));
+    }
+  }
+}
+
 TEST(IoSupports, H5pyReadsTheColumnsOnTheSleeperScale) {
   if (std::system("/usr/bin/python3 -c 'import h5py' 2>/dev/null") != 0)
     GTEST_SKIP() << "no h5py for /usr/bin/python3";
