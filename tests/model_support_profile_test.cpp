@@ -621,6 +621,44 @@ TEST(SupportProfileField, AFieldMultipliesTheZonesValueByFOverTheUniformValue) {
   EXPECT_NEAR(v[10], f[10], 1e-14 * f[10]);
 }
 
+TEST(SupportProfileField, EveryFieldOnAKeyMultipliesIt) {
+  Config one = track_config(201, 0.5);
+  one.fields.push_back(field("field.1", FieldDistribution::Lognormal, 0.3, 3));
+  Config other = track_config(201, 0.5);
+  other.fields.push_back(field("field.1", FieldDistribution::Normal, 0.1, 4));
+  Config both = one;
+  both.fields.push_back(other.fields.front());
+  both.fields.back().name = "field.2";
+  const std::vector<double> a = column(SupportProfile(one), SupportKey::BallastStiffness);
+  const std::vector<double> b = column(SupportProfile(other), SupportKey::BallastStiffness);
+  const std::vector<double> v = column(SupportProfile(both), SupportKey::BallastStiffness);
+  ASSERT_EQ(v.size(), 201u);
+  for (std::size_t i = 0; i < v.size(); ++i)
+    EXPECT_NEAR(v[i], a[i] * b[i] / kUniformBallast, 1e-14 * v[i]) << "sleeper " << i;
+}
+
+TEST(SupportProfileField, AFieldOnAKeyWhoseUniformValueIsZeroOrWithANonPositiveMeanIsRefused) {
+  Config config = track_config(101, 0.5);
+  config.ballast.shear_stiffness = 0.0;
+  config.fields.push_back(field("field.1", FieldDistribution::Lognormal, 0.3, 3));
+  config.fields.front().key = SupportKey::BallastShearStiffness;
+  try {
+    const SupportProfile profile(config);
+    FAIL() << "a field on ballast.shear_stiffness = 0 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "field.1.key");
+    EXPECT_THAT(e.what(), HasSubstr("ballast.shear_stiffness"));
+  }
+  config.fields.front().key = SupportKey::BallastStiffness;
+  config.fields.front().mean = 0.0;
+  try {
+    const SupportProfile profile(config);
+    FAIL() << "a field with mean 0 was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "field.1.mean");
+  }
+}
+
 TEST(SupportProfileField, OnAnIrregularTrackEveryPairKeepsTheCorrelationOfItsDistance) {
   // 0.6 m bays for the first 60 000 m (100 000 bays), 0.3 m after: the field's process is
   // standard_gaussian_field at the sleepers' positions, whose lag-1 correlation is exp(-dx / L) per
