@@ -256,7 +256,8 @@ struct ZoneParams {
 enum class FieldDistribution { Normal, Lognormal };
 /// One [field.N] section: a stationary Gaussian field over the sleepers (exponential correlation of
 /// length correlation_length), mapped to `distribution` with the given mean and coefficient of
-/// variation. It multiplies the key's zone / table / uniform value by F(x) / mean.
+/// variation. It multiplies the key's zone / table / uniform value by F(x) / u, u the key's uniform
+/// value (over the uniform track the values are F, of the field's mean and cov).
 struct SupportFieldParams {
   std::string name;  ///< the section name, e.g. "field.1", for error messages
   SupportKey key = SupportKey::BallastStiffness;

@@ -52,6 +52,10 @@ void check_zones(const std::vector<ZoneParams>& zones) {
   for (std::size_t a = 0; a < zones.size(); ++a) {
     const ZoneParams& z = zones[a];
     const std::string name = section_name(z.name, "zone", a);
+    if (!(z.end > z.start)) {
+      throw InputError(name + ".start", shown_real(z.start),
+                       "a zone needs start < end (end = " + shown_real(z.end) + ")");
+    }
     if (!(z.ramp_in >= 0.0) || !(z.ramp_out >= 0.0) || !(z.ramp_in + z.ramp_out <= z.end - z.start + kSlack)) {
       throw InputError(name + ".ramp", shown_real(z.ramp_in) + " + " + shown_real(z.ramp_out),
                        "the ramps in and out must be >= 0 and together no longer than the zone (" +
@@ -86,13 +90,16 @@ std::vector<const ZoneParams*> zones_by_start(const std::vector<ZoneParams>& zon
 }
 
 double zone_value(const std::vector<const ZoneParams*>& zones, SupportKey key, double x, double outside) {
+  // (`outside`: the value before any zone.)
   double value = outside;
   for (const ZoneParams* zone : zones) {
     for (const auto& [zone_key, zone_value] : zone->values) {
       if (zone_key != key) continue;
       const double weight = zone_weight(*zone, x);
       if (weight < 0.0) continue;
-      value = weight == 1.0 ? zone_value : outside + (zone_value - outside) * weight;
+      // A ramp starts from the value so far: the uniform or table value, or at a bound shared with
+      // the zone before, that zone's.
+      value = weight == 1.0 ? zone_value : value + (zone_value - value) * weight;
     }
   }
   return value;

@@ -4,7 +4,9 @@
 //
 // Composition, for each key at sleeper i (x_i its position): the uniform value; replaced by the
 // measured table where it covers x_i; replaced by each zone that sets the key (ramps from the value
-// so far); multiplied by every field on the key, F(x_i) / mean. Track defects ([defect.N]) act on
+// so far); multiplied by every field on the key, F(x_i) / u (u the key's uniform value: over the
+// uniform track the values are F itself, with the field's mean and cov; a zone's value is scaled by
+// the same relative deviation). Track defects ([defect.N]) act on
 // the result. A key that no zone, field or table names costs nothing: only varied keys are stored,
 // one double per sleeper.
 //

@@ -227,7 +227,7 @@ Track::Track(const Config& config)
       varied_ = true;
     }
   }
-  check_varying_supports();
+  check_varying_supports(config);
   variants_.push_back(make_variant(SupportModification{}));
   if (config.ballast.shear_stiffness > 0.0 || config.ballast.shear_damping > 0.0 || varied_shear_) {
     shear_prototype_ = add_prototype(ballast_shear_element(config.ballast));
@@ -475,11 +475,15 @@ void Track::local_support_element(std::int64_t i, const LocalSupport& s, Element
   fill_support_element(s.pad, sleeper_mesh_ ? 0.0 : s.sleeper_mass, ballast, s.formation, out);
 }
 
-void Track::check_varying_supports() const {
-  if (profile_.spaced()) {
-    throw InputError("sleeper_spacing", shown_real(config_.track.sleeper_spacing),
-                     "a sleeper spacing that varies along the track ([zone.N] sleeper_spacing) is not "
-                     "available: the rail mesh has one element length; set track.sleeper_spacing only");
+void Track::check_varying_supports(const Config& config) const {
+  for (std::size_t z = 0; z < config.zones.size(); ++z) {
+    for (const auto& [key, value] : config.zones[z].values) {
+      if (key != SupportKey::SleeperSpacing) continue;
+      const std::string name = config.zones[z].name.empty() ? "zone." + std::to_string(z + 1) : config.zones[z].name;
+      throw InputError(name + ".sleeper_spacing", shown_real(value),
+                       "a sleeper spacing that varies along the track is not available: the rail mesh has one "
+                       "element length; set track.sleeper_spacing for the whole track");
+    }
   }
   if (!sleeper_mesh_) return;
   if (profile_.varies(SupportKey::SleeperMass)) {

@@ -224,7 +224,7 @@ class Track {
   /// Beam sleeper, varying supports: the ratio of support i's ballast stiffness (damping) to the
   /// uniform value, which scales the sleeper's foundation.
   double foundation_factor(std::int64_t i, bool damping) const;
-  void check_varying_supports() const;
+  void check_varying_supports(const Config& config) const;
   std::int32_t add_prototype(const ElementMatrices& e);
   std::int32_t add_unique_prototype(const ElementMatrices& e);
   SupportVariant make_variant(const SupportModification& m);

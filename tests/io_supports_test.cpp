@@ -50,7 +50,7 @@ TEST(IoSupports, EveryZoneKeyIsReadInTheOrderGiven) {
       "ballast.stiffness = 2.8e8\npad.stiffness = 9.6e8\npad.damping = 1e4\nsleeper.mass = 150\n"
       "ballast.mass = 400\nballast.damping = 5e4\nballast.shear_stiffness = 7e7\nballast.shear_damping = "
       "8e4\n"
-      "formation.stiffness = 1e8\nformation.damping = 9e4\nsleeper_spacing = 0.6\n");
+      "formation.stiffness = 1e8\nformation.damping = 9e4\n");
   ASSERT_EQ(c.zones.size(), 2u);
   const model::ZoneParams& z = c.zones[0];
   EXPECT_EQ(z.name, "zone.1");
@@ -67,8 +67,7 @@ TEST(IoSupports, EveryZoneKeyIsReadInTheOrderGiven) {
                               {SupportKey::BallastShearStiffness, 7e7},
                               {SupportKey::BallastShearDamping, 8e4},
                               {SupportKey::FormationStiffness, 1e8},
-                              {SupportKey::FormationDamping, 9e4},
-                              {SupportKey::SleeperSpacing, 0.6}}));
+                              {SupportKey::FormationDamping, 9e4}}));
   EXPECT_EQ(c.zones[1].name, "zone.2");
   EXPECT_EQ(c.zones[1].values, (Values{{SupportKey::FormationDamping, 3e4}}));
   EXPECT_EQ(c.zones[1].ramp_in, 0.0);
@@ -110,11 +109,11 @@ TEST(IoSupports, TheCommandLineSetsAndOverridesZonesAndFields) {
       parse("[zone.1]\nstart = 5\nend = 15\npad.stiffness = 9.6e8\n[field.1]\nseed = 3\n",
             {argument("zone.1.pad.stiffness", "5e8"), argument("zone.1.ballast.mass", "300"),
              argument("zone.2.start", "20"), argument("zone.2.end", "30"),
-             argument("zone.2.sleeper_spacing", "0.5"), argument("field.1.seed", "8")});
+             argument("zone.2.ballast.mass", "900"), argument("field.1.seed", "8")});
   ASSERT_EQ(c.zones.size(), 2u);
   EXPECT_EQ(c.zones[0].values, (Values{{SupportKey::PadStiffness, 5e8}, {SupportKey::BallastMass, 300}}));
   EXPECT_EQ(c.zones[1].start, 20.0);
-  EXPECT_EQ(c.zones[1].values, (Values{{SupportKey::SleeperSpacing, 0.5}}));
+  EXPECT_EQ(c.zones[1].values, (Values{{SupportKey::BallastMass, 900}}));
   EXPECT_EQ(c.fields[0].seed, 8);
   // An empty value on the command line takes the key out of the zone.
   const model::Config removed =
@@ -145,7 +144,7 @@ TEST(IoSupports, ThePrintedConfigurationReadsBackExactly) {
   const std::string ini = dir.file("case.ini");
   const std::string text =
       "[track]\nsupports_file = supports.csv\n"
-      "[zone.1]\nstart = 5\nend = 15\nramp = 1.25\nsleeper_spacing = 0.5\npad.stiffness = 9.6e8\n"
+      "[zone.1]\nstart = 5\nend = 15\nramp = 1.25\nsleeper.mass = 250\npad.stiffness = 9.6e8\n"
       "[zone.3]\nstart = 15\nend = 25\nramp_in = 0.1\npad.stiffness = 1e8\n"
       "[field.1]\nkey = ballast.stiffness\nmean = 8e7\ncov = 0.25\nseed = 11\nend = 30\n"
       "[field.2]\nkey = formation.damping\ndistribution = normal\ncov = 0.01\n";
@@ -396,7 +395,7 @@ TEST(IoSupports, TheDryRunPrintsEachZoneFieldAndTable) {
   testing::write_file(dir.file("case.ini"),
                       "[track]\nsleepers = 1000\nsupports_file = s.csv\n"
                       "[zone.1]\nstart = 100\nend = 160\nramp = 10\npad.stiffness = 960e6\n"
-                      "[zone.2]\nstart = 200\nend = 210\nsleeper_spacing = 0.5\n"
+                      "[zone.2]\nstart = 200\nend = 210\nballast.mass = 900\n"
                       "[field.1]\nkey = ballast.stiffness\ncov = 0.2\nseed = 7\nstart = 0\nend = 500\n"
                       "[field.2]\nkey = pad.damping\ndistribution = normal\nmean = 2e4\ncov = 0.1\n");
   const auto r = testing::run_dati({"run", "case.ini", "--dry-run"}, dir);
@@ -405,10 +404,9 @@ TEST(IoSupports, TheDryRunPrintsEachZoneFieldAndTable) {
   EXPECT_THAT(r.out,
               HasSubstr("\nzone.1: 100 to 160 m, ramps 10 m / 10 m, sleepers 182 to 290: pad.stiffness = "
                         "9.6e+08 N/m\n"));
-  // 200 / 0.55 -> sleeper 364 at 200.2 m; then 0.5 m bays from sleeper 364 on: 364 + 19 = 383 at 209.7 m.
+  // 200 / 0.55 -> sleeper 364 at 200.2 m, to 381 at 209.55 m.
   EXPECT_THAT(r.out,
-              HasSubstr("\nzone.2: 200 to 210 m, ramps 0 m / 0 m, sleepers 364 to 383: sleeper_spacing = "
-                        "0.5 m\n"));
+              HasSubstr("\nzone.2: 200 to 210 m, ramps 0 m / 0 m, sleepers 364 to 381: ballast.mass = 900 kg\n"));
   EXPECT_THAT(r.out, HasSubstr("\nfield.1: ballast.stiffness lognormal, mean 7e+07 N/m, cov 0.2, correlation "
                                "length 3 m, seed 7, 0 to 500 m ("));
   EXPECT_THAT(r.out,
@@ -421,6 +419,17 @@ TEST(IoSupports, TheDryRunPrintsEachZoneFieldAndTable) {
   ASSERT_EQ(plain.status, 0) << plain.err;
   EXPECT_THAT(plain.out, ::testing::Not(HasSubstr("zone.")));
   EXPECT_THAT(plain.out, ::testing::Not(HasSubstr("supports_file")));
+}
+
+// A spacing that varies along the track is read, then refused by the model at its line: the rail
+// mesh has one element length.
+TEST(IoSupports, AVaryingSleeperSpacingIsRefusedAtItsLine) {
+  testing::TempDir dir;
+  testing::write_file(dir.file("case.ini"), "[zone.1]\nstart = 5\nend = 15\nsleeper_spacing = 0.5\n");
+  const auto r = testing::run_dati({"run", "case.ini", "--dry-run"}, dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_THAT(r.err, HasSubstr("case.ini:4: zone.1.sleeper_spacing = 0.5: a sleeper spacing that varies along "
+                               "the track is not available"));
 }
 
 }  // namespace

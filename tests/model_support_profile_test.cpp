@@ -168,10 +168,9 @@ TEST(SupportProfileZones, TouchingZonesAreAllowedAndTheLaterStartWinsAtTheShared
   EXPECT_EQ(profile.value(SupportKey::BallastStiffness, 61), kUniformBallast);
 }
 
-// DISABLED: at the bound shared with an earlier zone, a ramped zone starts from the uniform value
-// (70e6), not from the value so far (the earlier zone's 100e6): one sleeper drops to the uniform
-// value between two stiffer zones (support_profile.cpp, zone_value ramps from the pre-zone value).
-TEST(SupportProfileZones, DISABLED_ARampAtASharedBoundStartsFromTheEarlierZonesValue) {
+// At the bound shared with an earlier zone, a ramped zone starts from the value so far (the earlier
+// zone's), so that no sleeper drops to the uniform value between two stiffer zones.
+TEST(SupportProfileZones, ARampAtASharedBoundStartsFromTheEarlierZonesValue) {
   Config config = track_config(101, 0.5);
   config.zones.push_back(zone("zone.1", 10.0, 20.0, {{SupportKey::BallastStiffness, 100e6}}));
   config.zones.push_back(zone("zone.2", 20.0, 30.0, {{SupportKey::BallastStiffness, 200e6}}, 2.0, 0.0));
@@ -255,11 +254,8 @@ TEST(SupportProfileZones, AZoneOfNoLengthIsRefused) {
   }
 }
 
-// DISABLED: a zone with end < start (and no ramps) is refused by the ramp check first, as
-// "zone.1.ramp = 0 + 0: the ramps ... no longer than the zone (-10 m ...)", so the message blames the
-// ramps instead of saying start < end (support_profile.cpp, check_zones runs before the start/end
-// check).
-TEST(SupportProfileZones, DISABLED_AZoneEndingBeforeItsStartIsRefusedNamingStartAndEnd) {
+// A zone with end < start is refused naming start and end (before any ramp check).
+TEST(SupportProfileZones, AZoneEndingBeforeItsStartIsRefusedNamingStartAndEnd) {
   Config config = track_config(101, 0.5);
   config.zones.push_back(zone("zone.1", 20.0, 10.0, {{SupportKey::BallastStiffness, 100e6}}));
   try {

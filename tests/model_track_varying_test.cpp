@@ -239,7 +239,7 @@ TEST(VaryingTrack, WhatTheBeamSleeperAndTheMeshCannotTakeIsRefused) {
     const Track track(config);
     FAIL() << "expected an InputError";
   } catch (const InputError& e) {
-    EXPECT_EQ(e.key(), "sleeper_spacing");
+    EXPECT_EQ(e.key(), "zone.1.sleeper_spacing");
   }
   // A zone that removes every spring under the sleepers: singular, named by sleeper.
   config.zones[0].values = {{SupportKey::PadStiffness, 0.0}, {SupportKey::BallastStiffness, 0.0}};
