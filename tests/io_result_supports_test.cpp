@@ -426,5 +426,52 @@ TEST(IoResultSupports, TheDocumentedH5pyExampleRunsAsWritten) {
             "pad.stiffness (pad_stiffness): 1.2e+08 .. 9.6e+08 N/m, largest at x = 1.10 m\n");
 }
 
+TEST(IoResultSupports, ARunWithAZoneWritesItsColumnAndItsReadersShowIt) {
+  // End to end: [zone.1] with a stiffer pad over 20 .. 35 m (ramps of 2 m) gives /track/pad_stiffness
+  // and nothing else under /track beyond the coordinates; info, the XDMF file and compare see it.
+  TempDir dir;
+  const std::vector<std::string> zone = {"--zone.1.start=20", "--zone.1.end=35", "--zone.1.ramp=2",
+                                         "--zone.1.pad.stiffness=960e6"};
+  std::vector<std::string> arguments = {"run", "--time.duration=0.01", "--output.snapshot_interval=50",
+                                        "--output.file=z.h5", "--quiet"};
+  arguments.insert(arguments.end(), zone.begin(), zone.end());
+  const testing::CommandResult run = testing::run_dati(arguments, dir);
+  ASSERT_EQ(run.status, 0) << run.err;
+  h5::Handle file = h5::open_file(dir.file("z.h5"));
+  const hid_t f = file.get();
+  EXPECT_EQ(members_of(f, "/track"), (std::vector<std::string>{"pad_stiffness", "x_rail", "x_sleeper"}));
+  h5::Handle column = h5::open_dataset(f, "/track/pad_stiffness");
+  EXPECT_EQ(h5::string_attribute(column.get(), "key"), "pad.stiffness");
+  EXPECT_EQ(h5::string_attribute(column.get(), "unit"), "N/m");
+  const std::vector<double> x = h5::read_vector(f, "/track/x_sleeper");
+  const std::vector<double> pad = h5::read_vector(f, "/track/pad_stiffness");
+  ASSERT_EQ(pad.size(), x.size());
+  const double outside = pad.front();
+  EXPECT_GT(outside, 0.0);
+  EXPECT_LT(outside, 960e6);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (x[i] >= 22.0 && x[i] <= 33.0) {
+      EXPECT_DOUBLE_EQ(pad[i], 960e6) << "sleeper " << i << " at x = " << x[i];
+    } else if (x[i] <= 20.0 || x[i] >= 35.0) {
+      EXPECT_EQ(pad[i], outside) << "sleeper " << i << " at x = " << x[i];
+    } else {  // on a ramp: between the two
+      EXPECT_GE(pad[i], outside) << i;
+      EXPECT_LE(pad[i], 960e6) << i;
+    }
+  }
+  EXPECT_THAT(testing::run_dati({"info", "z.h5"}, dir).out,
+              HasSubstr(" .. 9.6e+08 N/m (/track/pad_stiffness, per sleeper)"));
+  EXPECT_THAT(testing::read_file(dir.file("z.xmf")), HasSubstr("<Attribute Name=\"pad.stiffness\""));
+  // The same run again: the same file; the uniform run: its tracks differ, and compare says so.
+  arguments[3] = "--output.file=y.h5";
+  ASSERT_EQ(testing::run_dati(arguments, dir).status, 0);
+  EXPECT_EQ(testing::run_dati({"compare", "z.h5", "y.h5"}, dir).status, 0);
+  ASSERT_EQ(testing::run_dati({"run", "--time.duration=0.01", "--output.file=u.h5", "--quiet"}, dir).status,
+            0);
+  const testing::CommandResult compare = testing::run_dati({"compare", "z.h5", "u.h5"}, dir);
+  EXPECT_EQ(compare.status, 1);
+  EXPECT_THAT(compare.out, HasSubstr("/track/pad_stiffness: only in z.h5 (support values of pad.stiffness"));
+}
+
 }  // namespace
 }  // namespace dati::io

@@ -4,13 +4,14 @@
     DATI_EXE=/path/to/dati /usr/bin/python3 tests/xdmf_paraview_test.py
 
 Runs dati with snapshots into a temporary directory (a short default run, a run whose only snapshot
-is step 0, a one-wheel moving-force run), opens each .xmf file with ParaView's three XDMF readers
+is step 0, a one-wheel moving-force run, a run with a [zone.1] of stiffer pads and ballast), opens each .xmf file with ParaView's three XDMF readers
 (XDMFReader, Xdmf3ReaderS, Xdmf3ReaderT) by absolute path, by a relative path with a directory and
 by its bare file name (from its own directory), and checks against the HDF5 file read with h5py:
 the time steps (= /snapshots/time), the three grids (rail polyline, sleeper and ballast vertices:
 points, cells, x of every point, their display depths) and, at the first, middle and last time
 step, the point array "deflection" of each grid equal to the row of /snapshots/{rail,sleeper,
-ballast}, value for value.
+ballast}, value for value, and on the sleepers the point array of each varied support key equal
+to its /track dataset (the zone case: pad.stiffness, ballast.stiffness).
 
 ParaView 5.11's Xdmf3 readers join the HDF5 name onto the .xmf path as a string, its directory
 part taken as everything up to the last '/': given a bare "d.xmf" they open "d.xmfd.h5", fail
@@ -57,6 +58,11 @@ CASES = {
     # one wheel: 20 steps, a snapshot every 10 (3 snapshots).
     "one_wheel": ["--vehicle.model=moving-force", "--vehicle.wheel_loads=1e5", "--vehicle.wheel_offsets=0",
                   "--time.duration=0.002", "--output.snapshot_interval=10"],
+    # a stiffer pad and ballast over 20 .. 35 m: the sleepers also carry pad.stiffness and
+    # ballast.stiffness (100 steps, 3 snapshots).
+    "zone": ["--time.duration=0.01", "--output.snapshot_interval=50", "--zone.1.start=20",
+             "--zone.1.end=35", "--zone.1.ramp=2", "--zone.1.pad.stiffness=960e6",
+             "--zone.1.ballast.stiffness=2e8"],
 }
 
 passed = 0
@@ -205,6 +211,9 @@ def main():
                 expected["x_sleeper"] = f["track/x_sleeper"][...]
                 expected["supports"] = {d.attrs["key"]: d[...] for d in f["track"].values()
                                         if "key" in d.attrs}
+            wanted = ["ballast.stiffness", "pad.stiffness"] if case == "zone" else []
+            report(sorted(expected["supports"]) == wanted, "%s: support datasets %s in /track"
+                   % (case, wanted), "found %s" % sorted(expected["supports"]))
             for reader in READERS:
                 for mode in MODES:
                     cwd, name = {"absolute": (home, xmf),

@@ -692,6 +692,25 @@ class Tests:
         assert result.returncode == 0, result.stderr
         check_pngs(out, STATIC_FIGURES, max_bytes=MAX_PNG_BYTES)
 
+    def test_real_dati_run_with_a_zone(self):
+        exe = os.environ.get("DATI_EXE")
+        if not exe:
+            print("  (DATI_EXE not set: real runs not plotted)")
+            return
+        # A stiffer pad over 20 .. 35 m: /track/pad_stiffness, drawn under the envelope.
+        path = os.path.join(self.work, "real-zone.h5")
+        run = subprocess.run([exe, "run", "--quiet", "--output.file=" + path, "--time.duration=0.05",
+                              "--zone.1.start=20", "--zone.1.end=35", "--zone.1.ramp=2",
+                              "--zone.1.pad.stiffness=960e6"],
+                             capture_output=True, text=True, timeout=300)
+        assert run.returncode == 0, "dati run: exit %d: %s" % (run.returncode, run.stderr.strip())
+        out = self.out("real-zone")
+        result = run_plot(path, "-o", out, "--only", "envelope")
+        assert result.returncode == 0, result.stderr
+        check_pngs(out, ["envelope"], max_bytes=MAX_PNG_BYTES)
+        width, height = png_size(os.path.join(out, "envelope.png"))
+        assert width == 900 and abs(height - 700) <= 1, (width, height)
+
     def test_real_dati_study(self):
         exe = os.environ.get("DATI_EXE")
         if not exe:
