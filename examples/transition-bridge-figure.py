@@ -104,8 +104,7 @@ def main():
         return 0
     fig, axes = plt.subplots(3, 1, figsize=(9, 8.5), sharex=True, gridspec_kw={"height_ratios": [3, 3, 1.6]})
     for name, run in runs.items():
-        style = "-" if name == "step" else "-"
-        axes[0].plot(run["x_rail"], run["rail_max"] * 1e3, style, label=name, lw=1.2)
+        axes[0].plot(run["x_rail"], run["rail_max"] * 1e3, label=name, lw=1.2)
         axes[1].plot(run["x_sleeper"], run["force_max"] / 1e3, ".-", label=name, lw=0.8, ms=3)
         axes[2].plot(run["x_sleeper"], run["k_b"] / 1e6, label=f"ballast, {name}", lw=1.2)
     axes[2].plot(runs["10 m ramp"]["x_sleeper"], runs["10 m ramp"]["k_f"] / 1e6, "--", label="formation, 10 m ramp", lw=1.0)
@@ -119,7 +118,7 @@ def main():
         ax.grid(True, lw=0.3)
         ax.legend(fontsize=8, loc="best")
     axes[0].set_title("ICE2 coach at 160 km/h from an embankment onto a bridge (support 4x stiffer)")
-    axes[0].set_xlim(30.0, 130.0)
+    axes[0].set_xlim(30.0, 120.0)
     fig.tight_layout()
     fig.savefig(args.png, dpi=110)
     print(f"figure: {args.png}", file=sys.stderr)

@@ -8,7 +8,9 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <iostream>
 #include <memory>
+#include <vector>
 
 #include "solver/dynamic_analysis.hpp"
 #include "solver/linear_solver.hpp"
@@ -122,6 +124,35 @@ TEST(VaryingTrackRun, BandCholmodAndFrontalAgreeOnATransition) {
   const RecordingSink d = run_with(uniform, band);
   const auto largest = [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); };
   EXPECT_GT(largest(a.envelopes_.max.rail), 1.5 * largest(d.envelopes_.max.rail));
+}
+
+// Refining the rail mesh converges the envelope of a transition: the largest difference of the rail
+// deflection envelope over the sleepers' nodes against 8 elements per bay falls with each halving of
+// the element (1, 2, 4 elements per bay).
+TEST(VaryingTrackRun, RefiningTheMeshConvergesTheEnvelope) {
+  model::SolverParams band;
+  band.type = model::SolverType::Band;
+  const auto envelope_over_sleepers = [&](int per_bay) {
+    model::Config config = transition_config();
+    config.track.elements_per_bay = per_bay;
+    const RecordingSink run = run_with(config, band);
+    std::vector<double> over_sleepers;
+    for (std::size_t i = 0; i < 40; ++i)
+      over_sleepers.push_back(run.envelopes_.max.rail[i * static_cast<std::size_t>(per_bay)]);
+    return over_sleepers;
+  };
+  const std::vector<double> finest = envelope_over_sleepers(8);
+  const double peak = *std::max_element(finest.begin(), finest.end());
+  double previous = 0.0;
+  for (const int per_bay : {1, 2, 4}) {
+    const double difference = testing::max_difference(envelope_over_sleepers(per_bay), finest);
+    std::cout << per_bay << " elements per bay: " << difference / peak << " of the peak\n";
+    if (per_bay > 1) {
+      EXPECT_LT(difference, previous) << per_bay << " elements per bay";
+    }
+    previous = difference;
+  }
+  EXPECT_LT(previous, 1e-4 * peak);  // 4 elements per bay: 4e-5 of the peak from the 8-element envelope
 }
 
 // The out-of-core frontal factor of a transition gives the in-core run bit for bit.
