@@ -20,8 +20,8 @@ std::string report_text(const std::string& path);
 /// The run's metadata, one "name: value" line each: file, status, steps written, analysis, input,
 /// dati version and commit, library versions, start and end times, solver and its statistics, DOFs,
 /// track and train sizes, each support key that varies along the track with its range
-/// (read_track_supports, io/result_check.hpp), time step, snapshots, wall time. Works on any file dati wrote, also an
-/// unfinished one (what is missing is shown as "-") once check_result_file (io/result_check.hpp)
+/// (read_track_supports, io/result_check.hpp), time step, snapshots, wall time. Works on any file dati wrote,
+/// also an unfinished one (what is missing is shown as "-") once check_result_file (io/result_check.hpp)
 /// found it readable up to its last flush. Throws IoError naming the file when it cannot be opened
 /// or is incomplete.
 std::string info_text(const std::string& path);

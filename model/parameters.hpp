@@ -248,8 +248,8 @@ struct ZoneParams {
   std::string name;  ///< the section name, e.g. "zone.1", for error messages
   double start = 0.0;
   double end = 0.0;
-  double ramp_in = 0.0;   ///< m, >= 0
-  double ramp_out = 0.0;  ///< m, >= 0; ramp_in + ramp_out <= end - start
+  double ramp_in = 0.0;                               ///< m, >= 0
+  double ramp_out = 0.0;                              ///< m, >= 0; ramp_in + ramp_out <= end - start
   std::vector<std::pair<SupportKey, double>> values;  ///< each key once
 };
 
@@ -262,12 +262,12 @@ struct SupportFieldParams {
   std::string name;  ///< the section name, e.g. "field.1", for error messages
   SupportKey key = SupportKey::BallastStiffness;
   FieldDistribution distribution = FieldDistribution::Lognormal;
-  std::optional<double> mean;     ///< empty: the key's uniform value
-  double cov = 0.1;               ///< coefficient of variation, >= 0
+  std::optional<double> mean;       ///< empty: the key's uniform value
+  double cov = 0.1;                 ///< coefficient of variation, >= 0
   double correlation_length = 3.0;  ///< m, > 0
-  std::int64_t seed = 1;          ///< SplitMix64 seed, >= 0
-  std::optional<double> start;    ///< m; empty: the track's start
-  std::optional<double> end;      ///< m; empty: the track's end
+  std::int64_t seed = 1;            ///< SplitMix64 seed, >= 0
+  std::optional<double> start;      ///< m; empty: the track's start
+  std::optional<double> end;        ///< m; empty: the track's end
 };
 
 /// [track] supports_file: measured per-sleeper support values, read by io/ from a CSV file. Rows are
@@ -277,7 +277,7 @@ struct SupportFieldParams {
 struct SupportTableParams {
   std::string file;  ///< as given, for messages
   bool by_sleeper = false;
-  std::vector<double> position;  ///< m, or sleeper index
+  std::vector<double> position;                                     ///< m, or sleeper index
   std::vector<std::pair<SupportKey, std::vector<double>>> columns;  ///< each key once, one value per row
 };
 
@@ -294,9 +294,9 @@ struct Config {
   ContactParams contact;
   std::vector<IrregularityParams> irregularities;
   std::vector<WheelDefectParams> wheel_defects;
-  std::vector<TrackDefectParams> defects;  ///< [defect.N] sections; none by default
-  std::vector<ZoneParams> zones;            ///< [zone.N] sections; none by default
-  std::vector<SupportFieldParams> fields;   ///< [field.N] sections; none by default
+  std::vector<TrackDefectParams> defects;           ///< [defect.N] sections; none by default
+  std::vector<ZoneParams> zones;                    ///< [zone.N] sections; none by default
+  std::vector<SupportFieldParams> fields;           ///< [field.N] sections; none by default
   std::optional<SupportTableParams> support_table;  ///< [track] supports_file
   TimeParams time;
   SolverParams solver;

@@ -56,7 +56,8 @@ void check_zones(const std::vector<ZoneParams>& zones) {
       throw InputError(name + ".start", shown_real(z.start),
                        "a zone needs start < end (end = " + shown_real(z.end) + ")");
     }
-    if (!(z.ramp_in >= 0.0) || !(z.ramp_out >= 0.0) || !(z.ramp_in + z.ramp_out <= z.end - z.start + kSlack)) {
+    if (!(z.ramp_in >= 0.0) || !(z.ramp_out >= 0.0) ||
+        !(z.ramp_in + z.ramp_out <= z.end - z.start + kSlack)) {
       throw InputError(name + ".ramp", shown_real(z.ramp_in) + " + " + shown_real(z.ramp_out),
                        "the ramps in and out must be >= 0 and together no longer than the zone (" +
                            shown_real(z.end - z.start) + " m from start " + shown_real(z.start) + " to end " +
@@ -70,8 +71,8 @@ void check_zones(const std::vector<ZoneParams>& zones) {
           if (key != other_key) continue;
           const std::string other = section_name(o.name, "zone", b);
           throw InputError(name + "." + support_key_name(key), shown_real(value),
-                           "zones " + other + " (" + shown_real(o.start) + " to " + shown_real(o.end) + " m) and " +
-                               name + " (" + shown_real(z.start) + " to " + shown_real(z.end) +
+                           "zones " + other + " (" + shown_real(o.start) + " to " + shown_real(o.end) +
+                               " m) and " + name + " (" + shown_real(z.start) + " to " + shown_real(z.end) +
                                " m) overlap and both set " + support_key_name(key) +
                                "; make them adjacent or set the key in one of them");
         }
@@ -107,14 +108,15 @@ double zone_value(const std::vector<const ZoneParams*>& zones, SupportKey key, d
 
 bool zones_set(const std::vector<ZoneParams>& zones, SupportKey key) {
   return std::any_of(zones.begin(), zones.end(), [&](const ZoneParams& z) {
-    return std::any_of(z.values.begin(), z.values.end(), [&](const auto& entry) { return entry.first == key; });
+    return std::any_of(z.values.begin(), z.values.end(),
+                       [&](const auto& entry) { return entry.first == key; });
   });
 }
 
 /// The measured table's value of `column` at sleeper i (x its position), or `outside` where the
 /// table does not cover it.
-double table_value(const SupportTableParams& table, const std::vector<double>& column, std::int64_t i, double x,
-                   double outside) {
+double table_value(const SupportTableParams& table, const std::vector<double>& column, std::int64_t i,
+                   double x, double outside) {
   const std::vector<double>& at = table.position;
   if (at.empty()) return outside;
   if (table.by_sleeper) {
@@ -156,17 +158,28 @@ bool support_key_from_name(const std::string& name, SupportKey& key) {
 
 double uniform_support_value(const Config& config, SupportKey key) {
   switch (key) {
-    case SupportKey::PadStiffness: return config.pad.stiffness;
-    case SupportKey::PadDamping: return config.pad.damping;
-    case SupportKey::SleeperMass: return config.sleeper.mass;
-    case SupportKey::BallastMass: return config.ballast.mass;
-    case SupportKey::BallastStiffness: return config.ballast.stiffness;
-    case SupportKey::BallastDamping: return config.ballast.damping;
-    case SupportKey::BallastShearStiffness: return config.ballast.shear_stiffness;
-    case SupportKey::BallastShearDamping: return config.ballast.shear_damping;
-    case SupportKey::FormationStiffness: return config.formation.stiffness;
-    case SupportKey::FormationDamping: return config.formation.damping;
-    case SupportKey::SleeperSpacing: return config.track.sleeper_spacing;
+    case SupportKey::PadStiffness:
+      return config.pad.stiffness;
+    case SupportKey::PadDamping:
+      return config.pad.damping;
+    case SupportKey::SleeperMass:
+      return config.sleeper.mass;
+    case SupportKey::BallastMass:
+      return config.ballast.mass;
+    case SupportKey::BallastStiffness:
+      return config.ballast.stiffness;
+    case SupportKey::BallastDamping:
+      return config.ballast.damping;
+    case SupportKey::BallastShearStiffness:
+      return config.ballast.shear_stiffness;
+    case SupportKey::BallastShearDamping:
+      return config.ballast.shear_damping;
+    case SupportKey::FormationStiffness:
+      return config.formation.stiffness;
+    case SupportKey::FormationDamping:
+      return config.formation.damping;
+    case SupportKey::SleeperSpacing:
+      return config.track.sleeper_spacing;
   }
   return 0.0;
 }
@@ -230,8 +243,8 @@ SupportProfile::SupportProfile(const Config& config) {
     const ZoneParams& z = config.zones[a];
     if (z.start > length + kSlack || !(z.end > z.start)) {
       throw InputError(section_name(z.name, "zone", a) + ".start", shown_real(z.start),
-                       "a zone needs start < end (end = " + shown_real(z.end) + ") and start within the track (0 to " +
-                           shown_real(length) + " m)");
+                       "a zone needs start < end (end = " + shown_real(z.end) +
+                           ") and start within the track (0 to " + shown_real(length) + " m)");
     }
   }
 
@@ -263,8 +276,9 @@ SupportProfile::SupportProfile(const Config& config) {
       const double mean = field.mean.value_or(uniform);
       if (!(uniform > 0.0)) {
         throw InputError(name + ".key", support_key_name(key),
-                         std::string("the field multiplies the key's value by F / mean, and ") + support_key_name(key) +
-                             " = " + shown_real(uniform) + "; set " + support_key_name(key) + " > 0");
+                         std::string("the field multiplies the key's value by F / mean, and ") +
+                             support_key_name(key) + " = " + shown_real(uniform) + "; set " +
+                             support_key_name(key) + " > 0");
       }
       if (!(mean > 0.0)) {
         throw InputError(name + ".mean", shown_real(mean), "expected > 0");
@@ -285,14 +299,16 @@ SupportProfile::SupportProfile(const Config& config) {
       const double sigma = std::sqrt(std::log1p(field.cov * field.cov));
       const double mu = std::log(mean) - 0.5 * sigma * sigma;
       for (std::size_t j = 0; j < g.size(); ++j) {
-        const double draw = field.distribution == FieldDistribution::Lognormal ? std::exp(mu + sigma * g[j])
-                                                                               : mean * (1.0 + field.cov * g[j]);
+        const double draw = field.distribution == FieldDistribution::Lognormal
+                                ? std::exp(mu + sigma * g[j])
+                                : mean * (1.0 + field.cov * g[j]);
         const std::size_t i = first + j;
         values[i] *= draw / uniform;
         if (!(values[i] >= 0.0)) {
           std::ostringstream allowed;
-          allowed << "the normal field gives " << support_key_name(key) << " = " << values[i] << " at sleeper " << i
-                  << " (x = " << x[i] << " m); use distribution = lognormal (positive always) or a smaller cov";
+          allowed << "the normal field gives " << support_key_name(key) << " = " << values[i]
+                  << " at sleeper " << i << " (x = " << x[i]
+                  << " m); use distribution = lognormal (positive always) or a smaller cov";
           throw InputError(name + ".distribution", "normal", allowed.str());
         }
       }

@@ -63,7 +63,8 @@ class SupportProfile {
   /// The value of `key` at sleeper i (the uniform value when the key does not vary).
   double value(SupportKey key, std::int64_t i) const {
     const int slot = slot_[index(key)];
-    return slot < 0 ? uniform_[index(key)] : columns_[static_cast<std::size_t>(slot)][static_cast<std::size_t>(i)];
+    return slot < 0 ? uniform_[index(key)]
+                    : columns_[static_cast<std::size_t>(slot)][static_cast<std::size_t>(i)];
   }
   /// Every sleeper's value of a varied key; empty when it does not vary.
   std::span<const double> values(SupportKey key) const;

@@ -242,7 +242,8 @@ Track::Track(const Config& config)
           std::ostringstream message;
           message << "track.ends = semi-infinite needs a support chain of positive stiffness at the "
                   << (side == EndSide::Left ? "first" : "last") << " sleeper (" << i
-                  << "); pad.stiffness = " << end.pad.stiffness << ", ballast.stiffness = " << end.ballast.stiffness
+                  << "); pad.stiffness = " << end.pad.stiffness
+                  << ", ballast.stiffness = " << end.ballast.stiffness
                   << ", formation.stiffness = " << end.formation.stiffness << " N/m give none";
           throw InputError("track.ends", "semi-infinite",
                            "needs a support chain of positive stiffness (pad, ballast, formation)",
@@ -439,7 +440,8 @@ EquivalentBeam Track::end_beam(EndSide side) const {
   const std::int64_t i = side == EndSide::Left ? 0 : dofs_.sleepers() - 1;
   // The mass per length that moves with the rail in the waves the end must absorb: the rail and the
   // sleepers, which ride on the ballast spring (docs/model.md, "Semi-infinite ends").
-  const double sleeper_mass = sleeper_mesh_ ? sleeper_mesh_->mass() : profile_.value(SupportKey::SleeperMass, i);
+  const double sleeper_mass =
+      sleeper_mesh_ ? sleeper_mesh_->mass() : profile_.value(SupportKey::SleeperMass, i);
   return {rail_.bending_stiffness, foundation_modulus(i), rail_.mass_per_length + sleeper_mass / spacing_};
 }
 
@@ -479,10 +481,12 @@ void Track::check_varying_supports(const Config& config) const {
   for (std::size_t z = 0; z < config.zones.size(); ++z) {
     for (const auto& [key, value] : config.zones[z].values) {
       if (key != SupportKey::SleeperSpacing) continue;
-      const std::string name = config.zones[z].name.empty() ? "zone." + std::to_string(z + 1) : config.zones[z].name;
-      throw InputError(name + ".sleeper_spacing", shown_real(value),
-                       "a sleeper spacing that varies along the track is not available: the rail mesh has one "
-                       "element length; set track.sleeper_spacing for the whole track");
+      const std::string name =
+          config.zones[z].name.empty() ? "zone." + std::to_string(z + 1) : config.zones[z].name;
+      throw InputError(
+          name + ".sleeper_spacing", shown_real(value),
+          "a sleeper spacing that varies along the track is not available: the rail mesh has one "
+          "element length; set track.sleeper_spacing for the whole track");
     }
   }
   if (!sleeper_mesh_) return;
@@ -780,7 +784,8 @@ std::vector<UnilateralSupport> Track::unilateral_supports() const {
       stiffness = local.ballast.stiffness;
       damping = local.ballast.damping;
     }
-    links.push_back({sleeper, dofs_.sleeper(sleeper), dofs_.ballast(sleeper), *support.gap, stiffness, damping});
+    links.push_back(
+        {sleeper, dofs_.sleeper(sleeper), dofs_.ballast(sleeper), *support.gap, stiffness, damping});
   }
   return links;
 }

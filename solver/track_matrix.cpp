@@ -10,13 +10,15 @@ TrackMatrixStream::TrackMatrixStream(const model::Track& track, double stiffness
   for (std::size_t id = 0; id < prototypes.size(); ++id) combine(prototypes[id], combined_[id]);
 }
 
-void TrackMatrixStream::combine(const model::ElementMatrices& element,
-                                std::array<double, model::kMaxElementDofs * model::kMaxElementDofs>& out) const {
+void TrackMatrixStream::combine(
+    const model::ElementMatrices& element,
+    std::array<double, model::kMaxElementDofs * model::kMaxElementDofs>& out) const {
   const auto entries = static_cast<std::size_t>(element.size) * static_cast<std::size_t>(element.size);
   out.fill(0.0);
   // Evaluated entry by entry in one fixed order, so a symmetric K, C, M give an exactly symmetric A.
   for (std::size_t e = 0; e < entries; ++e) {
-    out[e] = stiffness_coef_ * element.stiffness[e] + damping_coef_ * element.damping[e] + mass_coef_ * element.mass[e];
+    out[e] = stiffness_coef_ * element.stiffness[e] + damping_coef_ * element.damping[e] +
+             mass_coef_ * element.mass[e];
   }
 }
 

@@ -405,8 +405,9 @@ TEST(IoSupports, TheDryRunPrintsEachZoneFieldAndTable) {
               HasSubstr("\nzone.1: 100 to 160 m, ramps 10 m / 10 m, sleepers 182 to 290: pad.stiffness = "
                         "9.6e+08 N/m\n"));
   // 200 / 0.55 -> sleeper 364 at 200.2 m, to 381 at 209.55 m.
-  EXPECT_THAT(r.out,
-              HasSubstr("\nzone.2: 200 to 210 m, ramps 0 m / 0 m, sleepers 364 to 381: ballast.mass = 900 kg\n"));
+  EXPECT_THAT(
+      r.out,
+      HasSubstr("\nzone.2: 200 to 210 m, ramps 0 m / 0 m, sleepers 364 to 381: ballast.mass = 900 kg\n"));
   EXPECT_THAT(r.out, HasSubstr("\nfield.1: ballast.stiffness lognormal, mean 7e+07 N/m, cov 0.2, correlation "
                                "length 3 m, seed 7, 0 to 500 m ("));
   EXPECT_THAT(r.out,
@@ -428,8 +429,9 @@ TEST(IoSupports, AVaryingSleeperSpacingIsRefusedAtItsLine) {
   testing::write_file(dir.file("case.ini"), "[zone.1]\nstart = 5\nend = 15\nsleeper_spacing = 0.5\n");
   const auto r = testing::run_dati({"run", "case.ini", "--dry-run"}, dir);
   EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.err, HasSubstr("case.ini:4: zone.1.sleeper_spacing = 0.5: a sleeper spacing that varies along "
-                               "the track is not available"));
+  EXPECT_THAT(r.err,
+              HasSubstr("case.ini:4: zone.1.sleeper_spacing = 0.5: a sleeper spacing that varies along "
+                        "the track is not available"));
 }
 
 }  // namespace

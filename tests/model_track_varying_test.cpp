@@ -42,17 +42,39 @@ ZoneParams scaled_zone(const Config& config, double start, double end, double fa
 Config with_values(Config config, const ZoneParams& zone) {
   for (const auto& [key, value] : zone.values) {
     switch (key) {
-      case SupportKey::PadStiffness: config.pad.stiffness = value; break;
-      case SupportKey::PadDamping: config.pad.damping = value; break;
-      case SupportKey::SleeperMass: config.sleeper.mass = value; break;
-      case SupportKey::BallastMass: config.ballast.mass = value; break;
-      case SupportKey::BallastStiffness: config.ballast.stiffness = value; break;
-      case SupportKey::BallastDamping: config.ballast.damping = value; break;
-      case SupportKey::BallastShearStiffness: config.ballast.shear_stiffness = value; break;
-      case SupportKey::BallastShearDamping: config.ballast.shear_damping = value; break;
-      case SupportKey::FormationStiffness: config.formation.stiffness = value; break;
-      case SupportKey::FormationDamping: config.formation.damping = value; break;
-      case SupportKey::SleeperSpacing: config.track.sleeper_spacing = value; break;
+      case SupportKey::PadStiffness:
+        config.pad.stiffness = value;
+        break;
+      case SupportKey::PadDamping:
+        config.pad.damping = value;
+        break;
+      case SupportKey::SleeperMass:
+        config.sleeper.mass = value;
+        break;
+      case SupportKey::BallastMass:
+        config.ballast.mass = value;
+        break;
+      case SupportKey::BallastStiffness:
+        config.ballast.stiffness = value;
+        break;
+      case SupportKey::BallastDamping:
+        config.ballast.damping = value;
+        break;
+      case SupportKey::BallastShearStiffness:
+        config.ballast.shear_stiffness = value;
+        break;
+      case SupportKey::BallastShearDamping:
+        config.ballast.shear_damping = value;
+        break;
+      case SupportKey::FormationStiffness:
+        config.formation.stiffness = value;
+        break;
+      case SupportKey::FormationDamping:
+        config.formation.damping = value;
+        break;
+      case SupportKey::SleeperSpacing:
+        config.track.sleeper_spacing = value;
+        break;
     }
   }
   return config;
@@ -146,13 +168,14 @@ TEST(VaryingTrack, FarFromATransitionEachSideApproachesHetenyiForItsOwnFoundatio
   stiff.name = "zone.1";
   stiff.start = 40.0;
   stiff.end = 80.0;
-  for (const SupportKey key : {SupportKey::PadStiffness, SupportKey::BallastStiffness, SupportKey::FormationStiffness})
+  for (const SupportKey key :
+       {SupportKey::PadStiffness, SupportKey::BallastStiffness, SupportKey::FormationStiffness})
     stiff.values.emplace_back(key, 4.0 * 3.0 * k_soft * a);
   config.zones.push_back(stiff);
   const Track track(config);
   const double ei = track.rail_section().bending_stiffness;
   const auto hetenyi_w0 = [&](double k) { return kLoad * std::pow(k / (4.0 * ei), 0.25) / (2.0 * k); };
-  const std::int64_t soft_node = track.dofs().rail_node_of_sleeper(400);   // x = 20 m
+  const std::int64_t soft_node = track.dofs().rail_node_of_sleeper(400);    // x = 20 m
   const std::int64_t stiff_node = track.dofs().rail_node_of_sleeper(1200);  // x = 60 m
   const double w_soft = node_load_deflection(track, soft_node)(track.dofs().rail_deflection(soft_node));
   const double w_stiff = node_load_deflection(track, stiff_node)(track.dofs().rail_deflection(stiff_node));
@@ -172,7 +195,8 @@ TEST(VaryingTrack, ARampOfVanishingLengthConvergesToTheStep) {
     zone.start = 30.1;  // 0.5 m before sleeper 51 at x = 30.6 m
     zone.end = 60.0;
     zone.ramp_in = ramp;
-    for (const SupportKey key : {SupportKey::PadStiffness, SupportKey::BallastStiffness, SupportKey::FormationStiffness})
+    for (const SupportKey key :
+         {SupportKey::PadStiffness, SupportKey::BallastStiffness, SupportKey::FormationStiffness})
       zone.values.emplace_back(key, 4.0 * 3.0 * 40e6 * 0.6);
     config.zones.push_back(zone);
     const Track track(config);

@@ -58,8 +58,10 @@ double largest_probe_difference(const RecordingSink& a, const RecordingSink& b) 
   double largest = 0.0;
   for (std::size_t s = 0; s < a.steps.size(); ++s) {
     for (int probe = 0; probe < kProbeCount; ++probe)
-      largest = std::max(largest, std::abs(a.steps[s].probe[probe].displacement - b.steps[s].probe[probe].displacement));
-    largest = std::max(largest, testing::max_difference(a.steps[s].contact_force, b.steps[s].contact_force) * 1e-12);
+      largest = std::max(
+          largest, std::abs(a.steps[s].probe[probe].displacement - b.steps[s].probe[probe].displacement));
+    largest = std::max(largest,
+                       testing::max_difference(a.steps[s].contact_force, b.steps[s].contact_force) * 1e-12);
   }
   return largest;
 }
@@ -92,7 +94,8 @@ TEST(VaryingTrackRun, AZoneOverTheWholeTrackRunsAsTheUniformTrackWithItsValues) 
     max_u = std::max(max_u, std::abs(b.steps[s].probe[kRailSupport].displacement));
     force = std::max(force, testing::max_difference(a.steps[s].contact_force, b.steps[s].contact_force));
     for (int probe = 0; probe < kProbeCount; ++probe)
-      rail = std::max(rail, std::abs(a.steps[s].probe[probe].displacement - b.steps[s].probe[probe].displacement));
+      rail = std::max(rail,
+                      std::abs(a.steps[s].probe[probe].displacement - b.steps[s].probe[probe].displacement));
   }
   EXPECT_LE(force, 1e-12 * b.layout_.static_wheel_load);
   EXPECT_LE(rail, 1e-12 * max_u);
@@ -111,7 +114,8 @@ TEST(VaryingTrackRun, BandCholmodAndFrontalAgreeOnATransition) {
   model::SolverParams band, cholmod, frontal;
   band.type = model::SolverType::Band;
   cholmod.type = model::SolverType::Cholmod;
-  const RecordingSink a = run_with(config, band), b = run_with(config, cholmod), c = run_with(config, frontal);
+  const RecordingSink a = run_with(config, band), b = run_with(config, cholmod),
+                      c = run_with(config, frontal);
   double max_u = 0.0;
   for (const auto& s : a.steps) max_u = std::max(max_u, std::abs(s.probe[kRailSupport].displacement));
   ASSERT_GT(max_u, 0.0);
