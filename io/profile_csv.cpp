@@ -74,6 +74,21 @@ std::string quoted(std::string_view line) {
   return result;
 }
 
+/// One line of a CSV file as the readers see it: `full` without a UTF-8 BOM (line 1) and a
+/// trailing CR, `content` that without its comment (from '#') and surrounding blanks.
+struct CsvLine {
+  std::string_view full, content;
+};
+CsvLine csv_line(std::string_view line, std::size_t line_number) {
+  if (line_number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.remove_prefix(3);  // UTF-8 BOM
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  CsvLine result{line, line};
+  if (const auto hash = result.content.find('#'); hash != std::string_view::npos)
+    result.content = result.content.substr(0, hash);
+  result.content = trim(result.content);
+  return result;
+}
+
 }  // namespace
 
 ProfileTable parse_profile_csv(std::istream& in, std::string source_name) {
@@ -89,13 +104,8 @@ ProfileTable parse_profile_csv(std::istream& in, std::string source_name) {
 
   while (std::getline(in, line)) {
     ++line_number;
-    std::string_view content = line;
-    if (line_number == 1 && content.rfind("\xEF\xBB\xBF", 0) == 0) content.remove_prefix(3);  // UTF-8 BOM
-    if (!content.empty() && content.back() == '\r') content.remove_suffix(1);
-    const std::string_view full_line = content;
-    if (const auto hash = content.find('#'); hash != std::string_view::npos)
-      content = content.substr(0, hash);
-    content = trim(content);
+    const CsvLine csv = csv_line(line, line_number);
+    const std::string_view full_line = csv.full, content = csv.content;
     if (content.empty()) continue;
 
     const auto comma = content.find(',');
@@ -187,13 +197,8 @@ model::SupportTableParams parse_support_csv(std::istream& in, std::string source
   };
   while (std::getline(in, line)) {
     ++line_number;
-    std::string_view content = line;
-    if (line_number == 1 && content.rfind("\xEF\xBB\xBF", 0) == 0) content.remove_prefix(3);  // UTF-8 BOM
-    if (!content.empty() && content.back() == '\r') content.remove_suffix(1);
-    const std::string_view full_line = content;
-    if (const auto hash = content.find('#'); hash != std::string_view::npos)
-      content = content.substr(0, hash);
-    content = trim(content);
+    const CsvLine csv = csv_line(line, line_number);
+    const std::string_view full_line = csv.full, content = csv.content;
     if (content.empty()) continue;
     const std::vector<std::string_view> fields = fields_of(content);
 
