@@ -45,8 +45,10 @@ std::string section_notes(const std::string& section) {
   if (section == "zone.N") {
     return "A zone sets support keys between `start` and `end` (the sleepers with start <= x <= end, x the "
            "sleeper's position): any of the ten support keys (`pad.stiffness` ... `formation.damping`, in "
-           "their sections' units, >= 0) and `sleeper_spacing` (m, > 0: the bays that start in the zone have "
-           "this length, so the sleepers' positions follow). A key the zone leaves out keeps its value from "
+           "their sections' units, >= 0). `sleeper_spacing` (m) is read, but a run refuses it: a sleeper "
+           "spacing that varies along the track is not available (the rail mesh has one element length). A "
+           "key "
+           "the zone leaves out keeps its value from "
            "outside the zone. With a ramp, the value goes linearly from the value outside the zone at "
            "`start` "
            "to the zone's value at `start + ramp_in`, and back over the last `ramp_out` before `end`; `ramp` "

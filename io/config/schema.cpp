@@ -91,8 +91,8 @@ KeySpec zone_value_key(model::SupportKey support) {
   spec.key = model::support_key_name(support);
   spec.unit = unit;
   spec.allowed = codec.allowed;
-  spec.help = spacing ? "the sleeper spacing in the zone (the bays that start in it); empty: "
-                        "track.sleeper_spacing"
+  spec.help = spacing ? "not available: a run refuses a sleeper spacing that varies along the track (the "
+                        "rail mesh has one element length); empty: track.sleeper_spacing"
                       : std::string("the zone's ") + model::support_key_name(support) +
                             "; empty: the value outside the zone";
   spec.printed_when_set = true;
@@ -202,10 +202,9 @@ std::vector<KeySpec> make_schema() {
 
       key("track", "sleepers", "", field(&Config::track, &TrackParams::sleepers),
           integer<std::int64_t>(model::kMinimumSleepers),
-          "number of supports (sleepers) in the finite track; sleeper i is at x = i * sleeper_spacing "
-          "(unless a [zone.N] sets sleeper_spacing)"),
+          "number of supports (sleepers) in the finite track; sleeper i is at x = i * sleeper_spacing"),
       key("track", "sleeper_spacing", "m", field(&Config::track, &TrackParams::sleeper_spacing),
-          real(kPositive), "distance between consecutive sleepers (a [zone.N] may change it locally)"),
+          real(kPositive), "distance between consecutive sleepers, the same along the whole track"),
       key("track", "elements_per_bay", "", field(&Config::track, &TrackParams::elements_per_bay),
           integer<int>(1), "rail beam elements between two supports"),
       key("track", "ends", "", field(&Config::track, &TrackParams::ends),
