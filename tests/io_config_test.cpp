@@ -17,31 +17,12 @@
 namespace dati::io {
 namespace {
 
+using testing::argument;
+using testing::error_of;
 using testing::expect_same_config;
 using ::testing::HasSubstr;
 using ::testing::Not;
-
-/// The input as a run validates it: its keys (parse_config), then its plan (the model's rules).
-model::Config parse(const std::string& ini, const std::vector<Assignment>& command_line = {}) {
-  return validate_input({"case.ini", ini}, command_line)->config;
-}
-
-Assignment argument(const std::string& name, const std::string& value) {
-  return {name, value, "command line"};
-}
-
-/// The ConfigError message of an input that must be refused.
-std::string error_of(const std::string& ini, const std::vector<Assignment>& command_line = {}) {
-  try {
-    parse(ini, command_line);
-  } catch (const ConfigError& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(message.find('\n'), std::string::npos) << "not one line: " << message;
-    return message;
-  }
-  ADD_FAILURE() << "accepted:\n" << ini;
-  return "";
-}
+using testing::parse;
 
 TEST(IoConfig, EmptyInputGivesTheDefaultsOfParameters) {
   expect_same_config(parse(""), model::Config{});

@@ -19,27 +19,10 @@ namespace dati::io {
 namespace {
 
 using model::SupportKey;
+using testing::argument;
+using testing::error_of;
 using ::testing::HasSubstr;
-
-model::Config parse(const std::string& ini, const std::vector<Assignment>& command_line = {}) {
-  return validate_input({"case.ini", ini}, command_line)->config;
-}
-
-Assignment argument(const std::string& name, const std::string& value) {
-  return {name, value, "command line"};
-}
-
-std::string error_of(const std::string& ini, const std::vector<Assignment>& command_line = {}) {
-  try {
-    parse(ini, command_line);
-  } catch (const ConfigError& e) {
-    const std::string message = e.what();
-    EXPECT_EQ(message.find('\n'), std::string::npos) << "not one line: " << message;
-    return message;
-  }
-  ADD_FAILURE() << "accepted:\n" << ini;
-  return "";
-}
+using testing::parse;
 
 using Values = std::vector<std::pair<SupportKey, double>>;
 

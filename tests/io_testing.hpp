@@ -20,6 +20,8 @@
 #include <thread>
 #include <vector>
 
+#include "io/config.hpp"
+#include "io/run_validation.hpp"
 #include "model/parameters.hpp"
 #include "testing_support.hpp"
 
@@ -256,6 +258,29 @@ inline void expect_same_config(const model::Config& a, const model::Config& b) {
     DATI_EXPECT_SAME(support_table->columns);
   }
 #undef DATI_EXPECT_SAME
+}
+
+/// The input as a run validates it: its keys (parse_config), then its plan (the model's rules).
+inline model::Config parse(const std::string& ini, const std::vector<Assignment>& command_line = {}) {
+  return validate_input({"case.ini", ini}, command_line)->config;
+}
+
+/// A command-line assignment `--name=value`.
+inline Assignment argument(const std::string& name, const std::string& value) {
+  return {name, value, "command line"};
+}
+
+/// The ConfigError message of an input that must be refused (one line).
+inline std::string error_of(const std::string& ini, const std::vector<Assignment>& command_line = {}) {
+  try {
+    parse(ini, command_line);
+  } catch (const ConfigError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(message.find('\n'), std::string::npos) << "not one line: " << message;
+    return message;
+  }
+  ADD_FAILURE() << "accepted:\n" << ini;
+  return "";
 }
 
 }  // namespace dati::io::testing
