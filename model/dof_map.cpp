@@ -46,6 +46,12 @@ DofIndex DofMap::rail_deflection(std::int64_t node) const {
 }
 
 std::string DofMap::describe(DofIndex dof, double sleeper_spacing) const {
+  return describe(dof, [&](std::int64_t node) {
+    return static_cast<double>(node) * sleeper_spacing / elements_per_bay_;
+  });
+}
+
+std::string DofMap::describe(DofIndex dof, const std::function<double(std::int64_t)>& rail_node_x) const {
   std::ostringstream text;
   if (dof < 0 || dof >= size_) {
     text << "DOF " << dof << " (outside the track's " << size_ << " DOFs)";
@@ -55,7 +61,7 @@ std::string DofMap::describe(DofIndex dof, double sleeper_spacing) const {
   const DofIndex offset = dof - support_first(support);
   const DofIndex support_dofs = 2 + sleeper_dofs_ + 1;
   auto rail = [&](std::int64_t node, bool rotation) {
-    const double x = static_cast<double>(node) * sleeper_spacing / elements_per_bay_;
+    const double x = rail_node_x(node);
     text << "rail node " << node << (rotation ? " rotation" : " deflection") << " (x = " << x << " m)";
   };
   if (offset < 2) {

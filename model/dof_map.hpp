@@ -11,6 +11,7 @@
 // Rail nodes are counted from 0 at x = 0 (over sleeper 0); node n is at x = n * spacing / elements_per_bay.
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -46,7 +47,10 @@ class DofMap {
   DofIndex ballast(std::int64_t i) const { return support_first(i) + 2 + sleeper_dofs_; }
 
   /// What a DOF is, for messages: "rail node 3 deflection (x = 0.825 m)", "sleeper 7", "ballast 2".
+  /// Rail nodes at x = node * sleeper_spacing / elements_per_bay.
   std::string describe(DofIndex dof, double sleeper_spacing) const;
+  /// Rail nodes at x = rail_node_x(node) (a track whose spacing varies).
+  std::string describe(DofIndex dof, const std::function<double(std::int64_t)>& rail_node_x) const;
 
  private:
   DofIndex support_first(std::int64_t i) const { return i * stride_; }

@@ -68,7 +68,7 @@ std::int64_t time_step_count(const Config& config, const TrainMotion& motion) {
       throw InputError(
           "vehicle.start_position", shown_start(config.vehicle),
           "the last wheel starts at or past x = " +
-              shown_real(static_cast<double>((config.track.sleepers - 1) / 2) * spacing + 2.0 * spacing) +
+              shown_real(sleeper_position(config, (config.track.sleepers - 1) / 2) + 2.0 * spacing) +
               " m (two spacings past the middle sleeper), where the automatic time.duration ends: "
               "0 time steps; expected a start before it, or set time.duration");
     }
@@ -157,7 +157,7 @@ void check_vehicle_geometry(const VehicleParams& v) {
 void check_train_fits_track(const Config& config) {
   const VehicleParams& v = config.vehicle;
   if (v.model != VehicleModel::HalfCar) return;
-  const double track_end = static_cast<double>(config.track.sleepers - 1) * config.track.sleeper_spacing;
+  const double track_end = track_length(config);
   const double train_length = static_cast<double>(v.count - 1) * v.length + v.bogie_spacing + v.wheelbase;
   if (train_length > track_end) {
     throw InputError("track.sleepers", std::to_string(config.track.sleepers),
@@ -184,15 +184,18 @@ double contact_patch_half_length(const Config& config, const Track& track) {
   for (const Wheel& wheel : wheels) load += wheel.static_load;
   if (!wheels.empty()) load /= static_cast<double>(wheels.size());
   const double length = contact_patch_length(config.contact, load);
-  if (length > track.element_length()) {
+  const double element = track.shortest_element_length();
+  if (length > element) {
     const bool given = config.contact.patch_length.has_value();
     std::ostringstream message;
     message << "contact.patch_length = " << length << " m" << (given ? "" : " (auto)")
-            << " exceeds the rail element length " << track.element_length()
-            << " m (track.sleeper_spacing / track.elements_per_bay): use fewer elements per bay or a shorter "
+            << " exceeds the " << (track.spaced() ? "shortest " : "") << "rail element length " << element
+            << " m (" << (track.spaced() ? "the shortest " : "track.")
+            << "sleeper_spacing / track.elements_per_bay): use fewer elements per bay or a shorter "
                "contact.patch_length";
-    const std::string allowed = "expected a contact patch no longer than the rail element length " +
-                                shown_default(track.element_length()) + " m";
+    const std::string allowed = std::string("expected a contact patch no longer than the ") +
+                                (track.spaced() ? "shortest " : "") + "rail element length " +
+                                shown_default(element) + " m";
     if (given) throw InputError("contact.patch_length", shown_real(length), allowed, message.str());
     throw InputError("track.elements_per_bay", std::to_string(config.track.elements_per_bay),
                      allowed + " (the automatic patch is " + shown_default(length) + " m)", message.str());
@@ -201,7 +204,7 @@ double contact_patch_half_length(const Config& config, const Track& track) {
 }
 
 void check_irregularities_reach_track(const Config& config, const IrregularityProfile& profile) {
-  const double track_end = static_cast<double>(config.track.sleepers - 1) * config.track.sleeper_spacing;
+  const double track_end = track_length(config);
   for (std::size_t i = 0; i < profile.size() && i < config.irregularities.size(); ++i) {
     const IrregularityParams& section = config.irregularities[i];
     const double begin = profile.section(i).support_begin();
@@ -213,7 +216,7 @@ void check_irregularities_reach_track(const Config& config, const IrregularityPr
                      std::string(measured ? "the profile" : "the irregularity") +
                          " spans x = " + shown_real(begin) + " .. " + shown_real(end) +
                          " m, wholly off the track, which spans x = 0 .. " + shown_length(track_end) +
-                         " m ((sleepers - 1) * sleeper_spacing); expected a profile that reaches the track");
+                         " m (to the last sleeper); expected a profile that reaches the track");
   }
 }
 

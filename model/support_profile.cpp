@@ -133,6 +133,33 @@ double table_value(const SupportTableParams& table, const std::vector<double>& c
   return column[k] + (column[k + 1] - column[k]) * t;
 }
 
+/// Every sleeper's x: x_0 = 0, x_{i+1} = x_i + s(x_i) (the SupportProfile's rule), or i * spacing
+/// when no zone sets sleeper_spacing, into `out` (if not null, resized); returns the last x. count:
+/// the first `count` sleepers only (-1: all).
+/// zones: sorted by start (zones_by_start).
+double positions_of(const Config& config, const std::vector<const ZoneParams*>& zones, std::vector<double>* out,
+                    std::int64_t count = -1) {
+  const auto n = static_cast<std::size_t>(std::max<std::int64_t>(count < 0 ? config.track.sleepers : count, 0));
+  if (out != nullptr) out->assign(n, 0.0);
+  const double spacing = config.track.sleeper_spacing;
+  const bool spaced = zones_set(config.zones, SupportKey::SleeperSpacing);
+  double x = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!spaced) {
+      x = static_cast<double>(i) * spacing;
+    } else if (i > 0) {
+      const double s = zone_value(zones, SupportKey::SleeperSpacing, x, spacing);
+      if (!(s > 0.0 && std::isfinite(s))) {
+        throw InputError("sleeper_spacing", shown_real(s),
+                         "the spacing after sleeper " + std::to_string(i - 1) + " must be finite and > 0 (m)");
+      }
+      x += s;
+    }
+    if (out != nullptr) (*out)[i] = x;
+  }
+  return x;
+}
+
 }  // namespace
 
 const char* support_key_name(SupportKey key) {
@@ -222,22 +249,9 @@ SupportProfile::SupportProfile(const Config& config) {
   const std::vector<const ZoneParams*> zones = zones_by_start(config.zones);
 
   // Positions first: every other key is sampled at its sleeper's x.
-  std::vector<double> x(n);
-  const double spacing = config.track.sleeper_spacing;
   const bool spaced = zones_set(config.zones, SupportKey::SleeperSpacing);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!spaced) {
-      x[i] = static_cast<double>(i) * spacing;
-      continue;
-    }
-    if (i == 0) continue;
-    const double s = zone_value(zones, SupportKey::SleeperSpacing, x[i - 1], spacing);
-    if (!(s > 0.0)) {
-      throw InputError("sleeper_spacing", shown_real(s),
-                       "the spacing after sleeper " + std::to_string(i - 1) + " must be > 0 (m)");
-    }
-    x[i] = x[i - 1] + s;
-  }
+  std::vector<double> x;
+  positions_of(config, zones, &x);
   const double length = n > 0 ? x.back() : 0.0;
   for (std::size_t a = 0; a < config.zones.size(); ++a) {
     const ZoneParams& z = config.zones[a];
@@ -338,6 +352,28 @@ std::size_t SupportProfile::bytes() const {
   std::size_t total = positions_.size() * sizeof(double);
   for (const auto& column : columns_) total += column.size() * sizeof(double);
   return total;
+}
+
+std::vector<double> sleeper_positions(const Config& config) {
+  check_zones(config.zones);
+  std::vector<double> x;
+  positions_of(config, zones_by_start(config.zones), &x);
+  return x;
+}
+
+double track_length(const Config& config) {
+  if (config.track.sleepers < 1) return 0.0;
+  if (!zones_set(config.zones, SupportKey::SleeperSpacing))
+    return static_cast<double>(config.track.sleepers - 1) * config.track.sleeper_spacing;
+  check_zones(config.zones);
+  return positions_of(config, zones_by_start(config.zones), nullptr);
+}
+
+double sleeper_position(const Config& config, std::int64_t i) {
+  if (!zones_set(config.zones, SupportKey::SleeperSpacing))
+    return static_cast<double>(i) * config.track.sleeper_spacing;
+  check_zones(config.zones);
+  return positions_of(config, zones_by_start(config.zones), nullptr, std::clamp<std::int64_t>(i + 1, 1, config.track.sleepers));
 }
 
 }  // namespace dati::model

@@ -39,6 +39,16 @@ bool support_key_from_name(const std::string& name, SupportKey& key);
 /// The key's uniform value in `config` (track.sleeper_spacing for SleeperSpacing).
 double uniform_support_value(const Config& config, SupportKey key);
 
+/// Every sleeper's x (m): i * track.sleeper_spacing, or, when a [zone.N] sets sleeper_spacing,
+/// x_0 = 0, x_{i+1} = x_i + s(x_i) (the positions a SupportProfile holds). Throws InputError for
+/// zones that cannot be resolved or a spacing that comes out <= 0.
+std::vector<double> sleeper_positions(const Config& config);
+/// The track's length, the last sleeper's x (m): (sleepers - 1) * track.sleeper_spacing unless a zone
+/// sets sleeper_spacing.
+double track_length(const Config& config);
+/// Sleeper i's x (m), as sleeper_positions(config)[i] (O(1) unless the spacing varies).
+double sleeper_position(const Config& config, std::int64_t i);
+
 /// The per-sleeper values of one standard Gaussian field (mean 0, variance 1, correlation
 /// exp(-|dx| / correlation_length)) at positions x (increasing), from `seed`.
 std::vector<double> standard_gaussian_field(std::span<const double> x, double correlation_length,

@@ -209,8 +209,18 @@ Track::Track(const Config& config)
       rayleigh_(rayleigh_from_ratios(config.rail.damping_ratio_1, config.rail.damping_frequency_1,
                                      config.rail.damping_ratio_2, config.rail.damping_frequency_2)),
       defects_(resolve_track_defects(config.defects, config.track.sleepers, config.track.sleeper_spacing,
-                                     config.track.elements_per_bay)) {
-  const ElementMatrices rail = beam_element(rail_, element_length(), rayleigh_.alpha, rayleigh_.beta);
+                                     config.track.elements_per_bay, profile_.positions())) {
+  shortest_element_ = longest_element_ = element_length(0);
+  if (spaced()) {
+    for (std::int64_t bay = 0; bay + 1 < dofs_.sleepers(); ++bay) {
+      const double le = element_length(bay * dofs_.elements_per_bay());
+      shortest_element_ = std::min(shortest_element_, le);
+      longest_element_ = std::max(longest_element_, le);
+    }
+  }
+  // A uniformly spaced track's rail elements are all this one (spaced: each bay's is built as the
+  // stream visits it).
+  const ElementMatrices rail = beam_element(rail_, element_length(0), rayleigh_.alpha, rayleigh_.beta);
   rail_prototype_ = add_prototype(rail);
   if (sleeper_mesh_) {
     for (int e = 0; e < sleeper_mesh_->elements(); ++e) {
@@ -227,7 +237,7 @@ Track::Track(const Config& config)
       varied_ = true;
     }
   }
-  check_varying_supports(config);
+  check_varying_supports();
   variants_.push_back(make_variant(SupportModification{}));
   if (config.ballast.shear_stiffness > 0.0 || config.ballast.shear_damping > 0.0 || varied_shear_) {
     shear_prototype_ = add_prototype(ballast_shear_element(config.ballast));
@@ -255,9 +265,12 @@ Track::Track(const Config& config)
     }
     case TrackEnds::Clamped: {
       // Penalty springs: kClampPenaltyFactor times the rail element's largest diagonal stiffness of
-      // each DOF type (12 EI / (L^3 (1+Phi)) for w, (4+Phi) EI / (L (1+Phi)) for theta).
-      const double w_penalty = kClampPenaltyFactor * std::max(rail.K(0, 0), rail.K(2, 2));
-      const double theta_penalty = kClampPenaltyFactor * std::max(rail.K(1, 1), rail.K(3, 3));
+      // each DOF type (12 EI / (L^3 (1+Phi)) for w, (4+Phi) EI / (L (1+Phi)) for theta); the
+      // shortest element's when the spacing varies.
+      const ElementMatrices stiffest =
+          spaced() ? beam_element(rail_, shortest_element_, rayleigh_.alpha, rayleigh_.beta) : rail;
+      const double w_penalty = kClampPenaltyFactor * std::max(stiffest.K(0, 0), stiffest.K(2, 2));
+      const double theta_penalty = kClampPenaltyFactor * std::max(stiffest.K(1, 1), stiffest.K(3, 3));
       end_prototypes_[0] = end_prototypes_[1] = add_prototype(clamped_end(w_penalty, theta_penalty));
       break;
     }
@@ -331,7 +344,7 @@ Track::Track(const Config& config)
     override_.section.bending_stiffness *= factor;  // kappa G A unchanged: g = EI / kappa G A scales too
     override_.section.shear_flexibility *= factor;
     override_.prototype = add_unique_prototype(
-        beam_element(override_.section, element_length(), rayleigh_.alpha, rayleigh_.beta));
+        beam_element(override_.section, element_length(element), rayleigh_.alpha, rayleigh_.beta));
     rail_overrides_.push_back(override_);
   }
 }
@@ -442,7 +455,8 @@ EquivalentBeam Track::end_beam(EndSide side) const {
   // sleepers, which ride on the ballast spring (docs/model.md, "Semi-infinite ends").
   const double sleeper_mass =
       sleeper_mesh_ ? sleeper_mesh_->mass() : profile_.value(SupportKey::SleeperMass, i);
-  return {rail_.bending_stiffness, foundation_modulus(i), rail_.mass_per_length + sleeper_mass / spacing_};
+  return {rail_.bending_stiffness, foundation_modulus(i),
+          rail_.mass_per_length + sleeper_mass / tributary_length(i)};
 }
 
 Track::LocalSupport Track::local_support(std::int64_t i) const {
@@ -477,18 +491,7 @@ void Track::local_support_element(std::int64_t i, const LocalSupport& s, Element
   fill_support_element(s.pad, sleeper_mesh_ ? 0.0 : s.sleeper_mass, ballast, s.formation, out);
 }
 
-void Track::check_varying_supports(const Config& config) const {
-  for (std::size_t z = 0; z < config.zones.size(); ++z) {
-    for (const auto& [key, value] : config.zones[z].values) {
-      if (key != SupportKey::SleeperSpacing) continue;
-      const std::string name =
-          config.zones[z].name.empty() ? "zone." + std::to_string(z + 1) : config.zones[z].name;
-      throw InputError(
-          name + ".sleeper_spacing", shown_real(value),
-          "a sleeper spacing that varies along the track is not available: the rail mesh has one "
-          "element length; set track.sleeper_spacing for the whole track");
-    }
-  }
+void Track::check_varying_supports() const {
   if (!sleeper_mesh_) return;
   if (profile_.varies(SupportKey::SleeperMass)) {
     throw InputError("sleeper.mass", shown_real(config_.sleeper.mass),
@@ -524,6 +527,11 @@ void Track::for_each_element(const std::function<void(const ElementView&)>& visi
   auto next_variant = support_variants_.begin();
   auto next_rail = rail_overrides_.begin();
   ElementMatrices own;  // a varying support's own element, rebuilt for each visit
+  // Spaced track: the rail element of the bay being visited, rebuilt when its length or section
+  // changes.
+  ElementMatrices rail_own;
+  double rail_own_length = -1.0;
+  const BeamSection* rail_own_section = nullptr;
   end_element(0, 0);
   for (std::int64_t i = 0; i < sleepers; ++i) {
     const SupportVariant* variant = &variants_[0];
@@ -605,6 +613,17 @@ void Track::for_each_element(const std::function<void(const ElementView&)>& visi
           ++next_rail;
         }
         view.matrices = &prototypes_[static_cast<std::size_t>(view.prototype)];
+        if (spaced()) {
+          const double le = bay_length(i) / per_bay;
+          const BeamSection& section = rail_element_section(node);
+          if (le != rail_own_length || &section != rail_own_section) {
+            rail_own = beam_element(section, le, rayleigh_.alpha, rayleigh_.beta);
+            rail_own_length = le;
+            rail_own_section = &section;
+          }
+          view.prototype = -1;
+          view.matrices = &rail_own;
+        }
         view.index = node;
         view.dofs[0] = dofs_.rail_deflection(node);
         view.dofs[1] = view.dofs[0] + 1;
@@ -639,10 +658,9 @@ RailPoint Track::rail_point(double x) const {
     message << "rail point x = " << x << " m is outside the track [0, " << length() << "] m";
     throw std::out_of_range(message.str());
   }
-  const double le = element_length();
-  const std::int64_t elements = dofs_.rail_nodes() - 1;
-  const std::int64_t element = std::min(static_cast<std::int64_t>(std::floor(x / le)), elements - 1);
-  const double xi = std::clamp(x / le - static_cast<double>(element), 0.0, 1.0);
+  const std::int64_t element = rail_element_at(x);
+  const double le = element_length(element);
+  const double xi = local_coordinate(x, element);
   RailPoint point;
   point.element = element;
   point.xi = xi;
@@ -657,7 +675,7 @@ RailPoint Track::rail_point(double x) const {
 }
 
 RailPatch Track::rail_patch(double x, double half) const {
-  const double le = element_length();
+  const double le = shortest_element_;
   if (!(half >= 0.0) || !(2.0 * half <= le)) {
     std::ostringstream message;
     message << "contact patch of length " << 2.0 * half
@@ -681,9 +699,15 @@ RailPatch Track::rail_patch(double x, double half) const {
   const double lo = std::max(0.0, x - half), hi = std::min(length(), x + half);
   const double span = hi - lo;
   const std::int64_t elements = dofs_.rail_nodes() - 1;
-  const std::int64_t first = std::min(static_cast<std::int64_t>(std::floor(lo / le)), elements - 1);
+  const std::int64_t first = rail_element_at(lo);
   // The element holding the end: the one before a node the patch ends on.
-  std::int64_t last = std::min(static_cast<std::int64_t>(std::ceil(hi / le)) - 1, elements - 1);
+  std::int64_t last = 0;
+  if (!spaced()) {
+    last = std::min(static_cast<std::int64_t>(std::ceil(hi / le)) - 1, elements - 1);
+  } else {
+    last = rail_element_at(hi);
+    if (last > first && hi <= rail_node_x(last)) --last;
+  }
   last = std::max(last, first);
   patch.first_element = first;
   patch.elements = static_cast<int>(last - first + 1);
@@ -699,21 +723,68 @@ RailPatch Track::rail_patch(double x, double half) const {
   double interior = 0.0;
   for (int piece = 0; piece < patch.elements; ++piece) {
     const std::int64_t e = first + piece;
-    const double a = std::max(lo, static_cast<double>(e) * le) - static_cast<double>(e) * le;
-    const double b = std::min(hi, static_cast<double>(e + 1) * le) - static_cast<double>(e) * le;
+    const double start = rail_node_x(e), element_end = rail_node_x(e + 1);
+    const double a = std::max(lo, start) - start;
+    const double b = std::min(hi, element_end) - start;
     const double share = (b - a) / span;
     const double mid = 0.5 * (a + b), piece_half = 0.5 * (b - a);
     const BeamSection& section = rail_element_section(e);
+    const double length_e = element_length(e);
     for (const double sign : {-1.0, 1.0}) {
-      const double xi = std::clamp((mid + sign * gauss * piece_half) / le, 0.0, 1.0);
-      const std::array<double, 4> n = beam_deflection_shape(section, le, xi);
+      const double xi = std::clamp((mid + sign * gauss * piece_half) / length_e, 0.0, 1.0);
+      const std::array<double, 4> n = beam_deflection_shape(section, length_e, xi);
       for (std::size_t k = 0; k < 4; ++k)
         patch.weights[static_cast<std::size_t>(2 * piece) + k] += 0.5 * share * n[k];
     }
-    interior += share * share * beam_patch_compliance(section, le, mid, piece_half);
+    interior += share * share * beam_patch_compliance(section, length_e, mid, piece_half);
   }
   patch.interior_compliance = interior;
   return patch;
+}
+
+double Track::spaced_node_x(std::int64_t node) const {
+  const int per_bay = dofs_.elements_per_bay();
+  const std::int64_t bay = node / per_bay;
+  const std::int64_t inside = node % per_bay;
+  const double x = sleeper_x(bay);
+  if (inside == 0) return x;  // the node over the sleeper: exactly its x
+  return x + static_cast<double>(inside) * (bay_length(bay) / per_bay);
+}
+
+std::int64_t Track::rail_element_at(double x) const {
+  const std::int64_t elements = dofs_.rail_nodes() - 1;
+  if (!spaced()) {
+    return std::min(static_cast<std::int64_t>(std::floor(x / (spacing_ / dofs_.elements_per_bay()))),
+                    elements - 1);
+  }
+  const std::vector<double>& at = profile_.positions();
+  // The bay: the last sleeper at or before x (the last bay at the track's end).
+  const auto above = std::upper_bound(at.begin(), at.end(), x);
+  const std::int64_t bay =
+      std::clamp<std::int64_t>(static_cast<std::int64_t>(above - at.begin()) - 1, 0, dofs_.sleepers() - 2);
+  const int per_bay = dofs_.elements_per_bay();
+  const double local = (x - at[static_cast<std::size_t>(bay)]) / (bay_length(bay) / per_bay);
+  const auto inside = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(local)), 0, per_bay - 1);
+  return bay * per_bay + inside;
+}
+
+double Track::local_coordinate(double x, std::int64_t element) const {
+  if (!spaced()) {
+    return std::clamp(x / (spacing_ / dofs_.elements_per_bay()) - static_cast<double>(element), 0.0, 1.0);
+  }
+  return std::clamp((x - rail_node_x(element)) / element_length(element), 0.0, 1.0);
+}
+
+double Track::tributary_length(std::int64_t i) const {
+  if (!spaced()) return spacing_;
+  const std::int64_t last = dofs_.sleepers() - 1;
+  if (i == 0) return bay_length(0);
+  if (i == last) return bay_length(last - 1);
+  return 0.5 * (bay_length(i - 1) + bay_length(i));
+}
+
+std::string Track::describe(DofIndex dof) const {
+  return dofs_.describe(dof, [this](std::int64_t node) { return rail_node_x(node); });
 }
 
 double Track::pad_stiffness(std::int64_t i) const {

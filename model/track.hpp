@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -104,24 +105,54 @@ class Track {
   explicit Track(const Config& config);
 
   const DofMap& dofs() const { return dofs_; }
+  /// track.sleeper_spacing, m: every bay's length unless a [zone.N] sets sleeper_spacing (spaced()).
   double sleeper_spacing() const { return spacing_; }
-  double element_length() const { return spacing_ / dofs_.elements_per_bay(); }
-  double sleeper_x(std::int64_t i) const { return static_cast<double>(i) * spacing_; }
-  double rail_node_x(std::int64_t node) const { return static_cast<double>(node) * element_length(); }
+  /// True when the sleeper spacing varies along the track: the bays, and the rail elements in them,
+  /// then have lengths of their own (each bay's elements_per_bay elements share its length).
+  bool spaced() const { return profile_.spaced(); }
+  double sleeper_x(std::int64_t i) const {
+    return !profile_.spaced() ? static_cast<double>(i) * spacing_ : profile_.positions()[static_cast<std::size_t>(i)];
+  }
+  /// Length of bay b, between sleepers b and b + 1, m.
+  double bay_length(std::int64_t bay) const {
+    return !profile_.spaced() ? spacing_
+                              : profile_.positions()[static_cast<std::size_t>(bay + 1)] - profile_.positions()[static_cast<std::size_t>(bay)];
+  }
+  /// Length of rail element `element` (its bay's length / elements_per_bay), m.
+  double element_length(std::int64_t element) const {
+    if (!profile_.spaced()) return spacing_ / dofs_.elements_per_bay();
+    return bay_length(element / dofs_.elements_per_bay()) / dofs_.elements_per_bay();
+  }
+  /// The shortest rail element, m (the bound of a contact patch's length).
+  double shortest_element_length() const { return shortest_element_; }
+  /// The longest rail element, m.
+  double longest_element_length() const { return longest_element_; }
+  double rail_node_x(std::int64_t node) const {
+    if (!profile_.spaced()) return static_cast<double>(node) * (spacing_ / dofs_.elements_per_bay());
+    return spaced_node_x(node);
+  }
+  /// The rail element holding x (the last one at x = length()), x within [0, length()].
+  std::int64_t rail_element_at(double x) const;
+  /// The length of rail the sleeper's support carries, m: the mean of its two bays (its one bay at
+  /// an end); the sleeper spacing on a uniformly spaced track.
+  double tributary_length(std::int64_t i) const;
   double length() const { return sleeper_x(dofs_.sleepers() - 1); }
   std::int64_t middle_sleeper() const { return (dofs_.sleepers() - 1) / 2; }
+  /// DofMap::describe with this track's positions ("rail node 12 deflection (x = 1.3 m)").
+  std::string describe(DofIndex dof) const;
 
   /// Series stiffness of support i's chain pad-ballast-formation, N/m, and the equivalent continuous
-  /// foundation modulus k = K_series / spacing, N/m^2: the semi-infinite ends take those of the end
-  /// sleepers (the first for the left end, the last for the right).
+  /// foundation modulus k = K_series / tributary_length(i), N/m^2: the semi-infinite ends take those
+  /// of the end sleepers (the first for the left end, the last for the right).
   double support_series_stiffness(std::int64_t i) const;
-  double foundation_modulus(std::int64_t i) const { return support_series_stiffness(i) / spacing_; }
+  double foundation_modulus(std::int64_t i) const { return support_series_stiffness(i) / tributary_length(i); }
   /// The rail's section (EI, shear flexibility, mass and rotary inertia per length).
   const BeamSection& rail_section() const { return rail_; }
   /// The rail's Rayleigh damping coefficients (paper eq. 2-4).
   const RayleighCoefficients& rail_damping() const { return rayleigh_; }
   /// The equivalent continuous beam of the semi-infinite end on `side`: rail EI, the end sleeper's
-  /// foundation_modulus(i), and the mass per length of rail plus sleepers (m_rail + M_s / spacing),
+  /// foundation_modulus(i), and the mass per length of rail plus sleepers (m_rail + M_s / the end
+  /// sleeper's tributary_length),
   /// which sets the ends' dashpot.
   EquivalentBeam end_beam(EndSide side) const;
 
@@ -152,7 +183,7 @@ class Track {
   /// The rail at x, 0 <= x <= length(); throws std::out_of_range outside.
   RailPoint rail_point(double x) const;
   /// A load spread uniformly over [x - half, x + half] clipped to [0, length()] (RailPatch); x as
-  /// rail_point. Throws InputError when 2 half (m) exceeds element_length() or is negative.
+  /// rail_point. Throws InputError when 2 half (m) exceeds shortest_element_length() or is negative.
   RailPatch rail_patch(double x, double half) const;
 
   /// Rail-sleeper (pad) force at support i, N, positive when the pad is compressed (rail pushes down):
@@ -224,7 +255,7 @@ class Track {
   /// Beam sleeper, varying supports: the ratio of support i's ballast stiffness (damping) to the
   /// uniform value, which scales the sleeper's foundation.
   double foundation_factor(std::int64_t i, bool damping) const;
-  void check_varying_supports(const Config& config) const;
+  void check_varying_supports() const;
   std::int32_t add_prototype(const ElementMatrices& e);
   std::int32_t add_unique_prototype(const ElementMatrices& e);
   SupportVariant make_variant(const SupportModification& m);
@@ -240,6 +271,10 @@ class Track {
   SleeperBeamLayout sleeper_layout_;             ///< empty for a rigid sleeper
   DofMap dofs_;
   double spacing_;
+  double shortest_element_ = 0.0, longest_element_ = 0.0;
+  double spaced_node_x(std::int64_t node) const;
+  /// Local coordinate of x in rail element e, in [0, 1] (x / le - e on a uniformly spaced track).
+  double local_coordinate(double x, std::int64_t element) const;
   BeamSection rail_;
   RayleighCoefficients rayleigh_;
   std::vector<ElementMatrices> prototypes_;

@@ -28,7 +28,8 @@ void require_factor(const std::string& key, double value) {
 
 /// The sleepers a support defect applies to: [first, last].
 std::pair<std::int64_t, std::int64_t> sleepers_of(const TrackDefectParams& d, std::size_t index,
-                                                  std::int64_t sleepers, double spacing) {
+                                                  std::int64_t sleepers, double spacing,
+                                                  std::span<const double> positions) {
   const std::string type = track_defect_type_name(d.type);
   if (d.x) {
     fail(key_of(d, index, "x"), *d.x,
@@ -70,12 +71,26 @@ std::pair<std::int64_t, std::int64_t> sleepers_of(const TrackDefectParams& d, st
   }
   // Sleeper i is at x = i spacing; a bound within 1e-9 spacing of a sleeper includes it.
   const double slack = 1e-9;
-  const double first = std::max(0.0, std::ceil(*d.start / spacing - slack));
-  const double last = std::min(static_cast<double>(sleepers - 1), std::floor(*d.end / spacing + slack));
+  double first = 0.0, last = 0.0;
+  if (positions.empty()) {
+    first = std::max(0.0, std::ceil(*d.start / spacing - slack));
+    last = std::min(static_cast<double>(sleepers - 1), std::floor(*d.end / spacing + slack));
+  } else {
+    // The sleepers at x within [start, end], the same slack in m per m of nominal spacing.
+    const auto lo = std::lower_bound(positions.begin(), positions.end(), *d.start - slack * spacing);
+    const auto hi = std::upper_bound(positions.begin(), positions.end(), *d.end + slack * spacing);
+    first = static_cast<double>(lo - positions.begin());
+    last = static_cast<double>(hi - positions.begin()) - 1.0;
+  }
   if (first > last) {
     std::ostringstream allowed;
-    allowed << "the range [" << *d.start << ", " << *d.end << "] m contains no sleeper (sleeper i at x = i * "
-            << spacing << " m, i = 0 .. " << sleepers - 1 << ")";
+    allowed << "the range [" << *d.start << ", " << *d.end << "] m contains no sleeper (";
+    if (positions.empty()) {
+      allowed << "sleeper i at x = i * " << spacing << " m, i = 0 .. " << sleepers - 1 << ")";
+    } else {
+      allowed << "sleepers 0 .. " << sleepers - 1 << " at x = 0 .. " << positions.back()
+              << " m, the spacing varying along the track)";
+    }
     fail(key_of(d, index, "start"), *d.start, allowed.str());
   }
   return {static_cast<std::int64_t>(first), static_cast<std::int64_t>(last)};
@@ -100,7 +115,8 @@ const char* track_defect_type_name(TrackDefectType type) {
 }
 
 ResolvedTrackDefects resolve_track_defects(const std::vector<TrackDefectParams>& defects,
-                                           std::int64_t sleepers, double spacing, int elements_per_bay) {
+                                           std::int64_t sleepers, double spacing, int elements_per_bay,
+                                           std::span<const double> positions) {
   std::map<std::int64_t, SupportModification> supports;
   std::map<std::int64_t, double> joints;
   const double element_length = spacing / elements_per_bay;
@@ -118,14 +134,26 @@ ResolvedTrackDefects resolve_track_defects(const std::vector<TrackDefectParams>&
       }
       std::int64_t node = 0;
       if (d.x) {
-        const double length = static_cast<double>(sleepers - 1) * spacing;
+        const double length =
+            positions.empty() ? static_cast<double>(sleepers - 1) * spacing : positions.back();
         if (!(*d.x >= 0.0 && *d.x <= length)) {
           std::ostringstream allowed;
           allowed << "must lie on the track, [0, " << length << "] m";
           fail(key_of(d, index, "x"), *d.x, allowed.str());
         }
-        node = std::clamp(static_cast<std::int64_t>(std::llround(*d.x / element_length)), std::int64_t{0},
-                          last_node);
+        if (positions.empty()) {
+          node = std::clamp(static_cast<std::int64_t>(std::llround(*d.x / element_length)), std::int64_t{0},
+                            last_node);
+        } else {
+          // The nearest rail node: in the bay holding x, its nodes divide the bay evenly.
+          const auto above = std::upper_bound(positions.begin(), positions.end(), *d.x);
+          const std::int64_t bay = std::clamp<std::int64_t>(above - positions.begin() - 1, 0, sleepers - 2);
+          const double x0 = positions[static_cast<std::size_t>(bay)];
+          const double bay_element =
+              (positions[static_cast<std::size_t>(bay + 1)] - x0) / static_cast<double>(elements_per_bay);
+          node = std::clamp(bay * elements_per_bay + static_cast<std::int64_t>(std::llround((*d.x - x0) / bay_element)),
+                            std::int64_t{0}, last_node);
+        }
       } else if (d.sleeper) {
         if (*d.sleeper < 0 || *d.sleeper >= sleepers) {
           fail(key_of(d, index, "sleeper"), *d.sleeper,
@@ -145,7 +173,7 @@ ResolvedTrackDefects resolve_track_defects(const std::vector<TrackDefectParams>&
       continue;
     }
 
-    const auto [first, last] = sleepers_of(d, index, sleepers, spacing);
+    const auto [first, last] = sleepers_of(d, index, sleepers, spacing, positions);
     if (d.type == TrackDefectType::HangingSleeper) {
       if (!(d.gap >= 0.0) || !std::isfinite(d.gap))
         fail(key_of(d, index, "gap"), d.gap, "must be a finite value >= 0 m");

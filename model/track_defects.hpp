@@ -24,6 +24,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -64,8 +65,11 @@ struct ResolvedTrackDefects {
 /// factor out of range, a negative gap, a sleeper index outside [0, sleepers), a location given
 /// twice or not at all (sleeper, or start and end, or for a rail joint x or sleeper), end < start, a
 /// range that contains no sleeper, x outside the track, two hanging-sleeper sections on one sleeper.
+/// positions: every sleeper's x when the spacing varies (SupportProfile::positions(); a bay's rail
+/// nodes then divide it evenly); empty: sleeper i at x = i * spacing.
 ResolvedTrackDefects resolve_track_defects(const std::vector<TrackDefectParams>& defects,
-                                           std::int64_t sleepers, double spacing, int elements_per_bay);
+                                           std::int64_t sleepers, double spacing, int elements_per_bay,
+                                           std::span<const double> positions = {});
 
 /// The link of a hanging sleeper, left out of the Track's elements. With the opening
 /// delta = z_s - z_b - gap (m), the force it carries (N, compression positive: it pushes the sleeper

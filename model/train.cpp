@@ -6,6 +6,7 @@
 
 #include "model/conventions.hpp"
 #include "model/input_rules.hpp"
+#include "model/support_profile.hpp"
 
 namespace dati::model {
 
@@ -39,7 +40,7 @@ std::vector<Wheel> train_wheels(const VehicleParams& vehicle) {
 
 TrainMotion train_motion(const Config& config, const std::vector<Wheel>& wheels) {
   const double spacing = config.track.sleeper_spacing;
-  const double track_length = static_cast<double>(config.track.sleepers - 1) * spacing;
+  const double track_length = model::track_length(config);
   const double last_offset = wheels.empty() ? 0.0 : wheels.back().offset;
   check_train_fits_track(config);
   check_start_position(config.vehicle, last_offset);
@@ -52,7 +53,7 @@ TrainMotion train_motion(const Config& config, const std::vector<Wheel>& wheels)
   } else if (config.time.duration > 0.0) {
     motion.duration = config.time.duration;
   } else {
-    const double middle_x = static_cast<double>((config.track.sleepers - 1) / 2) * spacing;
+    const double middle_x = sleeper_position(config, (config.track.sleepers - 1) / 2);
     const double last_end = middle_x + 2.0 * spacing;  // last wheel two spacings past the middle
     const double last_start = motion.leading_start - last_offset;
     motion.duration = motion.speed > 0.0 ? std::max(0.0, (last_end - last_start) / motion.speed) : 0.0;

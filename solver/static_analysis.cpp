@@ -30,8 +30,8 @@ double rail_deflection_at(const model::Track& track, const double* u, double x,
   const model::RailPoint point = track.rail_point(x);
   double w = 0.0;
   for (std::size_t k = 0; k < point.dofs.size(); ++k) w += point.weights[k] * u[point.dofs[k]];
-  const double le = track.element_length();
-  const double start = static_cast<double>(point.element) * le;
+  const double le = track.element_length(point.element);
+  const double start = track.rail_node_x(point.element);
   const model::BeamSection& section = track.rail_element_section(point.element);
   const double local = x - start;
   for (const auto& load : loads) {
@@ -86,7 +86,7 @@ RunSummary run_static_analysis(const RunPlan& plan, LinearSolver& solver, Result
   for (DofIndex dof = 0; dof < n; ++dof) {
     if (!std::isfinite(u[dof])) {
       throw NumericalFailure("static solution is not finite at DOF " + std::to_string(dof) + " (" +
-                                 dofs.describe(dof, track.sleeper_spacing()) + ")",
+                                 track.describe(dof) + ")",
                              0, 0.0);
     }
   }

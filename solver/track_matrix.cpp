@@ -45,7 +45,7 @@ void TrackMatrixStream::for_each(const std::function<void(const StreamElement&)>
 }
 
 std::string TrackMatrixStream::describe_dof(DofIndex dof) const {
-  return track_.dofs().describe(dof, track_.sleeper_spacing());
+  return track_.describe(dof);
 }
 
 }  // namespace dati::solver

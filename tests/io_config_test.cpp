@@ -469,7 +469,7 @@ TEST(IoConfigErrors, AnIrregularityWhollyOffTheTrackIsRefused) {
   // The default track spans x = 0 .. 54.45 m.
   EXPECT_EQ(error_of("[irregularity.1]\ntype = v-shape\nstart = 60\nlength = 1\ndepth = 1e-3\n"),
             "case.ini:3: irregularity.1.start = 60: the irregularity spans x = 60 .. 61 m, wholly off the "
-            "track, which spans x = 0 .. 54.45 m ((sleepers - 1) * sleeper_spacing); expected a profile that "
+            "track, which spans x = 0 .. 54.45 m (to the last sleeper); expected a profile that "
             "reaches the track");
   EXPECT_THAT(error_of("[irregularity.2]\ntype = bad-weld\nstart = -3\nlength = 0.5\ndepth = 1e-4\n"),
               HasSubstr("case.ini:3: irregularity.2.start = -3: the irregularity spans x = -3 .. -2.5 m"));

@@ -405,16 +405,19 @@ TEST(IoSupports, TheDryRunPrintsEachZoneFieldAndTable) {
   EXPECT_THAT(plain.out, ::testing::Not(HasSubstr("supports_file")));
 }
 
-// A spacing that varies along the track is read, then refused by the model at its line: the rail
-// mesh has one element length.
-TEST(IoSupports, AVaryingSleeperSpacingIsRefusedAtItsLine) {
+// A spacing that varies along the track is read and runs: the dry run names the zone's sleepers
+// (the closer spacing puts more of them in the zone); a spacing <= 0 is refused at its line.
+TEST(IoSupports, AVaryingSleeperSpacingRunsAndABadOneIsRefusedAtItsLine) {
   testing::TempDir dir;
-  testing::write_file(dir.file("case.ini"), "[zone.1]\nstart = 5\nend = 15\nsleeper_spacing = 0.5\n");
+  testing::write_file(dir.file("case.ini"), "[zone.1]\nstart = 5.5\nend = 15\nsleeper_spacing = 0.5\n");
   const auto r = testing::run_dati({"run", "case.ini", "--dry-run"}, dir);
-  EXPECT_EQ(r.status, 2);
-  EXPECT_THAT(r.err,
-              HasSubstr("case.ini:4: zone.1.sleeper_spacing = 0.5: a sleeper spacing that varies along "
-                        "the track is not available"));
+  EXPECT_EQ(r.status, 0) << r.err;
+  // Sleeper 10 at 5.5 m; then every 0.5 m to 15 m: sleepers 10 to 29.
+  EXPECT_THAT(r.out, HasSubstr("zone.1: 5.5 to 15 m, ramps 0 m / 0 m, sleepers 10 to 29: sleeper_spacing = 0.5 m"));
+  testing::write_file(dir.file("bad.ini"), "[zone.1]\nstart = 5\nend = 15\nsleeper_spacing = 0\n");
+  const auto bad = testing::run_dati({"run", "bad.ini", "--dry-run"}, dir);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_THAT(bad.err, HasSubstr("bad.ini:4: zone.1.sleeper_spacing = 0"));
 }
 
 }  // namespace

@@ -327,7 +327,7 @@ TEST(TimeSteps, TheAutomaticDurationNeedsAMovingTrainThatStartsBeforeItsEnd) {
 TEST(ContactPatch, NoLongerThanARailElement) {
   Config c;
   const Track track(c);
-  const double le = track.element_length();
+  const double le = track.element_length(0);
   c.contact.patch_length = le;
   EXPECT_EQ(contact_patch_half_length(c, track), 0.5 * le);
   c.contact.patch_length = above(le);

@@ -279,7 +279,7 @@ TEST(RailJoint, FactorOneIsIntactAndASofterJointDeflectsMoreUpToACutRail) {
     // rail_point inside a joint element uses the joint's section.
     const RailPoint p = track.rail_point(track.rail_node_x(node) - 0.1);
     EXPECT_EQ(p.weights,
-              beam_deflection_shape(track.rail_element_section(p.element), track.element_length(), p.xi));
+              beam_deflection_shape(track.rail_element_section(p.element), track.element_length(0), p.xi));
   }
 
   // The limit: a joint over the middle sleeper with factor 1e-6 leaves the node on its support chain.
@@ -297,7 +297,7 @@ TEST(RailJoint, FactorOneIsIntactAndASofterJointDeflectsMoreUpToACutRail) {
   // The soft elements' residual shear stiffness 12 f EI / (L^3 (1 + f Phi)) on each side, in
   // parallel with K_s (the rest of the rail is far stiffer): w / w_support - 1 = -2 (12 f EI / L^3) / K_s.
   const BeamSection& soft = cut_track.rail_element_section(cut_track.dofs().rail_node_of_sleeper(middle));
-  const double L = cut_track.element_length();
+  const double L = cut_track.element_length(0);
   const double residual = 2.0 * 12.0 * soft.bending_stiffness /
                           (L * L * L * (1.0 + shear_parameter(soft, L))) /
                           series(base.pad.stiffness, base.ballast.stiffness, base.formation.stiffness);

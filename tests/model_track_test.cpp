@@ -52,7 +52,7 @@ double rail_at(const Track& track, const Eigen::VectorXd& u, double x) {
 /// element's end moment (K_e u_e)[1], exact for an element without load between its nodes. With w
 /// down and theta = dw/dx the end moment on the element's left end is -EI w'' = the sagging moment.
 double moment_at_node(const Track& track, const Eigen::VectorXd& u, std::int64_t node) {
-  const ElementMatrices rail = beam_element(track.rail_section(), track.element_length());
+  const ElementMatrices rail = beam_element(track.rail_section(), track.element_length(0));
   const DofIndex d[4] = {track.dofs().rail_deflection(node), track.dofs().rail_rotation(node),
                          track.dofs().rail_deflection(node + 1), track.dofs().rail_rotation(node + 1)};
   double m = 0.0;
@@ -111,7 +111,7 @@ TEST(Hetenyi, ContinuousFoundationDeflectionMomentZeroCrossingAndUplift) {
   for (std::int64_t n = load_node; n + 1 < track.dofs().rail_nodes(); ++n) {
     const double wa = u(track.dofs().rail_deflection(n)), wb = u(track.dofs().rail_deflection(n + 1));
     if (wa > 0.0 && wb <= 0.0) {
-      crossing = track.rail_node_x(n) + track.element_length() * wa / (wa - wb) - x0;
+      crossing = track.rail_node_x(n) + track.element_length(0) * wa / (wa - wb) - x0;
       break;
     }
   }
@@ -184,7 +184,7 @@ TEST(RailPoint, NodesElementsAndRange) {
   config.track.sleepers = 5;
   config.track.elements_per_bay = 2;
   const Track track(config);
-  const double le = track.element_length();
+  const double le = track.element_length(0);
   const RailPoint start = track.rail_point(0.0);
   EXPECT_EQ(start.element, 0);
   EXPECT_EQ(start.xi, 0.0);

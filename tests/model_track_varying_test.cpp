@@ -258,13 +258,6 @@ TEST(VaryingTrack, WhatTheBeamSleeperAndTheMeshCannotTakeIsRefused) {
     EXPECT_NE(std::string(e.what()).find("sleeper.model = beam"), std::string::npos) << e.what();
   }
   config.sleeper.model = SleeperModel::Rigid;
-  config.zones[0].values = {{SupportKey::SleeperSpacing, 0.5}};
-  try {
-    const Track track(config);
-    FAIL() << "expected an InputError";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.key(), "zone.1.sleeper_spacing");
-  }
   // A zone that removes every spring under the sleepers: singular, named by sleeper.
   config.zones[0].values = {{SupportKey::PadStiffness, 0.0}, {SupportKey::BallastStiffness, 0.0}};
   try {

@@ -166,7 +166,7 @@ MonolithicHistory monolithic_reference(const model::Config& config, std::int64_t
   const model::ContactLaw law = model::make_contact_law(config.contact);
   const model::IrregularityProfile profile = model::make_irregularity_profile(config.irregularities);
   const double half = model::contact_patch_half_length(config, track);
-  const ReferenceKink kink{track.element_length(),
+  const ReferenceKink kink{track.element_length(0),
                            track.rail_section().shear_flexibility / track.rail_section().bending_stiffness,
                            half};
   const double beta = config.time.newmark_beta, gamma = config.time.newmark_gamma, dt = config.time.step;

@@ -273,7 +273,7 @@ TEST(MovingLoad, ContactForceAndRailDeflectionAreContinuousAcrossElementBoundari
   BandSolver band;
   RecordingSink sink;
   run_dynamic_analysis(config, track, band, sink);
-  const double le = track.element_length(), half = model::contact_patch_half_length(config, track);
+  const double le = track.element_length(0), half = model::contact_patch_half_length(config, track);
   const double advance = config.vehicle.speed * config.time.step;
   const int per_bay = config.track.elements_per_bay;
   double worst_force = 0.0, worst_deflection = 0.0;

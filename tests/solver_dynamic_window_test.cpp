@@ -271,7 +271,7 @@ TEST(DynamicWindow, FarEndsOfALongTrackAreNeverTouched) {
   // the leading wheel at 0.2 s); bound 150 m.
   const model::DofMap& dofs = track.dofs();
   const auto dof_at = [&](double x) {
-    const auto node = static_cast<std::int64_t>(std::clamp(x, 0.0, track.length()) / track.element_length());
+    const auto node = static_cast<std::int64_t>(std::clamp(x, 0.0, track.length()) / track.element_length(0));
     return dofs.rail_deflection(std::min(node, dofs.rail_nodes() - 1));
   };
   EXPECT_GE(statistics.lowest_dof_solved, dof_at(rear - 150.0));

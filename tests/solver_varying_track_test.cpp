@@ -24,8 +24,9 @@ using testing::RecordingSink;
 constexpr int kRailSupport = static_cast<int>(Probe::RailSupport);
 
 /// The compact car over 40 sleepers for 0.03 s, with a soft zone (ramp in and out) and a lognormal
-/// field on the ballast stiffness.
-model::Config transition_config() {
+/// field on the ballast stiffness; `spaced`: also sleepers laid closer (0.4 m instead of 0.55 m) from
+/// x = 6 m on, reached over a 0.8 m ramp, which the leading wheel crosses.
+model::Config transition_config(bool spaced = false) {
   model::Config config = testing::compact_config(40);
   config.time.duration = 0.03;
   model::ZoneParams zone;
@@ -43,6 +44,15 @@ model::Config transition_config() {
   field.correlation_length = 2.0;
   field.seed = 11;
   config.fields.push_back(field);
+  if (spaced) {
+    model::ZoneParams dense;
+    dense.name = "zone.2";
+    dense.start = 6.0;
+    dense.end = 12.0;
+    dense.ramp_in = 0.8;
+    dense.values = {{model::SupportKey::SleeperSpacing, 0.4}};
+    config.zones.push_back(dense);
+  }
   return config;
 }
 
@@ -107,10 +117,8 @@ TEST(VaryingTrackRun, AZoneOverTheWholeTrackRunsAsTheUniformTrackWithItsValues) 
   EXPECT_TRUE(b.layout_.supports.empty());
 }
 
-// Band, CHOLMOD and frontal on the transition: round-off apart (1e-9 relative, as for a uniform
-// track).
-TEST(VaryingTrackRun, BandCholmodAndFrontalAgreeOnATransition) {
-  const model::Config config = transition_config();
+/// Band, CHOLMOD and frontal on `config`: round-off apart.
+void solvers_agree_on(const model::Config& config) {
   model::SolverParams band, cholmod, frontal;
   band.type = model::SolverType::Band;
   cholmod.type = model::SolverType::Cholmod;
@@ -122,7 +130,8 @@ TEST(VaryingTrackRun, BandCholmodAndFrontalAgreeOnATransition) {
   EXPECT_LE(largest_probe_difference(a, b), 1e-9 * max_u);
   EXPECT_LE(largest_probe_difference(a, c), 1e-9 * max_u);
   // The transition shows: the car on the soft zone deflects the rail more than on the uniform track.
-  model::Config uniform = config;
+  model::Config uniform = testing::compact_config(40);
+  uniform.time.duration = config.time.duration;
   uniform.zones.clear();
   uniform.fields.clear();
   const RecordingSink d = run_with(uniform, band);
@@ -130,14 +139,24 @@ TEST(VaryingTrackRun, BandCholmodAndFrontalAgreeOnATransition) {
   EXPECT_GT(largest(a.envelopes_.max.rail), 1.5 * largest(d.envelopes_.max.rail));
 }
 
-// Refining the rail mesh converges the envelope of a transition: the largest difference of the rail
-// deflection envelope over the sleepers' nodes against 8 elements per bay falls with each halving of
-// the element (1, 2, 4 elements per bay).
+// Band, CHOLMOD and frontal on the transition, with and without a change of sleeper spacing:
+// round-off apart (1e-9 relative, as for a uniform track).
+TEST(VaryingTrackRun, BandCholmodAndFrontalAgreeOnATransition) {
+  for (const bool spaced : {false, true}) {
+    SCOPED_TRACE(spaced ? "spaced" : "uniformly spaced");
+    solvers_agree_on(transition_config(spaced));
+  }
+}
+
+// Refining the rail mesh converges the envelope of a transition (with sleepers laid closer over a
+// ramp, so that bays of every length are refined): the largest difference of the rail deflection
+// envelope over the sleepers' nodes against 8 elements per bay falls with each halving of the
+// element (1, 2, 4 elements per bay).
 TEST(VaryingTrackRun, RefiningTheMeshConvergesTheEnvelope) {
   model::SolverParams band;
   band.type = model::SolverType::Band;
   const auto envelope_over_sleepers = [&](int per_bay) {
-    model::Config config = transition_config();
+    model::Config config = transition_config(true);
     config.track.elements_per_bay = per_bay;
     const RecordingSink run = run_with(config, band);
     std::vector<double> over_sleepers;
@@ -159,9 +178,10 @@ TEST(VaryingTrackRun, RefiningTheMeshConvergesTheEnvelope) {
   EXPECT_LT(previous, 1e-4 * peak);  // 4 elements per bay: 4e-5 of the peak from the 8-element envelope
 }
 
-// The out-of-core frontal factor of a transition gives the in-core run bit for bit.
+// The out-of-core frontal factor of a transition (sleepers laid closer too) gives the in-core run
+// bit for bit.
 TEST(VaryingTrackRun, OutOfCoreFrontalIsBitwiseTheInCoreRun) {
-  const model::Config config = transition_config();
+  const model::Config config = transition_config(true);
   const std::filesystem::path scratch =
       std::filesystem::temp_directory_path() / ("dati-varying-ooc-" + std::to_string(::getpid()));
   std::filesystem::create_directories(scratch);
@@ -180,6 +200,43 @@ TEST(VaryingTrackRun, OutOfCoreFrontalIsBitwiseTheInCoreRun) {
     for (int probe = 0; probe < kProbeCount; ++probe)
       ASSERT_EQ(a.steps[s].probe[probe].displacement, b.steps[s].probe[probe].displacement) << "step " << s;
   }
+}
+
+// A zone over the whole track that lays the sleepers at 0.45 m runs as the uniform track at 0.45 m.
+// The positions are sums of the spacing (not i * spacing) and each bay's rail element is built from
+// its own length, x_{i+1} - x_i: at 17 m a position's rounding (2e-15 m) makes that length differ
+// from 0.45 m by up to 1e-14 relative, and the element's L^3 and the contact's stiff Hertz spring
+// amplify it: the histories agree to 1e-10 relative (measured 7.5e-12 for the force, 1.5e-12 for
+// the rail).
+TEST(VaryingTrackRun, AWholeTrackSpacingZoneRunsAsTheUniformTrackAtThatSpacing) {
+  model::Config zoned = testing::compact_config(40);
+  zoned.time.duration = 0.02;
+  zoned.track.elements_per_bay = 2;
+  model::ZoneParams zone;
+  zone.name = "zone.1";
+  zone.start = 0.0;
+  zone.end = 100.0;
+  zone.values = {{model::SupportKey::SleeperSpacing, 0.45}};
+  zoned.zones.push_back(zone);
+  zoned.vehicle.start_position = 6.0;
+  model::Config uniform = zoned;
+  uniform.zones.clear();
+  uniform.track.sleeper_spacing = 0.45;
+  model::SolverParams frontal;
+  const RecordingSink a = run_with(zoned, frontal), b = run_with(uniform, frontal);
+  ASSERT_EQ(a.steps.size(), b.steps.size());
+  double max_u = 0.0, force = 0.0, rail = 0.0;
+  for (std::size_t s = 0; s < a.steps.size(); ++s) {
+    max_u = std::max(max_u, std::abs(b.steps[s].probe[kRailSupport].displacement));
+    force = std::max(force, testing::max_difference(a.steps[s].contact_force, b.steps[s].contact_force));
+    for (int probe = 0; probe < kProbeCount; ++probe)
+      rail = std::max(rail,
+                      std::abs(a.steps[s].probe[probe].displacement - b.steps[s].probe[probe].displacement));
+  }
+  ASSERT_GT(max_u, 0.0);
+  EXPECT_LE(force, 1e-10 * b.layout_.static_wheel_load);
+  EXPECT_LE(rail, 1e-10 * max_u);
+  EXPECT_NEAR(a.layout_.sleeper_x.back(), 39 * 0.45, 1e-12);
 }
 
 }  // namespace

@@ -126,7 +126,7 @@ class Origins {
 std::string size_key(int sleepers_rank, int elements_rank);
 
 /// The defaults of [irregularity.N] that need the track or a file, before the model checks them:
-///  - corrugation and random without `end`: the track's end, (sleepers - 1) * sleeper_spacing;
+///  - corrugation and random without `end`: the track's end, the last sleeper's x;
 ///  - measured: `file` read (io/profile_csv) into profile_x, profile_r; a relative path is taken from
 ///    the directory of the INI file that set it (the working directory for the command line), and
 ///    `file` becomes the absolute path read, so that a printed configuration loads from anywhere.

@@ -7,6 +7,8 @@
 
 #include "io/config/internal.hpp"
 #include "io/profile_csv.hpp"
+#include "model/input_error.hpp"
+#include "model/support_profile.hpp"
 
 namespace dati::io::config_detail {
 namespace {
@@ -33,18 +35,24 @@ std::filesystem::path absolute_path(const std::string& file, const std::string* 
 }  // namespace
 
 /// The defaults of [irregularity.N] that need the track or a file, before the model checks them:
-///  - corrugation and random without `end`: the track's end, (sleepers - 1) * sleeper_spacing;
+///  - corrugation and random without `end`: the track's end, the last sleeper's x;
 ///  - measured: `file` read (io/profile_csv) into profile_x, profile_r; a relative path is taken from
 ///    the directory of the INI file that set it (the working directory for the command line), and
 ///    `file` becomes the absolute path read, so that a printed configuration loads from anywhere.
 void resolve_irregularities(Config& c, const std::map<std::string, Assignment>& given, const Origins& where) {
-  const double track_end = static_cast<double>(c.track.sleepers - 1) * c.track.sleeper_spacing;
+  // The last sleeper's x; zones that cannot be resolved are refused later with their own key, the
+  // nominal length standing in until then.
+  double track_end = static_cast<double>(c.track.sleepers - 1) * c.track.sleeper_spacing;
+  try {
+    track_end = model::track_length(c);
+  } catch (const model::InputError&) {
+  }
   for (auto& section : c.irregularities) {
     if ((section.type == "corrugation" || section.type == "random") && !section.end) {
       if (!(section.start < track_end)) {
         where.refuse(
             section.name + ".start", format_real(section.start),
-            "expected < the track's end (sleepers - 1) * sleeper_spacing = " + format_real(track_end) +
+            "expected < the track's end (the last sleeper's x) = " + format_real(track_end) +
                 " (m), where " + section.name + ".end defaults; or set " + section.name + ".end");
       }
       section.end = track_end;

@@ -91,8 +91,9 @@ KeySpec zone_value_key(model::SupportKey support) {
   spec.key = model::support_key_name(support);
   spec.unit = unit;
   spec.allowed = codec.allowed;
-  spec.help = spacing ? "not available: a run refuses a sleeper spacing that varies along the track (the "
-                        "rail mesh has one element length); empty: track.sleeper_spacing"
+  spec.help = spacing ? "the sleeper spacing in the zone (the bay after each sleeper takes the value at that "
+                        "sleeper; its track.elements_per_bay rail elements divide it evenly); empty: "
+                        "track.sleeper_spacing"
                       : std::string("the zone's ") + model::support_key_name(support) +
                             "; empty: the value outside the zone";
   spec.printed_when_set = true;

@@ -32,7 +32,7 @@ DynamicRun::DynamicRun(const RunPlan& plan, LinearSolver& solver, ResultSink& si
       reach_(measure_reach()),
       vehicles_(plan.train, *plan.integrator),
       unilateral_(plan.unknowns),
-      kink_shape_(plan.track.element_length(),
+      kink_shape_(plan.track.element_length(0),
                   plan.track.rail_section().shear_flexibility / plan.track.rail_section().bending_stiffness,
                   plan.half_patch),
       kink_load_{track_.coefficients().mass, plan.integrator->relations().a1() - 1.0 / plan.dt,
@@ -99,7 +99,7 @@ DofIndex DynamicRun::measure_reach() {
   const model::DofMap& dofs = plan_.track.dofs();
   const std::int64_t node = wheels_.x.empty()
                                 ? dofs.rail_nodes() / 2
-                                : static_cast<std::int64_t>(wheels_.x.front() / plan_.track.element_length());
+                                : plan_.track.rail_element_at(wheels_.x.front());
   return response_reach(plan_.track, solver_, plan_.config.solver.window_tolerance, node);
 }
 
@@ -381,7 +381,7 @@ void DynamicRun::correct() {
   if (!finite) {
     const DofIndex dof = track_.first_non_finite();
     fail("non-finite state at " + describe_time() + ": " +
-         plan_.track.dofs().describe(dof, plan_.track.sleeper_spacing()));
+         plan_.track.describe(dof));
   }
   add_previous_loads();
   update_rail_at_wheels();

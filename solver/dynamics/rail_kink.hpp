@@ -26,9 +26,33 @@ namespace dati::solver {
 /// damping; zero for an Euler-Bernoulli rail.
 class KinkShape {
  public:
+  /// Equal elements of length element_length on both sides of the node.
   KinkShape(double element_length, double shear_compliance, double half)
-      : length_(element_length), shear_(shear_compliance), half_(half) {}
-  double reach() const { return length_ + half_; }  ///< phi_h = 0 for |d| >= reach
+      : left_(element_length),
+        right_(element_length),
+        shear_(shear_compliance),
+        half_(half),
+        amplitude_(0.25 * element_length * shear_compliance),
+        slope_left_(0.5 * shear_compliance),
+        slope_right_(0.5 * shear_compliance),
+        area_left_(element_length * element_length * shear_compliance / 12.0),
+        area_right_(area_left_) {}
+  /// A node between elements of lengths left and right (a track whose sleeper spacing varies):
+  /// phi(d) = A (1 - |d|/L_d)^2, L_d the element on d's side, A = s L_l L_r / (2 (L_l + L_r)) so that
+  /// the slope still jumps by exactly -s = -1 / kappa G A at d = 0 (A = s L / 4 for equal elements).
+  KinkShape(double left, double right, double shear_compliance, double half)
+      : left_(left),
+        right_(right),
+        shear_(shear_compliance),
+        half_(half),
+        amplitude_(shear_compliance * left * right / (2.0 * (left + right))),
+        slope_left_(2.0 * amplitude_ / left),
+        slope_right_(2.0 * amplitude_ / right),
+        area_left_(amplitude_ * left / 3.0),
+        area_right_(amplitude_ * right / 3.0) {}
+  double reach() const { return std::max(left_, right_) + half_; }  ///< phi_h = 0 for |d| >= reach
+  double shear_compliance() const { return shear_; }
+  double half() const { return half_; }
   /// phi_h(d), m/N.
   double value(double d) const {
     if (half_ == 0.0) return phi(d);
@@ -42,19 +66,23 @@ class KinkShape {
 
  private:
   double phi(double d) const {
-    const double s = 1.0 - std::abs(d) / length_;
-    return s > 0.0 ? 0.25 * length_ * shear_ * s * s : 0.0;
+    const double s = 1.0 - std::abs(d) / (d > 0.0 ? right_ : left_);
+    return s > 0.0 ? amplitude_ * s * s : 0.0;
   }
   double dphi(double d) const {
-    const double s = 1.0 - std::abs(d) / length_;
-    return s > 0.0 ? (d > 0.0 ? -0.5 : 0.5) * shear_ * s : 0.0;
+    const double s = 1.0 - std::abs(d) / (d > 0.0 ? right_ : left_);
+    return s > 0.0 ? (d > 0.0 ? -slope_right_ : slope_left_) * s : 0.0;
   }
   double antiderivative(double d) const {  // int_0^d phi
-    const double s = std::max(0.0, 1.0 - std::abs(d) / length_);
-    const double magnitude = length_ * length_ * shear_ / 12.0 * (1.0 - s * s * s);
+    const double length = d > 0.0 ? right_ : left_;
+    const double s = std::max(0.0, 1.0 - std::abs(d) / length);
+    const double magnitude = (d > 0.0 ? area_right_ : area_left_) * (1.0 - s * s * s);
     return d < 0.0 ? -magnitude : magnitude;
   }
-  double length_, shear_, half_;
+  double left_, right_, shear_, half_;
+  double amplitude_;                ///< phi(0), m/N
+  double slope_left_, slope_right_;  ///< |phi'(0-)|, |phi'(0+)|, 1/N
+  double area_left_, area_right_;    ///< int phi over each side, m^2/N
 };
 
 struct RailKink {
@@ -66,22 +94,40 @@ struct RailKink {
   std::array<double, kMaxNodes> slope{};       ///< d phi_h / dx, 1/N
 };
 
+/// shape: the uniformly spaced track's (element_length); a track whose spacing varies takes each
+/// node's from its two elements' lengths (the same shear compliance and patch).
 inline RailKink rail_kink(const model::Track& track, const KinkShape& shape, double x) {
   RailKink kink;
-  const double le = track.element_length();
   const std::int64_t last_node = track.dofs().rail_nodes() - 1;
-  const auto first =
-      std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil((x - shape.reach()) / le)));
-  const auto last = std::min(last_node, static_cast<std::int64_t>(std::floor((x + shape.reach()) / le)));
+  std::int64_t first = 0, last = 0;
+  if (!track.spaced()) {
+    const double le = track.element_length(0);
+    first = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil((x - shape.reach()) / le)));
+    last = std::min(last_node, static_cast<std::int64_t>(std::floor((x + shape.reach()) / le)));
+  } else {
+    const double reach = track.longest_element_length() + shape.half();
+    first = track.rail_element_at(std::max(0.0, x - reach));
+    last = std::min(last_node, track.rail_element_at(std::min(track.length(), x + reach)) + 1);
+  }
   for (std::int64_t node = first; node <= last && kink.nodes < RailKink::kMaxNodes; ++node) {
     const double d = x - track.rail_node_x(node);
-    const double value = shape.value(d);
+    double value = 0.0, slope = 0.0;
+    if (!track.spaced()) {
+      value = shape.value(d);
+      slope = shape.slope(d);
+    } else {
+      const double left = node > 0 ? track.element_length(node - 1) : track.element_length(node);
+      const double right = node < last_node ? track.element_length(node) : left;
+      const KinkShape local(left, right, shape.shear_compliance(), shape.half());
+      value = local.value(d);
+      slope = local.slope(d);
+    }
     if (value == 0.0) continue;
     const auto k = static_cast<std::size_t>(kink.nodes++);
     kink.dofs[k] = track.dofs().rail_deflection(node);
     kink.node[k] = node;
     kink.shape[k] = value;
-    kink.slope[k] = shape.slope(d);
+    kink.slope[k] = slope;
   }
   return kink;
 }
