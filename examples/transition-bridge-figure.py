@@ -1,11 +1,15 @@
 #!/usr/bin/env python3
-"""The transition onto a bridge (examples/transition-bridge.ini), with and without its ramp: the
-envelope of rail deflection and of the sleeper-ballast force along the track, the support under
-them, and the peak forces on each side of the transition.
+"""The transition onto a bridge (examples/transition-bridge.ini), with its ramp and denser sleepers,
+with the ramp alone, and with neither: the envelope of rail deflection and of the sleeper-ballast
+force along the track, the support under them, and the peak forces on each side of the transition.
 
-    dati run examples/transition-bridge.ini --output.file=ramp.h5
-    dati run examples/transition-bridge.ini --zone.1.ramp_in=0 --output.file=step.h5
-    python3 examples/transition-bridge-figure.py ramp.h5 step.h5 [--png FIGURE.png]
+    dati run examples/transition-bridge.ini --output.file=dense.h5
+    dati run examples/transition-bridge.ini --zone.2.sleeper_spacing=0.55 --output.file=ramp.h5
+    dati run examples/transition-bridge.ini --zone.2.sleeper_spacing=0.55 --zone.1.ramp_in=0 --output.file=step.h5
+    python3 examples/transition-bridge-figure.py "ramp, denser sleepers=dense.h5" "10 m ramp=ramp.h5" \
+        step=step.h5 [--png FIGURE.png]
+
+Each run is LABEL=FILE (or FILE, labelled by its name).
 
 The sleeper-ballast force at sleeper i is K_b,i (z_s - z_b) + C_b,i (z_s' - z_b') (positive in
 compression), evaluated on the whole-track snapshots (output.snapshot_interval = 10: every 1 ms);
@@ -70,13 +74,15 @@ def peak(run, lo, hi, field="force_max", x="x_sleeper"):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("ramp")
-    parser.add_argument("step")
+    parser.add_argument("runs", nargs="+", help="LABEL=FILE.h5 (or FILE.h5)")
     parser.add_argument("--png", default="transition-bridge.png")
     parser.add_argument("--start", type=float, default=80.0, help="m, the transition's start (zone.1.start)")
     parser.add_argument("--ramp-length", type=float, default=10.0, help="m, zone.1.ramp_in")
     args = parser.parse_args()
-    runs = {"10 m ramp": read_run(args.ramp), "step": read_run(args.step)}
+    runs = {}
+    for item in args.runs:
+        label, _, path = item.rpartition("=")
+        runs[label or path] = read_run(path)
     s, r = args.start, args.ramp_length
     # Away from both ends and from where the car starts (its last wheel at 1.1 m, leading wheel at
     # 22.6 m) and stops (leading wheel at 124.8 m).
@@ -107,7 +113,8 @@ def main():
         axes[0].plot(run["x_rail"], run["rail_max"] * 1e3, label=name, lw=1.2)
         axes[1].plot(run["x_sleeper"], run["force_max"] / 1e3, ".-", label=name, lw=0.8, ms=3)
         axes[2].plot(run["x_sleeper"], run["k_b"] / 1e6, label=f"ballast, {name}", lw=1.2)
-    axes[2].plot(runs["10 m ramp"]["x_sleeper"], runs["10 m ramp"]["k_f"] / 1e6, "--", label="formation, 10 m ramp", lw=1.0)
+    first = next(iter(runs))
+    axes[2].plot(runs[first]["x_sleeper"], runs[first]["k_f"] / 1e6, "--", label=f"formation, {first}", lw=1.0)
     axes[0].set_ylabel("max rail deflection (mm)")
     axes[1].set_ylabel("max sleeper-ballast\nforce (kN)")
     axes[2].set_ylabel("stiffness (MN/m)")
@@ -118,6 +125,9 @@ def main():
         ax.grid(True, lw=0.3)
         ax.legend(fontsize=8, loc="best")
     axes[0].set_title("ICE2 coach at 160 km/h from an embankment onto a bridge (support 4x stiffer)")
+    # Where the sleepers are: a tick per sleeper of the first run under the stiffness.
+    axes[2].plot(runs[first]["x_sleeper"], np.full(len(runs[first]["x_sleeper"]), 40.0), "|", color="0.4", ms=6,
+                 label=f"sleepers, {first}")
     axes[0].set_xlim(30.0, 120.0)
     fig.tight_layout()
     fig.savefig(args.png, dpi=110)
