@@ -251,8 +251,12 @@ void Hdf5ResultWriter::Impl::write_supports(hid_t track, hid_t x_sleeper) {
     h5::Handle dataset =
         h5::write_vector(track, support_dataset_name(column.key), column.values, column.unit);
     h5::set_attribute(dataset.get(), "key", column.key);
-    h5::set_attribute(dataset.get(), "description",
-                      "the value of " + column.key + " at every sleeper, before any [defect.N] factor");
+    h5::set_attribute(
+        dataset.get(), "description",
+        column.key == "sleeper_spacing"
+            ? std::string("the length of the bay after every sleeper (the last sleeper: the bay "
+                          "before it); /track/x_sleeper holds the positions")
+            : "the value of " + column.key + " at every sleeper, before any [defect.N] factor");
     ids.push_back(dataset.get());
     columns.push_back(std::move(dataset));
   }

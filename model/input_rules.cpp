@@ -188,9 +188,9 @@ double contact_patch_half_length(const Config& config, const Track& track) {
   if (length > element) {
     const bool given = config.contact.patch_length.has_value();
     std::ostringstream message;
-    message << "contact.patch_length = " << length << " m" << (given ? "" : " (auto)")
-            << " exceeds the " << (track.spaced() ? "shortest " : "") << "rail element length " << element
-            << " m (" << (track.spaced() ? "the shortest " : "track.")
+    message << "contact.patch_length = " << length << " m" << (given ? "" : " (auto)") << " exceeds the "
+            << (track.spaced() ? "shortest " : "") << "rail element length " << element << " m ("
+            << (track.spaced() ? "the shortest " : "track.")
             << "sleeper_spacing / track.elements_per_bay): use fewer elements per bay or a shorter "
                "contact.patch_length";
     const std::string allowed = std::string("expected a contact patch no longer than the ") +

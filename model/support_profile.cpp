@@ -137,9 +137,10 @@ double table_value(const SupportTableParams& table, const std::vector<double>& c
 /// when no zone sets sleeper_spacing, into `out` (if not null, resized); returns the last x. count:
 /// the first `count` sleepers only (-1: all).
 /// zones: sorted by start (zones_by_start).
-double positions_of(const Config& config, const std::vector<const ZoneParams*>& zones, std::vector<double>* out,
-                    std::int64_t count = -1) {
-  const auto n = static_cast<std::size_t>(std::max<std::int64_t>(count < 0 ? config.track.sleepers : count, 0));
+double positions_of(const Config& config, const std::vector<const ZoneParams*>& zones,
+                    std::vector<double>* out, std::int64_t count = -1) {
+  const auto n =
+      static_cast<std::size_t>(std::max<std::int64_t>(count < 0 ? config.track.sleepers : count, 0));
   if (out != nullptr) out->assign(n, 0.0);
   const double spacing = config.track.sleeper_spacing;
   const bool spaced = zones_set(config.zones, SupportKey::SleeperSpacing);
@@ -150,8 +151,9 @@ double positions_of(const Config& config, const std::vector<const ZoneParams*>& 
     } else if (i > 0) {
       const double s = zone_value(zones, SupportKey::SleeperSpacing, x, spacing);
       if (!(s > 0.0 && std::isfinite(s))) {
-        throw InputError("sleeper_spacing", shown_real(s),
-                         "the spacing after sleeper " + std::to_string(i - 1) + " must be finite and > 0 (m)");
+        throw InputError(
+            "sleeper_spacing", shown_real(s),
+            "the spacing after sleeper " + std::to_string(i - 1) + " must be finite and > 0 (m)");
       }
       x += s;
     }
@@ -339,7 +341,17 @@ SupportProfile::SupportProfile(const Config& config) {
     columns_.push_back(std::move(values));
     varied_.push_back(key);
   }
-  if (spaced) positions_ = std::move(x);
+  if (spaced) {
+    // The spacing as a column too (the results' /track/sleeper_spacing): the bay after each sleeper,
+    // the last sleeper the bay before it.
+    std::vector<double> bays(n, config.track.sleeper_spacing);
+    for (std::size_t i = 0; i + 1 < n; ++i) bays[i] = x[i + 1] - x[i];
+    if (n >= 2) bays[n - 1] = bays[n - 2];
+    slot_[index(SupportKey::SleeperSpacing)] = static_cast<int>(columns_.size());
+    columns_.push_back(std::move(bays));
+    varied_.push_back(SupportKey::SleeperSpacing);
+    positions_ = std::move(x);
+  }
 }
 
 std::span<const double> SupportProfile::values(SupportKey key) const {
@@ -373,7 +385,8 @@ double sleeper_position(const Config& config, std::int64_t i) {
   if (!zones_set(config.zones, SupportKey::SleeperSpacing))
     return static_cast<double>(i) * config.track.sleeper_spacing;
   check_zones(config.zones);
-  return positions_of(config, zones_by_start(config.zones), nullptr, std::clamp<std::int64_t>(i + 1, 1, config.track.sleepers));
+  return positions_of(config, zones_by_start(config.zones), nullptr,
+                      std::clamp<std::int64_t>(i + 1, 1, config.track.sleepers));
 }
 
 }  // namespace dati::model

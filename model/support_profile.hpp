@@ -70,7 +70,8 @@ class SupportProfile {
   bool varies(SupportKey key) const { return slot_[index(key)] >= 0; }
   /// The keys that vary, in SupportKey order.
   const std::vector<SupportKey>& varied_keys() const { return varied_; }
-  /// The value of `key` at sleeper i (the uniform value when the key does not vary).
+  /// The value of `key` at sleeper i (the uniform value when the key does not vary). SleeperSpacing,
+  /// when it varies: the length of the bay after sleeper i (the last sleeper: the bay before it).
   double value(SupportKey key, std::int64_t i) const {
     const int slot = slot_[index(key)];
     return slot < 0 ? uniform_[index(key)]
@@ -85,7 +86,8 @@ class SupportProfile {
   /// x of every sleeper (m) when spaced(); empty otherwise.
   const std::vector<double>& positions() const { return positions_; }
 
-  /// Bytes held for the per-sleeper values (columns and positions).
+  /// Bytes held for the per-sleeper values (columns and positions: 16 per sleeper for a varying
+  /// spacing, its positions and its column).
   std::size_t bytes() const;
 
  private:

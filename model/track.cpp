@@ -231,6 +231,7 @@ Track::Track(const Config& config)
     }
   }
   for (const SupportKey key : profile_.varied_keys()) {
+    if (key == SupportKey::SleeperSpacing) continue;  // the positions: the rail mesh, not the supports
     if (key == SupportKey::BallastShearStiffness || key == SupportKey::BallastShearDamping) {
       varied_shear_ = true;
     } else {

@@ -111,12 +111,14 @@ class Track {
   /// then have lengths of their own (each bay's elements_per_bay elements share its length).
   bool spaced() const { return profile_.spaced(); }
   double sleeper_x(std::int64_t i) const {
-    return !profile_.spaced() ? static_cast<double>(i) * spacing_ : profile_.positions()[static_cast<std::size_t>(i)];
+    return !profile_.spaced() ? static_cast<double>(i) * spacing_
+                              : profile_.positions()[static_cast<std::size_t>(i)];
   }
   /// Length of bay b, between sleepers b and b + 1, m.
   double bay_length(std::int64_t bay) const {
     return !profile_.spaced() ? spacing_
-                              : profile_.positions()[static_cast<std::size_t>(bay + 1)] - profile_.positions()[static_cast<std::size_t>(bay)];
+                              : profile_.positions()[static_cast<std::size_t>(bay + 1)] -
+                                    profile_.positions()[static_cast<std::size_t>(bay)];
   }
   /// Length of rail element `element` (its bay's length / elements_per_bay), m.
   double element_length(std::int64_t element) const {
@@ -145,7 +147,9 @@ class Track {
   /// foundation modulus k = K_series / tributary_length(i), N/m^2: the semi-infinite ends take those
   /// of the end sleepers (the first for the left end, the last for the right).
   double support_series_stiffness(std::int64_t i) const;
-  double foundation_modulus(std::int64_t i) const { return support_series_stiffness(i) / tributary_length(i); }
+  double foundation_modulus(std::int64_t i) const {
+    return support_series_stiffness(i) / tributary_length(i);
+  }
   /// The rail's section (EI, shear flexibility, mass and rotary inertia per length).
   const BeamSection& rail_section() const { return rail_; }
   /// The rail's Rayleigh damping coefficients (paper eq. 2-4).

@@ -151,8 +151,9 @@ ResolvedTrackDefects resolve_track_defects(const std::vector<TrackDefectParams>&
           const double x0 = positions[static_cast<std::size_t>(bay)];
           const double bay_element =
               (positions[static_cast<std::size_t>(bay + 1)] - x0) / static_cast<double>(elements_per_bay);
-          node = std::clamp(bay * elements_per_bay + static_cast<std::int64_t>(std::llround((*d.x - x0) / bay_element)),
-                            std::int64_t{0}, last_node);
+          node = std::clamp(
+              bay * elements_per_bay + static_cast<std::int64_t>(std::llround((*d.x - x0) / bay_element)),
+              std::int64_t{0}, last_node);
         }
       } else if (d.sleeper) {
         if (*d.sleeper < 0 || *d.sleeper >= sleepers) {

@@ -85,9 +85,9 @@ RunSummary run_static_analysis(const RunPlan& plan, LinearSolver& solver, Result
   const double* u = state.displacement.data();
   for (DofIndex dof = 0; dof < n; ++dof) {
     if (!std::isfinite(u[dof])) {
-      throw NumericalFailure("static solution is not finite at DOF " + std::to_string(dof) + " (" +
-                                 track.describe(dof) + ")",
-                             0, 0.0);
+      throw NumericalFailure(
+          "static solution is not finite at DOF " + std::to_string(dof) + " (" + track.describe(dof) + ")", 0,
+          0.0);
     }
   }
 

@@ -488,8 +488,8 @@ TEST(IoConfigErrors, AnIrregularityWhollyOffTheTrackIsRefused) {
     EXPECT_EQ(std::string(e.what()),
               dir.file("case.ini") +
                   ":3: irregularity.3.file = far.csv: the profile spans x = "
-                  "100 .. 102 m, wholly off the track, which spans x = 0 .. 54.45 m ((sleepers "
-                  "- 1) * sleeper_spacing); expected a profile that reaches the track");
+                  "100 .. 102 m, wholly off the track, which spans x = 0 .. 54.45 m (to the last "
+                  "sleeper); expected a profile that reaches the track");
   }
 }
 
@@ -845,8 +845,8 @@ TEST(IoIrregularityErrors, EachTypesValuesAreChecked) {
             "case.ini:4: irregularity.1.end = 9: must be finite and > start = 10 (m)");
   // The default end (the track's end) behind the start: said so, at the start key.
   EXPECT_EQ(error_of("[irregularity.3]\ntype = random\nstart = 60\n"),
-            "case.ini:3: irregularity.3.start = 60: expected < the track's end (sleepers - 1) * "
-            "sleeper_spacing = 54.45 (m), where irregularity.3.end defaults; or set irregularity.3.end");
+            "case.ini:3: irregularity.3.start = 60: expected < the track's end (the last sleeper's x) "
+            "= 54.45 (m), where irregularity.3.end defaults; or set irregularity.3.end");
   EXPECT_EQ(
       error_of("[irregularity.1]\ntype = random\nspectrum = fra-7\n"),
       "case.ini:3: irregularity.1.spectrum = fra-7: unknown word; expected one of fra-1 | fra-2 | fra-3 | "

@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -413,7 +414,8 @@ TEST(IoSupports, AVaryingSleeperSpacingRunsAndABadOneIsRefusedAtItsLine) {
   const auto r = testing::run_dati({"run", "case.ini", "--dry-run"}, dir);
   EXPECT_EQ(r.status, 0) << r.err;
   // Sleeper 10 at 5.5 m; then every 0.5 m to 15 m: sleepers 10 to 29.
-  EXPECT_THAT(r.out, HasSubstr("zone.1: 5.5 to 15 m, ramps 0 m / 0 m, sleepers 10 to 29: sleeper_spacing = 0.5 m"));
+  EXPECT_THAT(r.out,
+              HasSubstr("zone.1: 5.5 to 15 m, ramps 0 m / 0 m, sleepers 10 to 29: sleeper_spacing = 0.5 m"));
   testing::write_file(dir.file("bad.ini"), "[zone.1]\nstart = 5\nend = 15\nsleeper_spacing = 0\n");
   const auto bad = testing::run_dati({"run", "bad.ini", "--dry-run"}, dir);
   EXPECT_EQ(bad.status, 2);
@@ -421,4 +423,36 @@ TEST(IoSupports, AVaryingSleeperSpacingRunsAndABadOneIsRefusedAtItsLine) {
 }
 
 }  // namespace
+// A run on a track whose spacing varies writes the positions and the spacing: h5py finds
+// /track/sleeper_spacing = diff(x_sleeper) (the last sleeper's the bay before it), in m on the sleeper
+// scale, and the rail nodes dividing each bay evenly.
+TEST(IoSupports, ARunWithAVaryingSpacingWritesThePositionsAndTheSpacing) {
+  if (std::system("/usr/bin/python3 -c 'import h5py, numpy' 2>/dev/null") != 0)
+    GTEST_SKIP() << "no h5py for /usr/bin/python3";
+  testing::TempDir dir;
+  testing::write_file(
+      dir.file("case.ini"),
+      "[analysis]\ntype = static\n[zone.1]\nstart = 10\nend = 20\nramp = 2\nsleeper_spacing = "
+      "0.4\n");
+  const auto r = testing::run_dati({"run", "case.ini", "--output.file=s.h5", "--quiet"}, dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  testing::write_file(dir.file("check.py"), R"(import sys, h5py, numpy as np
+with h5py.File(sys.argv[1], "r") as f:
+    x = f["/track/x_sleeper"][()]
+    rail = f["/track/x_rail"][()]
+    s = f["/track/sleeper_spacing"]
+    assert s.attrs["unit"] == "m" and s.attrs["key"] == "sleeper_spacing", dict(s.attrs)
+    assert s.dims[0][0].name == "/track/x_sleeper"
+    assert np.array_equal(s[:-1], np.diff(x)) and s[-1] == s[-2]
+    assert abs(s[:].min() - 0.4) < 1e-12 and abs(s[:].max() - 0.55) < 1e-12, (s[:].min(), s[:].max())
+    assert ((s[:] > 0.4 + 1e-9) & (s[:] < 0.55 - 1e-9)).sum() >= 6, s[:]  # the ramps' bays
+    assert np.allclose(rail[::2], x, rtol=0, atol=1e-12) and np.allclose(rail[1::2], 0.5 * (x[:-1] + x[1:]), rtol=0, atol=1e-12)
+print("ok")
+)");
+  const std::string command = "/usr/bin/python3 " + testing::shell_quoted(dir.file("check.py")) + " " +
+                              testing::shell_quoted(dir.file("s.h5")) + " > " +
+                              testing::shell_quoted(dir.file("check.out")) + " 2>&1";
+  EXPECT_EQ(std::system(command.c_str()), 0) << testing::read_file(dir.file("check.out"));
+}
+
 }  // namespace dati::io

@@ -711,6 +711,7 @@ TEST(SupportProfileField, ANormalFieldThatGoesNegativeIsRefusedNamingItsDistribu
 // ------------------------------------------------------------------------------------------------
 // Memory
 
+// A varying spacing holds two: the positions and the spacing's own column (/track/sleeper_spacing).
 TEST(SupportProfileMemory, OneDoublePerSleeperForEachVariedKeyAndForThePositions) {
   Config config = track_config(1000, 0.6);
   config.zones.push_back(zone("zone.1", 100.0, 200.0,
@@ -725,9 +726,19 @@ TEST(SupportProfileMemory, OneDoublePerSleeperForEachVariedKeyAndForThePositions
   config.zones.push_back(zone("zone.2", 300.0, 400.0, {{SupportKey::SleeperSpacing, 0.5}}));
   {
     const SupportProfile profile(config);
-    EXPECT_EQ(profile.varied_keys().size(), 3u);
+    EXPECT_EQ(profile.varied_keys().size(), 4u);
+    EXPECT_EQ(profile.varied_keys().back(), SupportKey::SleeperSpacing);
     EXPECT_TRUE(profile.spaced());
-    EXPECT_EQ(profile.bytes(), 8u * 1000u * 3u + 8u * 1000u);
+    EXPECT_EQ(profile.bytes(), 8u * 1000u * 4u + 8u * 1000u);
+    // The bay after each sleeper; the last sleeper's is the bay before it.
+    EXPECT_DOUBLE_EQ(profile.value(SupportKey::SleeperSpacing, 0), 0.6);
+    EXPECT_EQ(profile.value(SupportKey::SleeperSpacing, 999), profile.value(SupportKey::SleeperSpacing, 998));
+    for (std::int64_t i = 0; i + 1 < 1000; ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      EXPECT_EQ(profile.value(SupportKey::SleeperSpacing, i),
+                profile.positions()[u + 1] - profile.positions()[u]);
+    }
+    EXPECT_NEAR(profile.value(SupportKey::SleeperSpacing, 510), 0.5, 1e-12);  // x = 305 m
   }
 }
 

@@ -54,7 +54,8 @@ TEST(SpacedTrack, SleepersSitWhereTheSpacingPutsThemAndTheBaysElementsDivideThem
     const double x = expected.back();
     expected.push_back(x + (x >= 6.0 - 1e-9 && x <= 9.0 + 1e-9 ? 0.4 : 0.6));
   }
-  for (std::int64_t i = 0; i < 40; ++i) EXPECT_NEAR(track.sleeper_x(i), expected[static_cast<std::size_t>(i)], 1e-12);
+  for (std::int64_t i = 0; i < 40; ++i)
+    EXPECT_NEAR(track.sleeper_x(i), expected[static_cast<std::size_t>(i)], 1e-12);
   EXPECT_EQ(sleeper_positions(config), track.supports().positions());
   EXPECT_EQ(track_length(config), track.length());
   EXPECT_EQ(sleeper_position(config, 17), track.sleeper_x(17));
@@ -80,7 +81,8 @@ TEST(SpacedTrack, SleepersSitWhereTheSpacingPutsThemAndTheBaysElementsDivideThem
   }
   EXPECT_EQ(track.rail_element_at(track.length()), track.dofs().rail_nodes() - 2);
   // The support chain is the same; the foundation modulus follows the spacing.
-  EXPECT_NEAR(track.foundation_modulus(14) / track.foundation_modulus(2), 0.6 / 0.4, 1e-12);  // x = 7.6 m, 3 m
+  EXPECT_NEAR(track.foundation_modulus(14) / track.foundation_modulus(2), 0.6 / 0.4,
+              1e-12);  // x = 7.6 m, 3 m
 }
 
 // A zone over the whole track at 0.5 m is the uniform track at 0.5 m: the matrices agree to round-off
@@ -160,7 +162,8 @@ TEST(SpacedTrack, TheRailPointAndTheContactPatchInterpolateAcrossUnequalElements
   const RailPatch patch = track.rail_patch(x0 + 0.04, half);
   ASSERT_EQ(patch.elements, 2);
   double translation = 0.0;
-  for (int node = 0; node <= patch.elements; ++node) translation += patch.weights[static_cast<std::size_t>(2 * node)];
+  for (int node = 0; node <= patch.elements; ++node)
+    translation += patch.weights[static_cast<std::size_t>(2 * node)];
   EXPECT_NEAR(translation, 1.0, 1e-12);
   // The mean of the point weights over the patch (many points) is the patch's weight.
   double mean_w = 0.0;

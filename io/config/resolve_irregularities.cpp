@@ -50,10 +50,9 @@ void resolve_irregularities(Config& c, const std::map<std::string, Assignment>& 
   for (auto& section : c.irregularities) {
     if ((section.type == "corrugation" || section.type == "random") && !section.end) {
       if (!(section.start < track_end)) {
-        where.refuse(
-            section.name + ".start", format_real(section.start),
-            "expected < the track's end (the last sleeper's x) = " + format_real(track_end) +
-                " (m), where " + section.name + ".end defaults; or set " + section.name + ".end");
+        where.refuse(section.name + ".start", format_real(section.start),
+                     "expected < the track's end (the last sleeper's x) = " + format_real(track_end) +
+                         " (m), where " + section.name + ".end defaults; or set " + section.name + ".end");
       }
       section.end = track_end;
     }

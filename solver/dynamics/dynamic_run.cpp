@@ -97,9 +97,8 @@ TrackStepper DynamicRun::make_track_stepper() {
 DofIndex DynamicRun::measure_reach() {
   if (!plan_.windowed) return 0;
   const model::DofMap& dofs = plan_.track.dofs();
-  const std::int64_t node = wheels_.x.empty()
-                                ? dofs.rail_nodes() / 2
-                                : plan_.track.rail_element_at(wheels_.x.front());
+  const std::int64_t node =
+      wheels_.x.empty() ? dofs.rail_nodes() / 2 : plan_.track.rail_element_at(wheels_.x.front());
   return response_reach(plan_.track, solver_, plan_.config.solver.window_tolerance, node);
 }
 
@@ -380,8 +379,7 @@ void DynamicRun::correct() {
   track_solve_->close_window();
   if (!finite) {
     const DofIndex dof = track_.first_non_finite();
-    fail("non-finite state at " + describe_time() + ": " +
-         plan_.track.describe(dof));
+    fail("non-finite state at " + describe_time() + ": " + plan_.track.describe(dof));
   }
   add_previous_loads();
   update_rail_at_wheels();

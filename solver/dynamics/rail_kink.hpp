@@ -80,7 +80,7 @@ class KinkShape {
     return d < 0.0 ? -magnitude : magnitude;
   }
   double left_, right_, shear_, half_;
-  double amplitude_;                ///< phi(0), m/N
+  double amplitude_;                 ///< phi(0), m/N
   double slope_left_, slope_right_;  ///< |phi'(0-)|, |phi'(0+)|, 1/N
   double area_left_, area_right_;    ///< int phi over each side, m^2/N
 };

@@ -30,7 +30,8 @@ RunLayout make_layout(const RunPlan& plan) {
         {model::support_key_name(key), model::support_key_unit(key), track.supports().values(key)});
   }
   layout.probe_sleeper = track.middle_sleeper();
-  layout.probe_midspan_x = track.sleeper_x(layout.probe_sleeper) + 0.5 * track.bay_length(layout.probe_sleeper);
+  layout.probe_midspan_x =
+      track.sleeper_x(layout.probe_sleeper) + 0.5 * track.bay_length(layout.probe_sleeper);
   double load_sum = 0.0;
   for (const model::Wheel& wheel : train.wheels) load_sum += wheel.static_load;
   layout.static_wheel_load = train.wheels.empty() ? 0.0 : load_sum / static_cast<double>(train.wheels.size());
