@@ -164,7 +164,10 @@ void check_train_fits_track(const Config& config) {
                      "the train leaves the modelled track (vehicle.count = " + std::to_string(v.count) +
                          " vehicles are " + shown_real(train_length) + " m long, the track spans 0 to " +
                          shown_length(track_end) + " m); use track.sleepers >= " +
-                         shown_count(std::ceil(train_length / config.track.sleeper_spacing) + 1.0) +
+                         shown_count(track_length(config) == static_cast<double>(config.track.sleepers - 1) *
+                                                                 config.track.sleeper_spacing
+                                         ? std::ceil(train_length / config.track.sleeper_spacing) + 1.0
+                                         : static_cast<double>(sleepers_to_reach(config, train_length))) +
                          " or fewer vehicles");
   }
 }

@@ -156,6 +156,11 @@ double positions_of(const Config& config, const std::vector<const ZoneParams*>& 
             "the spacing after sleeper " + std::to_string(i - 1) + " must be finite and > 0 (m)");
       }
       x += s;
+      if (!std::isfinite(x)) {
+        throw InputError(
+            "sleeper_spacing", shown_real(s),
+            "puts sleeper " + std::to_string(i) + " beyond any finite x; expected a spacing of metres");
+      }
     }
     if (out != nullptr) (*out)[i] = x;
   }
@@ -387,6 +392,21 @@ double sleeper_position(const Config& config, std::int64_t i) {
   check_zones(config.zones);
   return positions_of(config, zones_by_start(config.zones), nullptr,
                       std::clamp<std::int64_t>(i + 1, 1, config.track.sleepers));
+}
+
+std::int64_t sleepers_to_reach(const Config& config, double x) {
+  const double spacing = config.track.sleeper_spacing;
+  if (!zones_set(config.zones, SupportKey::SleeperSpacing))
+    return static_cast<std::int64_t>(std::ceil(x / spacing - 1e-9)) + 1;
+  check_zones(config.zones);
+  const std::vector<const ZoneParams*> zones = zones_by_start(config.zones);
+  double at = 0.0;
+  std::int64_t count = 1;
+  while (at < x - 1e-9 * spacing) {
+    at += zone_value(zones, SupportKey::SleeperSpacing, at, spacing);
+    ++count;
+  }
+  return count;
 }
 
 }  // namespace dati::model

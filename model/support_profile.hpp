@@ -48,6 +48,9 @@ std::vector<double> sleeper_positions(const Config& config);
 double track_length(const Config& config);
 /// Sleeper i's x (m), as sleeper_positions(config)[i] (O(1) unless the spacing varies).
 double sleeper_position(const Config& config, std::int64_t i);
+/// The sleepers a track needs for its last sleeper to reach x >= 0 (m), the spacing as the zones give
+/// it (beyond the configured sleepers too).
+std::int64_t sleepers_to_reach(const Config& config, double x);
 
 /// The per-sleeper values of one standard Gaussian field (mean 0, variance 1, correlation
 /// exp(-|dx| / correlation_length)) at positions x (increasing), from `seed`.

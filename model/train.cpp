@@ -66,7 +66,7 @@ TrainMotion train_motion(const Config& config, const std::vector<Wheel>& wheels)
   if (lowest < 0.0 || highest > track_length) {
     // Sleepers needed so that every wheel stays within [0, length] with the same start offset.
     const double span = highest - std::min(lowest, 0.0);
-    const auto needed = static_cast<std::int64_t>(std::ceil(span / spacing - 1e-9)) + 1;
+    const std::int64_t needed = sleepers_to_reach(config, span);
     std::ostringstream message;
     message << "the train leaves the modelled track ("
             << "wheels reach x = " << (lowest < 0.0 ? lowest : highest) << " m, track spans 0 to "
