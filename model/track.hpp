@@ -92,7 +92,8 @@ struct TrackCounts {
   double stride = 0.0;        ///< DOFs per support and its bay
   double rail_nodes = 0.0;
   double dofs = 0.0;
-  double length = 0.0;  ///< m, (sleepers - 1) * sleeper_spacing
+  double length = 0.0;  ///< m, (sleepers - 1) * track.sleeper_spacing (nominal: model::track_length counts
+                        ///< the zones' sleeper_spacing)
 };
 /// Throws InputError (naming the sleeper.* key) for a beam sleeper whose mesh is invalid.
 TrackCounts track_counts(const Config& config);
