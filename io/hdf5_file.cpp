@@ -197,10 +197,13 @@ std::string file_name(hid_t object) {
   return name;
 }
 
-Handle create_group(hid_t parent, const std::string& name, bool track_order) {
+Handle create_group(hid_t parent, const std::string& name, bool track_order, unsigned expected_links) {
   Handle plist(H5Pcreate(H5P_GROUP_CREATE), "create a group creation property list");
   keep_attributes_compact(plist.get());
   check(H5Pset_link_phase_change(plist.get(), kMaxCompact, kMaxCompact - 1), "keep links compact");
+  if (expected_links > 0)
+    check(H5Pset_est_link_info(plist.get(), std::min(expected_links, kMaxCompact), 8),
+          "size the group's header for its links");
   if (track_order)
     check(H5Pset_link_creation_order(plist.get(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED),
           "track the links' creation order");

@@ -86,7 +86,9 @@ void flush(hid_t object);
 std::string file_name(hid_t object);
 
 /// `track_order`: the group remembers the order its links were made in (h5py lists them so).
-Handle create_group(hid_t parent, const std::string& name, bool track_order = false);
+/// expected_links > 0: the header is sized for that many links (at most the compact limit) up front.
+Handle create_group(hid_t parent, const std::string& name, bool track_order = false,
+                    unsigned expected_links = 0);
 Handle open_group(hid_t parent, const std::string& name);
 Handle open_dataset(hid_t parent, const std::string& name);
 /// Whether every component of `path` exists; throws IoError when HDF5 cannot tell (damaged file).

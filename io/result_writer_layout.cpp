@@ -120,7 +120,7 @@ void Hdf5ResultWriter::Impl::create_snapshots() {
   for (std::size_t i = 0; i < sleepers; ++i) connectivity[i] = static_cast<std::int64_t>(i);
   connectivity.resize(std::max<std::size_t>(sleepers, 1));
   write_matrix(mesh.get(), "point_vertices", H5T_NATIVE_INT64, sleepers, 1, connectivity.data());
-  create_snapshot_view_groups(mesh.get());
+  create_snapshot_view_groups(mesh.get(), layout.planned_snapshots);
 }
 
 void Hdf5ResultWriter::Impl::add_snapshot_views(std::int64_t row) {

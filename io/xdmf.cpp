@@ -1,5 +1,6 @@
 #include "io/xdmf.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -157,8 +158,9 @@ std::string snapshot_row_view(const std::string& field, std::int64_t row) {
   return "/snapshots/mesh/" + field + "/" + std::to_string(row);
 }
 
-void create_snapshot_view_groups(hid_t mesh) {
-  for (const char* field : kSnapshotFields) h5::create_group(mesh, field);
+void create_snapshot_view_groups(hid_t mesh, std::int64_t rows) {
+  const auto links = static_cast<unsigned>(std::clamp<std::int64_t>(rows, 0, 1 << 16));
+  for (const char* field : kSnapshotFields) h5::create_group(mesh, field, false, links);
 }
 
 void create_snapshot_row_views(hid_t file, std::int64_t row, std::int64_t rail_nodes, std::int64_t sleepers) {

@@ -60,8 +60,10 @@ inline constexpr const char* kSnapshotFields[] = {"rail", "sleeper", "ballast"};
 std::string snapshot_row_view(const std::string& field, std::int64_t row);
 
 /// Creates the groups /snapshots/mesh/{rail,sleeper,ballast} that hold the row views (`mesh` is the
-/// /snapshots/mesh group). Throws IoError.
-void create_snapshot_view_groups(hid_t mesh);
+/// /snapshots/mesh group), their headers sized for `rows` views (the planned snapshots; 0 unknown):
+/// the views' links stay in the group's checksummed header, and a header grown one link at a time
+/// costs O(rows) per link. Throws IoError.
+void create_snapshot_view_groups(hid_t mesh, std::int64_t rows);
 
 /// Creates the three views of snapshot row `row` in `file`: /snapshots/mesh/<field>/<row>, a
 /// virtual dataset of `width` doubles (rail_nodes for rail, sleepers for sleeper and ballast)

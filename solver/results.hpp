@@ -35,6 +35,7 @@ struct RunLayout {
   std::int64_t steps = 0;                      ///< planned time steps (dynamic)
   double static_wheel_load = 0.0;              ///< N, per wheel on the single rail (mean over wheels)
   std::vector<SupportColumn> supports;         ///< the support keys that vary, in SupportKey order
+  std::int64_t planned_snapshots = 0;          ///< whole-track snapshot rows the run will write (0: none)
 };
 
 /// Displacement (m), velocity (m/s) and acceleration (m/s^2) of one probe.

@@ -29,6 +29,7 @@ RunLayout make_layout(const RunPlan& plan) {
     layout.supports.push_back(
         {model::support_key_name(key), model::support_key_unit(key), track.supports().values(key)});
   }
+  layout.planned_snapshots = plan.snapshots();
   layout.probe_sleeper = track.middle_sleeper();
   layout.probe_midspan_x =
       track.sleeper_x(layout.probe_sleeper) + 0.5 * track.bay_length(layout.probe_sleeper);
