@@ -41,6 +41,13 @@ inline SparseSystem assemble(const Track& track) {
   return system;
 }
 
+/// The largest entry of |a - b| over the largest of |b|.
+inline double max_relative_difference(const Eigen::SparseMatrix<double>& a,
+                                      const Eigen::SparseMatrix<double>& b) {
+  const Eigen::MatrixXd da(a), db(b);
+  return (da - db).cwiseAbs().maxCoeff() / db.cwiseAbs().maxCoeff();
+}
+
 /// Static deflection K u = f of the track (sparse LDL^T).
 inline Eigen::VectorXd solve_static(const Track& track, const Eigen::VectorXd& load) {
   const SparseSystem system = assemble(track);

@@ -19,6 +19,7 @@ namespace dati::model {
 namespace {
 
 using testing::assemble;
+using testing::max_relative_difference;
 using testing::solve_static;
 using testing::winkler_config;
 
@@ -32,11 +33,6 @@ ZoneParams spacing_zone(double start, double end, double spacing, double ramp = 
   zone.ramp_in = zone.ramp_out = ramp;
   zone.values = {{SupportKey::SleeperSpacing, spacing}};
   return zone;
-}
-
-double max_relative_difference(const Eigen::SparseMatrix<double>& a, const Eigen::SparseMatrix<double>& b) {
-  const Eigen::MatrixXd da(a), db(b);
-  return (da - db).cwiseAbs().maxCoeff() / db.cwiseAbs().maxCoeff();
 }
 
 // Sleeper 0 at x = 0, each next one the spacing further, the spacing taken at the sleeper that

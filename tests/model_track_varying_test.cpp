@@ -18,6 +18,7 @@ namespace dati::model {
 namespace {
 
 using testing::assemble;
+using testing::max_relative_difference;
 using testing::solve_static;
 using testing::winkler_config;
 
@@ -78,11 +79,6 @@ Config with_values(Config config, const ZoneParams& zone) {
     }
   }
   return config;
-}
-
-double max_relative_difference(const Eigen::SparseMatrix<double>& a, const Eigen::SparseMatrix<double>& b) {
-  const Eigen::MatrixXd da(a), db(b);
-  return (da - db).cwiseAbs().maxCoeff() / db.cwiseAbs().maxCoeff();
 }
 
 TEST(VaryingTrack, AZoneOverTheWholeTrackIsTheUniformTrackWithItsValues) {

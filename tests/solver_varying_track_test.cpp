@@ -76,6 +76,23 @@ double largest_probe_difference(const RecordingSink& a, const RecordingSink& b) 
   return largest;
 }
 
+/// Over the steps of two runs of the same length: the largest rail deflection over the support of
+/// b, and the largest differences of the wheel-rail forces and of the probes' displacements.
+struct HistoryDifferences {
+  double max_u = 0.0, force = 0.0, rail = 0.0;
+};
+HistoryDifferences history_differences(const RecordingSink& a, const RecordingSink& b) {
+  HistoryDifferences d;
+  for (std::size_t s = 0; s < a.steps.size(); ++s) {
+    d.max_u = std::max(d.max_u, std::abs(b.steps[s].probe[kRailSupport].displacement));
+    d.force = std::max(d.force, testing::max_difference(a.steps[s].contact_force, b.steps[s].contact_force));
+    for (int probe = 0; probe < kProbeCount; ++probe)
+      d.rail = std::max(
+          d.rail, std::abs(a.steps[s].probe[probe].displacement - b.steps[s].probe[probe].displacement));
+  }
+  return d;
+}
+
 // The zone's values on every sleeper give the uniform track's matrices in the same sums (but a
 // varying support's elements are built per sleeper): the histories agree to 1e-12 relative.
 TEST(VaryingTrackRun, AZoneOverTheWholeTrackRunsAsTheUniformTrackWithItsValues) {
@@ -99,14 +116,7 @@ TEST(VaryingTrackRun, AZoneOverTheWholeTrackRunsAsTheUniformTrackWithItsValues) 
   model::SolverParams frontal;
   const RecordingSink a = run_with(zoned, frontal), b = run_with(uniform, frontal);
   ASSERT_EQ(a.steps.size(), b.steps.size());
-  double max_u = 0.0, force = 0.0, rail = 0.0;
-  for (std::size_t s = 0; s < a.steps.size(); ++s) {
-    max_u = std::max(max_u, std::abs(b.steps[s].probe[kRailSupport].displacement));
-    force = std::max(force, testing::max_difference(a.steps[s].contact_force, b.steps[s].contact_force));
-    for (int probe = 0; probe < kProbeCount; ++probe)
-      rail = std::max(rail,
-                      std::abs(a.steps[s].probe[probe].displacement - b.steps[s].probe[probe].displacement));
-  }
+  const auto [max_u, force, rail] = history_differences(a, b);
   EXPECT_LE(force, 1e-12 * b.layout_.static_wheel_load);
   EXPECT_LE(rail, 1e-12 * max_u);
   // The profile is in the layout; the uniform track has none.
@@ -225,14 +235,7 @@ TEST(VaryingTrackRun, AWholeTrackSpacingZoneRunsAsTheUniformTrackAtThatSpacing) 
   model::SolverParams frontal;
   const RecordingSink a = run_with(zoned, frontal), b = run_with(uniform, frontal);
   ASSERT_EQ(a.steps.size(), b.steps.size());
-  double max_u = 0.0, force = 0.0, rail = 0.0;
-  for (std::size_t s = 0; s < a.steps.size(); ++s) {
-    max_u = std::max(max_u, std::abs(b.steps[s].probe[kRailSupport].displacement));
-    force = std::max(force, testing::max_difference(a.steps[s].contact_force, b.steps[s].contact_force));
-    for (int probe = 0; probe < kProbeCount; ++probe)
-      rail = std::max(rail,
-                      std::abs(a.steps[s].probe[probe].displacement - b.steps[s].probe[probe].displacement));
-  }
+  const auto [max_u, force, rail] = history_differences(a, b);
   ASSERT_GT(max_u, 0.0);
   EXPECT_LE(force, 1e-10 * b.layout_.static_wheel_load);
   EXPECT_LE(rail, 1e-10 * max_u);
