@@ -617,6 +617,41 @@ void Track::for_each_element(const std::function<void(const ElementView&)>& visi
   end_element(1, dofs_.rail_nodes() - 1);
 }
 
+void Track::for_each_base_element(const std::function<void(const ElementView&)>& visit) const {
+  if (!varied_ && !varied_shear_) {
+    for_each_element(visit);
+    return;
+  }
+  auto next_variant = support_variants_.begin();
+  const SupportVariant* variant = &variants_[0];
+  std::int64_t sleeper = -1;  // the support `variant` and `element` are of
+  int element = 0;            // the next sleeper beam element of that support
+  for_each_element([&](const ElementView& view) {
+    if (view.prototype >= 0) {
+      visit(view);
+      return;
+    }
+    ElementView base = view;
+    if (view.kind == ElementKind::BallastShear) {
+      base.prototype = shear_prototype_;
+    } else {
+      if (view.index != sleeper) {
+        sleeper = view.index;
+        element = 0;
+        variant = &variants_[0];
+        while (next_variant != support_variants_.end() && next_variant->first < sleeper) ++next_variant;
+        if (next_variant != support_variants_.end() && next_variant->first == sleeper)
+          variant = &variants_[static_cast<std::size_t>(next_variant->second)];
+      }
+      base.prototype = view.kind == ElementKind::Support
+                           ? variant->support_prototype
+                           : variant->sleeper_prototypes[static_cast<std::size_t>(element++)];
+    }
+    base.matrices = &prototypes_[static_cast<std::size_t>(base.prototype)];
+    visit(base);
+  });
+}
+
 std::int64_t Track::element_count() const {
   const std::int64_t sleepers = dofs_.sleepers();
   std::int64_t count = sleepers * (1 + sleeper_elements()) + (sleepers - 1) * dofs_.elements_per_bay();

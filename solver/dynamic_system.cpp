@@ -232,8 +232,31 @@ bool TrackStepper::advance_range(const double* column_loads, DofIndex first, Dof
       finite = advance_kernel<-1>(p);
       break;
   }
+  add_support_correction(first, end);
   // An overflow of v alone (finite a, infinite v) is not flagged here but shows in the next step's a.
   return finite;
+}
+
+void TrackStepper::add_support_correction(DofIndex first, DofIndex end) {
+  // A varying support's part of the next right-hand side (SupportCorrection), from the new state
+  // of rows [first, end) (zero outside, as the fused pass reads it), into rows [first, end).
+  const SupportCorrection& correction = operators_.correction();
+  if (correction.empty()) return;
+  const StepCoefficients& c = coefficients_;
+  const auto stride = static_cast<std::size_t>(1 + columns_);
+  double* out = rhs_.data();
+  const auto [from, to] = correction.sleepers_touching(first, end);
+  correction.apply(
+      from, to,
+      [&](int m, DofIndex dof) {
+        if (dof < first || dof >= end) return 0.0;
+        const auto k = static_cast<std::size_t>(dof);
+        return m == 0 ? c.m_u * u_[k] + c.m_v * v_[k] + c.m_a * a_[k]
+                      : c.c_u * u_[k] + c.c_v * v_[k] + c.c_a * a_[k];
+      },
+      [&](DofIndex dof, double value) {
+        if (dof >= first && dof < end) out[static_cast<std::size_t>(dof) * stride] += value;
+      });
 }
 
 void TrackStepper::add_mass_damping_column(DofIndex dof, double mass_coefficient, double damping_coefficient,
@@ -272,6 +295,19 @@ void TrackStepper::subtract_internal_forces(double weight, DofIndex first, DofIn
     }
     out[i * stride] -= weight * sum;
   }
+  // A varying support's part, for the state on the rows the loop above reads as its rows.
+  const SupportCorrection& correction = a.correction();
+  if (correction.empty()) return;
+  const auto lo = static_cast<DofIndex>(begin), hi = std::min(end, n_);
+  const auto [from, to] = correction.sleepers_touching(lo, hi);
+  correction.apply(
+      from, to,
+      [&](int m, DofIndex dof) {
+        if (dof < lo || dof >= hi) return 0.0;
+        const auto k = static_cast<std::size_t>(dof);
+        return m == 0 ? u_[k] : v_[k];
+      },
+      [&](DofIndex dof, double value) { out[static_cast<std::size_t>(dof) * stride] -= weight * value; });
 }
 
 DofIndex TrackStepper::first_non_finite() const {

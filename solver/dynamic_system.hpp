@@ -108,6 +108,9 @@ class TrackStepper {
   bool advance_range(const double* column_loads, DofIndex first, DofIndex end);
 
  private:
+  /// advance_range's part of a varying support (SymmetricSparse::correction()) on rows [first, end).
+  void add_support_correction(DofIndex first, DofIndex end);
+
   const model::Track& track_;
   LinearSolver& solver_;
   Newmark newmark_;

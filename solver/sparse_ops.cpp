@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -19,8 +20,127 @@ double combined(const model::ElementMatrices& element, const MatrixCoefficients&
 
 }  // namespace
 
+bool SupportCorrection::carries(const model::Track& track) {
+  const model::SupportProfile& profile = track.supports();
+  if (profile.varied_keys().empty() || profile.varies(model::SupportKey::SleeperSpacing)) return false;
+  return !(track.flexible_sleepers() && (profile.varies(model::SupportKey::BallastStiffness) ||
+                                         profile.varies(model::SupportKey::BallastDamping)));
+}
+
+SupportCorrection::SupportCorrection(const model::Track& track,
+                                     std::span<const MatrixCoefficients> matrices) {
+  if (matrices.size() > static_cast<std::size_t>(kMaxMatrices)) {
+    throw std::invalid_argument("SupportCorrection: " + std::to_string(matrices.size()) +
+                                " matrices; at most " + std::to_string(kMaxMatrices));
+  }
+  using model::SupportKey;
+  count_ = static_cast<int>(matrices.size());
+  const model::DofMap& dofs = track.dofs();
+  sleepers_ = dofs.sleepers();
+  rail_ = dofs.rail_deflection(dofs.rail_node_of_sleeper(0));
+  sleeper_ = dofs.sleeper(0);
+  ballast_ = dofs.ballast(0);
+  stride_ = dofs.ballast(1) - ballast_;
+  const model::SupportProfile& profile = track.supports();
+  for (const SupportKey key : profile.varied_keys()) {
+    Term term;
+    term.values = profile.values(key).data();
+    term.uniform = profile.uniform_value(key);
+    // Which matrix the key enters: 0 stiffness, 1 damping, 2 mass.
+    int matrix = 0;
+    switch (key) {
+      case SupportKey::PadStiffness:
+        term.place = kPad, term.factor = kPadStiffness;
+        break;
+      case SupportKey::PadDamping:
+        term.place = kPad, term.factor = kPadDamping, matrix = 1;
+        break;
+      case SupportKey::SleeperMass:
+        term.place = kSleeperDiagonal, matrix = 2;
+        break;
+      case SupportKey::BallastMass:
+        term.place = kBallastDiagonal, matrix = 2;
+        break;
+      case SupportKey::BallastStiffness:
+        term.place = kBallast, term.factor = kBallastStiffness;
+        break;
+      case SupportKey::BallastDamping:
+        term.place = kBallast, term.factor = kBallastDamping, matrix = 1;
+        break;
+      case SupportKey::BallastShearStiffness:
+        term.place = kShear;
+        break;
+      case SupportKey::BallastShearDamping:
+        term.place = kShear, matrix = 1;
+        break;
+      case SupportKey::FormationStiffness:
+        term.place = kBallastDiagonal, term.factor = kFormationStiffness;
+        break;
+      case SupportKey::FormationDamping:
+        term.place = kBallastDiagonal, term.factor = kFormationDamping, matrix = 1;
+        break;
+      case SupportKey::SleeperSpacing:
+        throw std::invalid_argument(
+            "SupportCorrection: a varying sleeper spacing is not a support correction");
+    }
+    bool used = false;
+    for (std::size_t m = 0; m < matrices.size(); ++m) {
+      const MatrixCoefficients& c = matrices[m];
+      term.weight[m] = matrix == 0 ? c.stiffness : matrix == 1 ? c.damping : c.mass;
+      used = used || term.weight[m] != 0.0;
+    }
+    if (!used) continue;
+    place_[term.place] = true;
+    terms_.push_back(term);
+  }
+  if (terms_.empty()) return;
+  for (const auto& [sleeper, m] : track.defects().supports) {
+    Defect d;
+    d.sleeper = sleeper;
+    d.factor[kPadStiffness] = m.pad_stiffness_factor;
+    d.factor[kPadDamping] = m.pad_damping_factor;
+    d.factor[kBallastStiffness] = m.ballast_stiffness_factor;
+    d.factor[kBallastDamping] = m.ballast_damping_factor;
+    d.factor[kFormationStiffness] = m.formation_stiffness_factor;
+    d.factor[kFormationDamping] = m.formation_damping_factor;
+    d.hanging = m.gap.has_value();
+    if (!defects_.empty() && defects_.back().sleeper >= sleeper) {
+      throw std::logic_error("SupportCorrection: the track's support defects are not sorted by sleeper");
+    }
+    defects_.push_back(d);
+  }
+  if (place_[kPad]) bandwidth_ = std::max(bandwidth_, sleeper_ - rail_);
+  if (place_[kBallast]) bandwidth_ = std::max(bandwidth_, ballast_ - sleeper_);
+  if (place_[kShear]) bandwidth_ = std::max(bandwidth_, stride_);
+}
+
+std::uint64_t SupportCorrection::bytes() const {
+  return terms_.capacity() * sizeof(Term) + defects_.capacity() * sizeof(Defect);
+}
+
 SymmetricSparse SymmetricSparse::from_track(const model::Track& track,
                                             std::span<const MatrixCoefficients> matrices) {
+  if (!SupportCorrection::carries(track)) return from_elements(track, matrices);
+  SymmetricSparse s = assemble(track, matrices, true);
+  s.correction_ = SupportCorrection(track, matrices);
+  s.bandwidth_ = std::max(s.bandwidth_, s.correction_.bandwidth());
+  return s;
+}
+
+SymmetricSparse SymmetricSparse::from_elements(const model::Track& track,
+                                               std::span<const MatrixCoefficients> matrices) {
+  return assemble(track, matrices, false);
+}
+
+SymmetricSparse SymmetricSparse::assemble(const model::Track& track,
+                                          std::span<const MatrixCoefficients> matrices, bool base) {
+  const auto stream = [&](const std::function<void(const model::ElementView&)>& visit) {
+    if (base) {
+      track.for_each_base_element(visit);
+    } else {
+      track.for_each_element(visit);
+    }
+  };
   SymmetricSparse s;
   s.n_ = track.dofs().size();
   s.count_ = static_cast<int>(matrices.size());
@@ -36,7 +156,7 @@ SymmetricSparse SymmetricSparse::from_track(const model::Track& track,
   constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
   std::vector<std::uint32_t> last_element(n, kNone);
   std::uint32_t ordinal = 0;
-  track.for_each_element([&](const model::ElementView& view) {
+  stream([&](const model::ElementView& view) {
     if (ordinal == kNone) throw std::length_error("SymmetricSparse: more than 2^32 - 1 elements");
     for (int a = 0; a < view.size; ++a)
       last_element[static_cast<std::size_t>(view.dofs[static_cast<std::size_t>(a)])] = ordinal;
@@ -113,7 +233,7 @@ SymmetricSparse SymmetricSparse::from_track(const model::Track& track,
     return open.emplace(i, std::move(row)).first->second;
   };
   ordinal = 0;
-  track.for_each_element([&](const model::ElementView& view) {
+  stream([&](const model::ElementView& view) {
     const model::ElementMatrices& element = *view.matrices;
     for (int a = 0; a < view.size; ++a) {
       const DofIndex i = view.dofs[static_cast<std::size_t>(a)];
@@ -183,7 +303,7 @@ SymmetricSparse SymmetricSparse::from_track(const model::Track& track,
 
 std::uint64_t SymmetricSparse::bytes() const {
   return row_pattern_.size() * sizeof(std::uint32_t) + pattern_start_.size() * sizeof(std::uint32_t) +
-         offsets_.size() * sizeof(std::int32_t) + values_.size() * sizeof(double);
+         offsets_.size() * sizeof(std::int32_t) + values_.size() * sizeof(double) + correction_.bytes();
 }
 
 namespace {
@@ -224,7 +344,7 @@ void multiply_fixed(std::size_t n, const Patterns& a, const double* const* x, do
 
 }  // namespace
 
-void SymmetricSparse::multiply(const double* const* x, double* y, std::size_t y_stride) const {
+void SymmetricSparse::multiply_base(const double* const* x, double* y, std::size_t y_stride) const {
   const auto n = static_cast<std::size_t>(n_);
   const Patterns a{row_pattern_.data(), pattern_start_.data(), offsets_.data(), values_.data()};
   switch (count_) {
@@ -241,6 +361,15 @@ void SymmetricSparse::multiply(const double* const* x, double* y, std::size_t y_
       throw std::invalid_argument("SymmetricSparse::multiply: " + std::to_string(count_) +
                                   " matrices; 1 to 3 supported");
   }
+}
+
+void SymmetricSparse::multiply(const double* const* x, double* y, std::size_t y_stride) const {
+  multiply_base(x, y, y_stride);
+  if (correction_.empty()) return;
+  correction_.apply(
+      0, std::numeric_limits<std::int64_t>::max(),
+      [&](int m, DofIndex p) { return x[m][static_cast<std::size_t>(p)]; },
+      [&](DofIndex p, double value) { y[static_cast<std::size_t>(p) * y_stride] += value; });
 }
 
 void SymmetricSparse::multiply_combination(const double* const* vector, int vectors,
@@ -276,6 +405,14 @@ void SymmetricSparse::multiply_combination(const double* const* vector, int vect
     }
     y[i * y_stride] += sum;
   }
+  if (correction_.empty()) return;
+  correction_.apply(
+      0, std::numeric_limits<std::int64_t>::max(),
+      [&](int m, DofIndex j) {
+        const auto k = static_cast<std::size_t>(j);
+        return m == 0 ? c00 * u[k] + c01 * v[k] + c02 * a[k] : c10 * u[k] + c11 * v[k] + c12 * a[k];
+      },
+      [&](DofIndex j, double value) { y[static_cast<std::size_t>(j) * y_stride] += value; });
 }
 
 double SymmetricSparse::quadratic_form(int m, const double* x) const {
@@ -291,6 +428,16 @@ double SymmetricSparse::quadratic_form(int m, const double* x) const {
              x[i + static_cast<std::size_t>(offsets_[e])];
     }
   }
+  correction_.for_each(
+      0, std::numeric_limits<std::int64_t>::max(),
+      [&](DofIndex first, DofIndex second, const double* c) {
+        const double d = x[static_cast<std::size_t>(first)] - x[static_cast<std::size_t>(second)];
+        sum += c[m] * d * d;
+      },
+      [&](DofIndex only, const double* c) {
+        const double xo = x[static_cast<std::size_t>(only)];
+        sum += c[m] * xo * xo;
+      });
   return sum;
 }
 
@@ -298,11 +445,24 @@ double SymmetricSparse::entry(int m, DofIndex i, DofIndex j) const {
   if (j < i) std::swap(i, j);
   const Patterns p{row_pattern_.data(), pattern_start_.data(), offsets_.data(), values_.data()};
   const auto row = static_cast<std::size_t>(i);
+  double value = 0.0;
   for (std::size_t e = p.begin(row); e < p.end(row); ++e) {
-    if (i + offsets_[e] == j)
-      return values_[e * static_cast<std::size_t>(count_) + static_cast<std::size_t>(m)];
+    if (i + offsets_[e] == j) {
+      value = values_[e * static_cast<std::size_t>(count_) + static_cast<std::size_t>(m)];
+      break;
+    }
   }
-  return 0.0;
+  const auto [first, end] = correction_.sleepers_touching(i, j + 1);
+  correction_.for_each(
+      first, end,
+      [&](DofIndex a, DofIndex b, const double* c) {
+        if (i == j && (i == a || i == b)) value += c[m];
+        if (i == a && j == b) value -= c[m];
+      },
+      [&](DofIndex a, const double* c) {
+        if (i == a && j == a) value += c[m];
+      });
+  return value;
 }
 
 }  // namespace dati::solver

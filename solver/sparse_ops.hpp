@@ -1,6 +1,7 @@
 #pragma once
 // Compact symmetric sparse matrices assembled once from the track's element stream, for the
-// products a time step needs (M and C times the Newmark predictors) without touching the factor.
+// products a time step needs (M and C times the Newmark predictors; K and C for the
+// generalized-alpha out-of-balance term) without touching the factor.
 //
 // Storage: the upper triangle (diagonal first in each row, then columns ascending), `count`
 // matrices interleaved on one shared pattern, so one pass over the indices serves them all:
@@ -11,9 +12,22 @@
 // element (4 bytes per DOF, freed) and once to accumulate the rows, closing each row at its DOF's
 // last element; the values are summed in stream order, as a CSR assembly would. Products allocate
 // nothing.
+//
+// A support that varies along the line ([zone.N], [field.N], supports_file) would make every
+// support's rows distinct. It is carried instead as a SupportCorrection: the rows are assembled from
+// the base elements (model::Track::for_each_base_element: the uniform values times the track
+// defects' factors, so the rows repeat as for the uniform track) and every product adds, sleeper by
+// sleeper, the difference local - base, which is linear in the support's values: a few links and
+// diagonals on the sleeper's DOFs weighted by (value - uniform value) x the defect's factor, read
+// from the SupportProfile's columns (nothing per sleeper is stored here). A uniform track has no
+// correction and takes no step of it. Beam sleepers (sleeper.model = beam) with a varying
+// ballast.stiffness or ballast.damping, whose foundation is spread over the sleeper beam elements,
+// and a varying sleeper spacing keep the direct assembly: every varied row a pattern of its own.
 
+#include <algorithm>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "model/conventions.hpp"
@@ -28,14 +42,162 @@ struct MatrixCoefficients {
   double mass = 0.0;
 };
 
+/// A varying support as a correction to operators assembled from the base elements (see the file
+/// comment): matrix m's correction at support i is
+///   sum over varied keys k of delta_k,i * weight_k,m * P_k,
+/// weight_k,m = the MatrixCoefficients' factor of k's matrix (K, C or M), delta_k,i = (value_k,i -
+/// uniform_k) x the defect factor of k at i, and P_k a fixed pattern on i's DOFs: the pad's link
+/// (w_rail over i, z_s), the ballast's link (z_s, z_b; none at a hanging sleeper, whose link is not
+/// in the elements), each link [[1, -1], [-1, 1]]; the sleeper mass's diagonal z_s; the ballast
+/// mass's and the formation's diagonal z_b; the shear link (z_b,i-1, z_b,i), whose delta is the
+/// mean of the two sleepers' values minus the uniform one. Keys whose weight is 0 in every matrix
+/// are left out (a stiffness key costs Newmark's M, C nothing). Holds pointers into the track's
+/// SupportProfile: valid while the track lives.
+class SupportCorrection {
+ public:
+  static constexpr int kMaxMatrices = 3;
+
+  SupportCorrection() = default;
+  /// True when from_track carries `track`'s varying support as a correction: some support key
+  /// varies, the sleeper spacing does not, and no beam sleeper has a varying ballast stiffness or
+  /// damping.
+  static bool carries(const model::Track& track);
+  /// The correction of `track` (carries(track)) for `matrices` (at most kMaxMatrices; throws
+  /// std::invalid_argument for more).
+  SupportCorrection(const model::Track& track, std::span<const MatrixCoefficients> matrices);
+
+  /// No term: nothing to add.
+  bool empty() const { return terms_.empty(); }
+  /// Largest column - row offset of an entry the correction adds (0 when empty).
+  DofIndex bandwidth() const { return bandwidth_; }
+  /// The sleepers [first, end) whose correction may touch a DOF of [first_dof, end_dof).
+  std::pair<std::int64_t, std::int64_t> sleepers_touching(DofIndex first_dof, DofIndex end_dof) const {
+    const std::int64_t first = std::max<std::int64_t>(0, first_dof / stride_ - 1);
+    const std::int64_t end = std::min<std::int64_t>(sleepers_, end_dof / stride_ + 2);
+    return {first, std::max(first, end)};
+  }
+  /// Bytes held (the terms and the defects' factors; nothing per sleeper).
+  std::uint64_t bytes() const;
+
+  /// For every sleeper i in [first, end) whose correction is not zero: link(p, q, c) for each link
+  /// (c: the matrices' count values, added to (p, p) and (q, q) and subtracted from (p, q) and
+  /// (q, p); p < q) and diagonal(p, c) for each diagonal (c added to (p, p)).
+  template <typename Link, typename Diagonal>
+  void for_each(std::int64_t first, std::int64_t end, Link&& link, Diagonal&& diagonal) const;
+  /// For sleepers [first, end): add(p, sum_m (D_m x_m)_p) for the DOFs p the correction D touches,
+  /// x(m, p) the vectors' entries (e.g. zero outside a window).
+  template <typename X, typename Add>
+  void apply(std::int64_t first, std::int64_t end, X&& x, Add&& add) const;
+
+ private:
+  enum Place : int { kPad, kBallast, kShear, kSleeperDiagonal, kBallastDiagonal, kPlaces };
+  enum Factor : int {
+    kNoFactor = -1,
+    kPadStiffness,
+    kPadDamping,
+    kBallastStiffness,
+    kBallastDamping,
+    kFormationStiffness,
+    kFormationDamping,
+    kFactors
+  };
+  struct Term {
+    const double* values = nullptr;  ///< the profile's column, one per sleeper
+    double uniform = 0.0;
+    int place = kPad;
+    int factor = kNoFactor;
+    double weight[kMaxMatrices] = {0.0, 0.0, 0.0};
+  };
+  /// A support with track defects: its factors (model::SupportModification).
+  struct Defect {
+    std::int64_t sleeper = 0;
+    double factor[kFactors] = {1.0, 1.0, 1.0, 1.0, 1.0, 1.0};
+    bool hanging = false;
+  };
+
+  int count_ = 0;
+  std::int64_t sleepers_ = 0;
+  DofIndex stride_ = 1, rail_ = 0, sleeper_ = 0, ballast_ = 0;  ///< sleeper i's DOFs: i stride + these
+  DofIndex bandwidth_ = 0;
+  bool place_[kPlaces] = {false, false, false, false, false};
+  std::vector<Term> terms_;
+  std::vector<Defect> defects_;  ///< sorted by sleeper
+};
+
+template <typename Link, typename Diagonal>
+void SupportCorrection::for_each(std::int64_t first, std::int64_t end, Link&& link,
+                                 Diagonal&& diagonal) const {
+  if (terms_.empty()) return;
+  first = std::max<std::int64_t>(first, 0);
+  end = std::min(end, sleepers_);
+  auto defect = std::lower_bound(defects_.begin(), defects_.end(), first,
+                                 [](const Defect& d, std::int64_t i) { return d.sleeper < i; });
+  const auto count = static_cast<std::size_t>(count_);
+  for (std::int64_t i = first; i < end; ++i) {
+    while (defect != defects_.end() && defect->sleeper < i) ++defect;
+    const Defect* here = defect != defects_.end() && defect->sleeper == i ? &*defect : nullptr;
+    double c[kPlaces][kMaxMatrices] = {};
+    bool any = false;
+    const auto at = static_cast<std::size_t>(i);
+    for (const Term& t : terms_) {
+      double delta = 0.0;
+      if (t.place == kShear) {
+        if (i == 0) continue;
+        delta = 0.5 * (t.values[at - 1] + t.values[at]) - t.uniform;
+      } else {
+        delta = t.values[at] - t.uniform;
+      }
+      if (here != nullptr) {
+        if (t.place == kBallast && here->hanging) continue;
+        if (t.factor != kNoFactor) delta *= here->factor[t.factor];
+      }
+      if (delta == 0.0) continue;
+      any = true;
+      for (std::size_t m = 0; m < count; ++m) c[t.place][m] += t.weight[m] * delta;
+    }
+    if (!any) continue;
+    const DofIndex base = i * stride_;
+    const DofIndex r = base + rail_, s = base + sleeper_, b = base + ballast_;
+    if (place_[kPad]) link(r, s, c[kPad]);
+    if (place_[kBallast]) link(s, b, c[kBallast]);
+    if (place_[kShear] && i > 0) link(b - stride_, b, c[kShear]);
+    if (place_[kSleeperDiagonal]) diagonal(s, c[kSleeperDiagonal]);
+    if (place_[kBallastDiagonal]) diagonal(b, c[kBallastDiagonal]);
+  }
+}
+
+template <typename X, typename Add>
+void SupportCorrection::apply(std::int64_t first, std::int64_t end, X&& x, Add&& add) const {
+  const int count = count_;
+  for_each(
+      first, end,
+      [&](DofIndex p, DofIndex q, const double* c) {
+        double d = 0.0;
+        for (int m = 0; m < count; ++m) d += c[m] * (x(m, p) - x(m, q));
+        add(p, d);
+        add(q, -d);
+      },
+      [&](DofIndex p, const double* c) {
+        double d = 0.0;
+        for (int m = 0; m < count; ++m) d += c[m] * x(m, p);
+        add(p, d);
+      });
+}
+
 class SymmetricSparse {
  public:
   SymmetricSparse() = default;
 
   /// Assembles the track's element stream once per requested matrix (e.g. {M, C} = {{0,0,1},
   /// {0,1,0}}). Entries that are zero in every matrix are dropped. Throws std::length_error when the
-  /// track has more DOFs than 32-bit column indices can address.
+  /// track has more DOFs than 32-bit column indices can address. A varying support that
+  /// SupportCorrection::carries is assembled from the base elements plus correction(); otherwise
+  /// from_elements.
   static SymmetricSparse from_track(const model::Track& track, std::span<const MatrixCoefficients> matrices);
+  /// The direct assembly: every element as Track::for_each_element gives it, no correction (each
+  /// support with values of its own adds row patterns of its own).
+  static SymmetricSparse from_elements(const model::Track& track,
+                                       std::span<const MatrixCoefficients> matrices);
 
   DofIndex size() const { return n_; }
   int matrices() const { return count_; }
@@ -43,19 +205,24 @@ class SymmetricSparse {
   std::int64_t nonzeros() const { return nonzeros_; }
   /// Distinct rows stored.
   std::int64_t patterns() const { return static_cast<std::int64_t>(pattern_start_.size()) - 1; }
-  /// Largest column - row offset of a stored entry (the half bandwidth of the pattern).
+  /// Largest column - row offset of an entry, the correction's included (the half bandwidth).
   DofIndex bandwidth() const { return bandwidth_; }
+  /// The varying support's correction (empty for a uniform track or the direct assembly); the
+  /// matrices are the raw arrays' plus this.
+  const SupportCorrection& correction() const { return correction_; }
   /// The raw arrays, for fused kernels: row i's entries are pattern entries
   /// pattern_start()[p] .. pattern_start()[p + 1] - 1 with p = row_pattern()[i], the diagonal
   /// first; entry e's column is i + offsets()[e] and matrix m's value values()[e * matrices() + m].
+  /// A kernel on them must add correction() too.
   const std::uint32_t* row_pattern() const { return row_pattern_.data(); }
   const std::uint32_t* pattern_start() const { return pattern_start_.data(); }
   const std::int32_t* offsets() const { return offsets_.data(); }
   const double* values() const { return values_.data(); }
   /// visit(row, values) for every stored entry of column `column` of the symmetric matrices, i.e.
   /// (column, j >= column) from its row and (i < column, column) from the rows above, in this
-  /// order (rows ascending after the diagonal's row); values points to the matrices() values.
-  /// O(bandwidth) rows, no allocation.
+  /// order (rows ascending after the diagonal's row); values points to the matrices() values. Then
+  /// the correction's entries of the column: a row may come again, its values add. O(bandwidth)
+  /// rows, no allocation.
   template <typename Visit>
   void for_each_in_column(DofIndex column, Visit&& visit) const {
     const auto d = static_cast<std::size_t>(column);
@@ -72,8 +239,22 @@ class SymmetricSparse {
               values_.data() + static_cast<std::size_t>(e) * static_cast<std::size_t>(count_));
       }
     }
+    if (correction_.empty()) return;
+    const auto [first, end] = correction_.sleepers_touching(column, column + 1);
+    correction_.for_each(
+        first, end,
+        [&](DofIndex p, DofIndex q, const double* c) {
+          if (p != column && q != column) return;
+          double opposite[SupportCorrection::kMaxMatrices];
+          for (int m = 0; m < count_; ++m) opposite[m] = -c[m];
+          visit(column, c);
+          visit(p == column ? q : p, static_cast<const double*>(opposite));
+        },
+        [&](DofIndex p, const double* c) {
+          if (p == column) visit(column, c);
+        });
   }
-  /// Bytes of the arrays (per-row pattern numbers, patterns), for reports.
+  /// Bytes of the arrays (per-row pattern numbers, patterns) and of the correction, for reports.
   std::uint64_t bytes() const;
 
   /// y[i * y_stride] = sum_m (A_m x[m])_i for every row i (overwrites y's strided entries).
@@ -94,6 +275,12 @@ class SymmetricSparse {
   double entry(int m, DofIndex i, DofIndex j) const;
 
  private:
+  /// The row-pattern assembly of the base (Track::for_each_base_element) or the whole element stream.
+  /// multiply() without the correction.
+  void multiply_base(const double* const* x, double* y, std::size_t y_stride) const;
+  static SymmetricSparse assemble(const model::Track& track, std::span<const MatrixCoefficients> matrices,
+                                  bool base);
+
   DofIndex n_ = 0;
   int count_ = 0;
   DofIndex bandwidth_ = 0;
@@ -102,6 +289,7 @@ class SymmetricSparse {
   std::vector<std::uint32_t> pattern_start_;  ///< size patterns + 1
   std::vector<std::int32_t> offsets_;         ///< column - row of each pattern entry; diagonal (0) first
   std::vector<double> values_;                ///< pattern entry e of matrix m at values_[e * count_ + m]
+  SupportCorrection correction_;
 };
 
 }  // namespace dati::solver
