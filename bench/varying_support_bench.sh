@@ -4,7 +4,7 @@
 # its own `dati run` process at nice -n 10 (the machine has 2 cores shared with other work), the cases
 # alternated rep by rep, and prints a markdown table on stdout (progress on stderr); the raw numbers go
 # to bench/results/varying_support-<UTC date>.txt. docs/performance.md, "A support that varies along
-# the line", was made with it. One run takes ~4 minutes once built.
+# the line", was made with it. One run takes ~9 minutes once built.
 #
 # usage: bench/varying_support_bench.sh [--reps=N] [--duration=S] [--memory-reps=N] [--no-memory]
 #                                       [--no-callgrind] [--dati=PATH] [--scratch-dir=DIR] [--results=FILE]
@@ -12,7 +12,7 @@
 #   --duration=S     time.duration of the per-step runs (default 2.0: 20 000 steps of 1e-4 s)
 #   --memory-reps=N  repetitions of each memory case (default 3; medians)
 #   --no-memory      skip the 100 km memory cases
-#   --no-callgrind   skip the instruction counts (valgrind --tool=callgrind, ~1.5 min)
+#   --no-callgrind   skip the instruction counts (valgrind --tool=callgrind, ~4 min)
 #   --dati=PATH      the dati binary (default: build/release/dati, built here)
 #   --scratch-dir    the out-of-core scratch directory (default /var/tmp; a real disk, not tmpfs)
 #   --results=FILE   the raw numbers (default bench/results/varying_support-<UTC date>.txt; a -<time>
@@ -22,7 +22,11 @@
 # wheel starting at x = 390 m (so the car crosses the ramp into the zone), frontal out of core,
 # windowed step (the defaults), every 100th step recorded. "uniform" = the default support;
 # "transition" = [zone.1] 400 .. 1000 m, ramp_in 10 m, ballast.stiffness 650e6, formation.stiffness
-# 1.2e9, plus [field.1] lognormal on ballast.stiffness, cov 0.2, correlation length 3 m, seed 1. Each
+# 1.2e9, plus [field.1] lognormal on ballast.stiffness, cov 0.2, correlation length 3 m, seed 1;
+# "transition_damping" = the same plus [field.2] lognormal on ballast.damping (cov 0.2, 3 m, seed 2),
+# which enters the step's M, C operators (their per-sleeper correction, solver/sparse_ops.hpp);
+# "ga_uniform" and "ga_transition_damping" = those under generalized-alpha, whose step also
+# multiplies K and C (each compared with its own uniform case). Each
 # repetition runs each case twice, --duration and 0.001 s (10 steps); the time loop's cost per step
 # is (long - short) / (steps_long - steps_short), for the wall (the summary's run.wall_s) and for the
 # CPU (user + system of the process, /usr/bin/time), so the set-up (static solve, factorization,
@@ -98,19 +102,23 @@ fi
 common=(--solver.scratch_dir="$work" --output.record_interval=100)
 per_step_common=(--track.sleepers=1819 --vehicle.start_position=390)
 declare -A case_args
-case_args[uniform]=""
-case_args[transition]="--zone.1.start=400 --zone.1.end=1000 --zone.1.ramp_in=10 --zone.1.ballast.stiffness=650e6 --zone.1.formation.stiffness=1.2e9 --field.1.key=ballast.stiffness --field.1.distribution=lognormal --field.1.cov=0.2 --field.1.correlation_length=3 --field.1.seed=1"
 field() {  # field N KEY SEED
   echo "--field.$1.key=$2 --field.$1.distribution=lognormal --field.$1.cov=0.2 --field.$1.correlation_length=3 --field.$1.seed=$3"
 }
 ga="--time.integrator=generalized-alpha"
+case_args[uniform]=""
+case_args[transition]="--zone.1.start=400 --zone.1.end=1000 --zone.1.ramp_in=10 --zone.1.ballast.stiffness=650e6 --zone.1.formation.stiffness=1.2e9 --field.1.key=ballast.stiffness --field.1.distribution=lognormal --field.1.cov=0.2 --field.1.correlation_length=3 --field.1.seed=1"
+case_args[transition_damping]="${case_args[transition]} $(field 2 ballast.damping 2)"
+case_args[ga_uniform]="$ga"
+case_args[ga_transition_damping]="$ga ${case_args[transition_damping]}"
+step_cases=(uniform transition transition_damping ga_uniform ga_transition_damping)
 case_args[uniform_100km]=""
 case_args[one_field]="$(field 1 ballast.stiffness 1)"
 case_args[two_fields]="$(field 1 ballast.stiffness 1) $(field 2 pad.stiffness 2)"
 case_args[damping_field]="$(field 1 ballast.damping 1)"
-case_args[ga_uniform]="$ga"
+case_args[ga_uniform_100km]="$ga"
 case_args[ga_one_field]="$ga $(field 1 ballast.stiffness 1)"
-memory_cases=(uniform_100km one_field two_fields damping_field ga_uniform ga_one_field)
+memory_cases=(uniform_100km one_field two_fields damping_field ga_uniform_100km ga_one_field)
 memory_common=(--track.sleepers=181819 --time.duration=0.03 --solver.memory_budget=33554432)
 
 failed=0
@@ -136,8 +144,8 @@ run() {
 
 echo "per step: 1 km, $reps reps, duration $duration s and 0.001 s" >&2
 for ((rep = 1; rep <= reps; ++rep)); do
-  order=(uniform transition)
-  ((rep % 2 == 0)) && order=(transition uniform)
+  order=("${step_cases[@]}")
+  ((rep % 2 == 0)) && mapfile -t order < <(printf '%s\n' "${step_cases[@]}" | tac)
   for name in "${order[@]}"; do
     # shellcheck disable=SC2086
     run step_long "$name" "$rep" "${per_step_common[@]}" --time.duration="$duration" ${case_args[$name]}
@@ -148,7 +156,7 @@ done
 if ((callgrind)); then
   command -v valgrind > /dev/null || { echo "varying_support_bench.sh: valgrind not found (--no-callgrind skips it)" >&2; exit 1; }
   echo "instructions per step: callgrind, 1 km, duration $duration s and 0.001 s" >&2
-  for name in uniform transition; do
+  for name in "${step_cases[@]}"; do
     for d in "$duration" 0.001; do
       # shellcheck disable=SC2086
       if ! nice -n 10 valgrind --tool=callgrind --callgrind-out-file="$work/callgrind.out" "$dati" run --quiet \
@@ -185,10 +193,10 @@ memory = sys.argv[2] == "1"
 def pick(group, case):
     return {int(r[2]): r for r in rows if r[0] == group and r[1] == case}
 med = statistics.median
-print("| per step, 1 km (median of %d) | uniform | transition | ratio |" % len(pick("step_long", "uniform")))
-print("|---|---:|---:|---:|")
+cases = [("uniform", "uniform"), ("transition", "uniform"), ("transition_damping", "uniform"),
+         ("ga_uniform", "ga_uniform"), ("ga_transition_damping", "ga_uniform")]
 figures, per_rep = {}, {}
-for case in ("uniform", "transition"):
+for case, _ in cases:
     longs, shorts = pick("step_long", case), pick("step_short", case)
     wall, cpu, solve, steps = [], [], [], 0
     for rep, l in longs.items():
@@ -201,29 +209,31 @@ for case in ("uniform", "transition"):
         cpu.append((float(l[6]) - float(s[6])) / n * 1e3)
         per_rep.setdefault(rep, {})[case] = (wall[-1], cpu[-1])
         solve.append(float(l[5]) / int(l[3]) * 1e3)
-    figures[case] = (med(wall), med(cpu), med(solve), steps, med([float(l[4]) for l in longs.values()]))
-u, t = figures["uniform"], figures["transition"]
-print("| steps | %d | %d | |" % (u[3], t[3]))
-print("| wall of the run, s | %.3f | %.3f | %.3f |" % (u[4], t[4], t[4] / u[4]))
-print("| time loop wall per step, ms | %.4f | %.4f | %.3f |" % (u[0], t[0], t[0] / u[0]))
-print("| time loop CPU per step, ms | %.4f | %.4f | %.3f |" % (u[1], t[1], t[1] / u[1]))
-print("| solve_s / steps, ms | %.4f | %.4f | %.3f |" % (u[2], t[2], t[2] / u[2]))
-pairs = [v for v in per_rep.values() if len(v) == 2]
-if pairs:
-    print("| time loop wall, CPU per step: median over reps of the rep's ratio | | | %.3f, %.3f |"
-          % (med([v["transition"][0] / v["uniform"][0] for v in pairs]),
-             med([v["transition"][1] / v["uniform"][1] for v in pairs])))
+    if wall:
+        figures[case] = (med(wall), med(cpu), med(solve), steps, med([float(l[4]) for l in longs.values()]))
 cg = {}
 for r in rows:
     if r[0] == "callgrind":
         cg.setdefault(r[1], []).append((int(r[3]), int(r[4])))
-if len(cg.get("uniform", [])) == 2 and len(cg.get("transition", [])) == 2:
-    per = {}
-    for case, runs in cg.items():
+instructions = {}
+for case, runs in cg.items():
+    if len(runs) == 2:
         (n1, i1), (n0, i0) = sorted(runs, reverse=True)
-        per[case] = (i1 - i0) / (n1 - n0)
-    print("| time loop instructions per step (callgrind, one run) | %.0f | %.0f | %.3f |"
-          % (per["uniform"], per["transition"], per["transition"] / per["uniform"]))
+        instructions[case] = (i1 - i0) / (n1 - n0)
+print("| per step, 1 km (median of %d reps) | steps | wall of the run, s | time loop wall per step, ms | time loop CPU per step, ms | solve_s / steps, ms | wall, CPU ratio (median of the reps' ratios) | instructions per step (callgrind) | instructions ratio |"
+      % len(pick("step_long", "uniform")))
+print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+for case, base in cases:
+    if case not in figures:
+        continue
+    f = figures[case]
+    pairs = [v for v in per_rep.values() if case in v and base in v]
+    ratio = "–" if case == base or not pairs else "%.3f, %.3f" % (
+        med([v[case][0] / v[base][0] for v in pairs]), med([v[case][1] / v[base][1] for v in pairs]))
+    ir = instructions.get(case)
+    ir_ratio = "–" if case == base or ir is None or base not in instructions else "%.3f" % (ir / instructions[base])
+    print("| %s (vs %s) | %d | %.3f | %.4f | %.4f | %.4f | %s | %s | %s |" % (
+        case, base, f[3], f[4], f[0], f[1], f[2], ratio, "–" if ir is None else "%.0f" % ir, ir_ratio))
 if memory:
     print()
     rss_of = lambda case: med([int(r[7]) for r in pick("memory", case).values()])
@@ -231,7 +241,7 @@ if memory:
     print("|---|---:|---:|---:|---:|")
     for case, keys, uniform in (("uniform_100km", 0, "uniform_100km"), ("one_field", 1, "uniform_100km"),
                                 ("two_fields", 2, "uniform_100km"), ("damping_field", 1, "uniform_100km"),
-                                ("ga_uniform", 0, "ga_uniform"), ("ga_one_field", 1, "ga_uniform")):
+                                ("ga_uniform_100km", 0, "ga_uniform_100km"), ("ga_one_field", 1, "ga_uniform_100km")):
         rss, base = rss_of(case), rss_of(uniform)
         per = "–" if keys == 0 else "%.1f" % ((rss - base) / 181819 / keys)
         print("| %s | %d | %.1f | %.1f | %s |" % (case, keys, rss / 2**20, (rss - base) / 2**20, per))
