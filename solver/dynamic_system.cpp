@@ -237,7 +237,8 @@ bool TrackStepper::advance_range(const double* column_loads, DofIndex first, Dof
   return finite;
 }
 
-void TrackStepper::add_support_correction(DofIndex first, DofIndex end) {
+// flatten: the correction's visitors inlined into its loop over the sleepers.
+[[gnu::flatten]] void TrackStepper::add_support_correction(DofIndex first, DofIndex end) {
   // A varying support's part of the next right-hand side (SupportCorrection), from the new state
   // of rows [first, end) (zero outside, as the fused pass reads it), into rows [first, end).
   const SupportCorrection& correction = operators_.correction();
@@ -245,18 +246,22 @@ void TrackStepper::add_support_correction(DofIndex first, DofIndex end) {
   const StepCoefficients& c = coefficients_;
   const auto stride = static_cast<std::size_t>(1 + columns_);
   double* out = rhs_.data();
+  const auto predictor = [&](int m, DofIndex dof) {
+    const auto k = static_cast<std::size_t>(dof);
+    return m == 0 ? c.m_u * u_[k] + c.m_v * v_[k] + c.m_a * a_[k]
+                  : c.c_u * u_[k] + c.c_v * v_[k] + c.c_a * a_[k];
+  };
+  const auto add = [&](DofIndex dof, double value) { out[static_cast<std::size_t>(dof) * stride] += value; };
+  const auto inside = [&](DofIndex dof) { return dof >= first && dof < end; };
+  const auto predictor_inside = [&](int m, DofIndex dof) { return inside(dof) ? predictor(m, dof) : 0.0; };
+  const auto add_inside = [&](DofIndex dof, double value) {
+    if (inside(dof)) add(dof, value);
+  };
   const auto [from, to] = correction.sleepers_touching(first, end);
-  correction.apply(
-      from, to,
-      [&](int m, DofIndex dof) {
-        if (dof < first || dof >= end) return 0.0;
-        const auto k = static_cast<std::size_t>(dof);
-        return m == 0 ? c.m_u * u_[k] + c.m_v * v_[k] + c.m_a * a_[k]
-                      : c.c_u * u_[k] + c.c_v * v_[k] + c.c_a * a_[k];
-      },
-      [&](DofIndex dof, double value) {
-        if (dof >= first && dof < end) out[static_cast<std::size_t>(dof) * stride] += value;
-      });
+  const auto [inner_first, inner_end] = correction.sleepers_inside(first, end);
+  correction.apply(from, inner_first, predictor_inside, add_inside);
+  correction.apply(inner_first, inner_end, predictor, add);
+  correction.apply(inner_end, to, predictor_inside, add_inside);
 }
 
 void TrackStepper::add_mass_damping_column(DofIndex dof, double mass_coefficient, double damping_coefficient,
@@ -296,18 +301,27 @@ void TrackStepper::subtract_internal_forces(double weight, DofIndex first, DofIn
     out[i * stride] -= weight * sum;
   }
   // A varying support's part, for the state on the rows the loop above reads as its rows.
-  const SupportCorrection& correction = a.correction();
+  subtract_support_correction(weight, static_cast<DofIndex>(begin), std::min(end, n_));
+}
+
+[[gnu::flatten]] void TrackStepper::subtract_support_correction(double weight, DofIndex lo, DofIndex hi) {
+  const SupportCorrection& correction = stiffness_and_damping_.correction();
   if (correction.empty()) return;
-  const auto lo = static_cast<DofIndex>(begin), hi = std::min(end, n_);
+  const auto stride = static_cast<std::size_t>(1 + columns_);
+  double* out = rhs_.data();
+  const auto state = [&](int m, DofIndex dof) {
+    const auto k = static_cast<std::size_t>(dof);
+    return m == 0 ? u_[k] : v_[k];
+  };
+  const auto state_inside = [&](int m, DofIndex dof) { return dof >= lo && dof < hi ? state(m, dof) : 0.0; };
+  const auto subtract = [&](DofIndex dof, double value) {
+    out[static_cast<std::size_t>(dof) * stride] -= weight * value;
+  };
   const auto [from, to] = correction.sleepers_touching(lo, hi);
-  correction.apply(
-      from, to,
-      [&](int m, DofIndex dof) {
-        if (dof < lo || dof >= hi) return 0.0;
-        const auto k = static_cast<std::size_t>(dof);
-        return m == 0 ? u_[k] : v_[k];
-      },
-      [&](DofIndex dof, double value) { out[static_cast<std::size_t>(dof) * stride] -= weight * value; });
+  const auto [inner_first, inner_end] = correction.sleepers_inside(lo, hi);
+  correction.apply(from, inner_first, state_inside, subtract);
+  correction.apply(inner_first, inner_end, state, subtract);
+  correction.apply(inner_end, to, state_inside, subtract);
 }
 
 DofIndex TrackStepper::first_non_finite() const {

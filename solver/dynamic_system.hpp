@@ -110,6 +110,8 @@ class TrackStepper {
  private:
   /// advance_range's part of a varying support (SymmetricSparse::correction()) on rows [first, end).
   void add_support_correction(DofIndex first, DofIndex end);
+  /// subtract_internal_forces' part of a varying support, for the state on rows [lo, hi).
+  void subtract_support_correction(double weight, DofIndex lo, DofIndex hi);
 
   const model::Track& track_;
   LinearSolver& solver_;

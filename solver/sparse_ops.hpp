@@ -76,12 +76,24 @@ class SupportCorrection {
     const std::int64_t end = std::min<std::int64_t>(sleepers_, end_dof / stride_ + 2);
     return {first, std::max(first, end)};
   }
+  /// The sleepers [first, end) within sleepers_touching(first_dof, end_dof) whose correction
+  /// touches DOFs of [first_dof, end_dof) only (their products need no range checks).
+  std::pair<std::int64_t, std::int64_t> sleepers_inside(DofIndex first_dof, DofIndex end_dof) const {
+    const auto [touch_first, touch_end] = sleepers_touching(first_dof, end_dof);
+    // Sleeper i's DOFs lie in [(i - 1) stride + ballast, i stride + ballast] (rail = 0).
+    std::int64_t first = (first_dof + stride_ - 1) / stride_ + 1;
+    std::int64_t end = end_dof - 1 - ballast_ >= 0 ? (end_dof - 1 - ballast_) / stride_ + 1 : 0;
+    first = std::clamp(first, touch_first, touch_end);
+    end = std::clamp(end, first, touch_end);
+    return {first, end};
+  }
   /// Bytes held (the terms and the defects' factors; nothing per sleeper).
   std::uint64_t bytes() const;
 
-  /// For every sleeper i in [first, end) whose correction is not zero: link(p, q, c) for each link
-  /// (c: the matrices' count values, added to (p, p) and (q, q) and subtracted from (p, q) and
-  /// (q, p); p < q) and diagonal(p, c) for each diagonal (c added to (p, p)).
+  /// For every sleeper i in [first, end), each varied key whose delta is not zero there:
+  /// link(p, q, c) for a link (c: the matrices' count values, added to (p, p) and (q, q) and
+  /// subtracted from (p, q) and (q, p); p < q) or diagonal(p, c) for a diagonal (c added to (p, p)).
+  /// A link or diagonal may come once per key: the visits add.
   template <typename Link, typename Diagonal>
   void for_each(std::int64_t first, std::int64_t end, Link&& link, Diagonal&& diagonal) const;
   /// For sleepers [first, end): add(p, sum_m (D_m x_m)_p) for the DOFs p the correction D touches,
@@ -90,6 +102,13 @@ class SupportCorrection {
   void apply(std::int64_t first, std::int64_t end, X&& x, Add&& add) const;
 
  private:
+  template <int kCount, typename Link, typename Diagonal>
+  void for_each_fixed(std::int64_t first, std::int64_t end, Link& link, Diagonal& diagonal) const;
+  template <int kCount, bool kDefects, typename Link, typename Diagonal>
+  void for_each_sleeper(std::int64_t first, std::int64_t end, Link& link, Diagonal& diagonal) const;
+  template <int kCount, typename X, typename Add>
+  void apply_fixed(std::int64_t first, std::int64_t end, X& x, Add& add) const;
+
   enum Place : int { kPad, kBallast, kShear, kSleeperDiagonal, kBallastDiagonal, kPlaces };
   enum Factor : int {
     kNoFactor = -1,
@@ -127,18 +146,47 @@ class SupportCorrection {
 template <typename Link, typename Diagonal>
 void SupportCorrection::for_each(std::int64_t first, std::int64_t end, Link&& link,
                                  Diagonal&& diagonal) const {
+  switch (count_) {
+    case 1:
+      for_each_fixed<1>(first, end, link, diagonal);
+      return;
+    case 2:
+      for_each_fixed<2>(first, end, link, diagonal);
+      return;
+    default:
+      for_each_fixed<3>(first, end, link, diagonal);
+      return;
+  }
+}
+
+template <int kCount, typename Link, typename Diagonal>
+void SupportCorrection::for_each_fixed(std::int64_t first, std::int64_t end, Link& link,
+                                       Diagonal& diagonal) const {
+  if (defects_.empty()) {
+    for_each_sleeper<kCount, false>(first, end, link, diagonal);
+  } else {
+    for_each_sleeper<kCount, true>(first, end, link, diagonal);
+  }
+}
+
+template <int kCount, bool kDefects, typename Link, typename Diagonal>
+void SupportCorrection::for_each_sleeper(std::int64_t first, std::int64_t end, Link& link,
+                                         Diagonal& diagonal) const {
   if (terms_.empty()) return;
   first = std::max<std::int64_t>(first, 0);
   end = std::min(end, sleepers_);
   auto defect = std::lower_bound(defects_.begin(), defects_.end(), first,
                                  [](const Defect& d, std::int64_t i) { return d.sleeper < i; });
-  const auto count = static_cast<std::size_t>(count_);
   for (std::int64_t i = first; i < end; ++i) {
-    while (defect != defects_.end() && defect->sleeper < i) ++defect;
-    const Defect* here = defect != defects_.end() && defect->sleeper == i ? &*defect : nullptr;
-    double c[kPlaces][kMaxMatrices] = {};
-    bool any = false;
+    const Defect* here = nullptr;
+    if constexpr (kDefects) {
+      while (defect != defects_.end() && defect->sleeper < i) ++defect;
+      if (defect != defects_.end() && defect->sleeper == i) here = &*defect;
+    }
     const auto at = static_cast<std::size_t>(i);
+    const DofIndex base = i * stride_;
+    const DofIndex r = base + rail_, s = base + sleeper_, b = base + ballast_;
+    // Key by key (each key's pattern visited on its own; the visits add).
     for (const Term& t : terms_) {
       double delta = 0.0;
       if (t.place == kShear) {
@@ -147,41 +195,71 @@ void SupportCorrection::for_each(std::int64_t first, std::int64_t end, Link&& li
       } else {
         delta = t.values[at] - t.uniform;
       }
-      if (here != nullptr) {
-        if (t.place == kBallast && here->hanging) continue;
-        if (t.factor != kNoFactor) delta *= here->factor[t.factor];
+      if constexpr (kDefects) {
+        if (here != nullptr) {
+          if (t.place == kBallast && here->hanging) continue;
+          if (t.factor != kNoFactor) delta *= here->factor[t.factor];
+        }
       }
       if (delta == 0.0) continue;
-      any = true;
-      for (std::size_t m = 0; m < count; ++m) c[t.place][m] += t.weight[m] * delta;
+      double c[kCount];
+      for (int m = 0; m < kCount; ++m) c[m] = t.weight[m] * delta;
+      const double* coefficients = c;
+      switch (t.place) {
+        case kPad:
+          link(r, s, coefficients);
+          break;
+        case kBallast:
+          link(s, b, coefficients);
+          break;
+        case kShear:
+          link(b - stride_, b, coefficients);
+          break;
+        case kSleeperDiagonal:
+          diagonal(s, coefficients);
+          break;
+        default:
+          diagonal(b, coefficients);
+          break;
+      }
     }
-    if (!any) continue;
-    const DofIndex base = i * stride_;
-    const DofIndex r = base + rail_, s = base + sleeper_, b = base + ballast_;
-    if (place_[kPad]) link(r, s, c[kPad]);
-    if (place_[kBallast]) link(s, b, c[kBallast]);
-    if (place_[kShear] && i > 0) link(b - stride_, b, c[kShear]);
-    if (place_[kSleeperDiagonal]) diagonal(s, c[kSleeperDiagonal]);
-    if (place_[kBallastDiagonal]) diagonal(b, c[kBallastDiagonal]);
   }
 }
 
 template <typename X, typename Add>
 void SupportCorrection::apply(std::int64_t first, std::int64_t end, X&& x, Add&& add) const {
-  const int count = count_;
-  for_each(
-      first, end,
-      [&](DofIndex p, DofIndex q, const double* c) {
-        double d = 0.0;
-        for (int m = 0; m < count; ++m) d += c[m] * (x(m, p) - x(m, q));
-        add(p, d);
-        add(q, -d);
-      },
-      [&](DofIndex p, const double* c) {
-        double d = 0.0;
-        for (int m = 0; m < count; ++m) d += c[m] * x(m, p);
-        add(p, d);
-      });
+  switch (count_) {
+    case 1:
+      apply_fixed<1>(first, end, x, add);
+      return;
+    case 2:
+      apply_fixed<2>(first, end, x, add);
+      return;
+    default:
+      apply_fixed<3>(first, end, x, add);
+      return;
+  }
+}
+
+template <int kCount, typename X, typename Add>
+void SupportCorrection::apply_fixed(std::int64_t first, std::int64_t end, X& x, Add& add) const {
+  // A matrix whose coefficient is 0 here (e.g. M for a damping key) is not formed.
+  const auto link = [&](DofIndex p, DofIndex q, const double* c) {
+    double d = 0.0;
+    for (int m = 0; m < kCount; ++m) {
+      if (c[m] != 0.0) d += c[m] * (x(m, p) - x(m, q));
+    }
+    add(p, d);
+    add(q, -d);
+  };
+  const auto diagonal = [&](DofIndex p, const double* c) {
+    double d = 0.0;
+    for (int m = 0; m < kCount; ++m) {
+      if (c[m] != 0.0) d += c[m] * x(m, p);
+    }
+    add(p, d);
+  };
+  for_each_fixed<kCount>(first, end, link, diagonal);
 }
 
 class SymmetricSparse {
@@ -245,13 +323,19 @@ class SymmetricSparse {
         first, end,
         [&](DofIndex p, DofIndex q, const double* c) {
           if (p != column && q != column) return;
-          double opposite[SupportCorrection::kMaxMatrices];
-          for (int m = 0; m < count_; ++m) opposite[m] = -c[m];
-          visit(column, c);
+          double same[SupportCorrection::kMaxMatrices] = {}, opposite[SupportCorrection::kMaxMatrices] = {};
+          for (int m = 0; m < count_; ++m) {
+            same[m] = c[m];
+            opposite[m] = -c[m];
+          }
+          visit(column, static_cast<const double*>(same));
           visit(p == column ? q : p, static_cast<const double*>(opposite));
         },
         [&](DofIndex p, const double* c) {
-          if (p == column) visit(column, c);
+          if (p != column) return;
+          double same[SupportCorrection::kMaxMatrices] = {};
+          for (int m = 0; m < count_; ++m) same[m] = c[m];
+          visit(column, static_cast<const double*>(same));
         });
   }
   /// Bytes of the arrays (per-row pattern numbers, patterns) and of the correction, for reports.

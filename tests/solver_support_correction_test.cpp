@@ -333,6 +333,8 @@ class SupportCorrectionStep : public ::testing::Test {
     for (std::size_t i = first; i < end; ++i)
       ASSERT_NEAR(stepper_->rhs()(static_cast<Eigen::Index>(i), 0), expected[i], 1e-12 * scale) << i;
   }
+  /// advance_range on [first, end) against the direct assembly's product of the new state.
+  void advance_on(std::size_t first, std::size_t end, std::size_t bandwidth);
   /// u, v, a random on [first, end), zero elsewhere.
   void set_state(std::size_t first, std::size_t end) {
     const std::vector<double> u = random_vector(n(), 21), v = random_vector(n(), 22),
@@ -366,9 +368,20 @@ TEST_F(SupportCorrectionStep, PrepareAndAdvance) {
 
 TEST_F(SupportCorrectionStep, AdvanceOnAWindow) {
   const auto bandwidth = static_cast<std::size_t>(stepper_->bandwidth());
-  const std::size_t first = n() / 4, end = 3 * n() / 4;
+  for (std::size_t shift = 0; shift < 4; ++shift) {  // window ends at each DOF of a support
+    SCOPED_TRACE(shift);
+    advance_on(n() / 4 + shift, 3 * n() / 4 + 3 * shift, bandwidth);
+  }
+}
+
+void SupportCorrectionStep::advance_on(std::size_t first, std::size_t end, std::size_t bandwidth) {
   set_state(first + bandwidth, end - bandwidth);
-  stepper_->rhs().setZero();
+  // Rows outside [first, end) hold a sentinel, which the pass must not touch.
+  constexpr double kUntouched = 7.0;
+  stepper_->rhs().setConstant(kUntouched);
+  stepper_->rhs()
+      .middleRows(static_cast<Eigen::Index>(first), static_cast<Eigen::Index>(end - first))
+      .setZero();
   const std::vector<double> solution = random_vector(n(), 32);
   for (std::size_t i = first + bandwidth; i < end - bandwidth; ++i)
     stepper_->rhs()(static_cast<Eigen::Index>(i), 0) = 1e-3 * solution[i];
@@ -376,6 +389,7 @@ TEST_F(SupportCorrectionStep, AdvanceOnAWindow) {
   for (std::size_t i = 0; i < n(); ++i) {
     if (i >= first && i < end) continue;
     ASSERT_EQ(stepper_->displacement()[i], 0.0);
+    ASSERT_EQ(stepper_->rhs()(static_cast<Eigen::Index>(i), 0), kUntouched) << i;
   }
   expect_rhs(expected_rhs(), first, end);
 }
