@@ -627,7 +627,9 @@ void Track::for_each_base_element(const std::function<void(const ElementView&)>&
   std::int64_t sleeper = -1;  // the support `variant` and `element` are of
   int element = 0;            // the next sleeper beam element of that support
   for_each_element([&](const ElementView& view) {
-    if (view.prototype >= 0) {
+    const bool support = view.kind == ElementKind::Support || view.kind == ElementKind::SleeperBeam ||
+                         view.kind == ElementKind::BallastShear;
+    if (view.prototype >= 0 || !support) {  // any other element of its own passes as it is
       visit(view);
       return;
     }

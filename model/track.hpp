@@ -151,10 +151,10 @@ class Track {
   /// The element stream of the same track with every support key at its uniform value, the track
   /// defects kept: for_each_element's order and views, each support, sleeper beam and shear element
   /// that a varying support gives an element of its own replaced by the one the track without
-  /// [zone.N], [field.N] and supports_file has (its prototype). for_each_element itself when
-  /// nothing varies. solver::SymmetricSparse assembles the step's operators from it, so that their
-  /// rows repeat as for a uniform track, and adds the varying support as per-sleeper corrections
-  /// (every support entry is linear in the support's values).
+  /// [zone.N], [field.N] and supports_file has (its prototype); every other element as
+  /// for_each_element gives it. for_each_element itself when nothing varies. solver::SymmetricSparse
+  /// assembles the step's operators from it, so that their rows repeat as for a uniform track, and adds the
+  /// varying support as per-sleeper corrections (every support entry is linear in the support's values).
   void for_each_base_element(const std::function<void(const ElementView&)>& visit) const;
 
   /// The rail at x, 0 <= x <= length(); throws std::out_of_range outside.
