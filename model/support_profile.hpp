@@ -39,6 +39,19 @@ bool support_key_from_name(const std::string& name, SupportKey& key);
 /// The key's uniform value in `config` (track.sleeper_spacing for SleeperSpacing).
 double uniform_support_value(const Config& config, SupportKey key);
 
+/// Every sleeper's x (m): i * track.sleeper_spacing, or, when a [zone.N] sets sleeper_spacing,
+/// x_0 = 0, x_{i+1} = x_i + s(x_i) (the positions a SupportProfile holds). Throws InputError for
+/// zones that cannot be resolved or a spacing that comes out <= 0.
+std::vector<double> sleeper_positions(const Config& config);
+/// The track's length, the last sleeper's x (m): (sleepers - 1) * track.sleeper_spacing unless a zone
+/// sets sleeper_spacing.
+double track_length(const Config& config);
+/// Sleeper i's x (m), as sleeper_positions(config)[i] (O(1) unless the spacing varies).
+double sleeper_position(const Config& config, std::int64_t i);
+/// The sleepers a track needs for its last sleeper to reach x >= 0 (m), the spacing as the zones give
+/// it (beyond the configured sleepers too).
+std::int64_t sleepers_to_reach(const Config& config, double x);
+
 /// The per-sleeper values of one standard Gaussian field (mean 0, variance 1, correlation
 /// exp(-|dx| / correlation_length)) at positions x (increasing), from `seed`.
 std::vector<double> standard_gaussian_field(std::span<const double> x, double correlation_length,
@@ -60,7 +73,8 @@ class SupportProfile {
   bool varies(SupportKey key) const { return slot_[index(key)] >= 0; }
   /// The keys that vary, in SupportKey order.
   const std::vector<SupportKey>& varied_keys() const { return varied_; }
-  /// The value of `key` at sleeper i (the uniform value when the key does not vary).
+  /// The value of `key` at sleeper i (the uniform value when the key does not vary). SleeperSpacing,
+  /// when it varies: the length of the bay after sleeper i (the last sleeper: the bay before it).
   double value(SupportKey key, std::int64_t i) const {
     const int slot = slot_[index(key)];
     return slot < 0 ? uniform_[index(key)]
@@ -75,7 +89,8 @@ class SupportProfile {
   /// x of every sleeper (m) when spaced(); empty otherwise.
   const std::vector<double>& positions() const { return positions_; }
 
-  /// Bytes held for the per-sleeper values (columns and positions).
+  /// Bytes held for the per-sleeper values (columns and positions: 16 per sleeper for a varying
+  /// spacing, its positions and its column).
   std::size_t bytes() const;
 
  private:

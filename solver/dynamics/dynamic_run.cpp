@@ -32,7 +32,7 @@ DynamicRun::DynamicRun(const RunPlan& plan, LinearSolver& solver, ResultSink& si
       reach_(measure_reach()),
       vehicles_(plan.train, *plan.integrator),
       unilateral_(plan.unknowns),
-      kink_shape_(plan.track.element_length(),
+      kink_shape_(plan.track.element_length(0),
                   plan.track.rail_section().shear_flexibility / plan.track.rail_section().bending_stiffness,
                   plan.half_patch),
       kink_load_{track_.coefficients().mass, plan.integrator->relations().a1() - 1.0 / plan.dt,
@@ -97,9 +97,8 @@ TrackStepper DynamicRun::make_track_stepper() {
 DofIndex DynamicRun::measure_reach() {
   if (!plan_.windowed) return 0;
   const model::DofMap& dofs = plan_.track.dofs();
-  const std::int64_t node = wheels_.x.empty()
-                                ? dofs.rail_nodes() / 2
-                                : static_cast<std::int64_t>(wheels_.x.front() / plan_.track.element_length());
+  const std::int64_t node =
+      wheels_.x.empty() ? dofs.rail_nodes() / 2 : plan_.track.rail_element_at(wheels_.x.front());
   return response_reach(plan_.track, solver_, plan_.config.solver.window_tolerance, node);
 }
 
@@ -380,8 +379,7 @@ void DynamicRun::correct() {
   track_solve_->close_window();
   if (!finite) {
     const DofIndex dof = track_.first_non_finite();
-    fail("non-finite state at " + describe_time() + ": " +
-         plan_.track.dofs().describe(dof, plan_.track.sleeper_spacing()));
+    fail("non-finite state at " + describe_time() + ": " + plan_.track.describe(dof));
   }
   add_previous_loads();
   update_rail_at_wheels();
