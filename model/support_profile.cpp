@@ -135,13 +135,14 @@ double table_value(const SupportTableParams& table, const std::vector<double>& c
 
 /// Every sleeper's x: x_0 = 0, x_{i+1} = x_i + s(x_i) (the SupportProfile's rule), or i * spacing
 /// when no zone sets sleeper_spacing, into `out` (if not null, resized); returns the last x. count:
-/// the first `count` sleepers only (-1: all).
-/// zones: sorted by start (zones_by_start).
+/// the first `count` sleepers only (-1: all). bays (if not null): the spacing s that placed each
+/// next sleeper, exactly (the last entry: the spacing). zones: sorted by start (zones_by_start).
 double positions_of(const Config& config, const std::vector<const ZoneParams*>& zones,
-                    std::vector<double>* out, std::int64_t count = -1) {
+                    std::vector<double>* out, std::int64_t count = -1, std::vector<double>* bays = nullptr) {
   const auto n =
       static_cast<std::size_t>(std::max<std::int64_t>(count < 0 ? config.track.sleepers : count, 0));
   if (out != nullptr) out->assign(n, 0.0);
+  if (bays != nullptr) bays->assign(n, config.track.sleeper_spacing);
   const double spacing = config.track.sleeper_spacing;
   const bool spaced = zones_set(config.zones, SupportKey::SleeperSpacing);
   double x = 0.0;
@@ -156,6 +157,7 @@ double positions_of(const Config& config, const std::vector<const ZoneParams*>& 
             "the spacing after sleeper " + std::to_string(i - 1) + " must be finite and > 0 (m)");
       }
       x += s;
+      if (bays != nullptr) (*bays)[i - 1] = s;
       if (!std::isfinite(x)) {
         throw InputError(
             "sleeper_spacing", shown_real(s),
@@ -257,8 +259,8 @@ SupportProfile::SupportProfile(const Config& config) {
 
   // Positions first: every other key is sampled at its sleeper's x.
   const bool spaced = zones_set(config.zones, SupportKey::SleeperSpacing);
-  std::vector<double> x;
-  positions_of(config, zones, &x);
+  std::vector<double> x, bays;
+  positions_of(config, zones, &x, -1, &bays);
   const double length = n > 0 ? x.back() : 0.0;
   for (std::size_t a = 0; a < config.zones.size(); ++a) {
     const ZoneParams& z = config.zones[a];
@@ -348,9 +350,7 @@ SupportProfile::SupportProfile(const Config& config) {
   }
   if (spaced) {
     // The spacing as a column too (the results' /track/sleeper_spacing): the bay after each sleeper,
-    // the last sleeper the bay before it.
-    std::vector<double> bays(n, config.track.sleeper_spacing);
-    for (std::size_t i = 0; i + 1 < n; ++i) bays[i] = x[i + 1] - x[i];
+    // the last sleeper the bay before it; each the spacing s that placed the next sleeper, exactly.
     if (n >= 2) bays[n - 1] = bays[n - 2];
     slot_[index(SupportKey::SleeperSpacing)] = static_cast<int>(columns_.size());
     columns_.push_back(std::move(bays));

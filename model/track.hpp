@@ -115,11 +115,10 @@ class Track {
     return !profile_.spaced() ? static_cast<double>(i) * spacing_
                               : profile_.positions()[static_cast<std::size_t>(i)];
   }
-  /// Length of bay b, between sleepers b and b + 1, m.
+  /// Length of bay b, between sleepers b and b + 1, m: the spacing the zones give there, exactly (so
+  /// that bays of one spacing have the same rail elements; x_{b+1} = x_b + bay_length(b) rounded).
   double bay_length(std::int64_t bay) const {
-    return !profile_.spaced() ? spacing_
-                              : profile_.positions()[static_cast<std::size_t>(bay + 1)] -
-                                    profile_.positions()[static_cast<std::size_t>(bay)];
+    return !profile_.spaced() ? spacing_ : profile_.value(SupportKey::SleeperSpacing, bay);
   }
   /// Length of rail element `element` (its bay's length / elements_per_bay), m.
   double element_length(std::int64_t element) const {

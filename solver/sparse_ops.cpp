@@ -22,7 +22,11 @@ double combined(const model::ElementMatrices& element, const MatrixCoefficients&
 
 bool SupportCorrection::carries(const model::Track& track) {
   const model::SupportProfile& profile = track.supports();
-  if (profile.varied_keys().empty() || profile.varies(model::SupportKey::SleeperSpacing)) return false;
+  // The spacing is the rail's (its bays' elements are in the base stream as they are), not a support's.
+  const bool supports_vary =
+      std::any_of(profile.varied_keys().begin(), profile.varied_keys().end(),
+                  [](model::SupportKey key) { return key != model::SupportKey::SleeperSpacing; });
+  if (!supports_vary) return false;
   return !(track.flexible_sleepers() && (profile.varies(model::SupportKey::BallastStiffness) ||
                                          profile.varies(model::SupportKey::BallastDamping)));
 }
@@ -80,8 +84,7 @@ SupportCorrection::SupportCorrection(const model::Track& track,
         term.place = kBallastDiagonal, term.factor = kFormationDamping, matrix = 1;
         break;
       case SupportKey::SleeperSpacing:
-        throw std::invalid_argument(
-            "SupportCorrection: a varying sleeper spacing is not a support correction");
+        continue;  // the rail elements of the bays: in the base stream as they are
     }
     bool used = false;
     for (std::size_t m = 0; m < matrices.size(); ++m) {

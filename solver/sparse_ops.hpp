@@ -22,7 +22,9 @@
 // from the SupportProfile's columns (nothing per sleeper is stored here). A uniform track has no
 // correction and takes no step of it. Beam sleepers (sleeper.model = beam) with a varying
 // ballast.stiffness or ballast.damping, whose foundation is spread over the sleeper beam elements,
-// and a varying sleeper spacing keep the direct assembly: every varied row a pattern of its own.
+// keep the direct assembly: every varied row a pattern of its own. A varying sleeper spacing is the
+// rail's: its bays' rail elements are in the base stream as they are, and bays of one spacing share
+// their rows (each bay's length is its spacing exactly); only a ramp's bays add patterns.
 
 #include <algorithm>
 #include <cstdint>
@@ -59,7 +61,7 @@ class SupportCorrection {
 
   SupportCorrection() = default;
   /// True when from_track carries `track`'s varying support as a correction: some support key
-  /// varies, the sleeper spacing does not, and no beam sleeper has a varying ballast stiffness or
+  /// (not the sleeper spacing) varies, and no beam sleeper has a varying ballast stiffness or
   /// damping.
   static bool carries(const model::Track& track);
   /// The correction of `track` (carries(track)) for `matrices` (at most kMaxMatrices; throws

@@ -443,7 +443,7 @@ with h5py.File(sys.argv[1], "r") as f:
     s = f["/track/sleeper_spacing"]
     assert s.attrs["unit"] == "m" and s.attrs["key"] == "sleeper_spacing", dict(s.attrs)
     assert s.dims[0][0].name == "/track/x_sleeper"
-    assert np.array_equal(s[:-1], np.diff(x)) and s[-1] == s[-2]
+    assert np.array_equal(x[:-1] + s[:-1], x[1:]) and s[-1] == s[-2]
     assert abs(s[:].min() - 0.4) < 1e-12 and abs(s[:].max() - 0.55) < 1e-12, (s[:].min(), s[:].max())
     assert ((s[:] > 0.4 + 1e-9) & (s[:] < 0.55 - 1e-9)).sum() >= 6, s[:]  # the ramps' bays
     assert np.allclose(rail[::2], x, rtol=0, atol=1e-12) and np.allclose(rail[1::2], 0.5 * (x[:-1] + x[1:]), rtol=0, atol=1e-12)

@@ -731,14 +731,14 @@ TEST(SupportProfileMemory, OneDoublePerSleeperForEachVariedKeyAndForThePositions
     EXPECT_TRUE(profile.spaced());
     EXPECT_EQ(profile.bytes(), 8u * 1000u * 4u + 8u * 1000u);
     // The bay after each sleeper; the last sleeper's is the bay before it.
-    EXPECT_DOUBLE_EQ(profile.value(SupportKey::SleeperSpacing, 0), 0.6);
+    EXPECT_EQ(profile.value(SupportKey::SleeperSpacing, 0), 0.6);
     EXPECT_EQ(profile.value(SupportKey::SleeperSpacing, 999), profile.value(SupportKey::SleeperSpacing, 998));
     for (std::int64_t i = 0; i + 1 < 1000; ++i) {
       const auto u = static_cast<std::size_t>(i);
-      EXPECT_EQ(profile.value(SupportKey::SleeperSpacing, i),
-                profile.positions()[u + 1] - profile.positions()[u]);
+      EXPECT_EQ(profile.positions()[u] + profile.value(SupportKey::SleeperSpacing, i),
+                profile.positions()[u + 1]);
     }
-    EXPECT_NEAR(profile.value(SupportKey::SleeperSpacing, 510), 0.5, 1e-12);  // x = 305 m
+    EXPECT_EQ(profile.value(SupportKey::SleeperSpacing, 510), 0.5);  // x = 305 m: the zone's value, exactly
   }
 }
 
