@@ -26,7 +26,10 @@
 # "transition_damping" = the same plus [field.2] lognormal on ballast.damping (cov 0.2, 3 m, seed 2),
 # which enters the step's M, C operators (their per-sleeper correction, solver/sparse_ops.hpp);
 # "ga_uniform" and "ga_transition_damping" = those under generalized-alpha, whose step also
-# multiplies K and C (each compared with its own uniform case). Each
+# multiplies K and C (each compared with its own uniform case); "transition_spaced" = "transition"
+# plus [zone.2] 392 .. 1000 m, sleeper_spacing 0.45 m reached over a 6 m ramp (denser sleepers, so
+# more DOFs per metre: the table gives the instructions per step per DOF of the active window too,
+# the summary's window.mean_dofs). Each
 # repetition runs each case twice, --duration and 0.001 s (10 steps); the time loop's cost per step
 # is (long - short) / (steps_long - steps_short), for the wall (the summary's run.wall_s) and for the
 # CPU (user + system of the process, /usr/bin/time), so the set-up (static solve, factorization,
@@ -40,7 +43,9 @@
 # field (ballast.stiffness); two fields (ballast.stiffness, pad.stiffness); one field on a damping
 # (ballast.damping, which enters the M, C operators of the step); and generalized-alpha (whose step
 # also keeps K, C operators): uniform, one field (ballast.stiffness). Each field lognormal, cov 0.2,
-# correlation length 3 m. Peak RSS = the summary's run.peak_rss_bytes; the table gives
+# correlation length 3 m; and a spacing zone (40 .. 60 km at 0.45 m, 10 m ramps in and out, the
+# same 181819 sleepers: positions and the spacing's column, 16 bytes per sleeper), under Newmark and
+# generalized-alpha. Peak RSS = the summary's run.peak_rss_bytes; the table gives
 # (RSS_case - RSS_uniform of the same integrator) / sleepers / varied keys in bytes.
 # Exit status: 0 every run completed; 1 a run failed.
 set -euo pipefail
@@ -96,7 +101,7 @@ fi
   echo "# commit: $(git -C "$source_dir" rev-parse --short HEAD 2>/dev/null || echo unknown)"
   echo "# load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
   echo "# columns: group case rep steps wall_s solve_s cpu_s peak_rss_bytes"
-  echo "# (callgrind rows: callgrind case duration_s steps instructions)"
+  echo "# (callgrind rows: callgrind case duration_s steps instructions window_mean_dofs)"
 } > "$results"
 
 common=(--solver.scratch_dir="$work" --output.record_interval=100)
@@ -111,14 +116,18 @@ case_args[transition]="--zone.1.start=400 --zone.1.end=1000 --zone.1.ramp_in=10 
 case_args[transition_damping]="${case_args[transition]} $(field 2 ballast.damping 2)"
 case_args[ga_uniform]="$ga"
 case_args[ga_transition_damping]="$ga ${case_args[transition_damping]}"
-step_cases=(uniform transition transition_damping ga_uniform ga_transition_damping)
+case_args[transition_spaced]="${case_args[transition]} --zone.2.start=392 --zone.2.end=1000 --zone.2.ramp_in=6 --zone.2.sleeper_spacing=0.45"
+step_cases=(uniform transition transition_damping ga_uniform ga_transition_damping transition_spaced)
 case_args[uniform_100km]=""
 case_args[one_field]="$(field 1 ballast.stiffness 1)"
 case_args[two_fields]="$(field 1 ballast.stiffness 1) $(field 2 pad.stiffness 2)"
 case_args[damping_field]="$(field 1 ballast.damping 1)"
 case_args[ga_uniform_100km]="$ga"
 case_args[ga_one_field]="$ga $(field 1 ballast.stiffness 1)"
-memory_cases=(uniform_100km one_field two_fields damping_field ga_uniform_100km ga_one_field)
+spacing_zone="--zone.1.start=40000 --zone.1.end=60000 --zone.1.ramp=10 --zone.1.sleeper_spacing=0.45"
+case_args[spacing]="$spacing_zone"
+case_args[ga_spacing]="$ga $spacing_zone"
+memory_cases=(uniform_100km one_field two_fields damping_field ga_uniform_100km ga_one_field spacing ga_spacing)
 memory_common=(--track.sleepers=181819 --time.duration=0.03 --solver.memory_budget=33554432)
 
 failed=0
@@ -168,7 +177,7 @@ if ((callgrind)); then
         continue
       fi
       ir=$(sed -n 's/.*Collected : \([0-9]*\).*/\1/p' "$work/stderr.txt")
-      echo "callgrind $name $d $(jq -r '.steps' "$work/summary.json") $ir" >> "$results"
+      echo "callgrind $name $d $(jq -r '.steps' "$work/summary.json") $ir $(jq -r '.window.mean_dofs // 0' "$work/summary.json")" >> "$results"
       echo "  $(tail -1 "$results")" >&2
     done
   done
@@ -194,7 +203,7 @@ def pick(group, case):
     return {int(r[2]): r for r in rows if r[0] == group and r[1] == case}
 med = statistics.median
 cases = [("uniform", "uniform"), ("transition", "uniform"), ("transition_damping", "uniform"),
-         ("ga_uniform", "ga_uniform"), ("ga_transition_damping", "ga_uniform")]
+         ("ga_uniform", "ga_uniform"), ("ga_transition_damping", "ga_uniform"), ("transition_spaced", "uniform")]
 figures, per_rep = {}, {}
 for case, _ in cases:
     longs, shorts = pick("step_long", case), pick("step_short", case)
@@ -214,12 +223,13 @@ for case, _ in cases:
 cg = {}
 for r in rows:
     if r[0] == "callgrind":
-        cg.setdefault(r[1], []).append((int(r[3]), int(r[4])))
-instructions = {}
+        cg.setdefault(r[1], []).append((int(r[3]), int(r[4]), float(r[5]) if len(r) > 5 else 0.0))
+instructions, window = {}, {}
 for case, runs in cg.items():
     if len(runs) == 2:
-        (n1, i1), (n0, i0) = sorted(runs, reverse=True)
+        (n1, i1, w1), (n0, i0, _) = sorted(runs, reverse=True)
         instructions[case] = (i1 - i0) / (n1 - n0)
+        window[case] = w1
 print("| per step, 1 km (median of %d reps) | steps | wall of the run, s | time loop wall per step, ms | time loop CPU per step, ms | solve_s / steps, ms | wall, CPU ratio (median of the reps' ratios) | instructions per step (callgrind) | instructions ratio |"
       % len(pick("step_long", "uniform")))
 print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
@@ -234,6 +244,14 @@ for case, base in cases:
     ir_ratio = "–" if case == base or ir is None or base not in instructions else "%.3f" % (ir / instructions[base])
     print("| %s (vs %s) | %d | %.3f | %.4f | %.4f | %.4f | %s | %s | %s |" % (
         case, base, f[3], f[4], f[0], f[1], f[2], ratio, "–" if ir is None else "%.0f" % ir, ir_ratio))
+print()
+print("| instructions per step per DOF of the active window (callgrind run) | window mean DOFs | instructions per step per window DOF | ratio |")
+print("|---|---:|---:|---:|")
+for case, base in cases:
+    if window.get(case) and window.get(base):
+        per, per_base = instructions[case] / window[case], instructions[base] / window[base]
+        print("| %s (vs %s) | %.1f | %.1f | %s |" % (case, base, window[case], per,
+                                                  "–" if case == base else "%.3f" % (per / per_base)))
 if memory:
     print()
     rss_of = lambda case: med([int(r[7]) for r in pick("memory", case).values()])
@@ -241,7 +259,8 @@ if memory:
     print("|---|---:|---:|---:|---:|")
     for case, keys, uniform in (("uniform_100km", 0, "uniform_100km"), ("one_field", 1, "uniform_100km"),
                                 ("two_fields", 2, "uniform_100km"), ("damping_field", 1, "uniform_100km"),
-                                ("ga_uniform_100km", 0, "ga_uniform_100km"), ("ga_one_field", 1, "ga_uniform_100km")):
+                                ("ga_uniform_100km", 0, "ga_uniform_100km"), ("ga_one_field", 1, "ga_uniform_100km"),
+                                ("spacing", 1, "uniform_100km"), ("ga_spacing", 1, "ga_uniform_100km")):
         rss, base = rss_of(case), rss_of(uniform)
         per = "–" if keys == 0 else "%.1f" % ((rss - base) / 181819 / keys)
         print("| %s | %d | %.1f | %.1f | %s |" % (case, keys, rss / 2**20, (rss - base) / 2**20, per))
