@@ -44,7 +44,7 @@
 # (ballast.damping, which enters the M, C operators of the step); and generalized-alpha (whose step
 # also keeps K, C operators): uniform, one field (ballast.stiffness). Each field lognormal, cov 0.2,
 # correlation length 3 m; and a spacing zone (40 .. 60 km at 0.45 m, 10 m ramps in and out, the
-# same 181819 sleepers: positions and the spacing's column, 16 bytes per sleeper), under Newmark and
+# same 181819 sleepers: the spacing's column, 8 bytes per sleeper, and one x per 64 sleepers), under Newmark and
 # generalized-alpha. Peak RSS = the summary's run.peak_rss_bytes; the table gives
 # (RSS_case - RSS_uniform of the same integrator) / sleepers / varied keys in bytes.
 # Exit status: 0 every run completed; 1 a run failed.

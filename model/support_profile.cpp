@@ -355,7 +355,7 @@ SupportProfile::SupportProfile(const Config& config) {
     slot_[index(SupportKey::SleeperSpacing)] = static_cast<int>(columns_.size());
     columns_.push_back(std::move(bays));
     varied_.push_back(SupportKey::SleeperSpacing);
-    positions_ = std::move(x);
+    for (std::size_t i = 0; i < n; i += kCheckpointInterval) checkpoints_.push_back(x[i]);
   }
 }
 
@@ -365,8 +365,32 @@ std::span<const double> SupportProfile::values(SupportKey key) const {
   return columns_[static_cast<std::size_t>(slot)];
 }
 
+std::vector<double> SupportProfile::positions() const {
+  std::vector<double> x;
+  if (!spaced()) return x;
+  const std::span<const double> s = values(SupportKey::SleeperSpacing);
+  x.resize(s.size());
+  for (std::size_t i = 1; i < x.size(); ++i) x[i] = x[i - 1] + s[i - 1];
+  return x;
+}
+
+std::int64_t SupportProfile::bay_holding(double x) const {
+  const std::span<const double> s = values(SupportKey::SleeperSpacing);
+  const auto n = static_cast<std::int64_t>(s.size());
+  const auto above = std::upper_bound(checkpoints_.begin(), checkpoints_.end(), x);
+  const std::size_t k =
+      above == checkpoints_.begin() ? 0 : static_cast<std::size_t>(above - checkpoints_.begin()) - 1;
+  auto i = static_cast<std::int64_t>(k * kCheckpointInterval);
+  double at = checkpoints_[k];
+  while (i + 2 < n && at + s[static_cast<std::size_t>(i)] <= x) {
+    at += s[static_cast<std::size_t>(i)];
+    ++i;
+  }
+  return std::clamp<std::int64_t>(i, 0, std::max<std::int64_t>(n - 2, 0));
+}
+
 std::size_t SupportProfile::bytes() const {
-  std::size_t total = positions_.size() * sizeof(double);
+  std::size_t total = checkpoints_.size() * sizeof(double);
   for (const auto& column : columns_) total += column.size() * sizeof(double);
   return total;
 }

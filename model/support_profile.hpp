@@ -69,7 +69,7 @@ class SupportProfile {
   explicit SupportProfile(const Config& config);
 
   /// True when no key varies (the positions are i * spacing).
-  bool uniform() const { return varied_.empty() && positions_.empty(); }
+  bool uniform() const { return varied_.empty() && checkpoints_.empty(); }
   bool varies(SupportKey key) const { return slot_[index(key)] >= 0; }
   /// The keys that vary, in SupportKey order.
   const std::vector<SupportKey>& varied_keys() const { return varied_; }
@@ -84,14 +84,27 @@ class SupportProfile {
   std::span<const double> values(SupportKey key) const;
   double uniform_value(SupportKey key) const { return uniform_[index(key)]; }
 
-  /// True when the sleeper spacing varies (positions() holds every sleeper's x).
-  bool spaced() const { return !positions_.empty(); }
-  /// x of every sleeper (m) when spaced(); empty otherwise.
-  const std::vector<double>& positions() const { return positions_; }
+  /// True when the sleeper spacing varies (position(i) is then sleeper i's x).
+  bool spaced() const { return !checkpoints_.empty(); }
+  /// Sleeper i's x (m), precondition spaced(): x_{i+1} = x_i + s_i rounded (s_i the SleeperSpacing
+  /// column), summed from the nearest stored x at or before i (one every kCheckpointInterval
+  /// sleepers), so the same bits as the whole sequence.
+  double position(std::int64_t i) const {
+    const auto k = static_cast<std::size_t>(i) / kCheckpointInterval;
+    double x = checkpoints_[k];
+    const double* s = columns_[static_cast<std::size_t>(slot_[index(SupportKey::SleeperSpacing)])].data();
+    for (std::size_t j = k * kCheckpointInterval; j < static_cast<std::size_t>(i); ++j) x += s[j];
+    return x;
+  }
+  /// The bay holding x when spaced(): the last sleeper at or before x, within [0, sleepers - 2].
+  std::int64_t bay_holding(double x) const;
+  /// x of every sleeper (m) when spaced() (computed, O(sleepers)); empty otherwise.
+  std::vector<double> positions() const;
 
-  /// Bytes held for the per-sleeper values (columns and positions: 16 per sleeper for a varying
-  /// spacing, its positions and its column).
+  /// Bytes held for the per-sleeper values (the varied keys' columns, the spacing's among them, and
+  /// one x per kCheckpointInterval sleepers when the spacing varies).
   std::size_t bytes() const;
+  static constexpr std::size_t kCheckpointInterval = 64;
 
  private:
   static std::size_t index(SupportKey key) { return static_cast<std::size_t>(key); }
@@ -100,7 +113,7 @@ class SupportProfile {
   std::array<int, kSupportKeyCount> slot_{-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1};
   std::vector<SupportKey> varied_;
   std::vector<std::vector<double>> columns_;
-  std::vector<double> positions_;
+  std::vector<double> checkpoints_;  ///< x of sleepers 0, 64, 128, ... when the spacing varies
 };
 
 }  // namespace dati::model

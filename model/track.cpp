@@ -795,13 +795,9 @@ std::int64_t Track::rail_element_at(double x) const {
     return std::min(static_cast<std::int64_t>(std::floor(x / (spacing_ / dofs_.elements_per_bay()))),
                     elements - 1);
   }
-  const std::vector<double>& at = profile_.positions();
-  // The bay: the last sleeper at or before x (the last bay at the track's end).
-  const auto above = std::upper_bound(at.begin(), at.end(), x);
-  const std::int64_t bay =
-      std::clamp<std::int64_t>(static_cast<std::int64_t>(above - at.begin()) - 1, 0, dofs_.sleepers() - 2);
+  const std::int64_t bay = profile_.bay_holding(x);
   const int per_bay = dofs_.elements_per_bay();
-  const double local = (x - at[static_cast<std::size_t>(bay)]) / (bay_length(bay) / per_bay);
+  const double local = (x - sleeper_x(bay)) / (bay_length(bay) / per_bay);
   const auto inside = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(local)), 0, per_bay - 1);
   return bay * per_bay + inside;
 }

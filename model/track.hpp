@@ -112,8 +112,7 @@ class Track {
   /// then have lengths of their own (each bay's elements_per_bay elements share its length).
   bool spaced() const { return profile_.spaced(); }
   double sleeper_x(std::int64_t i) const {
-    return !profile_.spaced() ? static_cast<double>(i) * spacing_
-                              : profile_.positions()[static_cast<std::size_t>(i)];
+    return !profile_.spaced() ? static_cast<double>(i) * spacing_ : profile_.position(i);
   }
   /// Length of bay b, between sleepers b and b + 1, m: the spacing the zones give there, exactly (so
   /// that bays of one spacing have the same rail elements; x_{b+1} = x_b + bay_length(b) rounded).

@@ -711,7 +711,8 @@ TEST(SupportProfileField, ANormalFieldThatGoesNegativeIsRefusedNamingItsDistribu
 // ------------------------------------------------------------------------------------------------
 // Memory
 
-// A varying spacing holds two: the positions and the spacing's own column (/track/sleeper_spacing).
+// A varying spacing holds its own column (/track/sleeper_spacing) and one x per 64 sleepers, from
+// which every position is summed to the same bits as the whole sequence.
 TEST(SupportProfileMemory, OneDoublePerSleeperForEachVariedKeyAndForThePositions) {
   Config config = track_config(1000, 0.6);
   config.zones.push_back(zone("zone.1", 100.0, 200.0,
@@ -729,7 +730,17 @@ TEST(SupportProfileMemory, OneDoublePerSleeperForEachVariedKeyAndForThePositions
     EXPECT_EQ(profile.varied_keys().size(), 4u);
     EXPECT_EQ(profile.varied_keys().back(), SupportKey::SleeperSpacing);
     EXPECT_TRUE(profile.spaced());
-    EXPECT_EQ(profile.bytes(), 8u * 1000u * 4u + 8u * 1000u);
+    EXPECT_EQ(profile.bytes(), 8u * 1000u * 4u + 8u * 16u);  // 16 stored x: sleepers 0, 64, ..., 960
+    const std::vector<double> x = sleeper_positions(config);
+    for (std::int64_t i = 0; i < 1000; ++i) EXPECT_EQ(profile.position(i), x[static_cast<std::size_t>(i)]) << i;
+    EXPECT_EQ(profile.positions(), x);
+    for (const std::int64_t i : {0, 1, 63, 64, 65, 500, 501, 997, 998}) {
+      const double at = x[static_cast<std::size_t>(i)];
+      EXPECT_EQ(profile.bay_holding(at), i) << i;
+      EXPECT_EQ(profile.bay_holding(std::nextafter(at, 1e9)), i) << i;
+    }
+    EXPECT_EQ(profile.bay_holding(x.back()), 998);  // the last bay
+    EXPECT_EQ(profile.bay_holding(-1.0), 0);
     // The bay after each sleeper; the last sleeper's is the bay before it.
     EXPECT_EQ(profile.value(SupportKey::SleeperSpacing, 0), 0.6);
     EXPECT_EQ(profile.value(SupportKey::SleeperSpacing, 999), profile.value(SupportKey::SleeperSpacing, 998));
