@@ -237,7 +237,7 @@ for case, base in cases:
     if case not in figures:
         continue
     f = figures[case]
-    pairs = [v for v in per_rep.values() if case in v and base in v]
+    pairs = [v for v in per_rep.values() if case in v and base in v and min(v[base]) > 0]
     ratio = "–" if case == base or not pairs else "%.3f, %.3f" % (
         med([v[case][0] / v[base][0] for v in pairs]), med([v[case][1] / v[base][1] for v in pairs]))
     ir = instructions.get(case)
