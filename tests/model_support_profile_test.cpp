@@ -732,7 +732,8 @@ TEST(SupportProfileMemory, OneDoublePerSleeperForEachVariedKeyAndForThePositions
     EXPECT_TRUE(profile.spaced());
     EXPECT_EQ(profile.bytes(), 8u * 1000u * 4u + 8u * 16u);  // 16 stored x: sleepers 0, 64, ..., 960
     const std::vector<double> x = sleeper_positions(config);
-    for (std::int64_t i = 0; i < 1000; ++i) EXPECT_EQ(profile.position(i), x[static_cast<std::size_t>(i)]) << i;
+    for (std::int64_t i = 0; i < 1000; ++i)
+      EXPECT_EQ(profile.position(i), x[static_cast<std::size_t>(i)]) << i;
     EXPECT_EQ(profile.positions(), x);
     for (const std::int64_t i : {0, 1, 63, 64, 65, 500, 501, 997, 998}) {
       const double at = x[static_cast<std::size_t>(i)];
