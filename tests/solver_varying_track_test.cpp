@@ -213,11 +213,11 @@ TEST(VaryingTrackRun, OutOfCoreFrontalIsBitwiseTheInCoreRun) {
 }
 
 // A zone over the whole track that lays the sleepers at 0.45 m runs as the uniform track at 0.45 m.
-// The positions are sums of the spacing (not i * spacing) and each bay's rail element is built from
-// its own length, x_{i+1} - x_i: at 17 m a position's rounding (2e-15 m) makes that length differ
-// from 0.45 m by up to 1e-14 relative, and the element's L^3 and the contact's stiff Hertz spring
-// amplify it: the histories agree to 1e-10 relative (measured 7.5e-12 for the force, 1.5e-12 for
-// the rail).
+// Each bay's rail element is the uniform track's (its length is the spacing, exactly), but the
+// positions are sums of the spacing, not i * spacing: at 17 m a position differs by its rounding
+// (2e-15 m), which moves where each wheel's contact point falls in its element, and the contact's
+// stiff Hertz spring amplifies that: the histories agree to 1e-10 relative (measured 5.4e-12 for
+// the force, 5.5e-13 for the rail).
 TEST(VaryingTrackRun, AWholeTrackSpacingZoneRunsAsTheUniformTrackAtThatSpacing) {
   model::Config zoned = testing::compact_config(40);
   zoned.time.duration = 0.02;
