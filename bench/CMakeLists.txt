@@ -11,3 +11,9 @@ target_link_libraries(solver_bench PRIVATE dati_solver dati_model LAPACK::LAPACK
 # bench/run_long_track_bench.sh runs the table.
 add_executable(long_track_bench long_track_bench.cpp long_track_options.cpp long_track_case.cpp long_track_compare.cpp)
 target_link_libraries(long_track_bench PRIVATE dati_io dati_solver dati_model dati_warnings)
+
+# The machine's floor (docs/performance.md): read and read+write bandwidth from L1 to DRAM, multiply-add
+# latency and throughput (scalar, SSE2, gather-indexed), best and median; standard library only.
+# bench/machine_floor.sh builds and runs it pinned to one core.
+add_executable(machine_floor machine_floor.cpp)
+target_link_libraries(machine_floor PRIVATE dati_warnings)
