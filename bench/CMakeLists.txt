@@ -17,3 +17,12 @@ target_link_libraries(long_track_bench PRIVATE dati_io dati_solver dati_model da
 # bench/machine_floor.sh builds and runs it pinned to one core.
 add_executable(machine_floor machine_floor.cpp)
 target_link_libraries(machine_floor PRIVATE dati_warnings)
+
+# What one time step must touch and compute, and its floor on a given machine (docs/performance.md,
+# "The time step at the machine's limit"); bench/step_bench.sh runs it with machine_floor's figures.
+add_executable(step_floor step_floor.cpp)
+target_link_libraries(step_floor PRIVATE dati_io dati_solver dati_model dati_warnings)
+
+# The step's two kernels on the track, timed alone: the one-column solve and the advance pass.
+add_executable(step_kernels step_kernels.cpp)
+target_link_libraries(step_kernels PRIVATE dati_io dati_solver dati_model dati_warnings)

@@ -18,13 +18,14 @@ using namespace detail;
 
 namespace {
 
-Handle create_filtered_plist(int rank, const hsize_t* chunk) {
+/// Chunked, with shuffle + deflate at `deflate_level` when it is > 0, and the fletcher32 checksum.
+Handle create_filtered_plist(int rank, const hsize_t* chunk, int deflate_level) {
   Handle plist(H5Pcreate(H5P_DATASET_CREATE), "create a dataset property list");
   check(H5Pset_chunk(plist.get(), rank, chunk), "set the chunk size");
-  check(H5Pset_shuffle(plist.get()), "set the shuffle filter");
-  // Level 1: on dati's time series level 4 saves about 1 % more space for ~20 % more time, and
-  // deflate is most of the cost of writing (measured: docs/results-format.md).
-  check(H5Pset_deflate(plist.get(), 1), "set the deflate filter");
+  if (deflate_level > 0) {
+    check(H5Pset_shuffle(plist.get()), "set the shuffle filter");
+    check(H5Pset_deflate(plist.get(), static_cast<unsigned>(deflate_level)), "set the deflate filter");
+  }
   check(H5Pset_fletcher32(plist.get()), "set the fletcher32 checksum");
   keep_attributes_compact(plist.get());
   return plist;
@@ -82,7 +83,8 @@ Handle write_nd(hid_t parent, const std::string& name, hid_t type, std::span<con
       hsize_t& largest = *std::max_element(chunk.begin(), chunk.end());
       largest = (largest + 1) / 2;
     }
-    plist = create_filtered_plist(static_cast<int>(chunk.size()), chunk.data());
+    // Level 1: on dati's data level 4 saves about 1 % more space for ~20 % more time.
+    plist = create_filtered_plist(static_cast<int>(chunk.size()), chunk.data(), 1);
   } else {
     plist = Handle(H5Pcreate(H5P_DATASET_CREATE), "create a dataset property list");
     keep_attributes_compact(plist.get());
@@ -190,14 +192,14 @@ void attach_scale(hid_t scale, const std::string& name, std::span<const hid_t> d
 }
 
 AppendableDataset::AppendableDataset(hid_t parent, const std::string& name, Type type, std::size_t width,
-                                     std::size_t chunk_rows, Shape shape)
+                                     std::size_t chunk_rows, int deflate_level, Shape shape)
     : type_(type), width_(width), rank_(shape == Shape::Table || width != 1 ? 2 : 1), name_(name) {
   const int rank = rank_;
   const std::array<hsize_t, 2> initial{0, width};
   const std::array<hsize_t, 2> maximum{H5S_UNLIMITED, width};
   const std::array<hsize_t, 2> chunk{std::max<std::size_t>(chunk_rows, 1), std::max<std::size_t>(width, 1)};
   Handle space(H5Screate_simple(rank, initial.data(), maximum.data()), "create a dataspace for " + name);
-  Handle plist = create_filtered_plist(rank, chunk.data());
+  Handle plist = create_filtered_plist(rank, chunk.data(), deflate_level);
   const hid_t file_type = type == Type::Double ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT64;
   dataset_ =
       Handle(H5Dcreate2(parent, name.c_str(), file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),

@@ -159,17 +159,17 @@ std::vector<std::int64_t> read_int64s(hid_t parent, const std::string& name);
 /// Makes `scale` a dimension scale named `name` and attaches it to dimension `dim` of each dataset.
 void attach_scale(hid_t scale, const std::string& name, std::span<const hid_t> datasets, unsigned dim);
 
-/// An extendible dataset of rows of `width` values, chunked by `chunk_rows` rows, shuffle +
-/// deflate + fletcher32. Rows are appended in whole batches. Shape::ByWidth: 1-D when width == 1,
-/// else rows x width; Shape::Table: rows x width always (a per-wheel series of a one-wheel train is
-/// rows x 1, so that its second dimension carries the wheel scale).
+/// An extendible dataset of rows of `width` values, chunked by `chunk_rows` rows, fletcher32, and
+/// shuffle + deflate at `deflate_level` (1..9) unless it is 0. Rows are appended in whole batches.
+/// Shape::ByWidth: 1-D when width == 1, else rows x width; Shape::Table: rows x width always (a per-wheel
+/// series of a one-wheel train is rows x 1, so that its second dimension carries the wheel scale).
 class AppendableDataset {
  public:
   enum class Type { Double, Int64 };
   enum class Shape { ByWidth, Table };
   AppendableDataset() = default;
   AppendableDataset(hid_t parent, const std::string& name, Type type, std::size_t width,
-                    std::size_t chunk_rows, Shape shape = Shape::ByWidth);
+                    std::size_t chunk_rows, int deflate_level, Shape shape = Shape::ByWidth);
 
   /// Appends `rows` rows from `data` (rows * width values, row-major, of the dataset's type).
   void append(const void* data, std::size_t rows);

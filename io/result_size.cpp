@@ -27,9 +27,13 @@ std::uint64_t estimate_result_bytes(const solver::RunLayout& layout, std::int64_
     // step, time, wheel_position, contact_force, rail_deflection_at_wheel, 3 vehicle series, 12
     // probe series, pad and ballast force; the initial state is a row too.
     const std::uint64_t per_step = 2 + 3 * wheels + 3 * vehicle_dofs + 3 * solver::kProbeCount + 2;
+    // Whole chunks of min(rows, kChunkSteps) rows: an uncompressed file (output.compression = 0)
+    // stores the last, partial chunk of each series at its full size.
     const auto rows =
         static_cast<std::uint64_t>(recorded_rows(std::max<std::int64_t>(layout.steps, 0), record_interval));
-    values += rows * per_step + 2 * field + wheels + vehicle_dofs;
+    const auto chunk = std::clamp<std::uint64_t>(rows, 1, static_cast<std::uint64_t>(kChunkSteps));
+    const std::uint64_t stored_rows = (rows + chunk - 1) / chunk * chunk;
+    values += stored_rows * per_step + 2 * field + wheels + vehicle_dofs;
     if (snapshots > 0) {
       values += static_cast<std::uint64_t>(snapshots) * (2 + field);
       values += 3 * rail + 2 * 3 * sleepers;           // mesh points

@@ -68,8 +68,12 @@ const char* status_word(solver::RunStatus status) {
 }
 
 Hdf5ResultWriter::Hdf5ResultWriter(const std::string& path, const ResultProvenance& provenance,
-                                   std::int64_t chunk_steps, std::int64_t record_interval)
+                                   std::int64_t chunk_steps, std::int64_t record_interval, int deflate_level)
     : impl_(std::make_unique<Impl>()) {
+  if (deflate_level < 0 || deflate_level > 9) {
+    throw std::invalid_argument("Hdf5ResultWriter: deflate_level = " + std::to_string(deflate_level) +
+                                ": must be 0..9");
+  }
   if (chunk_steps < 1) throw std::invalid_argument("Hdf5ResultWriter: chunk_steps must be >= 1");
   if (record_interval < 1) {
     throw std::invalid_argument("Hdf5ResultWriter: record_interval = " + std::to_string(record_interval) +
@@ -79,6 +83,7 @@ Hdf5ResultWriter::Hdf5ResultWriter(const std::string& path, const ResultProvenan
   m.path = path;
   m.chunk_steps = static_cast<std::size_t>(chunk_steps);
   m.record_interval = record_interval;
+  m.deflate_level = deflate_level;
   m.file = h5::create_file(path);
   const hid_t root = m.file.get();
 

@@ -62,9 +62,11 @@ class Hdf5ResultWriter : public solver::ResultSink {
  public:
   /// Creates (truncates) the file and writes /h5md, /provenance, /input and /run (status
   /// "running", record_interval). `chunk_steps` rows per chunk and per flush (>= 1), every
-  /// `record_interval`-th step kept (>= 1). Throws IoError; std::invalid_argument for a bad count.
+  /// `record_interval`-th step kept (>= 1), the series deflated at `deflate_level` (0..9; 0: not
+  /// compressed). Throws IoError; std::invalid_argument for a bad count or level.
   Hdf5ResultWriter(const std::string& path, const ResultProvenance& provenance,
-                   std::int64_t chunk_steps = kChunkSteps, std::int64_t record_interval = 1);
+                   std::int64_t chunk_steps = kChunkSteps, std::int64_t record_interval = 1,
+                   int deflate_level = 0);
   ~Hdf5ResultWriter() override;
   Hdf5ResultWriter(const Hdf5ResultWriter&) = delete;
   Hdf5ResultWriter& operator=(const Hdf5ResultWriter&) = delete;
@@ -108,10 +110,11 @@ std::string utc_now();
 const char* status_word(solver::RunStatus status);
 
 /// Upper bound of the result file's size, bytes, for `dati run --dry-run`: every dataset the writer
-/// creates for `layout` (recorded_rows(layout.steps, record_interval) rows of time series,
-/// `snapshots` snapshot rows, fields, texts of `text_bytes`) at 8 bytes a value before compression,
-/// plus a fixed allowance for HDF5 metadata (kMetadataAllowanceBytes). Deflate usually makes the
-/// file smaller; it is never larger.
+/// creates for `layout` (recorded_rows(layout.steps, record_interval) rows of time series, rounded
+/// up to whole chunks of kChunkSteps rows, `snapshots` snapshot rows, fields, texts of `text_bytes`)
+/// at 8 bytes a value before compression, plus a fixed allowance for HDF5 metadata
+/// (kMetadataAllowanceBytes). Deflate (output.compression > 0) usually makes the file smaller; it is
+/// never larger.
 std::uint64_t estimate_result_bytes(const solver::RunLayout& layout, std::int64_t snapshots,
                                     std::uint64_t text_bytes, std::int64_t record_interval = 1);
 /// Rows of the time series of a run of `steps` time steps (steps 0 .. steps) keeping every

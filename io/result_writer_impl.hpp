@@ -2,6 +2,7 @@
 // Internal to the result writer (io/result_writer*.cpp): the state of one Hdf5ResultWriter and
 // the operations its translation units share. Not part of the public API (io/result_writer.hpp).
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <span>
@@ -35,6 +36,13 @@ struct Hdf5ResultWriter::Impl {
   std::string path;
   std::size_t chunk_steps = 1024;
   std::int64_t record_interval = 1;  ///< steps k with k % record_interval == 0 are kept (and the last)
+  int deflate_level = 0;             ///< of the appendable series; 0: not compressed
+  /// Rows of a time series' HDF5 chunk: chunk_steps, or the rows the run records when fewer (an
+  /// uncompressed chunk is stored whole).
+  std::size_t series_chunk_rows() const {
+    const auto rows = static_cast<std::size_t>(recorded_rows(layout.steps, record_interval));
+    return std::clamp<std::size_t>(rows, 1, chunk_steps);
+  }
   h5::Handle file;
   h5::Handle run;
   h5::Handle provenance;

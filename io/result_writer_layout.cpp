@@ -70,17 +70,18 @@ void Hdf5ResultWriter::Impl::create_snapshots() {
       g, "description",
       "the deflection (m, positive downward) of every rail node, sleeper (rail seat) and ballast "
       "mass every [output] snapshot_interval steps; rows are snapshots");
-  snapshot_steps =
-      h5::AppendableDataset(g, "step", h5::AppendableDataset::Type::Int64, 1, kSnapshotChunkRows);
-  snapshot_times =
-      h5::AppendableDataset(g, "time", h5::AppendableDataset::Type::Double, 1, kSnapshotChunkRows);
+  snapshot_steps = h5::AppendableDataset(g, "step", h5::AppendableDataset::Type::Int64, 1, kSnapshotChunkRows,
+                                         deflate_level);
+  snapshot_times = h5::AppendableDataset(g, "time", h5::AppendableDataset::Type::Double, 1,
+                                         kSnapshotChunkRows, deflate_level);
   h5::set_attribute(snapshot_times.id(), "unit", "s");
-  snapshot_rail = h5::AppendableDataset(g, "rail", h5::AppendableDataset::Type::Double, rail_nodes,
-                                        kSnapshotChunkRows, h5::AppendableDataset::Shape::Table);
-  snapshot_sleeper =
-      h5::AppendableDataset(g, "sleeper", h5::AppendableDataset::Type::Double, sleepers, kSnapshotChunkRows);
-  snapshot_ballast =
-      h5::AppendableDataset(g, "ballast", h5::AppendableDataset::Type::Double, sleepers, kSnapshotChunkRows);
+  snapshot_rail =
+      h5::AppendableDataset(g, "rail", h5::AppendableDataset::Type::Double, rail_nodes, kSnapshotChunkRows,
+                            deflate_level, h5::AppendableDataset::Shape::Table);
+  snapshot_sleeper = h5::AppendableDataset(g, "sleeper", h5::AppendableDataset::Type::Double, sleepers,
+                                           kSnapshotChunkRows, deflate_level);
+  snapshot_ballast = h5::AppendableDataset(g, "ballast", h5::AppendableDataset::Type::Double, sleepers,
+                                           kSnapshotChunkRows, deflate_level);
   for (const hid_t id : {snapshot_rail.id(), snapshot_sleeper.id(), snapshot_ballast.id()})
     h5::set_attribute(id, "unit", "m");
   const hid_t by_time[] = {snapshot_steps.id(), snapshot_rail.id(), snapshot_sleeper.id(),
@@ -152,16 +153,17 @@ std::size_t Hdf5ResultWriter::Impl::add_observable(const std::string& name, std:
     // The first observable owns step and time; the others link to them (H5MD allows shared
     // step/time datasets as hard links).
     steps = h5::AppendableDataset(observable.group.get(), "step", h5::AppendableDataset::Type::Int64, 1,
-                                  chunk_steps);
+                                  series_chunk_rows(), deflate_level);
     times = h5::AppendableDataset(observable.group.get(), "time", h5::AppendableDataset::Type::Double, 1,
-                                  chunk_steps);
+                                  series_chunk_rows(), deflate_level);
     h5::set_attribute(times.id(), "unit", "s");
   } else {
     h5::hard_link(steps.id(), observable.group.get(), "step");
     h5::hard_link(times.id(), observable.group.get(), "time");
   }
   observable.value = h5::AppendableDataset(
-      observable.group.get(), "value", h5::AppendableDataset::Type::Double, width, chunk_steps,
+      observable.group.get(), "value", h5::AppendableDataset::Type::Double, width, series_chunk_rows(),
+      deflate_level,
       per_column ? h5::AppendableDataset::Shape::Table : h5::AppendableDataset::Shape::ByWidth);
   h5::set_attribute(observable.value.id(), "unit", unit);
   observable.buffer.assign(chunk_steps * width, 0.0);

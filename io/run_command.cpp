@@ -455,7 +455,8 @@ int execute_run(const solver::RunPlan& plan, const InputSource& input,
   };
 
   ResultProvenance provenance{input.name, input.text, format_config(config), quoted_command_line(arguments)};
-  Hdf5ResultWriter writer(temporary.result, provenance, kChunkSteps, config.output.record_interval);
+  Hdf5ResultWriter writer(temporary.result, provenance, kChunkSteps, config.output.record_interval,
+                          static_cast<int>(config.output.compression));
   RecordingSink sink(writer);
 
   RunReport report;

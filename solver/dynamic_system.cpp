@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Core>
 
 #include "solver/track_matrix.hpp"
 
@@ -43,11 +44,13 @@ TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, cons
   v_.assign(n, 0.0);
   a_.assign(n, 0.0);
   rhs_ = RhsMatrix::Zero(n_, 1 + columns_);
-  // The ring holds the predictors of the rows a product reads: bandwidth + 1 of them in the full
-  // pass; 2 bandwidth in the tail of a windowed pass (advance_range), which zeroes the slots of the
-  // rows beyond its range.
-  std::size_t ring = 1;
-  while (ring < 2 * static_cast<std::size_t>(operators_.bandwidth()) + 1) ring *= 2;
+  lower_ = LowerRows(operators_);
+  // The ring holds the predictors of the rows a product reads (rows i - bandwidth .. i + bandwidth
+  // of product i) while the pass updates a block of kAdvanceBlock rows ahead of the products and
+  // zeroes bandwidth rows before and after its range: kAdvanceBlock + 4 bandwidth + 2 slots are
+  // enough. A power of two >= kAdvanceBlock, so that an aligned block maps to contiguous slots.
+  std::size_t ring = kAdvanceBlock;
+  while (ring < kAdvanceBlock + 4 * static_cast<std::size_t>(operators_.bandwidth()) + 2) ring *= 2;
   ring_mask_ = ring - 1;
   mass_ring_.assign(ring, 0.0);
   damping_ring_.assign(ring, 0.0);
@@ -76,22 +79,49 @@ struct AdvanceArguments {
   double a0, a2, a3, a6, a7;  ///< Newmark's update
   StepCoefficients step;      ///< the next step's predictors (m_u .. c_a)
   // The solution, n x (1 + columns) row-major (u_free | G_1 .. G_columns), and the next right-hand
-  // side, same shape: they may be the same buffer. Row r is read by update(r) before update(r)
-  // zeroes it, and product(i) writes rows i .. i + bandwidth only after update(i + bandwidth).
+  // side, same shape: they may be the same buffer. Row r is read by the update of r before the
+  // product of r writes it.
   const double* solved;
   double* next;
   const double* column_loads;
   double *u, *v, *a;
-  const std::uint32_t* row_pattern;  ///< SymmetricSparse's row patterns
+  const std::uint32_t* row_pattern;  ///< SymmetricSparse's row patterns (the upper triangle)
   const std::uint32_t* pattern_start;
   const std::int32_t* offsets;
-  const double* values;  ///< (M, C) pairs
+  const double* values;                    ///< (M, C) pairs
+  const std::uint32_t* lower_row_pattern;  ///< LowerRows' (the lower triangle)
+  const std::uint32_t* lower_pattern_start;
+  const std::int32_t* lower_offsets;
+  const double* lower_values;
   double *mass_ring, *damping_ring;
 };
 
+/// Rows [b0, b1) (inside one aligned block: contiguous ring slots) of a pass without load columns:
+/// the Newmark update and the next predictors, on whole arrays (Eigen's packets). Each value is
+/// computed by the same operations in the same order as the row-by-row update of advance_kernel.
+/// Returns false when a new acceleration is not finite.
+bool update_block(const AdvanceArguments& p, std::size_t b0, std::size_t b1) {
+  using Array = Eigen::Map<Eigen::ArrayXd>;
+  const auto length = static_cast<Eigen::Index>(b1 - b0);
+  const std::size_t slot = b0 & p.ring_mask;
+  const Eigen::Map<const Eigen::ArrayXd> solved(p.solved + b0, length);
+  Array u(p.u + b0, length), v(p.v + b0, length), a(p.a + b0, length);
+  Array mass(p.mass_ring + slot, length), damping(p.damping_ring + slot, length);
+  const StepCoefficients& c = p.step;
+  mass = p.a0 * (solved - u) - p.a2 * v - p.a3 * a;  // the new acceleration, for now
+  v = v + p.a6 * a + p.a7 * mass;
+  a = mass;
+  u = solved;
+  mass = c.m_u * u + c.m_v * v + c.m_a * a;
+  damping = c.c_u * u + c.c_v * v + c.c_a * a;
+  return !std::isnan((a * 0.0).sum());  // inf * 0 and NaN * 0 are NaN
+}
+
 /// The fused pass, compiled for a fixed number of load columns (kColumns >= 0) so that the
-/// superposition and the zeroing of the next right-hand side unroll, or for any (kColumns = -1).
-/// Returns true when every new acceleration is finite.
+/// superposition and the zeroing of the load columns unroll, or for any (kColumns = -1). The rows
+/// are updated a block ahead of the products; a row's product gathers both triangles of M and C
+/// (no scatter into rows not yet written, no zero-filling of column 0). Returns true when every
+/// new acceleration is finite.
 template <int kColumns>
 bool advance_kernel(const AdvanceArguments& p) {
   const std::size_t columns = kColumns >= 0 ? static_cast<std::size_t>(kColumns) : p.columns;
@@ -110,59 +140,77 @@ bool advance_kernel(const AdvanceArguments& p) {
   std::uint64_t bad = 0;  // non-zero once an a_new has the all-ones exponent of inf and NaN
   constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
 
-  // Row r of the state: superposition and Newmark update; its next predictors into the ring; the
-  // next right-hand side's row r zeroed.
-  const auto update = [&](std::size_t r) {
-    const double* row = solved + r * stride;
-    double u_new = row[0];
-    for (std::size_t j = 0; j < columns; ++j) u_new += row[1 + j] * p.column_loads[j];
-    const double a_new = a0 * (u_new - u[r]) - a2 * v[r] - a3 * a[r];
-    const double v_new = v[r] + a6 * a[r] + a7 * a_new;
-    u[r] = u_new;
-    v[r] = v_new;
-    a[r] = a_new;
-    std::uint64_t bits;
-    std::memcpy(&bits, &a_new, sizeof bits);
-    bad |= (bits & kExponent) == kExponent ? 1u : 0u;
-    mass_ring[r & ring_mask] = m_u * u_new + m_v * v_new + m_a * a_new;
-    damping_ring[r & ring_mask] = c_u * u_new + c_v * v_new + c_a * a_new;
-    double* out = next + r * stride;
-    if constexpr (kColumns >= 0) {
-      for (int k = 0; k <= kColumns; ++k) out[k] = 0.0;
+  // Rows [b0, b1) of the state: superposition and Newmark update; their next predictors into the ring.
+  const auto update = [&](std::size_t b0, std::size_t b1) {
+    if constexpr (kColumns == 0) {
+      bad |= update_block(p, b0, b1) ? 0u : 1u;
     } else {
-      std::fill(out, out + stride, 0.0);
+      for (std::size_t r = b0; r < b1; ++r) {
+        const double* row = solved + r * stride;
+        double u_new = row[0];
+        for (std::size_t j = 0; j < columns; ++j) u_new += row[1 + j] * p.column_loads[j];
+        const double a_new = a0 * (u_new - u[r]) - a2 * v[r] - a3 * a[r];
+        const double v_new = v[r] + a6 * a[r] + a7 * a_new;
+        u[r] = u_new;
+        v[r] = v_new;
+        a[r] = a_new;
+        std::uint64_t bits;
+        std::memcpy(&bits, &a_new, sizeof bits);
+        bad |= (bits & kExponent) == kExponent ? 1u : 0u;
+        mass_ring[r & ring_mask] = m_u * u_new + m_v * v_new + m_a * a_new;
+        damping_ring[r & ring_mask] = c_u * u_new + c_v * v_new + c_a * a_new;
+      }
     }
   };
-  // Row i of M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a) into the next right-hand side; reads
-  // the predictors of rows i .. i + bandwidth from the ring.
+  // Row i of M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a) into the next right-hand side, from
+  // the predictors of rows i - bandwidth .. i + bandwidth in the ring: the lower triangle's terms
+  // in ascending column, then the diagonal and the upper triangle's (the sums of the former
+  // scatter-and-gather pass, in its order).
   const auto product = [&](std::size_t i) {
+    const std::uint32_t lower = p.lower_row_pattern[i];
+    double from_left = 0.0;
+    for (std::size_t e = p.lower_pattern_start[lower]; e < p.lower_pattern_start[lower + 1]; ++e) {
+      const std::size_t j =
+          (i + static_cast<std::size_t>(static_cast<std::ptrdiff_t>(p.lower_offsets[e]))) & ring_mask;
+      from_left += p.lower_values[2 * e] * mass_ring[j] + p.lower_values[2 * e + 1] * damping_ring[j];
+    }
     const std::uint32_t pattern = p.row_pattern[i];
     const std::size_t begin = p.pattern_start[pattern], end = p.pattern_start[pattern + 1];
-    const double mass_i = mass_ring[i & ring_mask];
-    const double damping_i = damping_ring[i & ring_mask];
-    double sum = p.values[2 * begin] * mass_i + p.values[2 * begin + 1] * damping_i;
+    double sum = p.values[2 * begin] * mass_ring[i & ring_mask] +
+                 p.values[2 * begin + 1] * damping_ring[i & ring_mask];
     for (std::size_t e = begin + 1; e < end; ++e) {
-      const std::size_t j = i + static_cast<std::size_t>(p.offsets[e]);
-      const double m = p.values[2 * e], c = p.values[2 * e + 1];
-      sum += m * mass_ring[j & ring_mask] + c * damping_ring[j & ring_mask];
-      next[j * stride] += m * mass_i + c * damping_i;
+      const std::size_t j = (i + static_cast<std::size_t>(p.offsets[e])) & ring_mask;
+      sum += p.values[2 * e] * mass_ring[j] + p.values[2 * e + 1] * damping_ring[j];
     }
-    next[i * stride] += sum;
+    double* out = next + i * stride;
+    out[0] = from_left + sum;
+    if constexpr (kColumns > 0) {
+      for (int k = 1; k <= kColumns; ++k) out[k] = 0.0;
+    } else if constexpr (kColumns < 0) {
+      std::fill(out + 1, out + stride, 0.0);
+    }
   };
-  // One pass: the product lags the update by the bandwidth. A pass that stops short of the track's
-  // end reads zero predictors beyond it (those rows' state is zero: advance_range's precondition).
+  const auto zero_predictors = [&](std::size_t from, std::size_t to) {
+    for (std::size_t r = from; r < to; ++r) {
+      mass_ring[r & ring_mask] = 0.0;
+      damping_ring[r & ring_mask] = 0.0;
+    }
+  };
+  // The rows outside the pass contribute nothing: zero predictors before it and after it (those
+  // rows' state is zero: advance_range's precondition).
   const std::size_t n = p.n, bandwidth = p.bandwidth, first = p.first, end = p.end;
-  const std::size_t lead = std::min(bandwidth, end - first);
-  for (std::size_t r = first; r < first + lead; ++r) update(r);
-  for (std::size_t r = first + lead; r < end; ++r) {
-    update(r);
-    product(r - bandwidth);
+  zero_predictors(first > bandwidth ? first - bandwidth : 0, first);
+  std::size_t product_row = first;
+  for (std::size_t b0 = first; b0 < end;) {
+    const std::size_t b1 = std::min(end, (b0 / kAdvanceBlock + 1) * kAdvanceBlock);
+    update(b0, b1);
+    if (b1 < end) {
+      for (; product_row + bandwidth < b1; ++product_row) product(product_row);
+    }
+    b0 = b1;
   }
-  for (std::size_t r = end; r < std::min(n, end + bandwidth); ++r) {
-    mass_ring[r & ring_mask] = 0.0;
-    damping_ring[r & ring_mask] = 0.0;
-  }
-  for (std::size_t i = end - lead; i < end; ++i) product(i);
+  zero_predictors(end, std::min(n, end + bandwidth));
+  for (; product_row < end; ++product_row) product(product_row);
   return bad == 0;
 }
 
@@ -215,6 +263,10 @@ bool TrackStepper::advance_range(const double* column_loads, DofIndex first, Dof
   p.pattern_start = operators_.pattern_start();
   p.offsets = operators_.offsets();
   p.values = operators_.values();
+  p.lower_row_pattern = lower_.row_pattern();
+  p.lower_pattern_start = lower_.pattern_start();
+  p.lower_offsets = lower_.offsets();
+  p.lower_values = lower_.values();
   p.mass_ring = mass_ring_.data();
   p.damping_ring = damping_ring_.data();
   bool finite = false;

@@ -38,6 +38,9 @@ namespace dati::solver {
 /// builds the next step's right-hand side in place of the solution it has consumed, so a step
 /// touches the state and the right-hand side once outside the solve. After changing the state through the
 /// writable spans, call prepare() again.
+/// Rows the fused advance pass updates ahead of its products (a power of two).
+inline constexpr std::size_t kAdvanceBlock = 128;
+
 class TrackStepper {
  public:
   /// Factorizes the effective stiffness (solver.factorize, which analyzes on first use). State
@@ -122,8 +125,9 @@ class TrackStepper {
   SymmetricSparse operators_;
   SymmetricSparse stiffness_and_damping_;  ///< K, C: generalized-alpha only
   std::vector<double> u_, v_, a_;
-  RhsMatrix rhs_;  ///< this step's right-hand side, then its solution, then the next right-hand side
-  std::vector<double> mass_ring_, damping_ring_;  ///< predictors of the last rows advanced
+  RhsMatrix rhs_;    ///< this step's right-hand side, then its solution, then the next right-hand side
+  LowerRows lower_;  ///< operators_' lower triangle by rows, for the gathering product of advance
+  std::vector<double> mass_ring_, damping_ring_;  ///< predictors of the rows around the pass
   std::size_t ring_mask_ = 0;
 };
 

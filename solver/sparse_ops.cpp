@@ -304,6 +304,68 @@ SymmetricSparse SymmetricSparse::assemble(const model::Track& track,
   return s;
 }
 
+LowerRows::LowerRows(const SymmetricSparse& matrix) {
+  const auto n = static_cast<std::size_t>(matrix.size());
+  const auto count = static_cast<std::size_t>(matrix.matrices());
+  const auto bandwidth = static_cast<std::size_t>(matrix.bandwidth());
+  const std::uint32_t* upper_pattern = matrix.row_pattern();
+  const std::uint32_t* upper_start = matrix.pattern_start();
+  const std::int32_t* upper_offsets = matrix.offsets();
+  const double* upper_values = matrix.values();
+  row_pattern_.assign(n, 0);
+  pattern_start_.assign(1, 0);
+  std::unordered_multimap<std::uint64_t, std::uint32_t> by_hash;
+  std::vector<std::int32_t> row_offsets;
+  std::vector<double> row_values;
+  for (std::size_t i = 0; i < n; ++i) {
+    row_offsets.clear();
+    row_values.clear();
+    for (std::size_t j = i > bandwidth ? i - bandwidth : 0; j < i; ++j) {
+      const std::uint32_t p = upper_pattern[j];
+      for (std::uint32_t e = upper_start[p] + 1; e < upper_start[p + 1]; ++e) {
+        if (j + static_cast<std::size_t>(upper_offsets[e]) != i) continue;
+        row_offsets.push_back(static_cast<std::int32_t>(j) - static_cast<std::int32_t>(i));
+        const double* v = upper_values + static_cast<std::size_t>(e) * count;
+        row_values.insert(row_values.end(), v, v + count);
+      }
+    }
+    std::uint64_t hash = 0xcbf29ce484222325ull;
+    const auto fold = [&](const void* data, std::size_t bytes) {
+      const auto* b = static_cast<const unsigned char*>(data);
+      for (std::size_t k = 0; k < bytes; ++k) hash = (hash ^ b[k]) * 0x100000001b3ull;
+    };
+    fold(row_offsets.data(), row_offsets.size() * sizeof(std::int32_t));
+    fold(row_values.data(), row_values.size() * sizeof(double));
+    std::uint32_t pattern = std::numeric_limits<std::uint32_t>::max();
+    const auto [first, last] = by_hash.equal_range(hash);
+    for (auto it = first; it != last; ++it) {
+      const std::uint32_t p = it->second;
+      const std::size_t begin = pattern_start_[p], end = pattern_start_[p + 1];
+      if (end - begin == row_offsets.size() &&
+          std::equal(row_offsets.begin(), row_offsets.end(),
+                     offsets_.begin() + static_cast<std::ptrdiff_t>(begin)) &&
+          std::memcmp(row_values.data(), values_.data() + begin * count,
+                      row_values.size() * sizeof(double)) == 0) {
+        pattern = p;
+        break;
+      }
+    }
+    if (pattern == std::numeric_limits<std::uint32_t>::max()) {
+      pattern = static_cast<std::uint32_t>(pattern_start_.size() - 1);
+      offsets_.insert(offsets_.end(), row_offsets.begin(), row_offsets.end());
+      values_.insert(values_.end(), row_values.begin(), row_values.end());
+      pattern_start_.push_back(static_cast<std::uint32_t>(offsets_.size()));
+      by_hash.emplace(hash, pattern);
+    }
+    row_pattern_[i] = pattern;
+  }
+}
+
+std::uint64_t LowerRows::bytes() const {
+  return row_pattern_.size() * sizeof(std::uint32_t) + pattern_start_.size() * sizeof(std::uint32_t) +
+         offsets_.size() * sizeof(std::int32_t) + values_.size() * sizeof(double);
+}
+
 std::uint64_t SymmetricSparse::bytes() const {
   return row_pattern_.size() * sizeof(std::uint32_t) + pattern_start_.size() * sizeof(std::uint32_t) +
          offsets_.size() * sizeof(std::int32_t) + values_.size() * sizeof(double) + correction_.bytes();

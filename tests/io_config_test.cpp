@@ -93,6 +93,14 @@ TEST(IoConfig, RecordIntervalIsAPositiveStepCount) {
   EXPECT_THAT(format_config(parse("[output]\nrecord_interval = 7\n")), HasSubstr("\nrecord_interval = 7"));
 }
 
+TEST(IoConfig, CompressionIsADeflateLevel) {
+  EXPECT_EQ(parse("").output.compression, 0);
+  EXPECT_EQ(parse("[output]\ncompression = 9\n").output.compression, 9);
+  EXPECT_THAT(format_config(parse("[output]\ncompression = 1\n")), HasSubstr("\ncompression = 1"));
+  EXPECT_THAT(error_of("[output]\ncompression = 10\n"), HasSubstr("output.compression = 10"));
+  EXPECT_THAT(error_of("[output]\ncompression = -1\n"), HasSubstr("output.compression = -1"));
+}
+
 TEST(IoConfig, MemoryBudgetSuffixesArePowersOf1024) {
   EXPECT_EQ(parse("[solver]\nmemory_budget = 0\n").solver.memory_budget, 0u);
   EXPECT_EQ(parse("[solver]\nmemory_budget = 4096\n").solver.memory_budget, 4096u);

@@ -84,9 +84,10 @@ solver::TrackField field_of(int k) {
 }
 
 /// Writes a synthetic dynamic run of `steps` steps with a snapshot every `interval` steps.
-void write_run(const std::string& path, std::int64_t steps, std::int64_t interval, std::int64_t chunk_steps) {
+void write_run(const std::string& path, std::int64_t steps, std::int64_t interval, std::int64_t chunk_steps,
+               int deflate_level = 0) {
   Hdf5ResultWriter writer(path, {"synthetic.ini", "[time]\nstep = 1e-4\n", "# effective\n", "dati run x"},
-                          chunk_steps);
+                          chunk_steps, 1, deflate_level);
   writer.begin(layout_of(steps));
   for (std::int64_t step = 0; step <= steps; ++step) {
     writer.step(Step(step).record);
@@ -163,13 +164,16 @@ TEST(IoResults, SnapshotsAreAppendedRowsWithScalesAndMesh) {
   EXPECT_EQ(points[3 * 4 + 2], -kSleeperDrawDepth);
 }
 
-TEST(IoResults, EveryDimensionOfEveryArrayHasAScaleAndEveryChunkedDatasetTheFilters) {
+// Every chunked dataset has the fletcher32 checksum; shuffle + deflate too, except the appendable
+// series (/observables, /snapshots) of an uncompressed file (output.compression = 0).
+void expect_scales_and_filters(int deflate_level) {
+  SCOPED_TRACE("deflate level " + std::to_string(deflate_level));
   TempDir dir;
   const std::string path = dir.file("run.h5");
-  write_run(path, 150, 50, 64);
+  write_run(path, 150, 50, 64, deflate_level);
   h5::Handle file = h5::open_file(path);
   const hid_t f = file.get();
-  int arrays = 0, chunked = 0;
+  int arrays = 0, chunked = 0, chunked_series = 0;
   for (const std::string& name : datasets_of(f)) {
     // Mesh data (XDMF) and the scales themselves are exempt from needing a scale.
     h5::Handle dataset = h5::open_dataset(f, name);
@@ -187,7 +191,12 @@ TEST(IoResults, EveryDimensionOfEveryArrayHasAScaleAndEveryChunkedDatasetTheFilt
         deflate |= filter == H5Z_FILTER_DEFLATE;
         fletcher32 |= filter == H5Z_FILTER_FLETCHER32;
       }
-      EXPECT_TRUE(shuffle && deflate && fletcher32) << name;
+      const bool series = name.rfind("/observables/", 0) == 0 || name.rfind("/snapshots/", 0) == 0;
+      const bool compressed = deflate_level > 0 || !series;
+      EXPECT_TRUE(fletcher32) << name;
+      EXPECT_EQ(shuffle, compressed) << name;
+      EXPECT_EQ(deflate, compressed) << name;
+      if (series) ++chunked_series;
     }
     const std::vector<hsize_t> dims = shape_of(dataset.get());
     if (dims.empty()) continue;  // scalar texts
@@ -197,6 +206,31 @@ TEST(IoResults, EveryDimensionOfEveryArrayHasAScaleAndEveryChunkedDatasetTheFilt
   }
   EXPECT_GT(arrays, 20);  // 15 observables, 4 snapshot arrays, 6 envelopes
   EXPECT_GT(chunked, 20);
+  EXPECT_GT(chunked_series, 15);
+}
+
+TEST(IoResults, EveryDimensionOfEveryArrayHasAScaleAndEveryChunkedDatasetTheFilters) {
+  expect_scales_and_filters(0);  // the default: series not compressed
+  expect_scales_and_filters(1);
+  expect_scales_and_filters(9);
+}
+
+TEST(IoResults, CompressionKeepsTheValuesAndShrinksTheSeries) {
+  TempDir dir;
+  write_run(dir.file("plain.h5"), 3000, 1000, 1024, 0);
+  write_run(dir.file("deflated.h5"), 3000, 1000, 1024, 1);
+  h5::Handle plain = h5::open_file(dir.file("plain.h5"));
+  h5::Handle deflated = h5::open_file(dir.file("deflated.h5"));
+  for (const std::string& name : datasets_of(plain.get())) {
+    if (name.rfind("/observables/", 0) != 0 || name.find("/value") == std::string::npos) continue;
+    EXPECT_EQ(h5::read_doubles(plain.get(), name), h5::read_doubles(deflated.get(), name)) << name;
+  }
+  const auto storage = [](hid_t f, const char* name) {
+    h5::Handle dataset = h5::open_dataset(f, name);
+    return H5Dget_storage_size(dataset.get());
+  };
+  EXPECT_LT(storage(deflated.get(), "/observables/wheel_position/step"),
+            storage(plain.get(), "/observables/wheel_position/step"));
 }
 
 TEST(IoResults, ProvenanceHasVersionsTimesAndTexts) {
@@ -578,9 +612,10 @@ TEST(IoResults, TheDocumentedH5pyExampleRunsAsWritten) {
 TEST(IoResults, H5pySeesNamedDimensionsFiltersAndSnapshots) {
   if (!have_h5py()) GTEST_SKIP() << "no h5py for /usr/bin/python3";
   TempDir dir;
-  write_run(dir.file("run.h5"), 300, 100, 64);
+  write_run(dir.file("run.h5"), 300, 100, 64, 1);
   // h5py reads the layout: every dimension of every array but the mesh and the scales has a named
-  // scale; every chunked dataset has shuffle, gzip and fletcher32; the snapshots read as 4 rows.
+  // scale; every chunked dataset of a compressed file (output.compression = 1) has shuffle, gzip and
+  // fletcher32; the snapshots read as 4 rows.
   testing::write_file(dir.file("check.py"), R"(import sys, h5py
 bad = []
 def visit(name, obj):

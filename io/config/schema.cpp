@@ -426,6 +426,11 @@ std::vector<KeySpec> make_schema() {
           integer<std::int64_t>(1),
           "the time series in /observables keep every N-th step (and step 0 and the last step); maxima, "
           "envelopes and the JSON summary still cover every step"),
+      key("output", "compression", "", field(&Config::output, &OutputParams::compression),
+          integer<std::int64_t>(0, 9),
+          "deflate level of the time series and snapshots (/observables, /snapshots): 1 (fastest) to 9 "
+          "(smallest), 0: not compressed (about 15 % larger, written several times faster); fletcher32 "
+          "checksums either way"),
 
       key("settlement", "law", "", settlement_field(&SettlementParams::law),
           words<SettlementLawType>({{"varandas", SettlementLawType::Varandas},

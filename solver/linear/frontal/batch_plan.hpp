@@ -45,12 +45,19 @@ struct ChunkPlan {
   std::uint64_t chunks = 0;
   std::uint64_t batches = 0;
   std::size_t max_batches_per_chunk = 0;
+  std::uint64_t pivots = 0;  ///< pivots of all batches (count_values)
+  std::uint64_t values = 0;  ///< doubles of all batches: the inverse pivots and L's entries (count_values)
   std::vector<std::uint32_t> sizes;  ///< bytes of each chunk
   void add(std::size_t bytes) {
     if (used + bytes > capacity) finish();
     used += bytes;
     ++batches_in_chunk;
     ++batches;
+  }
+  /// Counts a batch of m pivots with r DOFs remaining into pivots and values.
+  void count_values(std::size_t m, std::size_t r) {
+    pivots += m;
+    values += batch_value_count(m, r);
   }
   /// Closes the current chunk (no-op when empty); call once more after the last batch.
   void finish() {

@@ -15,8 +15,6 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
-#include <span>
-#include <stdexcept>
 
 namespace dati::solver::frontal {
 
@@ -63,19 +61,6 @@ inline BatchView read_batch(const std::byte* at) {
   batch.values = reinterpret_cast<const double*>(at + batch_index_bytes(batch.m, counts[1]));
   batch.end = reinterpret_cast<const std::byte*>(batch.values + batch_value_count(batch.m, counts[1]));
   return batch;
-}
-
-/// Finds the starts of the batches of `chunk` (headers only) into offsets; returns their number.
-/// Throws std::logic_error when the chunk holds more batches than offsets has room for (analyze
-/// sizes offsets to the most batches a planned record holds).
-inline std::size_t batch_starts(std::span<const std::byte> chunk, std::span<std::uint32_t> offsets) {
-  std::size_t batches = 0;
-  for (const std::byte* at = chunk.data(); at < chunk.data() + chunk.size(); at = read_batch(at).end) {
-    if (batches == offsets.size())
-      throw std::logic_error("FrontalSolver: a factor record holds more batches than planned");
-    offsets[batches++] = static_cast<std::uint32_t>(at - chunk.data());
-  }
-  return batches;
 }
 
 }  // namespace dati::solver::frontal

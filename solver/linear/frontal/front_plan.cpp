@@ -44,6 +44,7 @@ FrontPlan plan_front(const MatrixStream& matrix, const std::vector<std::uint8_t>
       plan_batches(pivots, front - pivots, chunk_capacity,
                    [&](std::size_t, std::size_t count, std::size_t remaining) {
                      plan.add(batch_bytes(count, remaining));
+                     plan.count_values(count, remaining);
                    });
       front -= pivots;
     }

@@ -66,8 +66,8 @@ void FrontalSolver::analyze(const MatrixStream& matrix) {
   statistics_.max_front = static_cast<std::int64_t>(plan_.max_front);
   statistics_.predicted_factor_bytes = plan_.records.total_bytes;
   statistics_.analyze_seconds = seconds_since(start);
+  solve_workspace_.batch_starts.assign(std::max<std::uint64_t>(plan_.records.batches, 1), 0);
   factorizer_ = std::make_unique<frontal::Factorizer>(plan_.max_front, last_.max_element_size);
-  solve_workspace_.batch_offsets.assign(std::max<std::size_t>(plan_.records.max_batches_per_chunk, 1), 0);
   analyzed_ = true;
 }
 

@@ -16,16 +16,16 @@ double* column_work(SolveWorkspace& workspace, Eigen::Index k) {
 
 template <int K>
 void solve_passes(scratch::RecordStore& store, double* b, Eigen::Index stride, Eigen::Index k, double* work,
-                  std::span<std::uint32_t> offsets) {
+                  std::uint32_t* starts) {
   {
     auto cursor = store.read_forward();
     for (auto chunk = cursor.next(); chunk.data() != nullptr; chunk = cursor.next()) {
-      forward_chunk<K>(chunk, b, stride, k, work, 0);
+      forward_chunk<K>(chunk, b, stride, k, work, 0, starts);
     }
   }
   auto cursor = store.read_backward();
   for (auto chunk = cursor.next(); chunk.data() != nullptr; chunk = cursor.next()) {
-    backward_chunk<K>(chunk, b, stride, k, work, offsets, 0);
+    backward_chunk<K>(chunk, b, stride, k, work, 0, starts);
   }
 }
 
@@ -40,7 +40,7 @@ struct WindowPass {
   Eigen::Index stride;
   Eigen::Index k;
   double* work;
-  std::span<std::uint32_t> offsets;
+  std::uint32_t* starts;  ///< the batch starts the forward pass pushes and the backward pass pops
   DofIndex first;
   DofIndex high;
   std::uint64_t& records_read;
@@ -76,9 +76,9 @@ struct WindowPass {
       if (!needed(group)) continue;
       const std::span<const std::byte> bytes = bytes_of(g);
       if (interior(group)) {
-        forward_chunk<K>(bytes, b, stride, k, work, first);
+        forward_chunk<K>(bytes, b, stride, k, work, first, starts);
       } else {
-        forward_checked<K>(bytes, b, stride, k, work, first, size());
+        forward_checked<K>(bytes, b, stride, k, work, first, size(), starts);
       }
     }
   }
@@ -91,9 +91,9 @@ struct WindowPass {
       if (!needed(group)) continue;
       const std::span<const std::byte> bytes = bytes_of(g);
       if (interior(group)) {
-        backward_chunk<K>(bytes, b, stride, k, work, offsets, first);
+        backward_chunk<K>(bytes, b, stride, k, work, first, starts);
       } else {
-        backward_checked<K>(bytes, b, stride, k, work, offsets, first, size());
+        backward_checked<K>(bytes, b, stride, k, work, first, size(), starts);
       }
     }
   }
@@ -103,10 +103,10 @@ struct WindowPass {
 
 void substitute(scratch::RecordStore& store, double* b, Eigen::Index stride, Eigen::Index k,
                 SolveWorkspace& workspace) {
-  const std::span<std::uint32_t> offsets(workspace.batch_offsets);
   double* const work = column_work(workspace, k);
+  std::uint32_t* const starts = workspace.batch_starts.data();
   dispatch_columns(
-      k, [&](auto columns) { solve_passes<decltype(columns)::value>(store, b, stride, k, work, offsets); });
+      k, [&](auto columns) { solve_passes<decltype(columns)::value>(store, b, stride, k, work, starts); });
 }
 
 void substitute_window(scratch::RecordStore& store, const WindowIndex& index, double* b, Eigen::Index stride,
@@ -122,7 +122,7 @@ void substitute_window(scratch::RecordStore& store, const WindowIndex& index, do
                   stride,
                   k,
                   work,
-                  std::span<std::uint32_t>(workspace.batch_offsets),
+                  workspace.batch_starts.data(),
                   first,
                   high,
                   records_read,

@@ -18,8 +18,9 @@ namespace dati::solver::frontal {
 
 /// Work arrays of the passes, reused from call to call (no allocation after the first call with k).
 struct SolveWorkspace {
-  /// Batch starts of one record: sized by analyze to the most batches a planned record holds (>= 1).
-  std::vector<std::uint32_t> batch_offsets;
+  /// The batch starts of a forward pass, popped by the backward one: sized by analyze to the
+  /// factor's batches (the most a pass visits).
+  std::vector<std::uint32_t> batch_starts;
   std::vector<double> columns;  ///< k doubles, for k > 8 (the run-time-k kernels)
 };
 
