@@ -5,9 +5,10 @@
 //
 //   step_kernels [FILE.ini] [--repeats=N] [--section.key=value ...]
 //
-// Prints one JSON line: DOFs, and per kernel the median and the best of 7 timings of N repeats each
-// (microseconds per call). The state starts from a small displacement field and runs free (no
-// loads), so that every value stays finite and far from subnormal during the timing.
+// Prints one JSON object: DOFs, and the median and the best of 7 timings of N repeats each
+// (microseconds per call) of the solve alone (on a copy of one right-hand side each time, the copy's
+// time taken off) and of whole steps (solve, then advance) of a free vibration from a small
+// displacement field; the advance pass is their difference.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -85,14 +86,24 @@ int main(int argc, char** argv) {
     for (std::size_t i = 0; i < n; ++i) start[i] = 1e-4 * std::sin(0.37 * static_cast<double>(i));
     solver::TrackStepper stepper(track, *linear, newmark, 0, start);
     stepper.prepare();
+    // The solve alone, on a copy of one right-hand side each time (the copy is timed alone too and
+    // taken off).
+    const solver::RhsMatrix rhs = stepper.rhs();
+    const auto [copy_median, copy_best] = time_of(repeats, [&] { stepper.rhs() = rhs; });
+    auto [solve_median, solve_best] = time_of(repeats, [&] {
+      stepper.rhs() = rhs;
+      stepper.solve();
+    });
+    solve_median -= copy_median;
+    solve_best -= copy_best;
+    // Whole free-vibration steps (solve, then advance), from the same start.
+    stepper.rhs() = rhs;
     bool finite = true;
-    const auto [solve_median, solve_best] = time_of(repeats, [&] { stepper.solve(); });
-    const auto [advance_median, advance_best] =
-        time_of(repeats, [&] { finite = stepper.advance(nullptr) && finite; });
     const auto [step_median, step_best] = time_of(repeats, [&] {
       stepper.solve();
       finite = stepper.advance(nullptr) && finite;
     });
+    const double advance_median = step_median - solve_median, advance_best = step_best - solve_best;
     std::printf(
         "{\"dofs\": %zu, \"solver\": \"%s\", \"repeats\": %d, \"finite\": %s,\n"
         " \"solve_us\": %.4g, \"solve_best_us\": %.4g, \"advance_us\": %.4g, \"advance_best_us\": %.4g,\n"

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <complex>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -101,6 +102,75 @@ TEST(TrackStepper, UndampedTrackConservesEnergyExactly) {
   EXPECT_GT(max_strain, 0.3 * e0);  // energy really moves between kinetic and strain
   EXPECT_LE(max_drift, 1e-11 * e0);
   std::cout << "energy drift over 2000 steps: " << max_drift / e0 << " relative\n";
+}
+
+// The lower triangle by rows holds exactly the entries (i, j < i) of the symmetric matrices, in
+// ascending j.
+TEST(LowerRows, HoldTheLowerTriangleOfTheSymmetricMatrices) {
+  model::Config config = testing::compact_config(40);
+  config.ballast.shear_stiffness = 3e7;
+  config.sleeper.model = model::SleeperModel::Beam;
+  const model::Track track(config);
+  const MatrixCoefficients mass_and_damping[2] = {{0.0, 0.0, 1.0}, {0.0, 1.0, 0.0}};
+  const SymmetricSparse upper = SymmetricSparse::from_track(track, mass_and_damping);
+  const LowerRows lower(upper);
+  const DofIndex n = upper.size();
+  std::int64_t entries = 0;
+  for (DofIndex i = 0; i < n; ++i) {
+    const std::uint32_t p = lower.row_pattern()[i];
+    std::int32_t previous = std::numeric_limits<std::int32_t>::min();
+    for (std::uint32_t e = lower.pattern_start()[p]; e < lower.pattern_start()[p + 1]; ++e, ++entries) {
+      const std::int32_t offset = lower.offsets()[e];
+      ASSERT_LT(offset, 0);
+      ASSERT_GT(offset, previous);  // ascending column
+      previous = offset;
+      const DofIndex j = i + offset;
+      ASSERT_GE(j, 0);
+      for (int m = 0; m < 2; ++m) EXPECT_EQ(lower.values()[2 * e + m], upper.entry(m, j, i)) << i << ", " << j;
+    }
+  }
+  EXPECT_EQ(entries, upper.nonzeros() - n);  // every off-diagonal entry once
+  EXPECT_LT(lower.patterns(), n / 4);        // rows repeat along the track
+}
+
+// The advance pass builds the next right-hand side M p_m + C p_c of the new state, as prepare()
+// builds it from that state (a different kernel: the sums in another order, relative 1e-15), on the
+// whole track and on a row range (zero state outside), across the pass's blocks of rows.
+TEST(TrackStepper, AdvanceBuildsTheRightHandSideThatPrepareBuilds) {
+  model::Config config = testing::compact_config(150);  // 900 DOFs: several blocks of rows
+  const model::Track track(config);
+  const Newmark newmark = Newmark::average_acceleration(1e-4);
+  BandSolver band;
+  TrackStepper stepper(track, band, newmark, 0);
+  const auto n = static_cast<std::size_t>(stepper.size());
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> value(-1.0, 1.0);
+  for (const auto& [first, end] : {std::pair<DofIndex, DofIndex>{0, stepper.size()}, {130, 701}, {3, 129}}) {
+    SCOPED_TRACE("rows " + std::to_string(first) + " to " + std::to_string(end));
+    // A state and a "solution" that are zero outside [first + bandwidth, end - bandwidth).
+    const DofIndex bandwidth = stepper.bandwidth();
+    std::vector<double> solution(n, 0.0);
+    stepper.clear_rows(0, stepper.size());
+    for (DofIndex r = std::max<DofIndex>(0, first + bandwidth); r < std::min(stepper.size(), end - bandwidth);
+         ++r) {
+      const auto i = static_cast<std::size_t>(r);
+      stepper.displacement()[i] = 1e-3 * value(random);
+      stepper.velocity()[i] = 1e-2 * value(random);
+      stepper.acceleration()[i] = value(random);
+      solution[i] = stepper.displacement()[i] + 1e-6 * value(random);
+    }
+    for (std::size_t i = 0; i < n; ++i) stepper.rhs()(static_cast<Eigen::Index>(i), 0) = solution[i];
+    ASSERT_TRUE(stepper.advance_range(nullptr, first, end));
+    const RhsMatrix advanced = stepper.rhs();
+    stepper.prepare();
+    double largest = 0.0, difference = 0.0;
+    for (Eigen::Index i = first; i < end; ++i) {
+      largest = std::max(largest, std::abs(stepper.rhs()(i, 0)));
+      difference = std::max(difference, std::abs(stepper.rhs()(i, 0) - advanced(i, 0)));
+    }
+    EXPECT_GT(largest, 0.0);
+    EXPECT_LE(difference, 1e-14 * largest);
+  }
 }
 
 // A constant load moving on an undamped Euler-Bernoulli beam on a Winkler foundation (VALIDATION §4):

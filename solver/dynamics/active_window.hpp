@@ -5,6 +5,8 @@
 #include <cmath>
 #include <span>
 
+#include <Eigen/Core>
+
 #include "solver/linear_solver.hpp"
 
 namespace dati::solver {
@@ -28,11 +30,13 @@ class ActiveWindow {
   void scan(std::span<const double> u, std::span<const double> v, std::span<const double> a, DofIndex first,
             DofIndex end) {
     double mu = max_u_, mv = max_v_, ma = max_a_;
-    for (DofIndex r = first; r < end; ++r) {
-      const auto i = static_cast<std::size_t>(r);
-      mu = std::max(mu, std::abs(u[i]));
-      mv = std::max(mv, std::abs(v[i]));
-      ma = std::max(ma, std::abs(a[i]));
+    if (end > first) {  // the largest magnitudes, on whole arrays (Eigen's packets; a maximum in any order)
+      const auto rows = [&](std::span<const double> x) {
+        return Eigen::Map<const Eigen::ArrayXd>(x.data() + first, end - first);
+      };
+      mu = std::max(mu, rows(u).abs().maxCoeff());
+      mv = std::max(mv, rows(v).abs().maxCoeff());
+      ma = std::max(ma, rows(a).abs().maxCoeff());
     }
     max_u_ = mu;
     max_v_ = mv;

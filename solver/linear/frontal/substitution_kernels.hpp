@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <type_traits>
 
@@ -47,20 +48,23 @@ inline bool in_window(std::int32_t dof, DofIndex low, std::uint64_t size) {
 // The fast kernels: every DOF the bytes reference is a row of b (a full solve, or a group of
 // batches inside the window). Forward: L y = b and z = D^-1 y per pivot, in elimination order.
 
-/// Forward over one batch of a compile-time shape (M pivots, front F, K columns): the F rows are
-/// loaded once, updated in registers and stored once; the operations on each value are those of
-/// the general loop below, in the same order (bitwise the same results).
+/// Forward over the batch at `at` of a compile-time shape (M pivots, front F, K columns): its layout
+/// offsets are constants, the F rows are loaded once, updated in registers and stored once; the
+/// operations on each value are those of the general loop below, in the same order (bitwise the same
+/// results). Returns the next batch's start.
 template <int M, int F, int K>
-void forward_batch(const BatchView& batch, double* b, Eigen::Index stride, DofIndex base) {
+[[gnu::always_inline]] inline const std::byte* forward_shaped(const std::byte* at, double* b, Eigen::Index stride,
+                                                              DofIndex base) {
+  const auto* dofs = reinterpret_cast<const std::int32_t*>(at + 4);
+  const auto* v = reinterpret_cast<const double*>(at + batch_index_bytes(M, F - M));
   double* rows[F];
   double x[F][K];
   DATI_UNROLL
   for (int t = 0; t < F; ++t) {
-    rows[t] = row_of(b, batch.dofs[t], base, stride);
+    rows[t] = row_of(b, dofs[t], base, stride);
     DATI_UNROLL
     for (int c = 0; c < K; ++c) x[t][c] = rows[t][c];
   }
-  const double* v = batch.values;
   DATI_UNROLL
   for (int j = 0; j < M; ++j) {
     const double inverse_pivot = *v++;
@@ -78,22 +82,26 @@ void forward_batch(const BatchView& batch, double* b, Eigen::Index stride, DofIn
     DATI_UNROLL
     for (int c = 0; c < K; ++c) rows[t][c] = x[t][c];
   }
+  return at + batch_bytes(M, F - M);
 }
 
-/// Backward over one batch of a compile-time shape, pivots in reverse; as forward_batch.
+/// Backward over the batch at `at` of a compile-time shape, pivots in reverse; as forward_shaped.
 template <int M, int F, int K>
-void backward_batch(const BatchView& batch, double* b, Eigen::Index stride, DofIndex base) {
+[[gnu::always_inline]] inline void backward_shaped(const std::byte* at, double* b, Eigen::Index stride,
+                                                   DofIndex base) {
+  const auto* dofs = reinterpret_cast<const std::int32_t*>(at + 4);
+  const auto* values = reinterpret_cast<const double*>(at + batch_index_bytes(M, F - M));
   double* rows[F];
   double x[F][K];
   DATI_UNROLL
   for (int t = 0; t < F; ++t) {
-    rows[t] = row_of(b, batch.dofs[t], base, stride);
+    rows[t] = row_of(b, dofs[t], base, stride);
     DATI_UNROLL
     for (int c = 0; c < K; ++c) x[t][c] = rows[t][c];
   }
   DATI_UNROLL
   for (int j = M - 1; j >= 0; --j) {
-    const double* l = batch.values + column_offset(static_cast<std::size_t>(j), F) + 1;  // skip 1/d_j
+    const double* l = values + column_offset(static_cast<std::size_t>(j), F) + 1;  // skip 1/d_j
     DATI_UNROLL
     for (int t = j + 1; t < F; ++t) {
       const double l_tj = *l++;
@@ -108,61 +116,53 @@ void backward_batch(const BatchView& batch, double* b, Eigen::Index stride, DofI
   }
 }
 
-/// The largest front with compile-time kernels: the rigid-sleeper track's fronts (4 with two
-/// elements per bay) and a little more.
-constexpr std::size_t kShapedFront = 6;
-
-/// Calls body(std::integral_constant<int, M>, std::integral_constant<int, F>) for a batch of m
-/// pivots and front f <= kShapedFront (1 <= m <= f); returns false, calling nothing, otherwise.
-template <class Body>
-bool dispatch_shape(std::size_t m, std::size_t f, Body&& body) {
-  if (f > kShapedFront || m == 0 || m > f) return false;
-  const auto with_front = [&](auto front) {
-    constexpr int F = decltype(front)::value;
-    switch (m) {
-      case 1:
-        return body(std::integral_constant<int, 1>{}, front);
-      case 2:
-        if constexpr (F >= 2) return body(std::integral_constant<int, 2>{}, front);
-        break;
-      case 3:
-        if constexpr (F >= 3) return body(std::integral_constant<int, 3>{}, front);
-        break;
-      case 4:
-        if constexpr (F >= 4) return body(std::integral_constant<int, 4>{}, front);
-        break;
-      case 5:
-        if constexpr (F >= 5) return body(std::integral_constant<int, 5>{}, front);
-        break;
-      case 6:
-        if constexpr (F >= 6) return body(std::integral_constant<int, 6>{}, front);
-        break;
-      default:
-        break;
-    }
-  };
-  switch (f) {
-    case 1:
-      with_front(std::integral_constant<int, 1>{});
-      break;
-    case 2:
-      with_front(std::integral_constant<int, 2>{});
-      break;
-    case 3:
-      with_front(std::integral_constant<int, 3>{});
-      break;
-    case 4:
-      with_front(std::integral_constant<int, 4>{});
-      break;
-    case 5:
-      with_front(std::integral_constant<int, 5>{});
-      break;
-    default:
-      with_front(std::integral_constant<int, 6>{});
-      break;
-  }
-  return true;
+/// The shape key of a batch header (m pivots, r remaining; f = m + r), or kUnshaped when its front
+/// is wider than the compile-time kernels' (6: the rigid-sleeper track's fronts are 4 wide).
+constexpr unsigned kUnshaped = 64;
+inline unsigned shape_key(const std::byte* at) {
+  std::uint16_t counts[2];
+  std::memcpy(counts, at, sizeof counts);
+  const unsigned f = unsigned{counts[0]} + counts[1];
+  return f <= 6 ? (unsigned{counts[0]} << 3) | f : kUnshaped;
 }
+
+// Every shape 1 <= M <= F <= 6, as (M, F).
+#define DATI_SHAPES(X)                                                                                   \
+  X(1, 1) X(1, 2) X(2, 2) X(1, 3) X(2, 3) X(3, 3) X(1, 4) X(2, 4) X(3, 4) X(4, 4) X(1, 5) X(2, 5) X(3, 5) \
+      X(4, 5) X(5, 5) X(1, 6) X(2, 6) X(3, 6) X(4, 6) X(5, 6) X(6, 6)
+
+/// forward_shaped for the batch at `at` when its shape has a kernel (the next batch's start), else
+/// nullptr.
+template <int K>
+[[gnu::always_inline]] inline const std::byte* forward_any_shape(const std::byte* at, double* b,
+                                                                 Eigen::Index stride, DofIndex base) {
+  switch (shape_key(at)) {
+#define DATI_FORWARD_CASE(M, F) \
+  case (M << 3) | F:            \
+    return forward_shaped<M, F, K>(at, b, stride, base);
+    DATI_SHAPES(DATI_FORWARD_CASE)
+#undef DATI_FORWARD_CASE
+    default:
+      return nullptr;
+  }
+}
+
+/// backward_shaped for the batch at `at` when its shape has a kernel (true), else false.
+template <int K>
+[[gnu::always_inline]] inline bool backward_any_shape(const std::byte* at, double* b, Eigen::Index stride,
+                                                      DofIndex base) {
+  switch (shape_key(at)) {
+#define DATI_BACKWARD_CASE(M, F)                     \
+  case (M << 3) | F:                                 \
+    backward_shaped<M, F, K>(at, b, stride, base); \
+    return true;
+    DATI_SHAPES(DATI_BACKWARD_CASE)
+#undef DATI_BACKWARD_CASE
+    default:
+      return false;
+  }
+}
+#undef DATI_SHAPES
 
 template <int K>
 void forward_chunk(std::span<const std::byte> chunk, double* b, Eigen::Index stride, Eigen::Index k,
@@ -174,14 +174,14 @@ void forward_chunk(std::span<const std::byte> chunk, double* b, Eigen::Index str
   double* y = K > 0 ? fixed : work;
   while (at < end) {
     *starts++ = static_cast<std::uint32_t>(at - chunk.data());
+    if constexpr (K > 0) {
+      if (const std::byte* next = forward_any_shape<K>(at, b, stride, base)) {
+        at = next;
+        continue;
+      }
+    }
     const BatchView batch = read_batch(at);
     at = batch.end;
-    if constexpr (K > 0) {
-      if (dispatch_shape(batch.m, batch.f, [&](auto m, auto f) {
-            forward_batch<decltype(m)::value, decltype(f)::value, K>(batch, b, stride, base);
-          }))
-        continue;
-    }
     const double* v = batch.values;
     for (std::size_t j = 0; j < batch.m; ++j) {
       const double inverse_pivot = *v++;
@@ -207,13 +207,10 @@ void backward_chunk(std::span<const std::byte> chunk, double* b, Eigen::Index st
   double* x = K > 0 ? fixed : work;
   for (std::uint32_t start = 1; start != 0 && !chunk.empty();) {
     start = *--starts;
-    const BatchView batch = read_batch(chunk.data() + start);
     if constexpr (K > 0) {
-      if (dispatch_shape(batch.m, batch.f, [&](auto m, auto f) {
-            backward_batch<decltype(m)::value, decltype(f)::value, K>(batch, b, stride, base);
-          }))
-        continue;
+      if (backward_any_shape<K>(chunk.data() + start, b, stride, base)) continue;
     }
+    const BatchView batch = read_batch(chunk.data() + start);
     for (std::size_t j = batch.m; j-- > 0;) {
       const double* l = batch.values + column_offset(j, batch.f) + 1;  // skip the inverse pivot
       double* b_j = row_of(b, batch.dofs[j], base, stride);
