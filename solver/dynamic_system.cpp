@@ -44,16 +44,11 @@ TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, cons
   v_.assign(n, 0.0);
   a_.assign(n, 0.0);
   rhs_ = RhsMatrix::Zero(n_, 1 + columns_);
-  lower_ = LowerRows(operators_);
-  // The ring holds the predictors of the rows a product reads (rows i - bandwidth .. i + bandwidth
-  // of product i) while the pass updates a block of kAdvanceBlock rows ahead of the products and
-  // zeroes bandwidth rows before and after its range: kAdvanceBlock + 4 bandwidth + 2 slots are
-  // enough. A power of two >= kAdvanceBlock, so that an aligned block maps to contiguous slots.
-  std::size_t ring = kAdvanceBlock;
-  while (ring < kAdvanceBlock + 4 * static_cast<std::size_t>(operators_.bandwidth()) + 2) ring *= 2;
-  ring_mask_ = ring - 1;
-  mass_ring_.assign(ring, 0.0);
-  damping_ring_.assign(ring, 0.0);
+  rows_ = FullRows(operators_);
+  // The predictors of the rows a pass's products read: a block of kAdvanceBlock rows updated ahead
+  // of the products, 2 bandwidth rows behind it (the products still to do and the rows they read)
+  // and bandwidth zero rows after the pass's end: kAdvanceBlock + 4 bandwidth + 2 rows is enough.
+  predictors_.assign(2 * (kAdvanceBlock + 4 * static_cast<std::size_t>(operators_.bandwidth()) + 2), 0.0);
 }
 
 void TrackStepper::prepare() {
@@ -74,7 +69,7 @@ namespace {
 
 /// Everything the fused advance pass reads and writes.
 struct AdvanceArguments {
-  std::size_t n, columns, bandwidth, ring_mask;
+  std::size_t n, columns, bandwidth;
   std::size_t first, end;     ///< the rows of the pass, [first, end) within [0, n)
   double a0, a2, a3, a6, a7;  ///< Newmark's update
   StepCoefficients step;      ///< the next step's predictors (m_u .. c_a)
@@ -85,28 +80,27 @@ struct AdvanceArguments {
   double* next;
   const double* column_loads;
   double *u, *v, *a;
-  const std::uint32_t* row_pattern;  ///< SymmetricSparse's row patterns (the upper triangle)
+  const std::uint32_t* row_pattern;  ///< FullRows' row patterns (both triangles of M and C)
   const std::uint32_t* pattern_start;
   const std::int32_t* offsets;
-  const double* values;                    ///< (M, C) pairs
-  const std::uint32_t* lower_row_pattern;  ///< LowerRows' (the lower triangle)
-  const std::uint32_t* lower_pattern_start;
-  const std::int32_t* lower_offsets;
-  const double* lower_values;
-  double *mass_ring, *damping_ring;
+  const double* values;           ///< (M, C) pairs
+  const std::uint32_t* diagonal;  ///< each pattern's diagonal entry
+  /// (mass, damping) predictor pairs of consecutive rows, `capacity` rows; row r at 2 (r - base).
+  double* predictors;
+  std::size_t capacity;
 };
 
-/// Rows [b0, b1) (inside one aligned block: contiguous ring slots) of a pass without load columns:
-/// the Newmark update and the next predictors, on whole arrays (Eigen's packets). Each value is
-/// computed by the same operations in the same order as the row-by-row update of advance_kernel.
-/// Returns false when a new acceleration is not finite.
-bool update_block(const AdvanceArguments& p, std::size_t b0, std::size_t b1) {
+/// Rows [b0, b1) of a pass without load columns: the Newmark update and the next predictors (pairs
+/// from `pair`), on whole arrays (Eigen's packets). Each value is computed by the same operations in
+/// the same order as the row-by-row update of advance_kernel. Returns false when a new acceleration
+/// is not finite.
+bool update_block(const AdvanceArguments& p, std::size_t b0, std::size_t b1, double* pair) {
   using Array = Eigen::Map<Eigen::ArrayXd>;
+  using Pairs = Eigen::Map<Eigen::ArrayXd, 0, Eigen::InnerStride<2>>;
   const auto length = static_cast<Eigen::Index>(b1 - b0);
-  const std::size_t slot = b0 & p.ring_mask;
   const Eigen::Map<const Eigen::ArrayXd> solved(p.solved + b0, length);
   Array u(p.u + b0, length), v(p.v + b0, length), a(p.a + b0, length);
-  Array mass(p.mass_ring + slot, length), damping(p.damping_ring + slot, length);
+  Pairs mass(pair, length), damping(pair + 1, length);
   const StepCoefficients& c = p.step;
   mass = p.a0 * (solved - u) - p.a2 * v - p.a3 * a;  // the new acceleration, for now
   v = v + p.a6 * a + p.a7 * mass;
@@ -115,6 +109,42 @@ bool update_block(const AdvanceArguments& p, std::size_t b0, std::size_t b1) {
   mass = c.m_u * u + c.m_v * v + c.m_a * a;
   damping = c.c_u * u + c.c_v * v + c.c_a * a;
   return !std::isnan((a * 0.0).sum());  // inf * 0 and NaN * 0 are NaN
+}
+
+/// sum + the terms m p_m + c p_c of the `Count` entries (value pairs `values`, column offsets
+/// `offsets`) of a row whose predictor pair is at `at`, one after the other in ascending column.
+template <int Count>
+[[gnu::always_inline]] inline double add_terms(double sum, const double* values, const std::int32_t* offsets,
+                                               const double* at, std::size_t count) {
+  const std::size_t entries = Count >= 0 ? static_cast<std::size_t>(Count) : count;
+#pragma GCC unroll 16
+  for (std::size_t e = 0; e < entries; ++e) {
+    const double* pair = at + 2 * static_cast<std::ptrdiff_t>(offsets[e]);
+    sum += values[2 * e] * pair[0] + values[2 * e + 1] * pair[1];
+  }
+  return sum;
+}
+
+/// add_terms with the count fixed at compile time for the counts of a track's rows.
+[[gnu::always_inline]] inline double add_row_terms(double sum, const double* values,
+                                                   const std::int32_t* offsets, const double* at,
+                                                   std::size_t count) {
+  switch (count) {
+    case 0:
+      return sum;
+    case 1:
+      return add_terms<1>(sum, values, offsets, at, count);
+    case 2:
+      return add_terms<2>(sum, values, offsets, at, count);
+    case 3:
+      return add_terms<3>(sum, values, offsets, at, count);
+    case 4:
+      return add_terms<4>(sum, values, offsets, at, count);
+    case 5:
+      return add_terms<5>(sum, values, offsets, at, count);
+    default:
+      return add_terms<-1>(sum, values, offsets, at, count);
+  }
 }
 
 /// The fused pass, compiled for a fixed number of load columns (kColumns >= 0) so that the
@@ -134,16 +164,28 @@ bool advance_kernel(const AdvanceArguments& p) {
   double* u = p.u;
   double* v = p.v;
   double* a = p.a;
-  double* mass_ring = p.mass_ring;
-  double* damping_ring = p.damping_ring;
-  const std::size_t ring_mask = p.ring_mask;
   std::uint64_t bad = 0;  // non-zero once an a_new has the all-ones exponent of inf and NaN
   constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
+  const std::size_t n = p.n, bandwidth = p.bandwidth, first = p.first, end = p.end;
+  // The predictor pairs of rows [base, base + capacity); base may lie before row 0 (those rows'
+  // pairs are zero and never read).
+  std::ptrdiff_t base = static_cast<std::ptrdiff_t>(first) - static_cast<std::ptrdiff_t>(bandwidth);
+  const auto pair_of = [&](std::size_t r) {
+    return p.predictors + 2 * (static_cast<std::ptrdiff_t>(r) - base);
+  };
+  // Room up to row `high` (exclusive), keeping the rows from `keep` on: shifts them to the front.
+  const auto make_room = [&](std::size_t keep, std::size_t high) {
+    if (static_cast<std::ptrdiff_t>(high) - base <= static_cast<std::ptrdiff_t>(p.capacity)) return;
+    const std::ptrdiff_t from = static_cast<std::ptrdiff_t>(keep) - base;
+    std::copy(p.predictors + 2 * from, p.predictors + 2 * static_cast<std::ptrdiff_t>(p.capacity),
+              p.predictors);
+    base = static_cast<std::ptrdiff_t>(keep);
+  };
 
-  // Rows [b0, b1) of the state: superposition and Newmark update; their next predictors into the ring.
+  // Rows [b0, b1) of the state: superposition and Newmark update; their next predictors.
   const auto update = [&](std::size_t b0, std::size_t b1) {
     if constexpr (kColumns == 0) {
-      bad |= update_block(p, b0, b1) ? 0u : 1u;
+      bad |= update_block(p, b0, b1, pair_of(b0)) ? 0u : 1u;
     } else {
       for (std::size_t r = b0; r < b1; ++r) {
         const double* row = solved + r * stride;
@@ -157,59 +199,53 @@ bool advance_kernel(const AdvanceArguments& p) {
         std::uint64_t bits;
         std::memcpy(&bits, &a_new, sizeof bits);
         bad |= (bits & kExponent) == kExponent ? 1u : 0u;
-        mass_ring[r & ring_mask] = m_u * u_new + m_v * v_new + m_a * a_new;
-        damping_ring[r & ring_mask] = c_u * u_new + c_v * v_new + c_a * a_new;
+        double* pair = pair_of(r);
+        pair[0] = m_u * u_new + m_v * v_new + m_a * a_new;
+        pair[1] = c_u * u_new + c_v * v_new + c_a * a_new;
       }
     }
   };
   // Row i of M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a) into the next right-hand side, from
-  // the predictors of rows i - bandwidth .. i + bandwidth in the ring: the lower triangle's terms
-  // in ascending column, then the diagonal and the upper triangle's (the sums of the former
-  // scatter-and-gather pass, in its order).
-  const auto product = [&](std::size_t i) {
-    const std::uint32_t lower = p.lower_row_pattern[i];
-    double from_left = 0.0;
-    for (std::size_t e = p.lower_pattern_start[lower]; e < p.lower_pattern_start[lower + 1]; ++e) {
-      const std::size_t j =
-          (i + static_cast<std::size_t>(static_cast<std::ptrdiff_t>(p.lower_offsets[e]))) & ring_mask;
-      from_left += p.lower_values[2 * e] * mass_ring[j] + p.lower_values[2 * e + 1] * damping_ring[j];
-    }
-    const std::uint32_t pattern = p.row_pattern[i];
-    const std::size_t begin = p.pattern_start[pattern], end = p.pattern_start[pattern + 1];
-    double sum = p.values[2 * begin] * mass_ring[i & ring_mask] +
-                 p.values[2 * begin + 1] * damping_ring[i & ring_mask];
-    for (std::size_t e = begin + 1; e < end; ++e) {
-      const std::size_t j = (i + static_cast<std::size_t>(p.offsets[e])) & ring_mask;
-      sum += p.values[2 * e] * mass_ring[j] + p.values[2 * e + 1] * damping_ring[j];
-    }
+  // the predictors of rows i - bandwidth .. i + bandwidth: both triangles of the row, ascending
+  // column, M's and C's sums side by side (one packet), then added.
+  // Row i of M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a) into the next right-hand side, from
+  // the predictors of rows i - bandwidth .. i + bandwidth: the lower triangle's terms in ascending
+  // column from zero, the diagonal's and the upper triangle's, then the two added (the sums, in
+  // their order, of the scatter-and-gather pass this replaces).
+  const auto product = [&](std::size_t i) __attribute__((always_inline)) {
+    const std::uint32_t row = p.row_pattern[i];
+    const std::size_t begin = p.pattern_start[row], diagonal = p.diagonal[row],
+                      row_end = p.pattern_start[row + 1];
+    const double* at = pair_of(i);
+    const double from_left =
+        add_row_terms(0.0, p.values + 2 * begin, p.offsets + begin, at, diagonal - begin);
+    const double* d = p.values + 2 * diagonal;
+    const double from_right = add_row_terms(d[0] * at[0] + d[1] * at[1], d + 2, p.offsets + diagonal + 1, at,
+                                            row_end - diagonal - 1);
     double* out = next + i * stride;
-    out[0] = from_left + sum;
+    out[0] = from_left + from_right;
     if constexpr (kColumns > 0) {
       for (int k = 1; k <= kColumns; ++k) out[k] = 0.0;
     } else if constexpr (kColumns < 0) {
       std::fill(out + 1, out + stride, 0.0);
     }
   };
-  const auto zero_predictors = [&](std::size_t from, std::size_t to) {
-    for (std::size_t r = from; r < to; ++r) {
-      mass_ring[r & ring_mask] = 0.0;
-      damping_ring[r & ring_mask] = 0.0;
-    }
-  };
-  // The rows outside the pass contribute nothing: zero predictors before it and after it (those
-  // rows' state is zero: advance_range's precondition).
-  const std::size_t n = p.n, bandwidth = p.bandwidth, first = p.first, end = p.end;
-  zero_predictors(first > bandwidth ? first - bandwidth : 0, first);
+  // The rows outside the pass contribute nothing: zero predictors before and after it (those rows'
+  // state is zero: advance_range's precondition).
+  std::fill(p.predictors, p.predictors + 2 * bandwidth, 0.0);
   std::size_t product_row = first;
   for (std::size_t b0 = first; b0 < end;) {
     const std::size_t b1 = std::min(end, (b0 / kAdvanceBlock + 1) * kAdvanceBlock);
+    make_room(product_row > bandwidth ? product_row - bandwidth : 0, b1);
     update(b0, b1);
     if (b1 < end) {
       for (; product_row + bandwidth < b1; ++product_row) product(product_row);
     }
     b0 = b1;
   }
-  zero_predictors(end, std::min(n, end + bandwidth));
+  const std::size_t tail = std::min(n, end + bandwidth);
+  make_room(product_row > bandwidth ? product_row - bandwidth : 0, tail);
+  std::fill(pair_of(end), pair_of(tail), 0.0);
   for (; product_row < end; ++product_row) product(product_row);
   return bad == 0;
 }
@@ -246,7 +282,6 @@ bool TrackStepper::advance_range(const double* column_loads, DofIndex first, Dof
   p.end = static_cast<std::size_t>(end);
   p.columns = static_cast<std::size_t>(columns_);
   p.bandwidth = static_cast<std::size_t>(operators_.bandwidth());
-  p.ring_mask = ring_mask_;
   p.a0 = newmark_.a0();
   p.a2 = newmark_.a2();
   p.a3 = newmark_.a3();
@@ -259,16 +294,13 @@ bool TrackStepper::advance_range(const double* column_loads, DofIndex first, Dof
   p.u = u_.data();
   p.v = v_.data();
   p.a = a_.data();
-  p.row_pattern = operators_.row_pattern();
-  p.pattern_start = operators_.pattern_start();
-  p.offsets = operators_.offsets();
-  p.values = operators_.values();
-  p.lower_row_pattern = lower_.row_pattern();
-  p.lower_pattern_start = lower_.pattern_start();
-  p.lower_offsets = lower_.offsets();
-  p.lower_values = lower_.values();
-  p.mass_ring = mass_ring_.data();
-  p.damping_ring = damping_ring_.data();
+  p.row_pattern = rows_.row_pattern();
+  p.pattern_start = rows_.pattern_start();
+  p.offsets = rows_.offsets();
+  p.values = rows_.values();
+  p.diagonal = rows_.diagonal();
+  p.predictors = predictors_.data();
+  p.capacity = predictors_.size() / 2;
   bool finite = false;
   switch (columns_) {  // a train of up to two half cars, or moving forces, unrolled
     case 0:

@@ -125,10 +125,9 @@ class TrackStepper {
   SymmetricSparse operators_;
   SymmetricSparse stiffness_and_damping_;  ///< K, C: generalized-alpha only
   std::vector<double> u_, v_, a_;
-  RhsMatrix rhs_;    ///< this step's right-hand side, then its solution, then the next right-hand side
-  LowerRows lower_;  ///< operators_' lower triangle by rows, for the gathering product of advance
-  std::vector<double> mass_ring_, damping_ring_;  ///< predictors of the rows around the pass
-  std::size_t ring_mask_ = 0;
+  RhsMatrix rhs_;  ///< this step's right-hand side, then its solution, then the next right-hand side
+  FullRows rows_;  ///< operators_ by whole rows, for the gathering product of advance
+  std::vector<double> predictors_;  ///< (mass, damping) predictor pairs of the rows around the pass
 };
 
 /// The train's half cars: per car K_v + a0 M_v + a1 C_v (identical cars share one inverse),

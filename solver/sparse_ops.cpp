@@ -304,7 +304,7 @@ SymmetricSparse SymmetricSparse::assemble(const model::Track& track,
   return s;
 }
 
-LowerRows::LowerRows(const SymmetricSparse& matrix) {
+FullRows::FullRows(const SymmetricSparse& matrix) {
   const auto n = static_cast<std::size_t>(matrix.size());
   const auto count = static_cast<std::size_t>(matrix.matrices());
   const auto bandwidth = static_cast<std::size_t>(matrix.bandwidth());
@@ -328,6 +328,13 @@ LowerRows::LowerRows(const SymmetricSparse& matrix) {
         const double* v = upper_values + static_cast<std::size_t>(e) * count;
         row_values.insert(row_values.end(), v, v + count);
       }
+    }
+    const auto lower_count = static_cast<std::uint32_t>(row_offsets.size());
+    const std::uint32_t own = upper_pattern[i];  // the diagonal and the upper triangle, ascending
+    for (std::uint32_t e = upper_start[own]; e < upper_start[own + 1]; ++e) {
+      row_offsets.push_back(upper_offsets[e]);
+      const double* v = upper_values + static_cast<std::size_t>(e) * count;
+      row_values.insert(row_values.end(), v, v + count);
     }
     std::uint64_t hash = 0xcbf29ce484222325ull;
     const auto fold = [&](const void* data, std::size_t bytes) {
@@ -355,14 +362,15 @@ LowerRows::LowerRows(const SymmetricSparse& matrix) {
       offsets_.insert(offsets_.end(), row_offsets.begin(), row_offsets.end());
       values_.insert(values_.end(), row_values.begin(), row_values.end());
       pattern_start_.push_back(static_cast<std::uint32_t>(offsets_.size()));
+      diagonal_.push_back(pattern_start_[pattern] + lower_count);
       by_hash.emplace(hash, pattern);
     }
     row_pattern_[i] = pattern;
   }
 }
 
-std::uint64_t LowerRows::bytes() const {
-  return row_pattern_.size() * sizeof(std::uint32_t) + pattern_start_.size() * sizeof(std::uint32_t) +
+std::uint64_t FullRows::bytes() const {
+  return (row_pattern_.size() + pattern_start_.size() + diagonal_.size()) * sizeof(std::uint32_t) +
          offsets_.size() * sizeof(std::int32_t) + values_.size() * sizeof(double);
 }
 

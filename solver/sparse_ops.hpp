@@ -378,27 +378,30 @@ class SymmetricSparse {
   SupportCorrection correction_;
 };
 
-/// The strictly lower triangle of a SymmetricSparse, by rows: row i's entries (i, j < i) in
-/// ascending j, with the matrices' values (the entries (j, i) of the rows above). For kernels that
-/// gather a row's product from both triangles instead of scattering the upper one; row patterns
-/// repeat along a track as the upper ones do, so each distinct row is stored once. Holds no
-/// correction (SymmetricSparse::correction() stays the caller's).
-class LowerRows {
+/// A SymmetricSparse by whole rows: row i's entries (i, j) of both triangles, in ascending j (the
+/// lower triangle's from the rows above, then the row's own), with the matrices' values. For kernels
+/// that gather a row's product instead of scattering the upper triangle; row patterns repeat along a
+/// track as the upper ones do, so each distinct row is stored once. Holds no correction
+/// (SymmetricSparse::correction() stays the caller's).
+class FullRows {
  public:
-  LowerRows() = default;
-  explicit LowerRows(const SymmetricSparse& matrix);
+  FullRows() = default;
+  explicit FullRows(const SymmetricSparse& matrix);
   /// Row i's entries are pattern_start()[p] .. pattern_start()[p + 1] - 1 with p = row_pattern()[i];
-  /// entry e's column is i + offsets()[e] (< i) and matrix m's value values()[e * matrices + m].
+  /// entry e's column is i + offsets()[e] and matrix m's value values()[e * matrices + m].
   const std::uint32_t* row_pattern() const { return row_pattern_.data(); }
   const std::uint32_t* pattern_start() const { return pattern_start_.data(); }
   const std::int32_t* offsets() const { return offsets_.data(); }
   const double* values() const { return values_.data(); }
+  /// Pattern p's diagonal entry (offset 0): the entries before it are the lower triangle's.
+  const std::uint32_t* diagonal() const { return diagonal_.data(); }
   std::int64_t patterns() const { return static_cast<std::int64_t>(pattern_start_.size()) - 1; }
   std::uint64_t bytes() const;
 
  private:
   std::vector<std::uint32_t> row_pattern_;
   std::vector<std::uint32_t> pattern_start_;
+  std::vector<std::uint32_t> diagonal_;
   std::vector<std::int32_t> offsets_;
   std::vector<double> values_;
 };

@@ -104,33 +104,39 @@ TEST(TrackStepper, UndampedTrackConservesEnergyExactly) {
   std::cout << "energy drift over 2000 steps: " << max_drift / e0 << " relative\n";
 }
 
-// The lower triangle by rows holds exactly the entries (i, j < i) of the symmetric matrices, in
+// The whole rows hold exactly the entries (i, j) of the symmetric matrices, both triangles, in
 // ascending j.
-TEST(LowerRows, HoldTheLowerTriangleOfTheSymmetricMatrices) {
+TEST(FullRows, HoldBothTrianglesOfTheSymmetricMatrices) {
   model::Config config = testing::compact_config(40);
   config.ballast.shear_stiffness = 3e7;
   config.sleeper.model = model::SleeperModel::Beam;
   const model::Track track(config);
   const MatrixCoefficients mass_and_damping[2] = {{0.0, 0.0, 1.0}, {0.0, 1.0, 0.0}};
   const SymmetricSparse upper = SymmetricSparse::from_track(track, mass_and_damping);
-  const LowerRows lower(upper);
+  const FullRows rows(upper);
   const DofIndex n = upper.size();
   std::int64_t entries = 0;
   for (DofIndex i = 0; i < n; ++i) {
-    const std::uint32_t p = lower.row_pattern()[i];
+    const std::uint32_t p = rows.row_pattern()[i];
     std::int32_t previous = std::numeric_limits<std::int32_t>::min();
-    for (std::uint32_t e = lower.pattern_start()[p]; e < lower.pattern_start()[p + 1]; ++e, ++entries) {
-      const std::int32_t offset = lower.offsets()[e];
-      ASSERT_LT(offset, 0);
+    bool diagonal = false;
+    for (std::uint32_t e = rows.pattern_start()[p]; e < rows.pattern_start()[p + 1]; ++e, ++entries) {
+      const std::int32_t offset = rows.offsets()[e];
       ASSERT_GT(offset, previous);  // ascending column
       previous = offset;
+      diagonal |= offset == 0;
+      if (offset == 0) {
+        EXPECT_EQ(rows.diagonal()[p], e);
+      }
       const DofIndex j = i + offset;
       ASSERT_GE(j, 0);
-      for (int m = 0; m < 2; ++m) EXPECT_EQ(lower.values()[2 * e + m], upper.entry(m, j, i)) << i << ", " << j;
+      ASSERT_LT(j, n);
+      for (int m = 0; m < 2; ++m) EXPECT_EQ(rows.values()[2 * e + m], upper.entry(m, i, j)) << i << ", " << j;
     }
+    EXPECT_TRUE(diagonal) << i;
   }
-  EXPECT_EQ(entries, upper.nonzeros() - n);  // every off-diagonal entry once
-  EXPECT_LT(lower.patterns(), n / 4);        // rows repeat along the track
+  EXPECT_EQ(entries, 2 * upper.nonzeros() - n);  // every off-diagonal entry twice, the diagonal once
+  EXPECT_LT(rows.patterns(), n / 4);             // rows repeat along the track
 }
 
 // The advance pass builds the next right-hand side M p_m + C p_c of the new state, as prepare()
