@@ -123,10 +123,10 @@ print(f"Medians of {runs} runs per binary, alternating; results of the new binar
 print("| case | reference | new | new / reference | target |")
 print("|---|---|---|---|---|")
 row("ROSE size (1 078 DOFs, 10 000 steps), wall", "rose", "s", 1, "≤ 0.4")
-row("default case (`dati run`), wall", "default", "s", 1, "≤ 0.65")
+row("default case (\`dati run\`), wall", "default", "s", 1, "≤ 0.65")
 row("10 km long line, per step (t = 1 … 3 s)", "long_line", "µs", 1e6, "≤ 0.5")
-row("16 default cases one by one (`dati run` each), wall", "sequential", "s", 1, "")
-row("the same 16 as a study, `--jobs 2`, wall", "study", "s", 1, "")
+row("16 default cases one by one (\`dati run\` each), wall", "sequential", "s", 1, "")
+row("the same 16 as a study, \`--jobs 2\`, wall", "study", "s", 1, "")
 s_new, q_ref, q_new = m['study,new'], m['sequential,ref'], m['sequential,new']
 print(f"| study on 2 processes (new) / 16 one by one (reference) | | | {s_new / q_ref:.3f} | ≤ 0.55 |")
 print(f"| study on 2 processes (new) / 16 one by one (new) | | | {s_new / q_new:.3f} | |")

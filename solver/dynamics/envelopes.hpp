@@ -20,13 +20,23 @@ namespace dati::solver {
 /// folds zero into those that left it (their state is exactly zero from then on).
 class EnvelopeTracker {
  public:
-  explicit EnvelopeTracker(const model::DofMap& dofs) : dofs_(dofs) {
+  explicit EnvelopeTracker(const model::DofMap& dofs) {
     const double inf = std::numeric_limits<double>::infinity();
     for (auto* field : {&envelopes_.max, &envelopes_.min}) {
       const double start = field == &envelopes_.max ? -inf : inf;
       field->rail.assign(static_cast<std::size_t>(dofs.rail_nodes()), start);
       field->sleeper.assign(static_cast<std::size_t>(dofs.sleepers()), start);
       field->ballast.assign(static_cast<std::size_t>(dofs.sleepers()), start);
+    }
+    // Each field's DOFs, looked up once (every step reads those of its window).
+    rail_dofs_.reserve(static_cast<std::size_t>(dofs.rail_nodes()));
+    for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node)
+      rail_dofs_.push_back(static_cast<std::int32_t>(dofs.rail_deflection(node)));
+    sleeper_dofs_.reserve(static_cast<std::size_t>(dofs.sleepers()));
+    ballast_dofs_.reserve(static_cast<std::size_t>(dofs.sleepers()));
+    for (std::int64_t i = 0; i < dofs.sleepers(); ++i) {
+      sleeper_dofs_.push_back(static_cast<std::int32_t>(dofs.sleeper(i)));
+      ballast_dofs_.push_back(static_cast<std::int32_t>(dofs.ballast(i)));
     }
   }
   /// The DOFs in [first, end) take their values from u.
@@ -40,38 +50,25 @@ class EnvelopeTracker {
   /// in [first, end) take u's value, or zero for u == nullptr.
   void visit(const double* u, DofIndex first, DofIndex end) {
     if (end <= first) return;
-    const auto field = [&](std::int64_t count, auto dof_of, std::vector<double>& max,
+    const auto field = [&](const std::vector<std::int32_t>& field_dofs, std::vector<double>& max,
                            std::vector<double>& min) {
       const auto entry_at = [&](DofIndex dof) {  // first entry whose DOF is >= dof
-        std::int64_t low = 0, high = count;
-        while (low < high) {
-          const std::int64_t mid = low + (high - low) / 2;
-          if (dof_of(mid) < dof) {
-            low = mid + 1;
-          } else {
-            high = mid;
-          }
-        }
-        return low;
+        return static_cast<std::size_t>(
+            std::lower_bound(field_dofs.begin(), field_dofs.end(), dof,
+                             [](std::int32_t entry, DofIndex value) { return entry < value; }) -
+            field_dofs.begin());
       };
-      for (std::int64_t k = entry_at(first), stop = entry_at(end); k < stop; ++k) {
-        const double value = u != nullptr ? u[dof_of(k)] : 0.0;
-        const auto i = static_cast<std::size_t>(k);
-        max[i] = std::max(max[i], value);
-        min[i] = std::min(min[i], value);
+      for (std::size_t k = entry_at(first), stop = entry_at(end); k < stop; ++k) {
+        const double value = u != nullptr ? u[field_dofs[k]] : 0.0;
+        max[k] = std::max(max[k], value);
+        min[k] = std::min(min[k], value);
       }
     };
-    field(
-        dofs_.rail_nodes(), [&](std::int64_t k) { return dofs_.rail_deflection(k); }, envelopes_.max.rail,
-        envelopes_.min.rail);
-    field(
-        dofs_.sleepers(), [&](std::int64_t k) { return dofs_.sleeper(k); }, envelopes_.max.sleeper,
-        envelopes_.min.sleeper);
-    field(
-        dofs_.sleepers(), [&](std::int64_t k) { return dofs_.ballast(k); }, envelopes_.max.ballast,
-        envelopes_.min.ballast);
+    field(rail_dofs_, envelopes_.max.rail, envelopes_.min.rail);
+    field(sleeper_dofs_, envelopes_.max.sleeper, envelopes_.min.sleeper);
+    field(ballast_dofs_, envelopes_.max.ballast, envelopes_.min.ballast);
   }
-  const model::DofMap& dofs_;
+  std::vector<std::int32_t> rail_dofs_, sleeper_dofs_, ballast_dofs_;  ///< ascending (DofMap's order)
   Envelopes envelopes_;
 };
 
