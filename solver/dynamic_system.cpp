@@ -48,7 +48,9 @@ TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, cons
   // The predictors of the rows a pass's products read: a block of kAdvanceBlock rows updated ahead
   // of the products, 2 bandwidth rows behind it (the products still to do and the rows they read)
   // and bandwidth zero rows after the pass's end: kAdvanceBlock + 4 bandwidth + 2 rows is enough.
-  predictors_.assign(2 * (kAdvanceBlock + 4 * static_cast<std::size_t>(operators_.bandwidth()) + 2), 0.0);
+  const std::size_t rows = kAdvanceBlock + 4 * static_cast<std::size_t>(operators_.bandwidth()) + 2;
+  mass_predictors_.assign(rows, 0.0);
+  damping_predictors_.assign(rows, 0.0);
 }
 
 void TrackStepper::prepare() {
@@ -85,22 +87,22 @@ struct AdvanceArguments {
   const std::int32_t* offsets;
   const double* values;           ///< (M, C) pairs
   const std::uint32_t* diagonal;  ///< each pattern's diagonal entry
-  /// (mass, damping) predictor pairs of consecutive rows, `capacity` rows; row r at 2 (r - base).
-  double* predictors;
+  /// The mass and damping predictors of consecutive rows, `capacity` rows each; row r at r - base.
+  double *mass, *damping;
   std::size_t capacity;
 };
 
-/// Rows [b0, b1) of a pass without load columns: the Newmark update and the next predictors (pairs
-/// from `pair`), on whole arrays (Eigen's packets). Each value is computed by the same operations in
-/// the same order as the row-by-row update of advance_kernel. Returns false when a new acceleration
-/// is not finite.
-bool update_block(const AdvanceArguments& p, std::size_t b0, std::size_t b1, double* pair) {
+/// Rows [b0, b1) of a pass without load columns: the Newmark update and the next predictors (into
+/// `mass` and `damping`, row b0 first), on whole arrays (Eigen's packets). Each value is computed by
+/// the same operations in the same order as the row-by-row update of advance_kernel. Returns false
+/// when a new acceleration is not finite.
+bool update_block(const AdvanceArguments& p, std::size_t b0, std::size_t b1, double* mass_out,
+                  double* damping_out) {
   using Array = Eigen::Map<Eigen::ArrayXd>;
-  using Pairs = Eigen::Map<Eigen::ArrayXd, 0, Eigen::InnerStride<2>>;
   const auto length = static_cast<Eigen::Index>(b1 - b0);
   const Eigen::Map<const Eigen::ArrayXd> solved(p.solved + b0, length);
   Array u(p.u + b0, length), v(p.v + b0, length), a(p.a + b0, length);
-  Pairs mass(pair, length), damping(pair + 1, length);
+  Array mass(mass_out, length), damping(damping_out, length);
   const StepCoefficients& c = p.step;
   mass = p.a0 * (solved - u) - p.a2 * v - p.a3 * a;  // the new acceleration, for now
   v = v + p.a6 * a + p.a7 * mass;
@@ -111,40 +113,15 @@ bool update_block(const AdvanceArguments& p, std::size_t b0, std::size_t b1, dou
   return !std::isnan((a * 0.0).sum());  // inf * 0 and NaN * 0 are NaN
 }
 
-/// sum + the terms m p_m + c p_c of the `Count` entries (value pairs `values`, column offsets
-/// `offsets`) of a row whose predictor pair is at `at`, one after the other in ascending column.
-template <int Count>
+/// sum + the terms m p_m + c p_c of the `count` entries (value pairs `values`, column offsets
+/// `offsets`) of a row whose predictors are at `mass` and `damping`, in ascending column.
 [[gnu::always_inline]] inline double add_terms(double sum, const double* values, const std::int32_t* offsets,
-                                               const double* at, std::size_t count) {
-  const std::size_t entries = Count >= 0 ? static_cast<std::size_t>(Count) : count;
-#pragma GCC unroll 16
-  for (std::size_t e = 0; e < entries; ++e) {
-    const double* pair = at + 2 * static_cast<std::ptrdiff_t>(offsets[e]);
-    sum += values[2 * e] * pair[0] + values[2 * e + 1] * pair[1];
+                                               const double* mass, const double* damping, std::size_t count) {
+  for (std::size_t e = 0; e < count; ++e) {
+    const std::ptrdiff_t j = offsets[e];
+    sum += values[2 * e] * mass[j] + values[2 * e + 1] * damping[j];
   }
   return sum;
-}
-
-/// add_terms with the count fixed at compile time for the counts of a track's rows.
-[[gnu::always_inline]] inline double add_row_terms(double sum, const double* values,
-                                                   const std::int32_t* offsets, const double* at,
-                                                   std::size_t count) {
-  switch (count) {
-    case 0:
-      return sum;
-    case 1:
-      return add_terms<1>(sum, values, offsets, at, count);
-    case 2:
-      return add_terms<2>(sum, values, offsets, at, count);
-    case 3:
-      return add_terms<3>(sum, values, offsets, at, count);
-    case 4:
-      return add_terms<4>(sum, values, offsets, at, count);
-    case 5:
-      return add_terms<5>(sum, values, offsets, at, count);
-    default:
-      return add_terms<-1>(sum, values, offsets, at, count);
-  }
 }
 
 /// The fused pass, compiled for a fixed number of load columns (kColumns >= 0) so that the
@@ -167,25 +144,27 @@ bool advance_kernel(const AdvanceArguments& p) {
   std::uint64_t bad = 0;  // non-zero once an a_new has the all-ones exponent of inf and NaN
   constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
   const std::size_t n = p.n, bandwidth = p.bandwidth, first = p.first, end = p.end;
-  // The predictor pairs of rows [base, base + capacity); base may lie before row 0 (those rows'
-  // pairs are zero and never read).
+  // The predictors of rows [base, base + capacity); base may lie before row 0 (those rows' are zero
+  // and never read).
   std::ptrdiff_t base = static_cast<std::ptrdiff_t>(first) - static_cast<std::ptrdiff_t>(bandwidth);
-  const auto pair_of = [&](std::size_t r) {
-    return p.predictors + 2 * (static_cast<std::ptrdiff_t>(r) - base);
-  };
+  const auto slot = [&](std::size_t r) { return static_cast<std::ptrdiff_t>(r) - base; };
   // Room up to row `high` (exclusive), keeping the rows from `keep` on: shifts them to the front.
   const auto make_room = [&](std::size_t keep, std::size_t high) {
-    if (static_cast<std::ptrdiff_t>(high) - base <= static_cast<std::ptrdiff_t>(p.capacity)) return;
-    const std::ptrdiff_t from = static_cast<std::ptrdiff_t>(keep) - base;
-    std::copy(p.predictors + 2 * from, p.predictors + 2 * static_cast<std::ptrdiff_t>(p.capacity),
-              p.predictors);
+    if (slot(high) <= static_cast<std::ptrdiff_t>(p.capacity)) return;
+    const std::ptrdiff_t from = slot(keep), to = static_cast<std::ptrdiff_t>(p.capacity);
+    std::copy(p.mass + from, p.mass + to, p.mass);
+    std::copy(p.damping + from, p.damping + to, p.damping);
     base = static_cast<std::ptrdiff_t>(keep);
+  };
+  const auto zero_predictors = [&](std::size_t from, std::size_t to) {
+    std::fill(p.mass + slot(from), p.mass + slot(to), 0.0);
+    std::fill(p.damping + slot(from), p.damping + slot(to), 0.0);
   };
 
   // Rows [b0, b1) of the state: superposition and Newmark update; their next predictors.
   const auto update = [&](std::size_t b0, std::size_t b1) {
     if constexpr (kColumns == 0) {
-      bad |= update_block(p, b0, b1, pair_of(b0)) ? 0u : 1u;
+      bad |= update_block(p, b0, b1, p.mass + slot(b0), p.damping + slot(b0)) ? 0u : 1u;
     } else {
       for (std::size_t r = b0; r < b1; ++r) {
         const double* row = solved + r * stride;
@@ -199,15 +178,11 @@ bool advance_kernel(const AdvanceArguments& p) {
         std::uint64_t bits;
         std::memcpy(&bits, &a_new, sizeof bits);
         bad |= (bits & kExponent) == kExponent ? 1u : 0u;
-        double* pair = pair_of(r);
-        pair[0] = m_u * u_new + m_v * v_new + m_a * a_new;
-        pair[1] = c_u * u_new + c_v * v_new + c_a * a_new;
+        p.mass[slot(r)] = m_u * u_new + m_v * v_new + m_a * a_new;
+        p.damping[slot(r)] = c_u * u_new + c_v * v_new + c_a * a_new;
       }
     }
   };
-  // Row i of M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a) into the next right-hand side, from
-  // the predictors of rows i - bandwidth .. i + bandwidth: both triangles of the row, ascending
-  // column, M's and C's sums side by side (one packet), then added.
   // Row i of M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a) into the next right-hand side, from
   // the predictors of rows i - bandwidth .. i + bandwidth: the lower triangle's terms in ascending
   // column from zero, the diagonal's and the upper triangle's, then the two added (the sums, in
@@ -216,12 +191,13 @@ bool advance_kernel(const AdvanceArguments& p) {
     const std::uint32_t row = p.row_pattern[i];
     const std::size_t begin = p.pattern_start[row], diagonal = p.diagonal[row],
                       row_end = p.pattern_start[row + 1];
-    const double* at = pair_of(i);
+    const double* mass = p.mass + slot(i);
+    const double* damping = p.damping + slot(i);
     const double from_left =
-        add_row_terms(0.0, p.values + 2 * begin, p.offsets + begin, at, diagonal - begin);
+        add_terms(0.0, p.values + 2 * begin, p.offsets + begin, mass, damping, diagonal - begin);
     const double* d = p.values + 2 * diagonal;
-    const double from_right = add_row_terms(d[0] * at[0] + d[1] * at[1], d + 2, p.offsets + diagonal + 1, at,
-                                            row_end - diagonal - 1);
+    const double from_right = add_terms(d[0] * mass[0] + d[1] * damping[0], d + 2, p.offsets + diagonal + 1,
+                                        mass, damping, row_end - diagonal - 1);
     double* out = next + i * stride;
     out[0] = from_left + from_right;
     if constexpr (kColumns > 0) {
@@ -232,7 +208,8 @@ bool advance_kernel(const AdvanceArguments& p) {
   };
   // The rows outside the pass contribute nothing: zero predictors before and after it (those rows'
   // state is zero: advance_range's precondition).
-  std::fill(p.predictors, p.predictors + 2 * bandwidth, 0.0);
+  std::fill(p.mass, p.mass + bandwidth, 0.0);
+  std::fill(p.damping, p.damping + bandwidth, 0.0);
   std::size_t product_row = first;
   for (std::size_t b0 = first; b0 < end;) {
     const std::size_t b1 = std::min(end, (b0 / kAdvanceBlock + 1) * kAdvanceBlock);
@@ -245,7 +222,7 @@ bool advance_kernel(const AdvanceArguments& p) {
   }
   const std::size_t tail = std::min(n, end + bandwidth);
   make_room(product_row > bandwidth ? product_row - bandwidth : 0, tail);
-  std::fill(pair_of(end), pair_of(tail), 0.0);
+  zero_predictors(end, tail);
   for (; product_row < end; ++product_row) product(product_row);
   return bad == 0;
 }
@@ -299,8 +276,9 @@ bool TrackStepper::advance_range(const double* column_loads, DofIndex first, Dof
   p.offsets = rows_.offsets();
   p.values = rows_.values();
   p.diagonal = rows_.diagonal();
-  p.predictors = predictors_.data();
-  p.capacity = predictors_.size() / 2;
+  p.capacity = mass_predictors_.size();
+  p.mass = mass_predictors_.data();
+  p.damping = damping_predictors_.data();
   bool finite = false;
   switch (columns_) {  // a train of up to two half cars, or moving forces, unrolled
     case 0:

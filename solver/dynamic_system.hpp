@@ -127,7 +127,7 @@ class TrackStepper {
   std::vector<double> u_, v_, a_;
   RhsMatrix rhs_;  ///< this step's right-hand side, then its solution, then the next right-hand side
   FullRows rows_;  ///< operators_ by whole rows, for the gathering product of advance
-  std::vector<double> predictors_;  ///< (mass, damping) predictor pairs of the rows around the pass
+  std::vector<double> mass_predictors_, damping_predictors_;  ///< of the rows around the pass
 };
 
 /// The train's half cars: per car K_v + a0 M_v + a1 C_v (identical cars share one inverse),
