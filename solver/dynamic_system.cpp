@@ -113,17 +113,6 @@ bool update_block(const AdvanceArguments& p, std::size_t b0, std::size_t b1, dou
   return !std::isnan((a * 0.0).sum());  // inf * 0 and NaN * 0 are NaN
 }
 
-/// sum + the terms m p_m + c p_c of the `count` entries (value pairs `values`, column offsets
-/// `offsets`) of a row whose predictors are at `mass` and `damping`, in ascending column.
-[[gnu::always_inline]] inline double add_terms(double sum, const double* values, const std::int32_t* offsets,
-                                               const double* mass, const double* damping, std::size_t count) {
-  for (std::size_t e = 0; e < count; ++e) {
-    const std::ptrdiff_t j = offsets[e];
-    sum += values[2 * e] * mass[j] + values[2 * e + 1] * damping[j];
-  }
-  return sum;
-}
-
 /// The fused pass, compiled for a fixed number of load columns (kColumns >= 0) so that the
 /// superposition and the zeroing of the load columns unroll, or for any (kColumns = -1). The rows
 /// are updated a block ahead of the products; a row's product gathers both triangles of M and C
@@ -187,23 +176,39 @@ bool advance_kernel(const AdvanceArguments& p) {
   // the predictors of rows i - bandwidth .. i + bandwidth: the lower triangle's terms in ascending
   // column from zero, the diagonal's and the upper triangle's, then the two added (the sums, in
   // their order, of the scatter-and-gather pass this replaces).
-  const auto product = [&](std::size_t i) __attribute__((always_inline)) {
-    const std::uint32_t row = p.row_pattern[i];
-    const std::size_t begin = p.pattern_start[row], diagonal = p.diagonal[row],
-                      row_end = p.pattern_start[row + 1];
-    const double* mass = p.mass + slot(i);
-    const double* damping = p.damping + slot(i);
-    const double from_left =
-        add_terms(0.0, p.values + 2 * begin, p.offsets + begin, mass, damping, diagonal - begin);
-    const double* d = p.values + 2 * diagonal;
-    const double from_right = add_terms(d[0] * mass[0] + d[1] * damping[0], d + 2, p.offsets + diagonal + 1,
-                                        mass, damping, row_end - diagonal - 1);
-    double* out = next + i * stride;
-    out[0] = from_left + from_right;
-    if constexpr (kColumns > 0) {
-      for (int k = 1; k <= kColumns; ++k) out[k] = 0.0;
-    } else if constexpr (kColumns < 0) {
-      std::fill(out + 1, out + stride, 0.0);
+  const auto products = [&](std::size_t from, std::size_t to) {
+    // Locals, so that the row loop keeps them in registers (the stores into `next` may not alias).
+    const std::uint32_t* __restrict const row_pattern = p.row_pattern;
+    const std::uint32_t* __restrict const pattern_start = p.pattern_start;
+    const std::uint32_t* __restrict const diagonal_of = p.diagonal;
+    const std::int32_t* __restrict const offsets = p.offsets;
+    const double* __restrict const values = p.values;
+    const double* __restrict const mass_at = p.mass + slot(from);
+    const double* __restrict const damping_at = p.damping + slot(from);
+    double* __restrict const out = next + from * stride;
+    for (std::size_t k = 0; k < to - from; ++k) {
+      const std::uint32_t row = row_pattern[from + k];
+      const std::size_t begin = pattern_start[row], diagonal = diagonal_of[row],
+                        row_end = pattern_start[row + 1];
+      const double* mass = mass_at + k;
+      const double* damping = damping_at + k;
+      double from_left = 0.0;
+      for (std::size_t e = begin; e < diagonal; ++e) {
+        const std::ptrdiff_t j = offsets[e];
+        from_left += values[2 * e] * mass[j] + values[2 * e + 1] * damping[j];
+      }
+      double from_right = values[2 * diagonal] * mass[0] + values[2 * diagonal + 1] * damping[0];
+      for (std::size_t e = diagonal + 1; e < row_end; ++e) {
+        const std::ptrdiff_t j = offsets[e];
+        from_right += values[2 * e] * mass[j] + values[2 * e + 1] * damping[j];
+      }
+      double* row_out = out + k * stride;
+      row_out[0] = from_left + from_right;
+      if constexpr (kColumns > 0) {
+        for (int c = 1; c <= kColumns; ++c) row_out[c] = 0.0;
+      } else if constexpr (kColumns < 0) {
+        std::fill(row_out + 1, row_out + stride, 0.0);
+      }
     }
   };
   // The rows outside the pass contribute nothing: zero predictors before and after it (those rows'
@@ -216,14 +221,17 @@ bool advance_kernel(const AdvanceArguments& p) {
     make_room(product_row > bandwidth ? product_row - bandwidth : 0, b1);
     update(b0, b1);
     if (b1 < end) {
-      for (; product_row + bandwidth < b1; ++product_row) product(product_row);
+      if (product_row + bandwidth < b1) {
+        products(product_row, b1 - bandwidth);
+        product_row = b1 - bandwidth;
+      }
     }
     b0 = b1;
   }
   const std::size_t tail = std::min(n, end + bandwidth);
   make_room(product_row > bandwidth ? product_row - bandwidth : 0, tail);
   zero_predictors(end, tail);
-  for (; product_row < end; ++product_row) product(product_row);
+  if (product_row < end) products(product_row, end);
   return bad == 0;
 }
 
