@@ -21,7 +21,8 @@
 #             the same 16 inputs run one by one by `dati run` (the reference binary's and the new one's)
 # Both binaries run with the same environment (OPENBLAS_NUM_THREADS unset: dati keeps its BLAS on one
 # thread itself) and write to WORK_DIR (default: a fresh directory in /var/tmp, removed at the end).
-# Every result file of the new binary is compared with the reference's by `dati compare --rtol 1e-12`.
+# Every result file of the new binary is compared with the reference's by `dati compare --rtol 1e-12`
+# and for the same bits (--rtol 0 --atol 0).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 ref="$(realpath "${1:?usage: step_bench.sh REFERENCE_DATI NEW_DATI [RUNS] [WORK_DIR]}")"
@@ -99,17 +100,19 @@ for run in $(seq 1 "$runs"); do
 done
 
 same=yes
+bitwise=yes
 for file in rose default long1 long3; do
   if ! "$new" compare "$file-ref.h5" "$file-new.h5" --rtol 1e-12 > "compare-$file.txt" 2>&1; then
     same=no
     echo "$file: the new binary's results differ from the reference's beyond 1e-12:" >&2
     cat "compare-$file.txt" >&2
   fi
+  "$new" compare "$file-ref.h5" "$file-new.h5" --rtol 0 --atol 0 > /dev/null 2>&1 || bitwise=no
 done
 
-python3 - "$runs" "$same" <<PY
+python3 - "$runs" "$same" "$bitwise" <<PY
 import statistics, sys
-runs, same = sys.argv[1], sys.argv[2]
+runs, same, bitwise = sys.argv[1], sys.argv[2], sys.argv[3]
 t = {}
 $(for key in "${!times[@]}"; do echo "t['$key'] = [float(x) for x in '${times[$key]}'.split()]"; done)
 m = {k: statistics.median(v) for k, v in t.items()}
@@ -119,7 +122,7 @@ def row(name, key, unit, scale, target):
     print(f"| {name} | {r * scale:.4g} {unit} ({spread(t[key + ',ref'])}) | {n * scale:.4g} {unit} "
           f"({spread(t[key + ',new'])}) | {n / r:.3f} | {target} |")
 print(f"Medians of {runs} runs per binary, alternating; results of the new binary within 1e-12 of the "
-      f"reference's (dati compare --rtol 1e-12): {same}\n")
+      f"reference's (dati compare --rtol 1e-12): {same}; the same bits (--rtol 0 --atol 0): {bitwise}\n")
 print("| case | reference | new | new / reference | target |")
 print("|---|---|---|---|---|")
 row("ROSE size (1 078 DOFs, 10 000 steps), wall", "rose", "s", 1, "≤ 0.4")

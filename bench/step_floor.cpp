@@ -2,7 +2,8 @@
 // structures, and the fastest the step can be on a machine of given bandwidth and throughput
 // (docs/performance.md, "The time step at the machine's limit").
 //
-//   step_floor [FILE.ini] [--window=DOFS] [--bandwidth-gbs=B] [--gflops=F] [--section.key=value ...]
+//   step_floor [FILE.ini] [--window=DOFS] [--bandwidth-gbs=B] [--gflops=F] [--latency-ns=L]
+//              [--section.key=value ...]
 //
 // FILE.ini (default: the embedded default input) and the overrides give the track; --window is the
 // mean active window of the run in DOFs (the result file's /run window_mean_dofs; default: every DOF).
@@ -19,7 +20,12 @@
 // M and C are stored once per distinct row (a few KiB): their values are not counted as traffic.
 // The contact, the wheels' unit responses and the output are not counted (the track part only).
 // With --bandwidth-gbs (the bandwidth of the cache level the step's working set fits) and --gflops
-// (the SIMD multiply-add throughput), the floor is max(bytes / bandwidth, flops / throughput).
+// (the SIMD multiply-add throughput), the throughput floor is max(bytes / bandwidth, flops /
+// throughput). With --latency-ns too (a dependent multiply-add's latency): the substitution is a
+// recurrence (each pivot's value waits for the update by the one before it: one dependent
+// multiply-add per pivot and pass), so its floor is max(2 W latency, its bytes / bandwidth, its
+// flops / throughput); the advance pass has no recurrence (its rows are independent): max(its bytes
+// / bandwidth, its flops / throughput); the step's floor is their sum.
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -46,6 +52,7 @@ struct Options {
   double window = 0.0;
   double bandwidth_gbs = 0.0;
   double gflops = 0.0;
+  double latency_ns = 0.0;
   std::vector<io::Assignment> keys;
 };
 
@@ -62,6 +69,8 @@ Options parse(int argc, char** argv) {
       options.bandwidth_gbs = value_of("--bandwidth-gbs=");
     } else if (argument.rfind("--gflops=", 0) == 0) {
       options.gflops = value_of("--gflops=");
+    } else if (argument.rfind("--latency-ns=", 0) == 0) {
+      options.latency_ns = value_of("--latency-ns=");
     } else if (argument.rfind("--", 0) == 0 && argument.find('=') != std::string::npos) {
       const std::size_t equals = argument.find('=');
       options.keys.push_back({argument.substr(2, equals - 2), argument.substr(equals + 1), "command line"});
@@ -121,8 +130,9 @@ int main(int argc, char** argv) {
     const double product_flops = share * 2.0 * 2.0 * (n + 2.0 * off_diagonal);
     const double flops = substitution_flops + update_flops + product_flops;
     const double factor_traffic = share * 2.0 * factor_bytes;
-    const double vector_traffic =
-        window * 8.0 * (4.0 + 6.0 + 2.0);  // b in both passes; u, v, a; solution, next rhs
+    const double substitution_vector_traffic = window * 8.0 * 4.0;  // b read and written in both passes
+    const double advance_traffic = window * 8.0 * (6.0 + 2.0);      // u, v, a; the solution, the next rhs
+    const double vector_traffic = substitution_vector_traffic + advance_traffic;
     const double bytes = factor_traffic + vector_traffic;
     const double working_set = share * factor_bytes + window * 8.0 * 5.0;
 
@@ -147,6 +157,20 @@ int main(int argc, char** argv) {
           ",\n \"bandwidth_gbs\": %.4g, \"gflops\": %.4g, \"memory_floor_us\": %.4g, "
           "\"compute_floor_us\": %.4g, \"floor_us\": %.4g",
           options.bandwidth_gbs, options.gflops, memory_us, compute_us, std::max(memory_us, compute_us));
+      if (options.latency_ns > 0.0) {
+        const double per_byte_us = 1.0 / (options.bandwidth_gbs * 1e3);
+        const double per_flop_us = 1.0 / (options.gflops * 1e3);
+        const double chain_us = 2.0 * window * options.latency_ns * 1e-3;
+        const double substitution_us =
+            std::max({chain_us, (factor_traffic + substitution_vector_traffic) * per_byte_us,
+                      substitution_flops * per_flop_us});
+        const double advance_us =
+            std::max(advance_traffic * per_byte_us, (update_flops + product_flops) * per_flop_us);
+        std::printf(
+            ",\n \"latency_ns\": %.4g, \"substitution_chain_us\": %.4g, \"substitution_floor_us\": %.4g, "
+            "\"advance_floor_us\": %.4g, \"step_floor_us\": %.4g",
+            options.latency_ns, chain_us, substitution_us, advance_us, substitution_us + advance_us);
+      }
     }
     std::printf("}\n");
     return 0;

@@ -220,8 +220,8 @@ struct OutputParams {
   /// every step to the sink (maxima, envelopes and the summary cover every step).
   std::int64_t record_interval = 1;
   /// Deflate level (0..9) of the appendable series (/observables, /snapshots); 0: not compressed
-  /// (shuffle and deflate off; the fletcher32 checksum stays). Deflate saves ~15 % of a result
-  /// file's bytes and costs about a fifth of a short run's wall time (docs/performance.md).
+  /// (shuffle and deflate off; the fletcher32 checksum stays). Deflate saves ~25 % of a result
+  /// file's bytes and costs about a quarter of a short run's wall time (docs/performance.md).
   std::int64_t compression = 0;
 };
 

@@ -133,6 +133,33 @@ TEST(FrontalStorage, InCoreAndOutOfCoreAreBitwiseIdentical) {
   EXPECT_EQ(directory.entries().size(), 0u);
 }
 
+// The substitution's kernels compiled for a batch shape (fronts up to 6 wide) and for k = 1..8
+// columns do the general loop's operations in its order: each column of a 9-column solve (the
+// run-time-k kernels, no shapes) has the bits of that column solved alone, with 3 columns or with 8,
+// in core and out of core, on a chain (narrow fronts: every batch shaped) and a random mesh (fronts
+// wider than 6 as well).
+TEST(FrontalStorage, ShapedKernelsGiveTheBitsOfTheGeneralLoop) {
+  TempDir directory("dati-solver-test-shapes");
+  const ElementListStream chain = make_chain_stream(1500, 2, 11);
+  const ElementListStream mesh = make_random_mesh_stream(2000, 8, 29);
+  for (const ElementListStream* stream : {&chain, &mesh}) {
+    for (const std::uint64_t budget : {std::uint64_t{0}, std::uint64_t{4 * kBlock}}) {
+      FrontalOptions options = budget == 0 ? FrontalOptions{} : out_of_core(directory.path(), budget);
+      options.block_bytes = kBlock;
+      FrontalSolver solver(options);
+      solver.factorize(*stream);
+      const RhsMatrix b = random_rhs(stream->dof_count(), 9, 3);
+      RhsMatrix all = b;
+      solver.solve(all);
+      for (const Eigen::Index k : {1, 3, 8}) {
+        RhsMatrix some = b.leftCols(k);
+        solver.solve(some);
+        EXPECT_TRUE(bitwise_equal(some, all.leftCols(k))) << "k = " << k << ", budget " << budget;
+      }
+    }
+  }
+}
+
 TEST(FrontalStorage, BudgetOfExactlyOneBlockWorks) {
   TempDir directory("dati-solver-test-one-block");
   const ElementListStream mesh = make_random_mesh_stream(2000, 8, 5);

@@ -429,7 +429,7 @@ std::vector<KeySpec> make_schema() {
       key("output", "compression", "", field(&Config::output, &OutputParams::compression),
           integer<std::int64_t>(0, 9),
           "deflate level of the time series and snapshots (/observables, /snapshots): 1 (fastest) to 9 "
-          "(smallest), 0: not compressed (about 15 % larger, written several times faster); fletcher32 "
+          "(smallest), 0: not compressed (about a third larger, written faster); fletcher32 "
           "checksums either way"),
 
       key("settlement", "law", "", settlement_field(&SettlementParams::law),
