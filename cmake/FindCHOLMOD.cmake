@@ -40,5 +40,19 @@ if(CHOLMOD_FOUND AND NOT TARGET CHOLMOD::CHOLMOD)
   endforeach()
   set_property(TARGET CHOLMOD::CHOLMOD PROPERTY INTERFACE_LINK_LIBRARIES "${_cholmod_deps}")
 endif()
+# CHOLMOD::headers: the headers alone, and DATI_CHOLMOD_LIBRARY, the library's soname, which
+# solver/cholmod_solver.cpp loads (dlopen) on first use instead of linking it.
+if(CHOLMOD_FOUND AND NOT TARGET CHOLMOD::headers)
+  get_filename_component(_cholmod_real "${CHOLMOD_LIBRARY}" REALPATH)
+  get_filename_component(_cholmod_name "${_cholmod_real}" NAME)
+  string(REGEX MATCH "^libcholmod\\.so\\.[0-9]+" CHOLMOD_SONAME "${_cholmod_name}")
+  if(NOT CHOLMOD_SONAME)
+    set(CHOLMOD_SONAME "${_cholmod_name}")
+  endif()
+  add_library(CHOLMOD::headers INTERFACE IMPORTED)
+  set_target_properties(CHOLMOD::headers PROPERTIES
+    INTERFACE_INCLUDE_DIRECTORIES "${CHOLMOD_INCLUDE_DIR}"
+    INTERFACE_COMPILE_DEFINITIONS "DATI_CHOLMOD_LIBRARY=\"${CHOLMOD_SONAME}\"")
+endif()
 mark_as_advanced(CHOLMOD_INCLUDE_DIR CHOLMOD_LIBRARY CHOLMOD_SUITESPARSECONFIG_LIBRARY
                  CHOLMOD_AMD_LIBRARY CHOLMOD_COLAMD_LIBRARY)

@@ -32,16 +32,15 @@ std::string boost_version() {
          std::to_string(BOOST_VERSION % 100);
 }
 
+// The versions dati was built against (its headers): CHOLMOD is loaded only by a run that uses it.
 std::string suitesparse_version() {
-  int version[3] = {0, 0, 0};
-  SuiteSparse_version(version);
-  return std::to_string(version[0]) + "." + std::to_string(version[1]) + "." + std::to_string(version[2]);
+  return std::to_string(SUITESPARSE_MAIN_VERSION) + "." + std::to_string(SUITESPARSE_SUB_VERSION) + "." +
+         std::to_string(SUITESPARSE_SUBSUB_VERSION);
 }
 
 std::string cholmod_library_version() {
-  int version[3] = {0, 0, 0};
-  cholmod_version(version);
-  return std::to_string(version[0]) + "." + std::to_string(version[1]) + "." + std::to_string(version[2]);
+  return std::to_string(CHOLMOD_MAIN_VERSION) + "." + std::to_string(CHOLMOD_SUB_VERSION) + "." +
+         std::to_string(CHOLMOD_SUBSUB_VERSION);
 }
 
 }  // namespace

@@ -1,8 +1,11 @@
 #include "solver/cholmod_solver.hpp"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
@@ -14,6 +17,67 @@ namespace dati::solver {
 namespace {
 
 using Index = SuiteSparse_long;
+
+/// CHOLMOD's functions, from the library loaded on first use (dlopen): a run with the frontal or the
+/// band solver never loads CHOLMOD, nor the BLAS and LAPACK it needs (loading them and resolving
+/// their symbols was ~8 ms of every process's start, measured: docs/performance.md).
+struct CholmodApi {
+  decltype(&cholmod_l_start) start;
+  decltype(&cholmod_l_finish) finish;
+  decltype(&cholmod_l_allocate_sparse) allocate_sparse;
+  decltype(&cholmod_l_free_sparse) free_sparse;
+  decltype(&cholmod_l_allocate_dense) allocate_dense;
+  decltype(&cholmod_l_free_dense) free_dense;
+  decltype(&cholmod_l_analyze) analyze;
+  decltype(&cholmod_l_factorize) factorize;
+  decltype(&cholmod_l_free_factor) free_factor;
+  decltype(&cholmod_l_solve2) solve2;
+};
+
+template <class Function>
+void resolve(void* library, const char* name, Function& function) {
+  void* symbol = ::dlsym(library, name);
+  if (symbol == nullptr) {
+    throw std::runtime_error(std::string("solver.type = cholmod: ") + DATI_CHOLMOD_LIBRARY + " has no " +
+                             name);
+  }
+  function = reinterpret_cast<Function>(symbol);
+}
+
+/// The BLAS under CHOLMOD runs on one thread unless the user chose a count (as dati's main does for
+/// a BLAS loaded at start): OpenBLAS starts its spinning workers when it is loaded.
+void keep_blas_on_one_thread(void* library) {
+  for (const char* chosen : {"OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS"})
+    if (std::getenv(chosen)) return;
+  if (void* set = ::dlsym(library, "openblas_set_num_threads")) reinterpret_cast<void (*)(int)>(set)(1);
+  if (void* stop = ::dlsym(library, "blas_thread_shutdown_")) reinterpret_cast<int (*)()>(stop)();
+}
+
+const CholmodApi& cholmod() {
+  static const CholmodApi api = [] {
+    void* library = ::dlopen(DATI_CHOLMOD_LIBRARY, RTLD_NOW | RTLD_LOCAL);
+    if (library == nullptr) {
+      const char* why = ::dlerror();
+      throw std::runtime_error(std::string("solver.type = cholmod: cannot load ") + DATI_CHOLMOD_LIBRARY +
+                               " (" + (why != nullptr ? why : "unknown error") +
+                               "); use solver.type = frontal or band, or install libsuitesparse-dev");
+    }
+    keep_blas_on_one_thread(library);
+    CholmodApi loaded{};
+    resolve(library, "cholmod_l_start", loaded.start);
+    resolve(library, "cholmod_l_finish", loaded.finish);
+    resolve(library, "cholmod_l_allocate_sparse", loaded.allocate_sparse);
+    resolve(library, "cholmod_l_free_sparse", loaded.free_sparse);
+    resolve(library, "cholmod_l_allocate_dense", loaded.allocate_dense);
+    resolve(library, "cholmod_l_free_dense", loaded.free_dense);
+    resolve(library, "cholmod_l_analyze", loaded.analyze);
+    resolve(library, "cholmod_l_factorize", loaded.factorize);
+    resolve(library, "cholmod_l_free_factor", loaded.free_factor);
+    resolve(library, "cholmod_l_solve2", loaded.solve2);
+    return loaded;  // the library stays loaded for the process's life
+  }();
+  return api;
+}
 
 void check_dof(const StreamElement& element, DofIndex dof, DofIndex n) {
   if (dof < 0 || dof >= n) {
@@ -38,23 +102,23 @@ struct CholmodSolver::State {
   DofIndex n = 0;
 
   State() {
-    if (!cholmod_l_start(&common)) throw std::runtime_error("cholmod_l_start failed");
+    if (!cholmod().start(&common)) throw std::runtime_error("cholmod_l_start failed");
     common.print = 0;  // CHOLMOD prints nothing; every failure is reported through the status
   }
   ~State() {
     free_dense_buffers();
-    if (factor != nullptr) cholmod_l_free_factor(&factor, &common);
-    if (matrix != nullptr) cholmod_l_free_sparse(&matrix, &common);
-    cholmod_l_finish(&common);
+    if (factor != nullptr) cholmod().free_factor(&factor, &common);
+    if (matrix != nullptr) cholmod().free_sparse(&matrix, &common);
+    cholmod().finish(&common);
   }
   State(const State&) = delete;
   State& operator=(const State&) = delete;
 
   void free_dense_buffers() {
-    if (rhs != nullptr) cholmod_l_free_dense(&rhs, &common);
-    if (solution != nullptr) cholmod_l_free_dense(&solution, &common);
-    if (work_y != nullptr) cholmod_l_free_dense(&work_y, &common);
-    if (work_e != nullptr) cholmod_l_free_dense(&work_e, &common);
+    if (rhs != nullptr) cholmod().free_dense(&rhs, &common);
+    if (solution != nullptr) cholmod().free_dense(&solution, &common);
+    if (work_y != nullptr) cholmod().free_dense(&work_y, &common);
+    if (work_e != nullptr) cholmod().free_dense(&work_e, &common);
   }
 
   void check_status(const char* call) const {
@@ -83,8 +147,8 @@ void CholmodSolver::analyze(const MatrixStream& stream) {
   State& s = *state_;
   s.factorized = false;
   s.free_dense_buffers();
-  if (s.factor != nullptr) cholmod_l_free_factor(&s.factor, &s.common);
-  if (s.matrix != nullptr) cholmod_l_free_sparse(&s.matrix, &s.common);
+  if (s.factor != nullptr) cholmod().free_factor(&s.factor, &s.common);
+  if (s.matrix != nullptr) cholmod().free_sparse(&s.matrix, &s.common);
   const DofIndex n = stream.dof_count();
   s.n = n;
 
@@ -127,7 +191,7 @@ void CholmodSolver::analyze(const MatrixStream& stream) {
     column[static_cast<std::size_t>(j) + 1] = unique;
   }
 
-  s.matrix = cholmod_l_allocate_sparse(static_cast<std::size_t>(n), static_cast<std::size_t>(n),
+  s.matrix = cholmod().allocate_sparse(static_cast<std::size_t>(n), static_cast<std::size_t>(n),
                                        static_cast<std::size_t>(std::max<Index>(unique, 1)), 1, 1, 1,
                                        CHOLMOD_REAL, &s.common);
   s.check_status("cholmod_l_allocate_sparse");
@@ -136,7 +200,7 @@ void CholmodSolver::analyze(const MatrixStream& stream) {
   std::copy(rows.begin(), rows.begin() + unique, static_cast<Index*>(s.matrix->i));
   std::fill_n(static_cast<double*>(s.matrix->x), std::max<Index>(unique, 1), 0.0);
 
-  s.factor = cholmod_l_analyze(s.matrix, &s.common);
+  s.factor = cholmod().analyze(s.matrix, &s.common);
   s.check_status("cholmod_l_analyze");
   if (s.factor == nullptr) throw std::runtime_error("cholmod_l_analyze returned no factor");
 
@@ -182,7 +246,7 @@ void CholmodSolver::factorize(const MatrixStream& stream) {
     }
   });
 
-  cholmod_l_factorize(s.matrix, s.factor, &s.common);
+  cholmod().factorize(s.matrix, s.factor, &s.common);
   if (s.common.status != CHOLMOD_NOT_POSDEF) s.check_status("cholmod_l_factorize");
   // Simplicial LDL^T stops only at an exactly zero pivot (L->minor); a negative or non-finite d
   // does not stop it. The first bad pivot in elimination order is the first column whose D entry
@@ -217,7 +281,7 @@ void CholmodSolver::solve(Eigen::Ref<RhsMatrix> rhs) {
   if (k > 0 && n > 0) {
     if (s.rhs == nullptr || static_cast<Eigen::Index>(s.rhs->ncol) != k) {
       s.free_dense_buffers();
-      s.rhs = cholmod_l_allocate_dense(static_cast<std::size_t>(n), static_cast<std::size_t>(k),
+      s.rhs = cholmod().allocate_dense(static_cast<std::size_t>(n), static_cast<std::size_t>(k),
                                        static_cast<std::size_t>(n), CHOLMOD_REAL, &s.common);
       s.check_status("cholmod_l_allocate_dense");
     }
@@ -227,7 +291,7 @@ void CholmodSolver::solve(Eigen::Ref<RhsMatrix> rhs) {
     for (Eigen::Index i = 0; i < n; ++i) {
       for (Eigen::Index c = 0; c < k; ++c) b[i + c * n] = source[i * stride + c];
     }
-    if (!cholmod_l_solve2(CHOLMOD_A, s.factor, s.rhs, nullptr, &s.solution, nullptr, &s.work_y, &s.work_e,
+    if (!cholmod().solve2(CHOLMOD_A, s.factor, s.rhs, nullptr, &s.solution, nullptr, &s.work_y, &s.work_e,
                           &s.common)) {
       s.check_status("cholmod_l_solve2");
       throw std::runtime_error("cholmod_l_solve2 failed");
