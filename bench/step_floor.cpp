@@ -34,8 +34,8 @@
 #include <string>
 #include <vector>
 
+#include "bench/input_source.hpp"
 #include "io/config.hpp"
-#include "io/default_input.hpp"
 #include "model/track.hpp"
 #include "scratch/record_store.hpp"
 #include "solver/linear/frontal/front_plan.hpp"
@@ -85,23 +85,13 @@ Options parse(int argc, char** argv) {
   return options;
 }
 
-io::InputSource source_of(const std::string& file) {
-  if (file.empty()) return {io::kDefaultInputName, std::string(io::kDefaultInputText)};
-  std::FILE* f = std::fopen(file.c_str(), "rb");
-  if (f == nullptr) throw std::runtime_error("step_floor: cannot open " + file);
-  std::string text;
-  char buffer[4096];
-  for (std::size_t got; (got = std::fread(buffer, 1, sizeof buffer, f)) > 0;) text.append(buffer, got);
-  std::fclose(f);
-  return {file, text};
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   try {
     const Options options = parse(argc, argv);
-    const model::Config config = io::parse_config(source_of(options.file), options.keys);
+    const model::Config config =
+        io::parse_config(bench::read_input_source(options.file, "step_floor"), options.keys);
     const model::Track track(config);
     const auto n = static_cast<double>(track.dofs().size());
 

@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
+#include "bench/input_source.hpp"
 #include "io/config.hpp"
-#include "io/default_input.hpp"
 #include "model/track.hpp"
 #include "solver/dynamic_system.hpp"
 #include "solver/linear_solver.hpp"
@@ -29,17 +29,6 @@ namespace {
 
 using namespace dati;
 using Clock = std::chrono::steady_clock;
-
-io::InputSource source_of(const std::string& file) {
-  if (file.empty()) return {io::kDefaultInputName, std::string(io::kDefaultInputText)};
-  std::FILE* f = std::fopen(file.c_str(), "rb");
-  if (f == nullptr) throw std::runtime_error("step_kernels: cannot open " + file);
-  std::string text;
-  char buffer[4096];
-  for (std::size_t got; (got = std::fread(buffer, 1, sizeof buffer, f)) > 0;) text.append(buffer, got);
-  std::fclose(f);
-  return {file, text};
-}
 
 /// Median and best of 7 timings of `repeats` calls of body, microseconds per call.
 template <class Body>
@@ -75,7 +64,7 @@ int main(int argc, char** argv) {
                                     ": expected FILE.ini, --repeats=N or --section.key=value");
       }
     }
-    const model::Config config = io::parse_config(source_of(file), keys);
+    const model::Config config = io::parse_config(bench::read_input_source(file, "step_kernels"), keys);
     const model::Track track(config);
     model::SolverParams params = config.solver;
     params.memory_budget = 0;  // in core

@@ -135,6 +135,52 @@ SymmetricSparse SymmetricSparse::from_elements(const model::Track& track,
   return assemble(track, matrices, false);
 }
 
+namespace {
+
+/// The distinct rows of a row-pattern matrix: each row's column offsets and values (`count` per
+/// entry) looked up among the stored patterns (a hash of their bytes, then an exact comparison) and
+/// added when new. Returns the row's pattern number; `added` tells whether it is new.
+struct PatternTable {
+  std::vector<std::uint32_t>& pattern_start;
+  std::vector<std::int32_t>& offsets;
+  std::vector<double>& values;
+  std::size_t count;
+  std::unordered_multimap<std::uint64_t, std::uint32_t> by_hash{};
+
+  std::uint32_t find_or_add(const std::vector<std::int32_t>& row_offsets,
+                            const std::vector<double>& row_values, bool& added) {
+    std::uint64_t hash = 0xcbf29ce484222325ull;
+    const auto fold = [&](const void* data, std::size_t bytes) {
+      const auto* b = static_cast<const unsigned char*>(data);
+      for (std::size_t k = 0; k < bytes; ++k) hash = (hash ^ b[k]) * 0x100000001b3ull;
+    };
+    fold(row_offsets.data(), row_offsets.size() * sizeof(std::int32_t));
+    fold(row_values.data(), row_values.size() * sizeof(double));
+    const auto [first, last] = by_hash.equal_range(hash);
+    for (auto it = first; it != last; ++it) {
+      const std::uint32_t p = it->second;
+      const std::size_t begin = pattern_start[p], end = pattern_start[p + 1];
+      if (end - begin == row_offsets.size() &&
+          std::equal(row_offsets.begin(), row_offsets.end(),
+                     offsets.begin() + static_cast<std::ptrdiff_t>(begin)) &&
+          std::memcmp(row_values.data(), values.data() + begin * count, row_values.size() * sizeof(double)) ==
+              0) {
+        added = false;
+        return p;
+      }
+    }
+    const auto pattern = static_cast<std::uint32_t>(pattern_start.size() - 1);
+    offsets.insert(offsets.end(), row_offsets.begin(), row_offsets.end());
+    values.insert(values.end(), row_values.begin(), row_values.end());
+    pattern_start.push_back(static_cast<std::uint32_t>(offsets.size()));
+    by_hash.emplace(hash, pattern);
+    added = true;
+    return pattern;
+  }
+};
+
+}  // namespace
+
 SymmetricSparse SymmetricSparse::assemble(const model::Track& track,
                                           std::span<const MatrixCoefficients> matrices, bool base) {
   const auto stream = [&](const std::function<void(const model::ElementView&)>& visit) {
@@ -175,9 +221,9 @@ SymmetricSparse SymmetricSparse::assemble(const model::Track& track,
   };
   std::unordered_map<DofIndex, OpenRow> open;
   std::vector<OpenRow> spare;  // emptied rows, reused
-  std::unordered_multimap<std::uint64_t, std::uint32_t> by_hash;
   s.row_pattern_.assign(n, 0);
   s.pattern_start_.assign(1, 0);
+  PatternTable patterns{s.pattern_start_, s.offsets_, s.values_, count};
   std::vector<std::size_t> order;
   std::vector<std::int32_t> row_offsets;
   std::vector<double> row_values;
@@ -194,33 +240,8 @@ SymmetricSparse SymmetricSparse::assemble(const model::Track& track,
       s.bandwidth_ = std::max<DofIndex>(s.bandwidth_, row.columns[k] - i);
     }
     s.nonzeros_ += static_cast<std::int64_t>(row_offsets.size());
-    std::uint64_t hash = 0xcbf29ce484222325ull;
-    const auto fold = [&](const void* data, std::size_t bytes) {
-      const auto* p = static_cast<const unsigned char*>(data);
-      for (std::size_t k = 0; k < bytes; ++k) hash = (hash ^ p[k]) * 0x100000001b3ull;
-    };
-    fold(row_offsets.data(), row_offsets.size() * sizeof(std::int32_t));
-    fold(row_values.data(), row_values.size() * sizeof(double));
-    std::uint32_t pattern = kNone;
-    const auto [first, last] = by_hash.equal_range(hash);
-    for (auto it = first; it != last && pattern == kNone; ++it) {
-      const std::uint32_t p = it->second;
-      const std::size_t begin = s.pattern_start_[p], end = s.pattern_start_[p + 1];
-      if (end - begin == row_offsets.size() &&
-          std::equal(row_offsets.begin(), row_offsets.end(),
-                     s.offsets_.begin() + static_cast<std::ptrdiff_t>(begin)) &&
-          std::memcmp(row_values.data(), s.values_.data() + begin * count,
-                      row_values.size() * sizeof(double)) == 0) {
-        pattern = p;
-      }
-    }
-    if (pattern == kNone) {
-      pattern = static_cast<std::uint32_t>(s.pattern_start_.size() - 1);
-      s.offsets_.insert(s.offsets_.end(), row_offsets.begin(), row_offsets.end());
-      s.values_.insert(s.values_.end(), row_values.begin(), row_values.end());
-      s.pattern_start_.push_back(static_cast<std::uint32_t>(s.offsets_.size()));
-      by_hash.emplace(hash, pattern);
-    }
+    bool added = false;
+    const std::uint32_t pattern = patterns.find_or_add(row_offsets, row_values, added);
     s.row_pattern_[static_cast<std::size_t>(i)] = pattern;
   };
   const auto row_of = [&](DofIndex i) -> OpenRow& {
@@ -314,7 +335,7 @@ FullRows::FullRows(const SymmetricSparse& matrix) {
   const double* upper_values = matrix.values();
   row_pattern_.assign(n, 0);
   pattern_start_.assign(1, 0);
-  std::unordered_multimap<std::uint64_t, std::uint32_t> by_hash;
+  PatternTable patterns{pattern_start_, offsets_, values_, count};
   std::vector<std::int32_t> row_offsets;
   std::vector<double> row_values;
   for (std::size_t i = 0; i < n; ++i) {
@@ -336,35 +357,9 @@ FullRows::FullRows(const SymmetricSparse& matrix) {
       const double* v = upper_values + static_cast<std::size_t>(e) * count;
       row_values.insert(row_values.end(), v, v + count);
     }
-    std::uint64_t hash = 0xcbf29ce484222325ull;
-    const auto fold = [&](const void* data, std::size_t bytes) {
-      const auto* b = static_cast<const unsigned char*>(data);
-      for (std::size_t k = 0; k < bytes; ++k) hash = (hash ^ b[k]) * 0x100000001b3ull;
-    };
-    fold(row_offsets.data(), row_offsets.size() * sizeof(std::int32_t));
-    fold(row_values.data(), row_values.size() * sizeof(double));
-    std::uint32_t pattern = std::numeric_limits<std::uint32_t>::max();
-    const auto [first, last] = by_hash.equal_range(hash);
-    for (auto it = first; it != last; ++it) {
-      const std::uint32_t p = it->second;
-      const std::size_t begin = pattern_start_[p], end = pattern_start_[p + 1];
-      if (end - begin == row_offsets.size() &&
-          std::equal(row_offsets.begin(), row_offsets.end(),
-                     offsets_.begin() + static_cast<std::ptrdiff_t>(begin)) &&
-          std::memcmp(row_values.data(), values_.data() + begin * count,
-                      row_values.size() * sizeof(double)) == 0) {
-        pattern = p;
-        break;
-      }
-    }
-    if (pattern == std::numeric_limits<std::uint32_t>::max()) {
-      pattern = static_cast<std::uint32_t>(pattern_start_.size() - 1);
-      offsets_.insert(offsets_.end(), row_offsets.begin(), row_offsets.end());
-      values_.insert(values_.end(), row_values.begin(), row_values.end());
-      pattern_start_.push_back(static_cast<std::uint32_t>(offsets_.size()));
-      diagonal_.push_back(pattern_start_[pattern] + lower_count);
-      by_hash.emplace(hash, pattern);
-    }
+    bool added = false;
+    const std::uint32_t pattern = patterns.find_or_add(row_offsets, row_values, added);
+    if (added) diagonal_.push_back(pattern_start_[pattern] + lower_count);
     row_pattern_[i] = pattern;
   }
 }

@@ -48,23 +48,30 @@ inline bool in_window(std::int32_t dof, DofIndex low, std::uint64_t size) {
 // The fast kernels: every DOF the bytes reference is a row of b (a full solve, or a group of
 // batches inside the window). Forward: L y = b and z = D^-1 y per pivot, in elimination order.
 
-/// Forward over the batch at `at` of a compile-time shape (M pivots, front F, K columns): its layout
-/// offsets are constants, the F rows are loaded once, updated in registers and stored once; the
-/// operations on each value are those of the general loop below, in the same order (bitwise the same
-/// results). Returns the next batch's start.
-template <int M, int F, int K>
-[[gnu::always_inline]] inline const std::byte* forward_shaped(const std::byte* at, double* b, Eigen::Index stride,
-                                                              DofIndex base) {
-  const auto* dofs = reinterpret_cast<const std::int32_t*>(at + 4);
-  const auto* v = reinterpret_cast<const double*>(at + batch_index_bytes(M, F - M));
-  double* rows[F];
-  double x[F][K];
+/// The F rows of a batch's DOFs, their addresses and their K values.
+template <int F, int K>
+[[gnu::always_inline]] inline void load_rows(const std::int32_t* dofs, double* b, Eigen::Index stride,
+                                             DofIndex base, double* (&rows)[F], double (&x)[F][K]) {
   DATI_UNROLL
   for (int t = 0; t < F; ++t) {
     rows[t] = row_of(b, dofs[t], base, stride);
     DATI_UNROLL
     for (int c = 0; c < K; ++c) x[t][c] = rows[t][c];
   }
+}
+
+/// Forward over the batch at `at` of a compile-time shape (M pivots, front F, K columns): its layout
+/// offsets are constants, the F rows are loaded once, updated in registers and stored once; the
+/// operations on each value are those of the general loop below, in the same order (bitwise the same
+/// results). Returns the next batch's start.
+template <int M, int F, int K>
+[[gnu::always_inline]] inline const std::byte* forward_shaped(const std::byte* at, double* b,
+                                                              Eigen::Index stride, DofIndex base) {
+  const auto* dofs = reinterpret_cast<const std::int32_t*>(at + 4);
+  const auto* v = reinterpret_cast<const double*>(at + batch_index_bytes(M, F - M));
+  double* rows[F];
+  double x[F][K];
+  load_rows<F, K>(dofs, b, stride, base, rows, x);
   DATI_UNROLL
   for (int j = 0; j < M; ++j) {
     const double inverse_pivot = *v++;
@@ -93,12 +100,7 @@ template <int M, int F, int K>
   const auto* values = reinterpret_cast<const double*>(at + batch_index_bytes(M, F - M));
   double* rows[F];
   double x[F][K];
-  DATI_UNROLL
-  for (int t = 0; t < F; ++t) {
-    rows[t] = row_of(b, dofs[t], base, stride);
-    DATI_UNROLL
-    for (int c = 0; c < K; ++c) x[t][c] = rows[t][c];
-  }
+  load_rows<F, K>(dofs, b, stride, base, rows, x);
   DATI_UNROLL
   for (int j = M - 1; j >= 0; --j) {
     const double* l = values + column_offset(static_cast<std::size_t>(j), F) + 1;  // skip 1/d_j
@@ -127,9 +129,10 @@ inline unsigned shape_key(const std::byte* at) {
 }
 
 // Every shape 1 <= M <= F <= 6, as (M, F).
-#define DATI_SHAPES(X)                                                                                   \
-  X(1, 1) X(1, 2) X(2, 2) X(1, 3) X(2, 3) X(3, 3) X(1, 4) X(2, 4) X(3, 4) X(4, 4) X(1, 5) X(2, 5) X(3, 5) \
-      X(4, 5) X(5, 5) X(1, 6) X(2, 6) X(3, 6) X(4, 6) X(5, 6) X(6, 6)
+#define DATI_SHAPES(X)                                                                                    \
+  X(1, 1)                                                                                                 \
+  X(1, 2) X(2, 2) X(1, 3) X(2, 3) X(3, 3) X(1, 4) X(2, 4) X(3, 4) X(4, 4) X(1, 5) X(2, 5) X(3, 5) X(4, 5) \
+      X(5, 5) X(1, 6) X(2, 6) X(3, 6) X(4, 6) X(5, 6) X(6, 6)
 
 /// forward_shaped for the batch at `at` when its shape has a kernel (the next batch's start), else
 /// nullptr.
@@ -152,8 +155,8 @@ template <int K>
 [[gnu::always_inline]] inline bool backward_any_shape(const std::byte* at, double* b, Eigen::Index stride,
                                                       DofIndex base) {
   switch (shape_key(at)) {
-#define DATI_BACKWARD_CASE(M, F)                     \
-  case (M << 3) | F:                                 \
+#define DATI_BACKWARD_CASE(M, F)                   \
+  case (M << 3) | F:                               \
     backward_shaped<M, F, K>(at, b, stride, base); \
     return true;
     DATI_SHAPES(DATI_BACKWARD_CASE)
