@@ -129,10 +129,11 @@ inline unsigned shape_key(const std::byte* at) {
 }
 
 // Every shape 1 <= M <= F <= 6, as (M, F).
-#define DATI_SHAPES(X)                                                                                    \
-  X(1, 1)                                                                                                 \
-  X(1, 2) X(2, 2) X(1, 3) X(2, 3) X(3, 3) X(1, 4) X(2, 4) X(3, 4) X(4, 4) X(1, 5) X(2, 5) X(3, 5) X(4, 5) \
-      X(5, 5) X(1, 6) X(2, 6) X(3, 6) X(4, 6) X(5, 6) X(6, 6)
+// clang-format off
+#define DATI_SHAPES(X) \
+  X(1, 1) X(1, 2) X(2, 2) X(1, 3) X(2, 3) X(3, 3) X(1, 4) X(2, 4) X(3, 4) X(4, 4) \
+  X(1, 5) X(2, 5) X(3, 5) X(4, 5) X(5, 5) X(1, 6) X(2, 6) X(3, 6) X(4, 6) X(5, 6) X(6, 6)
+// clang-format on
 
 /// forward_shaped for the batch at `at` when its shape has a kernel (the next batch's start), else
 /// nullptr.
