@@ -12,20 +12,9 @@
 #include <vector>
 
 #include "io/cli.hpp"
+#include "solver/blas_threads.hpp"
 
 namespace {
-
-/// dati's own kernels do the work of a run; the BLAS (OpenBLAS, under CHOLMOD and LAPACK) runs on one
-/// thread unless the user chose a count (OPENBLAS_NUM_THREADS, GOTO_NUM_THREADS, OMP_NUM_THREADS).
-/// OpenBLAS starts its worker threads when it is loaded, before main, and they spin for a while
-/// waiting for work (measured: +50 % CPU on a default run); they are stopped here. Looked up by
-/// name, so that a reference BLAS, which has neither function, needs nothing.
-void keep_blas_on_one_thread() {
-  for (const char* chosen : {"OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS"})
-    if (std::getenv(chosen)) return;
-  if (void* set = ::dlsym(RTLD_DEFAULT, "openblas_set_num_threads")) reinterpret_cast<void (*)(int)>(set)(1);
-  if (void* stop = ::dlsym(RTLD_DEFAULT, "blas_thread_shutdown_")) reinterpret_cast<int (*)()>(stop)();
-}
 
 /// A run frees and allocates the same few hundred KiB again and again (HDF5's chunk and conversion
 /// buffers, deflate's state per chunk): with glibc's default trim threshold (128 KiB) each free gave
@@ -41,7 +30,8 @@ void keep_freed_heap() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  keep_blas_on_one_thread();
+  // A BLAS loaded at start (one linked in): one thread (solver/blas_threads.hpp).
+  dati::solver::keep_blas_on_one_thread(RTLD_DEFAULT);
   keep_freed_heap();
   // No HDF5 clean-up at exit: every file is closed explicitly, and HDF5 1.10 crashes in its exit
   // handler on a file whose close failed (a full disk). Must precede every other HDF5 call.

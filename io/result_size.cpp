@@ -12,6 +12,10 @@ std::int64_t recorded_rows(std::int64_t steps, std::int64_t record_interval) {
   return steps / interval + 1 + (steps % interval != 0 ? 1 : 0);
 }
 
+std::int64_t series_chunk_rows(std::int64_t rows, std::int64_t chunk_steps) {
+  return std::clamp<std::int64_t>(rows, 1, std::max<std::int64_t>(chunk_steps, 1));
+}
+
 std::uint64_t estimate_result_bytes(const solver::RunLayout& layout, std::int64_t snapshots,
                                     std::uint64_t text_bytes, std::int64_t record_interval) {
   const auto rail = static_cast<std::uint64_t>(layout.rail_node_x.size());
@@ -27,11 +31,12 @@ std::uint64_t estimate_result_bytes(const solver::RunLayout& layout, std::int64_
     // step, time, wheel_position, contact_force, rail_deflection_at_wheel, 3 vehicle series, 12
     // probe series, pad and ballast force; the initial state is a row too.
     const std::uint64_t per_step = 2 + 3 * wheels + 3 * vehicle_dofs + 3 * solver::kProbeCount + 2;
-    // Whole chunks of min(rows, kChunkSteps) rows: an uncompressed file (output.compression = 0)
-    // stores the last, partial chunk of each series at its full size.
+    // Whole chunks: an uncompressed file (output.compression = 0) stores the last, partial chunk of
+    // each series at its full size.
     const auto rows =
         static_cast<std::uint64_t>(recorded_rows(std::max<std::int64_t>(layout.steps, 0), record_interval));
-    const auto chunk = std::clamp<std::uint64_t>(rows, 1, static_cast<std::uint64_t>(kChunkSteps));
+    const auto chunk =
+        static_cast<std::uint64_t>(series_chunk_rows(static_cast<std::int64_t>(rows), kChunkSteps));
     const std::uint64_t stored_rows = (rows + chunk - 1) / chunk * chunk;
     values += stored_rows * per_step + 2 * field + wheels + vehicle_dofs;
     if (snapshots > 0) {

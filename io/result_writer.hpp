@@ -111,8 +111,8 @@ const char* status_word(solver::RunStatus status);
 
 /// Upper bound of the result file's size, bytes, for `dati run --dry-run`: every dataset the writer
 /// creates for `layout` (recorded_rows(layout.steps, record_interval) rows of time series, rounded
-/// up to whole chunks of kChunkSteps rows, `snapshots` snapshot rows, fields, texts of `text_bytes`)
-/// at 8 bytes a value before compression, plus a fixed allowance for HDF5 metadata
+/// up to whole chunks of series_chunk_rows(rows, kChunkSteps) rows, `snapshots` snapshot rows, fields, texts
+/// of `text_bytes`) at 8 bytes a value before compression, plus a fixed allowance for HDF5 metadata
 /// (kMetadataAllowanceBytes). Deflate (output.compression > 0) usually makes the file smaller; it is
 /// never larger.
 std::uint64_t estimate_result_bytes(const solver::RunLayout& layout, std::int64_t snapshots,
@@ -121,6 +121,9 @@ std::uint64_t estimate_result_bytes(const solver::RunLayout& layout, std::int64_
 /// `record_interval`-th step and the last: steps / record_interval + 1, plus 1 when the last step is
 /// not a multiple of the interval.
 std::int64_t recorded_rows(std::int64_t steps, std::int64_t record_interval);
+/// Rows of a time series' HDF5 chunk: `chunk_steps`, or the `rows` the run records when fewer (an
+/// uncompressed chunk is stored whole); at least 1.
+std::int64_t series_chunk_rows(std::int64_t rows, std::int64_t chunk_steps);
 inline constexpr std::uint64_t kMetadataAllowanceBytes = 256 * 1024;
 
 }  // namespace dati::io

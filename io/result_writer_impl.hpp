@@ -37,11 +37,10 @@ struct Hdf5ResultWriter::Impl {
   std::size_t chunk_steps = 1024;
   std::int64_t record_interval = 1;  ///< steps k with k % record_interval == 0 are kept (and the last)
   int deflate_level = 0;             ///< of the appendable series; 0: not compressed
-  /// Rows of a time series' HDF5 chunk: chunk_steps, or the rows the run records when fewer (an
-  /// uncompressed chunk is stored whole).
+  /// Rows of a time series' HDF5 chunk (io::series_chunk_rows).
   std::size_t series_chunk_rows() const {
-    const auto rows = static_cast<std::size_t>(recorded_rows(layout.steps, record_interval));
-    return std::clamp<std::size_t>(rows, 1, chunk_steps);
+    return static_cast<std::size_t>(io::series_chunk_rows(recorded_rows(layout.steps, record_interval),
+                                                          static_cast<std::int64_t>(chunk_steps)));
   }
   h5::Handle file;
   h5::Handle run;

@@ -5,12 +5,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <stdexcept>
 #include <string>
 
 #include <cholmod.h>
 
+#include "solver/blas_threads.hpp"
 #include "solver/wall_clock.hpp"
 
 namespace dati::solver {
@@ -44,15 +44,6 @@ void resolve(void* library, const char* name, Function& function) {
   function = reinterpret_cast<Function>(symbol);
 }
 
-/// The BLAS under CHOLMOD runs on one thread unless the user chose a count (as dati's main does for
-/// a BLAS loaded at start): OpenBLAS starts its spinning workers when it is loaded.
-void keep_blas_on_one_thread(void* library) {
-  for (const char* chosen : {"OPENBLAS_NUM_THREADS", "GOTO_NUM_THREADS", "OMP_NUM_THREADS"})
-    if (std::getenv(chosen)) return;
-  if (void* set = ::dlsym(library, "openblas_set_num_threads")) reinterpret_cast<void (*)(int)>(set)(1);
-  if (void* stop = ::dlsym(library, "blas_thread_shutdown_")) reinterpret_cast<int (*)()>(stop)();
-}
-
 const CholmodApi& cholmod() {
   static const CholmodApi api = [] {
     void* library = ::dlopen(DATI_CHOLMOD_LIBRARY, RTLD_NOW | RTLD_LOCAL);
@@ -62,7 +53,7 @@ const CholmodApi& cholmod() {
                                " (" + (why != nullptr ? why : "unknown error") +
                                "); use solver.type = frontal or band, or install libsuitesparse-dev");
     }
-    keep_blas_on_one_thread(library);
+    keep_blas_on_one_thread(library);  // OpenBLAS started its workers as it was loaded
     CholmodApi loaded{};
     resolve(library, "cholmod_l_start", loaded.start);
     resolve(library, "cholmod_l_finish", loaded.finish);

@@ -220,11 +220,9 @@ bool advance_kernel(const AdvanceArguments& p) {
     const std::size_t b1 = std::min(end, (b0 / kAdvanceBlock + 1) * kAdvanceBlock);
     make_room(product_row > bandwidth ? product_row - bandwidth : 0, b1);
     update(b0, b1);
-    if (b1 < end) {
-      if (product_row + bandwidth < b1) {
-        products(product_row, b1 - bandwidth);
-        product_row = b1 - bandwidth;
-      }
+    if (b1 < end && product_row + bandwidth < b1) {  // the rows whose neighbours are all updated
+      products(product_row, b1 - bandwidth);
+      product_row = b1 - bandwidth;
     }
     b0 = b1;
   }

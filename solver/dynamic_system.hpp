@@ -29,6 +29,9 @@
 
 namespace dati::solver {
 
+/// Rows the fused advance pass updates ahead of its products (a power of two).
+inline constexpr std::size_t kAdvanceBlock = 128;
+
 /// The track: M and C assembled once (SymmetricSparse, matrices 0 = M, 1 = C), K + a0 M + a1 C
 /// factorized once through `solver`. `load_columns` unit-load columns follow the free column 0 in
 /// the right-hand side (n x (1 + load_columns), row-major).
@@ -38,9 +41,6 @@ namespace dati::solver {
 /// builds the next step's right-hand side in place of the solution it has consumed, so a step
 /// touches the state and the right-hand side once outside the solve. After changing the state through the
 /// writable spans, call prepare() again.
-/// Rows the fused advance pass updates ahead of its products (a power of two).
-inline constexpr std::size_t kAdvanceBlock = 128;
-
 class TrackStepper {
  public:
   /// Factorizes the effective stiffness (solver.factorize, which analyzes on first use). State

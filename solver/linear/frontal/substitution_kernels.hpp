@@ -60,6 +60,16 @@ template <int F, int K>
   }
 }
 
+/// The first Count of those rows written back.
+template <int Count, int F, int K>
+[[gnu::always_inline]] inline void store_rows(double* (&rows)[F], const double (&x)[F][K]) {
+  DATI_UNROLL
+  for (int t = 0; t < Count; ++t) {
+    DATI_UNROLL
+    for (int c = 0; c < K; ++c) rows[t][c] = x[t][c];
+  }
+}
+
 /// Forward over the batch at `at` of a compile-time shape (M pivots, front F, K columns): its layout
 /// offsets are constants, the F rows are loaded once, updated in registers and stored once; the
 /// operations on each value are those of the general loop below, in the same order (bitwise the same
@@ -84,11 +94,7 @@ template <int M, int F, int K>
     DATI_UNROLL
     for (int c = 0; c < K; ++c) x[j][c] *= inverse_pivot;
   }
-  DATI_UNROLL
-  for (int t = 0; t < F; ++t) {
-    DATI_UNROLL
-    for (int c = 0; c < K; ++c) rows[t][c] = x[t][c];
-  }
+  store_rows<F, F, K>(rows, x);
   return at + batch_bytes(M, F - M);
 }
 
@@ -111,24 +117,22 @@ template <int M, int F, int K>
       for (int c = 0; c < K; ++c) x[j][c] -= l_tj * x[t][c];
     }
   }
-  DATI_UNROLL
-  for (int t = 0; t < M; ++t) {
-    DATI_UNROLL
-    for (int c = 0; c < K; ++c) rows[t][c] = x[t][c];
-  }
+  store_rows<M, F, K>(rows, x);
 }
 
+/// The widest front with compile-time kernels (the rigid-sleeper track's fronts are 4 wide).
+constexpr unsigned kShapedFront = 6;
 /// The shape key of a batch header (m pivots, r remaining; f = m + r), or kUnshaped when its front
-/// is wider than the compile-time kernels' (6: the rigid-sleeper track's fronts are 4 wide).
+/// is wider than kShapedFront.
 constexpr unsigned kUnshaped = 64;
 inline unsigned shape_key(const std::byte* at) {
   std::uint16_t counts[2];
   std::memcpy(counts, at, sizeof counts);
   const unsigned f = unsigned{counts[0]} + counts[1];
-  return f <= 6 ? (unsigned{counts[0]} << 3) | f : kUnshaped;
+  return f <= kShapedFront ? (unsigned{counts[0]} << 3) | f : kUnshaped;
 }
 
-// Every shape 1 <= M <= F <= 6, as (M, F).
+// Every shape 1 <= M <= F <= kShapedFront, as (M, F).
 // clang-format off
 #define DATI_SHAPES(X) \
   X(1, 1) X(1, 2) X(2, 2) X(1, 3) X(2, 3) X(3, 3) X(1, 4) X(2, 4) X(3, 4) X(4, 4) \
