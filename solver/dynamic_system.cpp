@@ -51,6 +51,14 @@ TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, cons
   const std::size_t rows = kAdvanceBlock + 4 * static_cast<std::size_t>(operators_.bandwidth()) + 2;
   mass_predictors_.assign(rows, 0.0);
   damping_predictors_.assign(rows, 0.0);
+  if (rows_.period() > 0) {
+    const std::size_t period = rows_.period();
+    lane_halo_ = (static_cast<std::size_t>(operators_.bandwidth()) + period - 1) / period;
+    lane_mass_.assign(period * (kLaneBays + 2 * lane_halo_), 0.0);
+    lane_damping_.assign(lane_mass_.size(), 0.0);
+    lane_left_.assign(kLaneBays, 0.0);
+    lane_right_.assign(kLaneBays, 0.0);
+  }
 }
 
 void TrackStepper::prepare() {
@@ -90,27 +98,53 @@ struct AdvanceArguments {
   /// The mass and damping predictors of consecutive rows, `capacity` rows each; row r at r - base.
   double *mass, *damping;
   std::size_t capacity;
+  // Bay lanes (FullRows::bay_runs): the runs, the period, the halo in bays (ceil(bandwidth /
+  // period)), and the buffers: the predictors by row type (period rows of lane_stride, bay b of
+  // the chunk at halo + b) and the two partial sums of one row type (kLaneBays each).
+  const FullRows::BayRun *runs, *runs_end;
+  std::size_t period, halo, lane_stride;
+  double *lane_mass, *lane_damping, *lane_left, *lane_right;
 };
 
-/// Rows [b0, b1) of a pass without load columns: the Newmark update and the next predictors (into
-/// `mass` and `damping`, row b0 first), on whole arrays (Eigen's packets). Each value is computed by
-/// the same operations in the same order as the row-by-row update of advance_kernel. Returns false
-/// when a new acceleration is not finite.
-bool update_block(const AdvanceArguments& p, std::size_t b0, std::size_t b1, double* mass_out,
-                  double* damping_out) {
-  using Array = Eigen::Map<Eigen::ArrayXd>;
-  const auto length = static_cast<Eigen::Index>(b1 - b0);
-  const Eigen::Map<const Eigen::ArrayXd> solved(p.solved + b0, length);
-  Array u(p.u + b0, length), v(p.v + b0, length), a(p.a + b0, length);
-  Array mass(mass_out, length), damping(damping_out, length);
+/// The Newmark update of `length` rows and their next predictors, in one loop the compiler
+/// vectorizes (restrict parameters: the arrays do not overlap). Each value is computed by the same
+/// operations in the same order as the row-by-row update of advance_kernel. Returns false when a
+/// new acceleration is not finite.
+bool update_rows(const AdvanceArguments& p, std::size_t length, const double* __restrict solved,
+                 double* __restrict u, double* __restrict v, double* __restrict a, double* __restrict mass,
+                 double* __restrict damping) {
+  const double a0 = p.a0, a2 = p.a2, a3 = p.a3, a6 = p.a6, a7 = p.a7;
   const StepCoefficients& c = p.step;
-  mass = p.a0 * (solved - u) - p.a2 * v - p.a3 * a;  // the new acceleration, for now
-  v = v + p.a6 * a + p.a7 * mass;
-  a = mass;
-  u = solved;
-  mass = c.m_u * u + c.m_v * v + c.m_a * a;
-  damping = c.c_u * u + c.c_v * v + c.c_a * a;
-  return !std::isnan((a * 0.0).sum());  // inf * 0 and NaN * 0 are NaN
+  const double m_u = c.m_u, m_v = c.m_v, m_a = c.m_a, c_u = c.c_u, c_v = c.c_v, c_a = c.c_a;
+  // Bit 63 set once a new acceleration is inf or NaN: its exponent field, all ones, plus the
+  // exponent's lowest bit carries into the sign bit, which no finite exponent reaches (integer
+  // operations, so that the loop vectorizes).
+  constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL, kExponentUnit = 1ULL << 52;
+  std::uint64_t carried = 0;
+  for (std::size_t k = 0; k < length; ++k) {
+    const double u_new = solved[k];
+    const double a_new = a0 * (u_new - u[k]) - a2 * v[k] - a3 * a[k];
+    const double v_new = v[k] + a6 * a[k] + a7 * a_new;
+    u[k] = u_new;
+    v[k] = v_new;
+    a[k] = a_new;
+    mass[k] = m_u * u_new + m_v * v_new + m_a * a_new;
+    damping[k] = c_u * u_new + c_v * v_new + c_a * a_new;
+    std::uint64_t bits;
+    std::memcpy(&bits, &a_new, sizeof bits);
+    carried |= (bits & kExponent) + kExponentUnit;
+  }
+  return (carried >> 63) == 0;
+}
+
+/// One entry's terms in the lanes of a row type: sum[b] (+)= m mass[b] + c damping[b].
+void add_lane_terms(std::size_t lanes, double m, double c, const double* __restrict mass,
+                    const double* __restrict damping, double* __restrict sum, bool first_term) {
+  if (first_term) {
+    for (std::size_t b = 0; b < lanes; ++b) sum[b] = m * mass[b] + c * damping[b];
+  } else {
+    for (std::size_t b = 0; b < lanes; ++b) sum[b] += m * mass[b] + c * damping[b];
+  }
 }
 
 /// The fused pass, compiled for a fixed number of load columns (kColumns >= 0) so that the
@@ -150,10 +184,21 @@ bool advance_kernel(const AdvanceArguments& p) {
     std::fill(p.damping + slot(from), p.damping + slot(to), 0.0);
   };
 
+  // The next right-hand side's load columns of a row: zero (the loads' solutions are added later).
+  const auto zero_load_columns = [&](double* row_out) {
+    if constexpr (kColumns > 0) {
+      for (int c = 1; c <= kColumns; ++c) row_out[c] = 0.0;
+    } else if constexpr (kColumns < 0) {
+      std::fill(row_out + 1, row_out + stride, 0.0);
+    }
+  };
   // Rows [b0, b1) of the state: superposition and Newmark update; their next predictors.
   const auto update = [&](std::size_t b0, std::size_t b1) {
     if constexpr (kColumns == 0) {
-      bad |= update_block(p, b0, b1, p.mass + slot(b0), p.damping + slot(b0)) ? 0u : 1u;
+      bad |= update_rows(p, b1 - b0, p.solved + b0, p.u + b0, p.v + b0, p.a + b0, p.mass + slot(b0),
+                         p.damping + slot(b0))
+                 ? 0u
+                 : 1u;
     } else {
       for (std::size_t r = b0; r < b1; ++r) {
         const double* row = solved + r * stride;
@@ -176,7 +221,7 @@ bool advance_kernel(const AdvanceArguments& p) {
   // the predictors of rows i - bandwidth .. i + bandwidth: the lower triangle's terms in ascending
   // column from zero, the diagonal's and the upper triangle's, then the two added (the sums, in
   // their order, of the scatter-and-gather pass this replaces).
-  const auto products = [&](std::size_t from, std::size_t to) {
+  const auto row_products = [&](std::size_t from, std::size_t to) {
     // Locals, so that the row loop keeps them in registers (the stores into `next` may not alias).
     const std::uint32_t* __restrict const row_pattern = p.row_pattern;
     const std::uint32_t* __restrict const pattern_start = p.pattern_start;
@@ -204,12 +249,87 @@ bool advance_kernel(const AdvanceArguments& p) {
       }
       double* row_out = out + k * stride;
       row_out[0] = from_left + from_right;
-      if constexpr (kColumns > 0) {
-        for (int c = 1; c <= kColumns; ++c) row_out[c] = 0.0;
-      } else if constexpr (kColumns < 0) {
-        std::fill(row_out + 1, row_out + stride, 0.0);
+      zero_load_columns(row_out);
+    }
+  };
+  // The same products for the rows of `bays` whole bays from row `first` of a bay run, one row type
+  // at a time over all the bays (each bay a lane: the same operations in the same order as
+  // row_products, on contiguous arrays the compiler vectorizes). The predictors are first laid out
+  // by row type: row first + t + (b - halo) * period at lane_mass[t * lane_stride + b].
+  const std::size_t period = p.period, halo = p.halo, lane_stride = p.lane_stride;
+  const auto lane_products = [&](std::size_t first_row, std::size_t bays) {
+    const auto signed_first = static_cast<std::ptrdiff_t>(first_row);
+    const auto lowest = std::max<std::ptrdiff_t>(0, signed_first - static_cast<std::ptrdiff_t>(bandwidth));
+    const auto highest =
+        static_cast<std::ptrdiff_t>(std::min(n, first_row + bays * period + bandwidth));  // exclusive
+    const std::size_t width = bays + 2 * halo;
+    const double* __restrict const mass_in = p.mass;
+    const double* __restrict const damping_in = p.damping;
+    const std::ptrdiff_t rows_base = base;
+    for (std::size_t t = 0; t < period; ++t) {
+      double* __restrict const mass = p.lane_mass + t * lane_stride;
+      double* __restrict const damping = p.lane_damping + t * lane_stride;
+      const std::ptrdiff_t row_of_lane0 =
+          signed_first + static_cast<std::ptrdiff_t>(t) - static_cast<std::ptrdiff_t>(halo * period);
+      for (std::size_t b = 0; b < width; ++b) {
+        const std::ptrdiff_t q = row_of_lane0 + static_cast<std::ptrdiff_t>(b * period);
+        const bool read = q >= lowest && q < highest;  // the rows no entry reads: zero
+        mass[b] = read ? mass_in[q - rows_base] : 0.0;
+        damping[b] = read ? damping_in[q - rows_base] : 0.0;
       }
     }
+    double* __restrict const left = p.lane_left;
+    double* __restrict const right = p.lane_right;
+    // Where the lanes of row type t's entry at `offset` read: the row type and bay of t + offset.
+    const auto source = [&](std::size_t t, std::int32_t offset) {
+      const auto signed_period = static_cast<std::ptrdiff_t>(period);
+      std::ptrdiff_t type = static_cast<std::ptrdiff_t>(t) + offset, bay = 0;
+      for (; type < 0; type += signed_period) --bay;  // |offset| <= bandwidth: a few turns at most
+      for (; type >= signed_period; type -= signed_period) ++bay;
+      return type * static_cast<std::ptrdiff_t>(lane_stride) + static_cast<std::ptrdiff_t>(halo) + bay;
+    };
+    const auto add_terms = [&](double* sum, std::size_t t, std::size_t e, bool first_term) {
+      const std::ptrdiff_t at = source(t, p.offsets[e]);
+      add_lane_terms(bays, p.values[2 * e], p.values[2 * e + 1], p.lane_mass + at, p.lane_damping + at, sum,
+                     first_term);
+    };
+    for (std::size_t t = 0; t < period; ++t) {
+      const std::uint32_t pattern = p.row_pattern[first_row + t];
+      const std::size_t begin = p.pattern_start[pattern], diagonal = p.diagonal[pattern],
+                        row_end = p.pattern_start[pattern + 1];
+      for (std::size_t b = 0; b < bays; ++b) left[b] = 0.0;
+      for (std::size_t e = begin; e < diagonal; ++e) add_terms(left, t, e, false);
+      add_terms(right, t, diagonal, true);
+      for (std::size_t e = diagonal + 1; e < row_end; ++e) add_terms(right, t, e, false);
+      double* const out = next + (first_row + t) * stride;
+      for (std::size_t b = 0; b < bays; ++b) {
+        double* row_out = out + b * period * stride;
+        row_out[0] = left[b] + right[b];
+        zero_load_columns(row_out);
+      }
+    }
+  };
+  // Rows [from, to): the whole bays of bay runs in lanes, kLaneBays at a time, the rest row by row.
+  const auto products = [&](std::size_t from, std::size_t to) {
+    std::size_t row = from;
+    const FullRows::BayRun* run = std::upper_bound(
+        p.runs, p.runs_end, from,
+        [&](std::size_t r, const FullRows::BayRun& x) { return r < x.first + x.bays * period; });
+    for (; run != p.runs_end && run->first < to; ++run) {
+      const std::size_t start = std::max(row, run->first),
+                        stop = std::min(to, run->first + run->bays * period);
+      const std::size_t lanes_first = run->first + (start - run->first + period - 1) / period * period;
+      const std::size_t lanes_end = run->first + (stop - run->first) / period * period;
+      if (lanes_end <= lanes_first) continue;
+      row_products(row, lanes_first);
+      for (std::size_t r = lanes_first; r < lanes_end;) {
+        const std::size_t bays = std::min(kLaneBays, (lanes_end - r) / period);
+        lane_products(r, bays);
+        r += bays * period;
+      }
+      row = lanes_end;
+    }
+    row_products(row, to);
   };
   // The rows outside the pass contribute nothing: zero predictors before and after it (those rows'
   // state is zero: advance_range's precondition).
@@ -285,6 +405,15 @@ bool TrackStepper::advance_range(const double* column_loads, DofIndex first, Dof
   p.capacity = mass_predictors_.size();
   p.mass = mass_predictors_.data();
   p.damping = damping_predictors_.data();
+  p.runs = rows_.bay_runs().data();
+  p.runs_end = p.runs + rows_.bay_runs().size();
+  p.period = rows_.period();
+  p.halo = lane_halo_;
+  p.lane_stride = kLaneBays + 2 * lane_halo_;
+  p.lane_mass = lane_mass_.data();
+  p.lane_damping = lane_damping_.data();
+  p.lane_left = lane_left_.data();
+  p.lane_right = lane_right_.data();
   bool finite = false;
   switch (columns_) {  // a train of up to two half cars, or moving forces, unrolled
     case 0:

@@ -30,7 +30,9 @@
 namespace dati::solver {
 
 /// Rows the fused advance pass updates ahead of its products (a power of two).
-inline constexpr std::size_t kAdvanceBlock = 128;
+inline constexpr std::size_t kAdvanceBlock = 512;
+/// Bays the advance pass's products take together (lanes) within a bay run (FullRows::bay_runs).
+inline constexpr std::size_t kLaneBays = 128;
 
 /// The track: M and C assembled once (SymmetricSparse, matrices 0 = M, 1 = C), K + a0 M + a1 C
 /// factorized once through `solver`. `load_columns` unit-load columns follow the free column 0 in
@@ -128,6 +130,9 @@ class TrackStepper {
   RhsMatrix rhs_;  ///< this step's right-hand side, then its solution, then the next right-hand side
   FullRows rows_;  ///< operators_ by whole rows, for the gathering product of advance
   std::vector<double> mass_predictors_, damping_predictors_;  ///< of the rows around the pass
+  std::size_t lane_halo_ = 0;                     ///< bays either side of a lane chunk that its rows read
+  std::vector<double> lane_mass_, lane_damping_;  ///< the chunk's predictors by row type
+  std::vector<double> lane_left_, lane_right_;    ///< a row type's two partial sums
 };
 
 /// The train's half cars: per car K_v + a0 M_v + a1 C_v (identical cars share one inverse),

@@ -362,11 +362,51 @@ FullRows::FullRows(const SymmetricSparse& matrix) {
     if (added) diagonal_.push_back(pattern_start_[pattern] + lower_count);
     row_pattern_[i] = pattern;
   }
+  find_bay_runs();
+}
+
+void FullRows::find_bay_runs() {
+  const std::size_t n = row_pattern_.size();
+  const auto repeats = [&](std::size_t i, std::size_t shift) {
+    return row_pattern_[i] == row_pattern_[i + shift];
+  };
+  // The period: the shortest shift under which at least 90 % of the rows repeat, else the one under
+  // which the most do.
+  std::size_t best = 0, best_count = 0;
+  for (std::size_t shift = 1; shift <= kLongestPeriod && 2 * shift <= n; ++shift) {
+    std::size_t count = 0;
+    for (std::size_t i = 0; i + shift < n; ++i) count += repeats(i, shift) ? 1 : 0;
+    if (count > best_count) {
+      best = shift;
+      best_count = count;
+    }
+    if (10 * count >= 9 * (n - shift)) break;
+  }
+  if (best == 0 || 2 * best_count < n) return;  // too few rows repeat for lanes to pay
+  period_ = best;
+  // Runs, greedily: from a row whose bay the next bay repeats, as many bays as repeat the first.
+  const auto bay_repeats = [&](std::size_t first, std::size_t bay) {
+    for (std::size_t t = 0; t < period_; ++t) {
+      if (row_pattern_[first + t] != row_pattern_[first + bay * period_ + t]) return false;
+    }
+    return true;
+  };
+  for (std::size_t first = 0; first + 2 * period_ <= n;) {
+    if (!bay_repeats(first, 1)) {
+      ++first;
+      continue;
+    }
+    std::size_t bays = 2;
+    while (first + (bays + 1) * period_ <= n && bay_repeats(first, bays)) ++bays;
+    bay_runs_.push_back({first, bays});
+    first += bays * period_;
+  }
 }
 
 std::uint64_t FullRows::bytes() const {
   return (row_pattern_.size() + pattern_start_.size() + diagonal_.size()) * sizeof(std::uint32_t) +
-         offsets_.size() * sizeof(std::int32_t) + values_.size() * sizeof(double);
+         offsets_.size() * sizeof(std::int32_t) + values_.size() * sizeof(double) +
+         bay_runs_.size() * sizeof(BayRun);
 }
 
 std::uint64_t SymmetricSparse::bytes() const {

@@ -398,12 +398,33 @@ class FullRows {
   std::int64_t patterns() const { return static_cast<std::int64_t>(pattern_start_.size()) - 1; }
   std::uint64_t bytes() const;
 
+  /// Whole bays of rows that repeat: rows first .. first + bays * period() - 1, where row
+  /// first + t + b * period() has the pattern of row first + t for every bay b. A kernel can then do
+  /// one row type's rows of all those bays together (lanes), each with the same operations in the
+  /// same order as row by row.
+  struct BayRun {
+    std::size_t first = 0;
+    std::size_t bays = 0;
+  };
+  /// The rows of one bay of the track (the shortest shift under which most row patterns repeat);
+  /// 0 when the rows do not repeat (then bay_runs() is empty).
+  std::size_t period() const { return period_; }
+  /// Ascending, disjoint, each at least two bays long.
+  const std::vector<BayRun>& bay_runs() const { return bay_runs_; }
+
+  /// The longest period looked for: more rows than any bay of a track model has.
+  static constexpr std::size_t kLongestPeriod = 64;
+
  private:
+  void find_bay_runs();
+
   std::vector<std::uint32_t> row_pattern_;
   std::vector<std::uint32_t> pattern_start_;
   std::vector<std::uint32_t> diagonal_;
   std::vector<std::int32_t> offsets_;
   std::vector<double> values_;
+  std::size_t period_ = 0;
+  std::vector<BayRun> bay_runs_;
 };
 
 }  // namespace dati::solver

@@ -179,6 +179,39 @@ TEST(TrackStepper, AdvanceBuildsTheRightHandSideThatPrepareBuilds) {
   }
 }
 
+// The bay runs: ascending, disjoint, at least two bays each, every bay of a run with the row patterns
+// of its first; on a uniform track they cover all rows but the few at the ends, with the bay's DOFs
+// as the period.
+TEST(FullRows, FindTheBaysThatRepeat) {
+  for (const auto sleeper : {model::SleeperModel::Rigid, model::SleeperModel::Beam}) {
+    model::Config config = testing::compact_config(60);
+    config.sleeper.model = sleeper;
+    const model::Track track(config);
+    const MatrixCoefficients mass_and_damping[2] = {{0.0, 0.0, 1.0}, {0.0, 1.0, 0.0}};
+    const FullRows rows(SymmetricSparse::from_track(track, mass_and_damping));
+    const auto n = static_cast<std::size_t>(track.dofs().size());
+    const std::size_t period = rows.period();
+    ASSERT_GT(period, 0u);
+    std::size_t covered = 0, previous_end = 0;
+    for (const FullRows::BayRun& run : rows.bay_runs()) {
+      EXPECT_GE(run.first, previous_end);
+      EXPECT_GE(run.bays, 2u);
+      ASSERT_LE(run.first + run.bays * period, n);
+      for (std::size_t b = 1; b < run.bays; ++b) {
+        for (std::size_t t = 0; t < period; ++t) {
+          ASSERT_EQ(rows.row_pattern()[run.first + b * period + t], rows.row_pattern()[run.first + t]);
+        }
+      }
+      covered += run.bays * period;
+      previous_end = run.first + run.bays * period;
+    }
+    EXPECT_GE(covered, n - 4 * period);  // the end rows (boundary elements) apart
+    // The period is one sleeper bay's DOFs: 59 bays and the ends' few.
+    EXPECT_LE(59 * period, n);
+    EXPECT_LT(n, 60 * period);
+  }
+}
+
 // A constant load moving on an undamped Euler-Bernoulli beam on a Winkler foundation (VALIDATION §4):
 // below the critical speed v_cr = (4 k EI / m^2)^(1/4) the deflection under the load is the static
 // one times 1/sqrt(1 - alpha^2), alpha = v / v_cr. The beam: the default rail's EI on 600 supports
