@@ -110,9 +110,11 @@ struct AdvanceArguments {
 /// vectorizes (restrict parameters: the arrays do not overlap). Each value is computed by the same
 /// operations in the same order as the row-by-row update of advance_kernel. Returns false when a
 /// new acceleration is not finite.
-bool update_rows(const AdvanceArguments& p, std::size_t length, const double* __restrict solved,
-                 double* __restrict u, double* __restrict v, double* __restrict a, double* __restrict mass,
-                 double* __restrict damping) {
+[[gnu::target_clones("avx2", "default")]] bool update_rows(const AdvanceArguments& p, std::size_t length,
+                                                           const double* __restrict solved,
+                                                           double* __restrict u, double* __restrict v,
+                                                           double* __restrict a, double* __restrict mass,
+                                                           double* __restrict damping) {
   const double a0 = p.a0, a2 = p.a2, a3 = p.a3, a6 = p.a6, a7 = p.a7;
   const StepCoefficients& c = p.step;
   const double m_u = c.m_u, m_v = c.m_v, m_a = c.m_a, c_u = c.c_u, c_v = c.c_v, c_a = c.c_a;
@@ -137,14 +139,44 @@ bool update_rows(const AdvanceArguments& p, std::size_t length, const double* __
   return (carried >> 63) == 0;
 }
 
-/// One entry's terms in the lanes of a row type: sum[b] (+)= m mass[b] + c damping[b].
-void add_lane_terms(std::size_t lanes, double m, double c, const double* __restrict mass,
-                    const double* __restrict damping, double* __restrict sum, bool first_term) {
-  if (first_term) {
-    for (std::size_t b = 0; b < lanes; ++b) sum[b] = m * mass[b] + c * damping[b];
-  } else {
-    for (std::size_t b = 0; b < lanes; ++b) sum[b] += m * mass[b] + c * damping[b];
+/// How an entry's terms go into the lanes' partial sum.
+enum class LaneSum { kAssign, kFromZero, kAdd };  ///< sum = t; sum = 0.0 + t; sum += t
+
+/// One entry's terms in the lanes of a row type: t = m mass[b] + c damping[b] into sum[b].
+template <LaneSum kSum>
+[[gnu::target_clones("avx2", "default")]] void add_lane_terms(std::size_t lanes, double m, double c,
+                                                              const double* __restrict mass,
+                                                              const double* __restrict damping,
+                                                              double* __restrict sum) {
+  for (std::size_t b = 0; b < lanes; ++b) {
+    const double term = m * mass[b] + c * damping[b];
+    if constexpr (kSum == LaneSum::kAssign) {
+      sum[b] = term;
+    } else if constexpr (kSum == LaneSum::kFromZero) {
+      sum[b] = 0.0 + term;  // the row-by-row sum's first step, sign of zero and all
+    } else {
+      sum[b] += term;
+    }
   }
+}
+
+/// Row type `type`'s predictors of the lanes from the rows' natural order: lane b of row
+/// first + b * period at lane[b], for b in [0, width); the lanes whose rows lie outside
+/// [lowest, highest) are zero (no entry reads them). Row q's predictor is at rows[q - base].
+void lay_out_lanes(const double* __restrict rows, std::ptrdiff_t base, std::ptrdiff_t first,
+                   std::size_t period, std::size_t width, std::ptrdiff_t lowest, std::ptrdiff_t highest,
+                   double* __restrict lane) {
+  const auto step = static_cast<std::ptrdiff_t>(period);
+  const auto lanes = static_cast<std::ptrdiff_t>(width);
+  // The lanes [begin, end) whose rows are read: first + b * step in [lowest, highest).
+  const std::ptrdiff_t begin =
+      std::clamp<std::ptrdiff_t>(first >= lowest ? 0 : (lowest - first + step - 1) / step, 0, lanes);
+  const std::ptrdiff_t end =
+      std::clamp<std::ptrdiff_t>(highest > first ? (highest - first + step - 1) / step : 0, begin, lanes);
+  for (std::ptrdiff_t b = 0; b < begin; ++b) lane[b] = 0.0;
+  const double* from = rows + (first - base);
+  for (std::ptrdiff_t b = begin; b < end; ++b) lane[b] = from[b * step];
+  for (std::ptrdiff_t b = end; b < lanes; ++b) lane[b] = 0.0;
 }
 
 /// The fused pass, compiled for a fixed number of load columns (kColumns >= 0) so that the
@@ -263,20 +295,13 @@ bool advance_kernel(const AdvanceArguments& p) {
     const auto highest =
         static_cast<std::ptrdiff_t>(std::min(n, first_row + bays * period + bandwidth));  // exclusive
     const std::size_t width = bays + 2 * halo;
-    const double* __restrict const mass_in = p.mass;
-    const double* __restrict const damping_in = p.damping;
-    const std::ptrdiff_t rows_base = base;
     for (std::size_t t = 0; t < period; ++t) {
-      double* __restrict const mass = p.lane_mass + t * lane_stride;
-      double* __restrict const damping = p.lane_damping + t * lane_stride;
       const std::ptrdiff_t row_of_lane0 =
           signed_first + static_cast<std::ptrdiff_t>(t) - static_cast<std::ptrdiff_t>(halo * period);
-      for (std::size_t b = 0; b < width; ++b) {
-        const std::ptrdiff_t q = row_of_lane0 + static_cast<std::ptrdiff_t>(b * period);
-        const bool read = q >= lowest && q < highest;  // the rows no entry reads: zero
-        mass[b] = read ? mass_in[q - rows_base] : 0.0;
-        damping[b] = read ? damping_in[q - rows_base] : 0.0;
-      }
+      lay_out_lanes(p.mass, base, row_of_lane0, period, width, lowest, highest,
+                    p.lane_mass + t * lane_stride);
+      lay_out_lanes(p.damping, base, row_of_lane0, period, width, lowest, highest,
+                    p.lane_damping + t * lane_stride);
     }
     double* __restrict const left = p.lane_left;
     double* __restrict const right = p.lane_right;
@@ -288,19 +313,25 @@ bool advance_kernel(const AdvanceArguments& p) {
       for (; type >= signed_period; type -= signed_period) ++bay;
       return type * static_cast<std::ptrdiff_t>(lane_stride) + static_cast<std::ptrdiff_t>(halo) + bay;
     };
-    const auto add_terms = [&](double* sum, std::size_t t, std::size_t e, bool first_term) {
+    const auto add_terms = [&]<LaneSum kSum>(double* sum, std::size_t t, std::size_t e) {
       const std::ptrdiff_t at = source(t, p.offsets[e]);
-      add_lane_terms(bays, p.values[2 * e], p.values[2 * e + 1], p.lane_mass + at, p.lane_damping + at, sum,
-                     first_term);
+      add_lane_terms<kSum>(bays, p.values[2 * e], p.values[2 * e + 1], p.lane_mass + at, p.lane_damping + at,
+                           sum);
     };
     for (std::size_t t = 0; t < period; ++t) {
       const std::uint32_t pattern = p.row_pattern[first_row + t];
       const std::size_t begin = p.pattern_start[pattern], diagonal = p.diagonal[pattern],
                         row_end = p.pattern_start[pattern + 1];
-      for (std::size_t b = 0; b < bays; ++b) left[b] = 0.0;
-      for (std::size_t e = begin; e < diagonal; ++e) add_terms(left, t, e, false);
-      add_terms(right, t, diagonal, true);
-      for (std::size_t e = diagonal + 1; e < row_end; ++e) add_terms(right, t, e, false);
+      if (begin == diagonal) {
+        std::fill(left, left + bays, 0.0);
+      } else {
+        add_terms.template operator()<LaneSum::kFromZero>(left, t, begin);
+        for (std::size_t e = begin + 1; e < diagonal; ++e)
+          add_terms.template operator()<LaneSum::kAdd>(left, t, e);
+      }
+      add_terms.template operator()<LaneSum::kAssign>(right, t, diagonal);
+      for (std::size_t e = diagonal + 1; e < row_end; ++e)
+        add_terms.template operator()<LaneSum::kAdd>(right, t, e);
       double* const out = next + (first_row + t) * stride;
       for (std::size_t b = 0; b < bays; ++b) {
         double* row_out = out + b * period * stride;
