@@ -160,12 +160,13 @@ template <LaneSum kSum>
   }
 }
 
-/// Row type `type`'s predictors of the lanes from the rows' natural order: lane b of row
-/// first + b * period at lane[b], for b in [0, width); the lanes whose rows lie outside
-/// [lowest, highest) are zero (no entry reads them). Row q's predictor is at rows[q - base].
-void lay_out_lanes(const double* __restrict rows, std::ptrdiff_t base, std::ptrdiff_t first,
-                   std::size_t period, std::size_t width, std::ptrdiff_t lowest, std::ptrdiff_t highest,
-                   double* __restrict lane) {
+/// A row type's mass and damping predictors in lanes, from the rows' natural order: lane b of row
+/// first + b * period at lane_mass[b] and lane_damping[b], for b in [0, width); the lanes whose rows
+/// lie outside [lowest, highest) are zero (no entry reads them). Row q's predictors are at
+/// mass[q - base] and damping[q - base].
+void lay_out_lanes(const double* __restrict mass, const double* __restrict damping, std::ptrdiff_t base,
+                   std::ptrdiff_t first, std::size_t period, std::size_t width, std::ptrdiff_t lowest,
+                   std::ptrdiff_t highest, double* __restrict lane_mass, double* __restrict lane_damping) {
   const auto step = static_cast<std::ptrdiff_t>(period);
   const auto lanes = static_cast<std::ptrdiff_t>(width);
   // The lanes [begin, end) whose rows are read: first + b * step in [lowest, highest).
@@ -173,10 +174,14 @@ void lay_out_lanes(const double* __restrict rows, std::ptrdiff_t base, std::ptrd
       std::clamp<std::ptrdiff_t>(first >= lowest ? 0 : (lowest - first + step - 1) / step, 0, lanes);
   const std::ptrdiff_t end =
       std::clamp<std::ptrdiff_t>(highest > first ? (highest - first + step - 1) / step : 0, begin, lanes);
-  for (std::ptrdiff_t b = 0; b < begin; ++b) lane[b] = 0.0;
-  const double* from = rows + (first - base);
-  for (std::ptrdiff_t b = begin; b < end; ++b) lane[b] = from[b * step];
-  for (std::ptrdiff_t b = end; b < lanes; ++b) lane[b] = 0.0;
+  for (std::ptrdiff_t b = 0; b < begin; ++b) lane_mass[b] = lane_damping[b] = 0.0;
+  const double* mass_row = mass + (first - base);
+  const double* damping_row = damping + (first - base);
+  for (std::ptrdiff_t b = begin; b < end; ++b) {
+    lane_mass[b] = mass_row[b * step];
+    lane_damping[b] = damping_row[b * step];
+  }
+  for (std::ptrdiff_t b = end; b < lanes; ++b) lane_mass[b] = lane_damping[b] = 0.0;
 }
 
 /// The fused pass, compiled for a fixed number of load columns (kColumns >= 0) so that the
@@ -298,10 +303,8 @@ bool advance_kernel(const AdvanceArguments& p) {
     for (std::size_t t = 0; t < period; ++t) {
       const std::ptrdiff_t row_of_lane0 =
           signed_first + static_cast<std::ptrdiff_t>(t) - static_cast<std::ptrdiff_t>(halo * period);
-      lay_out_lanes(p.mass, base, row_of_lane0, period, width, lowest, highest,
-                    p.lane_mass + t * lane_stride);
-      lay_out_lanes(p.damping, base, row_of_lane0, period, width, lowest, highest,
-                    p.lane_damping + t * lane_stride);
+      lay_out_lanes(p.mass, p.damping, base, row_of_lane0, period, width, lowest, highest,
+                    p.lane_mass + t * lane_stride, p.lane_damping + t * lane_stride);
     }
     double* __restrict const left = p.lane_left;
     double* __restrict const right = p.lane_right;
