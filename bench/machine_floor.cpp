@@ -137,6 +137,18 @@ constexpr std::size_t kVectorLanes = 24;  // 12 SSE2 registers of 2 doubles
   return std::accumulate(x, x + kVectorLanes, 0.0);
 }
 
+// The same loop for AVX2 (4 doubles per instruction, 12 ymm registers; no FMA: the multiply and the
+// add stay two instructions, as in the project's kernels), measured when the CPU has AVX2.
+constexpr std::size_t kWideLanes = 48;
+[[gnu::noipa, gnu::target("avx2")]] double wide_vector_lanes(std::size_t passes, double a, double b) {
+  double x[kWideLanes];
+  for (std::size_t j = 0; j < kWideLanes; ++j) x[j] = static_cast<double>(j);
+  for (std::size_t p = 0; p < passes; ++p)
+#pragma GCC unroll 48
+    for (std::size_t j = 0; j < kWideLanes; ++j) x[j] = x[j] * a + b;
+  return std::accumulate(x, x + kWideLanes, 0.0);
+}
+
 struct Gather {
   std::vector<double> x, l;
   std::vector<std::uint32_t> idx;
@@ -294,6 +306,11 @@ int main(int argc, char** argv) {
   figures.push_back(measure(
       "SSE2 vector multiply-add throughput", 0, "GFlop/s", repeats,
       [&](std::size_t passes) { return vector_lanes(passes, a, b); }, gflops(2.0 * kVectorLanes)));
+  if (__builtin_cpu_supports("avx2")) {
+    figures.push_back(measure(
+        "AVX2 vector multiply-add throughput", 0, "GFlop/s", repeats,
+        [&](std::size_t passes) { return wide_vector_lanes(passes, a, b); }, gflops(2.0 * kWideLanes)));
+  }
 
   const Gather g = make_gather();
   const auto gather_run = [&](double (*kernel)(const Gather&)) {
