@@ -70,18 +70,63 @@ template <int Count, int F, int K>
   }
 }
 
+/// The widest front with compile-time kernels (the rigid-sleeper track's fronts are 4 wide).
+constexpr unsigned kShapedFront = 6;
+/// The shape key of a batch header (m pivots, r remaining; f = m + r), or kUnshaped when its front
+/// is wider than kShapedFront.
+constexpr unsigned kUnshaped = 64;
+inline unsigned shape_key(const std::byte* at) {
+  std::uint16_t counts[2];
+  std::memcpy(counts, at, sizeof counts);
+  const unsigned f = unsigned{counts[0]} + counts[1];
+  return f <= kShapedFront ? (unsigned{counts[0]} << 3) | f : kUnshaped;
+}
+
+/// The rows of the batch just done, kept in registers for the next batch of the same shape: its F
+/// DOFs (nullptr: none yet) and their values as it left them (which it also stored, so that a row
+/// taken from here has the value b holds).
+template <int F, int K>
+struct CarriedRows {
+  const std::int32_t* dofs = nullptr;
+  double x[F][K];
+};
+
+/// Takes the R rows [at, at + R) of a batch from the carried rows [from, from + R) when they are
+/// the same DOFs (true), else leaves them as loaded. The value is the one b holds either way; taken
+/// from registers, the next batch's recurrence does not wait for the store and the load.
+template <int R, int F, int K>
+[[gnu::always_inline]] inline bool take_carried(const std::int32_t* dofs, int at,
+                                                const CarriedRows<F, K>& carried, int from,
+                                                double (&x)[F][K]) {
+  if (std::memcmp(dofs + at, carried.dofs + from, R * sizeof(std::int32_t)) != 0) return false;
+  DATI_UNROLL
+  for (int t = 0; t < R; ++t) {
+    DATI_UNROLL
+    for (int c = 0; c < K; ++c) x[at + t][c] = carried.x[from + t][c];
+  }
+  return true;
+}
+
 /// Forward over the batch at `at` of a compile-time shape (M pivots, front F, K columns): its layout
 /// offsets are constants, the F rows are loaded once, updated in registers and stored once; the
 /// operations on each value are those of the general loop below, in the same order (bitwise the same
 /// results). Returns the next batch's start.
 template <int M, int F, int K>
 [[gnu::always_inline]] inline const std::byte* forward_shaped(const std::byte* at, double* b,
-                                                              Eigen::Index stride, DofIndex base) {
+                                                              Eigen::Index stride, DofIndex base,
+                                                              CarriedRows<F, K>& carried) {
+  constexpr int R = F - M;
   const auto* dofs = reinterpret_cast<const std::int32_t*>(at + 4);
-  const auto* v = reinterpret_cast<const double*>(at + batch_index_bytes(M, F - M));
+  const auto* v = reinterpret_cast<const double*>(at + batch_index_bytes(M, R));
   double* rows[F];
   double x[F][K];
   load_rows<F, K>(dofs, b, stride, base, rows, x);
+  // The batch before left its R remaining rows updated: they are this batch's first rows (its
+  // pivots, on a track) or its last (still remaining).
+  if constexpr (R > 0) {
+    if (carried.dofs != nullptr && !take_carried<R>(dofs, 0, carried, M, x))
+      take_carried<R>(dofs, M, carried, M, x);
+  }
   DATI_UNROLL
   for (int j = 0; j < M; ++j) {
     const double inverse_pivot = *v++;
@@ -95,18 +140,31 @@ template <int M, int F, int K>
     for (int c = 0; c < K; ++c) x[j][c] *= inverse_pivot;
   }
   store_rows<F, F, K>(rows, x);
-  return at + batch_bytes(M, F - M);
+  carried.dofs = dofs;
+  DATI_UNROLL
+  for (int t = M; t < F; ++t) {
+    DATI_UNROLL
+    for (int c = 0; c < K; ++c) carried.x[t][c] = x[t][c];
+  }
+  return at + batch_bytes(M, R);
 }
 
 /// Backward over the batch at `at` of a compile-time shape, pivots in reverse; as forward_shaped.
 template <int M, int F, int K>
 [[gnu::always_inline]] inline void backward_shaped(const std::byte* at, double* b, Eigen::Index stride,
-                                                   DofIndex base) {
+                                                   DofIndex base, CarriedRows<F, K>& carried) {
+  constexpr int R = F - M;
   const auto* dofs = reinterpret_cast<const std::int32_t*>(at + 4);
-  const auto* values = reinterpret_cast<const double*>(at + batch_index_bytes(M, F - M));
+  const auto* values = reinterpret_cast<const double*>(at + batch_index_bytes(M, R));
   double* rows[F];
   double x[F][K];
   load_rows<F, K>(dofs, b, stride, base, rows, x);
+  // This batch's remaining rows were the batch after's (done just before, in reverse): its pivots,
+  // solved there, or its remaining rows.
+  if constexpr (R > 0) {
+    if (carried.dofs != nullptr && !take_carried<R>(dofs, M, carried, 0, x))
+      take_carried<R>(dofs, M, carried, M, x);
+  }
   DATI_UNROLL
   for (int j = M - 1; j >= 0; --j) {
     const double* l = values + column_offset(static_cast<std::size_t>(j), F) + 1;  // skip 1/d_j
@@ -118,18 +176,41 @@ template <int M, int F, int K>
     }
   }
   store_rows<M, F, K>(rows, x);
+  carried.dofs = dofs;
+  DATI_UNROLL
+  for (int t = 0; t < F; ++t) {
+    DATI_UNROLL
+    for (int c = 0; c < K; ++c) carried.x[t][c] = x[t][c];
+  }
 }
 
-/// The widest front with compile-time kernels (the rigid-sleeper track's fronts are 4 wide).
-constexpr unsigned kShapedFront = 6;
-/// The shape key of a batch header (m pivots, r remaining; f = m + r), or kUnshaped when its front
-/// is wider than kShapedFront.
-constexpr unsigned kUnshaped = 64;
-inline unsigned shape_key(const std::byte* at) {
-  std::uint16_t counts[2];
-  std::memcpy(counts, at, sizeof counts);
-  const unsigned f = unsigned{counts[0]} + counts[1];
-  return f <= kShapedFront ? (unsigned{counts[0]} << 3) | f : kUnshaped;
+/// Forward over the batches from `at` while they have the shape (M, F) of the first (the rows one
+/// leaves carried into the next), each start pushed onto `starts` (as an offset from `begin`).
+/// Returns the first batch of another shape, or `end`.
+template <int M, int F, int K>
+const std::byte* forward_run(const std::byte* at, const std::byte* end, const std::byte* begin, double* b,
+                             Eigen::Index stride, DofIndex base, std::uint32_t*& starts) {
+  const unsigned key = shape_key(at);
+  CarriedRows<F, K> carried{};
+  do {
+    *starts++ = static_cast<std::uint32_t>(at - begin);
+    at = forward_shaped<M, F, K>(at, b, stride, base, carried);
+  } while (at < end && shape_key(at) == key);
+  return at;
+}
+
+/// Backward over the batch at begin + start and the ones before it while they have its shape,
+/// popping their starts from `starts`; `start` becomes the last one done (0: the first batch).
+template <int M, int F, int K>
+void backward_run(const std::byte* begin, std::uint32_t& start, double* b, Eigen::Index stride, DofIndex base,
+                  std::uint32_t*& starts) {
+  const unsigned key = shape_key(begin + start);
+  CarriedRows<F, K> carried{};
+  for (;;) {
+    backward_shaped<M, F, K>(begin + start, b, stride, base, carried);
+    if (start == 0 || shape_key(begin + starts[-1]) != key) return;
+    start = *--starts;
+  }
 }
 
 // Every shape 1 <= M <= F <= kShapedFront, as (M, F).
@@ -139,15 +220,17 @@ inline unsigned shape_key(const std::byte* at) {
   X(1, 5) X(2, 5) X(3, 5) X(4, 5) X(5, 5) X(1, 6) X(2, 6) X(3, 6) X(4, 6) X(5, 6) X(6, 6)
 // clang-format on
 
-/// forward_shaped for the batch at `at` when its shape has a kernel (the next batch's start), else
-/// nullptr.
+/// forward_run from the batch at `at` when its shape has a kernel (the first batch after the run),
+/// else nullptr.
 template <int K>
-[[gnu::always_inline]] inline const std::byte* forward_any_shape(const std::byte* at, double* b,
-                                                                 Eigen::Index stride, DofIndex base) {
+[[gnu::always_inline]] inline const std::byte* forward_any_shape(const std::byte* at, const std::byte* end,
+                                                                 const std::byte* begin, double* b,
+                                                                 Eigen::Index stride, DofIndex base,
+                                                                 std::uint32_t*& starts) {
   switch (shape_key(at)) {
 #define DATI_FORWARD_CASE(M, F) \
   case (M << 3) | F:            \
-    return forward_shaped<M, F, K>(at, b, stride, base);
+    return forward_run<M, F, K>(at, end, begin, b, stride, base, starts);
     DATI_SHAPES(DATI_FORWARD_CASE)
 #undef DATI_FORWARD_CASE
     default:
@@ -155,14 +238,15 @@ template <int K>
   }
 }
 
-/// backward_shaped for the batch at `at` when its shape has a kernel (true), else false.
+/// backward_run from the batch at begin + start when its shape has a kernel (true), else false.
 template <int K>
-[[gnu::always_inline]] inline bool backward_any_shape(const std::byte* at, double* b, Eigen::Index stride,
-                                                      DofIndex base) {
-  switch (shape_key(at)) {
-#define DATI_BACKWARD_CASE(M, F)                   \
-  case (M << 3) | F:                               \
-    backward_shaped<M, F, K>(at, b, stride, base); \
+[[gnu::always_inline]] inline bool backward_any_shape(const std::byte* begin, std::uint32_t& start, double* b,
+                                                      Eigen::Index stride, DofIndex base,
+                                                      std::uint32_t*& starts) {
+  switch (shape_key(begin + start)) {
+#define DATI_BACKWARD_CASE(M, F)                                  \
+  case (M << 3) | F:                                              \
+    backward_run<M, F, K>(begin, start, b, stride, base, starts); \
     return true;
     DATI_SHAPES(DATI_BACKWARD_CASE)
 #undef DATI_BACKWARD_CASE
@@ -181,13 +265,13 @@ void forward_chunk(std::span<const std::byte> chunk, double* b, Eigen::Index str
   double fixed[K > 0 ? K : 1];
   double* y = K > 0 ? fixed : work;
   while (at < end) {
-    *starts++ = static_cast<std::uint32_t>(at - chunk.data());
     if constexpr (K > 0) {
-      if (const std::byte* next = forward_any_shape<K>(at, b, stride, base)) {
+      if (const std::byte* next = forward_any_shape<K>(at, end, chunk.data(), b, stride, base, starts)) {
         at = next;
         continue;
       }
     }
+    *starts++ = static_cast<std::uint32_t>(at - chunk.data());
     const BatchView batch = read_batch(at);
     at = batch.end;
     const double* v = batch.values;
@@ -216,7 +300,7 @@ void backward_chunk(std::span<const std::byte> chunk, double* b, Eigen::Index st
   for (std::uint32_t start = 1; start != 0 && !chunk.empty();) {
     start = *--starts;
     if constexpr (K > 0) {
-      if (backward_any_shape<K>(chunk.data() + start, b, stride, base)) continue;
+      if (backward_any_shape<K>(chunk.data(), start, b, stride, base, starts)) continue;
     }
     const BatchView batch = read_batch(chunk.data() + start);
     for (std::size_t j = batch.m; j-- > 0;) {
