@@ -696,7 +696,7 @@ void UnitResponseCache::solve_into(Entry& entry, int columns) {
   entry.values.resize(static_cast<std::size_t>(entry.size * columns));
   for (DofIndex r = 0; r < entry.size; ++r) {
     for (int c = 0; c < columns; ++c)
-      entry.values[static_cast<std::size_t>(r * columns + c)] = batch_(first + r, c);
+      entry.values[static_cast<std::size_t>(c * entry.size + r)] = batch_(first + r, c);
   }
   largest_ = std::max(largest_, entry.size);
 }

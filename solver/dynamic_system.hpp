@@ -193,16 +193,20 @@ class VehicleStepper {
 /// one step. Memory: capacity windows, plus one n x 4 right-hand side for the fills.
 class UnitResponseCache {
  public:
-  /// One cached response: `size` rows of `width` values, row-major, for DOFs first .. first+size-1.
+  /// One cached response: `width` columns of `size` values for DOFs first .. first+size-1, one
+  /// column after the other (column c's row r at values[c * size + r]: each column contiguous, for
+  /// the superposition's vectorized loop).
   struct Window {
     DofIndex first = 0;
     DofIndex size = 0;
     int width = 0;
     const double* values = nullptr;
+    /// Column c's values.
+    const double* column(int c) const { return values + static_cast<std::ptrdiff_t>(c) * size; }
     /// Column c at DOF d (0 outside the window).
     double at(DofIndex d, int c) const {
       const DofIndex r = d - first;
-      return r >= 0 && r < size ? values[r * width + c] : 0.0;
+      return r >= 0 && r < size ? column(c)[r] : 0.0;
     }
   };
 

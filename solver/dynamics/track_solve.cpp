@@ -41,6 +41,15 @@ class FullTrackSolve final : public TrackSolve {
   TrackStepper& track_;
 };
 
+/// out[r] += c0 v0[r] + c1 v1[r] + c2 v2[r] + c3 v3[r] (in that order) for r < rows: a wheel's
+/// four unit responses at one node, in one loop the compiler vectorizes.
+[[gnu::target_clones("avx2", "default")]] void add_four_columns(
+    std::size_t rows, double c0, double c1, double c2, double c3, const double* __restrict v0,
+    const double* __restrict v1, const double* __restrict v2, const double* __restrict v3,
+    double* __restrict out) {
+  for (std::size_t r = 0; r < rows; ++r) out[r] += c0 * v0[r] + c1 * v1[r] + c2 * v2[r] + c3 * v3[r];
+}
+
 /// The windowed step: the free column on W; the state outside W is exactly zero.
 class WindowedTrackSolve final : public TrackSolve {
  public:
@@ -159,9 +168,9 @@ void WindowedTrackSolve::add_response(double* column, const UnitResponseCache::W
   const double c0 = f * c[0], c1 = f * c[1], c2 = f * c[2], c3 = f * c[3];
   const DofIndex begin = std::max<DofIndex>(0, window_.first - w.first),
                  stop = std::min(w.size, window_.end - w.first);
-  for (DofIndex r = begin; r < stop; ++r) {
-    const double* row = w.values + r * 4;
-    column[w.first + r] += c0 * row[0] + c1 * row[1] + c2 * row[2] + c3 * row[3];
+  if (stop > begin) {
+    add_four_columns(static_cast<std::size_t>(stop - begin), c0, c1, c2, c3, w.column(0) + begin,
+                     w.column(1) + begin, w.column(2) + begin, w.column(3) + begin, column + w.first + begin);
   }
 }
 

@@ -33,9 +33,8 @@ struct WheelLoad {
       const UnitResponseCache::Window& w = window[static_cast<std::size_t>(k)];
       const DofIndex r = d - w.first;
       if (r < 0 || r >= w.size) continue;
-      const double* row = w.values + r * 4;
       const std::array<double, 4>& c = coefficient[static_cast<std::size_t>(k)];
-      value += c[0] * row[0] + c[1] * row[1] + c[2] * row[2] + c[3] * row[3];
+      value += c[0] * w.column(0)[r] + c[1] * w.column(1)[r] + c[2] * w.column(2)[r] + c[3] * w.column(3)[r];
     }
     return value;
   }
