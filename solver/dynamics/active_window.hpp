@@ -2,10 +2,10 @@
 // The active window of the windowed step (docs/dynamics.md section 10).
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <span>
-
-#include <Eigen/Core>
 
 #include "solver/linear_solver.hpp"
 
@@ -16,6 +16,10 @@ struct DofRange {
   DofIndex first = 0, end = 0;
   DofIndex size() const { return end - first; }
 };
+
+/// The largest |u[r]|, |v[r]|, |a[r]| for r < rows, in one loop over the three arrays (a maximum,
+/// whatever the order: vectorized on the magnitudes' bits, which order as the magnitudes do).
+std::array<double, 3> largest_magnitudes(const double* u, const double* v, const double* a, std::size_t rows);
 
 /// The windowed step's bookkeeping (docs/dynamics.md section 10): the run's maxima of |u|, |v|, |a|
 /// over every DOF and step so far, the rows of the last state above tolerance x those maxima (the
@@ -30,13 +34,13 @@ class ActiveWindow {
   void scan(std::span<const double> u, std::span<const double> v, std::span<const double> a, DofIndex first,
             DofIndex end) {
     double mu = max_u_, mv = max_v_, ma = max_a_;
-    if (end > first) {  // the largest magnitudes, on whole arrays (Eigen's packets; a maximum in any order)
-      const auto rows = [&](std::span<const double> x) {
-        return Eigen::Map<const Eigen::ArrayXd>(x.data() + first, end - first);
-      };
-      mu = std::max(mu, rows(u).abs().maxCoeff());
-      mv = std::max(mv, rows(v).abs().maxCoeff());
-      ma = std::max(ma, rows(a).abs().maxCoeff());
+    if (end > first) {
+      const auto i = static_cast<std::size_t>(first);
+      const std::array<double, 3> largest =
+          largest_magnitudes(u.data() + i, v.data() + i, a.data() + i, static_cast<std::size_t>(end - first));
+      mu = std::max(mu, largest[0]);
+      mv = std::max(mv, largest[1]);
+      ma = std::max(ma, largest[2]);
     }
     max_u_ = mu;
     max_v_ = mv;
