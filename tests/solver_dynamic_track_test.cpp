@@ -14,6 +14,7 @@
 #include "solver/band_solver.hpp"
 #include "solver/dynamic_analysis.hpp"
 #include "solver/dynamic_system.hpp"
+#include "solver/dynamics/active_window.hpp"
 #include "solver/newmark.hpp"
 #include "solver/sparse_ops.hpp"
 #include "solver_dynamic_testing.hpp"
@@ -209,6 +210,29 @@ TEST(FullRows, FindTheBaysThatRepeat) {
     // The period is one sleeper bay's DOFs: 59 bays and the ends' few.
     EXPECT_LE(59 * period, n);
     EXPECT_LT(n, 60 * period);
+  }
+}
+
+// The window's maxima from the magnitudes' bits are the largest absolute values, for every length
+// (the vectorized loop's remainders) and with negative values, zeros of either sign, subnormals
+// and huge values among them.
+TEST(ActiveWindow, LargestMagnitudesAreTheLargestAbsoluteValues) {
+  std::mt19937 random(11);
+  std::uniform_real_distribution<double> value(-1.0, 1.0);
+  std::uniform_int_distribution<int> scale(-320, 300);
+  for (std::size_t rows = 0; rows < 40; ++rows) {
+    std::vector<double> x[3];
+    for (auto& column : x) {
+      for (std::size_t r = 0; r < rows; ++r) column.push_back(std::ldexp(value(random), scale(random)));
+      if (rows > 2) column[1] = -0.0;
+      if (rows > 3) column[2] = -std::numeric_limits<double>::denorm_min();
+    }
+    const std::array<double, 3> largest = largest_magnitudes(x[0].data(), x[1].data(), x[2].data(), rows);
+    for (int k = 0; k < 3; ++k) {
+      double expected = 0.0;
+      for (const double v : x[k]) expected = std::max(expected, std::abs(v));
+      EXPECT_EQ(largest[static_cast<std::size_t>(k)], expected) << rows << " rows, array " << k;
+    }
   }
 }
 
