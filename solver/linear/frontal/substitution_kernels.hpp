@@ -75,6 +75,12 @@ constexpr unsigned kShapedFront = 6;
 /// The shape key of a batch header (m pivots, r remaining; f = m + r), or kUnshaped when its front
 /// is wider than kShapedFront.
 constexpr unsigned kUnshaped = 64;
+/// A batch header's two counts as one word: batches of one shape have the same.
+inline std::uint32_t header_word(const std::byte* at) {
+  std::uint32_t word;
+  std::memcpy(&word, at, sizeof word);
+  return word;
+}
 inline unsigned shape_key(const std::byte* at) {
   std::uint16_t counts[2];
   std::memcpy(counts, at, sizeof counts);
@@ -190,12 +196,12 @@ template <int M, int F, int K>
 template <int M, int F, int K>
 const std::byte* forward_run(const std::byte* at, const std::byte* end, const std::byte* begin, double* b,
                              Eigen::Index stride, DofIndex base, std::uint32_t*& starts) {
-  const unsigned key = shape_key(at);
+  const std::uint32_t header = header_word(at);
   CarriedRows<F, K> carried{};
   do {
     *starts++ = static_cast<std::uint32_t>(at - begin);
     at = forward_shaped<M, F, K>(at, b, stride, base, carried);
-  } while (at < end && shape_key(at) == key);
+  } while (at < end && header_word(at) == header);
   return at;
 }
 
@@ -204,11 +210,11 @@ const std::byte* forward_run(const std::byte* at, const std::byte* end, const st
 template <int M, int F, int K>
 void backward_run(const std::byte* begin, std::uint32_t& start, double* b, Eigen::Index stride, DofIndex base,
                   std::uint32_t*& starts) {
-  const unsigned key = shape_key(begin + start);
+  const std::uint32_t header = header_word(begin + start);
   CarriedRows<F, K> carried{};
   for (;;) {
     backward_shaped<M, F, K>(begin + start, b, stride, base, carried);
-    if (start == 0 || shape_key(begin + starts[-1]) != key) return;
+    if (start == 0 || header_word(begin + starts[-1]) != header) return;
     start = *--starts;
   }
 }
