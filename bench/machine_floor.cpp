@@ -117,36 +117,32 @@ constexpr std::size_t kChainMadds = 8;
 constexpr std::size_t kScalarLanes = 12;  // 12 scalar registers
 constexpr std::size_t kVectorLanes = 24;  // 12 SSE2 registers of 2 doubles
 
-[[gnu::noipa, gnu::optimize("no-tree-loop-vectorize", "no-tree-slp-vectorize")]] double scalar_lanes(
-    std::size_t passes, double a, double b) {
-  double x[kScalarLanes];
-  for (std::size_t j = 0; j < kScalarLanes; ++j) x[j] = static_cast<double>(j);
-  for (std::size_t p = 0; p < passes; ++p)
-#pragma GCC unroll 12
-    for (std::size_t j = 0; j < kScalarLanes; ++j) x[j] = x[j] * a + b;
-  return std::accumulate(x, x + kScalarLanes, 0.0);
-}
-
-[[gnu::noipa]] double vector_lanes(std::size_t passes, double a,
-                                   double b) {  // the same loop, auto-vectorized
-  double x[kVectorLanes];
-  for (std::size_t j = 0; j < kVectorLanes; ++j) x[j] = static_cast<double>(j);
-  for (std::size_t p = 0; p < passes; ++p)
-#pragma GCC unroll 24
-    for (std::size_t j = 0; j < kVectorLanes; ++j) x[j] = x[j] * a + b;
-  return std::accumulate(x, x + kVectorLanes, 0.0);
-}
-
-// The same loop for AVX2 (4 doubles per instruction, 12 ymm registers; no FMA: the multiply and the
-// add stay two instructions, as in the project's kernels), measured when the CPU has AVX2.
+// The AVX2 form of the loop: 4 doubles per instruction, 12 ymm registers; no FMA (the multiply and
+// the add stay two instructions, as in the project's kernels); measured when the CPU has AVX2.
 constexpr std::size_t kWideLanes = 48;
-[[gnu::noipa, gnu::target("avx2")]] double wide_vector_lanes(std::size_t passes, double a, double b) {
-  double x[kWideLanes];
-  for (std::size_t j = 0; j < kWideLanes; ++j) x[j] = static_cast<double>(j);
+
+/// `lanes` chains x[j] <- x[j]*a + b, `passes` times (the unroll pragma keeps them in registers).
+template <std::size_t kLanes>
+[[gnu::always_inline]] inline double lanes_loop(std::size_t passes, double a, double b) {
+  double x[kLanes];
+  for (std::size_t j = 0; j < kLanes; ++j) x[j] = static_cast<double>(j);
   for (std::size_t p = 0; p < passes; ++p)
 #pragma GCC unroll 48
-    for (std::size_t j = 0; j < kWideLanes; ++j) x[j] = x[j] * a + b;
-  return std::accumulate(x, x + kWideLanes, 0.0);
+    for (std::size_t j = 0; j < kLanes; ++j) x[j] = x[j] * a + b;
+  return std::accumulate(x, x + kLanes, 0.0);
+}
+
+[[gnu::noipa, gnu::optimize("no-tree-loop-vectorize", "no-tree-slp-vectorize")]] double scalar_lanes(
+    std::size_t passes, double a, double b) {
+  return lanes_loop<kScalarLanes>(passes, a, b);
+}
+
+[[gnu::noipa]] double vector_lanes(std::size_t passes, double a, double b) {  // auto-vectorized
+  return lanes_loop<kVectorLanes>(passes, a, b);
+}
+
+[[gnu::noipa, gnu::target("avx2")]] double wide_vector_lanes(std::size_t passes, double a, double b) {
+  return lanes_loop<kWideLanes>(passes, a, b);
 }
 
 struct Gather {
