@@ -142,21 +142,22 @@ struct AdvanceArguments {
 /// How an entry's terms go into the lanes' partial sum.
 enum class LaneSum { kAssign, kFromZero, kAdd };  ///< sum = t; sum = 0.0 + t; sum += t
 
-/// One entry's terms in the lanes of a row type: t = m mass[b] + c damping[b] into sum[b].
-template <LaneSum kSum>
-[[gnu::target_clones("avx2", "default")]] void add_lane_terms(std::size_t lanes, double m, double c,
-                                                              const double* __restrict mass,
+/// One entry's terms in the lanes of a row type: t = m mass[b] + c damping[b] into sum[b] as `kind`
+/// says (one loop per kind: the choice is made once per entry, not per lane).
+[[gnu::target_clones("avx2", "default")]] void add_lane_terms(LaneSum kind, std::size_t lanes, double m,
+                                                              double c, const double* __restrict mass,
                                                               const double* __restrict damping,
                                                               double* __restrict sum) {
-  for (std::size_t b = 0; b < lanes; ++b) {
-    const double term = m * mass[b] + c * damping[b];
-    if constexpr (kSum == LaneSum::kAssign) {
-      sum[b] = term;
-    } else if constexpr (kSum == LaneSum::kFromZero) {
-      sum[b] = 0.0 + term;  // the row-by-row sum's first step, sign of zero and all
-    } else {
-      sum[b] += term;
-    }
+  switch (kind) {
+    case LaneSum::kAssign:
+      for (std::size_t b = 0; b < lanes; ++b) sum[b] = m * mass[b] + c * damping[b];
+      return;
+    case LaneSum::kFromZero:  // the row-by-row sum's first step, sign of zero and all
+      for (std::size_t b = 0; b < lanes; ++b) sum[b] = 0.0 + (m * mass[b] + c * damping[b]);
+      return;
+    case LaneSum::kAdd:
+      for (std::size_t b = 0; b < lanes; ++b) sum[b] += m * mass[b] + c * damping[b];
+      return;
   }
 }
 
@@ -316,10 +317,10 @@ bool advance_kernel(const AdvanceArguments& p) {
       for (; type >= signed_period; type -= signed_period) ++bay;
       return type * static_cast<std::ptrdiff_t>(lane_stride) + static_cast<std::ptrdiff_t>(halo) + bay;
     };
-    const auto add_terms = [&]<LaneSum kSum>(double* sum, std::size_t t, std::size_t e) {
+    const auto add_terms = [&](LaneSum kind, double* sum, std::size_t t, std::size_t e) {
       const std::ptrdiff_t at = source(t, p.offsets[e]);
-      add_lane_terms<kSum>(bays, p.values[2 * e], p.values[2 * e + 1], p.lane_mass + at, p.lane_damping + at,
-                           sum);
+      add_lane_terms(kind, bays, p.values[2 * e], p.values[2 * e + 1], p.lane_mass + at, p.lane_damping + at,
+                     sum);
     };
     for (std::size_t t = 0; t < period; ++t) {
       const std::uint32_t pattern = p.row_pattern[first_row + t];
@@ -328,13 +329,11 @@ bool advance_kernel(const AdvanceArguments& p) {
       if (begin == diagonal) {
         std::fill(left, left + bays, 0.0);
       } else {
-        add_terms.template operator()<LaneSum::kFromZero>(left, t, begin);
-        for (std::size_t e = begin + 1; e < diagonal; ++e)
-          add_terms.template operator()<LaneSum::kAdd>(left, t, e);
+        add_terms(LaneSum::kFromZero, left, t, begin);
+        for (std::size_t e = begin + 1; e < diagonal; ++e) add_terms(LaneSum::kAdd, left, t, e);
       }
-      add_terms.template operator()<LaneSum::kAssign>(right, t, diagonal);
-      for (std::size_t e = diagonal + 1; e < row_end; ++e)
-        add_terms.template operator()<LaneSum::kAdd>(right, t, e);
+      add_terms(LaneSum::kAssign, right, t, diagonal);
+      for (std::size_t e = diagonal + 1; e < row_end; ++e) add_terms(LaneSum::kAdd, right, t, e);
       double* const out = next + (first_row + t) * stride;
       for (std::size_t b = 0; b < bays; ++b) {
         double* row_out = out + b * period * stride;
