@@ -99,10 +99,10 @@ struct AdvanceArguments {
   double *mass, *damping;
   std::size_t capacity;
   // Bay lanes (FullRows::bay_runs): the runs, the period, the halo in bays (ceil(bandwidth /
-  // period)), and the buffers: the predictors by row type (period rows of lane_stride, bay b of
-  // the chunk at halo + b) and the two partial sums of one row type (kLaneBays each).
+  // period)), and the buffers: the predictors by row type (period rows of kLaneBays + 2 halo, bay b
+  // of the chunk at halo + b) and the two partial sums of one row type (kLaneBays each).
   const FullRows::BayRun *runs, *runs_end;
-  std::size_t period, halo, lane_stride;
+  std::size_t period, halo;
   double *lane_mass, *lane_damping, *lane_left, *lane_right;
 };
 
@@ -294,7 +294,7 @@ bool advance_kernel(const AdvanceArguments& p) {
   // at a time over all the bays (each bay a lane: the same operations in the same order as
   // row_products, on contiguous arrays the compiler vectorizes). The predictors are first laid out
   // by row type: row first + t + (b - halo) * period at lane_mass[t * lane_stride + b].
-  const std::size_t period = p.period, halo = p.halo, lane_stride = p.lane_stride;
+  const std::size_t period = p.period, halo = p.halo, lane_stride = kLaneBays + 2 * halo;
   const auto lane_products = [&](std::size_t first_row, std::size_t bays) {
     const auto signed_first = static_cast<std::ptrdiff_t>(first_row);
     const auto lowest = std::max<std::ptrdiff_t>(0, signed_first - static_cast<std::ptrdiff_t>(bandwidth));
@@ -442,7 +442,6 @@ bool TrackStepper::advance_range(const double* column_loads, DofIndex first, Dof
   p.runs_end = p.runs + rows_.bay_runs().size();
   p.period = rows_.period();
   p.halo = lane_halo_;
-  p.lane_stride = kLaneBays + 2 * lane_halo_;
   p.lane_mass = lane_mass_.data();
   p.lane_damping = lane_damping_.data();
   p.lane_left = lane_left_.data();
