@@ -17,7 +17,7 @@ configure_file(${CMAKE_CURRENT_SOURCE_DIR}/default_input.hpp.in
 add_library(dati_io STATIC ${DATI_IO_SOURCES})
 target_include_directories(dati_io PUBLIC ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(dati_io PUBLIC H5_USE_110_API)
-target_link_libraries(dati_io PUBLIC dati_solver dati_model Boost::program_options hdf5::hdf5 hdf5::hdf5_hl
+target_link_libraries(dati_io PUBLIC dati_solver dati_model Boost::program_options dati_hdf5
                               nlohmann_json::nlohmann_json PRIVATE CHOLMOD::headers dati_warnings)
 
 add_executable(dati ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
