@@ -1,10 +1,12 @@
 #include "solver/dynamic_system.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -159,6 +161,65 @@ enum class LaneSum { kAssign, kFromZero, kAdd };  ///< sum = t; sum = 0.0 + t; s
       for (std::size_t b = 0; b < lanes; ++b) sum[b] += m * mass[b] + c * damping[b];
       return;
   }
+}
+
+/// The entries of one row type, as its lanes read them: entry e's terms are
+/// m[e] mass[e][b] + c[e] damping[e][b] in lane b; the first `left` entries are the lower
+/// triangle's (ascending column), then the diagonal's and the upper triangle's (`right` of them).
+struct LaneEntries {
+  static constexpr int kSide = 4;  ///< at most this many entries a side go through row_type_sums
+  int left, right;                 // (no initializers: filled for each row type, in the pass)
+  std::array<const double*, 2 * kSide> mass, damping;
+  std::array<double, 2 * kSide> m, c;
+};
+
+/// A row type's products in lanes, all its entries in one loop: sum[b * sum_stride] = (0.0 + t_0 +
+/// ... + t_{L-1}) + (t_L + ... + t_{L+R-1}), each partial sum in the row-by-row order of
+/// row_products (its first left term from 0.0; no left terms: 0.0).
+template <int L, int R>
+[[gnu::always_inline]] inline void row_type_sums(const LaneEntries& e, std::size_t lanes,
+                                                 double* __restrict sum, std::size_t sum_stride) {
+  std::array<const double*__restrict, L + R> mass, damping;
+  std::array<double, L + R> m, c;
+  for (int k = 0; k < L + R; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    mass[i] = e.mass[i];
+    damping[i] = e.damping[i];
+    m[i] = e.m[i];
+    c[i] = e.c[i];
+  }
+  for (std::size_t b = 0; b < lanes; ++b) {
+    double left = 0.0;
+    for (std::size_t k = 0; k < L; ++k) left += m[k] * mass[k][b] + c[k] * damping[k][b];
+    double right = m[L] * mass[L][b] + c[L] * damping[L][b];
+    for (std::size_t k = L + 1; k < L + R; ++k) right += m[k] * mass[k][b] + c[k] * damping[k][b];
+    sum[b * sum_stride] = left + right;
+  }
+}
+
+/// row_type_sums for the entry counts it is compiled for (left 0..kSide, right 1..kSide): false
+/// for any other, which the caller sums entry by entry.
+template <std::size_t... kKeys>
+[[gnu::always_inline]] inline bool row_type_sums_for(std::index_sequence<kKeys...>, const LaneEntries& e,
+                                                     std::size_t lanes, double* __restrict sum,
+                                                     std::size_t sum_stride) {
+  constexpr int kRight = LaneEntries::kSide;
+  const auto key = static_cast<std::size_t>(e.left * kRight + (e.right - 1));
+  return ((key == kKeys
+               ? (row_type_sums<static_cast<int>(kKeys) / kRight, static_cast<int>(kKeys) % kRight + 1>(
+                      e, lanes, sum, sum_stride),
+                  true)
+               : false) ||
+          ...);
+}
+
+/// One row type's products over `lanes` bays into sum[b * sum_stride] (row_type_sums); false, and
+/// nothing written, when it has more than LaneEntries::kSide entries on a side.
+[[gnu::target_clones("avx2", "default")]] bool add_row_type(const LaneEntries& e, std::size_t lanes,
+                                                            double* __restrict sum, std::size_t sum_stride) {
+  if (e.left < 0 || e.left > LaneEntries::kSide || e.right < 1 || e.right > LaneEntries::kSide) return false;
+  return row_type_sums_for(std::make_index_sequence<(LaneEntries::kSide + 1) * LaneEntries::kSide>{}, e,
+                           lanes, sum, sum_stride);
 }
 
 /// A row type's mass and damping predictors in lanes, from the rows' natural order: lane b of row
@@ -326,19 +387,42 @@ bool advance_kernel(const AdvanceArguments& p) {
       const std::uint32_t pattern = p.row_pattern[first_row + t];
       const std::size_t begin = p.pattern_start[pattern], diagonal = p.diagonal[pattern],
                         row_end = p.pattern_start[pattern + 1];
-      if (begin == diagonal) {
-        std::fill(left, left + bays, 0.0);
-      } else {
-        add_terms(LaneSum::kFromZero, left, t, begin);
-        for (std::size_t e = begin + 1; e < diagonal; ++e) add_terms(LaneSum::kAdd, left, t, e);
+      // All the row type's entries in one loop when it has few a side (add_row_type), else entry by
+      // entry into the two partial sums.
+      LaneEntries entries;
+      entries.left = static_cast<int>(diagonal - begin);
+      entries.right = static_cast<int>(row_end - diagonal);
+      const bool fused = entries.left <= LaneEntries::kSide && entries.right <= LaneEntries::kSide;
+      if (fused) {
+        for (std::size_t e = begin; e < row_end; ++e) {
+          const std::ptrdiff_t at = source(t, p.offsets[e]);
+          const std::size_t k = e - begin;
+          entries.mass[k] = p.lane_mass + at;
+          entries.damping[k] = p.lane_damping + at;
+          entries.m[k] = p.values[2 * e];
+          entries.c[k] = p.values[2 * e + 1];
+        }
       }
-      add_terms(LaneSum::kAssign, right, t, diagonal);
-      for (std::size_t e = diagonal + 1; e < row_end; ++e) add_terms(LaneSum::kAdd, right, t, e);
       double* const out = next + (first_row + t) * stride;
-      for (std::size_t b = 0; b < bays; ++b) {
-        double* row_out = out + b * period * stride;
-        row_out[0] = left[b] + right[b];
-        zero_load_columns(row_out);
+      const std::size_t out_stride = period * stride;
+      if (fused && add_row_type(entries, bays, out, out_stride)) {
+        if constexpr (kColumns != 0) {
+          for (std::size_t b = 0; b < bays; ++b) zero_load_columns(out + b * out_stride);
+        }
+      } else {
+        if (begin == diagonal) {
+          std::fill(left, left + bays, 0.0);
+        } else {
+          add_terms(LaneSum::kFromZero, left, t, begin);
+          for (std::size_t e = begin + 1; e < diagonal; ++e) add_terms(LaneSum::kAdd, left, t, e);
+        }
+        add_terms(LaneSum::kAssign, right, t, diagonal);
+        for (std::size_t e = diagonal + 1; e < row_end; ++e) add_terms(LaneSum::kAdd, right, t, e);
+        for (std::size_t b = 0; b < bays; ++b) {
+          double* row_out = out + b * out_stride;
+          row_out[0] = left[b] + right[b];
+          zero_load_columns(row_out);
+        }
       }
     }
   };
