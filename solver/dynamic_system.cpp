@@ -222,28 +222,68 @@ template <std::size_t... kKeys>
                            lanes, sum, sum_stride);
 }
 
-/// A row type's mass and damping predictors in lanes, from the rows' natural order: lane b of row
-/// first + b * period at lane_mass[b] and lane_damping[b], for b in [0, width); the lanes whose rows
-/// lie outside [lowest, highest) are zero (no entry reads them). Row q's predictors are at
-/// mass[q - base] and damping[q - base].
+/// The bays [bay_begin, bay_end) of the lanes, every row of which is read: a transposition, the
+/// period a compile-time constant for the common bays (kPeriod > 0) or a run-time one (0).
+template <std::size_t kPeriod>
+[[gnu::always_inline]] inline void transpose_bays(const double* __restrict mass,
+                                                  const double* __restrict damping,
+                                                  std::size_t period_at_run_time, std::size_t bay_begin,
+                                                  std::size_t bay_end, std::size_t lane_stride,
+                                                  double* __restrict lane_mass,
+                                                  double* __restrict lane_damping) {
+  const std::size_t period = kPeriod > 0 ? kPeriod : period_at_run_time;
+  for (std::size_t b = bay_begin; b < bay_end; ++b) {
+    const double* mass_row = mass + b * period;
+    const double* damping_row = damping + b * period;
+    for (std::size_t t = 0; t < period; ++t) {
+      lane_mass[t * lane_stride + b] = mass_row[t];
+      lane_damping[t * lane_stride + b] = damping_row[t];
+    }
+  }
+}
+
+/// The mass and damping predictors of `width` bays in lanes, by row type, from the rows' natural
+/// order: row first + t + b * period at lane_mass[t * lane_stride + b] (and lane_damping), for t in
+/// [0, period) and b in [0, width); the rows outside [lowest, highest) are zero (no entry reads
+/// them). Row q's predictors are at mass[q - base] and damping[q - base].
 void lay_out_lanes(const double* __restrict mass, const double* __restrict damping, std::ptrdiff_t base,
                    std::ptrdiff_t first, std::size_t period, std::size_t width, std::ptrdiff_t lowest,
-                   std::ptrdiff_t highest, double* __restrict lane_mass, double* __restrict lane_damping) {
+                   std::ptrdiff_t highest, std::size_t lane_stride, double* __restrict lane_mass,
+                   double* __restrict lane_damping) {
   const auto step = static_cast<std::ptrdiff_t>(period);
   const auto lanes = static_cast<std::ptrdiff_t>(width);
-  // The lanes [begin, end) whose rows are read: first + b * step in [lowest, highest).
+  // The bays [begin, end) whose rows first + b * step + [0, step) all lie in [lowest, highest).
   const std::ptrdiff_t begin =
       std::clamp<std::ptrdiff_t>(first >= lowest ? 0 : (lowest - first + step - 1) / step, 0, lanes);
   const std::ptrdiff_t end =
-      std::clamp<std::ptrdiff_t>(highest > first ? (highest - first + step - 1) / step : 0, begin, lanes);
-  for (std::ptrdiff_t b = 0; b < begin; ++b) lane_mass[b] = lane_damping[b] = 0.0;
-  const double* mass_row = mass + (first - base);
-  const double* damping_row = damping + (first - base);
-  for (std::ptrdiff_t b = begin; b < end; ++b) {
-    lane_mass[b] = mass_row[b * step];
-    lane_damping[b] = damping_row[b * step];
+      std::clamp<std::ptrdiff_t>(highest > first ? (highest - first) / step : 0, begin, lanes);
+  const auto edge_bay = [&](std::ptrdiff_t b) {
+    for (std::ptrdiff_t t = 0; t < step; ++t) {
+      const std::ptrdiff_t row = first + b * step + t;
+      const bool read = row >= lowest && row < highest;
+      const std::size_t lane = static_cast<std::size_t>(t) * lane_stride + static_cast<std::size_t>(b);
+      lane_mass[lane] = read ? mass[row - base] : 0.0;
+      lane_damping[lane] = read ? damping[row - base] : 0.0;
+    }
+  };
+  for (std::ptrdiff_t b = 0; b < begin; ++b) edge_bay(b);
+  const double* mass_rows = mass + (first - base);
+  const double* damping_rows = damping + (first - base);
+  const auto bay_begin = static_cast<std::size_t>(begin), bay_end = static_cast<std::size_t>(end);
+  switch (period) {
+    case 6:  // a rigid-sleeper bay
+      transpose_bays<6>(mass_rows, damping_rows, period, bay_begin, bay_end, lane_stride, lane_mass,
+                        lane_damping);
+      break;
+    case 12:  // a beam-sleeper bay
+      transpose_bays<12>(mass_rows, damping_rows, period, bay_begin, bay_end, lane_stride, lane_mass,
+                         lane_damping);
+      break;
+    default:
+      transpose_bays<0>(mass_rows, damping_rows, period, bay_begin, bay_end, lane_stride, lane_mass,
+                        lane_damping);
   }
-  for (std::ptrdiff_t b = end; b < lanes; ++b) lane_mass[b] = lane_damping[b] = 0.0;
+  for (std::ptrdiff_t b = end; b < lanes; ++b) edge_bay(b);
 }
 
 /// The fused pass, compiled for a fixed number of load columns (kColumns >= 0) so that the
@@ -362,12 +402,8 @@ bool advance_kernel(const AdvanceArguments& p) {
     const auto highest =
         static_cast<std::ptrdiff_t>(std::min(n, first_row + bays * period + bandwidth));  // exclusive
     const std::size_t width = bays + 2 * halo;
-    for (std::size_t t = 0; t < period; ++t) {
-      const std::ptrdiff_t row_of_lane0 =
-          signed_first + static_cast<std::ptrdiff_t>(t) - static_cast<std::ptrdiff_t>(halo * period);
-      lay_out_lanes(p.mass, p.damping, base, row_of_lane0, period, width, lowest, highest,
-                    p.lane_mass + t * lane_stride, p.lane_damping + t * lane_stride);
-    }
+    lay_out_lanes(p.mass, p.damping, base, signed_first - static_cast<std::ptrdiff_t>(halo * period), period,
+                  width, lowest, highest, lane_stride, p.lane_mass, p.lane_damping);
     double* __restrict const left = p.lane_left;
     double* __restrict const right = p.lane_right;
     // Where the lanes of row type t's entry at `offset` read: the row type and bay of t + offset.
