@@ -15,6 +15,7 @@
 #include "solver/dynamic_analysis.hpp"
 #include "solver/dynamic_system.hpp"
 #include "solver/dynamics/active_window.hpp"
+#include "solver/dynamics/envelopes.hpp"
 #include "solver/newmark.hpp"
 #include "solver/sparse_ops.hpp"
 #include "solver_dynamic_testing.hpp"
@@ -142,41 +143,48 @@ TEST(FullRows, HoldBothTrianglesOfTheSymmetricMatrices) {
 
 // The advance pass builds the next right-hand side M p_m + C p_c of the new state, as prepare()
 // builds it from that state (a different kernel: the sums in another order, relative 1e-15), on the
-// whole track and on a row range (zero state outside), across the pass's blocks of rows.
+// whole track and on a row range (zero state outside), across the pass's blocks of rows; rigid
+// sleepers (6-DOF bays, every row type's entries in one lane loop) and beam sleepers (12-DOF bays,
+// some row types entry by entry).
 TEST(TrackStepper, AdvanceBuildsTheRightHandSideThatPrepareBuilds) {
-  model::Config config = testing::compact_config(150);  // 900 DOFs: several blocks of rows
-  const model::Track track(config);
-  const Newmark newmark = Newmark::average_acceleration(1e-4);
-  BandSolver band;
-  TrackStepper stepper(track, band, newmark, 0);
-  const auto n = static_cast<std::size_t>(stepper.size());
-  std::mt19937 random(7);
-  std::uniform_real_distribution<double> value(-1.0, 1.0);
-  for (const auto& [first, end] : {std::pair<DofIndex, DofIndex>{0, stepper.size()}, {130, 701}, {3, 129}}) {
-    SCOPED_TRACE("rows " + std::to_string(first) + " to " + std::to_string(end));
-    // A state and a "solution" that are zero outside [first + bandwidth, end - bandwidth).
-    const DofIndex bandwidth = stepper.bandwidth();
-    std::vector<double> solution(n, 0.0);
-    stepper.clear_rows(0, stepper.size());
-    for (DofIndex r = std::max<DofIndex>(0, first + bandwidth); r < std::min(stepper.size(), end - bandwidth);
-         ++r) {
-      const auto i = static_cast<std::size_t>(r);
-      stepper.displacement()[i] = 1e-3 * value(random);
-      stepper.velocity()[i] = 1e-2 * value(random);
-      stepper.acceleration()[i] = value(random);
-      solution[i] = stepper.displacement()[i] + 1e-6 * value(random);
+  for (const auto sleeper : {model::SleeperModel::Rigid, model::SleeperModel::Beam}) {
+    SCOPED_TRACE(sleeper == model::SleeperModel::Rigid ? "rigid sleepers" : "beam sleepers");
+    model::Config config = testing::compact_config(150);  // 900 DOFs (rigid): several blocks of rows
+    config.sleeper.model = sleeper;
+    const model::Track track(config);
+    const Newmark newmark = Newmark::average_acceleration(1e-4);
+    BandSolver band;
+    TrackStepper stepper(track, band, newmark, 0);
+    const auto n = static_cast<std::size_t>(stepper.size());
+    std::mt19937 random(7);
+    std::uniform_real_distribution<double> value(-1.0, 1.0);
+    for (const auto& [first, end] :
+         {std::pair<DofIndex, DofIndex>{0, stepper.size()}, {130, 701}, {3, 129}}) {
+      SCOPED_TRACE("rows " + std::to_string(first) + " to " + std::to_string(end));
+      // A state and a "solution" that are zero outside [first + bandwidth, end - bandwidth).
+      const DofIndex bandwidth = stepper.bandwidth();
+      std::vector<double> solution(n, 0.0);
+      stepper.clear_rows(0, stepper.size());
+      for (DofIndex r = std::max<DofIndex>(0, first + bandwidth);
+           r < std::min(stepper.size(), end - bandwidth); ++r) {
+        const auto i = static_cast<std::size_t>(r);
+        stepper.displacement()[i] = 1e-3 * value(random);
+        stepper.velocity()[i] = 1e-2 * value(random);
+        stepper.acceleration()[i] = value(random);
+        solution[i] = stepper.displacement()[i] + 1e-6 * value(random);
+      }
+      for (std::size_t i = 0; i < n; ++i) stepper.rhs()(static_cast<Eigen::Index>(i), 0) = solution[i];
+      ASSERT_TRUE(stepper.advance_range(nullptr, first, end));
+      const RhsMatrix advanced = stepper.rhs();
+      stepper.prepare();
+      double largest = 0.0, difference = 0.0;
+      for (Eigen::Index i = first; i < end; ++i) {
+        largest = std::max(largest, std::abs(stepper.rhs()(i, 0)));
+        difference = std::max(difference, std::abs(stepper.rhs()(i, 0) - advanced(i, 0)));
+      }
+      EXPECT_GT(largest, 0.0);
+      EXPECT_LE(difference, 1e-14 * largest);
     }
-    for (std::size_t i = 0; i < n; ++i) stepper.rhs()(static_cast<Eigen::Index>(i), 0) = solution[i];
-    ASSERT_TRUE(stepper.advance_range(nullptr, first, end));
-    const RhsMatrix advanced = stepper.rhs();
-    stepper.prepare();
-    double largest = 0.0, difference = 0.0;
-    for (Eigen::Index i = first; i < end; ++i) {
-      largest = std::max(largest, std::abs(stepper.rhs()(i, 0)));
-      difference = std::max(difference, std::abs(stepper.rhs()(i, 0) - advanced(i, 0)));
-    }
-    EXPECT_GT(largest, 0.0);
-    EXPECT_LE(difference, 1e-14 * largest);
   }
 }
 
@@ -234,6 +242,55 @@ TEST(ActiveWindow, LargestMagnitudesAreTheLargestAbsoluteValues) {
       EXPECT_EQ(largest[static_cast<std::size_t>(k)], expected) << rows << " rows, array " << k;
     }
   }
+}
+
+// The envelopes kept per DOF are, field by field, the max and min over the steps of each rail
+// node's deflection, each sleeper's and each ballast mass's displacement: steps that update a range
+// of DOFs (every length, for the vectorized loop's remainders) and fold zero into others, checked
+// against the fields' values step by step. Beam sleepers: fields whose DOFs are not every DOF.
+TEST(EnvelopeTracker, KeepsEachFieldsMaxAndMinOverTheSteps) {
+  const model::DofMap dofs(12, 3, 5);
+  const auto n = static_cast<std::size_t>(dofs.size());
+  EnvelopeTracker tracker(dofs);
+  const double inf = std::numeric_limits<double>::infinity();  // an entry not visited yet
+  std::vector<double> rail_max(static_cast<std::size_t>(dofs.rail_nodes()), -inf),
+      rail_min(rail_max.size(), inf), sleeper_max(static_cast<std::size_t>(dofs.sleepers()), -inf),
+      sleeper_min(sleeper_max.size(), inf), ballast_max(sleeper_max), ballast_min(sleeper_min);
+  std::mt19937 random(5);
+  std::uniform_real_distribution<double> value(-1e-3, 1e-3);
+  std::uniform_int_distribution<DofIndex> dof(0, dofs.size());
+  const auto expect = [&](DofIndex d, double x) {  // the fields' expected envelopes, DOF d at x
+    for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node) {
+      if (dofs.rail_deflection(node) != d) continue;
+      rail_max[static_cast<std::size_t>(node)] = std::max(rail_max[static_cast<std::size_t>(node)], x);
+      rail_min[static_cast<std::size_t>(node)] = std::min(rail_min[static_cast<std::size_t>(node)], x);
+    }
+    for (std::int64_t i = 0; i < dofs.sleepers(); ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      if (dofs.sleeper(i) == d)
+        sleeper_max[k] = std::max(sleeper_max[k], x), sleeper_min[k] = std::min(sleeper_min[k], x);
+      if (dofs.ballast(i) == d)
+        ballast_max[k] = std::max(ballast_max[k], x), ballast_min[k] = std::min(ballast_min[k], x);
+    }
+  };
+  std::vector<double> u(n);
+  for (int step = 0; step < 60; ++step) {
+    for (double& x : u) x = value(random);
+    DofIndex first = dof(random), end = dof(random);
+    if (first > end) std::swap(first, end);
+    tracker.update(u.data(), first, end);
+    for (DofIndex d = first; d < end; ++d) expect(d, u[static_cast<std::size_t>(d)]);
+    const DofIndex zero_end = std::min(first, dofs.size() / 3);
+    tracker.fold_zero(0, zero_end);
+    for (DofIndex d = 0; d < zero_end; ++d) expect(d, 0.0);
+  }
+  const Envelopes& e = tracker.envelopes();
+  EXPECT_EQ(e.max.rail, rail_max);
+  EXPECT_EQ(e.min.rail, rail_min);
+  EXPECT_EQ(e.max.sleeper, sleeper_max);
+  EXPECT_EQ(e.min.sleeper, sleeper_min);
+  EXPECT_EQ(e.max.ballast, ballast_max);
+  EXPECT_EQ(e.min.ballast, ballast_min);
 }
 
 // A constant load moving on an undamped Euler-Bernoulli beam on a Winkler foundation (VALIDATION §4):
