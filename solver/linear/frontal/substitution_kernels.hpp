@@ -194,8 +194,10 @@ template <int M, int F, int K>
 /// leaves carried into the next), each start pushed onto `starts` (as an offset from `begin`).
 /// Returns the first batch of another shape, or `end`.
 template <int M, int F, int K>
-const std::byte* forward_run(const std::byte* at, const std::byte* end, const std::byte* begin, double* b,
-                             Eigen::Index stride, DofIndex base, std::uint32_t*& starts) {
+[[gnu::always_inline]] inline const std::byte* forward_run_with(const std::byte* at, const std::byte* end,
+                                                                const std::byte* begin, double* b,
+                                                                Eigen::Index stride, DofIndex base,
+                                                                std::uint32_t*& starts) {
   const std::uint32_t header = header_word(at);
   CarriedRows<F, K> carried{};
   do {
@@ -208,8 +210,9 @@ const std::byte* forward_run(const std::byte* at, const std::byte* end, const st
 /// Backward over the batch at begin + start and the ones before it while they have its shape,
 /// popping their starts from `starts`; `start` becomes the last one done (0: the first batch).
 template <int M, int F, int K>
-void backward_run(const std::byte* begin, std::uint32_t& start, double* b, Eigen::Index stride, DofIndex base,
-                  std::uint32_t*& starts) {
+[[gnu::always_inline]] inline void backward_run_with(const std::byte* begin, std::uint32_t& start, double* b,
+                                                     Eigen::Index stride, DofIndex base,
+                                                     std::uint32_t*& starts) {
   const std::uint32_t header = header_word(begin + start);
   CarriedRows<F, K> carried{};
   for (;;) {
@@ -217,6 +220,22 @@ void backward_run(const std::byte* begin, std::uint32_t& start, double* b, Eigen
     if (start == 0 || header_word(begin + starts[-1]) != header) return;
     start = *--starts;
   }
+}
+
+// The runs, with b's rows contiguous (stride == K, a windowed step's single column: the row
+// addresses need no multiply) or any stride.
+template <int M, int F, int K>
+const std::byte* forward_run(const std::byte* at, const std::byte* end, const std::byte* begin, double* b,
+                             Eigen::Index stride, DofIndex base, std::uint32_t*& starts) {
+  if (stride == K) return forward_run_with<M, F, K>(at, end, begin, b, K, base, starts);
+  return forward_run_with<M, F, K>(at, end, begin, b, stride, base, starts);
+}
+
+template <int M, int F, int K>
+void backward_run(const std::byte* begin, std::uint32_t& start, double* b, Eigen::Index stride, DofIndex base,
+                  std::uint32_t*& starts) {
+  if (stride == K) return backward_run_with<M, F, K>(begin, start, b, K, base, starts);
+  backward_run_with<M, F, K>(begin, start, b, stride, base, starts);
 }
 
 // Every shape 1 <= M <= F <= kShapedFront, as (M, F).
