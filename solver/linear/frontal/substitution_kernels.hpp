@@ -48,28 +48,6 @@ inline bool in_window(std::int32_t dof, DofIndex low, std::uint64_t size) {
 // The fast kernels: every DOF the bytes reference is a row of b (a full solve, or a group of
 // batches inside the window). Forward: L y = b and z = D^-1 y per pivot, in elimination order.
 
-/// The F rows of a batch's DOFs, their addresses and their K values.
-template <int F, int K>
-[[gnu::always_inline]] inline void load_rows(const std::int32_t* dofs, double* b, Eigen::Index stride,
-                                             DofIndex base, double* (&rows)[F], double (&x)[F][K]) {
-  DATI_UNROLL
-  for (int t = 0; t < F; ++t) {
-    rows[t] = row_of(b, dofs[t], base, stride);
-    DATI_UNROLL
-    for (int c = 0; c < K; ++c) x[t][c] = rows[t][c];
-  }
-}
-
-/// The first Count of those rows written back.
-template <int Count, int F, int K>
-[[gnu::always_inline]] inline void store_rows(double* (&rows)[F], const double (&x)[F][K]) {
-  DATI_UNROLL
-  for (int t = 0; t < Count; ++t) {
-    DATI_UNROLL
-    for (int c = 0; c < K; ++c) rows[t][c] = x[t][c];
-  }
-}
-
 /// The widest front with compile-time kernels (the rigid-sleeper track's fronts are 4 wide).
 constexpr unsigned kShapedFront = 6;
 /// The shape key of a batch header (m pivots, r remaining; f = m + r), or kUnshaped when its front
@@ -89,34 +67,68 @@ inline unsigned shape_key(const std::byte* at) {
 }
 
 /// The rows of the batch just done, kept in registers for the next batch of the same shape: its F
-/// DOFs (nullptr: none yet) and their values as it left them (which it also stored, so that a row
-/// taken from here has the value b holds).
+/// DOFs (nullptr: none yet), their addresses in b and their values as it left them. Forward, the
+/// remaining rows [F - R, F) are not stored yet (the next batch takes them, or flush_carried stores
+/// them); backward, every row's value is the one b holds.
 template <int F, int K>
 struct CarriedRows {
   const std::int32_t* dofs = nullptr;
+  double* rows[F];
   double x[F][K];
 };
 
-/// Takes the R rows [at, at + R) of a batch from the carried rows [from, from + R) when they are
-/// the same DOFs (true), else leaves them as loaded. The value is the one b holds either way; taken
-/// from registers, the next batch's recurrence does not wait for the store and the load.
+/// True when the R DOFs at `dofs` are the carried DOFs [from, from + R).
 template <int R, int F, int K>
-[[gnu::always_inline]] inline bool take_carried(const std::int32_t* dofs, int at,
-                                                const CarriedRows<F, K>& carried, int from,
-                                                double (&x)[F][K]) {
-  if (std::memcmp(dofs + at, carried.dofs + from, R * sizeof(std::int32_t)) != 0) return false;
+[[gnu::always_inline]] inline bool same_dofs(const std::int32_t* dofs, const CarriedRows<F, K>& carried,
+                                             int from) {
+  return std::memcmp(dofs, carried.dofs + from, R * sizeof(std::int32_t)) == 0;
+}
+
+/// Rows [at, at + R) of a batch from the carried rows [from, from + R): their values, and their
+/// addresses when kAddresses.
+template <int R, bool kAddresses, int F, int K>
+[[gnu::always_inline]] inline void take_carried(const CarriedRows<F, K>& carried, int from, int at,
+                                                double* (&rows)[F], double (&x)[F][K]) {
   DATI_UNROLL
   for (int t = 0; t < R; ++t) {
+    if constexpr (kAddresses) rows[at + t] = carried.rows[from + t];
     DATI_UNROLL
     for (int c = 0; c < K; ++c) x[at + t][c] = carried.x[from + t][c];
   }
-  return true;
+}
+
+/// Rows [at, at + Count) of a batch loaded from b: their addresses and values.
+template <int Count, int F, int K>
+[[gnu::always_inline]] inline void load_rows(const std::int32_t* dofs, int at, double* b, Eigen::Index stride,
+                                             DofIndex base, double* (&rows)[F], double (&x)[F][K]) {
+  DATI_UNROLL
+  for (int t = at; t < at + Count; ++t) {
+    rows[t] = row_of(b, dofs[t], base, stride);
+    DATI_UNROLL
+    for (int c = 0; c < K; ++c) x[t][c] = rows[t][c];
+  }
+}
+
+/// Forward: stores the carried rows not stored yet, the remaining rows [F - R, F) of the last batch
+/// (before a batch that does not take them, and at the end of a run).
+template <int R, int F, int K>
+[[gnu::always_inline]] inline void flush_carried(CarriedRows<F, K>& carried) {
+  if (carried.dofs == nullptr) return;
+  DATI_UNROLL
+  for (int t = F - R; t < F; ++t) {
+    DATI_UNROLL
+    for (int c = 0; c < K; ++c) carried.rows[t][c] = carried.x[t][c];
+  }
+  carried.dofs = nullptr;
 }
 
 /// Forward over the batch at `at` of a compile-time shape (M pivots, front F, K columns): its layout
-/// offsets are constants, the F rows are loaded once, updated in registers and stored once; the
-/// operations on each value are those of the general loop below, in the same order (bitwise the same
-/// results). Returns the next batch's start.
+/// offsets are constants, the F rows are updated in registers; the operations on each value are
+/// those of the general loop below, in the same order (bitwise the same results). The batch before
+/// left its R remaining rows in registers, unstored: they are this batch's first rows (its pivots,
+/// on a track) or its last (still remaining), and are taken from there; when they are neither, they
+/// are stored first and every row is loaded. The pivots are stored; the remaining rows are left in
+/// `carried`. Returns the next batch's start.
 template <int M, int F, int K>
 [[gnu::always_inline]] inline const std::byte* forward_shaped(const std::byte* at, double* b,
                                                               Eigen::Index stride, DofIndex base,
@@ -126,12 +138,19 @@ template <int M, int F, int K>
   const auto* v = reinterpret_cast<const double*>(at + batch_index_bytes(M, R));
   double* rows[F];
   double x[F][K];
-  load_rows<F, K>(dofs, b, stride, base, rows, x);
-  // The batch before left its R remaining rows updated: they are this batch's first rows (its
-  // pivots, on a track) or its last (still remaining).
   if constexpr (R > 0) {
-    if (carried.dofs != nullptr && !take_carried<R>(dofs, 0, carried, M, x))
-      take_carried<R>(dofs, M, carried, M, x);
+    if (carried.dofs != nullptr && same_dofs<R>(dofs, carried, M)) {
+      take_carried<R, true>(carried, M, 0, rows, x);
+      load_rows<M, F, K>(dofs, R, b, stride, base, rows, x);
+    } else if (carried.dofs != nullptr && same_dofs<R>(dofs + M, carried, M)) {
+      load_rows<M, F, K>(dofs, 0, b, stride, base, rows, x);
+      take_carried<R, true>(carried, M, M, rows, x);
+    } else {
+      flush_carried<R>(carried);
+      load_rows<F, F, K>(dofs, 0, b, stride, base, rows, x);
+    }
+  } else {
+    load_rows<F, F, K>(dofs, 0, b, stride, base, rows, x);
   }
   DATI_UNROLL
   for (int j = 0; j < M; ++j) {
@@ -145,17 +164,27 @@ template <int M, int F, int K>
     DATI_UNROLL
     for (int c = 0; c < K; ++c) x[j][c] *= inverse_pivot;
   }
-  store_rows<F, F, K>(rows, x);
-  carried.dofs = dofs;
   DATI_UNROLL
-  for (int t = M; t < F; ++t) {
+  for (int t = 0; t < M; ++t) {
     DATI_UNROLL
-    for (int c = 0; c < K; ++c) carried.x[t][c] = x[t][c];
+    for (int c = 0; c < K; ++c) rows[t][c] = x[t][c];
+  }
+  if constexpr (R > 0) {
+    carried.dofs = dofs;
+    DATI_UNROLL
+    for (int t = M; t < F; ++t) {
+      carried.rows[t] = rows[t];
+      DATI_UNROLL
+      for (int c = 0; c < K; ++c) carried.x[t][c] = x[t][c];
+    }
   }
   return at + batch_bytes(M, R);
 }
 
 /// Backward over the batch at `at` of a compile-time shape, pivots in reverse; as forward_shaped.
+/// Its remaining rows were the batch after's (done just before, in reverse): its pivots, solved
+/// there, or its remaining rows; taken from registers, they are neither loaded nor addressed (a
+/// remaining row is only read). The pivots are loaded, solved and stored.
 template <int M, int F, int K>
 [[gnu::always_inline]] inline void backward_shaped(const std::byte* at, double* b, Eigen::Index stride,
                                                    DofIndex base, CarriedRows<F, K>& carried) {
@@ -164,12 +193,15 @@ template <int M, int F, int K>
   const auto* values = reinterpret_cast<const double*>(at + batch_index_bytes(M, R));
   double* rows[F];
   double x[F][K];
-  load_rows<F, K>(dofs, b, stride, base, rows, x);
-  // This batch's remaining rows were the batch after's (done just before, in reverse): its pivots,
-  // solved there, or its remaining rows.
+  load_rows<M, F, K>(dofs, 0, b, stride, base, rows, x);
   if constexpr (R > 0) {
-    if (carried.dofs != nullptr && !take_carried<R>(dofs, M, carried, 0, x))
-      take_carried<R>(dofs, M, carried, M, x);
+    if (carried.dofs != nullptr && same_dofs<R>(dofs + M, carried, 0)) {
+      take_carried<R, false>(carried, 0, M, rows, x);
+    } else if (carried.dofs != nullptr && same_dofs<R>(dofs + M, carried, M)) {
+      take_carried<R, false>(carried, M, M, rows, x);
+    } else {
+      load_rows<R, F, K>(dofs, M, b, stride, base, rows, x);
+    }
   }
   DATI_UNROLL
   for (int j = M - 1; j >= 0; --j) {
@@ -181,7 +213,11 @@ template <int M, int F, int K>
       for (int c = 0; c < K; ++c) x[j][c] -= l_tj * x[t][c];
     }
   }
-  store_rows<M, F, K>(rows, x);
+  DATI_UNROLL
+  for (int t = 0; t < M; ++t) {
+    DATI_UNROLL
+    for (int c = 0; c < K; ++c) rows[t][c] = x[t][c];
+  }
   carried.dofs = dofs;
   DATI_UNROLL
   for (int t = 0; t < F; ++t) {
@@ -204,6 +240,7 @@ template <int M, int F, int K>
     *starts++ = static_cast<std::uint32_t>(at - begin);
     at = forward_shaped<M, F, K>(at, b, stride, base, carried);
   } while (at < end && header_word(at) == header);
+  flush_carried<F - M>(carried);
   return at;
 }
 
