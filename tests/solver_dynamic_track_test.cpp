@@ -244,10 +244,10 @@ TEST(ActiveWindow, LargestMagnitudesAreTheLargestAbsoluteValues) {
   }
 }
 
-// The envelopes kept per DOF are, field by field, the max and min over the steps of each rail
-// node's deflection, each sleeper's and each ballast mass's displacement: steps that update a range
-// of DOFs (every length, for the vectorized loop's remainders) and fold zero into others, checked
-// against the fields' values step by step. Beam sleepers: fields whose DOFs are not every DOF.
+// The envelopes are, field by field, the max and min over the steps of each rail node's
+// deflection, each sleeper's and each ballast mass's displacement: steps that update a range of
+// DOFs (every length, for the vectorized loop's remainders) and fold zero into others, checked
+// against the fields' values step by step. Beam sleepers: DOFs that are in no field among them.
 TEST(EnvelopeTracker, KeepsEachFieldsMaxAndMinOverTheSteps) {
   const model::DofMap dofs(12, 3, 5);
   const auto n = static_cast<std::size_t>(dofs.size());

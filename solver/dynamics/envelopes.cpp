@@ -2,12 +2,21 @@
 
 namespace dati::solver {
 
-[[gnu::target_clones("avx2", "default")]] void fold_envelope(const double* __restrict u,
-                                                             double* __restrict max, double* __restrict min,
-                                                             std::size_t count) {
+[[gnu::target_clones("avx2", "default")]] void fold_field(const double* __restrict u,
+                                                          const std::int32_t* __restrict dofs,
+                                                          double* __restrict max, double* __restrict min,
+                                                          std::size_t count) {
   for (std::size_t k = 0; k < count; ++k) {
-    max[k] = std::max(max[k], u[k]);
-    min[k] = std::min(min[k], u[k]);
+    const double value = u[dofs[k]];
+    max[k] = std::max(max[k], value);
+    min[k] = std::min(min[k], value);
+  }
+}
+
+void fold_zero_field(double* __restrict max, double* __restrict min, std::size_t count) {
+  for (std::size_t k = 0; k < count; ++k) {
+    max[k] = std::max(max[k], 0.0);
+    min[k] = std::min(min[k], 0.0);
   }
 }
 

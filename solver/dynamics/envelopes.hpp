@@ -8,7 +8,6 @@
 #include <cstdint>
 #include <limits>
 #include <span>
-#include <utility>
 #include <vector>
 
 #include "model/dof_map.hpp"
@@ -16,67 +15,67 @@
 
 namespace dati::solver {
 
-/// max[k] = std::max(max[k], u[k]) and min[k] = std::min(min[k], u[k]) for k in [0, count).
-void fold_envelope(const double* u, double* max, double* min, std::size_t count);
+/// max[k] = std::max(max[k], u[dofs[k]]) and min[k] = std::min(min[k], u[dofs[k]]) for k in
+/// [0, count) (one loop the compiler vectorizes, AVX2 where the CPU has it).
+void fold_field(const double* u, const std::int32_t* dofs, double* max, double* min, std::size_t count);
+/// The same with every value zero.
+void fold_zero_field(double* max, double* min, std::size_t count);
 
-/// Max/min over time of every rail node deflection, sleeper and ballast displacement. The step
-/// updates the max and min of every DOF of its range in two contiguous arrays (one loop the compiler
-/// vectorizes; rotations included, whose entries are never read), and the fields are read out of
-/// them at the end. The windowed step updates the DOFs of its window and folds zero into those that
-/// left it (their state is exactly zero from then on). Arrays allocated once.
+/// Max/min over time of every rail node deflection, sleeper and ballast displacement, updated in
+/// place (indices and rows allocated once). The windowed step updates the DOFs of its window and
+/// folds zero into those that left it (their state is exactly zero from then on).
 class EnvelopeTracker {
  public:
-  explicit EnvelopeTracker(const model::DofMap& dofs)
-      : max_(static_cast<std::size_t>(dofs.size()), -std::numeric_limits<double>::infinity()),
-        min_(static_cast<std::size_t>(dofs.size()), std::numeric_limits<double>::infinity()) {
-    // Each field's DOFs, looked up once.
+  explicit EnvelopeTracker(const model::DofMap& dofs) {
+    const double inf = std::numeric_limits<double>::infinity();
+    for (auto* field : {&envelopes_.max, &envelopes_.min}) {
+      const double start = field == &envelopes_.max ? -inf : inf;
+      field->rail.assign(static_cast<std::size_t>(dofs.rail_nodes()), start);
+      field->sleeper.assign(static_cast<std::size_t>(dofs.sleepers()), start);
+      field->ballast.assign(static_cast<std::size_t>(dofs.sleepers()), start);
+    }
+    // Each field's DOFs, looked up once (every step reads those of its window).
     rail_dofs_.reserve(static_cast<std::size_t>(dofs.rail_nodes()));
     for (std::int64_t node = 0; node < dofs.rail_nodes(); ++node)
-      rail_dofs_.push_back(dofs.rail_deflection(node));
+      rail_dofs_.push_back(static_cast<std::int32_t>(dofs.rail_deflection(node)));
     sleeper_dofs_.reserve(static_cast<std::size_t>(dofs.sleepers()));
     ballast_dofs_.reserve(static_cast<std::size_t>(dofs.sleepers()));
     for (std::int64_t i = 0; i < dofs.sleepers(); ++i) {
-      sleeper_dofs_.push_back(dofs.sleeper(i));
-      ballast_dofs_.push_back(dofs.ballast(i));
-    }
-    for (auto* field : {&envelopes_.max, &envelopes_.min}) {
-      field->rail.resize(rail_dofs_.size());
-      field->sleeper.resize(sleeper_dofs_.size());
-      field->ballast.resize(ballast_dofs_.size());
+      sleeper_dofs_.push_back(static_cast<std::int32_t>(dofs.sleeper(i)));
+      ballast_dofs_.push_back(static_cast<std::int32_t>(dofs.ballast(i)));
     }
   }
   /// The DOFs in [first, end) take their values from u.
-  void update(const double* u, DofIndex first, DofIndex end) {
-    if (end <= first) return;
-    fold_envelope(u + first, max_.data() + first, min_.data() + first, static_cast<std::size_t>(end - first));
-  }
+  void update(const double* u, DofIndex first, DofIndex end) { visit(u, first, end); }
   /// The DOFs in [first, end) are zero.
-  void fold_zero(DofIndex first, DofIndex end) {
-    for (DofIndex dof = first; dof < end; ++dof) {
-      const auto k = static_cast<std::size_t>(dof);
-      max_[k] = std::max(max_[k], 0.0);
-      min_[k] = std::min(min_[k], 0.0);
-    }
-  }
-  /// The fields' envelopes so far.
-  const Envelopes& envelopes() {
-    const auto read = [](const std::vector<DofIndex>& field_dofs, const std::vector<double>& of_dof,
-                         std::vector<double>& field) {
-      for (std::size_t k = 0; k < field_dofs.size(); ++k)
-        field[k] = of_dof[static_cast<std::size_t>(field_dofs[k])];
-    };
-    for (const auto& [of_dof, field] :
-         {std::pair{&max_, &envelopes_.max}, std::pair{&min_, &envelopes_.min}}) {
-      read(rail_dofs_, *of_dof, field->rail);
-      read(sleeper_dofs_, *of_dof, field->sleeper);
-      read(ballast_dofs_, *of_dof, field->ballast);
-    }
-    return envelopes_;
-  }
+  void fold_zero(DofIndex first, DofIndex end) { visit(nullptr, first, end); }
+  const Envelopes& envelopes() const { return envelopes_; }
 
  private:
-  std::vector<double> max_, min_;  ///< per DOF
-  std::vector<DofIndex> rail_dofs_, sleeper_dofs_, ballast_dofs_;
+  /// Each field's entries whose DOF (ascending in the entry: DofMap numbers along the track) lies
+  /// in [first, end) take u's value, or zero for u == nullptr.
+  void visit(const double* u, DofIndex first, DofIndex end) {
+    if (end <= first) return;
+    const auto field = [&](const std::vector<std::int32_t>& field_dofs, std::vector<double>& max,
+                           std::vector<double>& min) {
+      const auto entry_at = [&](DofIndex dof) {  // first entry whose DOF is >= dof
+        return static_cast<std::size_t>(
+            std::lower_bound(field_dofs.begin(), field_dofs.end(), dof,
+                             [](std::int32_t entry, DofIndex value) { return entry < value; }) -
+            field_dofs.begin());
+      };
+      const std::size_t begin = entry_at(first), count = entry_at(end) - begin;
+      if (u != nullptr) {
+        fold_field(u, field_dofs.data() + begin, max.data() + begin, min.data() + begin, count);
+      } else {
+        fold_zero_field(max.data() + begin, min.data() + begin, count);
+      }
+    };
+    field(rail_dofs_, envelopes_.max.rail, envelopes_.min.rail);
+    field(sleeper_dofs_, envelopes_.max.sleeper, envelopes_.min.sleeper);
+    field(ballast_dofs_, envelopes_.max.ballast, envelopes_.min.ballast);
+  }
+  std::vector<std::int32_t> rail_dofs_, sleeper_dofs_, ballast_dofs_;  ///< ascending (DofMap's order)
   Envelopes envelopes_;
 };
 
