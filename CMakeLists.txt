@@ -34,10 +34,13 @@ find_package(HDF5 REQUIRED COMPONENTS C HL)
 # the shared libhdf5 loads libcurl, gnutls, krb5 and some twenty more libraries for its S3 driver,
 # which dati never uses, and loading them costs every process about 7 ms of start. From the archives
 # the linker takes only the objects dati calls, and --as-needed drops the libraries none of them need.
+# The fuzz build (DATI_BUILD_FUZZ, io/CMakeLists.txt) links the shared library: with the static
+# archive, libFuzzer's leak check after each input reports blocks from HDF5's free lists (H5FL),
+# which it does not with the shared library (the ASan build's check at exit reports none).
 option(DATI_STATIC_HDF5 "Link HDF5 from its static archives when they are installed" ON)
 add_library(dati_hdf5 INTERFACE)
 set(dati_hdf5_libraries ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
-if(DATI_STATIC_HDF5)
+if(DATI_STATIC_HDF5 AND NOT DATI_BUILD_FUZZ)
   set(dati_hdf5_static "")
   foreach(library IN LISTS dati_hdf5_libraries)
     string(REGEX REPLACE "/lib(hdf5(_hl)?)\\.so$" "/lib\\1.a" archive "${library}")
