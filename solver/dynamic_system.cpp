@@ -53,6 +53,7 @@ TrackStepper::TrackStepper(const model::Track& track, LinearSolver& solver, cons
   const std::size_t rows = kAdvanceBlock + 4 * static_cast<std::size_t>(operators_.bandwidth()) + 2;
   mass_predictors_.assign(rows, 0.0);
   damping_predictors_.assign(rows, 0.0);
+  if (columns_ > 0) superposed_.assign(kAdvanceBlock, 0.0);
   if (rows_.period() > 0) {
     const std::size_t period = rows_.period();
     lane_halo_ = (static_cast<std::size_t>(operators_.bandwidth()) + period - 1) / period;
@@ -91,6 +92,7 @@ struct AdvanceArguments {
   const double* solved;
   double* next;
   const double* column_loads;
+  double* superposed;  ///< kAdvanceBlock rows of scratch: a block's superposed displacements (columns > 0)
   double *u, *v, *a;
   const std::uint32_t* row_pattern;  ///< FullRows' row patterns (both triangles of M and C)
   const std::uint32_t* pattern_start;
@@ -108,10 +110,10 @@ struct AdvanceArguments {
   double *lane_mass, *lane_damping, *lane_left, *lane_right;
 };
 
-/// The Newmark update of `length` rows and their next predictors, in one loop the compiler
-/// vectorizes (restrict parameters: the arrays do not overlap). Each value is computed by the same
-/// operations in the same order as the row-by-row update of advance_kernel. Returns false when a
-/// new acceleration is not finite.
+/// The Newmark update of `length` rows from their new displacements `solved` (the solution, or its
+/// superposition with the load columns) and their next predictors, in one loop the compiler
+/// vectorizes (restrict parameters: the arrays do not overlap), each value by Newmark's formulas in
+/// a fixed order. Returns false when a new acceleration is not finite.
 [[gnu::target_clones("avx2", "default")]] bool update_rows(const AdvanceArguments& p, std::size_t length,
                                                            const double* __restrict solved,
                                                            double* __restrict u, double* __restrict v,
@@ -295,16 +297,9 @@ template <int kColumns>
 bool advance_kernel(const AdvanceArguments& p) {
   const std::size_t columns = kColumns >= 0 ? static_cast<std::size_t>(kColumns) : p.columns;
   const std::size_t stride = 1 + columns;
-  const double a0 = p.a0, a2 = p.a2, a3 = p.a3, a6 = p.a6, a7 = p.a7;
-  const double m_u = p.step.m_u, m_v = p.step.m_v, m_a = p.step.m_a;
-  const double c_u = p.step.c_u, c_v = p.step.c_v, c_a = p.step.c_a;
   const double* solved = p.solved;
   double* next = p.next;
-  double* u = p.u;
-  double* v = p.v;
-  double* a = p.a;
-  std::uint64_t bad = 0;  // non-zero once an a_new has the all-ones exponent of inf and NaN
-  constexpr std::uint64_t kExponent = 0x7ff0000000000000ULL;
+  unsigned bad = 0;  // non-zero once a new acceleration is not finite
   const std::size_t n = p.n, bandwidth = p.bandwidth, first = p.first, end = p.end;
   // The predictors of rows [base, base + capacity); base may lie before row 0 (those rows' are zero
   // and never read).
@@ -331,30 +326,23 @@ bool advance_kernel(const AdvanceArguments& p) {
       std::fill(row_out + 1, row_out + stride, 0.0);
     }
   };
-  // Rows [b0, b1) of the state: superposition and Newmark update; their next predictors.
+  // Rows [b0, b1) of the state: superposition (with load columns: u_free + sum_j G_j f_j of each
+  // row, into a block of scratch) and Newmark update; their next predictors.
   const auto update = [&](std::size_t b0, std::size_t b1) {
-    if constexpr (kColumns == 0) {
-      bad |= update_rows(p, b1 - b0, p.solved + b0, p.u + b0, p.v + b0, p.a + b0, p.mass + slot(b0),
-                         p.damping + slot(b0))
-                 ? 0u
-                 : 1u;
-    } else {
+    const double* u_new = solved + b0;
+    if constexpr (kColumns != 0) {
       for (std::size_t r = b0; r < b1; ++r) {
         const double* row = solved + r * stride;
-        double u_new = row[0];
-        for (std::size_t j = 0; j < columns; ++j) u_new += row[1 + j] * p.column_loads[j];
-        const double a_new = a0 * (u_new - u[r]) - a2 * v[r] - a3 * a[r];
-        const double v_new = v[r] + a6 * a[r] + a7 * a_new;
-        u[r] = u_new;
-        v[r] = v_new;
-        a[r] = a_new;
-        std::uint64_t bits;
-        std::memcpy(&bits, &a_new, sizeof bits);
-        bad |= (bits & kExponent) == kExponent ? 1u : 0u;
-        p.mass[slot(r)] = m_u * u_new + m_v * v_new + m_a * a_new;
-        p.damping[slot(r)] = c_u * u_new + c_v * v_new + c_a * a_new;
+        double sum = row[0];
+        for (std::size_t j = 0; j < columns; ++j) sum += row[1 + j] * p.column_loads[j];
+        p.superposed[r - b0] = sum;
       }
+      u_new = p.superposed;
     }
+    bad |=
+        update_rows(p, b1 - b0, u_new, p.u + b0, p.v + b0, p.a + b0, p.mass + slot(b0), p.damping + slot(b0))
+            ? 0u
+            : 1u;
   };
   // Row i of M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a) into the next right-hand side, from
   // the predictors of rows i - bandwidth .. i + bandwidth: the lower triangle's terms in ascending
@@ -566,6 +554,7 @@ bool TrackStepper::advance_range(const double* column_loads, DofIndex first, Dof
   p.lane_damping = lane_damping_.data();
   p.lane_left = lane_left_.data();
   p.lane_right = lane_right_.data();
+  p.superposed = superposed_.data();
   bool finite = false;
   switch (columns_) {  // a train of up to two half cars, or moving forces, unrolled
     case 0:

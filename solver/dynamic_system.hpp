@@ -130,6 +130,7 @@ class TrackStepper {
   RhsMatrix rhs_;  ///< this step's right-hand side, then its solution, then the next right-hand side
   FullRows rows_;  ///< operators_ by whole rows, for the gathering product of advance
   std::vector<double> mass_predictors_, damping_predictors_;  ///< of the rows around the pass
+  std::vector<double> superposed_;                ///< a block's superposed displacements (load columns only)
   std::size_t lane_halo_ = 0;                     ///< bays either side of a lane chunk that its rows read
   std::vector<double> lane_mass_, lane_damping_;  ///< the chunk's predictors by row type
   std::vector<double> lane_left_, lane_right_;    ///< a row type's two partial sums
