@@ -1,6 +1,5 @@
 #include "solver/contact_solver.hpp"
 
-#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -10,9 +9,6 @@
 namespace dati::solver {
 
 namespace {
-
-using RowMajorMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
-using VectorMap = Eigen::Map<Eigen::VectorXd>;
 
 double max_abs(const double* x, int n) {
   double m = 0.0;
@@ -59,8 +55,9 @@ ContactSolver::ContactSolver(int contacts, ContactSolverOptions options) : n_(co
   if (contacts < 0) throw std::invalid_argument("ContactSolver: negative contact count");
   const auto n = static_cast<std::size_t>(contacts);
   laws_.assign(n, UnilateralLaw{});
-  cholesky_.setZero(contacts, contacts);
-  jacobian_.setZero(contacts, contacts);
+  cholesky_.assign(n * n, 0.0);
+  jacobian_.assign(n * n, 0.0);
+  phi_.resize(n);
   force_.resize(n);
   residual_.resize(n);
   step_.resize(n);
@@ -68,37 +65,44 @@ ContactSolver::ContactSolver(int contacts, ContactSolverOptions options) : n_(co
   work_.resize(n);
 }
 
+void ContactSolver::forces(const double* delta) const {
+  for (int j = 0; j < n_; ++j)
+    phi_[static_cast<std::size_t>(j)] = laws_[static_cast<std::size_t>(j)].force(delta[j]);
+}
+
 void ContactSolver::residual(const double* compliance, const double* delta_free, const double* delta,
                              double* out) const {
+  forces(delta);
+  const double* f = phi_.data();
   for (int i = 0; i < n_; ++i) {
     double sum = delta[i] - delta_free[i];
     const double* row = compliance + static_cast<std::ptrdiff_t>(i) * n_;
-    for (int j = 0; j < n_; ++j) sum += row[j] * laws_[static_cast<std::size_t>(j)].force(delta[j]);
+    for (int j = 0; j < n_; ++j) sum += row[j] * f[j];
     out[i] = sum;
   }
 }
 
 double ContactSolver::scale(const double* compliance, const double* delta_free, const double* delta) const {
   double s = std::max(max_abs(delta, n_), max_abs(delta_free, n_));
+  forces(delta);
+  const double* f = phi_.data();
   for (int i = 0; i < n_; ++i) {
     double sum = 0.0;
     const double* row = compliance + static_cast<std::ptrdiff_t>(i) * n_;
-    for (int j = 0; j < n_; ++j) sum += row[j] * laws_[static_cast<std::size_t>(j)].force(delta[j]);
+    for (int j = 0; j < n_; ++j) sum += row[j] * f[j];
     s = std::max(s, std::abs(sum));
   }
   return s;
 }
 
 void ContactSolver::lower_solve(double* z) const {
-  // Column axpys: entry i receives its updates in the order k = 0 .. i-1, then the division, as in
-  // the row form z_i = (z_i - sum_k L_ik z_k) / L_ii summed left to right. (Eigen's
-  // triangularView<Lower>().solve switches to a gemv beyond its 8-wide panels, which adds a summed
-  // block product instead.)
-  VectorMap x(z, n_);
-  for (int k = 0; k < n_; ++k) {
-    x(k) /= cholesky_(k, k);
-    const int rest = n_ - k - 1;
-    if (rest > 0) x.tail(rest) -= x(k) * cholesky_.col(k).tail(rest);
+  // Row form z_i = (z_i - sum_k L_ik z_k) / L_ii, summed left to right.
+  const int n = n_;
+  for (int i = 0; i < n; ++i) {
+    const double* row = cholesky_.data() + static_cast<std::ptrdiff_t>(i) * n;
+    double sum = z[i];
+    for (int k = 0; k < i; ++k) sum -= row[k] * z[k];
+    z[i] = sum / row[i];
   }
 }
 
@@ -116,65 +120,67 @@ double ContactSolver::merit(const double* delta_free, const double* delta) {
 }
 
 void ContactSolver::factor_symmetric_part(const double* compliance) {
-  // Right-looking Cholesky of S = (A + A^T) / 2: each entry receives the rank-1 updates of the
-  // pivots before it in pivot order, then one division, which is entry for entry the arithmetic of
-  // the dot-product form. Eigen's LLT is not used: its unblocked kernel subtracts a summed
-  // squaredNorm and a gemv, which rounds differently (results would not be bitwise reproducible).
+  // Dot-product Cholesky of S = (A + A^T) / 2, row by row: L_ij = (S_ij - sum_{k<j} L_ik L_jk) / L_jj
+  // summed left to right, L_ii = sqrt(S_ii - sum_{k<i} L_ik^2).
   const int n = n_;
-  const RowMajorMap a(compliance, n, n);
-  cholesky_.triangularView<Eigen::Lower>() = 0.5 * (a + a.transpose());
-  for (int k = 0; k < n; ++k) {
-    const double pivot = cholesky_(k, k);
-    if (!(pivot > 0.0)) {
-      throw std::runtime_error("ContactSolver: contact compliance not positive definite at contact " +
-                               std::to_string(k) + " (pivot " + std::to_string(pivot) + " m/N)");
+  double* l = cholesky_.data();
+  for (int i = 0; i < n; ++i) {
+    double* row = l + static_cast<std::ptrdiff_t>(i) * n;
+    for (int j = 0; j <= i; ++j) {
+      const double* other = l + static_cast<std::ptrdiff_t>(j) * n;
+      double sum = 0.5 * (compliance[i * n + j] + compliance[j * n + i]);
+      for (int k = 0; k < j; ++k) sum -= row[k] * other[k];
+      if (j < i) {
+        row[j] = sum / other[j];
+      } else if (!(sum > 0.0)) {
+        throw std::runtime_error("ContactSolver: contact compliance not positive definite at contact " +
+                                 std::to_string(i) + " (pivot " + std::to_string(sum) + " m/N)");
+      } else {
+        row[i] = std::sqrt(sum);
+      }
     }
-    const double diagonal = std::sqrt(pivot);
-    cholesky_(k, k) = diagonal;
-    const int rest = n - k - 1;
-    if (rest == 0) break;
-    cholesky_.col(k).tail(rest) /= diagonal;
-    cholesky_.bottomRightCorner(rest, rest)
-        .selfadjointView<Eigen::Lower>()
-        .rankUpdate(cholesky_.col(k).tail(rest), -1.0);
   }
 }
 
 void ContactSolver::newton_direction(const double* compliance, const double* delta) {
-  // Newton step: (I + A D) p = -r, D = diag(phi'(delta)). Right-looking LU with partial pivoting
-  // (first largest |entry| of the column; one division per multiplier and one rank-1 update per
-  // pivot, the arithmetic of Eigen's unblocked PartialPivLU kernel), the row swaps and the forward
-  // substitution applied to p as they happen. Eigen::PartialPivLU itself is not used: above 16
-  // unknowns it factors in blocks (a gemm on the trailing matrix) and its solve() works in 8-wide
-  // panels with gemv and back-substitutes bottom-up, which all sum in another order (results would
-  // not be bitwise reproducible).
+  // Newton step: (I + A D) p = -r, D = diag(phi'(delta)). Row-major Gaussian elimination with
+  // partial pivoting (the first largest |entry| of the column), the row swaps and the forward
+  // substitution applied to p as they happen, then the back substitution in row form, summed left
+  // to right.
   const int n = n_;
-  VectorMap stiffness(work_.data(), n);
-  for (int j = 0; j < n; ++j) stiffness(j) = laws_[static_cast<std::size_t>(j)].stiffness(delta[j]);
-  jacobian_ = RowMajorMap(compliance, n, n) * stiffness.asDiagonal() + Eigen::MatrixXd::Identity(n, n);
-  VectorMap p(step_.data(), n);
-  p = -VectorMap(residual_.data(), n);
-  for (int k = 0; k < n; ++k) {
-    Eigen::Index pivot = 0;
-    jacobian_.col(k).tail(n - k).cwiseAbs().maxCoeff(&pivot);
-    pivot += k;
-    if (pivot != k) {
-      jacobian_.row(k).swap(jacobian_.row(pivot));
-      std::swap(p(k), p(pivot));
-    }
-    const int rest = n - k - 1;
-    if (rest == 0) break;
-    auto multipliers = jacobian_.col(k).tail(rest);
-    multipliers /= jacobian_(k, k);
-    jacobian_.bottomRightCorner(rest, rest).noalias() -= multipliers * jacobian_.row(k).tail(rest);
-    p.tail(rest) -= p(k) * multipliers;
+  double* stiffness = work_.data();
+  for (int j = 0; j < n; ++j) stiffness[j] = laws_[static_cast<std::size_t>(j)].stiffness(delta[j]);
+  double* m = jacobian_.data();
+  double* p = step_.data();
+  for (int i = 0; i < n; ++i) {
+    double* row = m + static_cast<std::ptrdiff_t>(i) * n;
+    const double* a = compliance + static_cast<std::ptrdiff_t>(i) * n;
+    for (int j = 0; j < n; ++j) row[j] = a[j] * stiffness[j] + (i == j ? 1.0 : 0.0);
+    p[i] = -residual_[static_cast<std::size_t>(i)];
   }
-  // Back substitution in row form, summed left to right (Eigen's upper-triangular solves subtract
-  // bottom-up, column-major, or a summed dot product, row-major).
+  for (int k = 0; k < n; ++k) {
+    int pivot = k;
+    for (int i = k + 1; i < n; ++i) {
+      if (std::abs(m[i * n + k]) > std::abs(m[pivot * n + k])) pivot = i;
+    }
+    double* top = m + static_cast<std::ptrdiff_t>(k) * n;
+    if (pivot != k) {
+      double* other = m + static_cast<std::ptrdiff_t>(pivot) * n;
+      for (int j = k; j < n; ++j) std::swap(top[j], other[j]);
+      std::swap(p[k], p[pivot]);
+    }
+    for (int i = k + 1; i < n; ++i) {
+      double* row = m + static_cast<std::ptrdiff_t>(i) * n;
+      const double factor = row[k] / top[k];
+      for (int j = k + 1; j < n; ++j) row[j] -= factor * top[j];
+      p[i] -= factor * p[k];
+    }
+  }
   for (int i = n - 1; i >= 0; --i) {
-    double sum = p(i);
-    for (int j = i + 1; j < n; ++j) sum -= jacobian_(i, j) * p(j);
-    p(i) = sum / jacobian_(i, i);
+    const double* row = m + static_cast<std::ptrdiff_t>(i) * n;
+    double sum = p[i];
+    for (int j = i + 1; j < n; ++j) sum -= row[j] * p[j];
+    p[i] = sum / row[i];
   }
 }
 
@@ -184,10 +190,11 @@ double ContactSolver::merit_slope() {
   double* z = work_.data();
   for (int i = 0; i < n; ++i) z[i] = residual_[static_cast<std::size_t>(i)];
   lower_solve(z);
+  const double* l = cholesky_.data();
   for (int i = n - 1; i >= 0; --i) {
     double sum = z[i];
-    for (int k = i + 1; k < n; ++k) sum -= cholesky_(k, i) * z[k];
-    z[i] = sum / cholesky_(i, i);
+    for (int k = i + 1; k < n; ++k) sum -= l[k * n + i] * z[k];
+    z[i] = sum / l[i * n + i];
   }
   double slope = 0.0;
   for (int i = 0; i < n; ++i) slope += z[i] * step_[static_cast<std::size_t>(i)];

@@ -21,13 +21,11 @@
 // converges in a few iterations. Convergence: ||F||_inf <= target * scale,
 // scale = max(||delta||, ||delta_free||, ||A f||)_inf. Nothing is allocated after construction.
 //
-// The dense kernels are Eigen expressions over buffers sized in the constructor, arranged so that
-// every entry sees the same floating-point operations in the same order as the textbook loops
-// (the results are bitwise reproducible across this choice, for every n): the LU with partial
-// pivoting and the Cholesky factor are right-looking (one rank-1 update per pivot, as Eigen's own
-// unblocked kernels), forward substitutions are column axpys, back substitutions row sums.
+// The dense kernels are the textbook loops over row-major buffers sized in the constructor: Gaussian
+// elimination with partial pivoting applied to the right-hand side as it goes, a dot-product
+// Cholesky of the symmetric part, triangular solves as row sums summed left to right. Each
+// evaluation of A phi(delta) evaluates the n laws once.
 
-#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
@@ -106,13 +104,17 @@ class ContactSolver {
   double scale(const double* compliance, const double* delta_free, const double* delta) const;
   /// z := L^-1 z with the Cholesky factor (z: n entries).
   void lower_solve(double* z) const;
+  /// phi_ := phi(delta).
+  void forces(const double* delta) const;
 
   int n_;
   ContactSolverOptions options_;
   std::vector<UnilateralLaw> laws_;
-  Eigen::MatrixXd cholesky_;  ///< lower Cholesky factor of (A + A^T) / 2 (upper triangle unused)
-  Eigen::MatrixXd jacobian_;  ///< I + A D, LU in place (unit lower L below the diagonal, U above)
+  std::vector<double> cholesky_;  ///< n x n row-major: lower Cholesky factor of (A + A^T) / 2 (upper unused)
+  std::vector<double>
+      jacobian_;  ///< n x n row-major: I + A D, eliminated in place (U on and above the diagonal)
   std::vector<double> force_, residual_, step_, trial_, work_;
+  mutable std::vector<double> phi_;  ///< the laws' forces at the delta of the last evaluation
 };
 
 }  // namespace dati::solver

@@ -1,10 +1,10 @@
-// ContactSolver's dense kernels (Eigen expressions, solver/contact_solver.hpp) against the textbook
-// loops they replace, bit for bit: row-major Gaussian elimination with partial pivoting applied to
+// ContactSolver's dense kernels (solver/contact_solver.hpp) against the textbook loops written out
+// plainly here, bit for bit: row-major Gaussian elimination with partial pivoting applied to
 // the right-hand side as it goes and a row-sum back substitution; a dot-product Cholesky of the
-// symmetric part and row-sum triangular solves. Sizes on both sides of Eigen's internal switches
-// (8-wide triangular panels, blocked LU above 16 unknowns), nonsymmetric compliances, Hertz laws and
-// unilateral linear links with offsets, warm starts as in a time loop. And: solve() allocates
-// nothing after construction, neither through operator new nor through malloc (Eigen's allocator).
+// symmetric part and row-sum triangular solves. Sizes from 1 to beyond the 8-wide panels and 16-row
+// blocks a library's kernels switch at, nonsymmetric compliances, Hertz laws and unilateral linear
+// links with offsets, warm starts as in a time loop. And: solve() allocates nothing after
+// construction, neither through operator new nor through malloc.
 
 #include <gtest/gtest.h>
 
