@@ -397,8 +397,10 @@ CaseOutcome run_analysis(const model::Config& config, BenchSink& sink) {
   outcome.dofs = track.dofs().size();
   std::unique_ptr<solver::LinearSolver> linear_solver = solver::make_linear_solver(config.solver);
   outcome.run_start = Clock::now();
+  solver::RunControl control;
+  control.phase_timings = true;
   try {
-    outcome.summary = solver::run_dynamic_analysis(config, track, *linear_solver, sink, {}, outcome.timings);
+    outcome.summary = solver::run_dynamic_analysis(config, track, *linear_solver, sink, control, outcome.timings);
   } catch (const solver::NumericalFailure& e) {
     outcome.error = e.what();
     outcome.summary.status = solver::RunStatus::Failed;

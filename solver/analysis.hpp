@@ -38,6 +38,9 @@ struct RunControl {
   std::function<void(std::int64_t, std::int64_t)> progress;
   /// Dynamic runs: when set, every step's support forces update it (its track must be the run's).
   SupportForcePeaks* support_peaks = nullptr;
+  /// Dynamic runs: time each phase of every step (DynamicTimings::rhs_seconds ... output_seconds),
+  /// five clock reads a step; off, those stay zero.
+  bool phase_timings = false;
 };
 
 class RunPlan;  // solver/run_plan.hpp

@@ -31,7 +31,8 @@
 
 namespace dati::solver {
 
-/// Wall time of each phase of a dynamic run, s, and contact-solve figures.
+/// Wall time of each phase of a dynamic run, s (the per-step phases with RunControl::phase_timings),
+/// and contact-solve figures.
 struct DynamicTimings {
   double setup_seconds = 0.0;      ///< train, operators, static start, factorization
   double factorize_seconds = 0.0;  ///< the effective stiffness (and K for a static start)

@@ -197,6 +197,7 @@ bool DynamicRun::step() {
 }
 
 void DynamicRun::lap(double& counter) {
+  if (!control_.phase_timings) return;
   const Clock::time_point now = Clock::now();
   counter += std::chrono::duration<double>(now - last_lap_).count();
   last_lap_ = now;
@@ -306,7 +307,7 @@ void DynamicRun::set_compliance() {
       unilateral_.delta_free[i] = -observe(i, 0) - plan_.links[i - wheels].gap;
     }
     for (std::size_t k = 0; k < n; ++k) {
-      double a = observe(i, 1 + k);
+      double a = i < wheels ? track_solve_->patch_response(k, wheels_.patches[i]) : observe(i, 1 + k);
       if (i == k && i < wheels) a += wheels_.patches[i].interior_compliance;
       if (i < wheels && k < wheels) a += vehicles_.wheel_compliance(static_cast<int>(i), static_cast<int>(k));
       unilateral_.compliance[i * n + k] = a;

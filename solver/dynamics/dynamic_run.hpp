@@ -105,6 +105,9 @@ class TrackSolve {
   virtual void solve() = 0;
   /// Unknown k's unit response at DOF d (m/N), after solve().
   virtual double unit_response(std::size_t k, DofIndex d) const = 0;
+  /// Unknown k's unit response observed over a wheel's patch, sum_t weights_t unit_response(k,
+  /// dofs_t) summed in t order (m/N).
+  virtual double patch_response(std::size_t k, const model::RailPatch& patch) const = 0;
   /// The solution's column 0 += the unknowns' responses times their forces (the windowed step;
   /// the full step superposes in advance()).
   virtual void superpose(const std::vector<double>& force) = 0;

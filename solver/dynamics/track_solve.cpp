@@ -6,6 +6,15 @@ namespace dati::solver {
 
 namespace {
 
+/// sum_t weights_t value(dofs_t) over a patch's terms, summed in t order.
+template <class Value>
+double observe_patch(const model::RailPatch& patch, const Value& value) {
+  double w = 0.0;
+  for (int t = 0; t < patch.terms; ++t)
+    w += patch.weights[static_cast<std::size_t>(t)] * value(patch.dofs[static_cast<std::size_t>(t)]);
+  return w;
+}
+
 /// The full step: the unknowns' unit loads are columns 1.. of the right-hand side.
 class FullTrackSolve final : public TrackSolve {
  public:
@@ -27,6 +36,9 @@ class FullTrackSolve final : public TrackSolve {
   void solve() override { track_.solve(); }
   double unit_response(std::size_t k, DofIndex d) const override {
     return track_.rhs()(d, static_cast<Eigen::Index>(1 + k));
+  }
+  double patch_response(std::size_t k, const model::RailPatch& patch) const override {
+    return observe_patch(patch, [&](DofIndex d) { return unit_response(k, d); });
   }
   void superpose(const std::vector<double>& /*force*/) override {}
   bool advance(const std::vector<double>& force) override {
@@ -79,6 +91,12 @@ class WindowedTrackSolve final : public TrackSolve {
     const std::size_t wheels = run_.plan().wheel_unknowns;
     if (k < wheels) return loads_[k].response(d);
     return responses_->link(k - wheels).at(d, 0);
+  }
+  double patch_response(std::size_t k, const model::RailPatch& patch) const override {
+    const std::size_t wheels = run_.plan().wheel_unknowns;
+    if (k < wheels) return observe_patch(patch, [&](DofIndex d) { return loads_[k].response(d); });
+    const UnitResponseCache::Window w = responses_->link(k - wheels);
+    return observe_patch(patch, [&](DofIndex d) { return w.at(d, 0); });
   }
   void superpose(const std::vector<double>& force) override;
   bool advance(const std::vector<double>& /*force*/) override {
