@@ -400,7 +400,8 @@ CaseOutcome run_analysis(const model::Config& config, BenchSink& sink) {
   solver::RunControl control;
   control.phase_timings = true;
   try {
-    outcome.summary = solver::run_dynamic_analysis(config, track, *linear_solver, sink, control, outcome.timings);
+    outcome.summary =
+        solver::run_dynamic_analysis(config, track, *linear_solver, sink, control, outcome.timings);
   } catch (const solver::NumericalFailure& e) {
     outcome.error = e.what();
     outcome.summary.status = solver::RunStatus::Failed;

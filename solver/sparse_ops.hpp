@@ -312,11 +312,15 @@ class SymmetricSparse {
             values_.data() + static_cast<std::size_t>(e) * static_cast<std::size_t>(count_));
     const auto bandwidth = static_cast<std::size_t>(bandwidth_);
     for (std::size_t i = d > bandwidth ? d - bandwidth : 0; i < d; ++i) {
+      // A row's offsets ascend: its entry in this column, if any, is the first not below d - i.
       const std::uint32_t p = row_pattern_[i];
+      const auto target = static_cast<std::int32_t>(d - i);
       for (std::uint32_t e = pattern_start_[p] + 1; e < pattern_start_[p + 1]; ++e) {
-        if (i + static_cast<std::size_t>(offsets_[e]) != d) continue;
-        visit(static_cast<DofIndex>(i),
-              values_.data() + static_cast<std::size_t>(e) * static_cast<std::size_t>(count_));
+        if (offsets_[e] < target) continue;
+        if (offsets_[e] == target)
+          visit(static_cast<DofIndex>(i),
+                values_.data() + static_cast<std::size_t>(e) * static_cast<std::size_t>(count_));
+        break;
       }
     }
     if (correction_.empty()) return;

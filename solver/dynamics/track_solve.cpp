@@ -94,7 +94,14 @@ class WindowedTrackSolve final : public TrackSolve {
   }
   double patch_response(std::size_t k, const model::RailPatch& patch) const override {
     const std::size_t wheels = run_.plan().wheel_unknowns;
-    if (k < wheels) return observe_patch(patch, [&](DofIndex d) { return loads_[k].response(d); });
+    if (k < wheels) {
+      // A patch outside every window of the load observes exactly 0 (each term adds +-0).
+      const WheelLoad& load = loads_[k];
+      if (patch.terms == 0 || patch.dofs[static_cast<std::size_t>(patch.terms - 1)] < load.span_first ||
+          patch.dofs[0] >= load.span_end)
+        return 0.0;
+      return observe_patch(patch, [&](DofIndex d) { return load.response(d); });
+    }
     const UnitResponseCache::Window w = responses_->link(k - wheels);
     return observe_patch(patch, [&](DofIndex d) { return w.at(d, 0); });
   }
@@ -179,6 +186,7 @@ void WindowedTrackSolve::add_unknown_wheel(std::size_t j, std::int64_t step) {
   }
   for (int k = 0; k < load.nodes; ++k)
     load.window[static_cast<std::size_t>(k)] = responses_->node(load.node[static_cast<std::size_t>(k)], step);
+  load.set_span();
 }
 
 void WindowedTrackSolve::add_response(double* column, const UnitResponseCache::Window& w,

@@ -1,6 +1,7 @@
 #pragma once
 // A wheel's load on the track in the windowed step, and the mean rail deflection over a patch.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <span>
@@ -18,6 +19,17 @@ struct WheelLoad {
   std::array<std::int64_t, kMaxNodes> node{};
   std::array<std::array<double, 4>, kMaxNodes> coefficient{};
   std::array<UnitResponseCache::Window, kMaxNodes> window{};
+  DofIndex span_first = 0, span_end = 0;  ///< the union of the windows' rows (set_span)
+  /// span_first, span_end := the smallest and the largest row of the windows.
+  void set_span() {
+    span_first = 0;
+    span_end = 0;
+    for (int k = 0; k < nodes; ++k) {
+      const UnitResponseCache::Window& w = window[static_cast<std::size_t>(k)];
+      span_first = k == 0 ? w.first : std::min(span_first, w.first);
+      span_end = k == 0 ? w.first + w.size : std::max(span_end, w.first + w.size);
+    }
+  }
   std::array<double, 4>& at(std::int64_t n) {
     for (int k = 0; k < nodes; ++k) {
       if (node[static_cast<std::size_t>(k)] == n) return coefficient[static_cast<std::size_t>(k)];
