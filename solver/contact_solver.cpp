@@ -65,39 +65,46 @@ ContactSolver::ContactSolver(int contacts, ContactSolverOptions options) : n_(co
   work_.resize(n);
 }
 
+template <int N>
 void ContactSolver::forces(const double* delta) const {
-  for (int j = 0; j < n_; ++j)
+  const int n = N > 0 ? N : n_;
+  for (int j = 0; j < n; ++j)
     phi_[static_cast<std::size_t>(j)] = laws_[static_cast<std::size_t>(j)].force(delta[j]);
 }
 
-void ContactSolver::residual(const double* compliance, const double* delta_free, const double* delta,
-                             double* out) const {
-  forces(delta);
+template <int N>
+void ContactSolver::residual_of(const double* compliance, const double* delta_free, const double* delta,
+                                double* out) const {
+  const int n = N > 0 ? N : n_;
+  forces<N>(delta);
   const double* f = phi_.data();
-  for (int i = 0; i < n_; ++i) {
+  for (int i = 0; i < n; ++i) {
     double sum = delta[i] - delta_free[i];
-    const double* row = compliance + static_cast<std::ptrdiff_t>(i) * n_;
-    for (int j = 0; j < n_; ++j) sum += row[j] * f[j];
+    const double* row = compliance + static_cast<std::ptrdiff_t>(i) * n;
+    for (int j = 0; j < n; ++j) sum += row[j] * f[j];
     out[i] = sum;
   }
 }
 
+template <int N>
 double ContactSolver::scale(const double* compliance, const double* delta_free, const double* delta) const {
-  double s = std::max(max_abs(delta, n_), max_abs(delta_free, n_));
-  forces(delta);
+  const int n = N > 0 ? N : n_;
+  double s = std::max(max_abs(delta, n), max_abs(delta_free, n));
+  forces<N>(delta);
   const double* f = phi_.data();
-  for (int i = 0; i < n_; ++i) {
+  for (int i = 0; i < n; ++i) {
     double sum = 0.0;
-    const double* row = compliance + static_cast<std::ptrdiff_t>(i) * n_;
-    for (int j = 0; j < n_; ++j) sum += row[j] * f[j];
+    const double* row = compliance + static_cast<std::ptrdiff_t>(i) * n;
+    for (int j = 0; j < n; ++j) sum += row[j] * f[j];
     s = std::max(s, std::abs(sum));
   }
   return s;
 }
 
+template <int N>
 void ContactSolver::lower_solve(double* z) const {
   // Row form z_i = (z_i - sum_k L_ik z_k) / L_ii, summed left to right.
-  const int n = n_;
+  const int n = N > 0 ? N : n_;
   for (int i = 0; i < n; ++i) {
     const double* row = cholesky_.data() + static_cast<std::ptrdiff_t>(i) * n;
     double sum = z[i];
@@ -106,23 +113,26 @@ void ContactSolver::lower_solve(double* z) const {
   }
 }
 
+template <int N>
 double ContactSolver::merit(const double* delta_free, const double* delta) {
+  const int n = N > 0 ? N : n_;
   // 1/2 y^T A^-1 y = 1/2 |L^-1 y|^2 with the Cholesky factor A = L L^T.
   double* z = work_.data();
-  for (int i = 0; i < n_; ++i) z[i] = delta[i] - delta_free[i];
-  lower_solve(z);
+  for (int i = 0; i < n; ++i) z[i] = delta[i] - delta_free[i];
+  lower_solve<N>(z);
   double quadratic = 0.0, potential = 0.0;
-  for (int i = 0; i < n_; ++i) {
+  for (int i = 0; i < n; ++i) {
     quadratic += z[i] * z[i];
     potential += laws_[static_cast<std::size_t>(i)].energy(delta[i]);
   }
   return 0.5 * quadratic + potential;
 }
 
+template <int N>
 void ContactSolver::factor_symmetric_part(const double* compliance) {
   // Dot-product Cholesky of S = (A + A^T) / 2, row by row: L_ij = (S_ij - sum_{k<j} L_ik L_jk) / L_jj
   // summed left to right, L_ii = sqrt(S_ii - sum_{k<i} L_ik^2).
-  const int n = n_;
+  const int n = N > 0 ? N : n_;
   double* l = cholesky_.data();
   for (int i = 0; i < n; ++i) {
     double* row = l + static_cast<std::ptrdiff_t>(i) * n;
@@ -142,12 +152,13 @@ void ContactSolver::factor_symmetric_part(const double* compliance) {
   }
 }
 
+template <int N>
 void ContactSolver::newton_direction(const double* compliance, const double* delta) {
   // Newton step: (I + A D) p = -r, D = diag(phi'(delta)). Row-major Gaussian elimination with
   // partial pivoting (the first largest |entry| of the column), the row swaps and the forward
   // substitution applied to p as they happen, then the back substitution in row form, summed left
   // to right.
-  const int n = n_;
+  const int n = N > 0 ? N : n_;
   double* stiffness = work_.data();
   for (int j = 0; j < n; ++j) stiffness[j] = laws_[static_cast<std::size_t>(j)].stiffness(delta[j]);
   double* m = jacobian_.data();
@@ -184,12 +195,13 @@ void ContactSolver::newton_direction(const double* compliance, const double* del
   }
 }
 
+template <int N>
 double ContactSolver::merit_slope() {
   // Directional derivative grad E . p with grad E = A^-1 r (L then L^T, into work_).
-  const int n = n_;
+  const int n = N > 0 ? N : n_;
   double* z = work_.data();
   for (int i = 0; i < n; ++i) z[i] = residual_[static_cast<std::size_t>(i)];
-  lower_solve(z);
+  lower_solve<N>(z);
   const double* l = cholesky_.data();
   for (int i = n - 1; i >= 0; --i) {
     double sum = z[i];
@@ -201,47 +213,49 @@ double ContactSolver::merit_slope() {
   return slope;
 }
 
+template <int N>
 bool ContactSolver::line_search(const double* compliance, const double* delta_free, const double* delta) {
   // Accept a step that reduces the residual norm; otherwise backtrack on the convex merit E
   // (Armijo), whose decrease is guaranteed along the Newton direction. The accepted point is in
   // trial_, its residual in force_.
-  const int n = n_;
+  const int n = N > 0 ? N : n_;
   const double* p = step_.data();
   double* trial = trial_.data();
   const double residual_norm = max_abs(residual_.data(), n);
-  const double e0 = merit(delta_free, delta);
-  const double slope = merit_slope();
+  const double e0 = merit<N>(delta_free, delta);
+  const double slope = merit_slope<N>();
   double t = 1.0;
   for (int halving = 0; halving < 60; ++halving, t *= 0.5) {
     for (int i = 0; i < n; ++i) trial[i] = delta[i] + t * p[i];
-    residual(compliance, delta_free, trial, force_.data());  // force_ as scratch for the trial residual
+    residual_of<N>(compliance, delta_free, trial, force_.data());  // force_ as scratch for the trial residual
     if (max_abs(force_.data(), n) < residual_norm) return true;
-    if (merit(delta_free, trial) <= e0 + 1e-4 * t * slope) return true;
+    if (merit<N>(delta_free, trial) <= e0 + 1e-4 * t * slope) return true;
   }
   return false;
 }
 
-ContactSolution ContactSolver::solve(const double* compliance, const double* delta_free, double* delta,
-                                     double* force) {
-  const int n = n_;
+template <int N>
+ContactSolution ContactSolver::solve_sized(const double* compliance, const double* delta_free, double* delta,
+                                           double* force) {
+  const int n = N > 0 ? N : n_;
   ContactSolution solution;
   if (n == 0) {
     solution.converged = true;
     return solution;
   }
-  factor_symmetric_part(compliance);
+  factor_symmetric_part<N>(compliance);
   double* r = residual_.data();
   const auto relative = [&](const double* d, const double* res) {
-    const double s = scale(compliance, delta_free, d);
+    const double s = scale<N>(compliance, delta_free, d);
     const double norm = max_abs(res, n);
     return s > 0.0 ? norm / s : norm;
   };
-  residual(compliance, delta_free, delta, r);
+  residual_of<N>(compliance, delta_free, delta, r);
   double rel = relative(delta, r);
   int iteration = 0;
   for (; iteration < options_.max_iterations && rel > options_.target_residual; ++iteration) {
-    newton_direction(compliance, delta);
-    if (!line_search(compliance, delta_free, delta)) break;  // no progress possible at this precision
+    newton_direction<N>(compliance, delta);
+    if (!line_search<N>(compliance, delta_free, delta)) break;  // no progress possible at this precision
     for (int i = 0; i < n; ++i) {
       delta[i] = trial_[static_cast<std::size_t>(i)];
       r[i] = force_[static_cast<std::size_t>(i)];
@@ -253,6 +267,24 @@ ContactSolution ContactSolver::solve(const double* compliance, const double* del
   solution.relative_residual = rel;
   solution.converged = rel <= options_.required_residual;
   return solution;
+}
+
+void ContactSolver::residual(const double* compliance, const double* delta_free, const double* delta,
+                             double* out) const {
+  residual_of<0>(compliance, delta_free, delta, out);
+}
+
+ContactSolution ContactSolver::solve(const double* compliance, const double* delta_free, double* delta,
+                                     double* force) {
+  // One car's four wheels, or two cars', with every loop's length known to the compiler.
+  switch (n_) {
+    case 4:
+      return solve_sized<4>(compliance, delta_free, delta, force);
+    case 8:
+      return solve_sized<8>(compliance, delta_free, delta, force);
+    default:
+      return solve_sized<0>(compliance, delta_free, delta, force);
+  }
 }
 
 }  // namespace dati::solver

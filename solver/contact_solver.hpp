@@ -24,7 +24,8 @@
 // The dense kernels are the textbook loops over row-major buffers sized in the constructor: Gaussian
 // elimination with partial pivoting applied to the right-hand side as it goes, a dot-product
 // Cholesky of the symmetric part, triangular solves as row sums summed left to right. Each
-// evaluation of A phi(delta) evaluates the n laws once.
+// evaluation of A phi(delta) evaluates the n laws once. For n = 4 and 8 (one or two cars'
+// wheels) the kernels are compiled for that n.
 
 #include <cstdint>
 #include <vector>
@@ -91,20 +92,35 @@ class ContactSolver {
                 double* residual) const;
 
  private:
+  /// The kernels for n = N unknowns (N = 0: n_).
+  template <int N>
+  ContactSolution solve_sized(const double* compliance, const double* delta_free, double* delta,
+                              double* force);
+  template <int N>
+  void residual_of(const double* compliance, const double* delta_free, const double* delta,
+                   double* out) const;
+  template <int N>
   double merit(const double* delta_free, const double* delta);  ///< E(delta), needs the Cholesky factor
   /// cholesky_ := the factor of (A + A^T) / 2; throws when it is not positive definite.
+  template <int N>
   void factor_symmetric_part(const double* compliance);
   /// step_ := the Newton direction at delta for the residual in residual_.
+  template <int N>
   void newton_direction(const double* compliance, const double* delta);
   /// grad E . step_ (needs residual_, step_ and the Cholesky factor).
+  template <int N>
   double merit_slope();
   /// Backtracks along step_ from delta; true with the accepted point in trial_ and its residual in
   /// force_, false when no step of 60 halvings lowers ||F|| or E.
+  template <int N>
   bool line_search(const double* compliance, const double* delta_free, const double* delta);
+  template <int N>
   double scale(const double* compliance, const double* delta_free, const double* delta) const;
   /// z := L^-1 z with the Cholesky factor (z: n entries).
+  template <int N>
   void lower_solve(double* z) const;
   /// phi_ := phi(delta).
+  template <int N>
   void forces(const double* delta) const;
 
   int n_;
