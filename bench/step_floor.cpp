@@ -3,7 +3,7 @@
 // (docs/performance.md, "The time step at the machine's limit").
 //
 //   step_floor [FILE.ini] [--window=DOFS] [--bandwidth-gbs=B] [--gflops=F] [--latency-ns=L]
-//              [--section.key=value ...]
+//              [--reach=DOFS] [--section.key=value ...]
 //
 // FILE.ini (default: the embedded default input) and the overrides give the track; --window is the
 // mean active window of the run in DOFs (the result file's /run window_mean_dofs; default: every DOF).
@@ -18,7 +18,17 @@
 //     row and its column), u, v and a read and written, the solution read and the next right-hand
 //     side written.
 // M and C are stored once per distinct row (a few KiB): their values are not counted as traffic.
-// The contact, the wheels' unit responses and the output are not counted (the track part only).
+// With --reach (the run's measured reach of K^-1 in DOFs, the JSON summary's window.reach_dofs),
+// also the rest a windowed step must touch and compute, for its w wheels:
+//   - the wheels' loads: each wheel's load is its unit responses at the rail nodes it acts on (at
+//     least the two of its element), four cached columns a node over the node's response window of
+//     2 (reach + b) + 1 rows (b: the half-bandwidth of M and C, which the cached M e_w and C e_w
+//     spread over): the four columns read and the solution's rows read and written, 8 flops a row;
+//   - the compliance: per pair of wheels the patch mean (4 terms) of those responses, 64 flops;
+//   - the envelopes: the max and min of every rail node's deflection and every sleeper's and
+//     ballast's displacement in the window, read (16 B an entry; the value itself is the update's).
+// The contact Newton (some 10 n^2 flops an iteration for n wheels) and the step's output row (a few
+// hundred bytes) are below 1 % of the rest at these rates and are not counted.
 // With --bandwidth-gbs (the bandwidth of the cache level the step's working set fits) and --gflops
 // (the SIMD multiply-add throughput), the throughput floor is max(bytes / bandwidth, flops /
 // throughput). With --latency-ns too (a dependent multiply-add's latency): the substitution is a
@@ -53,6 +63,7 @@ struct Options {
   double bandwidth_gbs = 0.0;
   double gflops = 0.0;
   double latency_ns = 0.0;
+  double reach = -1.0;
   std::vector<io::Assignment> keys;
 };
 
@@ -71,6 +82,8 @@ Options parse(int argc, char** argv) {
       options.gflops = value_of("--gflops=");
     } else if (argument.rfind("--latency-ns=", 0) == 0) {
       options.latency_ns = value_of("--latency-ns=");
+    } else if (argument.rfind("--reach=", 0) == 0) {
+      options.reach = value_of("--reach=");
     } else if (argument.rfind("--", 0) == 0 && argument.find('=') != std::string::npos) {
       const std::size_t equals = argument.find('=');
       options.keys.push_back({argument.substr(2, equals - 2), argument.substr(equals + 1), "command line"});
@@ -78,8 +91,8 @@ Options parse(int argc, char** argv) {
       options.file = argument;
     } else {
       throw std::invalid_argument("step_floor: " + argument +
-                                  ": expected FILE.ini, --window=DOFS, --bandwidth-gbs=B, --gflops=F or "
-                                  "--section.key=value");
+                                  ": expected FILE.ini, --window=DOFS, --bandwidth-gbs=B, --gflops=F, "
+                                  "--latency-ns=L, --reach=DOFS or --section.key=value");
     }
   }
   return options;
@@ -126,6 +139,20 @@ int main(int argc, char** argv) {
     const double bytes = factor_traffic + vector_traffic;
     const double working_set = share * factor_bytes + window * 8.0 * 5.0;
 
+    // The rest of a windowed step (--reach): the wheels' loads, the compliance, the envelopes.
+    const double wheels = 4.0 * config.vehicle.count;
+    const double response_rows =
+        std::min(n, 2.0 * (options.reach + static_cast<double>(operators.bandwidth())) + 1.0);
+    const double load_nodes = 2.0 * wheels;
+    const double response_traffic = load_nodes * response_rows * 8.0 * (4.0 + 2.0);
+    const double response_flops = load_nodes * response_rows * 8.0;
+    const double compliance_flops = 64.0 * wheels * wheels;
+    const auto& dofs = track.dofs();
+    const double envelope_entries = share * static_cast<double>(dofs.rail_nodes() + 2 * dofs.sleepers());
+    const double envelope_traffic = envelope_entries * 16.0;
+    const double rest_traffic = response_traffic + envelope_traffic;
+    const double rest_flops = response_flops + compliance_flops;
+
     std::printf("{\"dofs\": %.0f, \"window_dofs\": %.0f, \"half_bandwidth\": %lld, \"max_front\": %zu,\n", n,
                 window, static_cast<long long>(operators.bandwidth()), plan.max_front);
     std::printf(" \"factor_bytes\": %.0f, \"factor_pivots\": %.0f, \"factor_l_entries\": %.0f,\n",
@@ -160,6 +187,15 @@ int main(int argc, char** argv) {
             ",\n \"latency_ns\": %.4g, \"substitution_chain_us\": %.4g, \"substitution_floor_us\": %.4g, "
             "\"advance_floor_us\": %.4g, \"step_floor_us\": %.4g",
             options.latency_ns, chain_us, substitution_us, advance_us, substitution_us + advance_us);
+        if (options.reach >= 0.0) {
+          const double rest_us = std::max(rest_traffic * per_byte_us, rest_flops * per_flop_us);
+          std::printf(
+              ",\n \"reach_dofs\": %.0f, \"wheels\": %.0f, \"response_rows\": %.0f, "
+              "\"response_bytes\": %.0f, \"envelope_bytes\": %.0f, \"rest_flops\": %.0f, "
+              "\"rest_floor_us\": %.4g, \"whole_step_floor_us\": %.4g",
+              options.reach, wheels, response_rows, response_traffic, envelope_traffic, rest_flops, rest_us,
+              substitution_us + advance_us + rest_us);
+        }
       }
     }
     std::printf("}\n");
