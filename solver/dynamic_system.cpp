@@ -602,14 +602,44 @@ bool TrackStepper::advance_range(const double* column_loads, DofIndex first, Dof
   correction.apply(inner_end, to, predictor_inside, add_inside);
 }
 
+const TrackStepper::ColumnEntries& TrackStepper::column_entries(DofIndex dof) {
+  ColumnEntries& kept = columns_kept_[static_cast<std::size_t>(dof) % kColumnSlots];
+  if (kept.dof == dof) return kept;
+  kept.dof = dof;
+  kept.count = 0;
+  if (!operators_.correction().empty()) {
+    kept.count = -1;  // its visits pass values of the moment
+    return kept;
+  }
+  operators_.for_each_in_column(dof, [&](DofIndex row, const double* values) {
+    if (kept.count < 0) return;
+    if (kept.count == ColumnEntries::kMaxEntries) {
+      kept.count = -1;
+      return;
+    }
+    kept.rows[static_cast<std::size_t>(kept.count)] = row;
+    kept.values[static_cast<std::size_t>(kept.count++)] = values;
+  });
+  return kept;
+}
+
 void TrackStepper::add_mass_damping_column(DofIndex dof, double mass_coefficient, double damping_coefficient,
                                            int column) {
   const auto stride = static_cast<std::size_t>(1 + columns_);
   double* out = rhs_.data() + column;
-  operators_.for_each_in_column(dof, [&](DofIndex row, const double* values) {
-    out[static_cast<std::size_t>(row) * stride] +=
+  const ColumnEntries& kept = column_entries(dof);
+  if (kept.count < 0) {
+    operators_.for_each_in_column(dof, [&](DofIndex row, const double* values) {
+      out[static_cast<std::size_t>(row) * stride] +=
+          mass_coefficient * values[0] + damping_coefficient * values[1];
+    });
+    return;
+  }
+  for (int k = 0; k < kept.count; ++k) {
+    const double* values = kept.values[static_cast<std::size_t>(k)];
+    out[static_cast<std::size_t>(kept.rows[static_cast<std::size_t>(k)]) * stride] +=
         mass_coefficient * values[0] + damping_coefficient * values[1];
-  });
+  }
 }
 
 void TrackStepper::subtract_internal_forces(double weight, DofIndex first, DofIndex end) {

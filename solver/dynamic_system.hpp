@@ -14,6 +14,7 @@
 // Since both halves are linear, this equals the fully coupled implicit Newmark step with the exact
 // contact law. State vectors are owned here; nothing is allocated after construction.
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -118,6 +119,19 @@ class TrackStepper {
   /// subtract_internal_forces' part of a varying support, for the state on rows [lo, hi).
   void subtract_support_correction(double weight, DofIndex lo, DofIndex hi);
 
+  /// The entries of one column of M and C as SymmetricSparse::for_each_in_column visits them, kept
+  /// for the columns add_mass_damping_column was last asked for (a wheel's kink stays on the same
+  /// nodes for many steps). count < 0: not kept (a varying support's correction, or too many).
+  struct ColumnEntries {
+    static constexpr int kMaxEntries = 32;
+    DofIndex dof = -1;
+    int count = 0;
+    std::array<DofIndex, kMaxEntries> rows{};
+    std::array<const double*, kMaxEntries> values{};
+  };
+  static constexpr std::size_t kColumnSlots = 16;  ///< direct-mapped by DOF
+  const ColumnEntries& column_entries(DofIndex dof);
+
   const model::Track& track_;
   LinearSolver& solver_;
   Newmark newmark_;
@@ -133,7 +147,8 @@ class TrackStepper {
   std::vector<double> superposed_;                ///< a block's superposed displacements (load columns only)
   std::size_t lane_halo_ = 0;                     ///< bays either side of a lane chunk that its rows read
   std::vector<double> lane_mass_, lane_damping_;  ///< the chunk's predictors by row type
-  std::vector<double> lane_left_, lane_right_;    ///< a row type's two partial sums
+  std::array<ColumnEntries, kColumnSlots> columns_kept_{};
+  std::vector<double> lane_left_, lane_right_;  ///< a row type's two partial sums
 };
 
 /// The train's half cars: per car K_v + a0 M_v + a1 C_v (identical cars share one inverse),

@@ -188,6 +188,43 @@ TEST(TrackStepper, AdvanceBuildsTheRightHandSideThatPrepareBuilds) {
   }
 }
 
+// The mass-damping column of a DOF, asked for again and again as a wheel's kink is (the stepper keeps
+// the column's entries, direct-mapped by DOF): bit for bit (M a + C b) e_dof summed as the column
+// visitor of the operators gives it, on columns asked for the first time, again, and after another
+// DOF took the same slot; rigid and beam sleepers, on the right-hand side's columns 0 and 1.
+TEST(TrackStepper, MassDampingColumnIsTheOperatorsColumn) {
+  for (const auto sleeper : {model::SleeperModel::Rigid, model::SleeperModel::Beam}) {
+    SCOPED_TRACE(sleeper == model::SleeperModel::Rigid ? "rigid sleepers" : "beam sleepers");
+    model::Config config = testing::compact_config(60);
+    config.sleeper.model = sleeper;
+    const model::Track track(config);
+    const Newmark newmark = Newmark::average_acceleration(1e-4);
+    BandSolver band;
+    TrackStepper stepper(track, band, newmark, 1);
+    const SymmetricSparse& operators = stepper.mass_and_damping();
+    const auto n = static_cast<std::size_t>(stepper.size());
+    const model::DofMap& dofs = track.dofs();
+    const DofIndex node = dofs.rail_deflection(dofs.rail_node_of_sleeper(20));
+    // node + 16 shares node's slot; the sleeper DOF another one; then node again, after both.
+    for (const DofIndex dof : {node, node, node + 16, node, dofs.sleeper(30), node + 1, node + 16}) {
+      for (const int column : {0, 1}) {
+        SCOPED_TRACE("DOF " + std::to_string(dof) + ", column " + std::to_string(column));
+        const double mass = 3.0 + static_cast<double>(dof), damping = 1e4 / static_cast<double>(dof);
+        stepper.rhs().setConstant(0.5);
+        stepper.add_mass_damping_column(dof, mass, damping, column);
+        std::vector<double> expected(n, 0.5);
+        operators.for_each_in_column(dof, [&](DofIndex row, const double* values) {
+          expected[static_cast<std::size_t>(row)] += mass * values[0] + damping * values[1];
+        });
+        for (std::size_t i = 0; i < n; ++i) {
+          ASSERT_EQ(stepper.rhs()(static_cast<Eigen::Index>(i), column), expected[i]) << "row " << i;
+          ASSERT_EQ(stepper.rhs()(static_cast<Eigen::Index>(i), 1 - column), 0.5) << "row " << i;
+        }
+      }
+    }
+  }
+}
+
 // The bay runs: ascending, disjoint, at least two bays each, every bay of a run with the row patterns
 // of its first; on a uniform track they cover all rows but the few at the ends, with the bay's DOFs
 // as the period.
