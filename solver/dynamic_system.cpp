@@ -603,7 +603,9 @@ bool TrackStepper::advance_range(const double* column_loads, DofIndex first, Dof
 }
 
 const TrackStepper::ColumnEntries& TrackStepper::column_entries(DofIndex dof) {
-  ColumnEntries& kept = columns_kept_[static_cast<std::size_t>(dof) % kColumnSlots];
+  // Fibonacci hashing: the kinks' DOFs lie a bay's DOFs apart, which a plain modulus would alias.
+  const std::uint64_t hash = static_cast<std::uint64_t>(dof) * 0x9E3779B97F4A7C15ULL;
+  ColumnEntries& kept = columns_kept_[static_cast<std::size_t>(hash >> (64 - kColumnSlotBits))];
   if (kept.dof == dof) return kept;
   kept.dof = dof;
   kept.count = 0;

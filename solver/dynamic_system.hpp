@@ -129,7 +129,9 @@ class TrackStepper {
     std::array<DofIndex, kMaxEntries> rows{};
     std::array<const double*, kMaxEntries> values{};
   };
-  static constexpr std::size_t kColumnSlots = 16;  ///< direct-mapped by DOF
+  static constexpr int kColumnSlotBits = 6;
+  static constexpr std::size_t kColumnSlots = std::size_t{1}
+                                              << kColumnSlotBits;  ///< direct-mapped by a hash of the DOF
   const ColumnEntries& column_entries(DofIndex dof);
 
   const model::Track& track_;

@@ -205,11 +205,16 @@ TEST(TrackStepper, MassDampingColumnIsTheOperatorsColumn) {
     const auto n = static_cast<std::size_t>(stepper.size());
     const model::DofMap& dofs = track.dofs();
     const DofIndex node = dofs.rail_deflection(dofs.rail_node_of_sleeper(20));
-    // node + 16 shares node's slot; the sleeper DOF another one; then node again, after both.
-    for (const DofIndex dof : {node, node, node + 16, node, dofs.sleeper(30), node + 1, node + 16}) {
+    // Every DOF of the track twice, in two orders: the slots' DOFs change many times.
+    std::vector<DofIndex> order;
+    for (int pass = 0; pass < 2; ++pass) {
+      for (DofIndex d = 0; d < stepper.size(); ++d) order.push_back(pass == 0 ? d : stepper.size() - 1 - d);
+    }
+    order.insert(order.begin(), {node, node, node + 16, node, dofs.sleeper(30), node + 1, node + 16});
+    for (const DofIndex dof : order) {
       for (const int column : {0, 1}) {
         SCOPED_TRACE("DOF " + std::to_string(dof) + ", column " + std::to_string(column));
-        const double mass = 3.0 + static_cast<double>(dof), damping = 1e4 / static_cast<double>(dof);
+        const double mass = 3.0 + static_cast<double>(dof), damping = 1e4 / static_cast<double>(dof + 1);
         stepper.rhs().setConstant(0.5);
         stepper.add_mass_damping_column(dof, mass, damping, column);
         std::vector<double> expected(n, 0.5);
