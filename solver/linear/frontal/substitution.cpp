@@ -55,16 +55,25 @@ struct WindowPass {
   bool interior(const WindowIndex::Group& group) const {
     return group.reference_low >= first && group.reference_high < high;
   }
-  /// Group g's bytes, reading chunk c first if it is not the one loaded.
-  std::span<const std::byte> bytes_of(std::size_t g) {
+  /// The bytes of groups [g, last] (all in chunk c), reading chunk c first if it is not the one loaded.
+  std::span<const std::byte> bytes_of(std::size_t g, std::size_t last) {
     if (loaded != c) {
       const WindowIndex::Chunk& entry = index.chunk(c);
       chunk = store.read_at(scratch::RecordLocation{entry.block, entry.offset});
       loaded = c;
       ++records_read;
     }
-    const WindowIndex::Group& group = index.group(g);
-    return chunk.subspan(group.offset, index.group_end(g, c, chunk.size()) - group.offset);
+    const std::size_t begin = index.group(g).offset;
+    return chunk.subspan(begin, index.group_end(last, c, chunk.size()) - begin);
+  }
+  /// Group h goes through the fast kernels with its neighbour of chunk c: it is in chunk c, needed
+  /// and interior. Consecutive such groups are one call (one span, so one run of batches can carry
+  /// its rows across them); forward and backward form the same spans.
+  bool joins(std::size_t h) const {
+    const std::size_t chunk_count = index.chunk_count();
+    const bool in_chunk =
+        h >= index.chunk(c).first_group && (c + 1 >= chunk_count || h < index.chunk(c + 1).first_group);
+    return in_chunk && needed(index.group(h)) && interior(index.group(h));
   }
 
   template <int K>
@@ -74,11 +83,13 @@ struct WindowPass {
       while (c + 1 < chunk_count && index.chunk(c + 1).first_group <= g) ++c;
       const WindowIndex::Group& group = index.group(g);
       if (!needed(group)) continue;
-      const std::span<const std::byte> bytes = bytes_of(g);
       if (interior(group)) {
-        forward_chunk<K>(bytes, b, stride, k, work, first, starts);
+        std::size_t last = g;
+        while (last + 1 < g_end && joins(last + 1)) ++last;
+        forward_chunk<K>(bytes_of(g, last), b, stride, k, work, first, starts);
+        g = last;
       } else {
-        forward_checked<K>(bytes, b, stride, k, work, first, size(), starts);
+        forward_checked<K>(bytes_of(g, g), b, stride, k, work, first, size(), starts);
       }
     }
   }
@@ -89,11 +100,13 @@ struct WindowPass {
       while (index.chunk(c).first_group > g) --c;
       const WindowIndex::Group& group = index.group(g);
       if (!needed(group)) continue;
-      const std::span<const std::byte> bytes = bytes_of(g);
       if (interior(group)) {
-        backward_chunk<K>(bytes, b, stride, k, work, first, starts);
+        std::size_t low = g;
+        while (low > g0 && joins(low - 1)) --low;
+        backward_chunk<K>(bytes_of(low, g), b, stride, k, work, first, starts);
+        g = low;
       } else {
-        backward_checked<K>(bytes, b, stride, k, work, first, size(), starts);
+        backward_checked<K>(bytes_of(g, g), b, stride, k, work, first, size(), starts);
       }
     }
   }
