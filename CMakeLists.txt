@@ -15,6 +15,11 @@ option(DATI_BUILD_TESTS "Build the test suite" ON)
 option(DATI_BUILD_BENCH "Build the benchmarks in bench/" OFF)
 set(DATI_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address,undefined")
 
+# Every multiply and add rounds on its own: no fused multiply-add contracted from a * b + c. The
+# default x86-64 target has no FMA anyway; the kernels' AVX-512 clones (x86-64-v4) would, and the
+# results would then depend on the CPU a run lands on.
+add_compile_options(-ffp-contract=off)
+
 # Warnings for every target of the project (not for third-party code).
 add_library(dati_warnings INTERFACE)
 target_compile_options(dati_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor

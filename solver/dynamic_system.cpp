@@ -114,7 +114,7 @@ struct AdvanceArguments {
 /// superposition with the load columns) and their next predictors, in one loop the compiler
 /// vectorizes (restrict parameters: the arrays do not overlap), each value by Newmark's formulas in
 /// a fixed order. Returns false when a new acceleration is not finite.
-[[gnu::target_clones("avx2", "default")]] bool update_rows(const AdvanceArguments& p, std::size_t length,
+[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] bool update_rows(const AdvanceArguments& p, std::size_t length,
                                                            const double* __restrict solved,
                                                            double* __restrict u, double* __restrict v,
                                                            double* __restrict a, double* __restrict mass,
@@ -148,7 +148,7 @@ enum class LaneSum { kAssign, kFromZero, kAdd };  ///< sum = t; sum = 0.0 + t; s
 
 /// One entry's terms in the lanes of a row type: t = m mass[b] + c damping[b] into sum[b] as `kind`
 /// says (one loop per kind: the choice is made once per entry, not per lane).
-[[gnu::target_clones("avx2", "default")]] void add_lane_terms(LaneSum kind, std::size_t lanes, double m,
+[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] void add_lane_terms(LaneSum kind, std::size_t lanes, double m,
                                                               double c, const double* __restrict mass,
                                                               const double* __restrict damping,
                                                               double* __restrict sum) {
@@ -217,7 +217,7 @@ template <std::size_t... kKeys>
 
 /// One row type's products over `lanes` bays into sum[b * sum_stride] (row_type_sums); false, and
 /// nothing written, when it has more than LaneEntries::kSide entries on a side.
-[[gnu::target_clones("avx2", "default")]] bool add_row_type(const LaneEntries& e, std::size_t lanes,
+[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] bool add_row_type(const LaneEntries& e, std::size_t lanes,
                                                             double* __restrict sum, std::size_t sum_stride) {
   if (e.left < 0 || e.left > LaneEntries::kSide || e.right < 1 || e.right > LaneEntries::kSide) return false;
   return row_type_sums_for(std::make_index_sequence<(LaneEntries::kSide + 1) * LaneEntries::kSide>{}, e,
