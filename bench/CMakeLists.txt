@@ -19,7 +19,8 @@ add_executable(machine_floor machine_floor.cpp)
 target_link_libraries(machine_floor PRIVATE dati_warnings)
 
 # What one time step must touch and compute, and its floor on a given machine (docs/performance.md,
-# "The time step at the machine's limit"); bench/step_bench.sh runs it with machine_floor's figures.
+# "The time step at the machine's limit"); bench/step_against_floor.sh runs it with machine_floor's
+# figures.
 add_executable(step_floor step_floor.cpp)
 target_link_libraries(step_floor PRIVATE dati_io dati_solver dati_model dati_warnings)
 

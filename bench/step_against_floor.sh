@@ -9,8 +9,9 @@
 #
 #   bash bench/step_against_floor.sh DATI [RUNS (default 7)] [BENCH_DIR]
 #
-# BENCH_DIR holds machine_floor and step_floor (default: DATI's directory's bench/, as the release
-# preset builds them). The cases:
+# BENCH_DIR holds machine_floor and step_floor (default: DATI's directory's bench/, where the bench
+# preset puts them: cmake --preset bench && cmake --build build/bench -j2, then DATI =
+# build/bench/dati). The cases:
 #   rose      --track.sleepers=180 (1 078 DOFs, one half car), t = 0.2 s to 1 s (8 000 steps)
 #   default   the embedded default input (598 DOFs), t = 0.05 s to 0.6 s (5 500 steps)
 #   long-line examples/long-line.ini (10 km), t = 1 s to 3 s (20 000 steps)
