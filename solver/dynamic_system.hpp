@@ -55,6 +55,11 @@ class TrackStepper {
   /// factorized, the predictors are the integrator's.
   TrackStepper(const model::Track& track, LinearSolver& solver, const TimeIntegrator& integrator,
                int load_columns, std::vector<double> initial_displacement = {});
+  /// Moved (when returned), not copied: the kept columns (ColumnEntries) point into this stepper's
+  /// own M and C, whose storage a move carries over and a copy would not.
+  TrackStepper(TrackStepper&&) = default;
+  TrackStepper(const TrackStepper&) = delete;
+  TrackStepper& operator=(const TrackStepper&) = delete;
 
   DofIndex size() const { return n_; }
   int load_columns() const { return columns_; }

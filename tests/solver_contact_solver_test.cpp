@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "solver/contact_solver.hpp"
@@ -283,24 +284,28 @@ TEST(ContactSolverKernels, BitwiseTheTextbookLoopsForEverySize) {
 
 TEST(ContactSolverKernels, SolveAllocatesNothingAfterConstruction) {
   if (!DATI_COUNT_MALLOC) GTEST_SKIP() << "malloc is the sanitizer's here";
-  const int n = 20;  // above Eigen's blocking and panel sizes
-  const Problem problem = random_problem(n, 7);
-  ContactSolver solver = make_solver(problem);
-  std::vector<double> delta_free(n, 8e-5), delta(n, 0.0), force(n);
-  // The counter sees this test's own allocations: a std::vector made while counting is one.
-  g_mallocs = 0;
-  g_counting = true;
-  std::vector<double> probe(3);
-  g_counting = false;
-  ASSERT_GE(g_mallocs, 1) << "malloc is not counted";
-  g_mallocs = 0;
-  g_counting = true;
-  for (int step = 0; step < 5; ++step) {
-    delta_free[static_cast<std::size_t>(step)] = -1e-5;  // a different active set each solve
-    (void)solver.solve(problem.compliance.data(), delta_free.data(), delta.data(), force.data());
+  // The kernels compiled for 4 and 8 unknowns, and the general ones (20).
+  for (const int n : {4, 8, 20}) {
+    SCOPED_TRACE("n = " + std::to_string(n));
+    const Problem problem = random_problem(n, 7);
+    ContactSolver solver = make_solver(problem);
+    std::vector<double> delta_free(static_cast<std::size_t>(n), 8e-5),
+        delta(static_cast<std::size_t>(n), 0.0), force(static_cast<std::size_t>(n));
+    // The counter sees this test's own allocations: a std::vector made while counting is one.
+    g_mallocs = 0;
+    g_counting = true;
+    std::vector<double> probe(3);
+    g_counting = false;
+    ASSERT_GE(g_mallocs, 1) << "malloc is not counted";
+    g_mallocs = 0;
+    g_counting = true;
+    for (int step = 0; step < 4; ++step) {
+      delta_free[static_cast<std::size_t>(step)] = -1e-5;  // a different active set each solve
+      (void)solver.solve(problem.compliance.data(), delta_free.data(), delta.data(), force.data());
+    }
+    g_counting = false;
+    EXPECT_EQ(g_mallocs, 0);
   }
-  g_counting = false;
-  EXPECT_EQ(g_mallocs, 0);
 }
 
 }  // namespace

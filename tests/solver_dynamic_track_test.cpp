@@ -224,6 +224,14 @@ TEST(TrackStepper, MassDampingColumnIsTheOperatorsColumn) {
         for (std::size_t i = 0; i < n; ++i) {
           ASSERT_EQ(stepper.rhs()(static_cast<Eigen::Index>(i), column), expected[i]) << "row " << i;
           ASSERT_EQ(stepper.rhs()(static_cast<Eigen::Index>(i), 1 - column), 0.5) << "row " << i;
+          // And the visitor finds every entry of the column: against the matrices' own entries
+          // (the same products, summed alike but for the order of + 0.5: 1e-15 relative).
+          const auto row = static_cast<DofIndex>(i);
+          const double direct =
+              0.5 + (mass * operators.entry(0, row, dof) + damping * operators.entry(1, row, dof));
+          ASSERT_NEAR(stepper.rhs()(static_cast<Eigen::Index>(i), column), direct,
+                      1e-15 * std::max(1.0, std::abs(direct)))
+              << "row " << i;
         }
       }
     }

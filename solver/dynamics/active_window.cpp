@@ -23,9 +23,8 @@ inline double from_bits(std::int64_t bits) {
 
 }  // namespace
 
-// Integer operations only, so an AVX-512 clone (x86-64-v4: a 64-bit integer max in one instruction)
-// is safe for the results; the floating-point kernels have none (AVX-512 brings FMA, which would
-// round differently).
+// Integer operations only: the x86-64-v4 clone's gain is AVX-512's 64-bit integer max (one
+// instruction where AVX2 needs a compare and a blend).
 [[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] std::array<double, 3> largest_magnitudes(
     const double* __restrict u, const double* __restrict v, const double* __restrict a, std::size_t rows) {
   std::int64_t largest_u = 0, largest_v = 0, largest_a = 0;
