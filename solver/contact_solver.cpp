@@ -90,8 +90,7 @@ template <int N>
 double ContactSolver::scale(const double* compliance, const double* delta_free, const double* delta) const {
   const int n = N > 0 ? N : n_;
   double s = std::max(max_abs(delta, n), max_abs(delta_free, n));
-  forces<N>(delta);
-  const double* f = phi_.data();
+  const double* f = phi_.data();  // phi(delta): the last residual's
   for (int i = 0; i < n; ++i) {
     double sum = 0.0;
     const double* row = compliance + static_cast<std::ptrdiff_t>(i) * n;
@@ -245,6 +244,7 @@ ContactSolution ContactSolver::solve_sized(const double* compliance, const doubl
   }
   factor_symmetric_part<N>(compliance);
   double* r = residual_.data();
+  // ||F|| / scale at d, right after the residual at d (whose forces scale reuses).
   const auto relative = [&](const double* d, const double* res) {
     const double s = scale<N>(compliance, delta_free, d);
     const double norm = max_abs(res, n);

@@ -114,6 +114,8 @@ class ContactSolver {
   /// force_, false when no step of 60 halvings lowers ||F|| or E.
   template <int N>
   bool line_search(const double* compliance, const double* delta_free, const double* delta);
+  /// max(||delta||, ||delta_free||, ||A phi(delta)||)_inf, with phi_ = phi(delta) (the forces of the
+  /// last residual_of, which was at delta).
   template <int N>
   double scale(const double* compliance, const double* delta_free, const double* delta) const;
   /// z := L^-1 z with the Cholesky factor (z: n entries).

@@ -114,11 +114,9 @@ struct AdvanceArguments {
 /// superposition with the load columns) and their next predictors, in one loop the compiler
 /// vectorizes (restrict parameters: the arrays do not overlap), each value by Newmark's formulas in
 /// a fixed order. Returns false when a new acceleration is not finite.
-[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] bool update_rows(const AdvanceArguments& p, std::size_t length,
-                                                           const double* __restrict solved,
-                                                           double* __restrict u, double* __restrict v,
-                                                           double* __restrict a, double* __restrict mass,
-                                                           double* __restrict damping) {
+[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] bool update_rows(
+    const AdvanceArguments& p, std::size_t length, const double* __restrict solved, double* __restrict u,
+    double* __restrict v, double* __restrict a, double* __restrict mass, double* __restrict damping) {
   const double a0 = p.a0, a2 = p.a2, a3 = p.a3, a6 = p.a6, a7 = p.a7;
   const StepCoefficients& c = p.step;
   const double m_u = c.m_u, m_v = c.m_v, m_a = c.m_a, c_u = c.c_u, c_v = c.c_v, c_a = c.c_a;
@@ -148,10 +146,9 @@ enum class LaneSum { kAssign, kFromZero, kAdd };  ///< sum = t; sum = 0.0 + t; s
 
 /// One entry's terms in the lanes of a row type: t = m mass[b] + c damping[b] into sum[b] as `kind`
 /// says (one loop per kind: the choice is made once per entry, not per lane).
-[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] void add_lane_terms(LaneSum kind, std::size_t lanes, double m,
-                                                              double c, const double* __restrict mass,
-                                                              const double* __restrict damping,
-                                                              double* __restrict sum) {
+[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] void add_lane_terms(
+    LaneSum kind, std::size_t lanes, double m, double c, const double* __restrict mass,
+    const double* __restrict damping, double* __restrict sum) {
   switch (kind) {
     case LaneSum::kAssign:
       for (std::size_t b = 0; b < lanes; ++b) sum[b] = m * mass[b] + c * damping[b];
@@ -217,8 +214,10 @@ template <std::size_t... kKeys>
 
 /// One row type's products over `lanes` bays into sum[b * sum_stride] (row_type_sums); false, and
 /// nothing written, when it has more than LaneEntries::kSide entries on a side.
-[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] bool add_row_type(const LaneEntries& e, std::size_t lanes,
-                                                            double* __restrict sum, std::size_t sum_stride) {
+[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] bool add_row_type(const LaneEntries& e,
+                                                                              std::size_t lanes,
+                                                                              double* __restrict sum,
+                                                                              std::size_t sum_stride) {
   if (e.left < 0 || e.left > LaneEntries::kSide || e.right < 1 || e.right > LaneEntries::kSide) return false;
   return row_type_sums_for(std::make_index_sequence<(LaneEntries::kSide + 1) * LaneEntries::kSide>{}, e,
                            lanes, sum, sum_stride);
@@ -629,19 +628,17 @@ void TrackStepper::add_mass_damping_column(DofIndex dof, double mass_coefficient
                                            int column) {
   const auto stride = static_cast<std::size_t>(1 + columns_);
   double* out = rhs_.data() + column;
+  const auto add = [&](DofIndex row, const double* values) {
+    out[static_cast<std::size_t>(row) * stride] +=
+        mass_coefficient * values[0] + damping_coefficient * values[1];
+  };
   const ColumnEntries& kept = column_entries(dof);
   if (kept.count < 0) {
-    operators_.for_each_in_column(dof, [&](DofIndex row, const double* values) {
-      out[static_cast<std::size_t>(row) * stride] +=
-          mass_coefficient * values[0] + damping_coefficient * values[1];
-    });
+    operators_.for_each_in_column(dof, add);
     return;
   }
-  for (int k = 0; k < kept.count; ++k) {
-    const double* values = kept.values[static_cast<std::size_t>(k)];
-    out[static_cast<std::size_t>(kept.rows[static_cast<std::size_t>(k)]) * stride] +=
-        mass_coefficient * values[0] + damping_coefficient * values[1];
-  }
+  for (int k = 0; k < kept.count; ++k)
+    add(kept.rows[static_cast<std::size_t>(k)], kept.values[static_cast<std::size_t>(k)]);
 }
 
 void TrackStepper::subtract_internal_forces(double weight, DofIndex first, DofIndex end) {

@@ -283,13 +283,7 @@ double DynamicRun::observe(std::size_t i, std::size_t column) const {
   const auto value = [&](DofIndex d) {
     return column == 0 ? solved(d, 0) : track_solve_->unit_response(column - 1, d);
   };
-  if (i < plan_.wheel_unknowns) {
-    const model::RailPatch& p = wheels_.patches[i];
-    double w = 0.0;
-    for (int k = 0; k < p.terms; ++k)
-      w += p.weights[static_cast<std::size_t>(k)] * value(p.dofs[static_cast<std::size_t>(k)]);
-    return w;
-  }
+  if (i < plan_.wheel_unknowns) return patch_sum(wheels_.patches[i], value);
   const model::UnilateralSupport& link = plan_.links[i - plan_.wheel_unknowns];
   return -(value(link.sleeper_dof) - value(link.ballast_dof));
 }

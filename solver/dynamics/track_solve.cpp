@@ -6,15 +6,6 @@ namespace dati::solver {
 
 namespace {
 
-/// sum_t weights_t value(dofs_t) over a patch's terms, summed in t order.
-template <class Value>
-double observe_patch(const model::RailPatch& patch, const Value& value) {
-  double w = 0.0;
-  for (int t = 0; t < patch.terms; ++t)
-    w += patch.weights[static_cast<std::size_t>(t)] * value(patch.dofs[static_cast<std::size_t>(t)]);
-  return w;
-}
-
 /// The full step: the unknowns' unit loads are columns 1.. of the right-hand side.
 class FullTrackSolve final : public TrackSolve {
  public:
@@ -38,7 +29,7 @@ class FullTrackSolve final : public TrackSolve {
     return track_.rhs()(d, static_cast<Eigen::Index>(1 + k));
   }
   double patch_response(std::size_t k, const model::RailPatch& patch) const override {
-    return observe_patch(patch, [&](DofIndex d) { return unit_response(k, d); });
+    return patch_sum(patch, [&](DofIndex d) { return unit_response(k, d); });
   }
   void superpose(const std::vector<double>& /*force*/) override {}
   bool advance(const std::vector<double>& force) override {
@@ -100,10 +91,10 @@ class WindowedTrackSolve final : public TrackSolve {
       if (patch.terms == 0 || patch.dofs[static_cast<std::size_t>(patch.terms - 1)] < load.span_first ||
           patch.dofs[0] >= load.span_end)
         return 0.0;
-      return observe_patch(patch, [&](DofIndex d) { return load.response(d); });
+      return patch_sum(patch, [&](DofIndex d) { return load.response(d); });
     }
     const UnitResponseCache::Window w = responses_->link(k - wheels);
-    return observe_patch(patch, [&](DofIndex d) { return w.at(d, 0); });
+    return patch_sum(patch, [&](DofIndex d) { return w.at(d, 0); });
   }
   void superpose(const std::vector<double>& force) override;
   bool advance(const std::vector<double>& /*force*/) override {

@@ -52,14 +52,18 @@ struct WheelLoad {
   }
 };
 
+/// sum_t weights[t] value(dofs[t]) over a patch's terms, summed in t order (w = 0, then each term).
+template <class Value>
+double patch_sum(const model::RailPatch& patch, const Value& value) {
+  double w = 0.0;
+  for (int t = 0; t < patch.terms; ++t)
+    w += patch.weights[static_cast<std::size_t>(t)] * value(patch.dofs[static_cast<std::size_t>(t)]);
+  return w;
+}
+
 /// Mean rail deflection over a patch: sum_k weights[k] u[dofs[k]] (the interior term is the caller's).
 inline double patch_mean(const model::RailPatch& patch, std::span<const double> u) {
-  double w = 0.0;
-  for (int k = 0; k < patch.terms; ++k) {
-    w += patch.weights[static_cast<std::size_t>(k)] *
-         u[static_cast<std::size_t>(patch.dofs[static_cast<std::size_t>(k)])];
-  }
-  return w;
+  return patch_sum(patch, [&](DofIndex d) { return u[static_cast<std::size_t>(d)]; });
 }
 
 }  // namespace dati::solver
