@@ -690,12 +690,16 @@ const BeamSection& Track::rail_element_section(std::int64_t element) const {
   return it->section;
 }
 
-RailPoint Track::rail_point(double x) const {
+void Track::check_on_rail(double x) const {
   if (!(x >= 0.0 && x <= length())) {
     std::ostringstream message;
     message << "rail point x = " << x << " m is outside the track [0, " << length() << "] m";
     throw std::out_of_range(message.str());
   }
+}
+
+RailPoint Track::rail_point(double x) const {
+  check_on_rail(x);
   const std::int64_t element = rail_element_at(x);
   const double le = element_length(element);
   const double xi = local_coordinate(x, element);
@@ -723,9 +727,9 @@ RailPatch Track::rail_patch(double x, double half) const {
                      "must be >= 0 and no longer than a rail element (" + shown_default(le) + " m)",
                      message.str());
   }
-  const RailPoint centre = rail_point(x);  // checks the range
   RailPatch patch;
   if (half == 0.0) {
+    const RailPoint centre = rail_point(x);  // checks the range
     patch.first_element = centre.element;
     for (std::size_t k = 0; k < 4; ++k) {
       patch.dofs[k] = centre.dofs[k];
@@ -734,6 +738,7 @@ RailPatch Track::rail_patch(double x, double half) const {
     patch.interior_compliance = centre.interior_compliance;
     return patch;
   }
+  check_on_rail(x);
   const double lo = std::max(0.0, x - half), hi = std::min(length(), x + half);
   const double span = hi - lo;
   const std::int64_t elements = dofs_.rail_nodes() - 1;

@@ -244,6 +244,8 @@ class Track {
   int sleeper_elements() const { return flexible_sleepers() ? sleeper_mesh_->elements() : 0; }
 
  private:
+  /// Throws std::out_of_range unless 0 <= x <= length() (rail_point's message).
+  void check_on_rail(double x) const;
   /// One distinct support: its prototypes and the values its forces need.
   struct SupportVariant {
     SupportModification modification;  ///< what made it (neutral for the intact support)

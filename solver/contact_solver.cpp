@@ -221,13 +221,20 @@ bool ContactSolver::line_search(const double* compliance, const double* delta_fr
   const double* p = step_.data();
   double* trial = trial_.data();
   const double residual_norm = max_abs(residual_.data(), n);
-  const double e0 = merit<N>(delta_free, delta);
-  const double slope = merit_slope<N>();
+  // The merit at delta and its slope along p, taken only once a trial fails the residual test
+  // (the full Newton step mostly passes it).
+  double e0 = 0.0, slope = 0.0;
+  bool merit_known = false;
   double t = 1.0;
   for (int halving = 0; halving < 60; ++halving, t *= 0.5) {
     for (int i = 0; i < n; ++i) trial[i] = delta[i] + t * p[i];
     residual_of<N>(compliance, delta_free, trial, force_.data());  // force_ as scratch for the trial residual
     if (max_abs(force_.data(), n) < residual_norm) return true;
+    if (!merit_known) {
+      e0 = merit<N>(delta_free, delta);
+      slope = merit_slope<N>();
+      merit_known = true;
+    }
     if (merit<N>(delta_free, trial) <= e0 + 1e-4 * t * slope) return true;
   }
   return false;
