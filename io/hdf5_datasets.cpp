@@ -191,9 +191,83 @@ void attach_scale(hid_t scale, const std::string& name, std::span<const hid_t> d
     check(H5DSattach_scale(dataset, scale, dim), "attach dimension scale " + name);
 }
 
+namespace {
+
+/// Over n big-endian 16-bit words w_0 .. w_{n-1}: S = sum w_i and T = sum (n - i) w_i, modulo
+/// 2^32. Eight lanes l take the words 8 g + l; per lane s_l = sum_g w and t_l = sum_g (G - g) w
+/// (t += s after each group of eight), so that T = sum_l (8 t_l + (n - 8 G - l) s_l) plus the last
+/// n - 8 G words' terms: adds only, in a loop the compiler vectorizes.
+[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] void fletcher_block(const unsigned char* data,
+                                                                                std::uint32_t n,
+                                                                                std::uint32_t& sum,
+                                                                                std::uint32_t& weighted) {
+  constexpr std::uint32_t kLanes = 8;
+  const std::uint32_t groups = n / kLanes;
+  std::array<std::uint32_t, kLanes> s{}, t{};
+  for (std::uint32_t g = 0; g < groups; ++g) {
+    const unsigned char* group = data + 2 * kLanes * g;
+    for (std::uint32_t l = 0; l < kLanes; ++l) {
+      s[l] += (static_cast<std::uint32_t>(group[2 * l]) << 8) | group[2 * l + 1];
+      t[l] += s[l];
+    }
+  }
+  std::uint32_t total = 0, weights = 0;
+  for (std::uint32_t l = 0; l < kLanes; ++l) {
+    total += s[l];
+    weights += kLanes * t[l] + (n - kLanes * groups - l) * s[l];
+  }
+  for (std::uint32_t i = kLanes * groups; i < n; ++i) {
+    const std::uint32_t w = (static_cast<std::uint32_t>(data[2 * i]) << 8) | data[2 * i + 1];
+    total += w;
+    weights += (n - i) * w;
+  }
+  sum = total;
+  weighted = weights;
+}
+
+}  // namespace
+
+std::uint32_t fletcher32(const void* data, std::size_t bytes) {
+  // H5_checksum_fletcher32 block by block: over a block of n words its loop (sum1 += w_i;
+  // sum2 += sum1) adds S = sum w_i to sum1 and n sum1 + T, T = sum (n - i) w_i, to sum2. Unsigned
+  // 32-bit arithmetic wraps modulo 2^32 whatever the grouping, so the two sums are the loop's to
+  // the bit.
+  const auto* bytes_in = static_cast<const unsigned char*>(data);
+  std::size_t words = bytes / 2;
+  std::uint32_t sum1 = 0, sum2 = 0;
+  while (words > 0) {
+    const std::uint32_t block = words > 360 ? 360u : static_cast<std::uint32_t>(words);
+    words -= block;
+    std::uint32_t s = 0, t = 0;
+    fletcher_block(bytes_in, block, s, t);
+    bytes_in += 2 * block;
+    sum2 += block * sum1 + t;
+    sum1 += s;
+    sum1 = (sum1 & 0xffff) + (sum1 >> 16);
+    sum2 = (sum2 & 0xffff) + (sum2 >> 16);
+  }
+  if (bytes % 2 != 0) {
+    sum1 += static_cast<std::uint32_t>(*bytes_in) << 8;
+    sum2 += sum1;
+    sum1 = (sum1 & 0xffff) + (sum1 >> 16);
+    sum2 = (sum2 & 0xffff) + (sum2 >> 16);
+  }
+  sum1 = (sum1 & 0xffff) + (sum1 >> 16);
+  sum2 = (sum2 & 0xffff) + (sum2 >> 16);
+  return (sum2 << 16) | sum1;
+}
+
 AppendableDataset::AppendableDataset(hid_t parent, const std::string& name, Type type, std::size_t width,
                                      std::size_t chunk_rows, int deflate_level, Shape shape)
-    : type_(type), width_(width), rank_(shape == Shape::Table || width != 1 ? 2 : 1), name_(name) {
+    : type_(type),
+      width_(width),
+      rank_(shape == Shape::Table || width != 1 ? 2 : 1),
+      chunk_rows_(std::max<std::size_t>(chunk_rows, 1)),
+      name_(name) {
+  constexpr std::size_t kDirectChunkBytes = std::size_t{1} << 20;
+  const std::size_t chunk_bytes = chunk_rows_ * width * 8;
+  direct_ = deflate_level <= 0 && width >= 1 && chunk_bytes <= kDirectChunkBytes;
+  if (direct_) staging_.resize(chunk_bytes + 4);
   const int rank = rank_;
   const std::array<hsize_t, 2> initial{0, width};
   const std::array<hsize_t, 2> maximum{H5S_UNLIMITED, width};
@@ -208,19 +282,48 @@ AppendableDataset::AppendableDataset(hid_t parent, const std::string& name, Type
 
 void AppendableDataset::append(const void* data, std::size_t rows) {
   if (rows == 0) return;
-  const int rank = rank_;
   const std::array<hsize_t, 2> extent{rows_ + rows, width_};
   check(H5Dset_extent(dataset_.get(), extent.data()), "extend dataset " + where(dataset_.get(), name_));
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  const std::size_t row_bytes = width_ * 8;  // native double or int64
+  if (!direct_) {
+    write_rows(bytes, rows_, rows);
+    rows_ += rows;
+    return;
+  }
+  // The rows up to the next chunk's start, the whole chunks, the rest.
+  const std::size_t head = std::min(rows, (chunk_rows_ - rows_ % chunk_rows_) % chunk_rows_);
+  const std::size_t chunks = (rows - head) / chunk_rows_;
+  const std::size_t tail = rows - head - chunks * chunk_rows_;
+  if (head > 0) write_rows(bytes, rows_, head);
+  for (std::size_t c = 0; c < chunks; ++c)
+    write_chunk(bytes + (head + c * chunk_rows_) * row_bytes, rows_ + head + c * chunk_rows_);
+  if (tail > 0) write_rows(bytes + (rows - tail) * row_bytes, rows_ + rows - tail, tail);
+  rows_ += rows;
+}
+
+void AppendableDataset::write_rows(const unsigned char* data, std::size_t first, std::size_t rows) {
   Handle file_space(H5Dget_space(dataset_.get()), "read the shape of " + name_);
-  const std::array<hsize_t, 2> start{rows_, 0};
+  const std::array<hsize_t, 2> start{first, 0};
   const std::array<hsize_t, 2> count{rows, width_};
   check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
         "select rows of " + name_);
-  Handle memory_space(H5Screate_simple(rank, count.data(), nullptr), "create a dataspace for " + name_);
+  Handle memory_space(H5Screate_simple(rank_, count.data(), nullptr), "create a dataspace for " + name_);
   const hid_t memory_type = type_ == Type::Double ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT64;
   check(H5Dwrite(dataset_.get(), memory_type, memory_space.get(), file_space.get(), H5P_DEFAULT, data),
         "write rows of dataset " + where(dataset_.get(), name_));
-  rows_ += rows;
+}
+
+void AppendableDataset::write_chunk(const unsigned char* data, std::size_t first) {
+  // The chunk as the fletcher32 filter leaves it: its bytes, then their checksum little-endian.
+  const std::size_t chunk_bytes = staging_.size() - 4;
+  std::copy(data, data + chunk_bytes, staging_.begin());
+  const std::uint32_t checksum = fletcher32(data, chunk_bytes);
+  for (std::size_t k = 0; k < 4; ++k)
+    staging_[chunk_bytes + k] = static_cast<unsigned char>((checksum >> (8 * k)) & 0xffu);
+  const std::array<hsize_t, 2> offset{first, 0};
+  check(H5Dwrite_chunk(dataset_.get(), H5P_DEFAULT, 0, offset.data(), staging_.size(), staging_.data()),
+        "write rows of dataset " + where(dataset_.get(), name_));
 }
 
 }  // namespace dati::io::h5

@@ -159,8 +159,15 @@ std::vector<std::int64_t> read_int64s(hid_t parent, const std::string& name);
 /// Makes `scale` a dimension scale named `name` and attaches it to dimension `dim` of each dataset.
 void attach_scale(hid_t scale, const std::string& name, std::span<const hid_t> datasets, unsigned dim);
 
+/// HDF5's Fletcher-32 checksum of `bytes` bytes (H5_checksum_fletcher32: big-endian 16-bit words,
+/// sums folded every 360 words), the value the fletcher32 filter stores little-endian after a chunk.
+std::uint32_t fletcher32(const void* data, std::size_t bytes);
+
 /// An extendible dataset of rows of `width` values, chunked by `chunk_rows` rows, fletcher32, and
 /// shuffle + deflate at `deflate_level` (1..9) unless it is 0. Rows are appended in whole batches.
+/// Without deflate, each whole chunk of an append (up to 1 MiB) goes to the file as it is, its
+/// checksum computed here (H5Dwrite_chunk: no copy through the chunk cache, no fill); the rows
+/// before and after whole chunks go through H5Dwrite. The file is the same either way.
 /// Shape::ByWidth: 1-D when width == 1, else rows x width; Shape::Table: rows x width always (a per-wheel
 /// series of a one-wheel train is rows x 1, so that its second dimension carries the wheel scale).
 class AppendableDataset {
@@ -178,11 +185,19 @@ class AppendableDataset {
   hid_t id() const { return dataset_.get(); }
 
  private:
+  /// Rows [first, first + rows) from data through H5Dwrite.
+  void write_rows(const unsigned char* data, std::size_t first, std::size_t rows);
+  /// The chunk of rows [first, first + chunk_rows_) from data, checksummed, through H5Dwrite_chunk.
+  void write_chunk(const unsigned char* data, std::size_t first);
+
   Handle dataset_;
   Type type_ = Type::Double;
   std::size_t width_ = 1;
   int rank_ = 1;
   std::size_t rows_ = 0;
+  std::size_t chunk_rows_ = 1;
+  bool direct_ = false;                 ///< whole chunks through write_chunk
+  std::vector<unsigned char> staging_;  ///< one chunk and its checksum (direct_)
   std::string name_;
 };
 

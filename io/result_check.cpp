@@ -226,7 +226,7 @@ ResultFileState check_result_file(hid_t file, const std::string& path) {
     state.steps_written = integer_or(run.get(), "steps_written", 0);
     state.snapshots_written = integer_or(run.get(), "snapshots_written", 0);
   } catch (const IoError& e) {
-    throw IoError(path + ": unreadable /run group: " + e.what());
+    throw IoError(path + ": damaged result file: unreadable /run group: " + e.what());
   }
   state.ended = state.status != "running";
   if (state.status.empty()) throw IoError(path + ": damaged result file (/run has no status)");

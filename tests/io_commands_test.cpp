@@ -36,6 +36,7 @@ using testing::BackgroundDati;
 using testing::CommandResult;
 using ::testing::HasSubstr;
 using testing::line_count;
+using ::testing::Not;
 using testing::run_dati;
 using testing::TempDir;
 
@@ -45,11 +46,6 @@ const std::vector<std::string> kShortRun = {"run", "--time.duration=0.05", "--qu
 std::vector<std::string> with(std::vector<std::string> arguments, const std::vector<std::string>& more) {
   arguments.insert(arguments.end(), more.begin(), more.end());
   return arguments;
-}
-
-std::string status_of(const std::string& path) {
-  h5::Handle file = h5::open_file(path);
-  return h5::string_attribute(h5::open_group(file.get(), "/run").get(), "status");
 }
 
 /// The scratch files (the frontal solver's) in a directory.
@@ -494,13 +490,15 @@ TEST(IoCommands, AFullOutputDiskIsOneLineAndExitFour) {
   EXPECT_THAT(err, HasSubstr("File too large"));
   EXPECT_THAT(err, HasSubstr("this run's files are kept as r.h5.failed"));
   EXPECT_FALSE(std::filesystem::exists(dir.file("r.h5")));
-  // The failed file is never taken for a complete one: HDF5 cannot open it (its metadata could not
-  // be written), or it says it is not "completed".
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const hid_t partial = H5Fopen(dir.file("r.h5.failed").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (partial >= 0) {
-    H5Fclose(partial);
-    EXPECT_NE(status_of(dir.file("r.h5.failed")), "completed");
+  // The failed file is never taken for a complete one: `dati info` refuses it in one line as
+  // damaged or incomplete (its metadata could not all be written), or it says it is not completed.
+  const CommandResult info = run_dati({"info", "r.h5.failed"}, dir);
+  if (info.status == 0) {
+    EXPECT_THAT(info.out, Not(HasSubstr("status:        completed"))) << info.out;
+  } else {
+    EXPECT_EQ(info.status, kExitIoFailure);
+    EXPECT_EQ(line_count(info.err), 1u) << info.err;
+    EXPECT_THAT(info.err, ::testing::AnyOf(HasSubstr("damaged"), HasSubstr("incomplete"))) << info.err;
   }
 
   // A summary path that is no regular file (/dev/full) is refused before anything is created:

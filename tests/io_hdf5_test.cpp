@@ -5,6 +5,8 @@
 #include <hdf5.h>
 #include <hdf5_hl.h>
 
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -420,6 +422,103 @@ TEST(IoHdf5, AttributesAreOverwrittenInPlace) {
   EXPECT_EQ(h5::int_attribute(file.get(), "count"), 2);
   h5::set_attribute(file.get(), "count", 2.5);  // another type replaces the attribute
   EXPECT_EQ(h5::double_attribute(file.get(), "count"), 2.5);
+}
+
+namespace chunks {
+
+/// The stored bytes of the chunk at `row` of a dataset (the filters' output: data, then checksum).
+std::vector<unsigned char> raw_chunk(hid_t dataset, hsize_t row) {
+  const std::array<hsize_t, 2> offset{row, 0};
+  hsize_t size = 0;
+  EXPECT_GE(H5Dget_chunk_storage_size(dataset, offset.data(), &size), 0);
+  std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
+  std::uint32_t filters = 0;
+  EXPECT_GE(H5Dread_chunk(dataset, H5P_DEFAULT, offset.data(), &filters, bytes.data()), 0);
+  EXPECT_EQ(filters, 0u);
+  return bytes;
+}
+
+/// A chunked fletcher32 dataset of `chunk` elements a chunk written by HDF5's own filter.
+h5::Handle written_by_hdf5(hid_t file, const std::string& name, hid_t type, const void* data, hsize_t count,
+                           hsize_t chunk) {
+  h5::Handle space(H5Screate_simple(1, &count, nullptr), "space");
+  h5::Handle plist(H5Pcreate(H5P_DATASET_CREATE), "plist");
+  H5Pset_chunk(plist.get(), 1, &chunk);
+  H5Pset_fletcher32(plist.get());
+  h5::Handle dataset(H5Dcreate2(file, name.c_str(), type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT),
+                     "dataset");
+  EXPECT_GE(H5Dwrite(dataset.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), 0);
+  return dataset;
+}
+
+}  // namespace chunks
+
+TEST(IoHdf5, Fletcher32IsTheChecksumHdf5Stores) {
+  // Byte counts around the 360-word blocks, odd ones included; bytes random, all 0xff (the largest
+  // sums: the 32-bit sums wrap), and zero.
+  TempDir dir;
+  h5::Handle file = h5::create_file((dir.path() / "fletcher.h5").string());
+  std::uint64_t state = 88172645463325252ULL;
+  const auto next_byte = [&]() {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return static_cast<unsigned char>(state >> 56);
+  };
+  int checked = 0;
+  for (const hsize_t length : {1, 2, 3, 719, 720, 721, 722, 1441, 8192, 65537}) {
+    for (int pattern = 0; pattern < 3; ++pattern) {
+      std::vector<unsigned char> bytes(length);
+      for (auto& b : bytes) b = pattern == 0 ? next_byte() : pattern == 1 ? 0xff : 0x00;
+      std::string name = std::to_string(length);
+      name += '_';
+      name += std::to_string(pattern);
+      h5::Handle dataset =
+          chunks::written_by_hdf5(file.get(), name, H5T_NATIVE_UINT8, bytes.data(), length, length);
+      const std::vector<unsigned char> stored = chunks::raw_chunk(dataset.get(), 0);
+      ASSERT_EQ(stored.size(), length + 4);
+      const std::uint32_t expected = static_cast<std::uint32_t>(stored[length]) |
+                                     static_cast<std::uint32_t>(stored[length + 1]) << 8 |
+                                     static_cast<std::uint32_t>(stored[length + 2]) << 16 |
+                                     static_cast<std::uint32_t>(stored[length + 3]) << 24;
+      EXPECT_EQ(h5::fletcher32(bytes.data(), bytes.size()), expected) << name;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 30);
+}
+
+TEST(IoHdf5, WholeChunksWrittenDirectlyAreTheChunksHdf5Writes) {
+  // Appends that start inside a chunk, cover whole chunks and end inside one (direct and HDF5's
+  // path mixed) read back as written, and every whole chunk's stored bytes, checksum included,
+  // are those of the same rows written by HDF5's filter.
+  TempDir dir;
+  h5::Handle file = h5::create_file((dir.path() / "direct.h5").string());
+  constexpr std::size_t kChunk = 16, kWidth = 3;
+  h5::AppendableDataset direct(file.get(), "direct", h5::AppendableDataset::Type::Double, kWidth, kChunk, 0);
+  std::vector<double> all;
+  std::size_t row = 0;
+  for (const std::size_t rows : {5, 11, 40, 16, 3, 29}) {
+    std::vector<double> batch(rows * kWidth);
+    for (std::size_t k = 0; k < batch.size(); ++k)
+      batch[k] = 1e-3 * static_cast<double>(row * kWidth + k) - 0.7;
+    direct.append(batch.data(), rows);
+    all.insert(all.end(), batch.begin(), batch.end());
+    row += rows;
+  }
+  ASSERT_EQ(direct.rows(), 104u);
+  std::vector<hsize_t> shape;
+  EXPECT_EQ(h5::read_doubles(file.get(), "direct", &shape), all);
+  EXPECT_EQ(shape, (std::vector<hsize_t>{104, kWidth}));
+
+  const hsize_t count = all.size(), chunk = kChunk * kWidth;
+  h5::Handle reference =
+      chunks::written_by_hdf5(file.get(), "reference", H5T_NATIVE_DOUBLE, all.data(), count, chunk);
+  for (hsize_t first = 0; first + kChunk <= 104; first += kChunk) {
+    const std::vector<unsigned char> ours = chunks::raw_chunk(direct.id(), first);
+    const std::vector<unsigned char> theirs = chunks::raw_chunk(reference.get(), first * kWidth);
+    EXPECT_EQ(ours, theirs) << "chunk at row " << first;
+  }
 }
 
 }  // namespace
