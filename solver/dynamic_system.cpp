@@ -233,12 +233,12 @@ template <std::size_t kPeriod>
                                                   double* __restrict lane_mass,
                                                   double* __restrict lane_damping) {
   const std::size_t period = kPeriod > 0 ? kPeriod : period_at_run_time;
-  for (std::size_t b = bay_begin; b < bay_end; ++b) {
-    const double* mass_row = mass + b * period;
-    const double* damping_row = damping + b * period;
-    for (std::size_t t = 0; t < period; ++t) {
-      lane_mass[t * lane_stride + b] = mass_row[t];
-      lane_damping[t * lane_stride + b] = damping_row[t];
+  for (std::size_t t = 0; t < period; ++t) {
+    double* __restrict const mass_lane = lane_mass + t * lane_stride;
+    double* __restrict const damping_lane = lane_damping + t * lane_stride;
+    for (std::size_t b = bay_begin; b < bay_end; ++b) {
+      mass_lane[b] = mass[b * period + t];
+      damping_lane[b] = damping[b * period + t];
     }
   }
 }
@@ -247,10 +247,11 @@ template <std::size_t kPeriod>
 /// order: row first + t + b * period at lane_mass[t * lane_stride + b] (and lane_damping), for t in
 /// [0, period) and b in [0, width); the rows outside [lowest, highest) are zero (no entry reads
 /// them). Row q's predictors are at mass[q - base] and damping[q - base].
-void lay_out_lanes(const double* __restrict mass, const double* __restrict damping, std::ptrdiff_t base,
-                   std::ptrdiff_t first, std::size_t period, std::size_t width, std::ptrdiff_t lowest,
-                   std::ptrdiff_t highest, std::size_t lane_stride, double* __restrict lane_mass,
-                   double* __restrict lane_damping) {
+[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] void lay_out_lanes(
+    const double* __restrict mass, const double* __restrict damping, std::ptrdiff_t base,
+    std::ptrdiff_t first, std::size_t period, std::size_t width, std::ptrdiff_t lowest,
+    std::ptrdiff_t highest, std::size_t lane_stride, double* __restrict lane_mass,
+    double* __restrict lane_damping) {
   const auto step = static_cast<std::ptrdiff_t>(period);
   const auto lanes = static_cast<std::ptrdiff_t>(width);
   // The bays [begin, end) whose rows first + b * step + [0, step) all lie in [lowest, highest).
