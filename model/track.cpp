@@ -8,6 +8,7 @@
 #include <string>
 
 #include "model/input_rules.hpp"
+#include "model/rounding.hpp"
 
 namespace dati::model {
 namespace {
@@ -746,7 +747,7 @@ RailPatch Track::rail_patch(double x, double half) const {
   // The element holding the end: the one before a node the patch ends on.
   std::int64_t last = 0;
   if (!spaced()) {
-    last = std::min(static_cast<std::int64_t>(std::ceil(hi / le)) - 1, elements - 1);
+    last = std::min(ceil_index(hi / le) - 1, elements - 1);
   } else {
     last = rail_element_at(hi);
     if (last > first && hi <= rail_node_x(last)) --last;
@@ -797,13 +798,12 @@ double Track::spaced_node_x(std::int64_t node) const {
 std::int64_t Track::rail_element_at(double x) const {
   const std::int64_t elements = dofs_.rail_nodes() - 1;
   if (!spaced()) {
-    return std::min(static_cast<std::int64_t>(std::floor(x / (spacing_ / dofs_.elements_per_bay()))),
-                    elements - 1);
+    return std::min(floor_index(x / (spacing_ / dofs_.elements_per_bay())), elements - 1);
   }
   const std::int64_t bay = profile_.bay_holding(x);
   const int per_bay = dofs_.elements_per_bay();
   const double local = (x - sleeper_x(bay)) / (bay_length(bay) / per_bay);
-  const auto inside = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor(local)), 0, per_bay - 1);
+  const auto inside = std::clamp<std::int64_t>(floor_index(local), 0, per_bay - 1);
   return bay * per_bay + inside;
 }
 

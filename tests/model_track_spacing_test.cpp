@@ -10,8 +10,10 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <numeric>
+#include <vector>
 
 #include "model/input_error.hpp"
+#include "model/rounding.hpp"
 #include "model/track.hpp"
 #include "tests/model_testing.hpp"
 
@@ -37,6 +39,28 @@ ZoneParams spacing_zone(double start, double end, double spacing, double ramp = 
 
 // Sleeper 0 at x = 0, each next one the spacing further, the spacing taken at the sleeper that
 // starts the bay: 0.6 m up to x = 6 m, then 0.4 m within [6, 9], then 0.6 m again.
+TEST(Rounding, FloorAndCeilIndicesAreTheLibrarysForEveryKindOfValue) {
+  // Integers, their neighbours a unit in the last place away, halves, negatives, zero of both
+  // signs, and large ratios (a 100 km track's element index and beyond).
+  std::vector<double> values = {
+      0.0,    -0.0,    0.5,    -0.5,   1e-300, -1e-300, 4503599627370496.5, -4503599627370497.0,
+      9.0e15, -9.0e15, 1.0e18, -1.0e18};
+  for (int k = -1000; k <= 1000; ++k) {
+    const double y = static_cast<double>(k);
+    for (const double v : {y, std::nextafter(y, -1e300), std::nextafter(y, 1e300), y + 0.25, y - 0.75})
+      values.push_back(v);
+  }
+  for (double y = 0.1; y < 2e6; y *= 1.37) {
+    values.push_back(y);
+    values.push_back(-y);
+  }
+  for (const double y : values) {
+    EXPECT_EQ(floor_index(y), static_cast<std::int64_t>(std::floor(y))) << y;
+    EXPECT_EQ(ceil_index(y), static_cast<std::int64_t>(std::ceil(y))) << y;
+  }
+  EXPECT_GT(values.size(), 10000u);
+}
+
 TEST(SpacedTrack, SleepersSitWhereTheSpacingPutsThemAndTheBaysElementsDivideThemEvenly) {
   Config config;
   config.track.sleepers = 40;

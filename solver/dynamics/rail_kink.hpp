@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "model/rounding.hpp"
 #include "model/track.hpp"
 #include "solver/linear_solver.hpp"
 
@@ -102,8 +103,8 @@ inline RailKink rail_kink(const model::Track& track, const KinkShape& shape, dou
   std::int64_t first = 0, last = 0;
   if (!track.spaced()) {
     const double le = track.element_length(0);
-    first = std::max<std::int64_t>(0, static_cast<std::int64_t>(std::ceil((x - shape.reach()) / le)));
-    last = std::min(last_node, static_cast<std::int64_t>(std::floor((x + shape.reach()) / le)));
+    first = std::max<std::int64_t>(0, model::ceil_index((x - shape.reach()) / le));
+    last = std::min(last_node, model::floor_index((x + shape.reach()) / le));
   } else {
     const double reach = track.longest_element_length() + shape.half();
     first = track.rail_element_at(std::max(0.0, x - reach));
