@@ -291,14 +291,12 @@ void AppendableDataset::append(const void* data, std::size_t rows) {
     rows_ += rows;
     return;
   }
-  // The rows up to the next chunk's start, the whole chunks, the rest.
+  // The rows up to the next chunk's start (into the chunk already stored: through H5Dwrite, which
+  // reads it back), then chunk by chunk from its start, the last one padded with zeros.
   const std::size_t head = std::min(rows, (chunk_rows_ - rows_ % chunk_rows_) % chunk_rows_);
-  const std::size_t chunks = (rows - head) / chunk_rows_;
-  const std::size_t tail = rows - head - chunks * chunk_rows_;
   if (head > 0) write_rows(bytes, rows_, head);
-  for (std::size_t c = 0; c < chunks; ++c)
-    write_chunk(bytes + (head + c * chunk_rows_) * row_bytes, rows_ + head + c * chunk_rows_);
-  if (tail > 0) write_rows(bytes + (rows - tail) * row_bytes, rows_ + rows - tail, tail);
+  for (std::size_t done = head; done < rows; done += chunk_rows_)
+    write_chunk(bytes + done * row_bytes, rows_ + done, std::min(chunk_rows_, rows - done));
   rows_ += rows;
 }
 
@@ -314,11 +312,15 @@ void AppendableDataset::write_rows(const unsigned char* data, std::size_t first,
         "write rows of dataset " + where(dataset_.get(), name_));
 }
 
-void AppendableDataset::write_chunk(const unsigned char* data, std::size_t first) {
-  // The chunk as the fletcher32 filter leaves it: its bytes, then their checksum little-endian.
+void AppendableDataset::write_chunk(const unsigned char* data, std::size_t first, std::size_t rows) {
+  // The chunk as the fletcher32 filter leaves it: its bytes (the rows past `rows` zero), then their
+  // checksum little-endian.
   const std::size_t chunk_bytes = staging_.size() - 4;
-  std::copy(data, data + chunk_bytes, staging_.begin());
-  const std::uint32_t checksum = fletcher32(data, chunk_bytes);
+  const std::size_t row_bytes = width_ * 8;
+  std::copy(data, data + rows * row_bytes, staging_.begin());
+  std::fill(staging_.begin() + static_cast<std::ptrdiff_t>(rows * row_bytes),
+            staging_.begin() + static_cast<std::ptrdiff_t>(chunk_bytes), static_cast<unsigned char>(0));
+  const std::uint32_t checksum = fletcher32(staging_.data(), chunk_bytes);
   for (std::size_t k = 0; k < 4; ++k)
     staging_[chunk_bytes + k] = static_cast<unsigned char>((checksum >> (8 * k)) & 0xffu);
   const std::array<hsize_t, 2> offset{first, 0};

@@ -165,9 +165,10 @@ std::uint32_t fletcher32(const void* data, std::size_t bytes);
 
 /// An extendible dataset of rows of `width` values, chunked by `chunk_rows` rows, fletcher32, and
 /// shuffle + deflate at `deflate_level` (1..9) unless it is 0. Rows are appended in whole batches.
-/// Without deflate, each whole chunk of an append (up to 1 MiB) goes to the file as it is, its
-/// checksum computed here (H5Dwrite_chunk: no copy through the chunk cache, no fill); the rows
-/// before and after whole chunks go through H5Dwrite. The file is the same either way.
+/// Without deflate (and chunks of up to 1 MiB), an append's chunks go to the file as they are, their
+/// checksum computed here (H5Dwrite_chunk: no copy through the chunk cache), the last one padded
+/// with zeros; only rows that continue a chunk already stored go through H5Dwrite (which reads it
+/// back and writes it again). The data read back is the same either way.
 /// Shape::ByWidth: 1-D when width == 1, else rows x width; Shape::Table: rows x width always (a per-wheel
 /// series of a one-wheel train is rows x 1, so that its second dimension carries the wheel scale).
 class AppendableDataset {
@@ -187,8 +188,9 @@ class AppendableDataset {
  private:
   /// Rows [first, first + rows) from data through H5Dwrite.
   void write_rows(const unsigned char* data, std::size_t first, std::size_t rows);
-  /// The chunk of rows [first, first + chunk_rows_) from data, checksummed, through H5Dwrite_chunk.
-  void write_chunk(const unsigned char* data, std::size_t first);
+  /// The chunk from row `first` (a chunk's first row): `rows` rows from data, zeros after them,
+  /// checksummed, through H5Dwrite_chunk.
+  void write_chunk(const unsigned char* data, std::size_t first, std::size_t rows);
 
   Handle dataset_;
   Type type_ = Type::Double;

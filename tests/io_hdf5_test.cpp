@@ -488,10 +488,11 @@ TEST(IoHdf5, Fletcher32IsTheChecksumHdf5Stores) {
   EXPECT_EQ(checked, 30);
 }
 
-TEST(IoHdf5, WholeChunksWrittenDirectlyAreTheChunksHdf5Writes) {
-  // Appends that start inside a chunk, cover whole chunks and end inside one (direct and HDF5's
-  // path mixed) read back as written, and every whole chunk's stored bytes, checksum included,
-  // are those of the same rows written by HDF5's filter.
+TEST(IoHdf5, ChunksWrittenDirectlyAreTheChunksHdf5Writes) {
+  // Appends that start inside a chunk already stored (HDF5's path: read back, written again),
+  // cover whole chunks and end inside one (stored directly, padded) read back as written, and
+  // every chunk's stored bytes, checksum and padding included, are those of the same rows written
+  // by HDF5's filter.
   TempDir dir;
   h5::Handle file = h5::create_file((dir.path() / "direct.h5").string());
   constexpr std::size_t kChunk = 16, kWidth = 3;
@@ -514,7 +515,7 @@ TEST(IoHdf5, WholeChunksWrittenDirectlyAreTheChunksHdf5Writes) {
   const hsize_t count = all.size(), chunk = kChunk * kWidth;
   h5::Handle reference =
       chunks::written_by_hdf5(file.get(), "reference", H5T_NATIVE_DOUBLE, all.data(), count, chunk);
-  for (hsize_t first = 0; first + kChunk <= 104; first += kChunk) {
+  for (hsize_t first = 0; first < 104; first += kChunk) {
     const std::vector<unsigned char> ours = chunks::raw_chunk(direct.id(), first);
     const std::vector<unsigned char> theirs = chunks::raw_chunk(reference.get(), first * kWidth);
     EXPECT_EQ(ours, theirs) << "chunk at row " << first;
