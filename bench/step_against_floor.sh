@@ -25,7 +25,15 @@ bench="${3:-$(dirname "$dati")/bench}"
 for tool in machine_floor step_floor; do
   [ -x "$bench/$tool" ] || { echo "step_against_floor.sh: $bench/$tool not found (build the bench targets)" >&2; exit 2; }
 done
-work="$(mktemp -d /var/tmp/dati-step-floor-XXXXXX)"
+# The runs write their files to memory (tmpfs) unless STEP_FLOOR_DIR names another directory: a
+# run ends with an fsync of its result file, whose time grows with the file (3.6 ms for the default
+# case's 3 MB on this VM's disk) and would count in the difference of the two runs as if it were
+# the steps' — the floor is the processor's and its caches', not the disk's.
+if [ -z "${STEP_FLOOR_DIR:-}" ]; then
+  STEP_FLOOR_DIR=/var/tmp
+  [ -d /dev/shm ] && [ -w /dev/shm ] && STEP_FLOOR_DIR=/dev/shm
+fi
+work="$(mktemp -d "$STEP_FLOOR_DIR/dati-step-floor-XXXXXX")"
 trap 'rm -rf "$work"' EXIT
 cd "$work"
 unset OPENBLAS_NUM_THREADS GOTO_NUM_THREADS OMP_NUM_THREADS
@@ -76,7 +84,7 @@ per_step rose 0.2 1.0 --track.sleepers=180
 per_step default 0.05 0.6
 per_step long-line 1 3 "$here/examples/long-line.ini"
 
-echo "Rates (machine_floor, best of 7): read 256 KiB $bandwidth GB/s, dependent multiply-add $latency ns, SSE2 $gflops GFlop/s; $runs runs a duration."
+echo "Rates (machine_floor, best of 7): read 256 KiB $bandwidth GB/s, dependent multiply-add $latency ns, SSE2 $gflops GFlop/s; $runs runs a duration; files in $STEP_FLOOR_DIR."
 echo
 echo "| case | mean window (DOFs) | kernels' floor (chain + advance) | whole step's floor (+ rest) | step measured | / kernels' floor | / whole step's floor |"
 echo "|---|---:|---:|---:|---:|---:|---:|"
