@@ -18,9 +18,11 @@ namespace {
 /// compatible shape, else a new one (an existing one of another kind is replaced).
 Handle writable_attribute(hid_t object, const std::string& name, hid_t type, hid_t space) {
   const htri_t found = H5Aexists(object, name.c_str());
-  check(found, "look up attribute " + where(object, name));
+  check_lazily(found, [&] { return "look up attribute " + where(object, name); });
   if (found > 0) {
-    Handle attribute(H5Aopen(object, name.c_str(), H5P_DEFAULT), "open attribute " + where(object, name));
+    const hid_t opened = H5Aopen(object, name.c_str(), H5P_DEFAULT);
+    check_lazily(opened, [&] { return "open attribute " + where(object, name); });
+    Handle attribute(opened, "open attribute " + name);
     Handle old_type(H5Aget_type(attribute.get()), "read the type of attribute " + name);
     Handle old_space(H5Aget_space(attribute.get()), "read the shape of attribute " + name);
     const bool same_class = H5Tget_class(old_type.get()) == H5Tget_class(type);
@@ -42,7 +44,8 @@ void set_numeric_attribute(hid_t object, const std::string& name, hid_t type, st
   const hsize_t count = values.size();
   Handle space(scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &count, nullptr), "create a dataspace");
   Handle attribute = writable_attribute(object, name, type, space.get());
-  check(H5Awrite(attribute.get(), type, values.data()), "write attribute " + where(object, name));
+  check_lazily(H5Awrite(attribute.get(), type, values.data()),
+               [&] { return "write attribute " + where(object, name); });
 }
 
 }  // namespace

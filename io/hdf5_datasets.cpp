@@ -283,7 +283,8 @@ AppendableDataset::AppendableDataset(hid_t parent, const std::string& name, Type
 void AppendableDataset::append(const void* data, std::size_t rows) {
   if (rows == 0) return;
   const std::array<hsize_t, 2> extent{rows_ + rows, width_};
-  check(H5Dset_extent(dataset_.get(), extent.data()), "extend dataset " + where(dataset_.get(), name_));
+  check_lazily(H5Dset_extent(dataset_.get(), extent.data()),
+               [&] { return "extend dataset " + where(dataset_.get(), name_); });
   const auto* bytes = static_cast<const unsigned char*>(data);
   const std::size_t row_bytes = width_ * 8;  // native double or int64
   if (!direct_) {
@@ -308,8 +309,8 @@ void AppendableDataset::write_rows(const unsigned char* data, std::size_t first,
         "select rows of " + name_);
   Handle memory_space(H5Screate_simple(rank_, count.data(), nullptr), "create a dataspace for " + name_);
   const hid_t memory_type = type_ == Type::Double ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT64;
-  check(H5Dwrite(dataset_.get(), memory_type, memory_space.get(), file_space.get(), H5P_DEFAULT, data),
-        "write rows of dataset " + where(dataset_.get(), name_));
+  check_lazily(H5Dwrite(dataset_.get(), memory_type, memory_space.get(), file_space.get(), H5P_DEFAULT, data),
+               [&] { return "write rows of dataset " + where(dataset_.get(), name_); });
 }
 
 void AppendableDataset::write_chunk(const unsigned char* data, std::size_t first, std::size_t rows) {
@@ -324,8 +325,9 @@ void AppendableDataset::write_chunk(const unsigned char* data, std::size_t first
   for (std::size_t k = 0; k < 4; ++k)
     staging_[chunk_bytes + k] = static_cast<unsigned char>((checksum >> (8 * k)) & 0xffu);
   const std::array<hsize_t, 2> offset{first, 0};
-  check(H5Dwrite_chunk(dataset_.get(), H5P_DEFAULT, 0, offset.data(), staging_.size(), staging_.data()),
-        "write rows of dataset " + where(dataset_.get(), name_));
+  check_lazily(
+      H5Dwrite_chunk(dataset_.get(), H5P_DEFAULT, 0, offset.data(), staging_.size(), staging_.data()),
+      [&] { return "write rows of dataset " + where(dataset_.get(), name_); });
 }
 
 }  // namespace dati::io::h5

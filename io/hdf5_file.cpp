@@ -185,7 +185,7 @@ bool is_hdf5(const std::string& path) {
 }
 
 void flush(hid_t object) {
-  check(H5Fflush(object, H5F_SCOPE_GLOBAL), "flush " + file_name(object));
+  check_lazily(H5Fflush(object, H5F_SCOPE_GLOBAL), [&] { return "flush " + file_name(object); });
 }
 
 std::string file_name(hid_t object) {

@@ -58,6 +58,14 @@ inline constexpr std::uint64_t kUnstoredBytes = std::uint64_t{16} << 20;
 std::string last_error();
 /// Throws IoError("cannot <what>: <last_error()>") when status < 0.
 void check(herr_t status, const std::string& what);
+/// check() with the description made only when the call failed: `describe()` returns it (it may ask
+/// HDF5 for the file's name, which costs more than the calls it describes once a chunk of steps).
+template <class Describe>
+void check_lazily(herr_t status, const Describe& describe) {
+  if (status >= 0) return;
+  const std::string error = last_error();  // before describe() calls HDF5, which clears the stack
+  throw IoError("HDF5: cannot " + describe() + ": " + error);
+}
 
 /// The HDF5 library version, "1.10.8".
 std::string library_version();
