@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "io/hdf5_detail.hpp"
+#include "solver/cpu_clones.hpp"
 
 namespace dati::io::h5 {
 
@@ -197,10 +198,8 @@ namespace {
 /// 2^32. Eight lanes l take the words 8 g + l; per lane s_l = sum_g w and t_l = sum_g (G - g) w
 /// (t += s after each group of eight), so that T = sum_l (8 t_l + (n - 8 G - l) s_l) plus the last
 /// n - 8 G words' terms: adds only, in a loop the compiler vectorizes.
-[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] void fletcher_block(const unsigned char* data,
-                                                                                std::uint32_t n,
-                                                                                std::uint32_t& sum,
-                                                                                std::uint32_t& weighted) {
+DATI_CPU_CLONES void fletcher_block(const unsigned char* data, std::uint32_t n, std::uint32_t& sum,
+                                    std::uint32_t& weighted) {
   constexpr std::uint32_t kLanes = 8;
   const std::uint32_t groups = n / kLanes;
   std::array<std::uint32_t, kLanes> s{}, t{};

@@ -54,7 +54,7 @@ herr_t first_message(unsigned /*n*/, const H5E_error2_t* error, void* data) {
 using namespace detail;
 
 Handle::Handle(hid_t id, const std::string& what) : id_(id) {
-  if (id_ < 0) throw IoError("HDF5: cannot " + what + ": " + last_error());
+  check_lazily(id_, [&] { return what; });
 }
 
 Handle::~Handle() {
@@ -150,7 +150,7 @@ std::string last_error() {
 }
 
 void check(herr_t status, const std::string& what) {
-  if (status < 0) throw IoError("HDF5: cannot " + what + ": " + last_error());
+  check_lazily(status, [&] { return what; });
 }
 
 std::string library_version() {

@@ -60,8 +60,9 @@ std::string last_error();
 void check(herr_t status, const std::string& what);
 /// check() with the description made only when the call failed: `describe()` returns it (it may ask
 /// HDF5 for the file's name, which costs more than the calls it describes once a chunk of steps).
+/// `status`: an herr_t, an htri_t or an hid_t (negative: failed), taken whole.
 template <class Describe>
-void check_lazily(herr_t status, const Describe& describe) {
+void check_lazily(std::int64_t status, const Describe& describe) {
   if (status >= 0) return;
   const std::string error = last_error();  // before describe() calls HDF5, which clears the stack
   throw IoError("HDF5: cannot " + describe() + ": " + error);

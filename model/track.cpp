@@ -728,9 +728,10 @@ RailPatch Track::rail_patch(double x, double half) const {
                      "must be >= 0 and no longer than a rail element (" + shown_default(le) + " m)",
                      message.str());
   }
+  check_on_rail(x);
   RailPatch patch;
   if (half == 0.0) {
-    const RailPoint centre = rail_point(x);  // checks the range
+    const RailPoint centre = rail_point(x);
     patch.first_element = centre.element;
     for (std::size_t k = 0; k < 4; ++k) {
       patch.dofs[k] = centre.dofs[k];
@@ -739,7 +740,6 @@ RailPatch Track::rail_patch(double x, double half) const {
     patch.interior_compliance = centre.interior_compliance;
     return patch;
   }
-  check_on_rail(x);
   const double lo = std::max(0.0, x - half), hi = std::min(length(), x + half);
   const double span = hi - lo;
   const std::int64_t elements = dofs_.rail_nodes() - 1;

@@ -11,6 +11,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "solver/cpu_clones.hpp"
 #include "solver/track_matrix.hpp"
 
 namespace dati::solver {
@@ -114,9 +115,9 @@ struct AdvanceArguments {
 /// superposition with the load columns) and their next predictors, in one loop the compiler
 /// vectorizes (restrict parameters: the arrays do not overlap), each value by Newmark's formulas in
 /// a fixed order. Returns false when a new acceleration is not finite.
-[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] bool update_rows(
-    const AdvanceArguments& p, std::size_t length, const double* __restrict solved, double* __restrict u,
-    double* __restrict v, double* __restrict a, double* __restrict mass, double* __restrict damping) {
+DATI_CPU_CLONES bool update_rows(const AdvanceArguments& p, std::size_t length,
+                                 const double* __restrict solved, double* __restrict u, double* __restrict v,
+                                 double* __restrict a, double* __restrict mass, double* __restrict damping) {
   const double a0 = p.a0, a2 = p.a2, a3 = p.a3, a6 = p.a6, a7 = p.a7;
   const StepCoefficients& c = p.step;
   const double m_u = c.m_u, m_v = c.m_v, m_a = c.m_a, c_u = c.c_u, c_v = c.c_v, c_a = c.c_a;
@@ -146,9 +147,9 @@ enum class LaneSum { kAssign, kFromZero, kAdd };  ///< sum = t; sum = 0.0 + t; s
 
 /// One entry's terms in the lanes of a row type: t = m mass[b] + c damping[b] into sum[b] as `kind`
 /// says (one loop per kind: the choice is made once per entry, not per lane).
-[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] void add_lane_terms(
-    LaneSum kind, std::size_t lanes, double m, double c, const double* __restrict mass,
-    const double* __restrict damping, double* __restrict sum) {
+DATI_CPU_CLONES void add_lane_terms(LaneSum kind, std::size_t lanes, double m, double c,
+                                    const double* __restrict mass, const double* __restrict damping,
+                                    double* __restrict sum) {
   switch (kind) {
     case LaneSum::kAssign:
       for (std::size_t b = 0; b < lanes; ++b) sum[b] = m * mass[b] + c * damping[b];
@@ -214,10 +215,8 @@ template <std::size_t... kKeys>
 
 /// One row type's products over `lanes` bays into sum[b * sum_stride] (row_type_sums); false, and
 /// nothing written, when it has more than LaneEntries::kSide entries on a side.
-[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] bool add_row_type(const LaneEntries& e,
-                                                                              std::size_t lanes,
-                                                                              double* __restrict sum,
-                                                                              std::size_t sum_stride) {
+DATI_CPU_CLONES bool add_row_type(const LaneEntries& e, std::size_t lanes, double* __restrict sum,
+                                  std::size_t sum_stride) {
   if (e.left < 0 || e.left > LaneEntries::kSide || e.right < 1 || e.right > LaneEntries::kSide) return false;
   return row_type_sums_for(std::make_index_sequence<(LaneEntries::kSide + 1) * LaneEntries::kSide>{}, e,
                            lanes, sum, sum_stride);
@@ -247,11 +246,11 @@ template <std::size_t kPeriod>
 /// order: row first + t + b * period at lane_mass[t * lane_stride + b] (and lane_damping), for t in
 /// [0, period) and b in [0, width); the rows outside [lowest, highest) are zero (no entry reads
 /// them). Row q's predictors are at mass[q - base] and damping[q - base].
-[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] void lay_out_lanes(
-    const double* __restrict mass, const double* __restrict damping, std::ptrdiff_t base,
-    std::ptrdiff_t first, std::size_t period, std::size_t width, std::ptrdiff_t lowest,
-    std::ptrdiff_t highest, std::size_t lane_stride, double* __restrict lane_mass,
-    double* __restrict lane_damping) {
+DATI_CPU_CLONES void lay_out_lanes(const double* __restrict mass, const double* __restrict damping,
+                                   std::ptrdiff_t base, std::ptrdiff_t first, std::size_t period,
+                                   std::size_t width, std::ptrdiff_t lowest, std::ptrdiff_t highest,
+                                   std::size_t lane_stride, double* __restrict lane_mass,
+                                   double* __restrict lane_damping) {
   const auto step = static_cast<std::ptrdiff_t>(period);
   const auto lanes = static_cast<std::ptrdiff_t>(width);
   // The bays [begin, end) whose rows first + b * step + [0, step) all lie in [lowest, highest).

@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "solver/cpu_clones.hpp"
+
 namespace dati::solver {
 
 namespace {
@@ -25,8 +27,9 @@ inline double from_bits(std::int64_t bits) {
 
 // Integer operations only: the x86-64-v4 clone's gain is AVX-512's 64-bit integer max (one
 // instruction where AVX2 needs a compare and a blend).
-[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] std::array<double, 3> largest_magnitudes(
-    const double* __restrict u, const double* __restrict v, const double* __restrict a, std::size_t rows) {
+DATI_CPU_CLONES std::array<double, 3> largest_magnitudes(const double* __restrict u,
+                                                         const double* __restrict v,
+                                                         const double* __restrict a, std::size_t rows) {
   std::int64_t largest_u = 0, largest_v = 0, largest_a = 0;
   for (std::size_t r = 0; r < rows; ++r) {
     largest_u = std::max(largest_u, magnitude_bits(u[r]));

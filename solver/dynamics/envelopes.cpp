@@ -1,11 +1,11 @@
 #include "solver/dynamics/envelopes.hpp"
 
+#include "solver/cpu_clones.hpp"
+
 namespace dati::solver {
 
-[[gnu::target_clones("avx2", "default")]] void fold_field(const double* __restrict u,
-                                                          const std::int32_t* __restrict dofs,
-                                                          double* __restrict max, double* __restrict min,
-                                                          std::size_t count) {
+DATI_CPU_CLONES void fold_field(const double* __restrict u, const std::int32_t* __restrict dofs,
+                                double* __restrict max, double* __restrict min, std::size_t count) {
   for (std::size_t k = 0; k < count; ++k) {
     const double value = u[dofs[k]];
     max[k] = std::max(max[k], value);

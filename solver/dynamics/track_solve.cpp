@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "solver/cpu_clones.hpp"
+
 namespace dati::solver {
 
 namespace {
@@ -46,10 +48,10 @@ class FullTrackSolve final : public TrackSolve {
 
 /// out[r] += c0 v0[r] + c1 v1[r] + c2 v2[r] + c3 v3[r] (in that order) for r < rows: a wheel's
 /// four unit responses at one node, in one loop the compiler vectorizes.
-[[gnu::target_clones("arch=x86-64-v4", "avx2", "default")]] void add_four_columns(
-    std::size_t rows, double c0, double c1, double c2, double c3, const double* __restrict v0,
-    const double* __restrict v1, const double* __restrict v2, const double* __restrict v3,
-    double* __restrict out) {
+DATI_CPU_CLONES void add_four_columns(std::size_t rows, double c0, double c1, double c2, double c3,
+                                      const double* __restrict v0, const double* __restrict v1,
+                                      const double* __restrict v2, const double* __restrict v3,
+                                      double* __restrict out) {
   for (std::size_t r = 0; r < rows; ++r) out[r] += c0 * v0[r] + c1 * v1[r] + c2 * v2[r] + c3 * v3[r];
 }
 
